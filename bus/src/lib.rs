@@ -1,0 +1,36 @@
+//! The process boundary of cosim: the fixed-size messages every engine
+//! passes, the time base, and (in [`names`]) the per-run service names.
+//!
+//! The in-process engine and the distributed engine pass exactly these
+//! values, so both write the same trace.
+
+pub mod messages;
+pub mod names;
+
+pub use messages::*;
+
+/// Virtual time in integer nanoseconds.
+pub type Time = i64;
+
+/// Nanoseconds per second.
+pub const NS_PER_S: i64 = 1_000_000_000;
+
+/// Seconds of a [`Time`].
+#[inline]
+pub fn secs(t: Time) -> f64 {
+    t as f64 * 1e-9
+}
+
+/// The [`Time`] nearest to `s` seconds.
+#[inline]
+pub fn from_secs(s: f64) -> Time {
+    (s * 1e9).round() as Time
+}
+
+/// Monotonic clock reading in nanoseconds (the send stamp of messages).
+pub fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes into the valid timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}

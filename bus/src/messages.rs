@@ -1,0 +1,144 @@
+//! Fixed-size `#[repr(C)]` messages with room for [`MAX_DOF`] joints.
+//!
+//! Every message starts with a [`Header`]: the run id (hashed), the step
+//! number `k`, the simulated time and a monotonic send stamp. A receiver
+//! checks `k`; a gap or a repeat is an error.
+
+use iceoryx2::prelude::ZeroCopySend;
+
+use crate::Time;
+
+/// Largest joint count a message can carry.
+pub const MAX_DOF: usize = 7;
+
+/// One value per joint; entries past `dof` are zero.
+pub type Joints = [f64; MAX_DOF];
+
+/// Common header of every message.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ZeroCopySend)]
+pub struct Header {
+    /// Hash of the run id ([`crate::names::run_hash`]).
+    pub run: u64,
+    /// Control step `k`.
+    pub step: u64,
+    /// Simulated time of the step (ns).
+    pub t: Time,
+    /// Monotonic clock at send (ns); 0 in the in-process engine.
+    pub stamp: u64,
+}
+
+impl Header {
+    /// A header for step `k` at time `t`.
+    pub fn new(run: u64, step: u64, t: Time) -> Self {
+        Header { run, step, t, stamp: 0 }
+    }
+}
+
+/// Plant → supervisor: the true state at `t_k`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("cosim::Sensors")]
+pub struct Sensors {
+    /// Header.
+    pub h: Header,
+    /// Joint count.
+    pub dof: u32,
+    /// 1 when the plant state is no longer finite.
+    pub diverged: u32,
+    /// Joint positions (rad).
+    pub q: Joints,
+    /// Joint velocities (rad/s).
+    pub qd: Joints,
+}
+
+/// Supervisor → observer: the measurement after the sensor boundary.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("cosim::Measurement")]
+pub struct Measurement {
+    /// Header.
+    pub h: Header,
+    /// Joint count.
+    pub dof: u32,
+    /// Bit `i` set: joint `i`'s sample is held from a dropout.
+    pub held: u32,
+    /// Measured positions (rad).
+    pub q: Joints,
+    /// Measured velocities (rad/s), for observers that pass them through.
+    pub qd: Joints,
+}
+
+/// Observer → controller: the state estimate.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("cosim::Estimate")]
+pub struct Estimate {
+    /// Header.
+    pub h: Header,
+    /// Joint count.
+    pub dof: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// Estimated positions (rad).
+    pub q: Joints,
+    /// Estimated velocities (rad/s).
+    pub qd: Joints,
+}
+
+/// Number of law-specific diagnostic values a command carries.
+pub const AUX: usize = 8;
+
+/// Controller → supervisor: the commanded torque and what it tracked.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("cosim::Command")]
+pub struct Command {
+    /// Header.
+    pub h: Header,
+    /// Joint count.
+    pub dof: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// Commanded torque (N·m).
+    pub tau: Joints,
+    /// Reference position (rad).
+    pub qref: Joints,
+    /// Reference velocity (rad/s).
+    pub qdref: Joints,
+    /// Sliding variable (or the law's main error signal) per joint.
+    pub s: Joints,
+    /// Law-specific diagnostics (adaptive estimates); names from the law.
+    pub aux: [f64; AUX],
+}
+
+/// Supervisor → plant: the torque to apply after the actuator boundary.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("cosim::Actuation")]
+pub struct Actuation {
+    /// Header.
+    pub h: Header,
+    /// Joint count.
+    pub dof: u32,
+    /// 1: the command was dropped on the link; the plant holds the last one.
+    pub dropped: u32,
+    /// Torque to apply (N·m).
+    pub tau: Joints,
+    /// Virtual instant from which the torque applies (ns).
+    pub apply_at: Time,
+}
+
+/// The first `N` entries of `j` as a vector.
+#[inline]
+pub fn to_vector<const N: usize>(j: &Joints) -> nalgebra::SVector<f64, N> {
+    nalgebra::SVector::<f64, N>::from_fn(|i, _| j[i])
+}
+
+/// A joint array holding `v`, zero-padded.
+#[inline]
+pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
+    let mut out = [0.0; MAX_DOF];
+    out[..N].copy_from_slice(v.as_slice());
+    out
+}

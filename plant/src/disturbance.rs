@@ -1,0 +1,166 @@
+//! External joint disturbances `D(t)`, entering the plant as
+//! `M q̈ + C q̇ + G + F + D = τ`: sinusoids, steps and seeded band-limited
+//! noise. Every term is a deterministic function of time, so the same
+//! disturbance is seen by every integrator stage and every engine.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::Vector;
+
+/// `D_i(t) = amplitude_i · sin(omega·t + phase)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineTerm {
+    /// Per-joint amplitude (N·m).
+    pub amplitude: Vec<f64>,
+    /// Angular frequency (rad/s).
+    pub omega: f64,
+    /// Phase (rad); π/2 gives a cosine.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// `D_i(t) = value_i` for `at ≤ t < until`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepTerm {
+    /// Per-joint value (N·m).
+    pub value: Vec<f64>,
+    /// Start time (s).
+    pub at: f64,
+    /// End time (s); never if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+}
+
+/// Band-limited noise: a random-phase multisine with `components` tones
+/// drawn uniformly in (0, band_hz], scaled to standard deviation `std_i`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseTerm {
+    /// Per-joint standard deviation (N·m).
+    pub std: Vec<f64>,
+    /// Upper band edge (Hz).
+    pub band_hz: f64,
+    /// Number of tones per joint (1..=16).
+    #[serde(default = "default_components")]
+    pub components: usize,
+}
+
+fn default_components() -> usize {
+    8
+}
+
+/// All disturbance terms of a scenario.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisturbanceSpec {
+    /// Sinusoids.
+    pub sine: Vec<SineTerm>,
+    /// Steps.
+    pub step: Vec<StepTerm>,
+    /// Noise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseTerm>,
+}
+
+const MAX_TERMS: usize = 4;
+const MAX_TONES: usize = 16;
+
+#[derive(Clone, Copy, Debug)]
+struct Sine<const N: usize> {
+    amp: Vector<N>,
+    omega: f64,
+    phase: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Step<const N: usize> {
+    value: Vector<N>,
+    at: f64,
+    until: f64,
+}
+
+/// The disturbance generator (fixed-size; evaluating it never allocates).
+#[derive(Clone, Debug)]
+pub struct Disturbance<const N: usize> {
+    sines: [Option<Sine<N>>; MAX_TERMS],
+    steps: [Option<Step<N>>; MAX_TERMS],
+    tone_amp: [[f64; MAX_TONES]; N],
+    tone_freq: [[f64; MAX_TONES]; N],
+    tone_phase: [[f64; MAX_TONES]; N],
+}
+
+/// Why a disturbance spec is unusable.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct DisturbanceError(pub String);
+
+impl<const N: usize> Disturbance<N> {
+    /// No disturbance.
+    pub fn none() -> Self {
+        Disturbance {
+            sines: [None; MAX_TERMS],
+            steps: [None; MAX_TERMS],
+            tone_amp: [[0.0; MAX_TONES]; N],
+            tone_freq: [[0.0; MAX_TONES]; N],
+            tone_phase: [[0.0; MAX_TONES]; N],
+        }
+    }
+
+    /// Builds from a spec; `seed` drives the noise tones.
+    pub fn new(spec: &DisturbanceSpec, seed: u64) -> Result<Self, DisturbanceError> {
+        let mut d = Self::none();
+        let pick = |v: &Vec<f64>| Vector::<N>::from_fn(|i, _| v.get(i).copied().unwrap_or(0.0));
+        if spec.sine.len() > MAX_TERMS || spec.step.len() > MAX_TERMS {
+            return Err(DisturbanceError(format!("at most {MAX_TERMS} sine and {MAX_TERMS} step terms")));
+        }
+        for (slot, s) in d.sines.iter_mut().zip(&spec.sine) {
+            *slot = Some(Sine { amp: pick(&s.amplitude), omega: s.omega, phase: s.phase });
+        }
+        for (slot, s) in d.steps.iter_mut().zip(&spec.step) {
+            *slot = Some(Step { value: pick(&s.value), at: s.at, until: s.until.unwrap_or(f64::INFINITY) });
+        }
+        if let Some(n) = &spec.noise {
+            if n.components == 0 || n.components > MAX_TONES {
+                return Err(DisturbanceError(format!("noise.components must be in 1..={MAX_TONES}")));
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6469_7374_7572_6221);
+            let a = (2.0 / n.components as f64).sqrt();
+            for j in 0..N {
+                let std = n.std.get(j).copied().unwrap_or(0.0);
+                for c in 0..n.components {
+                    d.tone_amp[j][c] = std * a;
+                    d.tone_freq[j][c] = 2.0 * std::f64::consts::PI * n.band_hz * (1.0 - rng.random::<f64>());
+                    d.tone_phase[j][c] = 2.0 * std::f64::consts::PI * rng.random::<f64>();
+                }
+            }
+        }
+        Ok(d)
+    }
+
+    /// `D(t)`.
+    #[inline]
+    pub fn at(&self, t: f64) -> Vector<N> {
+        let mut d = Vector::<N>::zeros();
+        for s in self.sines.iter().flatten() {
+            d += s.amp * (s.omega * t + s.phase).sin();
+        }
+        for s in self.steps.iter().flatten() {
+            if t >= s.at && t < s.until {
+                d += s.value;
+            }
+        }
+        for j in 0..N {
+            for c in 0..MAX_TONES {
+                let a = self.tone_amp[j][c];
+                if a != 0.0 {
+                    d[j] += a * (self.tone_freq[j][c] * t + self.tone_phase[j][c]).sin();
+                }
+            }
+        }
+        d
+    }
+}

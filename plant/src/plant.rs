@@ -1,0 +1,198 @@
+//! The simulated plant: true dynamics, friction, disturbance, integrator and
+//! the zero-order hold of the actuation (DESIGN.md time model).
+//!
+//! The plant integrates on a fixed substep grid `h`. An [`Actuation`] takes
+//! effect at the first grid instant at or after its `apply_at`; until then the
+//! previous torque is held. Actuations are applied in order; a dropped one is
+//! ignored (the last torque is held).
+
+use bus::{Actuation, Header, Sensors, Time, joints, secs, to_vector};
+
+use crate::disturbance::Disturbance;
+use crate::friction::Friction;
+use crate::integrator::Integrator;
+use crate::{Dynamics, Vector};
+
+/// Capacity of the queue of actuations not yet due.
+pub const QUEUE: usize = 64;
+
+/// A model change at a given instant (e.g. spec/002's payload step).
+pub struct ModelSwitch<const N: usize> {
+    /// Instant of the change (ns).
+    pub at: Time,
+    /// The model from then on.
+    pub model: Box<dyn Dynamics<N>>,
+}
+
+/// The plant of an `N`-joint robot.
+pub struct Plant<const N: usize> {
+    model: Box<dyn Dynamics<N>>,
+    switches: Vec<ModelSwitch<N>>,
+    next_switch: usize,
+    friction: Friction<N>,
+    disturbance: Disturbance<N>,
+    integrator: Integrator,
+    substep: Time,
+    t: Time,
+    q: Vector<N>,
+    qd: Vector<N>,
+    tau: Vector<N>,
+    queue: [(Time, Vector<N>); QUEUE],
+    head: usize,
+    len: usize,
+    run: u64,
+}
+
+impl<const N: usize> Plant<N> {
+    /// A plant at `t = 0` in state `(q0, qd0)` with zero torque.
+    pub fn new(
+        model: Box<dyn Dynamics<N>>,
+        friction: Friction<N>,
+        disturbance: Disturbance<N>,
+        integrator: Integrator,
+        substep: Time,
+        q0: Vector<N>,
+        qd0: Vector<N>,
+    ) -> Self {
+        assert!(substep > 0, "plant substep must be positive");
+        Plant {
+            model,
+            switches: Vec::new(),
+            next_switch: 0,
+            friction,
+            disturbance,
+            integrator,
+            substep,
+            t: 0,
+            q: q0,
+            qd: qd0,
+            tau: Vector::zeros(),
+            queue: [(0, Vector::zeros()); QUEUE],
+            head: 0,
+            len: 0,
+            run: 0,
+        }
+    }
+
+    /// Adds model changes (sorted by time here, once).
+    pub fn with_switches(mut self, mut switches: Vec<ModelSwitch<N>>) -> Self {
+        switches.sort_by_key(|s| s.at);
+        self.switches = switches;
+        self
+    }
+
+    /// Sets the run hash written into the sensor headers.
+    pub fn with_run(mut self, run: u64) -> Self {
+        self.run = run;
+        self
+    }
+
+    /// Current simulated time.
+    pub fn time(&self) -> Time {
+        self.t
+    }
+
+    /// Current state `(q, q̇)`.
+    pub fn state(&self) -> (Vector<N>, Vector<N>) {
+        (self.q, self.qd)
+    }
+
+    /// The torque being applied now.
+    pub fn applied(&self) -> Vector<N> {
+        self.tau
+    }
+
+    /// The true state as a sensor message for step `k`.
+    pub fn sense(&self, k: u64) -> Sensors {
+        let finite = self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite());
+        Sensors {
+            h: Header::new(self.run, k, self.t),
+            dof: N as u32,
+            diverged: (!finite) as u32,
+            q: joints(&self.q),
+            qd: joints(&self.qd),
+        }
+    }
+
+    /// Queues an actuation (a dropped one is ignored).
+    pub fn push(&mut self, act: &Actuation) {
+        if act.dropped != 0 {
+            return;
+        }
+        let tau = to_vector::<N>(&act.tau);
+        if act.apply_at <= self.t {
+            // Due now: it replaces everything queued before it.
+            self.len = 0;
+            self.tau = tau;
+            return;
+        }
+        if self.len == QUEUE {
+            // Full: the oldest pending torque takes effect now.
+            self.tau = self.queue[self.head].1;
+            self.head = (self.head + 1) % QUEUE;
+            self.len -= 1;
+        }
+        self.queue[(self.head + self.len) % QUEUE] = (act.apply_at, tau);
+        self.len += 1;
+    }
+
+    fn apply_due(&mut self) {
+        while self.len > 0 && self.queue[self.head].0 <= self.t {
+            self.tau = self.queue[self.head].1;
+            self.head = (self.head + 1) % QUEUE;
+            self.len -= 1;
+        }
+        while self.next_switch < self.switches.len() && self.switches[self.next_switch].at <= self.t {
+            std::mem::swap(&mut self.model, &mut self.switches[self.next_switch].model);
+            self.next_switch += 1;
+        }
+    }
+
+    /// Joint acceleration `M⁻¹(τ − Cq̇ − G − F − D)` at `(t, q, q̇)` under
+    /// torque `tau`; NaN when `M` is not positive definite.
+    pub fn acceleration(&self, t: f64, q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>) -> Vector<N> {
+        forward_dynamics(&*self.model, &self.friction, &self.disturbance, t, q, qd, tau)
+    }
+
+    /// Integrates to `until` on the substep grid, applying due actuations.
+    pub fn advance_to(&mut self, until: Time) {
+        while self.t < until {
+            self.apply_due();
+            let dt = self.substep.min(until - self.t);
+            let (model, friction, dist, tau) = (&*self.model, &self.friction, &self.disturbance, self.tau);
+            let (q, qd) = self.integrator.step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| {
+                forward_dynamics(model, friction, dist, t, q, v, &tau)
+            });
+            self.q = q;
+            self.qd = qd;
+            self.t += dt;
+        }
+        self.apply_due();
+    }
+
+    /// Queues `act`, integrates to `until` and senses step `k`.
+    pub fn advance(&mut self, act: &Actuation, until: Time, k: u64) -> Sensors {
+        self.push(act);
+        self.advance_to(until);
+        self.sense(k)
+    }
+}
+
+/// `q̈ = M⁻¹(τ − C q̇ − G − F(q̇) − D(t))` by Cholesky.
+#[inline]
+pub fn forward_dynamics<const N: usize>(
+    model: &dyn Dynamics<N>,
+    friction: &Friction<N>,
+    disturbance: &Disturbance<N>,
+    t: f64,
+    q: &Vector<N>,
+    qd: &Vector<N>,
+    tau: &Vector<N>,
+) -> Vector<N> {
+    let terms = model.terms(q, qd);
+    let rhs = tau - terms.cqd - terms.g - friction.torque(qd) - disturbance.at(t);
+    match terms.m.cholesky() {
+        Some(c) => c.solve(&rhs),
+        None => Vector::repeat(f64::NAN),
+    }
+}
