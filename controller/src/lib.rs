@@ -1,1 +1,29 @@
-//! controller
+//! Reference trajectories, approximators and control laws of the five
+//! papers: the "control PC" side of cosim. One module per law, named after
+//! the method; each module's doc cites its spec section and its deviations.
+
+pub mod baseline;
+pub mod gains;
+pub mod law;
+pub mod reference;
+pub mod spec;
+
+pub use law::{Controller, Law, Output};
+pub use spec::ControllerSpec;
+
+/// A scenario value out of its range, with the dotted field that holds it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {msg}")]
+pub struct ConfigError {
+    /// Dotted path of the field, e.g. `controller.omega2`.
+    pub field: String,
+    /// What is wrong.
+    pub msg: String,
+}
+
+impl ConfigError {
+    /// An error about `field`.
+    pub fn new(field: &str, msg: impl Into<String>) -> Self {
+        ConfigError { field: field.to_string(), msg: msg.into() }
+    }
+}

@@ -1,1 +1,139 @@
-//! observer
+//! Velocity observers: what the controller believes about the state.
+//!
+//! - [`levant`]: the second-order Levant robust exact differentiator of
+//!   spec/004 §4 (the paper's "higher-order sliding-mode observer").
+//! - [`Observer::FiniteDifference`]: backward difference with a first-order
+//!   low-pass filter.
+//! - [`Observer::PassThrough`]: the measured (true) velocity.
+
+pub mod levant;
+
+use bus::{Estimate, Header, Measurement, joints, to_vector};
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+pub use levant::{GainForm, Levant};
+
+/// `[observer]` of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObserverSpec {
+    /// Position and velocity as measured.
+    #[default]
+    PassThrough,
+    /// Backward difference of the position, low-pass filtered.
+    FiniteDifference {
+        /// Filter cut-off (Hz).
+        #[serde(default = "default_cutoff")]
+        cutoff_hz: f64,
+    },
+    /// Levant's second-order differentiator (spec/004 Eq. 37).
+    Levant {
+        /// Lipschitz constant ι of q̈ (spec/004: 4.2).
+        #[serde(default = "default_iota")]
+        iota: f64,
+        /// ι2 = 1.5 ι^(1/3) as printed, or 1.5 ι^(1/2) as in Levant (2003).
+        #[serde(default)]
+        gains: GainForm,
+        /// Euler substeps per control period (the observer's own rate).
+        #[serde(default = "one")]
+        substeps: u32,
+    },
+}
+
+fn default_cutoff() -> f64 {
+    50.0
+}
+fn default_iota() -> f64 {
+    4.2
+}
+fn one() -> u32 {
+    1
+}
+
+impl ObserverSpec {
+    /// The observer's `kind` name.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ObserverSpec::PassThrough => "pass_through",
+            ObserverSpec::FiniteDifference { .. } => "finite_difference",
+            ObserverSpec::Levant { .. } => "levant",
+        }
+    }
+
+    /// Checks ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        match self {
+            ObserverSpec::PassThrough => Ok(()),
+            ObserverSpec::FiniteDifference { cutoff_hz } => {
+                if cutoff_hz.is_finite() && *cutoff_hz > 0.0 {
+                    Ok(())
+                } else {
+                    Err(("observer.cutoff_hz".into(), format!("must be > 0, got {cutoff_hz}")))
+                }
+            }
+            ObserverSpec::Levant { iota, substeps, .. } => {
+                if !(iota.is_finite() && *iota > 0.0) {
+                    Err(("observer.iota".into(), format!("must be > 0, got {iota}")))
+                } else if *substeps == 0 || *substeps > 1000 {
+                    Err(("observer.substeps".into(), format!("must be in 1..=1000, got {substeps}")))
+                } else {
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+/// A running observer of `N` joints.
+#[derive(Clone, Debug)]
+pub enum Observer<const N: usize> {
+    /// Pass-through.
+    PassThrough,
+    /// Filtered finite difference.
+    FiniteDifference {
+        /// Filter coefficient `T/(T + τ_f)`.
+        alpha: f64,
+        /// Control period (s).
+        dt: f64,
+        /// Last position, if any.
+        last: Option<SVector<f64, N>>,
+        /// Filtered velocity.
+        v: SVector<f64, N>,
+    },
+    /// Levant differentiator.
+    Levant(Levant<N>),
+}
+
+impl<const N: usize> Observer<N> {
+    /// Builds the observer for control period `dt` (s).
+    pub fn new(spec: &ObserverSpec, dt: f64) -> Self {
+        match spec {
+            ObserverSpec::PassThrough => Observer::PassThrough,
+            ObserverSpec::FiniteDifference { cutoff_hz } => {
+                let tf = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+                Observer::FiniteDifference { alpha: dt / (dt + tf), dt, last: None, v: SVector::zeros() }
+            }
+            ObserverSpec::Levant { iota, gains, substeps } => Observer::Levant(Levant::new(*iota, *gains, dt, *substeps)),
+        }
+    }
+
+    /// One update with measurement `y`; `tau` is the last applied command
+    /// (available to model-based observers; these three do not use it).
+    pub fn update(&mut self, y: &Measurement, _tau: &[f64]) -> Estimate {
+        let q = to_vector::<N>(&y.q);
+        let qd = match self {
+            Observer::PassThrough => to_vector::<N>(&y.qd),
+            Observer::FiniteDifference { alpha, dt, last, v } => {
+                if let Some(prev) = last {
+                    let raw = (q - *prev) / *dt;
+                    *v += (raw - *v) * *alpha;
+                }
+                *last = Some(q);
+                *v
+            }
+            Observer::Levant(l) => l.update(&q),
+        };
+        Estimate { h: Header::new(y.h.run, y.h.step, y.h.t), dof: N as u32, _pad: 0, q: joints(&q), qd: joints(&qd) }
+    }
+}

@@ -28,20 +28,4 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 /// 3×3 matrix (rotations, inertia tensors).
 pub type Mat3 = nalgebra::Matrix3<f64>;
 
-/// `sign(x)` with `sign(0) = 0`, as every spec asks.
-#[inline]
-pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
-/// `sig^a(x) = |x|^a sign(x)`, with `sig^a(0) = 0`.
-#[inline]
-pub fn sig(x: f64, a: f64) -> f64 {
-    if x == 0.0 { 0.0 } else { x.abs().powf(a) * sign(x) }
-}
+pub use bus::math::{sig, sign};

@@ -1,1 +1,11 @@
-//! supervisor
+//! The supervisor: scenarios, the clock, the fault and timing boundary,
+//! recording, metrics and the `cosim` command line.
+
+pub mod boundary;
+pub mod engine;
+pub mod faults;
+pub mod record;
+pub mod run;
+pub mod scenario;
+pub mod units;
+pub mod validate;

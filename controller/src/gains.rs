@@ -1,0 +1,99 @@
+//! Per-joint gains written as a scalar (same for every joint) or a list.
+
+use serde::de::{self, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use plant::Vector;
+
+/// A gain per joint; a scalar applies to every joint.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PerJoint {
+    /// Same value on every joint.
+    All(f64),
+    /// One value per joint.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The gains as a vector of `N` joints (a list must have `N` entries;
+    /// [`PerJoint::check`] reports a mismatch beforehand).
+    pub fn vec<const N: usize>(&self) -> Vector<N> {
+        match self {
+            PerJoint::All(v) => Vector::<N>::repeat(*v),
+            PerJoint::Each(v) => Vector::<N>::from_fn(|i, _| v[i]),
+        }
+    }
+
+    /// Every value.
+    pub fn values(&self) -> &[f64] {
+        match self {
+            PerJoint::All(v) => std::slice::from_ref(v),
+            PerJoint::Each(v) => v,
+        }
+    }
+
+    /// Checks the length against `dof` and every value with `ok`.
+    pub fn check(&self, field: &str, dof: usize, ok: impl Fn(f64) -> bool, what: &str) -> Result<(), crate::ConfigError> {
+        if let PerJoint::Each(v) = self {
+            if v.len() != dof {
+                return Err(crate::ConfigError::new(field, format!("has {} values but the robot has {dof} joints", v.len())));
+            }
+        }
+        for &v in self.values() {
+            if !v.is_finite() || !ok(v) {
+                return Err(crate::ConfigError::new(field, format!("{v} is out of range: {what}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl From<f64> for PerJoint {
+    fn from(v: f64) -> Self {
+        PerJoint::All(v)
+    }
+}
+
+impl<const K: usize> From<[f64; K]> for PerJoint {
+    fn from(v: [f64; K]) -> Self {
+        PerJoint::Each(v.to_vec())
+    }
+}
+
+impl Serialize for PerJoint {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            PerJoint::All(v) => s.serialize_f64(*v),
+            PerJoint::Each(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerJoint {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PerJoint;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a list of numbers, one per joint")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerJoint, E> {
+                Ok(PerJoint::All(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut a: A) -> Result<PerJoint, A::Error> {
+                let mut out = Vec::new();
+                while let Some(x) = a.next_element::<f64>()? {
+                    out.push(x);
+                }
+                Ok(PerJoint::Each(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}

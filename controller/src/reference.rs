@@ -1,0 +1,278 @@
+//! Reference trajectories `(q_d, q̇_d, q̈_d)(t)`: sinusoids, the exponential
+//! reference of spec/004, spec/000's Cartesian path through elbow3's inverse
+//! kinematics, polynomials and set-points.
+
+use serde::{Deserialize, Serialize};
+
+use plant::models::elbow3::{Elbow3, Elbow3Params};
+use plant::{Vec3, Vector};
+
+use crate::gains::PerJoint;
+use crate::ConfigError;
+
+/// A reference sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefPoint<const N: usize> {
+    /// Position (rad).
+    pub q: Vector<N>,
+    /// Velocity (rad/s).
+    pub qd: Vector<N>,
+    /// Acceleration (rad/s²).
+    pub qdd: Vector<N>,
+}
+
+/// `[reference]` of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ReferenceSpec {
+    /// `q_d = offset + amplitude · sin(omega·t + phase)` per joint.
+    Sine {
+        /// Offset (rad).
+        #[serde(default = "zero")]
+        offset: PerJoint,
+        /// Amplitude (rad).
+        amplitude: PerJoint,
+        /// Angular frequency (rad/s).
+        omega: PerJoint,
+        /// Phase (rad).
+        #[serde(default = "zero")]
+        phase: PerJoint,
+    },
+    /// `q_d = offset + Σ_k coef_k · exp(−rate_k · t)` per joint (spec/004 §3.1:
+    /// offsets [1.25, 1.25, 1.0], rates [1, 4]).
+    Exponential {
+        /// Offset (rad).
+        offset: PerJoint,
+        /// Decay rates (1/s).
+        rates: Vec<f64>,
+        /// One coefficient list per rate, each per joint (rad).
+        coef: Vec<PerJoint>,
+    },
+    /// spec/000 Eq. 44: `X = x0 + vx t, Y = y0 + ay sin(ω t), Z = z0 + az cos(ω t)`
+    /// mapped through elbow3's elbow-up inverse kinematics.
+    CartesianHelix {
+        /// X at t = 0 (m).
+        #[serde(default = "x0")]
+        x0: f64,
+        /// X velocity (m/s).
+        #[serde(default = "vx")]
+        vx: f64,
+        /// Y centre (m).
+        #[serde(default = "y0")]
+        y0: f64,
+        /// Y amplitude (m).
+        #[serde(default = "a02")]
+        ay: f64,
+        /// Z centre (m).
+        #[serde(default = "z0")]
+        z0: f64,
+        /// Z amplitude (m).
+        #[serde(default = "a02")]
+        az: f64,
+        /// Angular frequency (rad/s).
+        #[serde(default = "w05")]
+        omega: f64,
+    },
+    /// `q_d = Σ_i c_i t^i` per joint, `coef[i]` per joint.
+    Polynomial {
+        /// Coefficients of t⁰, t¹, … (each per joint).
+        coef: Vec<PerJoint>,
+    },
+    /// A constant set-point.
+    Constant {
+        /// Position (rad).
+        q: PerJoint,
+    },
+}
+
+fn zero() -> PerJoint {
+    PerJoint::All(0.0)
+}
+fn x0() -> f64 {
+    0.85
+}
+fn vx() -> f64 {
+    -0.01
+}
+fn y0() -> f64 {
+    0.2
+}
+fn z0() -> f64 {
+    0.7
+}
+fn a02() -> f64 {
+    0.2
+}
+fn w05() -> f64 {
+    0.5
+}
+
+impl ReferenceSpec {
+    /// spec/004 §3.1's exponential reference.
+    pub fn spec004() -> Self {
+        ReferenceSpec::Exponential {
+            offset: [1.25, 1.25, 1.0].into(),
+            rates: vec![1.0, 4.0],
+            coef: vec![[-1.4, 1.0, -1.4].into(), [0.35, -0.25, 0.35].into()],
+        }
+    }
+
+    /// spec/000's Cartesian path.
+    pub fn spec000() -> Self {
+        ReferenceSpec::CartesianHelix { x0: x0(), vx: vx(), y0: y0(), ay: a02(), z0: z0(), az: a02(), omega: w05() }
+    }
+
+    /// Checks lengths against `dof` (and that a Cartesian path has 3 joints).
+    pub fn validate(&self, dof: usize) -> Result<(), ConfigError> {
+        let any = |_| true;
+        match self {
+            ReferenceSpec::Sine { offset, amplitude, omega, phase } => {
+                offset.check("reference.offset", dof, any, "")?;
+                amplitude.check("reference.amplitude", dof, any, "")?;
+                omega.check("reference.omega", dof, any, "")?;
+                phase.check("reference.phase", dof, any, "")?;
+            }
+            ReferenceSpec::Exponential { offset, rates, coef } => {
+                offset.check("reference.offset", dof, any, "")?;
+                if rates.len() != coef.len() || rates.len() > 4 {
+                    return Err(ConfigError::new("reference.coef", "needs one coefficient list per rate (at most 4)"));
+                }
+                for c in coef {
+                    c.check("reference.coef", dof, any, "")?;
+                }
+            }
+            ReferenceSpec::CartesianHelix { .. } => {
+                if dof != 3 {
+                    return Err(ConfigError::new("reference.kind", "cartesian_helix needs the 3-joint elbow3 robot"));
+                }
+            }
+            ReferenceSpec::Polynomial { coef } => {
+                if coef.is_empty() || coef.len() > 8 {
+                    return Err(ConfigError::new("reference.coef", "needs 1 to 8 coefficient lists"));
+                }
+                for c in coef {
+                    c.check("reference.coef", dof, any, "")?;
+                }
+            }
+            ReferenceSpec::Constant { q } => q.check("reference.q", dof, any, "")?,
+        }
+        Ok(())
+    }
+}
+
+/// A reference evaluator with fixed-size storage.
+#[derive(Clone, Debug)]
+pub enum Reference<const N: usize> {
+    /// Sinusoid.
+    Sine { offset: Vector<N>, amplitude: Vector<N>, omega: Vector<N>, phase: Vector<N> },
+    /// Sum of exponentials.
+    Exponential { offset: Vector<N>, rates: [f64; 4], coef: [Vector<N>; 4], n: usize },
+    /// Cartesian path with inverse kinematics.
+    Cartesian { arm: Elbow3, x0: f64, vx: f64, y0: f64, ay: f64, z0: f64, az: f64, omega: f64 },
+    /// Polynomial.
+    Polynomial { coef: [Vector<N>; 8], n: usize },
+    /// Set-point.
+    Constant { q: Vector<N> },
+}
+
+impl<const N: usize> Reference<N> {
+    /// Builds the evaluator; `arm` gives elbow3's kinematics for the
+    /// Cartesian path (the robot's own parameters).
+    pub fn new(spec: &ReferenceSpec, arm: Option<&Elbow3Params>) -> Self {
+        match spec {
+            ReferenceSpec::Sine { offset, amplitude, omega, phase } => Reference::Sine {
+                offset: offset.vec(),
+                amplitude: amplitude.vec(),
+                omega: omega.vec(),
+                phase: phase.vec(),
+            },
+            ReferenceSpec::Exponential { offset, rates, coef } => {
+                let mut r = [0.0; 4];
+                let mut c = [Vector::<N>::zeros(); 4];
+                for (i, (rate, co)) in rates.iter().zip(coef).enumerate() {
+                    r[i] = *rate;
+                    c[i] = co.vec();
+                }
+                Reference::Exponential { offset: offset.vec(), rates: r, coef: c, n: rates.len() }
+            }
+            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega } => Reference::Cartesian {
+                arm: Elbow3 { p: arm.cloned().unwrap_or_default() },
+                x0: *x0,
+                vx: *vx,
+                y0: *y0,
+                ay: *ay,
+                z0: *z0,
+                az: *az,
+                omega: *omega,
+            },
+            ReferenceSpec::Polynomial { coef } => {
+                let mut c = [Vector::<N>::zeros(); 8];
+                for (i, co) in coef.iter().enumerate() {
+                    c[i] = co.vec();
+                }
+                Reference::Polynomial { coef: c, n: coef.len() }
+            }
+            ReferenceSpec::Constant { q } => Reference::Constant { q: q.vec() },
+        }
+    }
+
+    /// The reference at time `t` (s).
+    pub fn at(&self, t: f64) -> RefPoint<N> {
+        match self {
+            Reference::Sine { offset, amplitude, omega, phase } => {
+                let th = omega * t + phase;
+                let s = th.map(f64::sin);
+                let c = th.map(f64::cos);
+                RefPoint {
+                    q: offset + amplitude.component_mul(&s),
+                    qd: amplitude.component_mul(omega).component_mul(&c),
+                    qdd: -amplitude.component_mul(omega).component_mul(omega).component_mul(&s),
+                }
+            }
+            Reference::Exponential { offset, rates, coef, n } => {
+                let mut p = RefPoint { q: *offset, qd: Vector::zeros(), qdd: Vector::zeros() };
+                for k in 0..*n {
+                    let e = (-rates[k] * t).exp();
+                    p.q += coef[k] * e;
+                    p.qd -= coef[k] * (rates[k] * e);
+                    p.qdd += coef[k] * (rates[k] * rates[k] * e);
+                }
+                p
+            }
+            Reference::Cartesian { arm, x0, vx, y0, ay, z0, az, omega } => {
+                let (s, c) = (omega * t).sin_cos();
+                let x = Vec3::new(x0 + vx * t, y0 + ay * s, z0 + az * c);
+                let xd = Vec3::new(*vx, ay * omega * c, -az * omega * s);
+                let xdd = Vec3::new(0.0, -ay * omega * omega * s, -az * omega * omega * c);
+                match arm.joint_path(&x, &xd, &xdd) {
+                    Some((q, qd, qdd)) => RefPoint {
+                        q: Vector::<N>::from_fn(|i, _| q[i]),
+                        qd: Vector::<N>::from_fn(|i, _| qd[i]),
+                        qdd: Vector::<N>::from_fn(|i, _| qdd[i]),
+                    },
+                    None => RefPoint {
+                        q: Vector::repeat(f64::NAN),
+                        qd: Vector::repeat(f64::NAN),
+                        qdd: Vector::repeat(f64::NAN),
+                    },
+                }
+            }
+            Reference::Polynomial { coef, n } => {
+                let mut p = RefPoint { q: Vector::zeros(), qd: Vector::zeros(), qdd: Vector::zeros() };
+                let mut tp = 1.0; // t^i
+                for i in 0..*n {
+                    p.q += coef[i] * tp;
+                    if i >= 1 {
+                        p.qd += coef[i] * (i as f64 * t.powi(i as i32 - 1));
+                    }
+                    if i >= 2 {
+                        p.qdd += coef[i] * ((i * (i - 1)) as f64 * t.powi(i as i32 - 2));
+                    }
+                    tp *= t;
+                }
+                p
+            }
+            Reference::Constant { q } => RefPoint { q: *q, qd: Vector::zeros(), qdd: Vector::zeros() },
+        }
+    }
+}

@@ -1,0 +1,139 @@
+//! The supervisor's two boundaries: Sensors → Measurement (sensor faults)
+//! and Command → Actuation (actuator faults, latency, drops). Every random
+//! draw comes from the boundary's own seeded generator, in step order, so
+//! both engines draw the same sequence.
+
+use bus::{Actuation, Command, Header, Measurement, Sensors, Time, secs};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::faults::{FaultSpec, Target};
+
+/// Bits of the trace's `fault` column: bit `i` is fault `i` active.
+pub type FaultFlags = u64;
+
+/// The boundary state of one run.
+pub struct Boundary {
+    faults: Vec<FaultSpec>,
+    latency: Time,
+    rng: ChaCha8Rng,
+    held: Option<Measurement>,
+    last_apply: Time,
+    dof: usize,
+    run: u64,
+}
+
+impl Boundary {
+    /// A boundary with scheduled `faults` and a base input–output `latency`.
+    pub fn new(faults: Vec<FaultSpec>, latency: Time, seed: u64, dof: usize, run: u64) -> Self {
+        Boundary {
+            faults,
+            latency,
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x626f_756e_6461_7279),
+            held: None,
+            last_apply: Time::MIN,
+            dof,
+            run,
+        }
+    }
+
+    /// Adds a fault (a live one) from now on.
+    pub fn add(&mut self, f: FaultSpec) -> usize {
+        self.faults.push(f);
+        self.faults.len() - 1
+    }
+
+    /// Ends every fault that matches `target` and `joint` (all with `None`) at `t`.
+    pub fn clear(&mut self, target: Option<Target>, joint: Option<usize>, t: f64) -> usize {
+        let mut n = 0;
+        for f in &mut self.faults {
+            if target.is_none_or(|x| x == f.target) && joint.is_none_or(|j| f.joint == Some(j)) && f.end.is_none_or(|e| e > t) {
+                f.end = Some(t.max(f.start));
+                n += 1;
+            }
+        }
+        n
+    }
+
+    /// The faults so far.
+    pub fn faults(&self) -> &[FaultSpec] {
+        &self.faults
+    }
+
+    /// Which faults are active at `t`.
+    pub fn flags(&self, t: f64) -> FaultFlags {
+        let mut bits = 0;
+        for (i, f) in self.faults.iter().enumerate().take(64) {
+            if f.active(t) {
+                bits |= 1 << i;
+            }
+        }
+        bits
+    }
+
+    /// The sensor boundary.
+    pub fn sensor(&mut self, s: &Sensors) -> Measurement {
+        let t = secs(s.h.t);
+        let mut m = Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd };
+        for f in self.faults.iter().filter(|f| f.target == Target::Sensor) {
+            let b = f.profile(t);
+            for j in (0..self.dof).filter(|&j| f.on_joint(j)) {
+                // Draw even when inactive, so the sequence does not depend on timing.
+                let noise: f64 = StandardNormal.sample(&mut self.rng);
+                let drop: f64 = self.rng.random();
+                if b == 0.0 {
+                    continue;
+                }
+                m.q[j] += b * (f.bias.unwrap_or(0.0) + f.noise_std.unwrap_or(0.0) * noise);
+                if let Some(r) = f.quantization {
+                    m.q[j] = (m.q[j] / r).round() * r;
+                }
+                if f.dropout.is_some_and(|p| drop < p) {
+                    if let Some(h) = &self.held {
+                        m.q[j] = h.q[j];
+                        m.qd[j] = h.qd[j];
+                        m.held |= 1 << j;
+                    }
+                }
+            }
+        }
+        self.held = Some(m);
+        m
+    }
+
+    /// The actuator boundary: faults, then latency and drops on the link.
+    pub fn actuator(&mut self, c: &Command) -> Actuation {
+        let t = secs(c.h.t);
+        let mut tau = c.tau;
+        let mut latency = self.latency;
+        let mut dropped = 0;
+        for f in &self.faults {
+            match f.target {
+                Target::Actuator => {
+                    for (j, v) in tau.iter_mut().enumerate().take(self.dof) {
+                        if f.on_joint(j) {
+                            *v = f.actuate(t, *v);
+                        }
+                    }
+                }
+                Target::Link => {
+                    let draw: f64 = self.rng.random();
+                    if f.active(t) {
+                        latency += f.latency.map_or(0, |l| l.ns());
+                        if f.drop.is_some_and(|p| draw < p) {
+                            dropped = 1;
+                        }
+                    }
+                }
+                Target::Sensor => {}
+            }
+        }
+        // In order: a command never overtakes the one before it.
+        let apply_at = (c.h.t + latency).max(self.last_apply);
+        if dropped == 0 {
+            self.last_apply = apply_at;
+        }
+        Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at }
+    }
+}

@@ -1,0 +1,185 @@
+//! Building the graph's parts from a scenario, the supervisor's per-step
+//! core shared by both engines, and the in-process engine.
+
+use std::io::Write;
+
+use bus::{Actuation, Command, Estimate, Measurement, Sensors, Time};
+use controller::reference::Reference;
+use controller::spec::Context;
+use controller::Controller;
+use observer::Observer;
+use plant::disturbance::Disturbance;
+use plant::friction::Friction;
+use plant::integrator::{Integrator, Tolerance};
+use plant::Plant;
+
+use crate::boundary::Boundary;
+use crate::record::{Metrics, Trace};
+use crate::scenario::Scenario;
+use crate::validate::{initial_state, vector};
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Ran to the end.
+    Ok,
+    /// Stopped early by a failure (node lost, protocol error, signal).
+    Aborted,
+    /// The plant state stopped being finite.
+    Diverged,
+}
+
+/// The end of a run.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Status.
+    pub status: Status,
+    /// Why, when not ok.
+    pub reason: Option<String>,
+    /// Control steps recorded.
+    pub steps: u64,
+}
+
+/// Number of control steps after step 0: `round(duration / period)`.
+pub fn step_count(s: &Scenario) -> u64 {
+    (s.run.duration.ns() as f64 / s.timing.period.ns() as f64).round() as u64
+}
+
+/// The plant of a scenario.
+pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> anyhow::Result<Plant<N>> {
+    let (q0, qd0) = initial_state(s, N).map_err(|(f, m)| anyhow::anyhow!("{f}: {m}"))?;
+    let (model, switches) = s.uncertainty.true_model::<N>(&s.robot)?;
+    let integ = Integrator::new(s.timing.integrator, Tolerance::default());
+    let dist = Disturbance::<N>::new(&s.disturbance, s.run.seed)?;
+    Ok(Plant::new(model, Friction::new(&s.friction), dist, integ, s.timing.substep().ns(), vector(&q0), vector(&qd0))
+        .with_switches(switches)
+        .with_run(run))
+}
+
+/// The observer of a scenario.
+pub fn build_observer<const N: usize>(s: &Scenario) -> Observer<N> {
+    Observer::new(&s.observer, s.timing.period.0)
+}
+
+/// The controller (law + reference) of a scenario.
+pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> anyhow::Result<Controller<N>> {
+    let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
+    let law = s.controller.build(Context { nominal, dt: s.timing.period.0 });
+    Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
+}
+
+/// The supervisor's work in one step, identical in both engines: the two
+/// boundaries, recording, metrics and the divergence check.
+pub struct Core<W: Write> {
+    /// The boundaries.
+    pub boundary: Boundary,
+    trace: Trace<W>,
+    /// The metrics.
+    pub metrics: Metrics,
+    steps: u64,
+}
+
+impl<W: Write> Core<W> {
+    /// A core writing its trace to `out`.
+    pub fn new(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W) -> std::io::Result<Self> {
+        let end = s.metrics.window_end.unwrap_or(s.run.duration.0);
+        Ok(Core {
+            boundary: Boundary::new(s.fault.clone(), s.timing.latency.ns(), s.run.seed, dof, run),
+            trace: Trace::new(out, dof, aux, s.recording.every)?,
+            metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
+            steps: 0,
+        })
+    }
+
+    /// Sensor boundary; `Err` when the plant diverged.
+    pub fn on_sensors(&mut self, s: &Sensors) -> Result<Measurement, String> {
+        if s.diverged != 0 {
+            return Err(format!("plant state not finite at step {} (t = {} s)", s.h.step, bus::secs(s.h.t)));
+        }
+        Ok(self.boundary.sensor(s))
+    }
+
+    /// Actuator boundary and recording of the step.
+    pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> std::io::Result<Actuation> {
+        let a = self.boundary.actuator(c);
+        let flags = self.boundary.flags(bus::secs(s.h.t));
+        self.trace.row(s, e, c, &a, flags)?;
+        self.metrics.add(s, c);
+        self.steps += 1;
+        Ok(a)
+    }
+
+    /// Steps recorded.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Flushes the trace.
+    pub fn finish(self) -> std::io::Result<(W, Metrics, Boundary)> {
+        Ok((self.trace.finish()?, self.metrics, self.boundary))
+    }
+}
+
+/// The in-process engine: plant → sensor boundary → observer → controller
+/// → actuator boundary → plant, each step, with the same messages as the
+/// distributed engine.
+pub struct InProcess<const N: usize> {
+    /// Plant.
+    pub plant: Plant<N>,
+    /// Observer.
+    pub observer: Observer<N>,
+    /// Controller.
+    pub controller: Controller<N>,
+    period: Time,
+}
+
+impl<const N: usize> InProcess<N> {
+    /// Builds every part of `s`.
+    pub fn new(s: &Scenario, run: u64) -> anyhow::Result<Self> {
+        Ok(InProcess {
+            plant: build_plant(s, run)?,
+            observer: build_observer(s),
+            controller: build_controller(s, run)?,
+            period: s.timing.period.ns(),
+        })
+    }
+
+    /// Runs steps `0..=steps` through `core`.
+    pub fn run<W: Write>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
+        let mut last_tau = [0.0; bus::MAX_DOF];
+        for k in 0..=steps {
+            let s = self.plant.sense(k);
+            let m = match core.on_sensors(&s) {
+                Ok(m) => m,
+                Err(why) => return Ok(Outcome { status: Status::Diverged, reason: Some(why), steps: core.steps() }),
+            };
+            let e = self.observer.update(&m, &last_tau[..N]);
+            let c = self.controller.update(&e);
+            let a = core.on_command(&s, &e, &c)?;
+            last_tau = a.tau;
+            if k < steps {
+                self.plant.push(&a);
+                self.plant.advance_to((k as Time + 1) * self.period);
+            }
+        }
+        Ok(Outcome { status: Status::Ok, reason: None, steps: core.steps() })
+    }
+}
+
+/// Calls `$body` with `const $n: usize` bound to the scenario's joint count.
+#[macro_export]
+macro_rules! with_dof {
+    ($dof:expr, $n:ident => $body:expr) => {
+        match $dof {
+            1 => { const $n: usize = 1; $body }
+            2 => { const $n: usize = 2; $body }
+            3 => { const $n: usize = 3; $body }
+            4 => { const $n: usize = 4; $body }
+            5 => { const $n: usize = 5; $body }
+            6 => { const $n: usize = 6; $body }
+            7 => { const $n: usize = 7; $body }
+            d => panic!("unsupported joint count {d}"),
+        }
+    };
+}

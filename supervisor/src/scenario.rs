@@ -1,0 +1,276 @@
+//! Scenario files: the TOML schema (unknown keys rejected), `--set`
+//! overrides, validation with errors that name the field and its line, and
+//! the fully resolved scenario written to `config.toml`.
+
+use serde::{Deserialize, Serialize};
+
+use controller::reference::ReferenceSpec;
+use controller::ControllerSpec;
+use observer::ObserverSpec;
+use plant::config::{RobotSpec, UncertaintySpec};
+use plant::disturbance::DisturbanceSpec;
+use plant::friction::FrictionSpec;
+use plant::integrator::Method;
+
+use crate::faults::FaultSpec;
+use crate::units::Secs;
+
+/// A complete scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name, duration, seed.
+    pub run: RunSpec,
+    /// Control period, plant substep, integrator, timing effects.
+    pub timing: TimingSpec,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// Initial state.
+    #[serde(default)]
+    pub initial: InitialSpec,
+    /// How the true plant differs from the nominal model.
+    #[serde(default)]
+    pub uncertainty: UncertaintySpec,
+    /// Joint friction of the true plant.
+    #[serde(default)]
+    pub friction: FrictionSpec,
+    /// External disturbance on the true plant.
+    #[serde(default)]
+    pub disturbance: DisturbanceSpec,
+    /// Reference trajectory.
+    pub reference: ReferenceSpec,
+    /// Velocity observer.
+    #[serde(default)]
+    pub observer: ObserverSpec,
+    /// Control law.
+    pub controller: ControllerSpec,
+    /// Scheduled faults.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fault: Vec<FaultSpec>,
+    /// What is recorded.
+    #[serde(default)]
+    pub recording: RecordingSpec,
+    /// Metric settings.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+}
+
+/// `[run]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Scenario name (the run id is derived from it).
+    pub name: String,
+    /// Simulated duration.
+    pub duration: Secs,
+    /// Seed of every random draw.
+    #[serde(default = "one")]
+    pub seed: u64,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// `[timing]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimingSpec {
+    /// Control period T.
+    pub period: Secs,
+    /// Plant substep h (must divide T); defaults to T.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub substep: Option<Secs>,
+    /// Plant integrator.
+    #[serde(default)]
+    pub integrator: Method,
+    /// Input–output latency added at the actuator boundary.
+    #[serde(default)]
+    pub latency: Secs,
+    /// Sampling jitter: uniform in [0, jitter) (seeded).
+    #[serde(default)]
+    pub jitter: Secs,
+}
+
+impl TimingSpec {
+    /// The plant substep.
+    pub fn substep(&self) -> Secs {
+        self.substep.unwrap_or(self.period)
+    }
+}
+
+/// `[initial]`: the initial state, absolute or relative to the reference.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// q(0) (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q: Option<Vec<f64>>,
+    /// q(0) = q_d(0) + q_offset (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_offset: Option<Vec<f64>>,
+    /// q̇(0) (rad/s); zero if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<Vec<f64>>,
+}
+
+/// `[recording]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecordingSpec {
+    /// Write every n-th control step to trace.csv (metrics use every step).
+    pub every: u32,
+}
+
+impl Default for RecordingSpec {
+    fn default() -> Self {
+        RecordingSpec { every: 1 }
+    }
+}
+
+/// `[metrics]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MetricsSpec {
+    /// Window start (s) for RMSE, max error, torque and chattering metrics.
+    pub window_start: f64,
+    /// Window end (s); the run's end if absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window_end: Option<f64>,
+    /// Settling band on |e| (rad).
+    pub settling_band: f64,
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        MetricsSpec { window_start: 0.0, window_end: None, settling_band: 0.01 }
+    }
+}
+
+/// A scenario error: the field, its line in the file when known, the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    /// Source name (file path or `<embedded default>`).
+    pub source: String,
+    /// 1-based line, when known.
+    pub line: Option<usize>,
+    /// Dotted field path, when known.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub msg: String,
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}", self.source)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(k) = &self.field {
+            write!(f, "{k}: ")?;
+        }
+        write!(f, "{}", self.msg)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// The scenario `cosim run` runs with no file: spec/000 FNN-PPCM on elbow3.
+pub const DEFAULT_SCENARIO: &str = include_str!("../../configs/000-fnn-ppcm/fnn-ppcm.toml");
+
+/// A parsed, overridden and validated scenario with its source text.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Joint count.
+    pub dof: usize,
+}
+
+/// Parses `text` (named `source` in errors), applies `--set KEY=VALUE`
+/// overrides, and validates.
+pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
+    let err = |line, field: Option<String>, msg: String| ScenarioError { source: source.to_string(), line, field, msg };
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+        let line = e.span().map(|s| line_at(text, s.start));
+        err(line, None, first_line(e.message()))
+    })?;
+    for set in sets {
+        let (key, value) = set.split_once('=').ok_or_else(|| {
+            err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5"))
+        })?;
+        apply_set(&mut doc, key.trim(), value.trim()).map_err(|m| err(None, Some(key.trim().to_string()), format!("--set: {m}")))?;
+    }
+    let merged = doc.to_string();
+    let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
+        let line = e.span().map(|s| line_at(&merged, s.start));
+        err(line, None, first_line(e.message()))
+    })?;
+    let dof = crate::validate::validate(&scenario)
+        .map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;
+    Ok(Loaded { scenario, dof })
+}
+
+fn first_line(s: &str) -> String {
+    s.lines().next().unwrap_or(s).trim().to_string()
+}
+
+fn line_at(text: &str, byte: usize) -> usize {
+    text[..byte.min(text.len())].bytes().filter(|b| *b == b'\n').count() + 1
+}
+
+/// Sets `key` (dotted) to `value` (a TOML value; a bare word is a string).
+fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("bad key {key:?}"));
+    }
+    let v: toml_edit::Value = match value.parse::<toml_edit::Value>() {
+        Ok(v) => v,
+        Err(_) => toml_edit::Value::from(value),
+    };
+    let mut item = doc.as_item_mut();
+    for p in &parts[..parts.len() - 1] {
+        if item.get(p).is_none() {
+            item[p] = toml_edit::table();
+        }
+        item = &mut item[p];
+        if !item.is_table_like() {
+            return Err(format!("{p} is not a table"));
+        }
+    }
+    item[parts[parts.len() - 1]] = toml_edit::value(v);
+    Ok(())
+}
+
+/// The line of the deepest existing key along a dotted path (an index into
+/// an array of tables, as in `fault.2.joint`, is 1-based).
+pub fn find_line(text: &str, path: &str) -> Option<usize> {
+    use toml_edit::{Item, Value};
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut table: &dyn toml_edit::TableLike = doc.as_table();
+    let mut best = None;
+    let mut parts = path.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let Some((key, item)) = table.get_key_value(part) else { break };
+        if let Some(s) = key.span() {
+            best = Some(line_at(text, s.start));
+        }
+        match item {
+            Item::Table(t) => table = t,
+            Item::Value(Value::InlineTable(t)) => table = t,
+            Item::ArrayOfTables(a) => {
+                let Some(idx) = parts.peek().and_then(|p| p.parse::<usize>().ok()) else { break };
+                parts.next();
+                let Some(t) = a.get(idx.checked_sub(1)?) else { break };
+                if let Some(s) = t.span() {
+                    best = Some(line_at(text, s.start));
+                }
+                table = t;
+            }
+            _ => break,
+        }
+    }
+    best
+}

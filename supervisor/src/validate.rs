@@ -1,0 +1,171 @@
+//! Every semantic check of a scenario, each naming its field.
+
+use controller::reference::Reference;
+use plant::Vector;
+
+use crate::faults::contradiction;
+use crate::scenario::Scenario;
+
+type Check = Result<(), (String, String)>;
+
+fn bad(field: &str, msg: impl Into<String>) -> Check {
+    Err((field.to_string(), msg.into()))
+}
+
+fn len(field: &str, v: &[f64], dof: usize) -> Check {
+    if !v.is_empty() && v.len() != dof {
+        return bad(field, format!("has {} values but the robot has {dof} joints", v.len()));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return bad(field, format!("{x} is not a finite number"));
+    }
+    Ok(())
+}
+
+/// Validates the scenario; returns the joint count.
+pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
+    if s.run.name.trim().is_empty() {
+        bad("run.name", "must not be empty")?;
+    }
+    let d = s.run.duration.0;
+    if !(d.is_finite() && d > 0.0) {
+        bad("run.duration", format!("must be > 0 s, got {d}"))?;
+    }
+    let t = &s.timing;
+    let period = t.period.0;
+    if !(period.is_finite() && period > 0.0) {
+        bad("timing.period", format!("must be > 0 s, got {period}"))?;
+    }
+    if t.period.ns() < 1_000 {
+        bad("timing.period", "must be at least 1 µs")?;
+    }
+    let h = t.substep();
+    if !(h.0.is_finite() && h.0 > 0.0) {
+        bad("timing.substep", format!("must be > 0 s, got {}", h.0))?;
+    }
+    if h.ns() > t.period.ns() {
+        bad("timing.substep", format!("{} s is longer than the control period {} s", h.0, period))?;
+    }
+    if h.ns() == 0 || t.period.ns() % h.ns() != 0 {
+        bad("timing.substep", format!("{} s does not divide the control period {} s", h.0, period))?;
+    }
+    if !(t.latency.0.is_finite() && t.latency.0 >= 0.0) {
+        bad("timing.latency", "must be ≥ 0")?;
+    }
+    if !(t.jitter.0.is_finite() && t.jitter.0 >= 0.0) {
+        bad("timing.jitter", "must be ≥ 0")?;
+    }
+    if t.jitter.0 > 0.0 {
+        bad("timing.jitter", "sampling jitter is not implemented yet (only latency)")?;
+    }
+    if d / period > 1e9 {
+        bad("run.duration", "more than 10⁹ control steps")?;
+    }
+    s.robot.validate().map_err(|e| robot_err(e))?;
+    let dof = s.robot.dof().map_err(robot_err)?;
+    s.uncertainty.validate(&s.robot).map_err(robot_err)?;
+    len("friction.viscous", &s.friction.viscous, dof)?;
+    len("friction.coulomb", &s.friction.coulomb, dof)?;
+    if !(s.friction.tanh_width.is_finite() && s.friction.tanh_width >= 0.0) {
+        bad("friction.tanh_width", "must be ≥ 0")?;
+    }
+    for (i, x) in s.disturbance.sine.iter().enumerate() {
+        len(&format!("disturbance.sine.{}.amplitude", i + 1), &x.amplitude, dof)?;
+    }
+    for (i, x) in s.disturbance.step.iter().enumerate() {
+        len(&format!("disturbance.step.{}.value", i + 1), &x.value, dof)?;
+    }
+    if let Some(n) = &s.disturbance.noise {
+        len("disturbance.noise.std", &n.std, dof)?;
+    }
+    plant::disturbance::Disturbance::<7>::new(&s.disturbance, 0).map_err(|e| ("disturbance".to_string(), e.0))?;
+    s.reference.validate(dof).map_err(|e| (e.field, e.msg))?;
+    let q0 = initial_state(s, dof)?;
+    s.observer.validate()?;
+    let e0 = q0.0.iter().zip(reference_q0(s, dof)).map(|(a, b)| a - b).collect::<Vec<_>>();
+    s.controller.validate(dof, &e0).map_err(|e| (e.field, e.msg))?;
+    for (i, f) in s.fault.iter().enumerate() {
+        f.validate(dof).map_err(|(k, m)| (format!("fault.{}.{k}", i + 1), m))?;
+    }
+    for (i, a) in s.fault.iter().enumerate() {
+        for (j, b) in s.fault.iter().enumerate().skip(i + 1) {
+            if contradiction(a, b) {
+                bad(&format!("fault.{}", j + 1), format!("contradicts fault {} (both fix the torque of the same joint at overlapping times)", i + 1))?;
+            }
+        }
+    }
+    if s.recording.every == 0 {
+        bad("recording.every", "must be ≥ 1")?;
+    }
+    let m = &s.metrics;
+    let end = m.window_end.unwrap_or(d);
+    if !(m.window_start.is_finite() && m.window_start >= 0.0 && end > m.window_start) {
+        bad("metrics.window_start", format!("the window [{}, {end}] is empty", m.window_start))?;
+    }
+    if !(m.settling_band.is_finite() && m.settling_band > 0.0) {
+        bad("metrics.settling_band", "must be > 0")?;
+    }
+    Ok(dof)
+}
+
+fn robot_err(e: plant::config::RobotError) -> (String, String) {
+    match e {
+        plant::config::RobotError::Field { field, msg } => (field, msg),
+        other => ("robot.chain".into(), other.to_string()),
+    }
+}
+
+fn reference_q0(s: &Scenario, dof: usize) -> Vec<f64> {
+    let arm = s.robot.elbow3.as_ref();
+    macro_rules! at0 {
+        ($n:literal) => {{
+            let r = Reference::<$n>::new(&s.reference, arm);
+            r.at(0.0).q.iter().copied().collect()
+        }};
+    }
+    match dof {
+        1 => at0!(1),
+        2 => at0!(2),
+        3 => at0!(3),
+        4 => at0!(4),
+        5 => at0!(5),
+        6 => at0!(6),
+        _ => at0!(7),
+    }
+}
+
+/// The initial state `(q0, q̇0)` of the scenario.
+pub fn initial_state(s: &Scenario, dof: usize) -> Result<(Vec<f64>, Vec<f64>), (String, String)> {
+    let i = &s.initial;
+    if i.q.is_some() && i.q_offset.is_some() {
+        bad("initial.q_offset", "give initial.q or initial.q_offset, not both")?;
+    }
+    let r0 = reference_q0(s, dof);
+    if r0.iter().any(|v| !v.is_finite()) {
+        bad("reference", "the reference is not defined at t = 0 (out of the robot's reach?)")?;
+    }
+    let q = match (&i.q, &i.q_offset) {
+        (Some(q), _) => {
+            len("initial.q", q, dof)?;
+            if q.is_empty() { r0.clone() } else { q.clone() }
+        }
+        (None, Some(o)) => {
+            len("initial.q_offset", o, dof)?;
+            r0.iter().zip(o.iter().chain(std::iter::repeat(&0.0))).map(|(a, b)| a + b).collect()
+        }
+        (None, None) => r0.clone(),
+    };
+    let qd = match &i.qd {
+        Some(v) => {
+            len("initial.qd", v, dof)?;
+            if v.is_empty() { vec![0.0; dof] } else { v.clone() }
+        }
+        None => vec![0.0; dof],
+    };
+    Ok((q, qd))
+}
+
+/// `v` as a vector of `N` joints.
+pub fn vector<const N: usize>(v: &[f64]) -> Vector<N> {
+    Vector::<N>::from_fn(|i, _| v[i])
+}
