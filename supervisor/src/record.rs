@@ -30,39 +30,64 @@ impl<W: Write> Trace<W> {
         Ok(Trace { out, dof, aux: aux.len(), every: every.max(1) as u64 })
     }
 
-    /// Writes the row of one step (every `every`-th step).
+    /// Writes the row of one step (every `every`-th step). The row is
+    /// formatted into a stack buffer and written once.
     pub fn row(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags) -> std::io::Result<()> {
         if s.h.step % self.every != 0 {
             return Ok(());
         }
         let n = self.dof;
-        let w = &mut self.out;
-        write!(w, "{:e}", secs(s.h.t))?;
-        let groups: [&[f64]; 4] = [&s.q[..n], &s.qd[..n], &c.qref[..n], &c.qdref[..n]];
-        for g in groups {
-            for v in g {
-                write!(w, ",{v:e}")?;
-            }
+        let mut row = Row { buf: [0; ROW], len: 0, f: ryu::Buffer::new() };
+        row.num(secs(s.h.t));
+        for g in [&s.q[..n], &s.qd[..n], &c.qref[..n], &c.qdref[..n]] {
+            g.iter().for_each(|&v| row.field(v));
         }
-        for i in 0..n {
-            write!(w, ",{:e}", s.q[i] - c.qref[i])?;
+        (0..n).for_each(|i| row.field(s.q[i] - c.qref[i]));
+        for g in [&e.q[..n], &e.qd[..n], &c.tau[..n], &a.tau[..n], &c.s[..n], &c.aux[..self.aux]] {
+            g.iter().for_each(|&v| row.field(v));
         }
-        let groups: [&[f64]; 5] = [&e.q[..n], &e.qd[..n], &c.tau[..n], &a.tau[..n], &c.s[..n]];
-        for g in groups {
-            for v in g {
-                write!(w, ",{v:e}")?;
-            }
-        }
-        for v in &c.aux[..self.aux] {
-            write!(w, ",{v:e}")?;
-        }
-        writeln!(w, ",{flags},{},{:e}", a.dropped, secs(a.apply_at - a.h.t))
+        row.text(b",");
+        row.text(itoa::Buffer::new().format(flags).as_bytes());
+        row.text(if a.dropped != 0 { b",1" } else { b",0" });
+        row.field(secs(a.apply_at - a.h.t));
+        row.text(b"\n");
+        self.out.write_all(&row.buf[..row.len])
     }
 
     /// Flushes and returns the writer.
     pub fn finish(mut self) -> std::io::Result<W> {
         self.out.flush()?;
         Ok(self.out)
+    }
+}
+
+/// Longest trace row: 10 groups of 7 joints, 8 diagnostics, 4 more fields,
+/// each at most 24 bytes with its comma.
+const ROW: usize = (10 * bus::MAX_DOF + bus::AUX + 4) * 25;
+
+struct Row {
+    buf: [u8; ROW],
+    len: usize,
+    f: ryu::Buffer,
+}
+
+impl Row {
+    #[inline]
+    fn text(&mut self, b: &[u8]) {
+        self.buf[self.len..self.len + b.len()].copy_from_slice(b);
+        self.len += b.len();
+    }
+    #[inline]
+    fn num(&mut self, v: f64) {
+        let s = self.f.format(v);
+        let b = s.as_bytes();
+        self.buf[self.len..self.len + b.len()].copy_from_slice(b);
+        self.len += b.len();
+    }
+    #[inline]
+    fn field(&mut self, v: f64) {
+        self.text(b",");
+        self.num(v);
     }
 }
 

@@ -185,3 +185,18 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Resu
 pub fn default_dir(run_id: &str) -> PathBuf {
     PathBuf::from("runs").join(run_id)
 }
+
+/// Runs a loaded scenario in-process with the trace in memory (for tests,
+/// sweeps and reproduction): the outcome, the metrics and the trace bytes.
+pub fn run_to_memory(loaded: &Loaded, run_id: &str) -> anyhow::Result<(Outcome, Vec<JointMetrics>, Vec<u8>)> {
+    let s = &loaded.scenario;
+    let run = bus::names::run_hash(run_id);
+    let steps = step_count(s);
+    crate::with_dof!(loaded.dof, N => {
+        let mut engine = InProcess::<N>::new(s, run)?;
+        let mut core = Core::new(s, N, engine.controller.aux_names(), run, Vec::with_capacity(1 << 20))?;
+        let outcome = engine.run(&mut core, steps)?;
+        let (trace, metrics, _) = core.finish()?;
+        Ok((outcome, metrics.finish(s.timing.period.0), trace))
+    })
+}

@@ -205,7 +205,8 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
     let merged = doc.to_string();
     let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
         let line = e.span().map(|s| line_at(&merged, s.start));
-        err(line, None, first_line(e.message()))
+        let field = e.span().and_then(|s| path_at(&merged, s.start));
+        err(line, field, first_line(e.message()))
     })?;
     let dof = crate::validate::validate(&scenario)
         .map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;
@@ -242,6 +243,48 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
     }
     item[parts[parts.len() - 1]] = toml_edit::value(v);
     Ok(())
+}
+
+/// The dotted path of the deepest key whose entry contains byte `at`.
+pub fn path_at(text: &str, at: usize) -> Option<String> {
+    use toml_edit::{Item, Value};
+    fn walk(t: &dyn toml_edit::TableLike, at: usize, path: &mut Vec<String>) -> bool {
+        for (k, item) in t.iter() {
+            let key = t.key(k).and_then(|k| k.span());
+            let span = match item {
+                Item::Value(v) => v.span(),
+                Item::Table(t) => t.span(),
+                Item::ArrayOfTables(a) => a.span(),
+                Item::None => None,
+            };
+            let hit = |s: &Option<std::ops::Range<usize>>| s.as_ref().is_some_and(|s| s.start <= at && at < s.end.max(s.start + 1));
+            let inside_table = matches!(item, Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_)));
+            if hit(&key) || hit(&span) || inside_table {
+                path.push(k.to_string());
+                let deeper = match item {
+                    Item::Table(t) => walk(t, at, path),
+                    Item::Value(Value::InlineTable(t)) => walk(t, at, path),
+                    Item::ArrayOfTables(a) => a.iter().enumerate().any(|(i, t)| {
+                        path.push((i + 1).to_string());
+                        let ok = walk(t, at, path);
+                        if !ok {
+                            path.pop();
+                        }
+                        ok
+                    }),
+                    _ => false,
+                };
+                if deeper || hit(&key) || hit(&span) {
+                    return true;
+                }
+                path.pop();
+            }
+        }
+        false
+    }
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut path = Vec::new();
+    walk(doc.as_table(), at, &mut path).then(|| path.join("."))
 }
 
 /// The line of the deepest existing key along a dotted path (an index into
