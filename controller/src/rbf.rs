@@ -1,0 +1,86 @@
+//! Gaussian radial-basis-function features `Ψ_l(x) = exp(−‖x − c_l‖² / w_l²)`
+//! with fixed-size storage. The weights and their update laws live in the
+//! laws that use them (spec/000 Eq. 25–30, spec/001 Eq. 6 and 13).
+
+use serde::{Deserialize, Serialize};
+
+/// Largest input dimension.
+pub const MAX_IN: usize = 2 * bus::MAX_DOF;
+/// Largest node count.
+pub const MAX_NODES: usize = 32;
+
+/// `[controller.rbf]`: node layout of a Gaussian network.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RbfSpec {
+    /// Node centre values: node `l` has centre `scale · centres[l]` in every
+    /// input dimension (the "grid" of spec/000 and spec/001).
+    pub centres: Vec<f64>,
+    /// Factor on the centre values.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Width `w` in `exp(−‖x − c‖²/w²)`.
+    pub width: f64,
+    /// Weight update gain.
+    pub gain: f64,
+    /// σ-modification (leakage) rate on the weights; 0 = off.
+    #[serde(default)]
+    pub leakage: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl RbfSpec {
+    /// Checks ranges; `field` prefixes the messages.
+    pub fn validate(&self, field: &str) -> Result<(), crate::ConfigError> {
+        if self.centres.is_empty() || self.centres.len() > MAX_NODES {
+            return Err(crate::ConfigError::new(&format!("{field}.centres"), format!("needs 1 to {MAX_NODES} nodes")));
+        }
+        if !(self.width.is_finite() && self.width > 0.0) {
+            return Err(crate::ConfigError::new(&format!("{field}.width"), "must be > 0"));
+        }
+        if !(self.gain.is_finite() && self.gain >= 0.0) || !(self.leakage.is_finite() && self.leakage >= 0.0) {
+            return Err(crate::ConfigError::new(&format!("{field}.gain"), "gain and leakage must be ≥ 0"));
+        }
+        if !self.centres.iter().chain([&self.scale]).all(|v| v.is_finite()) {
+            return Err(crate::ConfigError::new(&format!("{field}.centres"), "must be finite"));
+        }
+        Ok(())
+    }
+}
+
+/// The feature map of a network.
+#[derive(Clone, Copy, Debug)]
+pub struct Rbf {
+    centre: [f64; MAX_NODES],
+    inv_w2: f64,
+    nodes: usize,
+}
+
+impl Rbf {
+    /// The features of a spec.
+    pub fn new(spec: &RbfSpec) -> Self {
+        let mut centre = [0.0; MAX_NODES];
+        for (c, v) in centre.iter_mut().zip(&spec.centres) {
+            *c = v * spec.scale;
+        }
+        Rbf { centre, inv_w2: 1.0 / (spec.width * spec.width), nodes: spec.centres.len() }
+    }
+
+    /// Node count.
+    pub fn nodes(&self) -> usize {
+        self.nodes
+    }
+
+    /// Writes `Ψ(x)` into `out[..nodes]`.
+    #[inline]
+    pub fn features(&self, x: &[f64], out: &mut [f64; MAX_NODES]) {
+        for l in 0..self.nodes {
+            let c = self.centre[l];
+            let d2: f64 = x.iter().map(|xi| (xi - c) * (xi - c)).sum();
+            out[l] = (-d2 * self.inv_w2).exp();
+        }
+    }
+}
