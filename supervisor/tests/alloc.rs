@@ -65,7 +65,8 @@ fn step_loops_allocate_nothing() {
         let text = std::fs::read_to_string(&f).unwrap();
         let probe = load("probe", &text, &[]).unwrap_or_else(|e| panic!("{e}"));
         let period = probe.scenario.timing.period.0;
-        let loaded = load("alloc", &text, &[format!("run.duration={}", 10_000.0 * period)]).unwrap();
+        let sets = [format!("run.duration={}", 10_000.0 * period), "metrics.window_start=0".to_string()];
+        let loaded = load("alloc", &text, &sets).unwrap();
         let s = &loaded.scenario;
         let count = supervisor::with_dof!(loaded.dof, N => {
             let mut engine = InProcess::<N>::new(s, 1).unwrap();
