@@ -67,6 +67,8 @@ pub struct Measurement {
     pub q: Joints,
     /// Measured velocities (rad/s), for observers that pass them through.
     pub qd: Joints,
+    /// Torque applied over the previous period (the observer's input u).
+    pub tau: Joints,
 }
 
 /// Observer → controller: the state estimate.
@@ -141,4 +143,98 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
     let mut out = [0.0; MAX_DOF];
     out[..N].copy_from_slice(v.as_slice());
     out
+}
+
+/// Bytes of scenario text a [`Control`] message carries.
+pub const CONFIG_MAX: usize = 64 * 1024;
+
+/// What a [`Control`] message asks.
+pub mod control {
+    /// The scenario follows in `bytes` (resolved TOML).
+    pub const CONFIG: u32 = 1;
+    /// Start stepping.
+    pub const START: u32 = 2;
+    /// Stop and exit.
+    pub const STOP: u32 = 3;
+}
+
+/// Supervisor → nodes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::Control")]
+pub struct Control {
+    /// Header (step unused).
+    pub h: Header,
+    /// One of [`control`].
+    pub kind: u32,
+    /// Bytes used in `bytes`.
+    pub len: u32,
+    /// Payload.
+    pub bytes: [u8; CONFIG_MAX],
+}
+
+/// What a [`Status`] message says.
+pub mod status {
+    /// The node has joined and opened its ports.
+    pub const HELLO: u32 = 1;
+    /// The node built its part from the scenario.
+    pub const READY: u32 = 2;
+    /// The node failed; `text` says why.
+    pub const ERROR: u32 = 3;
+    /// The node is leaving normally.
+    pub const BYE: u32 = 4;
+}
+
+/// Node → supervisor.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::Status")]
+pub struct Status {
+    /// Header (step: the node's last step).
+    pub h: Header,
+    /// One of [`status`].
+    pub kind: u32,
+    /// Role index ([`crate::graph::Role::index`]).
+    pub role: u32,
+    /// Process id.
+    pub pid: u32,
+    /// Bytes used in `text`.
+    pub len: u32,
+    /// A message (UTF-8).
+    pub text: [u8; 512],
+}
+
+impl Status {
+    /// A status message with `text` (truncated to 512 bytes).
+    pub fn new(run: u64, step: u64, kind: u32, role: u32, text: &str) -> Self {
+        let mut t = [0u8; 512];
+        let b = text.as_bytes();
+        let n = b.len().min(512);
+        t[..n].copy_from_slice(&b[..n]);
+        Status { h: Header::new(run, step, 0), kind, role, pid: std::process::id(), len: n as u32, text: t }
+    }
+
+    /// The text.
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.text[..self.len as usize]).into_owned()
+    }
+}
+
+/// Supervisor → observers of the run (`cosim ps`), with history 1.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::Progress")]
+pub struct Progress {
+    /// Header: the last completed step and its time.
+    pub h: Header,
+    /// Steps in the run.
+    pub steps: u64,
+    /// Steps per second of wall time so far.
+    pub rate: f64,
+    /// Nodes alive.
+    pub alive: u32,
+    /// 1 while paused.
+    pub paused: u32,
+    /// Scenario name (UTF-8, zero-padded).
+    pub scenario: [u8; 64],
 }

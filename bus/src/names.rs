@@ -19,6 +19,8 @@ pub enum Channel {
     Status,
     /// `cosim fault` → supervisor: live commands.
     Fault,
+    /// Supervisor → anyone (`cosim ps`): step, time, rate.
+    Progress,
 }
 
 impl Channel {
@@ -33,6 +35,7 @@ impl Channel {
             Channel::Control => "control",
             Channel::Status => "status",
             Channel::Fault => "fault",
+            Channel::Progress => "progress",
         }
     }
 }

@@ -118,9 +118,9 @@ impl<const N: usize> Observer<N> {
         }
     }
 
-    /// One update with measurement `y`; `tau` is the last applied command
-    /// (available to model-based observers; these three do not use it).
-    pub fn update(&mut self, y: &Measurement, _tau: &[f64]) -> Estimate {
+    /// One update with measurement `y` (which carries the last applied
+    /// torque `y.tau` for model-based observers; these three do not use it).
+    pub fn update(&mut self, y: &Measurement) -> Estimate {
         let q = to_vector::<N>(&y.q);
         let qd = match self {
             Observer::PassThrough => to_vector::<N>(&y.qd),

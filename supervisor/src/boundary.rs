@@ -20,6 +20,7 @@ pub struct Boundary {
     rng: ChaCha8Rng,
     held: Option<Measurement>,
     last_apply: Time,
+    last_tau: bus::Joints,
     dof: usize,
     run: u64,
 }
@@ -33,6 +34,7 @@ impl Boundary {
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x626f_756e_6461_7279),
             held: None,
             last_apply: Time::MIN,
+            last_tau: [0.0; bus::MAX_DOF],
             dof,
             run,
         }
@@ -75,7 +77,8 @@ impl Boundary {
     /// The sensor boundary.
     pub fn sensor(&mut self, s: &Sensors) -> Measurement {
         let t = secs(s.h.t);
-        let mut m = Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd };
+        let mut m =
+            Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd, tau: self.last_tau };
         for f in self.faults.iter().filter(|f| f.target == Target::Sensor) {
             let b = f.profile(t);
             for j in (0..self.dof).filter(|&j| f.on_joint(j)) {
@@ -133,6 +136,7 @@ impl Boundary {
         let apply_at = (c.h.t + latency).max(self.last_apply);
         if dropped == 0 {
             self.last_apply = apply_at;
+            self.last_tau = tau;
         }
         Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at }
     }

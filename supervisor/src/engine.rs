@@ -147,17 +147,15 @@ impl<const N: usize> InProcess<N> {
 
     /// Runs steps `0..=steps` through `core`.
     pub fn run<W: Write>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
-        let mut last_tau = [0.0; bus::MAX_DOF];
         for k in 0..=steps {
             let s = self.plant.sense(k);
             let m = match core.on_sensors(&s) {
                 Ok(m) => m,
                 Err(why) => return Ok(Outcome { status: Status::Diverged, reason: Some(why), steps: core.steps() }),
             };
-            let e = self.observer.update(&m, &last_tau[..N]);
+            let e = self.observer.update(&m);
             let c = self.controller.update(&e);
             let a = core.on_command(&s, &e, &c)?;
-            last_tau = a.tau;
             if k < steps {
                 self.plant.push(&a);
                 self.plant.advance_to((k as Time + 1) * self.period);

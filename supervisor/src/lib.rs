@@ -2,8 +2,10 @@
 //! recording, metrics and the `cosim` command line.
 
 pub mod boundary;
+pub mod distributed;
 pub mod engine;
 pub mod faults;
+pub mod nodes;
 pub mod record;
 pub mod run;
 pub mod scenario;

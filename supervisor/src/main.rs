@@ -5,6 +5,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use std::time::Duration;
+
+use bus::graph::{Role, Wake};
+use supervisor::distributed::{run_distributed, Options, Placement};
 use supervisor::run::{default_dir, new_run_id, prepare_dir, run_in_process, Summary};
 use supervisor::scenario::{load, Loaded, ScenarioError, DEFAULT_SCENARIO};
 
@@ -21,7 +25,8 @@ struct Cli {
 enum Cmd {
     /// Run a scenario and write its run directory (config.toml, trace.csv,
     /// summary.json). With no SCENARIO, runs the embedded default (spec/000
-    /// FNN-PPCM on elbow3).
+    /// FNN-PPCM on elbow3). Distributed over four processes unless
+    /// --in-process.
     Run {
         /// Scenario file (TOML).
         scenario: Option<PathBuf>,
@@ -43,6 +48,29 @@ enum Cmd {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Wake strategy of the graph: `block` (default) or `spin:N`
+        /// (poll N times before blocking).
+        #[arg(long, default_value = "block", value_parser = parse_wake)]
+        wake: Wake,
+        /// CPU placement of the graph: `one` core (default) or `free`.
+        #[arg(long, default_value = "one", value_parser = ["one", "free"])]
+        cpus: String,
+        /// Seconds one lockstep step may take before the graph is declared hung.
+        #[arg(long, default_value_t = 5.0)]
+        step_deadline: f64,
+    },
+    /// Run one node of a graph (started by `cosim run`; can be started by
+    /// hand on another terminal with the run id it prints).
+    Node {
+        /// Which node.
+        #[arg(value_parser = ["plant", "observer", "controller"])]
+        role: String,
+        /// Run id of the graph to join.
+        #[arg(long)]
+        run: String,
+        /// Poll this many times before blocking on a wake-up.
+        #[arg(long)]
+        spin: Option<u32>,
     },
     /// Validate a scenario without running it.
     Check {
@@ -64,7 +92,22 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Run { scenario, in_process: _, out, force, sets, name, json } => {
+        Cmd::Node { role, run, spin } => {
+            let role = match role.as_str() {
+                "plant" => Role::Plant,
+                "observer" => Role::Observer,
+                _ => Role::Controller,
+            };
+            let wake = spin.map_or(Wake::Block, Wake::SpinThenBlock);
+            match supervisor::nodes::run_node(role, &run, wake) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {} node: {e:#}", role.as_str());
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Cmd::Run { scenario, in_process, out, force, sets, name, json, wake, cpus, step_deadline } => {
             let loaded = match read(scenario.as_ref(), &sets) {
                 Ok(l) => l,
                 Err(e) => return bad(e),
@@ -82,7 +125,22 @@ fn main() -> ExitCode {
                 eprintln!("error: {e}");
                 return ExitCode::from(BAD_INPUT);
             }
-            match run_in_process(&loaded, &run_id, &dir) {
+            let result = if in_process {
+                run_in_process(&loaded, &run_id, &dir)
+            } else {
+                supervisor::distributed::install_signal_handler();
+                let opts = Options {
+                    wake,
+                    placement: if cpus == "free" { Placement::Free } else { Placement::OneCore },
+                    step_deadline: Duration::from_secs_f64(step_deadline.max(0.001)),
+                    ..Options::default()
+                };
+                if !json {
+                    eprintln!("run {run_id}: starting plant, observer and controller nodes");
+                }
+                run_distributed(&loaded, &run_id, &dir, &opts)
+            };
+            match result {
                 Ok(summary) => report(&summary, &dir, json),
                 Err(e) => {
                     eprintln!("error: {e:#}");
@@ -104,6 +162,14 @@ fn main() -> ExitCode {
             }
             Err(e) => bad(e),
         },
+    }
+}
+
+fn parse_wake(s: &str) -> Result<Wake, String> {
+    match s.split_once(':') {
+        None if s == "block" => Ok(Wake::Block),
+        Some(("spin", n)) => n.parse().map(Wake::SpinThenBlock).map_err(|_| format!("spin:N needs a count, got {n:?}")),
+        _ => Err(format!("{s:?}: use `block` or `spin:N`")),
     }
 }
 

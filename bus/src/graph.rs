@@ -1,0 +1,284 @@
+//! The node runtime shared by every process of a graph: open the run's
+//! services, send a message and wake its receiver, wait for the next
+//! message of an expected step. Only this module and the node shells touch
+//! iceoryx2.
+//!
+//! Each receiving role has one wake event, `cosim/<run>/wake/<role>`; every
+//! sender notifies the receiver's event after publishing. A receiver drains
+//! its subscription first and waits on its event only when nothing is there,
+//! so a spurious or early wake-up is harmless.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+
+use crate::messages::Header;
+use crate::names::{Channel, service};
+
+/// The iceoryx2 service type of every cosim service.
+pub type Svc = ipc::Service;
+
+/// What a message type must be to cross the boundary.
+pub trait ZeroCopy: std::fmt::Debug + Copy + ZeroCopySend + 'static {}
+impl<T: std::fmt::Debug + Copy + ZeroCopySend + 'static> ZeroCopy for T {}
+
+/// A process of the graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// The clock master, interposed on sensors and actuation.
+    Supervisor,
+    /// The plant node.
+    Plant,
+    /// The observer node.
+    Observer,
+    /// The controller node.
+    Controller,
+}
+
+impl Role {
+    /// Every node role (not the supervisor).
+    pub const NODES: [Role; 3] = [Role::Plant, Role::Observer, Role::Controller];
+
+    /// The role's name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::Supervisor => "supervisor",
+            Role::Plant => "plant",
+            Role::Observer => "observer",
+            Role::Controller => "controller",
+        }
+    }
+
+    /// Role index for status messages.
+    pub fn index(self) -> u32 {
+        self as u32
+    }
+
+    /// The role with index `i`.
+    pub fn from_index(i: u32) -> Option<Role> {
+        [Role::Supervisor, Role::Plant, Role::Observer, Role::Controller].get(i as usize).copied()
+    }
+}
+
+/// How a receiver waits for its next message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wake {
+    /// Block on the iceoryx2 event (the default; right for 4 processes on 2 cores).
+    Block,
+    /// Poll the subscription this many times, then block.
+    SpinThenBlock(u32),
+}
+
+/// Why a receive failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecvError {
+    /// Nothing arrived within the deadline.
+    #[error("no message within {0:?}")]
+    Timeout(Duration),
+    /// A message of another step arrived.
+    #[error("expected step {expected}, got step {got}{}", if *got < *expected { " (a repeat)" } else { " (a gap)" })]
+    Step {
+        /// The step expected.
+        expected: u64,
+        /// The step received.
+        got: u64,
+    },
+    /// A message of another run arrived.
+    #[error("message of another run (hash {0:#x})")]
+    Run(u64),
+    /// The transport failed.
+    #[error("iceoryx2: {0}")]
+    Transport(String),
+    /// The waiter asked to stop (e.g. the peer died).
+    #[error("{0}")]
+    Stopped(String),
+}
+
+fn transport(e: impl std::fmt::Debug) -> RecvError {
+    RecvError::Transport(format!("{e:?}"))
+}
+
+/// Quiets iceoryx2's own logging unless `IOX2_LOG_LEVEL` asks otherwise.
+pub fn quiet_iceoryx() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
+/// One process's membership of a run's graph.
+pub struct Graph {
+    /// The iceoryx2 node.
+    pub node: Node<Svc>,
+    run: String,
+    role: Role,
+}
+
+/// Publishers of one message type with the wake-up of their receivers.
+pub struct Outbox<T: ZeroCopy> {
+    publisher: Publisher<Svc, T, ()>,
+    wake: Vec<Notifier<Svc>>,
+}
+
+/// A subscription.
+pub struct Inbox<T: ZeroCopy> {
+    subscriber: Subscriber<Svc, T, ()>,
+}
+
+/// The wake event a role waits on.
+pub struct Waiter {
+    listener: Listener<Svc>,
+    wake: Wake,
+}
+
+impl Graph {
+    /// Joins run `run` as `role` (node name `cosim/<run>/<role>`).
+    pub fn join(run: &str, role: Role) -> Result<Self, RecvError> {
+        let name = NodeName::new(&format!("{}/{run}/{}", crate::names::PREFIX, role.as_str())).map_err(transport)?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Svc>()
+            .map_err(transport)?;
+        Ok(Graph { node, run: run.to_string(), role })
+    }
+
+    /// This process's role.
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
+    fn pubsub<T: ZeroCopy>(
+        &self,
+        ch: Channel,
+    ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>, RecvError> {
+        let name = ServiceName::new(&service(&self.run, ch)).map_err(transport)?;
+        let history = matches!(ch, Channel::Progress) as usize;
+        self.node
+            .service_builder(&name)
+            .publish_subscribe::<T>()
+            .subscriber_max_buffer_size(8)
+            .history_size(history)
+            .max_publishers(4)
+            .max_subscribers(8)
+            .max_nodes(16)
+            .open_or_create()
+            .map_err(transport)
+    }
+
+    fn event(&self, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
+        let name = ServiceName::new(&format!("{}/{}/wake/{}", crate::names::PREFIX, self.run, role.as_str())).map_err(transport)?;
+        self.node.service_builder(&name).event().max_notifiers(8).max_listeners(4).max_nodes(16).open_or_create().map_err(transport)
+    }
+
+    /// A publisher on `ch` that wakes `to` after each message.
+    pub fn outbox<T: ZeroCopy>(&self, ch: Channel, to: &[Role]) -> Result<Outbox<T>, RecvError> {
+        let publisher = self.pubsub::<T>(ch)?.publisher_builder().create().map_err(transport)?;
+        let wake = to.iter().map(|r| self.event(*r)?.notifier_builder().create().map_err(transport)).collect::<Result<_, _>>()?;
+        Ok(Outbox { publisher, wake })
+    }
+
+    /// A subscription on `ch`.
+    pub fn inbox<T: ZeroCopy>(&self, ch: Channel) -> Result<Inbox<T>, RecvError> {
+        let subscriber = self.pubsub::<T>(ch)?.subscriber_builder().buffer_size(8).create().map_err(transport)?;
+        Ok(Inbox { subscriber })
+    }
+
+    /// Creates the service of `ch` without a port (so that it exists before
+    /// the nodes that open it start).
+    pub fn create<T: ZeroCopy>(&self, ch: Channel) -> Result<(), RecvError> {
+        self.pubsub::<T>(ch).map(|_| ())
+    }
+
+    /// The wake event of this process's role.
+    pub fn waiter(&self, wake: Wake) -> Result<Waiter, RecvError> {
+        let listener = self.event(self.role)?.listener_builder().create().map_err(transport)?;
+        Ok(Waiter { listener, wake })
+    }
+}
+
+impl<T: ZeroCopy> Outbox<T> {
+    /// Publishes `msg` and wakes the receivers; `stamp` is set to now.
+    pub fn send(&self, mut msg: T, header: impl Fn(&mut T) -> &mut Header) -> Result<(), RecvError> {
+        header(&mut msg).stamp = crate::monotonic_ns();
+        self.publisher.send_copy(msg).map_err(transport)?;
+        for n in &self.wake {
+            n.notify().map_err(transport)?;
+        }
+        Ok(())
+    }
+
+    /// Wakes the receivers without a message (e.g. to make them look at
+    /// another channel).
+    pub fn wake(&self) {
+        for n in &self.wake {
+            let _ = n.notify();
+        }
+    }
+}
+
+impl<T: ZeroCopy> Inbox<T> {
+    /// The next message, if any.
+    pub fn try_recv(&self) -> Result<Option<T>, RecvError> {
+        Ok(self.subscriber.receive().map_err(transport)?.map(|s| *s))
+    }
+}
+
+impl Waiter {
+    /// Waits up to `slice` for a wake-up (spinning first if so configured
+    /// and `ready` says nothing is there yet).
+    pub fn wait(&self, slice: Duration) -> Result<(), RecvError> {
+        self.listener.timed_wait(|_| {}, slice).map_err(transport)?;
+        Ok(())
+    }
+
+    /// Waits for the next message of `inbox` whose header (via `header`) is
+    /// step `step` of run `run`, for at most `deadline`. Whenever a wait of
+    /// at most `slice` ends without a message, `alive()` is asked whether to
+    /// go on (it looks at control messages and peer liveness).
+    pub fn recv<T: ZeroCopy>(
+        &self,
+        inbox: &Inbox<T>,
+        header: impl Fn(&T) -> Header,
+        run: u64,
+        step: u64,
+        deadline: Duration,
+        slice: Duration,
+        mut alive: impl FnMut() -> Result<(), String>,
+    ) -> Result<T, RecvError> {
+        let check = |m: T| {
+            let h = header(&m);
+            if h.run != run {
+                Err(RecvError::Run(h.run))
+            } else if h.step != step {
+                Err(RecvError::Step { expected: step, got: h.step })
+            } else {
+                Ok(m)
+            }
+        };
+        if let Wake::SpinThenBlock(n) = self.wake {
+            for _ in 0..n {
+                if let Some(m) = inbox.try_recv()? {
+                    return check(m);
+                }
+                std::hint::spin_loop();
+            }
+        }
+        let start = Instant::now();
+        loop {
+            if let Some(m) = inbox.try_recv()? {
+                return check(m);
+            }
+            let left = deadline.saturating_sub(start.elapsed());
+            if left.is_zero() {
+                return Err(RecvError::Timeout(deadline));
+            }
+            self.listener.timed_wait(|_| {}, left.min(slice)).map_err(transport)?;
+            if let Some(m) = inbox.try_recv()? {
+                return check(m);
+            }
+            alive().map_err(RecvError::Stopped)?;
+        }
+    }
+}

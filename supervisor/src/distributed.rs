@@ -1,0 +1,358 @@
+//! The distributed engine: the supervisor as clock master of a graph of
+//! three node processes over iceoryx2 (DESIGN.md lockstep protocol).
+//!
+//! One control step k: plant → Sensors(k) → supervisor (sensor boundary) →
+//! Measurement(k) → observer → Estimate(k) → controller → Command(k) →
+//! supervisor (actuator boundary, recording) → Actuation(k) → plant. The
+//! supervisor runs the same [`Core`] as the in-process engine, so both write
+//! the same trace.
+
+use std::fs;
+use std::io::BufWriter;
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, Waiter, Wake};
+use bus::names::{Channel, run_hash};
+use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
+
+use crate::engine::{Core, Outcome, Status as RunStatus, step_count};
+use crate::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
+use crate::scenario::Loaded;
+
+/// Options of a distributed run.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Wake strategy of every process.
+    pub wake: Wake,
+    /// How long to wait for the nodes to connect.
+    pub connect_timeout: Duration,
+    /// How long one step may take before the graph is declared hung.
+    pub step_deadline: Duration,
+    /// CPU placement.
+    pub placement: Placement,
+}
+
+/// Where the graph's processes run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Placement {
+    /// Every process on one core (lockstep runs one process at a time).
+    OneCore,
+    /// Wherever the scheduler puts them.
+    Free,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            wake: Wake::Block,
+            connect_timeout: Duration::from_secs(10),
+            step_deadline: Duration::from_secs(5),
+            placement: Placement::OneCore,
+        }
+    }
+}
+
+/// Set by SIGINT / SIGTERM: the run stops at the next step boundary.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+/// Installs the SIGINT/SIGTERM handler of `cosim run`.
+pub fn install_signal_handler() {
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+    }
+}
+
+/// Wait slice between liveness checks.
+const SLICE: Duration = Duration::from_millis(20);
+
+struct Ports {
+    control: Outbox<Control>,
+    status: Inbox<Status>,
+    sensors: Inbox<Sensors>,
+    measurement: Outbox<Measurement>,
+    estimate: Inbox<Estimate>,
+    command: Inbox<Command>,
+    actuation: Outbox<Actuation>,
+    progress: Outbox<Progress>,
+    waiter: Waiter,
+}
+
+struct Nodes {
+    children: Vec<(Role, Child)>,
+}
+
+impl Nodes {
+    /// The first node that exited, with its status.
+    fn dead(&mut self) -> Option<(Role, String)> {
+        for (role, child) in &mut self.children {
+            if let Ok(Some(st)) = child.try_wait() {
+                return Some((*role, describe_exit(st)));
+            }
+        }
+        None
+    }
+
+    fn stop(&mut self, grace: Duration) {
+        let start = Instant::now();
+        for (_, child) in &mut self.children {
+            while start.elapsed() < grace {
+                if let Ok(Some(_)) = child.try_wait() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            if child.try_wait().ok().flatten().is_none() {
+                let _ = child.kill();
+                let _ = child.wait();
+            }
+        }
+    }
+}
+
+fn describe_exit(st: std::process::ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (st.code(), st.signal()) {
+        (Some(c), _) => format!("exited with code {c}"),
+        (_, Some(9)) => "was killed (SIGKILL)".into(),
+        (_, Some(s)) => format!("was killed by signal {s}"),
+        _ => "exited".into(),
+    }
+}
+
+fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
+    // Every service exists before a node starts; nodes open them.
+    Ok(Ports {
+        control: g.outbox(Channel::Control, &Role::NODES)?,
+        status: g.inbox(Channel::Status)?,
+        sensors: g.inbox(Channel::Sensors)?,
+        measurement: g.outbox(Channel::Measurement, &[Role::Observer])?,
+        estimate: g.inbox(Channel::Estimate)?,
+        command: g.inbox(Channel::Command)?,
+        actuation: g.outbox(Channel::Actuation, &[Role::Plant])?,
+        progress: g.outbox(Channel::Progress, &[])?,
+        waiter: g.waiter(wake)?,
+    })
+}
+
+fn spawn(role: Role, run_id: &str, wake: Wake) -> std::io::Result<Child> {
+    let exe = std::env::current_exe()?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.args(["node", role.as_str(), "--run", run_id]).stdin(Stdio::null());
+    if let Wake::SpinThenBlock(n) = wake {
+        cmd.args(["--spin", &n.to_string()]);
+    }
+    cmd.spawn()
+}
+
+fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
+    let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, bytes: [0; bus::CONFIG_MAX] };
+    let b = text.as_bytes();
+    if b.len() > bus::CONFIG_MAX {
+        return Err(RecvError::Stopped(format!("the resolved scenario is {} bytes, more than {}", b.len(), bus::CONFIG_MAX)));
+    }
+    c.bytes[..b.len()].copy_from_slice(b);
+    c.len = b.len() as u32;
+    p.control.send(c, |m| &mut m.h)
+}
+
+/// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
+fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
+    let mut seen = [false; 4];
+    let start = Instant::now();
+    loop {
+        while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
+            if st.h.run != run {
+                continue;
+            }
+            let role = Role::from_index(st.role).map_or("?", |r| r.as_str());
+            if st.kind == status::ERROR {
+                return Err(format!("{role} node failed: {}", st.text()));
+            }
+            if st.kind == kind {
+                seen[st.role as usize] = true;
+            }
+        }
+        if Role::NODES.iter().all(|r| seen[r.index() as usize]) {
+            return Ok(());
+        }
+        if let Some((role, how)) = nodes.dead() {
+            return Err(format!("{} node {how} before it was {what}", role.as_str()));
+        }
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            return Err("interrupted".into());
+        }
+        if start.elapsed() > timeout {
+            let missing: Vec<&str> = Role::NODES.iter().filter(|r| !seen[r.index() as usize]).map(|r| r.as_str()).collect();
+            return Err(format!("{} not {what} within {:?}", missing.join(", "), timeout));
+        }
+        let _ = p.waiter.wait(SLICE);
+    }
+}
+
+/// Runs a loaded scenario on the process graph into `dir`.
+pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options) -> anyhow::Result<Summary> {
+    let s = &loaded.scenario;
+    let run = run_hash(run_id);
+    bus::graph::quiet_iceoryx();
+    if opts.placement == Placement::OneCore {
+        pin_to_one_core(run);
+    }
+    let graph = Graph::join(run_id, Role::Supervisor).map_err(|e| anyhow::anyhow!("cannot join the graph: {e}"))?;
+    let ports = open_ports(&graph, opts.wake).map_err(|e| anyhow::anyhow!("cannot create the run's services: {e}"))?;
+    let text = resolved_toml(s);
+    write_atomic(&dir.join("config.toml"), text.as_bytes())?;
+    let mut nodes = Nodes { children: Vec::new() };
+    for role in Role::NODES {
+        match spawn(role, run_id, opts.wake) {
+            Ok(c) => nodes.children.push((role, c)),
+            Err(e) => {
+                nodes.stop(Duration::ZERO);
+                anyhow::bail!("cannot start the {} node: {e}", role.as_str());
+            }
+        }
+    }
+    let started = Instant::now();
+    let setup = gather(&ports, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
+        .and_then(|_| send_control(&ports, run, control::CONFIG, &text).map_err(|e| e.to_string()))
+        .and_then(|_| gather(&ports, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
+    if let Err(why) = setup {
+        let _ = send_control(&ports, run, control::STOP, "");
+        nodes.stop(Duration::from_millis(500));
+        anyhow::bail!("the graph did not start: {why}");
+    }
+    let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
+    let steps = step_count(s);
+    let (outcome, metrics, boundary) = crate::with_dof!(loaded.dof, N => {
+        let aux = crate::engine::build_controller::<N>(s, run)?.aux_names();
+        let mut core = Core::new(s, N, aux, run, file)?;
+        send_control(&ports, run, control::START, "")?;
+        let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts);
+        let (_, metrics, boundary) = core.finish()?;
+        (outcome, metrics, boundary)
+    });
+    let _ = send_control(&ports, run, control::STOP, "");
+    nodes.stop(Duration::from_secs(2));
+    let wall = started.elapsed().as_secs_f64();
+    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, s.fault.len(), wall);
+    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    drop(ports);
+    drop(graph);
+    Ok(summary)
+}
+
+fn lockstep<W: std::io::Write>(
+    p: &Ports,
+    nodes: &mut Nodes,
+    core: &mut Core<W>,
+    s: &crate::scenario::Scenario,
+    run: u64,
+    steps: u64,
+    opts: &Options,
+) -> Outcome {
+    let started = Instant::now();
+    let mut name = [0u8; 64];
+    let n = s.run.name.len().min(64);
+    name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
+    let abort = |core: &Core<W>, why: String| Outcome { status: RunStatus::Aborted, reason: Some(why), steps: core.steps() };
+    let mut est: Option<Estimate> = None;
+    for k in 0..=steps {
+        let mut alive = || -> Result<(), String> {
+            if INTERRUPTED.load(Ordering::SeqCst) {
+                return Err("interrupted (SIGINT)".into());
+            }
+            while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
+                if st.kind == status::ERROR && st.h.run == run {
+                    let role = Role::from_index(st.role).map_or("?", |r| r.as_str());
+                    return Err(format!("{role} node failed: {}", st.text()));
+                }
+            }
+            if let Some((role, how)) = nodes.dead() {
+                return Err(format!("{} node {how}", role.as_str()));
+            }
+            Ok(())
+        };
+        let sensors = match p.waiter.recv(&p.sensors, |m: &Sensors| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
+            Ok(m) => m,
+            Err(e) => return abort(core, fail("plant", "Sensors", k, e)),
+        };
+        let m = match core.on_sensors(&sensors) {
+            Ok(m) => m,
+            Err(why) => return Outcome { status: RunStatus::Diverged, reason: Some(why), steps: core.steps() },
+        };
+        if let Err(e) = p.measurement.send(m, |m| &mut m.h) {
+            return abort(core, format!("sending Measurement({k}): {e}"));
+        }
+        let cmd = match p.waiter.recv(&p.command, |m: &Command| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
+            Ok(c) => c,
+            Err(e) => {
+                let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
+                return abort(core, fail(stuck, "Command", k, e));
+            }
+        };
+        if !latest(&p.estimate, &mut est, k) {
+            return abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived"));
+        }
+        let e = est.expect("checked");
+        let a = match core.on_command(&sensors, &e, &cmd) {
+            Ok(a) => a,
+            Err(e) => return abort(core, format!("writing the trace: {e}")),
+        };
+        if k < steps {
+            if let Err(e) = p.actuation.send(a, |m| &mut m.h) {
+                return abort(core, format!("sending Actuation({k}): {e}"));
+            }
+        }
+        if k % 256 == 0 || k == steps {
+            let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name };
+            let _ = p.progress.send(prog, |m| &mut m.h);
+        }
+    }
+    Outcome { status: RunStatus::Ok, reason: None, steps: core.steps() }
+}
+
+/// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.
+fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
+    while let Ok(Some(e)) = inbox.try_recv() {
+        *slot = Some(e);
+    }
+    slot.is_some_and(|e| e.h.step == k)
+}
+
+fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
+    match e {
+        RecvError::Step { .. } | RecvError::Run(_) => format!("{node} node: protocol error in {msg}({k}): {e}"),
+        RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
+        RecvError::Stopped(why) => format!("{why} at step {k}"),
+        RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
+    }
+}
+
+/// Pins this process (and so the nodes it spawns) to one online CPU, chosen
+/// from the run id so that concurrent graphs spread over the cores.
+fn pin_to_one_core(run: u64) {
+    // SAFETY: sched_getaffinity/sched_setaffinity get a valid cpu_set_t.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
+            return;
+        }
+        let cpus: Vec<usize> = (0..libc::CPU_SETSIZE as usize).filter(|c| libc::CPU_ISSET(*c, &set)).collect();
+        if cpus.len() < 2 {
+            return;
+        }
+        let cpu = cpus[(run % cpus.len() as u64) as usize];
+        let mut one: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(cpu, &mut one);
+        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &one);
+    }
+}
