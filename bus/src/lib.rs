@@ -4,6 +4,7 @@
 //! The in-process engine and the distributed engine pass exactly these
 //! values, so both write the same trace.
 
+pub mod discovery;
 pub mod graph;
 pub mod math;
 pub mod messages;

@@ -72,6 +72,14 @@ enum Cmd {
         #[arg(long)]
         spin: Option<u32>,
     },
+    /// List the graphs running on this machine (from iceoryx2's node registry).
+    Ps {
+        /// Print JSON for scripts.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Remove the iceoryx2 resources of dead processes (stale runs).
+    Clean,
     /// Validate a scenario without running it.
     Check {
         /// Scenario file (TOML).
@@ -148,6 +156,17 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Cmd::Ps { json } => {
+            bus::graph::quiet_iceoryx();
+            ps(json);
+            ExitCode::SUCCESS
+        }
+        Cmd::Clean => {
+            bus::graph::quiet_iceoryx();
+            let n = bus::discovery::clean_dead();
+            println!("removed the resources of {n} dead node(s)");
+            ExitCode::SUCCESS
+        }
         Cmd::Check { scenario, sets } => match read(Some(&scenario), &sets) {
             Ok(l) => {
                 println!(
@@ -162,6 +181,47 @@ fn main() -> ExitCode {
             }
             Err(e) => bad(e),
         },
+    }
+}
+
+fn ps(json: bool) {
+    let nodes = bus::discovery::list_nodes();
+    let mut runs: Vec<String> = nodes.iter().map(|n| n.run.clone()).collect();
+    runs.dedup();
+    let rows: Vec<serde_json::Value> = runs
+        .iter()
+        .map(|run| {
+            let mine: Vec<&bus::discovery::NodeInfo> = nodes.iter().filter(|n| &n.run == run).collect();
+            let p = bus::discovery::progress(run);
+            let scenario = p.map(|p| String::from_utf8_lossy(&p.scenario).trim_end_matches('\0').to_string());
+            serde_json::json!({
+                "run": run,
+                "scenario": scenario,
+                "nodes_alive": mine.iter().filter(|n| n.alive).count(),
+                "nodes": mine.iter().map(|n| serde_json::json!({"role": n.role, "pid": n.pid, "alive": n.alive})).collect::<Vec<_>>(),
+                "step": p.map(|p| p.h.step),
+                "steps": p.map(|p| p.steps),
+                "sim_time_s": p.map(|p| bus::secs(p.h.t)),
+                "steps_per_s": p.map(|p| p.rate),
+            })
+        })
+        .collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
+        return;
+    }
+    println!("{:<32} {:<24} {:>5} {:>10} {:>10} {:>10}", "RUN", "SCENARIO", "NODES", "STEP", "SIM_TIME", "STEPS/S");
+    for r in rows {
+        let opt = |k: &str| r[k].as_f64().map_or("-".to_string(), |v| format!("{v:.0}"));
+        println!(
+            "{:<32} {:<24} {:>5} {:>10} {:>10} {:>10}",
+            r["run"].as_str().unwrap_or(""),
+            r["scenario"].as_str().unwrap_or("-"),
+            format!("{}/4", r["nodes_alive"]),
+            opt("step"),
+            r["sim_time_s"].as_f64().map_or("-".to_string(), |v| format!("{v:.3}")),
+            opt("steps_per_s"),
+        );
     }
 }
 

@@ -1,0 +1,98 @@
+//! What graphs run on this machine, from iceoryx2's own node registry:
+//! `cosim ps` and `cosim clean`.
+
+use iceoryx2::node::NodeView;
+use iceoryx2::prelude::*;
+
+use crate::graph::Svc;
+use crate::messages::Progress;
+use crate::names::{Channel, PREFIX, service};
+
+/// One cosim node seen in the registry.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NodeInfo {
+    /// Run id.
+    pub run: String,
+    /// Role name.
+    pub role: String,
+    /// Whether its process lives.
+    pub alive: bool,
+    /// Process id.
+    pub pid: i32,
+}
+
+/// Every cosim node registered on this machine (alive or dead).
+pub fn list_nodes() -> Vec<NodeInfo> {
+    let mut out = Vec::new();
+    let _ = Node::<Svc>::list(Config::global_config(), |state| {
+        let (alive, details) = match &state {
+            NodeState::Alive(v) => (true, v.details().clone()),
+            NodeState::Dead(v) => (false, v.details().clone()),
+            _ => (false, None),
+        };
+        if let Some(d) = details {
+            let name = d.name().as_str().to_string();
+            let mut parts = name.splitn(3, '/');
+            if let (Some(PREFIX), Some(run), Some(role)) = (parts.next(), parts.next(), parts.next()) {
+                out.push(NodeInfo { run: run.into(), role: role.into(), alive, pid: d.process_id().value() });
+            }
+        }
+        CallbackProgression::Continue
+    });
+    out.sort_by(|a, b| (&a.run, &a.role).cmp(&(&b.run, &b.role)));
+    out
+}
+
+/// The latest progress report of run `run`, if its supervisor publishes one.
+pub fn progress(run: &str) -> Option<Progress> {
+    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
+    let name = ServiceName::new(&service(run, Channel::Progress)).ok()?;
+    let svc = node
+        .service_builder(&name)
+        .publish_subscribe::<Progress>()
+        .subscriber_max_buffer_size(8)
+        .history_size(1)
+        .max_publishers(4)
+        .max_subscribers(8)
+        .max_nodes(16)
+        .open()
+        .ok()?;
+    let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
+    // The publisher hands its history to a new subscriber at its next send
+    // (every 256 steps): wait up to 300 ms for it.
+    let start = std::time::Instant::now();
+    let mut last = None;
+    while last.is_none() && start.elapsed() < std::time::Duration::from_millis(300) {
+        while let Ok(Some(s)) = sub.receive() {
+            last = Some(*s);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    last
+}
+
+/// Removes the resources of every dead iceoryx2 node (cosim's and others');
+/// returns how many nodes were cleaned.
+pub fn clean_dead() -> usize {
+    let mut dead = Vec::new();
+    let _ = Node::<Svc>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(v) = state {
+            dead.push(v);
+        }
+        CallbackProgression::Continue
+    });
+    dead.into_iter().filter(|v| v.clone().try_remove_stale_resources().is_ok()).count()
+}
+
+/// Whether any service of run `run` still exists.
+pub fn run_has_services(run: &str) -> bool {
+    let prefix = format!("{PREFIX}/{run}/");
+    let mut found = false;
+    let _ = Svc::list(Config::global_config(), |s| {
+        if s.static_details.name().as_str().starts_with(&prefix) {
+            found = true;
+        }
+        CallbackProgression::Continue
+    });
+    found
+}
