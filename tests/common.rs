@@ -1,1 +1,87 @@
-//! helpers
+//! Helpers of the whole-graph tests: the `cosim` binary, scratch
+//! directories, runs and traces.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `cosim` binary built with this test (same profile).
+pub fn cosim_bin() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe.parent().and_then(Path::parent).expect("target/<profile>");
+    let bin = dir.join("cosim");
+    assert!(bin.exists(), "{} not built: run the tests with `cargo test --workspace`", bin.display());
+    bin
+}
+
+/// A `cosim` command.
+pub fn cosim() -> Command {
+    Command::new(cosim_bin())
+}
+
+/// A fresh scratch directory.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cosim-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The project's configs/ directory.
+pub fn configs() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
+}
+
+/// Every scenario file under configs/, sorted.
+pub fn all_scenarios() -> Vec<PathBuf> {
+    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(&configs(), &mut v);
+    v.sort();
+    v
+}
+
+/// Runs `cosim run SCENARIO --out DIR args…` and returns its output.
+pub fn run(scenario: &Path, out: &Path, args: &[&str]) -> Output {
+    cosim().arg("run").arg(scenario).arg("--out").arg(out).arg("--force").args(args).output().unwrap()
+}
+
+/// The summary of a run directory.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The trace bytes of a run directory.
+pub fn trace(dir: &Path) -> Vec<u8> {
+    std::fs::read(dir.join("trace.csv")).unwrap()
+}
+
+/// Process ids of `cosim node … --run RUN` processes still alive.
+pub fn node_processes(run: &str) -> Vec<i32> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else { continue };
+        let Ok(cmd) = std::fs::read(format!("/proc/{pid}/cmdline")) else { continue };
+        let args: Vec<String> = cmd.split(|b| *b == 0).map(|a| String::from_utf8_lossy(a).into_owned()).collect();
+        let is_zombie = std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| s.contains(") Z "));
+        if !is_zombie && args.iter().any(|a| a == "node") && args.windows(2).any(|w| w[0] == "--run" && w[1] == run) {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+/// Whether iceoryx2 still knows a node or a service of run `run`.
+pub fn run_leftovers(run: &str) -> (bool, bool) {
+    bus::graph::quiet_iceoryx();
+    let nodes = bus::discovery::list_nodes().iter().any(|n| n.run == run);
+    (nodes, bus::discovery::run_has_services(run))
+}

@@ -332,6 +332,7 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
     match e {
         RecvError::Step { .. } | RecvError::Run(_) => format!("{node} node: protocol error in {msg}({k}): {e}"),
         RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
+        RecvError::Stopped(why) if why.contains("step") => why,
         RecvError::Stopped(why) => format!("{why} at step {k}"),
         RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
     }

@@ -154,12 +154,20 @@ impl Ports {
     }
 }
 
-/// Receives step `k` on `inbox`, or `None` when told to stop.
-fn next<T: std::fmt::Debug + Copy + bus::graph::ZeroCopy>(shell: &Shell, inbox: &Inbox<T>, h: impl Fn(&T) -> bus::Header, k: u64) -> anyhow::Result<Option<T>> {
+/// Receives step `k` of message `what` (sent by `from`) on `inbox`, or
+/// `None` when told to stop.
+fn next<T: bus::graph::ZeroCopy>(
+    shell: &Shell,
+    inbox: &Inbox<T>,
+    what: &str,
+    from: &str,
+    h: impl Fn(&T) -> bus::Header,
+    k: u64,
+) -> anyhow::Result<Option<T>> {
     match shell.waiter.recv(inbox, h, shell.run, k, FOREVER, SLICE, || shell.alive()) {
         Ok(m) => Ok(Some(m)),
         Err(RecvError::Stopped(why)) if why == "stop" => Ok(None),
-        Err(e) => Err(anyhow::anyhow!("{} node at step {k}: {e}", shell.graph.role().as_str())),
+        Err(e) => Err(anyhow::anyhow!("{what}({k}) from the {from}: {e}")),
     }
 }
 
@@ -182,7 +190,7 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             };
             publish(0, plant.sense(0))?;
             for k in 0..steps {
-                let Some(a) = next(shell, &input, |m: &Actuation| m.h, k)? else { return Ok(()) };
+                let Some(a) = next(shell, &input, "Actuation", "supervisor", |m: &Actuation| m.h, k)? else { return Ok(()) };
                 plant.push(&a);
                 plant.advance_to((k as Time + 1) * period);
                 publish(k + 1, plant.sense(k + 1))?;
@@ -193,7 +201,7 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(m) = next(shell, &input, |m: &Measurement| m.h, k)? else { return Ok(()) };
+                let Some(m) = next(shell, &input, "Measurement", "supervisor", |m: &Measurement| m.h, k)? else { return Ok(()) };
                 let mut e = obs.update(&m);
                 e.h.step = shell.stamp(k);
                 output.send(e, |m| &mut m.h)?;
@@ -207,7 +215,7 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(e) = next(shell, &input, |m: &Estimate| m.h, k)? else { return Ok(()) };
+                let Some(e) = next(shell, &input, "Estimate", "observer", |m: &Estimate| m.h, k)? else { return Ok(()) };
                 let mut c = ctl.update(&e);
                 c.h.step = shell.stamp(k);
                 output.send(c, |m| &mut m.h)?;

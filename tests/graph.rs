@@ -1,0 +1,134 @@
+//! The process graph with real processes: equivalence with the in-process
+//! engine, step checking, concurrent graphs, clean shutdown, `cosim ps`.
+
+use std::time::{Duration, Instant};
+
+use cosim_tests::*;
+
+#[test]
+fn distributed_traces_equal_in_process_traces_for_every_scenario() {
+    let dir = scratch("equiv");
+    let files = all_scenarios();
+    assert!(files.len() >= 20);
+    let mut kinds = std::collections::BTreeSet::new();
+    for f in files {
+        let name = f.file_stem().unwrap().to_string_lossy().to_string();
+        let (a, b) = (dir.join(format!("{name}-in")), dir.join(format!("{name}-dist")));
+        let ia = run(&f, &a, &["--in-process"]);
+        assert!(ia.status.success(), "{name} in-process: {}", String::from_utf8_lossy(&ia.stderr));
+        let ib = run(&f, &b, &["--name", &format!("eq-{name}-{}", std::process::id())]);
+        assert!(ib.status.success(), "{name} distributed: {}", String::from_utf8_lossy(&ib.stderr));
+        assert_eq!(summary(&b)["engine"], "distributed");
+        assert!(trace(&a) == trace(&b), "{name}: distributed trace differs from the in-process trace");
+        let s = summary(&a);
+        kinds.insert(format!("{}/{}", s["controller"].as_str().unwrap(), s["observer"].as_str().unwrap()));
+    }
+    // One with the observer, one with an NN controller, one on puma560 (all are in configs/).
+    assert!(kinds.iter().any(|k| k.ends_with("/levant")), "{kinds:?}");
+    assert!(kinds.iter().any(|k| k.starts_with("fnn_ppcm/") || k.starts_with("aftsmc_wnn/")), "{kinds:?}");
+    assert!(kinds.iter().any(|k| k.starts_with("cafntsm_ftc/")), "{kinds:?}");
+}
+
+#[test]
+fn a_skipped_or_repeated_step_is_reported_with_node_and_step() {
+    let dir = scratch("hooks");
+    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    for (hook, who, step) in [("observer:skip:100", "observer", "100"), ("plant:repeat:50", "plant", "51"), ("controller:skip:7", "controller", "7")] {
+        let out = dir.join(hook.replace(':', "-"));
+        let run_id = format!("hook-{}-{}", hook.replace(':', "-"), std::process::id());
+        let o = cosim()
+            .env("COSIM_TEST_HOOK", hook)
+            .arg("run")
+            .arg(&f)
+            .args(["--set", "run.duration=1", "--set", "metrics.window_start=0", "--out"])
+            .arg(&out)
+            .args(["--name", &run_id])
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{hook}: the run succeeded");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{hook}");
+        let why = s["reason"].as_str().unwrap();
+        assert!(why.contains(who) && why.contains(step), "{hook}: reason {why:?} names neither {who} nor step {step}");
+        assert!(why.contains("a gap") || why.contains("a repeat"), "{hook}: {why}");
+        assert!(node_processes(&run_id).is_empty(), "{hook}: node processes left");
+        assert_eq!(run_leftovers(&run_id), (false, false), "{hook}: iceoryx2 resources left");
+    }
+}
+
+#[test]
+fn two_graphs_at_once_do_not_cross_talk() {
+    let dir = scratch("two");
+    let a = configs().join("003-cafntsm-ftc/s2-cafntsm-ftc.toml");
+    let b = configs().join("002-aftsmc-wnn/aftsmc-wnn.toml");
+    let solo_a = dir.join("solo-a");
+    let solo_b = dir.join("solo-b");
+    assert!(run(&a, &solo_a, &["--in-process"]).status.success());
+    assert!(run(&b, &solo_b, &["--in-process"]).status.success());
+    let (da, db) = (dir.join("a"), dir.join("b"));
+    let spawn = |f: &std::path::Path, d: &std::path::Path| {
+        cosim().arg("run").arg(f).arg("--out").arg(d).arg("--force").stdout(std::process::Stdio::null()).spawn().unwrap()
+    };
+    let (mut pa, mut pb) = (spawn(&a, &da), spawn(&b, &db));
+    assert!(pa.wait().unwrap().success());
+    assert!(pb.wait().unwrap().success());
+    assert!(trace(&da) == trace(&solo_a), "graph A's trace differs from its solo run");
+    assert!(trace(&db) == trace(&solo_b), "graph B's trace differs from its solo run");
+}
+
+fn wait_until(what: &str, timeout: Duration, mut f: impl FnMut() -> bool) {
+    let start = Instant::now();
+    while !f() {
+        assert!(start.elapsed() < timeout, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
+    let dir = scratch("sigint");
+    let run_id = format!("sigint-{}", std::process::id());
+    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    let mut child = cosim()
+        .arg("run")
+        .arg(&f)
+        .args(["--set", "run.duration=600", "--name", &run_id, "--out"])
+        .arg(dir.join("run"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // `cosim ps` lists it: header, then a line starting with the run id.
+    wait_until("cosim ps to show the graph", Duration::from_secs(10), || {
+        let o = cosim().arg("ps").output().unwrap();
+        let text = String::from_utf8_lossy(&o.stdout).to_string();
+        let mut lines = text.lines();
+        lines.next().is_some_and(|h| h.starts_with("RUN")) && lines.any(|l| l.starts_with(&run_id) && l.contains("4/4") && !l.contains(" - "))
+    });
+    let json: serde_json::Value = serde_json::from_slice(&cosim().args(["ps", "--json"]).output().unwrap().stdout).unwrap();
+    let me = json.as_array().unwrap().iter().find(|r| r["run"] == run_id.as_str()).expect("run in ps --json");
+    assert_eq!(me["nodes_alive"], 4);
+    assert!(me["step"].as_u64().unwrap() > 0);
+    assert_eq!(node_processes(&run_id).len(), 3);
+    // SIGINT to cosim run: the graph stops, the summary says aborted.
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let st = child.wait().unwrap();
+    assert!(!st.success());
+    let s = summary(&dir.join("run"));
+    assert_eq!(s["status"], "aborted");
+    assert!(s["reason"].as_str().unwrap().contains("SIGINT"));
+    wait_until("node processes to exit", Duration::from_secs(2), || node_processes(&run_id).is_empty());
+    assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 resources of the run remain");
+}
+
+#[test]
+fn a_normal_run_leaves_no_process_and_no_resource() {
+    let dir = scratch("normal");
+    let run_id = format!("normal-{}", std::process::id());
+    let f = configs().join("examples/puma560-ctc.toml");
+    let o = run(&f, &dir.join("run"), &["--set", "run.duration=0.5", "--name", &run_id]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(node_processes(&run_id).is_empty());
+    assert_eq!(run_leftovers(&run_id), (false, false));
+}
