@@ -132,3 +132,17 @@ fn a_normal_run_leaves_no_process_and_no_resource() {
     assert!(node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (false, false));
 }
+
+#[test]
+fn bench_smoke_runs_and_traces_still_agree() {
+    let o = cosim().args(["bench", "--steps", "300", "--reps", "1", "--json"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["traces_equal"], true);
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    for row in rows {
+        let m = row["median_us"].as_f64().unwrap();
+        assert!(m.is_finite() && m > 0.0, "{row}");
+    }
+}

@@ -282,3 +282,85 @@ impl Waiter {
         }
     }
 }
+
+/// The 256-byte payload of the bench ring.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::RingToken")]
+pub struct RingToken {
+    /// Payload bytes.
+    pub bytes: [u8; 256],
+}
+
+struct RingPorts {
+    out: Vec<(usize, Publisher<Svc, RingToken, ()>, Notifier<Svc>)>,
+    inp: Vec<(usize, Subscriber<Svc, RingToken, ()>)>,
+    listener: Listener<Svc>,
+}
+
+fn ring_ports(tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<Svc>, RingPorts), RecvError> {
+    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
+    let event = |who: usize| -> Result<_, RecvError> {
+        let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
+        node.service_builder(&n).event().open_or_create().map_err(transport)
+    };
+    let topic = |i: usize| -> Result<_, RecvError> {
+        let n = ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport)?;
+        node.service_builder(&n).publish_subscribe::<RingToken>().open_or_create().map_err(transport)
+    };
+    let mut out = Vec::new();
+    let mut inp = Vec::new();
+    for (i, (from, to)) in hops.iter().enumerate() {
+        if *from == me {
+            out.push((i, topic(i)?.publisher_builder().create().map_err(transport)?, event(*to)?.notifier_builder().create().map_err(transport)?));
+        }
+        if *to == me {
+            inp.push((i, topic(i)?.subscriber_builder().create().map_err(transport)?));
+        }
+    }
+    let listener = event(me)?.listener_builder().create().map_err(transport)?;
+    Ok((node, RingPorts { out, inp, listener }))
+}
+
+fn ring_cycles(p: &RingPorts, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
+    let token = RingToken { bytes: [0; 256] };
+    for _ in 0..cycles {
+        for (i, (from, to)) in hops.iter().enumerate() {
+            if *from == me {
+                let (_, publisher, notifier) = p.out.iter().find(|o| o.0 == i).expect("own hop");
+                publisher.send_copy(token).map_err(transport)?;
+                notifier.notify().map_err(transport)?;
+            }
+            if *to == me {
+                let (_, sub) = p.inp.iter().find(|o| o.0 == i).expect("own hop");
+                loop {
+                    if sub.receive().map_err(transport)?.is_some() {
+                        break;
+                    }
+                    p.listener.timed_wait(|_| {}, Duration::from_secs(5)).map_err(transport)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A bench-ring member `me` (1..=3) for `cycles` cycles.
+pub fn ring_member(tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
+    quiet_iceoryx();
+    let (_node, p) = ring_ports(tag, me, hops)?;
+    // Wait until every port of the ring is connected.
+    std::thread::sleep(Duration::from_millis(300));
+    ring_cycles(&p, me, hops, cycles)
+}
+
+/// The bench-ring leader (member 0): one warm-up cycle, then µs per cycle.
+pub fn ring_leader(tag: &str, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
+    quiet_iceoryx();
+    let (_node, p) = ring_ports(tag, 0, hops)?;
+    std::thread::sleep(Duration::from_millis(300));
+    ring_cycles(&p, 0, hops, 1)?;
+    let t0 = Instant::now();
+    ring_cycles(&p, 0, hops, cycles)?;
+    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+}

@@ -231,18 +231,21 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     }
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
     let steps = step_count(s);
+    let loop_wall;
     let (outcome, metrics, boundary) = crate::with_dof!(loaded.dof, N => {
         let aux = crate::engine::build_controller::<N>(s, run)?.aux_names();
         let mut core = Core::new(s, N, aux, run, file)?;
         send_control(&ports, run, control::START, "")?;
+        let t0 = Instant::now();
         let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts);
+        loop_wall = t0.elapsed().as_secs_f64();
         let (_, metrics, boundary) = core.finish()?;
         (outcome, metrics, boundary)
     });
     let _ = send_control(&ports, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
     let wall = started.elapsed().as_secs_f64();
-    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, s.fault.len(), wall);
+    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, s.fault.len(), wall, loop_wall);
     write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     drop(ports);
     drop(graph);

@@ -80,6 +80,21 @@ enum Cmd {
     },
     /// Remove the iceoryx2 resources of dead processes (stale runs).
     Clean,
+    /// Time the lockstep step of the four-process graph next to the
+    /// in-process step and pipe / iceoryx2 rings with the same hand-offs.
+    Bench {
+        /// Scenario [default: the embedded default].
+        scenario: Option<PathBuf>,
+        /// Steps (ring cycles) per repetition.
+        #[arg(long, default_value_t = 20_000)]
+        steps: u64,
+        /// Interleaved repetitions.
+        #[arg(long, default_value_t = 5)]
+        reps: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate a scenario without running it.
     Check {
         /// Scenario file (TOML).
@@ -160,6 +175,30 @@ fn main() -> ExitCode {
             bus::graph::quiet_iceoryx();
             ps(json);
             ExitCode::SUCCESS
+        }
+        Cmd::Bench { scenario, steps, reps, json } => {
+            let loaded = match read(scenario.as_ref(), &[]) {
+                Ok(l) => l,
+                Err(e) => return bad(e),
+            };
+            if steps == 0 || reps == 0 {
+                eprintln!("error: --steps and --reps must be ≥ 1");
+                return ExitCode::from(BAD_INPUT);
+            }
+            match supervisor::bench::bench(&loaded, steps, reps) {
+                Ok(r) => {
+                    if json {
+                        println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+                    } else {
+                        supervisor::bench::print(&r);
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e:#}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         Cmd::Clean => {
             bus::graph::quiet_iceoryx();

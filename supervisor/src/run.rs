@@ -55,6 +55,8 @@ pub struct Summary {
     pub metrics: Vec<JointMetrics>,
     /// Fault events.
     pub faults: Vec<FaultEvent>,
+    /// Wall time of the stepping loop alone (s), without start-up and shut-down.
+    pub loop_wall_s: f64,
 }
 
 /// A fault in the summary.
@@ -119,6 +121,7 @@ pub fn summarize(
     boundary: &crate::boundary::Boundary,
     scheduled: usize,
     wall: f64,
+    loop_wall: f64,
 ) -> Summary {
     let period = s.timing.period.0;
     Summary {
@@ -147,6 +150,7 @@ pub fn summarize(
                 end: f.end,
             })
             .collect(),
+        loop_wall_s: loop_wall,
     }
 }
 
@@ -166,6 +170,7 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Resu
         (outcome, metrics, boundary)
     });
     let wall = started.elapsed().as_secs_f64();
+    let loop_wall = wall;
     let summary = summarize(
         run_id,
         s,
@@ -176,6 +181,7 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Resu
         &boundary,
         s.fault.len(),
         wall,
+        loop_wall,
     );
     write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     Ok(summary)

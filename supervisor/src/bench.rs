@@ -1,0 +1,273 @@
+//! `cosim bench`: the lockstep step of the four-process graph next to the
+//! in-process step of the same scenario and two rings with the same 4
+//! processes and 5 hand-offs per cycle (plant→sup→observer→controller→
+//! sup→plant): an OS floor over pipes and plain iceoryx2 publish-subscribe
+//! with its default event. Repetitions are interleaved; medians and min–max
+//! come from one run, so the ratios are comparable on a noisy machine.
+
+use std::io::BufWriter;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use bus::graph::Wake;
+
+use crate::distributed::{Options, Placement, run_distributed};
+use crate::engine::{Core, InProcess};
+use crate::scenario::Loaded;
+
+/// One measured configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// What was measured.
+    pub name: String,
+    /// Median µs per step (per ring cycle).
+    pub median_us: f64,
+    /// Fastest repetition.
+    pub min_us: f64,
+    /// Slowest repetition.
+    pub max_us: f64,
+    /// Median µs per hand-off (5 per step), 0 for the in-process engine.
+    pub per_handoff_us: f64,
+}
+
+/// The report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// Scenario measured.
+    pub scenario: String,
+    /// Steps per repetition.
+    pub steps: u64,
+    /// Repetitions.
+    pub reps: usize,
+    /// Online CPUs.
+    pub cpus: usize,
+    /// Rows.
+    pub rows: Vec<Row>,
+    /// (b) lockstep, block, one core / (c) pipe ring, one core.
+    pub ratio_lockstep_to_pipes: f64,
+    /// (b) lockstep, block, one core / (d) iceoryx2 ring, one core.
+    pub ratio_lockstep_to_iceoryx2: f64,
+    /// The distributed and in-process traces were byte-identical.
+    pub traces_equal: bool,
+}
+
+/// Hops of one lockstep step: (from, to) with 0 = supervisor, 1 = plant,
+/// 2 = observer, 3 = controller.
+pub const HOPS: [(usize, usize); 5] = [(1, 0), (0, 2), (2, 3), (3, 0), (0, 1)];
+
+fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn set_affinity(mask: Option<&libc::cpu_set_t>) -> libc::cpu_set_t {
+    // SAFETY: get/setaffinity on this process with valid cpu_set_t values.
+    unsafe {
+        let mut old: libc::cpu_set_t = std::mem::zeroed();
+        libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut old);
+        if let Some(m) = mask {
+            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), m);
+        }
+        old
+    }
+}
+
+fn one_cpu(all: &libc::cpu_set_t) -> libc::cpu_set_t {
+    // SAFETY: CPU_* on valid sets.
+    unsafe {
+        let first = (0..libc::CPU_SETSIZE as usize).find(|c| libc::CPU_ISSET(*c, all)).unwrap_or(0);
+        let mut one: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(first, &mut one);
+        one
+    }
+}
+
+/// A ring of 4 processes passing 256 bytes along [`HOPS`] for `cycles`
+/// cycles over pipes; µs per cycle. Children are forked and `_exit`.
+pub fn pipe_ring(cycles: u64) -> f64 {
+    let mut fds = [[0i32; 2]; 5];
+    for f in &mut fds {
+        // SAFETY: pipe writes two fds into the array.
+        unsafe { libc::pipe(f.as_mut_ptr()) };
+    }
+    let hop = |me: usize, fds: &[[i32; 2]; 5], n: u64| {
+        let mut buf = [0u8; 256];
+        for _ in 0..n {
+            for (i, (from, to)) in HOPS.iter().enumerate() {
+                // SAFETY: reads and writes on our own pipe fds into a stack buffer.
+                unsafe {
+                    if *from == me {
+                        libc::write(fds[i][1], buf.as_ptr().cast(), buf.len());
+                    }
+                    if *to == me {
+                        let mut got = 0;
+                        while got < buf.len() {
+                            let r = libc::read(fds[i][0], buf.as_mut_ptr().add(got).cast(), buf.len() - got);
+                            if r <= 0 {
+                                libc::_exit(1);
+                            }
+                            got += r as usize;
+                        }
+                    }
+                }
+            }
+        }
+    };
+    let mut kids = Vec::new();
+    for me in 1..4 {
+        // SAFETY: the child only does pipe I/O and _exit (async-signal-safe).
+        let pid = unsafe { libc::fork() };
+        if pid == 0 {
+            hop(me, &fds, cycles + 1);
+            // SAFETY: _exit ends the child without running destructors.
+            unsafe { libc::_exit(0) };
+        }
+        kids.push(pid);
+    }
+    hop(0, &fds, 1); // warm-up cycle
+    let t0 = Instant::now();
+    hop(0, &fds, cycles);
+    let us = t0.elapsed().as_secs_f64() * 1e6 / cycles as f64;
+    for pid in kids {
+        // SAFETY: waitpid on our own children.
+        unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
+    }
+    for f in fds {
+        // SAFETY: closing our own fds.
+        unsafe {
+            libc::close(f[0]);
+            libc::close(f[1]);
+        }
+    }
+    us
+}
+
+/// The same ring over plain iceoryx2 publish-subscribe plus its default
+/// (Unix-socket) event; µs per cycle.
+pub fn iceoryx2_ring(cycles: u64, tag: &str) -> f64 {
+    let mut kids = Vec::new();
+    for me in 1..4 {
+        // SAFETY: the child creates its own iceoryx2 objects and _exits.
+        let pid = unsafe { libc::fork() };
+        if pid == 0 {
+            let code = bus::graph::ring_member(tag, me, &HOPS, cycles + 1).map_or(1, |_| 0);
+            // SAFETY: _exit ends the child.
+            unsafe { libc::_exit(code) };
+        }
+        kids.push(pid);
+    }
+    let us = bus::graph::ring_leader(tag, &HOPS, cycles).unwrap_or(f64::NAN);
+    for pid in kids {
+        // SAFETY: waitpid on our own children.
+        unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
+    }
+    us
+}
+
+/// Runs the bench on `loaded` with `steps` steps per repetition.
+pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report> {
+    let s = loaded.scenario.clone();
+    let all = set_affinity(None);
+    let one = one_cpu(&all);
+    // SAFETY: CPU_COUNT on a valid set.
+    let cpus = unsafe { libc::CPU_COUNT(&all) } as usize;
+    let mut scn = loaded.clone();
+    scn.scenario.run.duration = crate::units::Secs(steps as f64 * s.timing.period.0);
+    scn.scenario.metrics.window_start = 0.0;
+    scn.scenario.metrics.window_end = None;
+    let names = [
+        "(a) in-process",
+        "(b) lockstep block, one core",
+        "(b) lockstep spin:200, one core",
+        "(b) lockstep block, free",
+        "(b) lockstep spin:200, free",
+        "(c) pipe ring, one core",
+        "(c) pipe ring, free",
+        "(d) iceoryx2 ring, one core",
+        "(d) iceoryx2 ring, free",
+    ];
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
+    let mut traces_equal = true;
+    for rep in 0..reps {
+        // (a)
+        let t = crate::with_dof!(scn.dof, N => {
+            let mut engine = InProcess::<N>::new(&scn.scenario, 1)?;
+            let mut core = Core::new(&scn.scenario, N, engine.controller.aux_names(), 1, BufWriter::new(std::io::sink()))?;
+            let t0 = Instant::now();
+            engine.run(&mut core, steps)?;
+            t0.elapsed().as_secs_f64()
+        });
+        samples[0].push(t * 1e6 / steps as f64);
+        // (b)
+        for (i, (wake, place)) in [
+            (Wake::Block, Placement::OneCore),
+            (Wake::SpinThenBlock(200), Placement::OneCore),
+            (Wake::Block, Placement::Free),
+            (Wake::SpinThenBlock(200), Placement::Free),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let dir = tmp.join(format!("b{i}-{rep}"));
+            std::fs::create_dir_all(&dir)?;
+            let id = format!("bench-{}-{i}-{rep}", std::process::id());
+            let opts = Options { wake, placement: place, ..Options::default() };
+            let saved = set_affinity(None);
+            let sum = run_distributed(&scn, &id, &dir, &opts)?;
+            set_affinity(Some(&saved));
+            anyhow::ensure!(sum.status == crate::engine::Status::Ok, "bench run {id}: {:?}", sum.reason);
+            samples[1 + i].push(sum.loop_wall_s * 1e6 / steps as f64);
+            if rep == 0 && i == 0 {
+                let ref_dir = tmp.join("in-process");
+                std::fs::create_dir_all(&ref_dir)?;
+                crate::run::run_in_process(&scn, &id, &ref_dir)?;
+                traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(ref_dir.join("trace.csv"))?;
+            }
+        }
+        // (c), (d): pinned then free.
+        for (k, mask) in [Some(&one), Some(&all)].into_iter().enumerate() {
+            set_affinity(mask);
+            samples[5 + k].push(pipe_ring(steps));
+            samples[7 + k].push(iceoryx2_ring(steps, &format!("{}-{rep}-{k}", std::process::id())));
+        }
+        set_affinity(Some(&all));
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    let rows: Vec<Row> = names
+        .iter()
+        .zip(samples)
+        .enumerate()
+        .map(|(i, (n, v))| {
+            let (m, lo, hi) = median(v);
+            Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if i == 0 { 0.0 } else { m / 5.0 } }
+        })
+        .collect();
+    Ok(Report {
+        scenario: s.run.name.clone(),
+        steps,
+        reps,
+        cpus,
+        ratio_lockstep_to_pipes: rows[1].median_us / rows[5].median_us,
+        ratio_lockstep_to_iceoryx2: rows[1].median_us / rows[7].median_us,
+        rows,
+        traces_equal,
+    })
+}
+
+/// Prints a report as a table.
+pub fn print(r: &Report) {
+    println!(
+        "cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step",
+        r.scenario, r.steps, r.reps, r.cpus
+    );
+    println!("{:<34} {:>12} {:>20} {:>14}", "", "median µs", "min–max µs", "µs/hand-off");
+    for row in &r.rows {
+        let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };
+        println!("{:<34} {:>12.2} {:>20} {:>14}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
+    }
+    println!("ratio (b) lockstep block one core / (c) pipe ring one core: {:.2}", r.ratio_lockstep_to_pipes);
+    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring one core: {:.2}", r.ratio_lockstep_to_iceoryx2);
+    println!("distributed trace == in-process trace: {}", r.traces_equal);
+}
