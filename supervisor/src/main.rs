@@ -158,7 +158,7 @@ fn main() -> ExitCode {
                     step_deadline: Duration::from_secs_f64(step_deadline.max(0.001)),
                     ..Options::default()
                 };
-                if !json {
+                if !json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
                     eprintln!("run {run_id}: starting plant, observer and controller nodes");
                 }
                 run_distributed(&loaded, &run_id, &dir, &opts)
