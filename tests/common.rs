@@ -85,3 +85,39 @@ pub fn run_leftovers(run: &str) -> (bool, bool) {
     let nodes = bus::discovery::list_nodes().iter().any(|n| n.run == run);
     (nodes, bus::discovery::run_has_services(run))
 }
+
+/// The pid of node `role` of run `run`, if alive.
+pub fn node_pid(run: &str, role: &str) -> Option<i32> {
+    node_processes(run).into_iter().find(|pid| {
+        std::fs::read(format!("/proc/{pid}/cmdline"))
+            .is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == role.as_bytes()))
+    })
+}
+
+/// Waits up to `timeout` for `f`; panics naming `what` otherwise.
+pub fn wait_until(what: &str, timeout: std::time::Duration, mut f: impl FnMut() -> bool) {
+    let start = std::time::Instant::now();
+    while !f() {
+        assert!(start.elapsed() < timeout, "timed out waiting for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// Starts a long distributed run `run_id` of the default scenario into `out`.
+pub fn start_long_run(run_id: &str, out: &Path, extra: &[&str]) -> std::process::Child {
+    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    let child = cosim()
+        .arg("run")
+        .arg(&f)
+        .args(["--set", "run.duration=600", "--name", run_id, "--out"])
+        .arg(out)
+        .args(extra)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_until("the graph to step", std::time::Duration::from_secs(10), || {
+        node_processes(run_id).len() == 3 && out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
+    });
+    child
+}

@@ -76,14 +76,6 @@ fn two_graphs_at_once_do_not_cross_talk() {
     assert!(trace(&db) == trace(&solo_b), "graph B's trace differs from its solo run");
 }
 
-fn wait_until(what: &str, timeout: Duration, mut f: impl FnMut() -> bool) {
-    let start = Instant::now();
-    while !f() {
-        assert!(start.elapsed() < timeout, "timed out waiting for {what}");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 #[test]
 fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     let dir = scratch("sigint");

@@ -203,6 +203,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let s = &loaded.scenario;
     let run = run_hash(run_id);
     bus::graph::quiet_iceoryx();
+    // Resources left by dead processes of earlier runs go first.
+    let stale = bus::discovery::clean_dead();
+    if stale > 0 {
+        tracing::info!("removed the stale resources of {stale} dead iceoryx2 node(s)");
+    }
     if opts.placement == Placement::OneCore {
         pin_to_one_core(run);
     }
@@ -227,25 +232,28 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     if let Err(why) = setup {
         let _ = send_control(&ports, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
+        let _ = graph.node.try_cleanup_dead_nodes();
         anyhow::bail!("the graph did not start: {why}");
     }
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
     let steps = step_count(s);
     let loop_wall;
-    let (outcome, metrics, boundary) = crate::with_dof!(loaded.dof, N => {
+    let (outcome, metrics, boundary, safety) = crate::with_dof!(loaded.dof, N => {
         let aux = crate::engine::build_controller::<N>(s, run)?.aux_names();
         let mut core = Core::new(s, N, aux, run, file)?;
         send_control(&ports, run, control::START, "")?;
         let t0 = Instant::now();
         let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts);
         loop_wall = t0.elapsed().as_secs_f64();
-        let (_, metrics, boundary) = core.finish()?;
-        (outcome, metrics, boundary)
+        let (_, metrics, boundary, safety) = core.finish()?;
+        (outcome, metrics, boundary, safety)
     });
     let _ = send_control(&ports, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
+    // A node that was killed leaves its resources behind: remove them.
+    let _ = graph.node.try_cleanup_dead_nodes();
     let wall = started.elapsed().as_secs_f64();
-    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, s.fault.len(), wall, loop_wall);
+    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, &safety, s.fault.len(), wall, loop_wall);
     write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     drop(ports);
     drop(graph);
@@ -265,7 +273,7 @@ fn lockstep<W: std::io::Write>(
     let mut name = [0u8; 64];
     let n = s.run.name.len().min(64);
     name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
-    let abort = |core: &Core<W>, why: String| Outcome { status: RunStatus::Aborted, reason: Some(why), steps: core.steps() };
+    let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
     let mut est: Option<Estimate> = None;
     for k in 0..=steps {
         let mut alive = || -> Result<(), String> {
@@ -289,7 +297,7 @@ fn lockstep<W: std::io::Write>(
         };
         let m = match core.on_sensors(&sensors) {
             Ok(m) => m,
-            Err(why) => return Outcome { status: RunStatus::Diverged, reason: Some(why), steps: core.steps() },
+            Err(stop) => return stop.outcome(core.steps()),
         };
         if let Err(e) = p.measurement.send(m, |m| &mut m.h) {
             return abort(core, format!("sending Measurement({k}): {e}"));
@@ -307,7 +315,7 @@ fn lockstep<W: std::io::Write>(
         let e = est.expect("checked");
         let a = match core.on_command(&sensors, &e, &cmd) {
             Ok(a) => a,
-            Err(e) => return abort(core, format!("writing the trace: {e}")),
+            Err(stop) => return stop.outcome(core.steps()),
         };
         if k < steps {
             if let Err(e) = p.actuation.send(a, |m| &mut m.h) {
@@ -320,7 +328,7 @@ fn lockstep<W: std::io::Write>(
             let _ = p.progress.send(prog, |m| &mut m.h);
         }
     }
-    Outcome { status: RunStatus::Ok, reason: None, steps: core.steps() }
+    Outcome::ok(core.steps())
 }
 
 /// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.

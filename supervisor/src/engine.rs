@@ -15,6 +15,7 @@ use plant::Plant;
 
 use crate::boundary::Boundary;
 use crate::record::{Metrics, Trace};
+use crate::safety::Safety;
 use crate::scenario::Scenario;
 use crate::validate::{initial_state, vector};
 
@@ -39,6 +40,20 @@ pub struct Outcome {
     pub reason: Option<String>,
     /// Control steps recorded.
     pub steps: u64,
+    /// Monotonic clock (ns) when a failure was detected.
+    pub detected_at: Option<u64>,
+}
+
+impl Outcome {
+    /// A run that ended normally after `steps` steps.
+    pub fn ok(steps: u64) -> Self {
+        Outcome { status: Status::Ok, reason: None, steps, detected_at: None }
+    }
+
+    /// A run that stopped early, detected now.
+    pub fn stopped(status: Status, why: String, steps: u64) -> Self {
+        Outcome { status, reason: Some(why), steps, detected_at: Some(bus::monotonic_ns()) }
+    }
 }
 
 /// Number of control steps after step 0: `round(duration / period)`.
@@ -69,11 +84,41 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> anyhow::Resul
     Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
 }
 
+/// Why a step could not complete.
+#[derive(Debug)]
+pub enum Stop {
+    /// The plant state is not finite.
+    Diverged(String),
+    /// The safety policy (or a failure) ended the run.
+    Aborted(String),
+    /// Writing the trace failed.
+    Io(std::io::Error),
+}
+
+impl From<std::io::Error> for Stop {
+    fn from(e: std::io::Error) -> Self {
+        Stop::Io(e)
+    }
+}
+
+impl Stop {
+    /// The outcome after `steps` recorded steps.
+    pub fn outcome(self, steps: u64) -> Outcome {
+        match self {
+            Stop::Diverged(why) => Outcome::stopped(Status::Diverged, why, steps),
+            Stop::Aborted(why) => Outcome::stopped(Status::Aborted, why, steps),
+            Stop::Io(e) => Outcome::stopped(Status::Aborted, format!("writing the trace: {e}"), steps),
+        }
+    }
+}
+
 /// The supervisor's work in one step, identical in both engines: the two
-/// boundaries, recording, metrics and the divergence check.
+/// boundaries, the safety policy, recording, metrics and the divergence check.
 pub struct Core<W: Write> {
     /// The boundaries.
     pub boundary: Boundary,
+    /// The safety policy.
+    pub safety: Safety,
     trace: Trace<W>,
     /// The metrics.
     pub metrics: Metrics,
@@ -86,25 +131,28 @@ impl<W: Write> Core<W> {
         let end = s.metrics.window_end.unwrap_or(s.run.duration.0);
         Ok(Core {
             boundary: Boundary::new(s.fault.clone(), s.timing.latency.ns(), s.run.seed, dof, run),
+            safety: Safety::new(&s.safety, dof),
             trace: Trace::new(out, dof, aux, s.recording.every)?,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
             steps: 0,
         })
     }
 
-    /// Sensor boundary; `Err` when the plant diverged.
-    pub fn on_sensors(&mut self, s: &Sensors) -> Result<Measurement, String> {
+    /// Sensor boundary; stops when the plant diverged.
+    pub fn on_sensors(&mut self, s: &Sensors) -> Result<Measurement, Stop> {
         if s.diverged != 0 {
-            return Err(format!("plant state not finite at step {} (t = {} s)", s.h.step, bus::secs(s.h.t)));
+            return Err(Stop::Diverged(format!("plant state not finite at step {} (t = {} s)", s.h.step, bus::secs(s.h.t))));
         }
         Ok(self.boundary.sensor(s))
     }
 
-    /// Actuator boundary and recording of the step.
-    pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> std::io::Result<Actuation> {
-        let a = self.boundary.actuator(c);
+    /// Safety policy, actuator boundary and recording of the step.
+    pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> Result<Actuation, Stop> {
+        let mut safe = *c;
+        let bits = self.safety.apply(&mut safe.tau, c.h.step).map_err(Stop::Aborted)?;
+        let a = self.boundary.actuator(&safe);
         let flags = self.boundary.flags(bus::secs(s.h.t));
-        self.trace.row(s, e, c, &a, flags)?;
+        self.trace.row(s, e, c, &a, flags, bits)?;
         self.metrics.add(s, c);
         self.steps += 1;
         Ok(a)
@@ -116,8 +164,8 @@ impl<W: Write> Core<W> {
     }
 
     /// Flushes the trace.
-    pub fn finish(self) -> std::io::Result<(W, Metrics, Boundary)> {
-        Ok((self.trace.finish()?, self.metrics, self.boundary))
+    pub fn finish(self) -> std::io::Result<(W, Metrics, Boundary, Safety)> {
+        Ok((self.trace.finish()?, self.metrics, self.boundary, self.safety))
     }
 }
 
@@ -151,17 +199,21 @@ impl<const N: usize> InProcess<N> {
             let s = self.plant.sense(k);
             let m = match core.on_sensors(&s) {
                 Ok(m) => m,
-                Err(why) => return Ok(Outcome { status: Status::Diverged, reason: Some(why), steps: core.steps() }),
+                Err(stop) => return Ok(stop.outcome(core.steps())),
             };
             let e = self.observer.update(&m);
             let c = self.controller.update(&e);
-            let a = core.on_command(&s, &e, &c)?;
+            let a = match core.on_command(&s, &e, &c) {
+                Ok(a) => a,
+                Err(Stop::Io(e)) => return Err(e),
+                Err(stop) => return Ok(stop.outcome(core.steps())),
+            };
             if k < steps {
                 self.plant.push(&a);
                 self.plant.advance_to((k as Time + 1) * self.period);
             }
         }
-        Ok(Outcome { status: Status::Ok, reason: None, steps: core.steps() })
+        Ok(Outcome::ok(core.steps()))
     }
 }
 

@@ -9,6 +9,7 @@ pub mod faults;
 pub mod nodes;
 pub mod record;
 pub mod run;
+pub mod safety;
 pub mod scenario;
 pub mod units;
 pub mod validate;

@@ -109,6 +109,9 @@ enum Cmd {
 const BAD_INPUT: u8 = 2;
 
 fn main() -> ExitCode {
+    // A closed stdout (e.g. `cosim ps | head`) ends the process quietly.
+    // SAFETY: restoring the default disposition of SIGPIPE is always sound.
+    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
         .with_writer(std::io::stderr)

@@ -25,14 +25,14 @@ impl<W: Write> Trace<W> {
             cols.extend((1..=dof).map(|i| format!("{name}{i}")));
         }
         cols.extend(aux.iter().map(|a| a.to_string()));
-        cols.extend(["fault", "dropped", "latency"].map(String::from));
+        cols.extend(["fault", "safety", "dropped", "latency"].map(String::from));
         writeln!(out, "{}", cols.join(","))?;
         Ok(Trace { out, dof, aux: aux.len(), every: every.max(1) as u64 })
     }
 
     /// Writes the row of one step (every `every`-th step). The row is
     /// formatted into a stack buffer and written once.
-    pub fn row(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags) -> std::io::Result<()> {
+    pub fn row(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32) -> std::io::Result<()> {
         if s.h.step % self.every != 0 {
             return Ok(());
         }
@@ -48,6 +48,8 @@ impl<W: Write> Trace<W> {
         }
         row.text(b",");
         row.text(itoa::Buffer::new().format(flags).as_bytes());
+        row.text(b",");
+        row.text(itoa::Buffer::new().format(safety).as_bytes());
         row.text(if a.dropped != 0 { b",1" } else { b",0" });
         row.field(secs(a.apply_at - a.h.t));
         row.text(b"\n");

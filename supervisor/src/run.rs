@@ -57,6 +57,22 @@ pub struct Summary {
     pub faults: Vec<FaultEvent>,
     /// Wall time of the stepping loop alone (s), without start-up and shut-down.
     pub loop_wall_s: f64,
+    /// The safety policy's interventions.
+    pub safety: SafetyReport,
+    /// Monotonic clock (ns) when the failure was detected, for aborted runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detected_monotonic_ns: Option<u64>,
+}
+
+/// What the safety policy did.
+#[derive(Clone, Debug, Serialize)]
+pub struct SafetyReport {
+    /// Policy.
+    pub policy: crate::safety::Policy,
+    /// Steps at which it acted.
+    pub events: u64,
+    /// First such step.
+    pub first_step: Option<u64>,
 }
 
 /// A fault in the summary.
@@ -119,6 +135,7 @@ pub fn summarize(
     outcome: &Outcome,
     metrics: Vec<JointMetrics>,
     boundary: &crate::boundary::Boundary,
+    safety: &crate::safety::Safety,
     scheduled: usize,
     wall: f64,
     loop_wall: f64,
@@ -151,6 +168,8 @@ pub fn summarize(
             })
             .collect(),
         loop_wall_s: loop_wall,
+        safety: SafetyReport { policy: s.safety.policy, events: safety.events, first_step: safety.first },
+        detected_monotonic_ns: outcome.detected_at,
     }
 }
 
@@ -162,12 +181,12 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Resu
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
     let steps = step_count(s);
     let started = Instant::now();
-    let (outcome, metrics, boundary) = crate::with_dof!(loaded.dof, N => {
+    let (outcome, metrics, boundary, safety) = crate::with_dof!(loaded.dof, N => {
         let mut engine = InProcess::<N>::new(s, run)?;
         let mut core = Core::new(s, N, engine.controller.aux_names(), run, file)?;
         let outcome = engine.run(&mut core, steps)?;
-        let (_, metrics, boundary) = core.finish()?;
-        (outcome, metrics, boundary)
+        let (_, metrics, boundary, safety) = core.finish()?;
+        (outcome, metrics, boundary, safety)
     });
     let wall = started.elapsed().as_secs_f64();
     let loop_wall = wall;
@@ -179,6 +198,7 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Resu
         &outcome,
         metrics.finish(s.timing.period.0),
         &boundary,
+        &safety,
         s.fault.len(),
         wall,
         loop_wall,
@@ -202,7 +222,7 @@ pub fn run_to_memory(loaded: &Loaded, run_id: &str) -> anyhow::Result<(Outcome, 
         let mut engine = InProcess::<N>::new(s, run)?;
         let mut core = Core::new(s, N, engine.controller.aux_names(), run, Vec::with_capacity(1 << 20))?;
         let outcome = engine.run(&mut core, steps)?;
-        let (trace, metrics, _) = core.finish()?;
+        let (trace, metrics, _, _) = core.finish()?;
         Ok((outcome, metrics.finish(s.timing.period.0), trace))
     })
 }

@@ -53,6 +53,9 @@ pub struct Scenario {
     /// Metric settings.
     #[serde(default)]
     pub metrics: MetricsSpec,
+    /// Safety policy on commanded torques.
+    #[serde(default)]
+    pub safety: crate::safety::SafetySpec,
 }
 
 /// `[run]`.

@@ -94,6 +94,10 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
             }
         }
     }
+    len("safety.torque_limit", &s.safety.torque_limit, dof)?;
+    if s.safety.torque_limit.iter().any(|v| *v <= 0.0) {
+        bad("safety.torque_limit", "limits must be > 0")?;
+    }
     if s.recording.every == 0 {
         bad("recording.every", "must be ≥ 1")?;
     }

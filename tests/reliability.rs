@@ -1,0 +1,175 @@
+//! Crashes, hangs and divergence with real processes.
+
+use std::time::Duration;
+
+use cosim_tests::*;
+
+fn last_trace_step(dir: &std::path::Path) -> usize {
+    std::fs::read_to_string(dir.join("trace.csv")).unwrap().lines().count() - 1
+}
+
+#[test]
+fn a_node_killed_with_sigkill_aborts_the_run_cleanly() {
+    for role in ["plant", "observer", "controller"] {
+        let dir = scratch(&format!("kill-{role}"));
+        let run_id = format!("kill-{role}-{}", std::process::id());
+        let out = dir.join("run");
+        let mut sup = start_long_run(&run_id, &out, &[]);
+        let pid = node_pid(&run_id, role).expect("node alive");
+        let killed = bus::monotonic_ns();
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+        let st = sup.wait().unwrap();
+        assert!(!st.success(), "{role}: cosim run exited 0");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{role}");
+        let why = s["reason"].as_str().unwrap();
+        assert!(why.contains(role) && why.contains("SIGKILL") && why.contains("step"), "{role}: {why}");
+        let detected = s["detected_monotonic_ns"].as_u64().unwrap();
+        let delay_ms = (detected.saturating_sub(killed)) as f64 / 1e6;
+        assert!(delay_ms < 200.0, "{role}: noticed after {delay_ms} ms");
+        eprintln!("{role}: SIGKILL noticed after {delay_ms:.1} ms");
+        // The trace holds every completed step, the summary agrees.
+        assert_eq!(last_trace_step(&out) as u64, s["steps"].as_u64().unwrap(), "{role}");
+        assert!(node_processes(&run_id).is_empty(), "{role}: nodes left");
+        assert_eq!(run_leftovers(&run_id), (false, false), "{role}: iceoryx2 resources left");
+    }
+    // The next run starts cleanly without manual cleanup.
+    let dir = scratch("after-kill");
+    let o = run(&configs().join("examples/puma560-ctc.toml"), &dir.join("run"), &["--set", "run.duration=0.2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn a_stopped_node_is_caught_by_the_step_deadline() {
+    let dir = scratch("sigstop");
+    let run_id = format!("sigstop-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run(&run_id, &out, &["--step-deadline", "0.3"]);
+    let pid = node_pid(&run_id, "controller").expect("controller alive");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    let st = sup.wait().unwrap();
+    assert!(!st.success());
+    let s = summary(&out);
+    assert_eq!(s["status"], "aborted");
+    let why = s["reason"].as_str().unwrap();
+    assert!(why.contains("controller") && why.contains("deadline"), "{why}");
+    wait_until("the stopped node to be gone", Duration::from_secs(3), || node_processes(&run_id).is_empty());
+    assert_eq!(run_leftovers(&run_id), (false, false));
+}
+
+#[test]
+fn nodes_exit_when_the_supervisor_dies() {
+    let dir = scratch("supkill");
+    let run_id = format!("supkill-{}", std::process::id());
+    let mut sup = start_long_run(&run_id, &dir.join("run"), &[]);
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGKILL) };
+    let _ = sup.wait();
+    let t0 = std::time::Instant::now();
+    wait_until("the nodes to exit", Duration::from_secs(1), || node_processes(&run_id).is_empty());
+    eprintln!("nodes gone {:.0} ms after the supervisor", t0.elapsed().as_secs_f64() * 1e3);
+    // The exiting nodes let iceoryx2 reclaim the dead supervisor's resources.
+    wait_until("the run's resources to go", Duration::from_secs(1), || run_leftovers(&run_id) == (false, false));
+}
+
+#[test]
+fn stale_resources_of_a_dead_graph_are_cleaned_by_the_next_run() {
+    let dir = scratch("stale");
+    let run_id = format!("stale-{}", std::process::id());
+    let mut sup = start_long_run(&run_id, &dir.join("run"), &[]);
+    // The whole graph dies at once: nobody is left to clean up.
+    let mut pids = node_processes(&run_id);
+    pids.push(sup.id() as i32);
+    for pid in pids {
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let _ = sup.wait();
+    wait_until("the nodes to die", Duration::from_secs(2), || node_processes(&run_id).is_empty());
+    assert_eq!(run_leftovers(&run_id), (true, true), "SIGKILL of every process should leave stale resources");
+    let o = run(&configs().join("examples/puma560-ctc.toml"), &dir.join("next"), &["--set", "run.duration=0.2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(run_leftovers(&run_id), (false, false), "stale resources survived the next run");
+}
+
+fn pd_blowup(policy: &str, extra: &[&str]) -> (std::process::Output, serde_json::Value, String) {
+    let dir = scratch(&format!("blow-{policy}-{}", extra.len()));
+    let out = dir.join("run");
+    let mut args = vec![
+        "--set",
+        "controller.kind=pd",
+        "--set",
+        "controller.kp=1.7e308",
+        "--set",
+        "controller.kd=0",
+        "--set",
+        "initial.q_offset=[2, 2, 2]",
+        "--set",
+        "run.duration=0.05",
+        "--set",
+        "metrics.window_start=0",
+    ];
+    let p = format!("safety.policy={policy}");
+    args.extend(["--set", p.as_str()]);
+    args.extend_from_slice(extra);
+    let o = run(&configs().join("000-fnn-ppcm/fnn-ppcm.toml"), &out, &args);
+    let s = summary(&out);
+    let t = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    (o, s, t)
+}
+
+#[test]
+fn non_finite_commands_follow_the_safety_policy() {
+    // kp = 1.7e308 with |e(0)| = 2: the PD torque overflows to −inf.
+    let (o, s, _) = pd_blowup("abort", &[]);
+    assert!(!o.status.success());
+    assert_eq!(s["status"], "aborted");
+    assert!(s["reason"].as_str().unwrap().contains("non-finite"), "{}", s["reason"]);
+    assert_eq!(s["safety"]["first_step"], 0);
+
+    let (o, s, t) = pd_blowup("safe_torque_off", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(s["status"], "ok");
+    assert!(s["safety"]["events"].as_u64().unwrap() >= 1);
+    let cols: Vec<&str> = t.lines().next().unwrap().split(',').collect();
+    let (act, flag) = (cols.iter().position(|c| *c == "tau_act1").unwrap(), cols.iter().position(|c| *c == "safety").unwrap());
+    for row in t.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        assert_eq!(f[act].parse::<f64>().unwrap(), 0.0, "safe torque off applies zero torque");
+        assert_ne!(f[flag].parse::<u32>().unwrap() & 2, 0, "the trace records torque off");
+    }
+
+    let (o, s, t) = pd_blowup("saturate", &["--set", "safety.torque_limit=[50, 50, 50]"]);
+    assert!(o.status.success());
+    assert_eq!(s["status"], "ok");
+    let cols: Vec<&str> = t.lines().next().unwrap().split(',').collect();
+    let act = cols.iter().position(|c| *c == "tau_act2").unwrap();
+    for row in t.lines().skip(1) {
+        let v: f64 = row.split(',').nth(act).unwrap().parse().unwrap();
+        assert!(v.abs() <= 50.0, "saturated torque {v}");
+    }
+}
+
+#[test]
+fn a_diverging_plant_ends_with_status_diverged() {
+    let dir = scratch("diverge");
+    let out = dir.join("run");
+    // A 1e308 N·m disturbance from t = 0.5 s drives q̇ past the largest f64.
+    let o = run(
+        &configs().join("examples/planar2-ctc.toml"),
+        &out,
+        &["--set", "disturbance.step=[{value=[1e308, 1e308], at=0.5}]", "--set", "run.duration=2"],
+    );
+    assert!(!o.status.success());
+    let s = summary(&out);
+    assert_eq!(s["status"], "diverged", "{s}");
+    let why = s["reason"].as_str().unwrap();
+    assert!(why.contains("step"), "{why}");
+    let t = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    for row in t.lines().skip(1) {
+        let q1: f64 = row.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(q1.is_finite(), "a non-finite state was recorded");
+    }
+}
