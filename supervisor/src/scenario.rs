@@ -207,9 +207,20 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
     }
     let merged = doc.to_string();
     let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
-        let line = e.span().map(|s| line_at(&merged, s.start));
-        let field = e.span().and_then(|s| path_at(&merged, s.start));
-        err(line, field, first_line(e.message()))
+        let mut line = e.span().map(|s| line_at(&merged, s.start));
+        let mut field = e.span().and_then(|s| path_at(&merged, s.start));
+        // Inside tagged tables the span is the whole table: point at the key.
+        let msg = first_line(e.message());
+        if let (Some(f), Some(key)) = (&field, msg.strip_prefix("unknown field `").and_then(|r| r.split('`').next())) {
+            if !f.ends_with(key) {
+                let full = format!("{f}.{key}");
+                if let Some(l) = find_line(&merged, &full) {
+                    line = Some(l);
+                    field = Some(full);
+                }
+            }
+        }
+        err(line, field, msg)
     })?;
     let dof = crate::validate::validate(&scenario)
         .map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;

@@ -90,7 +90,8 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
     for (i, a) in s.fault.iter().enumerate() {
         for (j, b) in s.fault.iter().enumerate().skip(i + 1) {
             if contradiction(a, b) {
-                bad(&format!("fault.{}", j + 1), format!("contradicts fault {} (both fix the torque of the same joint at overlapping times)", i + 1))?;
+                let key = if b.total { "total" } else { "stuck" };
+                bad(&format!("fault.{}.{key}", j + 1), format!("contradicts fault {} (both fix the torque of the same joint at overlapping times)", i + 1))?;
             }
         }
     }

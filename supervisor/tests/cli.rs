@@ -16,47 +16,83 @@ fn tmp(name: &str) -> PathBuf {
 
 const GOOD: &str = include_str!("../../configs/examples/puma560-ctc.toml");
 
-/// A bad variant of GOOD: `(name, edit, expected field, expected line)`.
-fn bad_cases() -> Vec<(&'static str, String, &'static str, Option<usize>)> {
-    let line_of = |needle: &str| GOOD.lines().position(|l| l.starts_with(needle)).map(|i| i + 1);
+const FNN: &str = include_str!("../../configs/000-fnn-ppcm/fnn-ppcm.toml");
+
+/// A bad scenario: (name, text, field the message must name, a line of the
+/// text the message must point at).
+type Case = (&'static str, String, &'static str, Option<&'static str>);
+
+fn edit(base: &str, from: &str, to: &str) -> String {
+    assert!(base.contains(from), "fixture lost {from:?}");
+    base.replacen(from, to, 1)
+}
+
+fn bad_cases() -> Vec<Case> {
+    let g = GOOD;
     vec![
-        ("unknown key", GOOD.replace("duration = 20.0", "duration = 20.0\ndurration = 3"), "run.durration", line_of("duration").map(|l| l + 1)),
-        ("wrong type", GOOD.replace("duration = 20.0", "duration = [1, 2]"), "run.duration", line_of("duration")),
-        ("negative period", GOOD.replace("period = \"1ms\"", "period = -0.001"), "timing.period", line_of("period")),
-        ("zero period", GOOD.replace("period = \"1ms\"", "period = 0"), "timing.period", line_of("period")),
+        ("syntax error", edit(g, "[robot]", "[robot"), "", Some("[robot")),
+        ("unknown key", edit(g, "duration = 20.0", "duration = 20.0\ndurration = 3"), "run.durration", Some("durration = 3")),
+        ("unknown key in controller", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkpp = 3"), "controller.kpp", Some("kpp = 3")),
+        ("wrong type", edit(g, "duration = 20.0", "duration = [1, 2]"), "run.duration", Some("duration = [1, 2]")),
+        ("wrong type of a gain", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = \"high\""), "controller", Some("[controller]")),
+        ("missing field", edit(g, "name = \"puma560-ctc\"", ""), "name", None),
+        ("missing section", edit(g, "[controller]\nkind = \"ctc\"", ""), "controller", None),
+        ("negative period", edit(g, "period = \"1ms\"", "period = -0.001"), "timing.period", Some("period = -0.001")),
+        ("zero period", edit(g, "period = \"1ms\"", "period = 0"), "timing.period", Some("period = 0")),
+        ("negative duration", edit(g, "duration = 20.0", "duration = -5"), "run.duration", Some("duration = -5")),
+        ("substep larger than period", edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"2ms\""), "timing.substep", Some("substep = \"2ms\"")),
+        ("substep not dividing period", edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"0.3ms\""), "timing.substep", Some("substep = \"0.3ms\"")),
+        ("bad time unit", edit(g, "period = \"1ms\"", "period = \"1 fortnight\""), "timing.period", Some("period = \"1 fortnight\"")),
+        ("unknown integrator", edit(g, "integrator = \"rk4\"", "integrator = \"rk45\""), "timing.integrator", Some("integrator = \"rk45\"")),
+        ("DOF mismatch of controller gains", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = [150.0, 150.0]"), "controller.kp", Some("kp = [150.0, 150.0]")),
+        ("DOF mismatch of the initial state", edit(g, "q = [0.0, 0.0, 0.0]", "q = [0.0, 0.0]"), "initial.q", Some("q = [0.0, 0.0]")),
+        ("DOF mismatch of friction", edit(g, "[reference]", "[friction]\nviscous = [1, 2, 3, 4]\n\n[reference]"), "friction.viscous", Some("viscous = [1, 2, 3, 4]")),
+        ("NaN duration", edit(g, "duration = 20.0", "duration = nan"), "run.duration", Some("duration = nan")),
+        ("NaN gain", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = nan"), "controller.kp", Some("kp = nan")),
+        ("unknown model", edit(g, "model = \"puma560\"", "model = \"puma600\""), "robot.model", Some("model = \"puma600\"")),
+        ("unknown controller", edit(g, "kind = \"ctc\"", "kind = \"mpc\""), "controller", Some("kind = \"mpc\"")),
+        ("unknown observer", edit(g, "[controller]", "[observer]\nkind = \"kalman\"\n\n[controller]"), "observer", Some("kind = \"kalman\"")),
+        ("fault on a joint that does not exist", format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 4\nloss = 0.5\n"), "fault.1.joint", Some("joint = 4")),
+        ("fault value out of range", format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 1\nloss = 1.5\n"), "fault.1.loss", Some("loss = 1.5")),
         (
-            "substep larger than period",
-            GOOD.replace("period = \"1ms\"", "period = \"1ms\"\nsubstep = \"2ms\""),
-            "timing.substep",
-            line_of("period").map(|l| l + 1),
+            "overlapping contradictory faults",
+            format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 2\nstuck = 3.0\nstart = 1.0\n\n[[fault]]\ntarget = \"actuator\"\njoint = 2\ntotal = true\nstart = 2.0\n"),
+            "fault.2.total",
+            Some("total = true"),
         ),
-        (
-            "DOF mismatch of controller gains",
-            GOOD.replace("kind = \"ctc\"", "kind = \"ctc\"\nkp = [150.0, 150.0]"),
-            "controller.kp",
-            GOOD.lines().position(|l| l == "kind = \"ctc\"").map(|i| i + 2),
-        ),
-        ("syntax error", GOOD.replace("[robot]", "[robot"), "", line_of("[robot")),
+        ("override for another model", edit(g, "model = \"puma560\"", "model = \"puma560\"\n\n[robot.planar2]\nm2 = 2.0"), "robot.planar2", Some("[robot.planar2]")),
+        ("omega2 outside (1/2, 1)", edit(FNN, "kind = \"fnn_ppcm\"", "kind = \"fnn_ppcm\"\nomega2 = 1.2"), "controller.omega2", Some("omega2 = 1.2")),
+        ("B0 not above |e(0)|", edit(FNN, "q_offset = [0.30, 0.10, 0.25]", "q_offset = [0.30, 0.20, 0.25]"), "controller.b0", None),
+        ("zero initial error for PPC", edit(FNN, "q_offset = [0.30, 0.10, 0.25]", "q_offset = [0.30, 0.0, 0.25]"), "controller.b0", None),
+        ("cartesian path on a 4-joint robot", edit(g, "model = \"puma560\"", "model = \"srs4\"").replace("kind = \"sine\"", "kind = \"cartesian_helix\"").replace("q = [0.0, 0.0, 0.0]", "q = [0.0, 0.0, 0.0, 0.0]"), "reference", None),
     ]
 }
 
 #[test]
 fn bad_scenarios_name_field_and_line_and_exit_2() {
     let dir = tmp("bad");
-    for (name, text, field, line) in bad_cases() {
-        let f = dir.join(format!("{}.toml", name.replace(' ', "_")));
+    let cases = bad_cases();
+    assert!(cases.len() >= 25);
+    for (name, text, field, needle) in cases {
+        let f = dir.join(format!("{}.toml", name.replace([' ', '|', '/', '(', ')', ','], "_")));
         std::fs::write(&f, &text).unwrap();
         let out_dir = dir.join(format!("out-{}", name.replace(' ', "_")));
         let out = cosim().args(["run", "--in-process", "--out"]).arg(&out_dir).arg(&f).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: exit code, stderr: {err}");
         assert!(err.contains(field), "{name}: message does not name {field:?}: {err}");
-        if let Some(l) = line {
-            assert!(err.contains(&format!(".toml:{l}:")), "{name}: message does not give line {l}: {err}");
+        if let Some(n) = needle {
+            let line = text.lines().position(|l| l.trim() == n.trim()).map(|i| i + 1).unwrap_or_else(|| panic!("{name}: no line {n:?}"));
+            assert!(err.contains(&format!(".toml:{line}:")), "{name}: message does not point at line {line} ({n:?}): {err}");
+        } else {
+            assert!(err.contains(".toml:") || err.contains(".toml: "), "{name}: no file in {err}");
         }
         assert_eq!(err.trim().lines().count(), 1, "{name}: one clear message, got: {err}");
         assert!(!out_dir.exists(), "{name}: an output directory was created for a bad scenario");
-        // `check` agrees.
+        // The distributed engine refuses it the same way, before any process starts.
+        let dist = cosim().args(["run", "--out"]).arg(&out_dir).arg(&f).output().unwrap();
+        assert_eq!(dist.status.code(), Some(2), "{name}: distributed exit code");
+        assert!(!out_dir.exists());
         let chk = cosim().arg("check").arg(&f).output().unwrap();
         assert_eq!(chk.status.code(), Some(2), "{name}: check exit code");
     }
