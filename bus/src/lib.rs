@@ -6,6 +6,7 @@
 
 pub mod discovery;
 pub mod graph;
+pub mod live;
 pub mod math;
 pub mod messages;
 pub mod names;

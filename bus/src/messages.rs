@@ -129,6 +129,8 @@ pub struct Actuation {
     pub tau: Joints,
     /// Virtual instant from which the torque applies (ns).
     pub apply_at: Time,
+    /// The next sampling instant `s_(k+1)`: the plant integrates to it.
+    pub next_sample: Time,
 }
 
 /// The first `N` entries of `j` as a vector.

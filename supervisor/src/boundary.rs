@@ -13,10 +13,38 @@ use crate::faults::{FaultSpec, Target};
 /// Bits of the trace's `fault` column: bit `i` is fault `i` active.
 pub type FaultFlags = u64;
 
+/// Sampling instants `s_k = kT + j_k`, `j_k` uniform in `[0, jitter)`
+/// rounded down to the plant substep, `s_0 = 0`, from their own seeded stream.
+pub struct Sampler {
+    period: Time,
+    jitter: Time,
+    substep: Time,
+    rng: ChaCha8Rng,
+}
+
+impl Sampler {
+    /// The sampler of a scenario.
+    pub fn new(period: Time, jitter: Time, substep: Time, seed: u64) -> Self {
+        Sampler { period, jitter, substep, rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6a69_7474_6572_0001) }
+    }
+
+    /// The instant of step `k` (call with k = 1, 2, … in order).
+    pub fn instant(&mut self, k: u64) -> Time {
+        let base = k as Time * self.period;
+        if self.jitter == 0 || k == 0 {
+            return base;
+        }
+        let u: f64 = self.rng.random();
+        let j = ((u * self.jitter as f64) as Time / self.substep) * self.substep;
+        base + j
+    }
+}
+
 /// The boundary state of one run.
 pub struct Boundary {
     faults: Vec<FaultSpec>,
     latency: Time,
+    sampler: Sampler,
     rng: ChaCha8Rng,
     held: Option<Measurement>,
     last_apply: Time,
@@ -26,11 +54,13 @@ pub struct Boundary {
 }
 
 impl Boundary {
-    /// A boundary with scheduled `faults` and a base input–output `latency`.
-    pub fn new(faults: Vec<FaultSpec>, latency: Time, seed: u64, dof: usize, run: u64) -> Self {
+    /// A boundary with scheduled `faults`, a base input–output `latency`
+    /// and the sampling instants of `sampler`.
+    pub fn new(faults: Vec<FaultSpec>, latency: Time, sampler: Sampler, seed: u64, dof: usize, run: u64) -> Self {
         Boundary {
             faults,
             latency,
+            sampler,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x626f_756e_6461_7279),
             held: None,
             last_apply: Time::MIN,
@@ -138,6 +168,7 @@ impl Boundary {
             self.last_apply = apply_at;
             self.last_tau = tau;
         }
-        Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at }
+        let next_sample = self.sampler.instant(c.h.step + 1);
+        Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at, next_sample }
     }
 }

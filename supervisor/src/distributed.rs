@@ -19,6 +19,8 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::engine::{Core, Outcome, Status as RunStatus, step_count};
+use crate::live::Live;
+use bus::live::LiveServer;
 use crate::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
 use crate::scenario::Loaded;
 
@@ -213,6 +215,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     }
     let graph = Graph::join(run_id, Role::Supervisor).map_err(|e| anyhow::anyhow!("cannot join the graph: {e}"))?;
     let ports = open_ports(&graph, opts.wake).map_err(|e| anyhow::anyhow!("cannot create the run's services: {e}"))?;
+    let server = LiveServer::new(&graph.node, run_id).map_err(|e| anyhow::anyhow!("cannot create the fault service: {e}"))?;
+    let mut live = Live::default();
     let text = resolved_toml(s);
     write_atomic(&dir.join("config.toml"), text.as_bytes())?;
     let mut nodes = Nodes { children: Vec::new() };
@@ -243,7 +247,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let mut core = Core::new(s, N, aux, run, file)?;
         send_control(&ports, run, control::START, "")?;
         let t0 = Instant::now();
-        let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts);
+        let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts, &server, &mut live, loaded.dof);
         loop_wall = t0.elapsed().as_secs_f64();
         let (_, metrics, boundary, safety) = core.finish()?;
         (outcome, metrics, boundary, safety)
@@ -254,6 +258,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let _ = graph.node.try_cleanup_dead_nodes();
     let wall = started.elapsed().as_secs_f64();
     let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, &safety, s.fault.len(), wall, loop_wall);
+    let mut summary = summary;
+    summary.live_commands = live.events;
     write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     drop(ports);
     drop(graph);
@@ -268,7 +274,11 @@ fn lockstep<W: std::io::Write>(
     run: u64,
     steps: u64,
     opts: &Options,
+    server: &LiveServer,
+    live: &mut Live,
+    dof: usize,
 ) -> Outcome {
+    let period = s.timing.period.ns();
     let started = Instant::now();
     let mut name = [0u8; 64];
     let n = s.run.name.len().min(64);
@@ -291,6 +301,28 @@ fn lockstep<W: std::io::Write>(
             }
             Ok(())
         };
+        // Live commands take effect at this step boundary; a pause holds here.
+        loop {
+            let t = k as i64 * period;
+            let served = server.serve(|req| {
+                let n = (req.len as usize).min(bus::live::COMMAND_MAX);
+                let a = live.handle(req.run, run, &req.bytes[..n], k, t, period, dof, &mut core.boundary);
+                tracing::info!("live command at step {k}: {}", a.text);
+                bus::live::Ack::new(a.accepted, live.paused, a.step, a.t, &a.text)
+            });
+            if let Err(e) = served {
+                tracing::warn!("fault service: {e}");
+            }
+            if !live.paused {
+                break;
+            }
+            if let Err(why) = alive() {
+                return abort(core, format!("{why} while paused at step {k}"));
+            }
+            let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name };
+            let _ = p.progress.send(prog, |m| &mut m.h);
+            std::thread::sleep(Duration::from_millis(5));
+        }
         let sensors = match p.waiter.recv(&p.sensors, |m: &Sensors| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
             Ok(m) => m,
             Err(e) => return abort(core, fail("plant", "Sensors", k, e)),

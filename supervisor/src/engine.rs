@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use bus::{Actuation, Command, Estimate, Measurement, Sensors, Time};
+use bus::{Actuation, Command, Estimate, Measurement, Sensors};
 use controller::reference::Reference;
 use controller::spec::Context;
 use controller::Controller;
@@ -13,7 +13,7 @@ use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
 use plant::Plant;
 
-use crate::boundary::Boundary;
+use crate::boundary::{Boundary, Sampler};
 use crate::record::{Metrics, Trace};
 use crate::safety::Safety;
 use crate::scenario::Scenario;
@@ -130,7 +130,14 @@ impl<W: Write> Core<W> {
     pub fn new(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W) -> std::io::Result<Self> {
         let end = s.metrics.window_end.unwrap_or(s.run.duration.0);
         Ok(Core {
-            boundary: Boundary::new(s.fault.clone(), s.timing.latency.ns(), s.run.seed, dof, run),
+            boundary: Boundary::new(
+                s.fault.clone(),
+                s.timing.latency.ns(),
+                Sampler::new(s.timing.period.ns(), s.timing.jitter.ns(), s.timing.substep().ns(), s.run.seed),
+                s.run.seed,
+                dof,
+                run,
+            ),
             safety: Safety::new(&s.safety, dof),
             trace: Trace::new(out, dof, aux, s.recording.every)?,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
@@ -179,7 +186,6 @@ pub struct InProcess<const N: usize> {
     pub observer: Observer<N>,
     /// Controller.
     pub controller: Controller<N>,
-    period: Time,
 }
 
 impl<const N: usize> InProcess<N> {
@@ -189,7 +195,6 @@ impl<const N: usize> InProcess<N> {
             plant: build_plant(s, run)?,
             observer: build_observer(s),
             controller: build_controller(s, run)?,
-            period: s.timing.period.ns(),
         })
     }
 
@@ -210,7 +215,7 @@ impl<const N: usize> InProcess<N> {
             };
             if k < steps {
                 self.plant.push(&a);
-                self.plant.advance_to((k as Time + 1) * self.period);
+                self.plant.advance_to(a.next_sample);
             }
         }
         Ok(Outcome::ok(core.steps()))

@@ -6,6 +6,7 @@ pub mod boundary;
 pub mod distributed;
 pub mod engine;
 pub mod faults;
+pub mod live;
 pub mod nodes;
 pub mod record;
 pub mod run;

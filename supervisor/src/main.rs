@@ -72,6 +72,10 @@ enum Cmd {
         #[arg(long)]
         spin: Option<u32>,
     },
+    /// Inject, clear, pause or resume faults in a running graph, e.g.
+    /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --until 12`,
+    /// `cosim fault RUN --clear`, `cosim fault RUN --pause`.
+    Fault(FaultArgs),
     /// List the graphs running on this machine (from iceoryx2's node registry).
     Ps {
         /// Print JSON for scripts.
@@ -103,6 +107,117 @@ enum Cmd {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+}
+
+/// `cosim fault` arguments.
+#[derive(clap::Args)]
+struct FaultArgs {
+    /// Run id (see `cosim ps`).
+    run: String,
+    /// Where the fault acts.
+    #[arg(long, default_value = "actuator", value_parser = ["actuator", "sensor", "link"])]
+    target: String,
+    /// Joint (1-based); every joint if omitted.
+    #[arg(long)]
+    joint: Option<u32>,
+    /// Actuator: lost fraction of effectiveness ρ ∈ [0, 1].
+    #[arg(long)]
+    loss: Option<f64>,
+    /// Actuator (N·m) or sensor (rad): additive bias.
+    #[arg(long)]
+    bias: Option<f64>,
+    /// Actuator: torque stuck at this value (N·m).
+    #[arg(long)]
+    stuck: Option<f64>,
+    /// Actuator: symmetric saturation limit (N·m).
+    #[arg(long)]
+    saturation: Option<f64>,
+    /// Actuator: total loss.
+    #[arg(long)]
+    total: bool,
+    /// Sensor: Gaussian noise σ (rad).
+    #[arg(long)]
+    noise: Option<f64>,
+    /// Sensor: dropout probability.
+    #[arg(long)]
+    dropout: Option<f64>,
+    /// Sensor: encoder resolution (rad).
+    #[arg(long)]
+    quantization: Option<f64>,
+    /// Link: extra latency (s, or e.g. 2ms).
+    #[arg(long, value_parser = supervisor::units::parse_secs)]
+    latency: Option<f64>,
+    /// Link: drop probability.
+    #[arg(long)]
+    drop: Option<f64>,
+    /// Onset time (s); `now` (the default) is the next step.
+    #[arg(long)]
+    at: Option<String>,
+    /// Exponential onset rate κ: β = 1 − exp(−κ(t − T0)).
+    #[arg(long)]
+    ramp: Option<f64>,
+    /// End time (s).
+    #[arg(long)]
+    until: Option<f64>,
+    /// End the matching faults (target and joint, if given) now.
+    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise", "dropout", "quantization", "latency", "drop", "pause", "resume"])]
+    clear: bool,
+    /// Pause the run at the next step boundary.
+    #[arg(long, conflicts_with = "resume")]
+    pause: bool,
+    /// Resume a paused run.
+    #[arg(long)]
+    resume: bool,
+    /// Only report the run's step and time.
+    #[arg(long)]
+    status: bool,
+}
+
+fn fault_command(a: &FaultArgs) -> Result<supervisor::live::LiveCommand, String> {
+    use supervisor::live::{LiveCommand, LiveFault};
+    let target = match a.target.as_str() {
+        "actuator" => 0,
+        "sensor" => 1,
+        _ => 2,
+    };
+    if a.status {
+        return Ok(LiveCommand::Status);
+    }
+    if a.pause {
+        return Ok(LiveCommand::Pause);
+    }
+    if a.resume {
+        return Ok(LiveCommand::Resume);
+    }
+    if a.clear {
+        let explicit = std::env::args().any(|x| x == "--target" || x.starts_with("--target="));
+        return Ok(LiveCommand::Clear { target: explicit.then_some(target), joint: a.joint });
+    }
+    let at = match a.at.as_deref() {
+        None | Some("now") => None,
+        Some(v) => Some(v.parse::<f64>().map_err(|_| format!("--at {v:?}: a time in seconds or `now`"))?),
+    };
+    let f = LiveFault {
+        target,
+        joint: a.joint,
+        at,
+        until: a.until,
+        ramp: a.ramp,
+        loss: a.loss,
+        bias: a.bias,
+        stuck: a.stuck,
+        saturation: a.saturation,
+        total: a.total,
+        noise_std: a.noise,
+        dropout: a.dropout,
+        quantization: a.quantization,
+        latency: a.latency,
+        drop: a.drop,
+    };
+    if f == (LiveFault { target, joint: a.joint, at, until: a.until, ramp: a.ramp, ..LiveFault::default() }) {
+        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise, --dropout, --quantization, --latency, --drop), or --clear, --pause, --resume, --status".into());
+    }
+    Ok(LiveCommand::Inject(f))
 }
 
 /// Exit code for bad input (scenario, arguments).
@@ -171,6 +286,30 @@ fn main() -> ExitCode {
                 Err(e) => {
                     eprintln!("error: {e:#}");
                     ExitCode::FAILURE
+                }
+            }
+        }
+        Cmd::Fault(a) => {
+            bus::graph::quiet_iceoryx();
+            let cmd = match fault_command(&a) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(BAD_INPUT);
+                }
+            };
+            match bus::live::request(&a.run, &supervisor::live::encode(&cmd), Duration::from_secs(5)) {
+                Ok(ack) if ack.accepted != 0 => {
+                    println!("{}: {}", a.run, ack.text());
+                    ExitCode::SUCCESS
+                }
+                Ok(ack) => {
+                    eprintln!("error: {}: refused: {}", a.run, ack.text());
+                    ExitCode::from(BAD_INPUT)
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e}", a.run);
+                    ExitCode::from(BAD_INPUT)
                 }
             }
         }

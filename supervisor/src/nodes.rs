@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, Waiter, Wake};
 use bus::names::{Channel, run_hash};
-use bus::{Actuation, Command, Control, Estimate, Measurement, Sensors, Status, Time, control, status};
+use bus::{Actuation, Command, Control, Estimate, Measurement, Sensors, Status, control, status};
 
 use crate::engine::{build_controller, build_observer, build_plant, step_count};
 use crate::scenario::{Scenario, load};
@@ -173,7 +173,6 @@ fn next<T: bus::graph::ZeroCopy>(
 
 fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Ports) -> anyhow::Result<()> {
     let steps = step_count(s);
-    let period: Time = s.timing.period.ns();
     let run = shell.run;
     match ports {
         Ports::Plant(input, output) => {
@@ -192,7 +191,7 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             for k in 0..steps {
                 let Some(a) = next(shell, &input, "Actuation", "supervisor", |m: &Actuation| m.h, k)? else { return Ok(()) };
                 plant.push(&a);
-                plant.advance_to((k as Time + 1) * period);
+                plant.advance_to(a.next_sample);
                 publish(k + 1, plant.sense(k + 1))?;
             }
         }

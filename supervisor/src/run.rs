@@ -62,6 +62,8 @@ pub struct Summary {
     /// Monotonic clock (ns) when the failure was detected, for aborted runs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detected_monotonic_ns: Option<u64>,
+    /// Live commands received (distributed runs).
+    pub live_commands: Vec<crate::live::LiveEvent>,
 }
 
 /// What the safety policy did.
@@ -170,6 +172,7 @@ pub fn summarize(
         loop_wall_s: loop_wall,
         safety: SafetyReport { policy: s.safety.policy, events: safety.events, first_step: safety.first },
         detected_monotonic_ns: outcome.detected_at,
+        live_commands: Vec::new(),
     }
 }
 

@@ -55,8 +55,8 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
     if !(t.jitter.0.is_finite() && t.jitter.0 >= 0.0) {
         bad("timing.jitter", "must be ≥ 0")?;
     }
-    if t.jitter.0 > 0.0 {
-        bad("timing.jitter", "sampling jitter is not implemented yet (only latency)")?;
+    if t.jitter.ns() >= t.period.ns() {
+        bad("timing.jitter", format!("{} s must be shorter than the control period {} s", t.jitter.0, period))?;
     }
     if d / period > 1e9 {
         bad("run.duration", "more than 10⁹ control steps")?;

@@ -1,0 +1,132 @@
+//! The live-command channel of a run: `cosim fault` (client) → supervisor
+//! (server) over iceoryx2 request-response `cosim/<run>/fault`. A request
+//! carries an opaque, bincode-encoded command; the supervisor decodes,
+//! validates and answers with an acknowledgement.
+
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::server::Server;
+use iceoryx2::prelude::*;
+
+use crate::graph::{RecvError, Svc};
+use crate::names::{Channel, service};
+
+/// Largest encoded command.
+pub const COMMAND_MAX: usize = 1024;
+
+/// A request: the run hash and the encoded command.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::FaultRequest")]
+pub struct Request {
+    /// Hash of the run the sender means.
+    pub run: u64,
+    /// Bytes used.
+    pub len: u32,
+    /// Encoded command.
+    pub bytes: [u8; COMMAND_MAX],
+}
+
+/// The answer.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, ZeroCopySend)]
+#[type_name("cosim::FaultAck")]
+pub struct Ack {
+    /// 1 if the command was applied (or scheduled).
+    pub accepted: u32,
+    /// 1 while the run is paused.
+    pub paused: u32,
+    /// Step at which it took (or will take) effect.
+    pub step: u64,
+    /// Simulated time of that step (ns).
+    pub t: i64,
+    /// Bytes used in `text`.
+    pub len: u32,
+    /// What happened (UTF-8).
+    pub text: [u8; 512],
+}
+
+impl Ack {
+    /// An acknowledgement.
+    pub fn new(accepted: bool, paused: bool, step: u64, t: i64, text: &str) -> Self {
+        let mut b = [0u8; 512];
+        let n = text.len().min(512);
+        b[..n].copy_from_slice(&text.as_bytes()[..n]);
+        Ack { accepted: accepted as u32, paused: paused as u32, step, t, len: n as u32, text: b }
+    }
+
+    /// The text.
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.text[..self.len as usize]).into_owned()
+    }
+}
+
+fn transport(e: impl std::fmt::Debug) -> RecvError {
+    RecvError::Transport(format!("{e:?}"))
+}
+
+fn port_factory(
+    node: &Node<Svc>,
+    run: &str,
+    create: bool,
+) -> Result<iceoryx2::service::port_factory::request_response::PortFactory<Svc, Request, (), Ack, ()>, RecvError> {
+    let name = ServiceName::new(&service(run, Channel::Fault)).map_err(transport)?;
+    let b = node.service_builder(&name).request_response::<Request, Ack>().max_clients(8).max_servers(1).max_nodes(16);
+    if create { b.open_or_create().map_err(transport) } else { b.open().map_err(transport) }
+}
+
+/// The supervisor's end.
+pub struct LiveServer {
+    server: Server<Svc, Request, (), Ack, ()>,
+}
+
+impl LiveServer {
+    /// Serves run `run` on `node`.
+    pub fn new(node: &Node<Svc>, run: &str) -> Result<Self, RecvError> {
+        Ok(LiveServer { server: port_factory(node, run, true)?.server_builder().create().map_err(transport)? })
+    }
+
+    /// Answers every pending request with `handle(request)`.
+    pub fn serve(&self, mut handle: impl FnMut(&Request) -> Ack) -> Result<usize, RecvError> {
+        let mut n = 0;
+        while let Some(active) = self.server.receive().map_err(transport)? {
+            let ack = handle(active.payload());
+            let _ = active.send_copy(ack);
+            n += 1;
+        }
+        Ok(n)
+    }
+}
+
+/// Sends `bytes` to the supervisor of run `run` and waits for its answer.
+pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvError> {
+    if bytes.len() > COMMAND_MAX {
+        return Err(RecvError::Stopped(format!("command of {} bytes, more than {COMMAND_MAX}", bytes.len())));
+    }
+    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
+    let svc = port_factory(&node, run, false).map_err(|e| {
+        tracing::debug!("opening the fault service of {run}: {e}");
+        RecvError::Stopped(format!("no running graph with run id {run:?} (see `cosim ps`)"))
+    })?;
+    let client = svc.client_builder().create().map_err(transport)?;
+    let mut req = Request { run: crate::names::run_hash(run), len: bytes.len() as u32, bytes: [0; COMMAND_MAX] };
+    req.bytes[..bytes.len()].copy_from_slice(bytes);
+    let start = Instant::now();
+    // The server sees a new client at its next receive; retry until then.
+    let pending = loop {
+        match client.send_copy(req) {
+            Ok(p) if p.number_of_server_connections() > 0 => break p,
+            _ if start.elapsed() > timeout => return Err(RecvError::Timeout(timeout)),
+            _ => std::thread::sleep(Duration::from_millis(5)),
+        }
+    };
+    loop {
+        if let Some(r) = pending.receive().map_err(transport)? {
+            return Ok(*r);
+        }
+        if start.elapsed() > timeout {
+            return Err(RecvError::Timeout(timeout));
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}

@@ -1,0 +1,229 @@
+//! Live commands to a running graph (`cosim fault RUN …`): their bincode
+//! encoding, the decoder and validator, and the supervisor's handling at a
+//! step boundary (inject, clear, pause, resume, status).
+
+use bincode::{Decode, Encode};
+use serde::Serialize;
+
+use crate::boundary::Boundary;
+use crate::faults::{FaultSpec, Target, contradiction};
+use crate::units::Secs;
+
+/// A command.
+#[derive(Clone, Debug, PartialEq, Encode, Decode)]
+pub enum LiveCommand {
+    /// Add a fault.
+    Inject(LiveFault),
+    /// End the faults on `target` (0 actuator, 1 sensor, 2 link; all if none)
+    /// and `joint` (1-based; all if none).
+    Clear {
+        /// Target code.
+        target: Option<u8>,
+        /// Joint.
+        joint: Option<u32>,
+    },
+    /// Stop stepping at the next step boundary.
+    Pause,
+    /// Go on.
+    Resume,
+    /// Report the step and time.
+    Status,
+}
+
+/// A fault as sent on the wire (the scenario's [`FaultSpec`] with flat fields).
+#[derive(Clone, Debug, PartialEq, Default, Encode, Decode)]
+pub struct LiveFault {
+    /// 0 actuator, 1 sensor, 2 link.
+    pub target: u8,
+    /// Joint (1-based); all if none.
+    pub joint: Option<u32>,
+    /// Onset (s); the next step if none.
+    pub at: Option<f64>,
+    /// End (s).
+    pub until: Option<f64>,
+    /// Exponential onset rate κ.
+    pub ramp: Option<f64>,
+    /// Lost effectiveness.
+    pub loss: Option<f64>,
+    /// Bias.
+    pub bias: Option<f64>,
+    /// Stuck-at torque.
+    pub stuck: Option<f64>,
+    /// Saturation limit.
+    pub saturation: Option<f64>,
+    /// Total loss.
+    pub total: bool,
+    /// Sensor noise σ.
+    pub noise_std: Option<f64>,
+    /// Sensor dropout probability.
+    pub dropout: Option<f64>,
+    /// Encoder resolution.
+    pub quantization: Option<f64>,
+    /// Extra latency (s).
+    pub latency: Option<f64>,
+    /// Command drop probability.
+    pub drop: Option<f64>,
+}
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard().with_limit::<{ bus::live::COMMAND_MAX }>()
+}
+
+/// Encodes a command.
+pub fn encode(c: &LiveCommand) -> Vec<u8> {
+    bincode::encode_to_vec(c, config()).expect("a command always encodes")
+}
+
+/// Decodes a command; trailing bytes are an error.
+pub fn decode(bytes: &[u8]) -> Result<LiveCommand, String> {
+    let (c, used): (LiveCommand, usize) = bincode::decode_from_slice(bytes, config()).map_err(|e| format!("malformed command: {e}"))?;
+    if used != bytes.len() {
+        return Err(format!("malformed command: {} trailing bytes", bytes.len() - used));
+    }
+    Ok(c)
+}
+
+fn target(code: u8) -> Result<Target, String> {
+    match code {
+        0 => Ok(Target::Actuator),
+        1 => Ok(Target::Sensor),
+        2 => Ok(Target::Link),
+        c => Err(format!("unknown fault target {c}")),
+    }
+}
+
+impl LiveFault {
+    /// The scenario fault starting at `start`.
+    pub fn to_spec(&self, start: f64) -> Result<FaultSpec, String> {
+        let mut f = FaultSpec::new(target(self.target)?);
+        f.joint = self.joint.map(|j| j as usize);
+        f.start = start;
+        f.end = self.until;
+        f.ramp = self.ramp;
+        f.loss = self.loss;
+        f.bias = self.bias;
+        f.stuck = self.stuck;
+        f.saturation = self.saturation;
+        f.total = self.total;
+        f.noise_std = self.noise_std;
+        f.dropout = self.dropout;
+        f.quantization = self.quantization;
+        f.latency = self.latency.map(Secs);
+        f.drop = self.drop;
+        Ok(f)
+    }
+}
+
+/// One live command in the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct LiveEvent {
+    /// What was asked.
+    pub command: String,
+    /// Step at which it was received.
+    pub requested_step: u64,
+    /// Whether it was applied.
+    pub accepted: bool,
+    /// Step at which it takes effect (if accepted).
+    pub applied_step: Option<u64>,
+    /// Simulated time of that step (s).
+    pub applied_t: Option<f64>,
+    /// The answer sent.
+    pub message: String,
+}
+
+/// The supervisor's live-command state.
+#[derive(Debug, Default)]
+pub struct Live {
+    /// Paused at a step boundary.
+    pub paused: bool,
+    /// Every command received.
+    pub events: Vec<LiveEvent>,
+}
+
+/// The outcome of one command.
+pub struct Answer {
+    /// Applied.
+    pub accepted: bool,
+    /// Step of effect.
+    pub step: u64,
+    /// Time of effect (ns).
+    pub t: bus::Time,
+    /// Message.
+    pub text: String,
+}
+
+impl Live {
+    /// Handles a request of `run_hash` for step `k` at time `t` (ns) with
+    /// control period `period` (ns), against `boundary` of `dof` joints.
+    pub fn handle(&mut self, req_run: u64, run_hash: u64, bytes: &[u8], k: u64, t: bus::Time, period: bus::Time, dof: usize, boundary: &mut Boundary) -> Answer {
+        let refuse = |why: String| Answer { accepted: false, step: k, t, text: why };
+        let (cmd, ans) = if req_run != run_hash {
+            ("?".to_string(), refuse("the command names another run".into()))
+        } else {
+            match decode(bytes) {
+                Err(e) => ("?".to_string(), refuse(e)),
+                Ok(cmd) => (format!("{cmd:?}"), self.apply(&cmd, k, t, period, dof, boundary)),
+            }
+        };
+        self.events.push(LiveEvent {
+            command: cmd,
+            requested_step: k,
+            accepted: ans.accepted,
+            applied_step: ans.accepted.then_some(ans.step),
+            applied_t: ans.accepted.then_some(bus::secs(ans.t)),
+            message: ans.text.clone(),
+        });
+        ans
+    }
+
+    fn apply(&mut self, cmd: &LiveCommand, k: u64, t: bus::Time, period: bus::Time, dof: usize, b: &mut Boundary) -> Answer {
+        let now = bus::secs(t);
+        let ok = |step: u64, ts: bus::Time, text: String| Answer { accepted: true, step, t: ts, text };
+        let no = |text: String| Answer { accepted: false, step: k, t, text };
+        match cmd {
+            LiveCommand::Pause => {
+                self.paused = true;
+                ok(k, t, format!("paused before step {k} (t = {now} s)"))
+            }
+            LiveCommand::Resume => {
+                self.paused = false;
+                ok(k, t, format!("resumed at step {k} (t = {now} s)"))
+            }
+            LiveCommand::Status => ok(k, t, format!("{} at step {k} (t = {now} s)", if self.paused { "paused" } else { "running" })),
+            LiveCommand::Clear { target: tg, joint } => {
+                let tg = match tg.map(target).transpose() {
+                    Ok(x) => x,
+                    Err(e) => return no(e),
+                };
+                if let Some(j) = joint {
+                    if *j == 0 || *j as usize > dof {
+                        return no(format!("joint {j} does not exist (the robot has joints 1..={dof})"));
+                    }
+                }
+                let n = b.clear(tg, joint.map(|j| j as usize), now);
+                ok(k, t, format!("cleared {n} fault(s) at step {k} (t = {now} s)"))
+            }
+            LiveCommand::Inject(f) => {
+                let start = match f.at {
+                    None => now,
+                    Some(a) if !a.is_finite() => return no(format!("--at {a} is not a finite time")),
+                    Some(a) if a < now => return no(format!("--at {a} s is in the past (the run is at {now} s)")),
+                    Some(a) => a,
+                };
+                let spec = match f.to_spec(start) {
+                    Ok(s) => s,
+                    Err(e) => return no(e),
+                };
+                if let Err((field, msg)) = spec.validate(dof) {
+                    return no(format!("{field}: {msg}"));
+                }
+                if let Some(i) = b.faults().iter().position(|g| contradiction(g, &spec)) {
+                    return no(format!("contradicts fault {} (both fix the torque of the same joint)", i + 1));
+                }
+                let step = ((bus::from_secs(start) + period - 1) / period).max(k as i64) as u64;
+                let index = b.add(spec);
+                ok(step, step as i64 * period, format!("fault {} takes effect at step {step} (t = {} s)", index + 1, bus::secs(step as i64 * period)))
+            }
+        }
+    }
+}
