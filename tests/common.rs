@@ -105,7 +105,13 @@ pub fn wait_until(what: &str, timeout: std::time::Duration, mut f: impl FnMut() 
 
 /// Starts a long distributed run `run_id` of the default scenario into `out`.
 pub fn start_long_run(run_id: &str, out: &Path, extra: &[&str]) -> std::process::Child {
-    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    start_long_run_of("000-fnn-ppcm/fnn-ppcm.toml", run_id, out, extra)
+}
+
+/// Starts a long distributed run `run_id` of `configs/<scenario>` into `out`
+/// and waits until it steps.
+pub fn start_long_run_of(scenario: &str, run_id: &str, out: &Path, extra: &[&str]) -> std::process::Child {
+    let f = configs().join(scenario);
     let child = cosim()
         .arg("run")
         .arg(&f)
