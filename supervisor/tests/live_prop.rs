@@ -1,0 +1,106 @@
+//! Property tests of the live-command decoder and validator: arbitrary
+//! bytes and arbitrary (often invalid) faults never panic, and a refused
+//! command leaves the boundary exactly as it was.
+
+use proptest::prelude::*;
+use supervisor::boundary::{Boundary, Sampler};
+use supervisor::live::{Live, LiveCommand, LiveFault, decode, encode};
+
+const RUN: u64 = 0xfeed;
+const PERIOD: i64 = 1_000_000;
+
+fn boundary() -> Boundary {
+    Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, PERIOD, 1), 1, 3, RUN)
+}
+
+fn value() -> impl Strategy<Value = Option<f64>> {
+    prop_oneof![
+        Just(None),
+        (-10.0f64..10.0).prop_map(Some),
+        (0.0f64..1.0).prop_map(Some),
+        Just(Some(f64::NAN)),
+        Just(Some(f64::INFINITY)),
+        Just(Some(-1.0)),
+        Just(Some(2.0)),
+    ]
+}
+
+fn live_fault() -> impl Strategy<Value = LiveFault> {
+    (
+        (0u8..4, prop::option::of(0u32..6), value(), value(), value()),
+        (value(), value(), value(), value(), any::<bool>()),
+        (value(), value(), value(), value(), value()),
+    )
+        .prop_map(|((target, joint, at, until, ramp), (loss, bias, stuck, saturation, total), (noise_std, dropout, quantization, latency, drop))| {
+            LiveFault {
+                target,
+                joint,
+                at: at.map(|v| v.abs() * 3.0),
+                until,
+                ramp,
+                loss,
+                bias,
+                stuck,
+                saturation,
+                total,
+                noise_std,
+                dropout,
+                quantization,
+                latency,
+                drop,
+            }
+        })
+}
+
+fn faults_of(b: &Boundary) -> String {
+    format!("{:?}", b.faults())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(10_000))]
+
+    #[test]
+    fn arbitrary_bytes_are_refused_or_well_formed(bytes in prop::collection::vec(any::<u8>(), 0..200), k in 0u64..5000) {
+        let mut b = boundary();
+        let before = faults_of(&b);
+        let mut live = Live::default();
+        let ans = live.handle(RUN, RUN, &bytes, k, k as i64 * PERIOD, PERIOD, 3, &mut b);
+        match decode(&bytes) {
+            Err(_) => {
+                prop_assert!(!ans.accepted);
+                prop_assert_eq!(faults_of(&b), before);
+            }
+            Ok(cmd) => prop_assert_eq!(&encode(&cmd)[..], &bytes[..], "decode is not the inverse of encode"),
+        }
+    }
+
+    #[test]
+    fn invalid_faults_change_nothing_and_valid_ones_are_applied(f in live_fault(), k in 0u64..5000) {
+        let mut b = boundary();
+        let before = faults_of(&b);
+        let now = k as f64 * 1e-3;
+        let mut live = Live::default();
+        let bytes = encode(&LiveCommand::Inject(f.clone()));
+        let ans = live.handle(RUN, RUN, &bytes, k, k as i64 * PERIOD, PERIOD, 3, &mut b);
+        let start = f.at.unwrap_or(now);
+        let valid = f.at.is_none_or(|a| a.is_finite() && a >= now)
+            && f.to_spec(start).is_ok_and(|s| s.validate(3).is_ok());
+        prop_assert_eq!(ans.accepted, valid, "{}", ans.text);
+        if ans.accepted {
+            prop_assert_eq!(b.faults().len(), 1);
+            prop_assert!(ans.step >= k);
+        } else {
+            prop_assert_eq!(faults_of(&b), before);
+        }
+    }
+
+    #[test]
+    fn a_command_for_another_run_is_refused(f in live_fault(), other in any::<u64>()) {
+        prop_assume!(other != RUN);
+        let mut b = boundary();
+        let mut live = Live::default();
+        let ans = live.handle(other, RUN, &encode(&LiveCommand::Inject(f)), 10, 10 * PERIOD, PERIOD, 3, &mut b);
+        prop_assert!(!ans.accepted);
+        prop_assert!(b.faults().is_empty());
+    }
+}
