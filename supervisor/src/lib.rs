@@ -12,5 +12,7 @@ pub mod record;
 pub mod run;
 pub mod safety;
 pub mod scenario;
+pub mod svg;
+pub mod sweep;
 pub mod units;
 pub mod validate;

@@ -76,6 +76,31 @@ enum Cmd {
     /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --until 12`,
     /// `cosim fault RUN --clear`, `cosim fault RUN --pause`.
     Fault(FaultArgs),
+    /// Run a grid of in-process cases of a scenario in parallel, e.g.
+    /// `cosim sweep S --vary timing.latency=0ms..5ms:11 --vary controller.kind=fnn_ppcm,smc`;
+    /// writes results.csv and one SVG figure per metric.
+    Sweep {
+        /// Scenario file (not with --merge).
+        scenario: Option<PathBuf>,
+        /// KEY=a,b,c or KEY=lo..hi:n (repeatable).
+        #[arg(long, value_name = "KEY=VALUES")]
+        vary: Vec<String>,
+        /// Fixed overrides for every case.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Worker threads [default: the CPUs].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the slice I of N of the grid (1-based), e.g. 2/8.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+        /// Join the results.csv of these shard directories into --out.
+        #[arg(long, num_args = 1.., value_name = "DIR")]
+        merge: Vec<PathBuf>,
+    },
     /// List the graphs running on this machine (from iceoryx2's node registry).
     Ps {
         /// Print JSON for scripts.
@@ -313,6 +338,7 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Cmd::Sweep { scenario, vary, sets, jobs, shard, out, merge } => sweep(scenario, vary, sets, jobs, shard, out, merge),
         Cmd::Ps { json } => {
             bus::graph::quiet_iceoryx();
             ps(json);
@@ -362,6 +388,71 @@ fn main() -> ExitCode {
             }
             Err(e) => bad(e),
         },
+    }
+}
+
+fn sweep(
+    scenario: Option<PathBuf>,
+    vary: Vec<String>,
+    sets: Vec<String>,
+    jobs: Option<usize>,
+    shard: Option<String>,
+    out: PathBuf,
+    merge: Vec<PathBuf>,
+) -> ExitCode {
+    use supervisor::sweep;
+    let fail = |m: String| {
+        eprintln!("error: {m}");
+        ExitCode::from(BAD_INPUT)
+    };
+    if !merge.is_empty() {
+        let tables: Result<Vec<String>, String> =
+            merge.iter().map(|d| std::fs::read_to_string(d.join("results.csv")).map_err(|e| format!("{}: {e}", d.display()))).collect();
+        return match tables.and_then(|t| sweep::merge(&t)) {
+            Ok((table, n)) => match sweep::write(&out, &table, n) {
+                Ok(()) => {
+                    println!("merged {} shard(s) into {}", merge.len(), out.join("results.csv").display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e.to_string()),
+            },
+            Err(e) => fail(e),
+        };
+    }
+    let Some(path) = scenario else { return fail("cosim sweep needs a SCENARIO (or --merge DIR...)".into()) };
+    let axes: Result<Vec<_>, _> = vary.iter().map(|v| sweep::parse_axis(v)).collect();
+    let axes = match axes {
+        Ok(a) if !a.is_empty() => a,
+        Ok(_) => return fail("give at least one --vary KEY=VALUES".into()),
+        Err(e) => return fail(e),
+    };
+    let shard = match shard.as_deref().map(|s| s.split_once('/').and_then(|(i, n)| Some((i.parse::<usize>().ok()?, n.parse::<usize>().ok()?)))) {
+        None => (1, 1),
+        Some(Some((i, n))) if i >= 1 && i <= n => (i, n),
+        _ => return fail("--shard I/N needs 1 ≤ I ≤ N".into()),
+    };
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) => return fail(format!("{}: {e}", path.display())),
+    };
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let t0 = std::time::Instant::now();
+    match sweep::run(&text, &path.display().to_string(), &sets, &axes, jobs, shard) {
+        Ok(rows) => {
+            let table = sweep::csv(&axes, &rows);
+            if let Err(e) = sweep::write(&out, &table, axes.len()) {
+                return fail(e.to_string());
+            }
+            let bad = rows.iter().filter(|r| r.status != "ok").count();
+            println!(
+                "{} case(s) in {:.2} s with {jobs} job(s) ({bad} not ok): {}",
+                rows.len(),
+                t0.elapsed().as_secs_f64(),
+                out.join("results.csv").display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => bad(e),
     }
 }
 

@@ -133,3 +133,36 @@ fn run_writes_the_run_directory_and_set_overrides_apply() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("timing.period"));
 }
+
+#[test]
+fn sweep_shards_merge_to_the_full_grid_and_jobs_do_not_change_results() {
+    let dir = tmp("sweep");
+    let f = dir.join("puma.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let sweep = |out: &str, extra: &[&str]| {
+        let o = cosim()
+            .args(["sweep"])
+            .arg(&f)
+            .args(["--vary", "timing.latency=0ms..2ms:3", "--vary", "controller.kind=ctc,pd_gravity", "--set", "run.duration=1", "--set", "controller.kp=150", "--set", "controller.kd=20", "--out"])
+            .arg(dir.join(out))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(dir.join(out).join("results.csv")).unwrap()
+    };
+    let one = sweep("j1", &["--jobs", "1"]);
+    let two = sweep("j2", &["--jobs", "2"]);
+    assert_eq!(one, two);
+    assert_eq!(one.lines().count(), 7, "6 cases and a header");
+    assert!(dir.join("j1/rmse.svg").exists());
+    sweep("s1", &["--shard", "1/2"]);
+    sweep("s2", &["--shard", "2/2"]);
+    let o = cosim().args(["sweep", "--merge"]).arg(dir.join("s1")).arg(dir.join("s2")).arg("--out").arg(dir.join("m")).output().unwrap();
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(dir.join("m/results.csv")).unwrap(), one);
+    // A bad case is refused before anything runs.
+    let o = cosim().args(["sweep"]).arg(&f).args(["--vary", "timing.period=1ms,-1ms", "--out"]).arg(dir.join("bad")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.join("bad/results.csv").exists());
+}
