@@ -9,6 +9,8 @@ pub mod faults;
 pub mod live;
 pub mod nodes;
 pub mod record;
+pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod safety;
 pub mod scenario;

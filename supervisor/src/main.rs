@@ -101,6 +101,34 @@ enum Cmd {
         #[arg(long, num_args = 1.., value_name = "DIR")]
         merge: Vec<PathBuf>,
     },
+    /// (Re)build report.html of a run directory; with several, an overlay
+    /// comparison written to --out.
+    Report {
+        /// Run directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output file for a comparison [default: comparison.html].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run a paper's experiments (000 … 004, or all), compare with the
+    /// paper and check its claims; `all` also writes ./REPRODUCTION.md.
+    Reproduce {
+        /// 000, 001, 002, 003, 004 or all.
+        paper: String,
+        /// Output directory.
+        #[arg(long, default_value = "runs/reproduce")]
+        out: PathBuf,
+        /// Use the process graph instead of the in-process engine.
+        #[arg(long)]
+        distributed: bool,
+        /// Shortened experiments (for CI): claims are evaluated, numbers differ.
+        #[arg(long)]
+        quick: bool,
+        /// Print the results as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the graphs running on this machine (from iceoryx2's node registry).
     Ps {
         /// Print JSON for scripts.
@@ -339,6 +367,76 @@ fn main() -> ExitCode {
             }
         }
         Cmd::Sweep { scenario, vary, sets, jobs, shard, out, merge } => sweep(scenario, vary, sets, jobs, shard, out, merge),
+        Cmd::Report { dirs, out } => {
+            let runs: Result<Vec<_>, _> = dirs.iter().map(|d| supervisor::report::RunData::read(d).map_err(|e| format!("{}: {e}", d.display()))).collect();
+            let runs = match runs {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(BAD_INPUT);
+                }
+            };
+            let (path, html) = if runs.len() == 1 {
+                (dirs[0].join("report.html"), supervisor::report::single(&runs[0]))
+            } else {
+                let refs: Vec<&supervisor::report::RunData> = runs.iter().collect();
+                (out.unwrap_or_else(|| PathBuf::from("comparison.html")), supervisor::report::comparison("cosim comparison", &refs, ""))
+            };
+            match supervisor::run::write_atomic(&path, html.as_bytes()) {
+                Ok(()) => {
+                    println!("{}", path.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {}: {e}", path.display());
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Cmd::Reproduce { paper, out, distributed, quick, json } => {
+            use supervisor::reproduce;
+            let ids: Vec<String> = if paper == "all" { reproduce::ids().into_iter().map(String::from).collect() } else { vec![paper.clone()] };
+            if !ids.iter().all(|i| reproduce::ids().contains(&i.as_str())) {
+                eprintln!("error: unknown paper {paper:?}: use one of {:?} or all", reproduce::ids());
+                return ExitCode::from(BAD_INPUT);
+            }
+            let t0 = std::time::Instant::now();
+            let mut results = Vec::new();
+            for id in &ids {
+                match reproduce::run_paper(id, &out, quick, distributed) {
+                    Ok(r) => results.push(r),
+                    Err(e) => {
+                        eprintln!("error: spec/{id}: {e:#}");
+                        return ExitCode::FAILURE;
+                    }
+                }
+            }
+            let mut cmd = format!("cosim reproduce {paper}");
+            if quick {
+                cmd += " --quick";
+            }
+            if distributed {
+                cmd += " --distributed";
+            }
+            let md = reproduce::markdown(&results, &cmd, &out);
+            let _ = supervisor::run::write_atomic(&out.join("REPRODUCTION.md"), md.as_bytes());
+            if paper == "all" && !quick {
+                let _ = supervisor::run::write_atomic(std::path::Path::new("REPRODUCTION.md"), md.as_bytes());
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&results).unwrap_or_default());
+            } else {
+                for r in &results {
+                    let pass = r.claims.iter().filter(|c| c.pass).count();
+                    println!("spec/{}: {pass}/{} claims hold — {}", r.id, r.claims.len(), r.title);
+                    for c in &r.claims {
+                        println!("  {} {} ({})", if c.pass { "PASS" } else { "FAIL" }, c.text, c.measured);
+                    }
+                }
+                println!("{:.1} s; report: {}", t0.elapsed().as_secs_f64(), out.join("REPRODUCTION.md").display());
+            }
+            ExitCode::SUCCESS
+        }
         Cmd::Ps { json } => {
             bus::graph::quiet_iceoryx();
             ps(json);

@@ -58,6 +58,13 @@ pub struct Scenario {
     pub safety: crate::safety::SafetySpec,
 }
 
+impl Scenario {
+    /// The reconstructed fixed-time bound of CAFNTSMFTC's default surface (s).
+    pub fn default_cafntsm_bound() -> f64 {
+        controller::cafntsm_ftc::CafntsmFtcGains::default().settling_bound()
+    }
+}
+
 /// `[run]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,0 +1,37 @@
+//! `cosim reproduce all --quick`: every paper's experiment set runs
+//! shortened and its claims are evaluated with the numbers behind them.
+
+use cosim_tests::*;
+
+#[test]
+fn every_paper_is_reproduced_and_its_claims_evaluated() {
+    let dir = scratch("repro");
+    let o = cosim().args(["reproduce", "all", "--quick", "--json", "--out"]).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let papers = r.as_array().unwrap();
+    assert_eq!(papers.len(), 5);
+    // Claims that hold for this reconstruction (in the full and the quick
+    // runs): a regression here is a real change of behaviour.
+    let must_hold: [(&str, &[usize]); 5] = [("000", &[0, 1, 2, 4, 5]), ("001", &[0, 1, 2, 3, 4]), ("002", &[0, 1, 2, 3, 4]), ("003", &[0, 1, 2, 3]), ("004", &[4, 5])];
+    for (p, (id, idx)) in papers.iter().zip(must_hold) {
+        assert_eq!(p["id"], id);
+        let claims = p["claims"].as_array().unwrap();
+        assert!(claims.len() >= 5, "spec/{id}: {} claims", claims.len());
+        for c in claims {
+            assert!(!c["measured"].as_str().unwrap().is_empty(), "spec/{id}: a claim without its number");
+        }
+        for &i in idx {
+            assert_eq!(claims[i]["pass"], true, "spec/{id}: {} — {}", claims[i]["text"], claims[i]["measured"]);
+        }
+        assert!(!p["table"].as_str().unwrap().is_empty());
+        assert!(!p["deviations"].as_array().unwrap().is_empty());
+    }
+    let md = std::fs::read_to_string(dir.join("REPRODUCTION.md")).unwrap();
+    assert!(md.starts_with("# Reproduction") && md.contains("cosim reproduce all --quick"));
+    assert_eq!(md.matches("**PASS**").count() + md.matches("**FAIL**").count(), papers.iter().map(|p| p["claims"].as_array().unwrap().len()).sum::<usize>());
+    for sub in ["000-fnn-ppcm/comparison.html", "003-cafntsm-ftc/comparison-s2.html", "004-mfat/omfat/report.html"] {
+        let html = std::fs::read_to_string(dir.join(sub)).unwrap();
+        assert!(html.matches("<svg").count() >= 3, "{sub} has no figures");
+    }
+}
