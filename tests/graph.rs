@@ -138,3 +138,33 @@ fn bench_smoke_runs_and_traces_still_agree() {
         assert!(m.is_finite() && m > 0.0, "{row}");
     }
 }
+
+#[test]
+fn a_realtime_run_is_paced_reports_latencies_and_keeps_the_trace() {
+    let dir = scratch("rt");
+    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    let t0 = Instant::now();
+    let o = run(&f, &dir.join("rt"), &["--realtime", "--set", "run.duration=2.5"]);
+    let wall = t0.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(wall >= 2.5, "a paced 2.5 s run took {wall} s");
+    let s = summary(&dir.join("rt"));
+    let rt = &s["realtime"];
+    assert_eq!(rt["steps"], 2501);
+    assert!(rt["deadline_misses"].as_u64().unwrap() <= 2501);
+    let hops = rt["latency"].as_array().unwrap();
+    assert_eq!(hops.len(), 5);
+    for h in hops {
+        let q: Vec<u64> = ["p50_us", "p90_us", "p99_us", "p999_us", "max_us"].iter().map(|k| h[*k].as_u64().unwrap()).collect();
+        assert!(q.windows(2).all(|w| w[0] <= w[1]), "{h}");
+    }
+    let hist: u64 = rt["end_to_end_histogram_us"].as_array().unwrap().iter().map(|b| b[1].as_u64().unwrap()).sum();
+    assert_eq!(hist, 2501);
+    // Pacing changes wall time only: the trace is the in-process one.
+    assert!(run(&f, &dir.join("ip"), &["--in-process", "--set", "run.duration=2.5"]).status.success());
+    assert!(trace(&dir.join("rt")) == trace(&dir.join("ip")));
+    // The report has the latency histogram.
+    assert!(cosim().arg("report").arg(dir.join("rt")).status().unwrap().success());
+    let html = std::fs::read_to_string(dir.join("rt/report.html")).unwrap();
+    assert!(html.contains("Real-time end-to-end latency"));
+}

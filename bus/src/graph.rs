@@ -199,14 +199,16 @@ impl Graph {
 }
 
 impl<T: ZeroCopy> Outbox<T> {
-    /// Publishes `msg` and wakes the receivers; `stamp` is set to now.
-    pub fn send(&self, mut msg: T, header: impl Fn(&mut T) -> &mut Header) -> Result<(), RecvError> {
-        header(&mut msg).stamp = crate::monotonic_ns();
+    /// Publishes `msg` and wakes the receivers; the header's `stamp` is set
+    /// to now, before the send, and returned.
+    pub fn send(&self, mut msg: T, header: impl Fn(&mut T) -> &mut Header) -> Result<u64, RecvError> {
+        let stamp = crate::monotonic_ns();
+        header(&mut msg).stamp = stamp;
         self.publisher.send_copy(msg).map_err(transport)?;
         for n in &self.wake {
             n.notify().map_err(transport)?;
         }
-        Ok(())
+        Ok(stamp)
     }
 
     /// Wakes the receivers without a message (e.g. to make them look at

@@ -35,6 +35,8 @@ pub struct Options {
     pub step_deadline: Duration,
     /// CPU placement.
     pub placement: Placement,
+    /// Pace against the wall clock with this overrun policy.
+    pub realtime: Option<crate::realtime::Overrun>,
 }
 
 /// Where the graph's processes run.
@@ -53,6 +55,7 @@ impl Default for Options {
             connect_timeout: Duration::from_secs(10),
             step_deadline: Duration::from_secs(5),
             placement: Placement::OneCore,
+            realtime: None,
         }
     }
 }
@@ -163,7 +166,7 @@ fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvEr
     }
     c.bytes[..b.len()].copy_from_slice(b);
     c.len = b.len() as u32;
-    p.control.send(c, |m| &mut m.h)
+    p.control.send(c, |m| &mut m.h).map(|_| ())
 }
 
 /// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
@@ -260,6 +263,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, &safety, s.fault.len(), wall, loop_wall);
     let mut summary = summary;
     summary.live_commands = live.events;
+    summary.realtime = REALTIME.lock().unwrap().take();
     write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     drop(ports);
     drop(graph);
@@ -285,6 +289,7 @@ fn lockstep<W: std::io::Write>(
     name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
     let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
     let mut est: Option<Estimate> = None;
+    let mut pacer = opts.realtime.map(|o| crate::realtime::Pacer::new(period as u64, steps, o));
     for k in 0..=steps {
         let mut alive = || -> Result<(), String> {
             if INTERRUPTED.load(Ordering::SeqCst) {
@@ -323,6 +328,7 @@ fn lockstep<W: std::io::Write>(
             let _ = p.progress.send(prog, |m| &mut m.h);
             std::thread::sleep(Duration::from_millis(5));
         }
+        let release = pacer.as_mut().map_or(0, |pc| pc.release());
         let sensors = match p.waiter.recv(&p.sensors, |m: &Sensors| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
             Ok(m) => m,
             Err(e) => return abort(core, fail("plant", "Sensors", k, e)),
@@ -331,9 +337,11 @@ fn lockstep<W: std::io::Write>(
             Ok(m) => m,
             Err(stop) => return stop.outcome(core.steps()),
         };
-        if let Err(e) = p.measurement.send(m, |m| &mut m.h) {
-            return abort(core, format!("sending Measurement({k}): {e}"));
-        }
+        let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+        let meas_sent = match p.measurement.send(m, |m| &mut m.h) {
+            Ok(stamp) => stamp,
+            Err(e) => return abort(core, format!("sending Measurement({k}): {e}")),
+        };
         let cmd = match p.waiter.recv(&p.command, |m: &Command| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
             Ok(c) => c,
             Err(e) => {
@@ -341,6 +349,7 @@ fn lockstep<W: std::io::Write>(
                 return abort(core, fail(stuck, "Command", k, e));
             }
         };
+        let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
         if !latest(&p.estimate, &mut est, k) {
             return abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived"));
         }
@@ -354,14 +363,25 @@ fn lockstep<W: std::io::Write>(
                 return abort(core, format!("sending Actuation({k}): {e}"));
             }
         }
+        if let Some(pc) = pacer.as_mut() {
+            // The sensor sample of a paced step is the one waiting at its release.
+            let sent = sensors.h.stamp.max(release);
+            pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns());
+        }
         if k % 256 == 0 || k == steps {
             let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
             let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name };
             let _ = p.progress.send(prog, |m| &mut m.h);
         }
     }
+    if let Some(pc) = pacer {
+        *REALTIME.lock().unwrap() = Some(pc.finish());
+    }
     Outcome::ok(core.steps())
 }
+
+/// The last paced run's statistics (taken by `run_distributed`).
+static REALTIME: std::sync::Mutex<Option<crate::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
 
 /// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.
 fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {

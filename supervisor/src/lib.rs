@@ -8,6 +8,7 @@ pub mod engine;
 pub mod faults;
 pub mod live;
 pub mod nodes;
+pub mod realtime;
 pub mod record;
 pub mod report;
 pub mod reproduce;

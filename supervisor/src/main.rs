@@ -58,6 +58,14 @@ enum Cmd {
         /// Seconds one lockstep step may take before the graph is declared hung.
         #[arg(long, default_value_t = 5.0)]
         step_deadline: f64,
+        /// Pace the graph at the control period against the wall clock
+        /// (absolute deadlines); latency statistics go to summary.json.
+        #[arg(long, conflicts_with = "in_process")]
+        realtime: bool,
+        /// Real-time overrun policy: `catch-up` (run late steps back to back)
+        /// or `skip` (drop missed release instants).
+        #[arg(long, default_value = "catch-up", value_parser = ["catch-up", "skip"])]
+        overrun: String,
     },
     /// Run one node of a graph (started by `cosim run`; can be started by
     /// hand on another terminal with the run id it prints).
@@ -301,7 +309,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Cmd::Run { scenario, in_process, out, force, sets, name, json, wake, cpus, step_deadline } => {
+        Cmd::Run { scenario, in_process, out, force, sets, name, json, wake, cpus, step_deadline, realtime, overrun } => {
             let loaded = match read(scenario.as_ref(), &sets) {
                 Ok(l) => l,
                 Err(e) => return bad(e),
@@ -327,6 +335,11 @@ fn main() -> ExitCode {
                     wake,
                     placement: if cpus == "free" { Placement::Free } else { Placement::OneCore },
                     step_deadline: Duration::from_secs_f64(step_deadline.max(0.001)),
+                    realtime: realtime.then_some(if overrun == "skip" {
+                        supervisor::realtime::Overrun::Skip
+                    } else {
+                        supervisor::realtime::Overrun::CatchUp
+                    }),
                     ..Options::default()
                 };
                 if !json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
@@ -648,6 +661,12 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
                 m.max_abs_torque,
                 m.chattering
             );
+        }
+        if let Some(rt) = &s.realtime {
+            println!("  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s", rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s);
+            for h in &rt.latency {
+                println!("    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs", h.hop, h.p50_us, h.p99_us, h.p999_us, h.max_us);
+            }
         }
         println!("  run directory: {}", dir.display());
     }

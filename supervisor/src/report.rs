@@ -180,6 +180,18 @@ pub fn single(r: &RunData) -> String {
         body += "</ul>";
     }
     body += "<h2>Figures</h2>";
+    if let Some(h) = s["realtime"]["end_to_end_histogram_us"].as_array() {
+        let pts: Vec<(f64, f64)> = h.iter().filter_map(|b| Some((b[0].as_f64()?, b[1].as_f64()?))).collect();
+        let chart = Chart {
+            title: format!("Real-time end-to-end latency (release → actuation), {} deadline misses", s["realtime"]["deadline_misses"]),
+            x_label: "latency bucket upper bound (µs, log2 buckets)".into(),
+            y_label: "steps".into(),
+            series: vec![Series { name: "steps per bucket".into(), points: pts, dashed: false }],
+            log_y: false,
+            shade: Vec::new(),
+        };
+        let _ = write!(body, "<div class=\"fig\">{}</div>", chart.svg(760.0, 360.0));
+    }
     for f in run_figures(r) {
         let _ = write!(body, "<div class=\"fig\">{f}</div>");
     }

@@ -64,6 +64,9 @@ pub struct Summary {
     pub detected_monotonic_ns: Option<u64>,
     /// Live commands received (distributed runs).
     pub live_commands: Vec<crate::live::LiveEvent>,
+    /// Latency statistics and deadline misses of a real-time run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub realtime: Option<crate::realtime::RealtimeReport>,
 }
 
 /// What the safety policy did.
@@ -173,6 +176,7 @@ pub fn summarize(
         safety: SafetyReport { policy: s.safety.policy, events: safety.events, first_step: safety.first },
         detected_monotonic_ns: outcome.detected_at,
         live_commands: Vec::new(),
+        realtime: None,
     }
 }
 

@@ -1,0 +1,151 @@
+//! Real-time pacing of the lockstep graph: step k is released at the
+//! absolute monotonic deadline t0 + kT; per-hop and end-to-end latencies
+//! come from the messages' send stamps. Storage is preallocated before the
+//! loop; statistics are computed after it.
+
+use serde::Serialize;
+
+/// What to do when a step ends after its period.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Overrun {
+    /// Run the late steps back to back until the schedule is met again.
+    CatchUp,
+    /// Drop the missed release instants: the next step starts at the next
+    /// period boundary after now.
+    Skip,
+}
+
+/// Hops measured each step.
+/// The first is the supervisor's wake-up lateness after the release (the
+/// sensor sample is already waiting); the last is the input–output latency.
+pub const HOPS: [&str; 5] = ["release_to_sensor_read", "measurement_to_estimate", "estimate_to_command", "command_to_supervisor", "release_to_actuation"];
+
+/// The pacer and its recordings.
+pub struct Pacer {
+    period_ns: u64,
+    t0: u64,
+    next: u64,
+    policy: Overrun,
+    samples: [Vec<u32>; 5],
+    cap: usize,
+    /// Steps whose actuation left after the end of their period.
+    pub misses: u64,
+    skipped: u64,
+}
+
+/// Sleeps until the absolute monotonic instant `ns`.
+fn sleep_until(ns: u64) {
+    let ts = libc::timespec { tv_sec: (ns / 1_000_000_000) as libc::time_t, tv_nsec: (ns % 1_000_000_000) as libc::c_long };
+    // SAFETY: clock_nanosleep with a valid timespec; EINTR just returns early.
+    unsafe { libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut()) };
+}
+
+impl Pacer {
+    /// A pacer at control period `period_ns` for up to `steps` steps.
+    pub fn new(period_ns: u64, steps: u64, policy: Overrun) -> Self {
+        // Absolute deadlines should wake on time: no timer slack (default 50 µs).
+        // SAFETY: prctl(PR_SET_TIMERSLACK) takes an integer argument.
+        unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong) };
+        let cap = (steps as usize + 1).min(4_000_000);
+        let t0 = bus::monotonic_ns() + 2_000_000;
+        Pacer { period_ns, t0, next: t0, policy, samples: std::array::from_fn(|_| Vec::with_capacity(cap)), cap, misses: 0, skipped: 0 }
+    }
+
+    /// Waits for the release of the next step; returns the release instant.
+    pub fn release(&mut self) -> u64 {
+        let now = bus::monotonic_ns();
+        if now < self.next {
+            sleep_until(self.next);
+        } else if self.policy == Overrun::Skip && now > self.next + self.period_ns {
+            let behind = (now - self.next) / self.period_ns;
+            self.skipped += behind;
+            self.next += behind * self.period_ns;
+        }
+        let r = self.next;
+        self.next += self.period_ns;
+        r
+    }
+
+    /// Records one step: the stamps (ns) of Sensors (sent), its receipt,
+    /// Measurement (sent), Estimate (sent), Command (sent), its receipt and
+    /// Actuation (sent); `release` from [`Pacer::release`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(&mut self, release: u64, sensors: u64, got_sensors: u64, meas: u64, est: u64, cmd: u64, got_cmd: u64, act: u64) {
+        if act > release + self.period_ns {
+            self.misses += 1;
+        }
+        if self.samples[0].len() >= self.cap {
+            return;
+        }
+        let us = |a: u64, b: u64| (b.saturating_sub(a) / 1000).min(u32::MAX as u64) as u32;
+        let v = [us(sensors, got_sensors), us(meas, est), us(est, cmd), us(cmd, got_cmd), us(release, act)];
+        for (s, x) in self.samples.iter_mut().zip(v) {
+            s.push(x);
+        }
+    }
+
+    /// The statistics.
+    pub fn finish(mut self) -> RealtimeReport {
+        let wall = bus::monotonic_ns().saturating_sub(self.t0) as f64 * 1e-9;
+        let stats: Vec<HopStats> = self
+            .samples
+            .iter_mut()
+            .zip(HOPS)
+            .map(|(s, name)| {
+                s.sort_unstable();
+                let q = |p: f64| if s.is_empty() { 0 } else { s[((s.len() - 1) as f64 * p).round() as usize] };
+                HopStats { hop: name.into(), p50_us: q(0.5), p90_us: q(0.9), p99_us: q(0.99), p999_us: q(0.999), max_us: s.last().copied().unwrap_or(0) }
+            })
+            .collect();
+        let e2e = &self.samples[4];
+        let mut hist = Vec::new();
+        let mut upper = 1u32;
+        let mut i = 0;
+        while i < e2e.len() {
+            let n = e2e[i..].iter().take_while(|v| **v < upper).count();
+            hist.push((upper, n as u64));
+            i += n;
+            upper = upper.saturating_mul(2);
+        }
+        RealtimeReport { period_s: self.period_ns as f64 * 1e-9, steps: e2e.len() as u64, wall_s: wall, deadline_misses: self.misses, skipped_releases: self.skipped, overrun: self.policy, latency: stats, end_to_end_histogram_us: hist }
+    }
+}
+
+/// One hop's latency percentiles (µs).
+#[derive(Clone, Debug, Serialize)]
+pub struct HopStats {
+    /// Which hop.
+    pub hop: String,
+    /// Median.
+    pub p50_us: u32,
+    /// 90th percentile.
+    pub p90_us: u32,
+    /// 99th percentile.
+    pub p99_us: u32,
+    /// 99.9th percentile.
+    pub p999_us: u32,
+    /// Maximum.
+    pub max_us: u32,
+}
+
+/// The real-time section of summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct RealtimeReport {
+    /// Control period (s).
+    pub period_s: f64,
+    /// Steps measured.
+    pub steps: u64,
+    /// Wall time of the paced loop (s).
+    pub wall_s: f64,
+    /// Steps whose actuation left after the end of their period.
+    pub deadline_misses: u64,
+    /// Release instants dropped by the `skip` policy.
+    pub skipped_releases: u64,
+    /// Overrun policy.
+    pub overrun: Overrun,
+    /// Per-hop and end-to-end (release → actuation) latencies.
+    pub latency: Vec<HopStats>,
+    /// End-to-end latency histogram: (bucket upper bound µs, count), log2 buckets.
+    pub end_to_end_histogram_us: Vec<(u32, u64)>,
+}
