@@ -109,7 +109,7 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     assert!(!st.success());
     let s = summary(&dir.join("run"));
     assert_eq!(s["status"], "aborted");
-    assert!(s["reason"].as_str().unwrap().contains("SIGINT"));
+    assert!(s["reason"].as_str().unwrap().contains("SIGINT"), "reason: {}", s["reason"]);
     wait_until("node processes to exit", Duration::from_secs(2), || node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 resources of the run remain");
 }

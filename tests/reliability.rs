@@ -173,3 +173,29 @@ fn a_diverging_plant_ends_with_status_diverged() {
         assert!(q1.is_finite(), "a non-finite state was recorded");
     }
 }
+
+#[test]
+fn a_runs_shared_memory_is_private_to_its_user() {
+    let dir = scratch("perm");
+    let run_id = format!("perm-{}", std::process::id());
+    let mut sup = start_long_run(&run_id, &dir.join("run"), &[]);
+    let mut checked = 0;
+    for root in ["/dev/shm", "/tmp/iceoryx2", "/tmp/iceoryx2/services", "/tmp/iceoryx2/nodes"] {
+        let Ok(entries) = std::fs::read_dir(root) else { continue };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            // iceoryx2's machine-wide management segment holds no run data.
+            if !name.starts_with("iox2_") || name.ends_with("global_mgmt") {
+                continue;
+            }
+            use std::os::unix::fs::PermissionsExt;
+            let mode = e.metadata().unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode & 0o077, 0, "{root}/{name} is accessible to other users (mode {mode:o})");
+            checked += 1;
+        }
+    }
+    assert!(checked > 10, "only {checked} iceoryx2 resources seen");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+}

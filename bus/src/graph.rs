@@ -231,7 +231,8 @@ impl Waiter {
     /// Waits up to `slice` for a wake-up (spinning first if so configured
     /// and `ready` says nothing is there yet).
     pub fn wait(&self, slice: Duration) -> Result<(), RecvError> {
-        self.listener.timed_wait(|_| {}, slice).map_err(transport)?;
+        // EINTR and friends are spurious wake-ups for every caller here.
+        let _ = self.listener.timed_wait(|_| {}, slice);
         Ok(())
     }
 
@@ -276,7 +277,9 @@ impl Waiter {
             if left.is_zero() {
                 return Err(RecvError::Timeout(deadline));
             }
-            self.listener.timed_wait(|_| {}, left.min(slice)).map_err(transport)?;
+            // A wait interrupted by a signal (EINTR) is a spurious wake-up:
+            // the liveness check below says what happened.
+            let _ = self.listener.timed_wait(|_| {}, left.min(slice));
             if let Some(m) = inbox.try_recv()? {
                 return check(m);
             }
