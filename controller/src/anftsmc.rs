@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use bus::math::sig;
 use plant::{Dynamics, Vector};
 
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains (spec/003 §5.10 defaults).
@@ -99,12 +99,11 @@ impl<const N: usize> Law<N> for Anftsmc<N> {
                 self.k_hat[j][i] += self.dt * g.inv_eps[j] * rate * pw[j];
             }
         }
-        let t = self.model.terms(q, qd);
         let mut aux = [0.0; bus::AUX];
         for j in 0..3 {
             aux[j] = self.k_hat[j].sum();
         }
-        Output { tau: t.m * v + t.cqd + t.g, s, aux }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux }
     }
 
     fn aux_names(&self) -> &'static [&'static str] {

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains of the PD laws: `τ = −Kp e − Kd ė (+ G0(q))`, `e = q − q_d`.
@@ -89,7 +89,6 @@ impl<const N: usize> Law<N> for Ctc<N> {
         let e = q - r.q;
         let ed = qd - r.qd;
         let v = r.qdd - self.kd.component_mul(&ed) - self.kp.component_mul(&e);
-        let t = self.model.terms(q, qd);
-        Output { tau: t.m * v + t.cqd + t.g, s: ed, aux: [0.0; bus::AUX] }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s: ed, aux: [0.0; bus::AUX] }
     }
 }

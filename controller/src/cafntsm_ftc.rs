@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use bus::math::sig;
 use plant::{Dynamics, Vector};
 
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains of CAFNTSMFTC (spec/003 §5.8).
@@ -189,14 +189,13 @@ impl<const N: usize> Law<N> for CafntsmFtc<N> {
             self.theta1[i] = (self.theta1[i] + self.dt * (g.gamma1 * s2 - leak(self.theta1[i]))).max(0.0);
             self.theta2[i] = (self.theta2[i] + self.dt * (g.gamma2 * s2 * g2 - leak(self.theta2[i]))).max(0.0);
         }
-        let t = self.model.terms(q, qd);
         let mut aux = [0.0; bus::AUX];
         for i in 0..N.min(3) {
             aux[i] = self.theta1[i];
             aux[3 + i] = self.theta2[i];
         }
         aux[6] = kappa_h;
-        Output { tau: t.m * v + t.cqd + t.g, s, aux }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux }
     }
 
     fn aux_names(&self) -> &'static [&'static str] {

@@ -26,7 +26,7 @@ use plant::{Dynamics, Vector};
 
 use crate::ft_smc::{SurfaceGains, reaching, surface};
 use crate::gains::PerJoint;
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::ppc::{Bounds, transform};
 use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
@@ -236,7 +236,6 @@ impl<const N: usize> Law<N> for FnnPpcm<N> {
                 }
             }
         }
-        let terms = self.model.terms(q, qd);
         let mut aux = [0.0; bus::AUX];
         aux[0] = self.w.iter().flat_map(|r| r[..nodes].iter()).map(|w| w * w).sum::<f64>().sqrt();
         aux[1] = self.violations;
@@ -246,7 +245,7 @@ impl<const N: usize> Law<N> for FnnPpcm<N> {
                 aux[5 + i] = tr[i].p;
             }
         }
-        Output { tau: terms.m * v + terms.cqd + terms.g, s, aux }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux }
     }
 
     fn aux_names(&self) -> &'static [&'static str] {

@@ -15,7 +15,7 @@ use bus::math::{sig, sign};
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// The fixed-time surface and the terms of its derivative at one joint.
@@ -116,7 +116,6 @@ impl<const N: usize> Law<N> for FtSmc<N> {
             s[i] = f.s;
             v[i] = r.qdd[i] - f.power_rate - f.a_inv_xd - self.w[i] * sign(f.s) - reaching(self.g.kappa, self.g.psi, self.g.rho, f.s);
         }
-        let t = self.model.terms(q, qd);
-        Output { tau: t.m * v + t.cqd + t.g, s, aux: [0.0; bus::AUX] }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux: [0.0; bus::AUX] }
     }
 }

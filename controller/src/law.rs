@@ -1,7 +1,7 @@
 //! The control-law interface and the controller that owns a reference.
 
 use bus::{AUX, Command, Estimate, Header, joints, secs, to_vector};
-use plant::Vector;
+use plant::{Dynamics, Vector};
 
 use crate::reference::{RefPoint, Reference};
 
@@ -21,6 +21,14 @@ impl<const N: usize> Output<N> {
     pub fn torque(tau: Vector<N>) -> Self {
         Output { tau, s: Vector::zeros(), aux: [0.0; AUX] }
     }
+}
+
+/// `τ = M(q) v + C(q, q̇) q̇ + G(q)` on `model`: the torque that gives the
+/// virtual acceleration `v` if the model is exact.
+#[inline]
+pub fn computed_torque<const N: usize>(model: &dyn Dynamics<N>, q: &Vector<N>, qd: &Vector<N>, v: &Vector<N>) -> Vector<N> {
+    let t = model.terms(q, qd);
+    t.m * v + t.cqd + t.g
 }
 
 /// A control law: maps the estimated state and the reference to a torque,

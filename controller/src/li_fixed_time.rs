@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use bus::math::sig;
 use plant::{Dynamics, Vector};
 
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains (spec/003 §5.11 defaults).
@@ -94,10 +94,9 @@ impl<const N: usize> Law<N> for LiFixedTime<N> {
             v[i] = r.qdd[i] - gamma - g.ka * sig(si, 0.5) - g.kb * sig(si, 1.5) - self.k_hat[i] * (si / g.phi).clamp(-1.0, 1.0);
             self.k_hat[i] += self.dt * (g.lambda * si.abs() - g.sigma * self.k_hat[i]);
         }
-        let t = self.model.terms(q, qd);
         let mut aux = [0.0; bus::AUX];
         aux[0] = self.k_hat.sum();
-        Output { tau: t.m * v + t.cqd + t.g, s, aux }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux }
     }
 
     fn aux_names(&self) -> &'static [&'static str] {

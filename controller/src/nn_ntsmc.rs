@@ -104,19 +104,12 @@ impl<const N: usize> Law<N> for NnNtsmc<N> {
         let (sg, gm) = (self.g.sigma, self.g.gamma);
         let mut v = Vector::<N>::zeros();
         let mut s = Vector::<N>::zeros();
-        let nodes = self.rbf.nodes();
-        let mut phi = [0.0; MAX_NODES];
         for i in 0..N {
             let e1 = q[i] - r.q[i];
             let e2 = qd[i] - r.qd[i];
             let si = e1 + sig(e2, gm) / sg;
             s[i] = si;
-            self.rbf.features(&[e1, e2], &mut phi);
-            let nn: f64 = (0..nodes).map(|j| self.theta[i][j] * phi[j]).sum();
-            let k = self.dt * self.g.rbf.gain * si;
-            for j in 0..nodes {
-                self.theta[i][j] += k * phi[j];
-            }
+            let nn = self.rbf.estimate_and_adapt(&[e1, e2], &mut self.theta[i], self.dt * self.g.rbf.gain * si, 0.0);
             let k11 = match self.g.k11_form {
                 K11Form::Plain => self.k11[i],
                 K11Form::Scaled => self.k11[i] * sg / gm * e2.abs().powf(gm - 1.0),

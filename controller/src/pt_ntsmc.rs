@@ -165,22 +165,16 @@ impl<const N: usize> Law<N> for PtNtsmc<N> {
         let mut s = Vector::<N>::zeros();
         let mut aux = [0.0; bus::AUX];
         let nodes = self.rbf.nodes();
-        let mut phi = [0.0; MAX_NODES];
         for i in 0..N {
             let e1 = q[i] - r.q[i];
             let e2 = qd[i] - r.qd[i];
             let sl = sliding(e1, e2, self.n[i], self.g.tc, self.iota[i]);
             s[i] = sl.s;
-            let mut nn = 0.0;
-            if self.g.nn {
-                self.rbf.features(&[e1, e2], &mut phi);
-                nn = (0..nodes).map(|j| self.theta[i][j] * phi[j]).sum();
-                let k = self.dt * self.g.rbf.gain * sl.s;
-                let leak = self.dt * self.g.rbf.leakage;
-                for j in 0..nodes {
-                    self.theta[i][j] += k * phi[j] - leak * self.theta[i][j];
-                }
-            }
+            let nn = if self.g.nn {
+                self.rbf.estimate_and_adapt(&[e1, e2], &mut self.theta[i], self.dt * self.g.rbf.gain * sl.s, self.dt * self.g.rbf.leakage)
+            } else {
+                0.0
+            };
             let g1 = -nn - self.eps[i] * sign(sl.s) + r.qdd[i];
             let g3 = reaching(sl.s, self.m[i], self.g.td) + self.lambda[i] * sign(sl.s);
             v[i] = g1 - sl.h - g3;

@@ -74,6 +74,19 @@ impl Rbf {
         self.nodes
     }
 
+    /// The output `wᵀΨ(x)`, then the update `w ← w + rate·Ψ(x) − leak·w`
+    /// (forward Euler of `ẇ = γ Ψ s − σ w` with `rate = dt γ s`, `leak = dt σ`).
+    #[inline]
+    pub fn estimate_and_adapt(&self, x: &[f64], w: &mut [f64; MAX_NODES], rate: f64, leak: f64) -> f64 {
+        let mut psi = [0.0; MAX_NODES];
+        self.features(x, &mut psi);
+        let out = (0..self.nodes).map(|l| w[l] * psi[l]).sum();
+        for l in 0..self.nodes {
+            w[l] += rate * psi[l] - leak * w[l];
+        }
+        out
+    }
+
     /// Writes `Ψ(x)` into `out[..nodes]`.
     #[inline]
     pub fn features(&self, x: &[f64], out: &mut [f64; MAX_NODES]) {

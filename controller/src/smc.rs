@@ -17,7 +17,7 @@ use bus::math::{sig, sign};
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;
-use crate::law::{Law, Output};
+use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Which surface.
@@ -98,7 +98,6 @@ impl<const N: usize> Law<N> for SlidingMode<N> {
             s[i] = si;
             v[i] = r.qdd[i] - eq - self.w[i] * sign(si);
         }
-        let t = self.model.terms(q, qd);
-        Output { tau: t.m * v + t.cqd + t.g, s, aux: [0.0; bus::AUX] }
+        Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux: [0.0; bus::AUX] }
     }
 }

@@ -152,8 +152,10 @@ impl Boundary {
                 }
                 Target::Link => {
                     let draw: f64 = self.rng.random();
+                    let jit: f64 = self.rng.random();
                     if f.active(t) {
                         latency += f.latency.map_or(0, |l| l.ns());
+                        latency += f.jitter.map_or(0, |j| (jit * j.ns() as f64) as Time);
                         if f.drop.is_some_and(|p| draw < p) {
                             dropped = 1;
                         }

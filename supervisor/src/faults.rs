@@ -76,6 +76,9 @@ pub struct FaultSpec {
     /// Link: extra input–output latency.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latency: Option<Secs>,
+    /// Link: extra latency drawn uniformly in [0, jitter) each step (seeded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<Secs>,
     /// Link: probability that a command is dropped, in [0, 1].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drop: Option<f64>,
@@ -101,6 +104,7 @@ impl FaultSpec {
             dropout: None,
             quantization: None,
             latency: None,
+            jitter: None,
             drop: None,
         }
     }
@@ -145,6 +149,7 @@ impl FaultSpec {
         add("dropout", self.dropout.map(|v| v.to_string()));
         add("quantization", self.quantization.map(|v| v.to_string()));
         add("latency", self.latency.map(|v| format!("{}s", v.0)));
+        add("jitter", self.jitter.map(|v| format!("{}s", v.0)));
         add("drop", self.drop.map(|v| v.to_string()));
         add("ramp", self.ramp.map(|v| v.to_string()));
         let joint = self.joint.map_or("all joints".to_string(), |j| format!("joint {j}"));
@@ -174,6 +179,7 @@ impl FaultSpec {
             self.ramp,
             self.end,
             self.latency.map(|s| s.0),
+            self.jitter.map(|s| s.0),
         ];
         if !self.start.is_finite() || !all.iter().all(|v| finite(*v)) {
             return e("start", "every fault value must be a finite number".into());
@@ -211,11 +217,11 @@ impl FaultSpec {
             || self.saturation.is_some()
             || self.total;
         let sensor = self.noise_std.is_some() || self.dropout.is_some() || self.quantization.is_some();
-        let link = self.latency.is_some() || self.drop.is_some();
+        let link = self.latency.is_some() || self.jitter.is_some() || self.drop.is_some();
         let (ok, name) = match self.target {
             Target::Actuator => (!sensor && !link, "actuator faults take loss, bias, bias_amplitude, bias_omega, stuck, saturation, total"),
             Target::Sensor => (!actuator && !link, "sensor faults take bias, noise_std, dropout, quantization"),
-            Target::Link => (!actuator && !sensor && self.bias.is_none() && self.joint.is_none(), "link faults take latency and drop, on no joint"),
+            Target::Link => (!actuator && !sensor && self.bias.is_none() && self.joint.is_none(), "link faults take latency, jitter and drop, on no joint"),
         };
         if !ok {
             return e("target", name.into());
@@ -226,9 +232,11 @@ impl FaultSpec {
         if self.stuck.is_some() && self.total {
             return e("stuck", "stuck and total contradict each other".into());
         }
-        if let Some(l) = self.latency {
-            if l.0 < 0.0 {
-                return e("latency", format!("must be ≥ 0, got {}", l.0));
+        for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
+            if let Some(l) = v {
+                if l.0 < 0.0 {
+                    return e(f, format!("must be ≥ 0, got {}", l.0));
+                }
             }
         }
         Ok(())

@@ -1,30 +1,12 @@
 //! Faults and timing effects at the boundary, checked sample by sample.
 
-use supervisor::run::run_to_memory;
-use supervisor::scenario::load;
+mod common;
 
-struct Trace {
-    cols: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Trace {
-    fn col(&self, name: &str) -> Vec<f64> {
-        let i = self.cols.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
-        self.rows.iter().map(|r| r[i]).collect()
-    }
-}
+use common::{Trace, run_text};
 
 fn run(text: &str, sets: &[&str]) -> Trace {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let loaded = load("test", text, &sets).unwrap_or_else(|e| panic!("{e}"));
-    let (out, _, trace) = run_to_memory(&loaded, "faults").unwrap();
-    assert_eq!(out.status, supervisor::engine::Status::Ok, "{:?}", out.reason);
-    let text = String::from_utf8(trace).unwrap();
-    let mut l = text.lines();
-    let cols = l.next().unwrap().split(',').map(String::from).collect();
-    let rows = l.map(|r| r.split(',').map(|v| v.parse().unwrap()).collect()).collect();
-    Trace { cols, rows }
+    run_text("test", text, &sets)
 }
 
 const PUMA: &str = include_str!("../../configs/examples/puma560-ctc.toml");
@@ -165,4 +147,29 @@ fn jitter_samples_follow_the_seeded_sequence() {
         distinct.insert(j);
     }
     assert_eq!(distinct.len(), 4, "every substep offset should occur: {distinct:?}");
+}
+
+#[test]
+fn dropped_commands_hold_the_last_torque_and_link_jitter_varies_the_latency() {
+    // Every command dropped from 0.1 s to 0.15 s: the plant holds the last one.
+    let text = format!("{ROTOR}\n[[fault]]\ntarget = \"link\"\nstart = 0.1\nend = 0.15\ndrop = 1.0\n");
+    let tr = run(&text, &[]);
+    let (t, qd, act, dropped) = (tr.col("t"), tr.col("qd1"), tr.col("tau_act1"), tr.col("dropped"));
+    let last = (0..t.len()).rev().find(|&k| t[k] < 0.1).unwrap();
+    for k in 0..t.len() - 1 {
+        let active = (0.1..0.15).contains(&t[k]);
+        assert_eq!(dropped[k], active as u8 as f64, "dropped column at t = {}", t[k]);
+        if active {
+            let dv = act[last] * 0.001 / I_ROTOR;
+            assert!((qd[k + 1] - qd[k] - dv).abs() < 1e-12, "t = {}: the held torque is not the last one", t[k]);
+        }
+    }
+    // Link jitter: a seeded extra latency in [0, 0.5 ms).
+    let text = format!("{ROTOR}\n[[fault]]\ntarget = \"link\"\njitter = \"0.5ms\"\n");
+    let a = run(&text, &[]);
+    let lat = a.col("latency");
+    assert!(lat.iter().all(|l| (0.0..0.0005).contains(l)), "latency outside [0, 0.5 ms)");
+    let distinct: std::collections::BTreeSet<u64> = lat.iter().map(|l| (l * 1e9) as u64).collect();
+    assert!(distinct.len() > 50, "link jitter does not vary ({} values)", distinct.len());
+    assert_eq!(a.rows, run(&text, &[]).rows, "link jitter is not reproducible");
 }

@@ -1,37 +1,17 @@
 //! Closed-loop properties of each paper's law on its spec scenario
 //! (in-process, full length), read from the trace and the metrics.
 
-use supervisor::engine::Status;
-use supervisor::record::JointMetrics;
-use supervisor::run::run_to_memory;
-use supervisor::scenario::load;
+mod common;
 
-struct Run {
-    metrics: Vec<JointMetrics>,
-    cols: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
-
-impl Run {
-    fn col(&self, name: &str) -> Vec<f64> {
-        let i = self.cols.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
-        self.rows.iter().map(|r| r[i]).collect()
-    }
-}
+use common::{Trace as Run, run_text};
 
 fn run(path: &str, sets: &[String]) -> Run {
     let text = std::fs::read_to_string(format!("{}/../configs/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    let loaded = load(path, &text, sets).unwrap_or_else(|e| panic!("{e}"));
-    let (out, metrics, trace) = run_to_memory(&loaded, "papers").unwrap();
-    assert_eq!(out.status, Status::Ok, "{path}: {:?}", out.reason);
-    let text = String::from_utf8(trace).unwrap();
-    let mut lines = text.lines();
-    let cols: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect()).collect();
-    for (r, row) in rows.iter().enumerate() {
-        assert!(row.iter().all(|v| v.is_finite()), "{path}: non-finite value in trace row {r}");
+    let r = run_text(path, &text, sets);
+    for (k, row) in r.rows.iter().enumerate() {
+        assert!(row.iter().all(|v| v.is_finite()), "{path}: non-finite value in trace row {k}");
     }
-    Run { metrics, cols, rows }
+    r
 }
 
 fn rmse(r: &Run) -> Vec<f64> {
