@@ -265,9 +265,13 @@ fn paper004(r: &[RunData]) -> (String, Vec<Claim>) {
     ];
     let ours: Vec<Vec<f64>> = r.iter().map(|x| [rmsc(x, "e"), rmsc(x, "s"), rmsc(x, "tau_cmd")].concat()).collect();
     let rows = ["RMS(e1)", "RMS(e2)", "RMS(e3)", "RMS(η1)", "RMS(η2)", "RMS(η3)", "RMS(τ1)", "RMS(τ2)", "RMS(τ3)"];
-    let mut t = String::from("Table 1 (RMS over the whole run; e in rad, τ in N·m; RMS(η) is RMS(s) for FAT):\n\n| variable | SMFAT paper | SMFAT cosim | OMFAT paper | OMFAT cosim | FAT paper | FAT cosim |\n|---|---|---|---|---|---|---|\n");
+    let mut t = String::from("Table 1 (RMS over the whole run; e in rad, τ in N·m; RMS(η) is RMS(s) for FAT; ratio = cosim / paper):\n\n| variable | SMFAT paper | SMFAT cosim | ratio | OMFAT paper | OMFAT cosim | ratio | FAT paper | FAT cosim | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (i, name) in rows.iter().enumerate() {
-        let _ = writeln!(t, "| {name} | {} | {:.4} | {} | {:.4} | {} | {:.4} |", paper[0].1[i], ours[0][i], paper[1].1[i], ours[1][i], paper[2].1[i], ours[2][i]);
+        let _ = write!(t, "| {name} ");
+        for c in 0..3 {
+            let _ = write!(t, "| {} | {:.4} | {:.2} ", paper[c].1[i], ours[c][i], ours[c][i] / paper[c].1[i]);
+        }
+        t += "|\n";
     }
     let (sm, om, fa) = (&ours[0], &ours[1], &ours[2]);
     let om_run = &r[1];
