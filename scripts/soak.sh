@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soak: 10^6 distributed lockstep steps of the default scenario (1000 s at
+# Soak: 10^6 distributed lockstep steps of configs/examples/puma560-ctc.toml (1000 s at
 # 1 kHz, trace decimated to every 1000th step), with the resident set size of
 # every process sampled after 5 s and just before the end.
 # Usage: scripts/soak.sh [STEPS]   (needs a release build: cargo build --release)
@@ -10,7 +10,7 @@ cosim=target/release/cosim
 run=soak-$$
 out=$(mktemp -d)
 duration=$(python3 -c "print($steps/1000)")
-$cosim run --name "$run" --out "$out/run" --set run.duration="$duration" --set recording.every=1000 > "$out/log" 2>&1 &
+$cosim run configs/examples/puma560-ctc.toml --name "$run" --out "$out/run" --set run.duration="$duration" --set recording.every=1000 > "$out/log" 2>&1 &
 sup=$!
 rss() { for p in $sup $(pgrep -f -- "--run $run" || true); do echo "$(tr '\0' ' ' < /proc/$p/cmdline | awk '{print $2, $3}') pid $p VmRSS $(awk '/VmRSS/ {print $2, $3}' /proc/$p/status)"; done; }
 sleep 5

@@ -651,15 +651,16 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         println!("  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12}", "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering");
         for (i, m) in s.metrics.iter().enumerate() {
             let settle = m.settling_time.map_or("never".to_string(), |t| format!("{t:.3}"));
+            let num = |v: f64| if v.is_finite() && v.abs() < 1e5 { format!("{v:.4}") } else { format!("{v:.4e}") };
             println!(
-                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11.4} {:>11.4} {:>12.4}",
+                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11} {:>11} {:>12}",
                 i + 1,
                 m.rmse,
                 m.max_abs_error,
                 settle,
-                m.rms_torque,
-                m.max_abs_torque,
-                m.chattering
+                num(m.rms_torque),
+                num(m.max_abs_torque),
+                num(m.chattering)
             );
         }
         if let Some(rt) = &s.realtime {
