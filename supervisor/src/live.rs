@@ -61,6 +61,8 @@ pub struct LiveFault {
     pub quantization: Option<f64>,
     /// Extra latency (s).
     pub latency: Option<f64>,
+    /// Extra latency drawn in [0, jitter) each step (s).
+    pub jitter: Option<f64>,
     /// Command drop probability.
     pub drop: Option<f64>,
 }
@@ -109,6 +111,7 @@ impl LiveFault {
         f.dropout = self.dropout;
         f.quantization = self.quantization;
         f.latency = self.latency.map(Secs);
+        f.jitter = self.jitter.map(Secs);
         f.drop = self.drop;
         Ok(f)
     }

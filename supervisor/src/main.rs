@@ -208,6 +208,9 @@ struct FaultArgs {
     /// Link: extra latency (s, or e.g. 2ms).
     #[arg(long, value_parser = supervisor::units::parse_secs)]
     latency: Option<f64>,
+    /// Link: extra latency drawn uniformly in [0, jitter) each step (s, or e.g. 1ms).
+    #[arg(long, value_parser = supervisor::units::parse_secs)]
+    jitter: Option<f64>,
     /// Link: drop probability.
     #[arg(long)]
     drop: Option<f64>,
@@ -221,7 +224,7 @@ struct FaultArgs {
     #[arg(long)]
     until: Option<f64>,
     /// End the matching faults (target and joint, if given) now.
-    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise", "dropout", "quantization", "latency", "drop", "pause", "resume"])]
+    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
     clear: bool,
     /// Pause the run at the next step boundary.
     #[arg(long, conflicts_with = "resume")]
@@ -273,10 +276,11 @@ fn fault_command(a: &FaultArgs) -> Result<supervisor::live::LiveCommand, String>
         dropout: a.dropout,
         quantization: a.quantization,
         latency: a.latency,
+        jitter: a.jitter,
         drop: a.drop,
     };
     if f == (LiveFault { target, joint: a.joint, at, until: a.until, ramp: a.ramp, ..LiveFault::default() }) {
-        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise, --dropout, --quantization, --latency, --drop), or --clear, --pause, --resume, --status".into());
+        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
     }
     Ok(LiveCommand::Inject(f))
 }

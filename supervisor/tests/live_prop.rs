@@ -29,9 +29,9 @@ fn live_fault() -> impl Strategy<Value = LiveFault> {
     (
         (0u8..4, prop::option::of(0u32..6), value(), value(), value()),
         (value(), value(), value(), value(), any::<bool>()),
-        (value(), value(), value(), value(), value()),
+        (value(), value(), value(), value(), value(), value()),
     )
-        .prop_map(|((target, joint, at, until, ramp), (loss, bias, stuck, saturation, total), (noise_std, dropout, quantization, latency, drop))| {
+        .prop_map(|((target, joint, at, until, ramp), (loss, bias, stuck, saturation, total), (noise_std, dropout, quantization, latency, jitter, drop))| {
             LiveFault {
                 target,
                 joint,
@@ -47,6 +47,7 @@ fn live_fault() -> impl Strategy<Value = LiveFault> {
                 dropout,
                 quantization,
                 latency,
+                jitter,
                 drop,
             }
         })
