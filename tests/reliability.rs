@@ -45,7 +45,7 @@ fn a_stopped_node_is_caught_by_the_step_deadline() {
     let dir = scratch("sigstop");
     let run_id = format!("sigstop-{}", std::process::id());
     let out = dir.join("run");
-    let mut sup = start_long_run(&run_id, &out, &["--step-deadline", "0.3"]);
+    let mut sup = start_long_run(&run_id, &out, &["--step-deadline", "1.0"]);
     let pid = node_pid(&run_id, "controller").expect("controller alive");
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(pid, libc::SIGSTOP) };
