@@ -103,10 +103,16 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
         let mut s: Vec<Series> = r.series(&format!("e{j}"), &format!("e{j}"), false).into_iter().collect();
         if let Some(p) = r.col(&format!("P{j}")) {
             let t = r.col("t").unwrap();
-            s.push(Series { name: format!("+P{j}"), points: t.iter().copied().zip(p.iter().copied()).collect(), dashed: true });
-            s.push(Series { name: format!("−P{j}"), points: t.iter().copied().zip(p.iter().map(|v| -v)).collect(), dashed: true });
+            s.push(Series { name: format!("+P{j} (in force)"), points: t.iter().copied().zip(p.iter().copied()).collect(), dashed: true });
+            s.push(Series { name: format!("−P{j} (in force)"), points: t.iter().copied().zip(p.iter().map(|v| -v)).collect(), dashed: true });
         }
-        let title = if s.len() > 1 { format!("Joint {j} error with the prescribed bounds ±P") } else { format!("Joint {j} tracking error") };
+        let bounded = s.len() > 1;
+        let title = if bounded { format!("Joint {j} error with the prescribed bounds ±P") } else { format!("Joint {j} tracking error") };
+        if bounded {
+            // The transient, where the bounds matter (spec/000 Figs. 5–7 assess 0–2 s).
+            let zoom: Vec<Series> = s.iter().map(|x| Series { points: x.points.iter().copied().filter(|p| p.0 <= 2.0).collect(), ..x.clone() }).collect();
+            figs.push(chart(format!("Joint {j} error and bounds, transient 0–2 s"), "error (rad)", zoom, shade.clone()));
+        }
         figs.push(chart(title, "error (rad)", s, shade.clone()));
     }
     figs.push(chart("Commanded torques".into(), "torque (N·m)", joints(&|j| r.series(&format!("tau_cmd{j}"), &format!("tau_cmd{j}"), false).into_iter().collect()), shade.clone()));
