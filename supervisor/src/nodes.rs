@@ -134,7 +134,7 @@ fn node_body(shell: &Shell, role: Role) -> anyhow::Result<()> {
     let cfg = shell.wait_control(control::CONFIG)?;
     let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize])?;
     let loaded = load("<scenario from the supervisor>", text, &[]).map_err(|e| anyhow::anyhow!("{e}"))?;
-    crate::with_dof!(loaded.dof, N => node_loop::<N>(shell, role, &loaded.scenario, ports))
+    crate::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
 enum Ports {
@@ -171,7 +171,17 @@ fn next<T: bus::graph::ZeroCopy>(
     }
 }
 
-fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Ports) -> anyhow::Result<()> {
+/// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
+fn publish<T: bus::graph::ZeroCopy>(shell: &Shell, out: &Outbox<T>, mut msg: T, k: u64, h: impl Fn(&mut T) -> &mut bus::Header) -> anyhow::Result<()> {
+    h(&mut msg).step = shell.stamp(k);
+    out.send(msg, &h)?;
+    if shell.repeats(k) {
+        out.send(msg, &h)?;
+    }
+    Ok(())
+}
+
+fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> anyhow::Result<()> {
     let steps = step_count(s);
     let run = shell.run;
     match ports {
@@ -179,20 +189,12 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             let mut plant = build_plant::<N>(s, run)?;
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
-            let publish = |k: u64, mut m: Sensors| -> anyhow::Result<()> {
-                m.h.step = shell.stamp(k);
-                output.send(m, |m| &mut m.h)?;
-                if shell.repeats(k) {
-                    output.send(m, |m| &mut m.h)?;
-                }
-                Ok(())
-            };
-            publish(0, plant.sense(0))?;
+            publish(shell, &output, plant.sense(0), 0, |m: &mut Sensors| &mut m.h)?;
             for k in 0..steps {
                 let Some(a) = next(shell, &input, "Actuation", "supervisor", |m: &Actuation| m.h, k)? else { return Ok(()) };
                 plant.push(&a);
                 plant.advance_to(a.next_sample);
-                publish(k + 1, plant.sense(k + 1))?;
+                publish(shell, &output, plant.sense(k + 1), k + 1, |m: &mut Sensors| &mut m.h)?;
             }
         }
         Ports::Observer(input, output) => {
@@ -201,12 +203,7 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             shell.wait_control(control::START)?;
             for k in 0..=steps {
                 let Some(m) = next(shell, &input, "Measurement", "supervisor", |m: &Measurement| m.h, k)? else { return Ok(()) };
-                let mut e = obs.update(&m);
-                e.h.step = shell.stamp(k);
-                output.send(e, |m| &mut m.h)?;
-                if shell.repeats(k) {
-                    output.send(e, |m| &mut m.h)?;
-                }
+                publish(shell, &output, obs.update(&m), k, |m: &mut Estimate| &mut m.h)?;
             }
         }
         Ports::Controller(input, output) => {
@@ -215,16 +212,10 @@ fn node_loop<const N: usize>(shell: &Shell, role: Role, s: &Scenario, ports: Por
             shell.wait_control(control::START)?;
             for k in 0..=steps {
                 let Some(e) = next(shell, &input, "Estimate", "observer", |m: &Estimate| m.h, k)? else { return Ok(()) };
-                let mut c = ctl.update(&e);
-                c.h.step = shell.stamp(k);
-                output.send(c, |m| &mut m.h)?;
-                if shell.repeats(k) {
-                    output.send(c, |m| &mut m.h)?;
-                }
+                publish(shell, &output, ctl.update(&e), k, |m: &mut Command| &mut m.h)?;
             }
         }
     }
-    let _ = role;
     // The run is over: wait for the supervisor's stop.
     match shell.wait_control(u32::MAX) {
         Err(RecvError::Stopped(_)) | Ok(_) => Ok(()),
