@@ -20,7 +20,7 @@ use crate::messages::Header;
 use crate::names::{Channel, service};
 
 /// The iceoryx2 service type of every cosim service.
-pub type Svc = ipc::Service;
+pub type Svc = crate::service::FutexIpc;
 
 /// What a message type must be to cross the boundary.
 pub trait ZeroCopy: std::fmt::Debug + Copy + ZeroCopySend + 'static {}
@@ -169,7 +169,17 @@ impl Graph {
 
     fn event(&self, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
         let name = ServiceName::new(&format!("{}/{}/wake/{}", crate::names::PREFIX, self.run, role.as_str())).map_err(transport)?;
-        self.node.service_builder(&name).event().max_notifiers(8).max_listeners(4).max_nodes(16).open_or_create().map_err(transport)
+        // One event id: a listener's wait drains every id's counter (256 by
+        // default, about 1.5 µs per wake-up here).
+        self.node
+            .service_builder(&name)
+            .event()
+            .event_id_max_value(0)
+            .max_notifiers(8)
+            .max_listeners(4)
+            .max_nodes(16)
+            .open_or_create()
+            .map_err(transport)
     }
 
     /// A publisher on `ch` that wakes `to` after each message.
@@ -297,17 +307,35 @@ pub struct RingToken {
     pub bytes: [u8; 256],
 }
 
-struct RingPorts {
-    out: Vec<(usize, Publisher<Svc, RingToken, ()>, Notifier<Svc>)>,
-    inp: Vec<(usize, Subscriber<Svc, RingToken, ()>)>,
-    listener: Listener<Svc>,
+/// The wake-up of a bench ring's events.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RingEvent {
+    /// iceoryx2's default (`ipc::Service`: a Unix datagram socket).
+    Socket,
+    /// iceoryx2's shared-memory semaphore (waits with `blocking_wait`: its
+    /// `timed_wait` polls with sleeps).
+    Semaphore,
+    /// cosim's futex ([`crate::service::FutexIpc`]) with one event id: the
+    /// graph's own transport.
+    Futex,
 }
 
-fn ring_ports(tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<Svc>, RingPorts), RecvError> {
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
+type RingOut<S> = (usize, Publisher<S, RingToken, ()>, Notifier<S>);
+
+struct RingPorts<S: iceoryx2::service::Service> {
+    out: Vec<RingOut<S>>,
+    inp: Vec<(usize, Subscriber<S, RingToken, ()>)>,
+    listener: Listener<S>,
+}
+
+fn ring_ports<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usize, usize)], tuned: bool) -> Result<(Node<S>, RingPorts<S>), RecvError> {
+    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)?;
     let event = |who: usize| -> Result<_, RecvError> {
         let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
-        node.service_builder(&n).event().open_or_create().map_err(transport)
+        let b = node.service_builder(&n).event();
+        // The graph's own setting (one event id) only with the graph's own event.
+        let b = if tuned { b.event_id_max_value(0) } else { b };
+        b.open_or_create().map_err(transport)
     };
     let topic = |i: usize| -> Result<_, RecvError> {
         let n = ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport)?;
@@ -327,7 +355,7 @@ fn ring_ports(tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<Svc
     Ok((node, RingPorts { out, inp, listener }))
 }
 
-fn ring_cycles(p: &RingPorts, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
+fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, me: usize, hops: &[(usize, usize)], cycles: u64, blocking: bool) -> Result<(), RecvError> {
     let token = RingToken { bytes: [0; 256] };
     for _ in 0..cycles {
         for (i, (from, to)) in hops.iter().enumerate() {
@@ -342,7 +370,11 @@ fn ring_cycles(p: &RingPorts, me: usize, hops: &[(usize, usize)], cycles: u64) -
                     if sub.receive().map_err(transport)?.is_some() {
                         break;
                     }
-                    p.listener.timed_wait(|_| {}, Duration::from_secs(5)).map_err(transport)?;
+                    if blocking {
+                        p.listener.blocking_wait(|_| {}).map_err(transport)?;
+                    } else {
+                        p.listener.timed_wait(|_| {}, Duration::from_secs(5)).map_err(transport)?;
+                    }
                 }
             }
         }
@@ -350,22 +382,23 @@ fn ring_cycles(p: &RingPorts, me: usize, hops: &[(usize, usize)], cycles: u64) -
     Ok(())
 }
 
-/// A bench-ring member `me` (1..=3) for `cycles` cycles.
-pub fn ring_member(tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
+fn ring_run<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64, blocking: bool, tuned: bool) -> Result<f64, RecvError> {
     quiet_iceoryx();
-    let (_node, p) = ring_ports(tag, me, hops)?;
+    let (_node, p) = ring_ports::<S>(tag, me, hops, tuned)?;
     // Wait until every port of the ring is connected.
     std::thread::sleep(Duration::from_millis(300));
-    ring_cycles(&p, me, hops, cycles)
+    ring_cycles(&p, me, hops, 1, blocking)?;
+    let t0 = Instant::now();
+    ring_cycles(&p, me, hops, cycles, blocking)?;
+    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
 }
 
-/// The bench-ring leader (member 0): one warm-up cycle, then µs per cycle.
-pub fn ring_leader(tag: &str, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
-    quiet_iceoryx();
-    let (_node, p) = ring_ports(tag, 0, hops)?;
-    std::thread::sleep(Duration::from_millis(300));
-    ring_cycles(&p, 0, hops, 1)?;
-    let t0 = Instant::now();
-    ring_cycles(&p, 0, hops, cycles)?;
-    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+/// Member `me` of a bench ring (0 leads): one warm-up cycle, then `cycles`
+/// cycles; µs per cycle.
+pub fn ring_member(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
+    match event {
+        RingEvent::Socket => ring_run::<ipc::Service>(tag, me, hops, cycles, false, false),
+        RingEvent::Semaphore => ring_run::<crate::service::SemaphoreIpc>(tag, me, hops, cycles, true, false),
+        RingEvent::Futex => ring_run::<crate::service::FutexIpc>(tag, me, hops, cycles, false, true),
+    }
 }

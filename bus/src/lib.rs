@@ -5,11 +5,13 @@
 //! values, so both write the same trace.
 
 pub mod discovery;
+pub mod futex_event;
 pub mod graph;
 pub mod live;
 pub mod math;
 pub mod messages;
 pub mod names;
+pub mod service;
 
 pub use messages::*;
 

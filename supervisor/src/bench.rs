@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use bus::graph::Wake;
+use bus::graph::{RingEvent, Wake};
 
 use crate::distributed::{Options, Placement, run_distributed};
 use crate::engine::{Core, InProcess};
@@ -143,21 +143,21 @@ pub fn pipe_ring(cycles: u64) -> f64 {
     us
 }
 
-/// The same ring over plain iceoryx2 publish-subscribe plus its default
-/// (Unix-socket) event; µs per cycle.
-pub fn iceoryx2_ring(cycles: u64, tag: &str) -> f64 {
+/// The same ring over plain iceoryx2 publish-subscribe with the wake-up
+/// `event`; µs per cycle.
+pub fn iceoryx2_ring(event: RingEvent, cycles: u64, tag: &str) -> f64 {
     let mut kids = Vec::new();
     for me in 1..4 {
         // SAFETY: the child creates its own iceoryx2 objects and _exits.
         let pid = unsafe { libc::fork() };
         if pid == 0 {
-            let code = bus::graph::ring_member(tag, me, &HOPS, cycles + 1).map_or(1, |_| 0);
+            let code = bus::graph::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
             // SAFETY: _exit ends the child.
             unsafe { libc::_exit(code) };
         }
         kids.push(pid);
     }
-    let us = bus::graph::ring_leader(tag, &HOPS, cycles).unwrap_or(f64::NAN);
+    let us = bus::graph::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
     for pid in kids {
         // SAFETY: waitpid on our own children.
         unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
@@ -184,8 +184,12 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
         "(b) lockstep spin:200, free",
         "(c) pipe ring, one core",
         "(c) pipe ring, free",
-        "(d) iceoryx2 ring, one core",
-        "(d) iceoryx2 ring, free",
+        "(d) iceoryx2 ring, default event, one core",
+        "(d) iceoryx2 ring, default event, free",
+        "(d) iceoryx2 ring, semaphore event, one core",
+        "(d) iceoryx2 ring, semaphore event, free",
+        "(d) iceoryx2 ring, futex event, one core",
+        "(d) iceoryx2 ring, futex event, free",
     ];
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
@@ -230,7 +234,9 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
         for (k, mask) in [Some(&one), Some(&all)].into_iter().enumerate() {
             set_affinity(mask);
             samples[5 + k].push(pipe_ring(steps));
-            samples[7 + k].push(iceoryx2_ring(steps, &format!("{}-{rep}-{k}", std::process::id())));
+            for (j, event) in [RingEvent::Socket, RingEvent::Semaphore, RingEvent::Futex].into_iter().enumerate() {
+                samples[7 + 2 * j + k].push(iceoryx2_ring(event, steps, &format!("{}-{rep}-{k}-{j}", std::process::id())));
+            }
         }
         set_affinity(Some(&all));
     }

@@ -1,0 +1,80 @@
+//! The futex wake-up behaves as an iceoryx2 event: a notification before the
+//! wait is kept, a timed wait without one times out, a blocked listener is
+//! woken by a notifier in another thread.
+
+use std::time::{Duration, Instant};
+
+use bus::service::FutexIpc;
+use iceoryx2::prelude::*;
+
+fn event(
+    tag: &str,
+) -> (
+    Node<FutexIpc>,
+    iceoryx2::service::port_factory::event::PortFactory<FutexIpc>,
+) {
+    bus::graph::quiet_iceoryx();
+    let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
+    let name = ServiceName::new(&format!("cosim-test/futex/{tag}/{}", std::process::id())).unwrap();
+    let ev = node
+        .service_builder(&name)
+        .event()
+        .event_id_max_value(0)
+        .open_or_create()
+        .unwrap();
+    (node, ev)
+}
+
+#[test]
+fn a_notification_before_the_wait_is_delivered() {
+    let (_node, ev) = event("early");
+    let listener = ev.listener_builder().create().unwrap();
+    let notifier = ev.notifier_builder().create().unwrap();
+    notifier.notify().unwrap();
+    let mut ids = Vec::new();
+    listener
+        .timed_wait(|a| ids.push(a.id), Duration::from_secs(5))
+        .unwrap();
+    assert_eq!(ids, vec![EventId::new(0)]);
+    // Consumed: a second try finds nothing.
+    let mut more = 0;
+    listener.try_wait(|_| more += 1).unwrap();
+    assert_eq!(more, 0);
+}
+
+#[test]
+fn a_timed_wait_without_notification_times_out() {
+    let (_node, ev) = event("timeout");
+    let listener = ev.listener_builder().create().unwrap();
+    let t0 = Instant::now();
+    let mut n = 0;
+    listener
+        .timed_wait(|_| n += 1, Duration::from_millis(30))
+        .unwrap();
+    assert_eq!(n, 0);
+    assert!(
+        t0.elapsed() >= Duration::from_millis(30),
+        "returned after {:?}",
+        t0.elapsed()
+    );
+}
+
+#[test]
+fn a_blocked_listener_is_woken_from_another_thread() {
+    let (_node, ev) = event("wake");
+    let listener = ev.listener_builder().create().unwrap();
+    let name = ev.name().clone();
+    let t = std::thread::spawn(move || {
+        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
+        let ev = node.service_builder(&name).event().open().unwrap();
+        let notifier = ev.notifier_builder().create().unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+        notifier.notify().unwrap();
+    });
+    let mut n = 0;
+    while n == 0 {
+        listener.blocking_wait(|_| n += 1).unwrap();
+    }
+    t.join().unwrap();
+    assert_eq!(n, 1);
+}
