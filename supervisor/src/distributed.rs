@@ -270,7 +270,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     Ok(summary)
 }
 
-fn lockstep<W: std::io::Write>(
+fn lockstep<W: std::io::Write + Send + 'static>(
     p: &Ports,
     nodes: &mut Nodes,
     core: &mut Core<W>,

@@ -114,7 +114,7 @@ impl Stop {
 
 /// The supervisor's work in one step, identical in both engines: the two
 /// boundaries, the safety policy, recording, metrics and the divergence check.
-pub struct Core<W: Write> {
+pub struct Core<W: Write + Send + 'static> {
     /// The boundaries.
     pub boundary: Boundary,
     /// The safety policy.
@@ -125,11 +125,23 @@ pub struct Core<W: Write> {
     steps: u64,
 }
 
-impl<W: Write> Core<W> {
-    /// A core writing its trace to `out`.
+impl Core<std::io::Sink> {
+    /// A core that keeps the metrics and records no trace (sweeps).
+    pub fn untraced(s: &Scenario, dof: usize, run: u64) -> Self {
+        Core::with_trace(s, dof, run, Trace::discard(std::io::sink(), dof))
+    }
+}
+
+impl<W: Write + Send + 'static> Core<W> {
+    /// A core writing its trace to `out` as `[recording]` says.
     pub fn new(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W) -> std::io::Result<Self> {
+        let trace = Trace::new(out, dof, aux, s.recording.every, s.recording.writer)?;
+        Ok(Core::with_trace(s, dof, run, trace))
+    }
+
+    fn with_trace(s: &Scenario, dof: usize, run: u64, trace: Trace<W>) -> Self {
         let end = s.metrics.window_end.unwrap_or(s.run.duration.0);
-        Ok(Core {
+        Core {
             boundary: Boundary::new(
                 s.fault.clone(),
                 s.timing.latency.ns(),
@@ -139,10 +151,10 @@ impl<W: Write> Core<W> {
                 run,
             ),
             safety: Safety::new(&s.safety, dof),
-            trace: Trace::new(out, dof, aux, s.recording.every)?,
+            trace,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
             steps: 0,
-        })
+        }
     }
 
     /// Sensor boundary; stops when the plant diverged.
@@ -199,7 +211,7 @@ impl<const N: usize> InProcess<N> {
     }
 
     /// Runs steps `0..=steps` through `core`.
-    pub fn run<W: Write>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
+    pub fn run<W: Write + Send + 'static>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
         for k in 0..=steps {
             let s = self.plant.sense(k);
             let m = match core.on_sensors(&s) {

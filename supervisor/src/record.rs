@@ -2,24 +2,47 @@
 //! written through a buffer without heap allocation, and per-joint metrics
 //! accumulated over the configured window.
 
+use std::cell::UnsafeCell;
 use std::io::Write;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::{Acquire, Relaxed, Release}};
+use std::time::Duration;
 
 use bus::{Actuation, Command, Estimate, Sensors, secs};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::boundary::FaultFlags;
 
+/// Where trace rows are formatted (`[recording] writer`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TraceWriter {
+    /// On a thread of its own beside the stepping thread (the default): the
+    /// step only copies the row's numbers into a queue.
+    #[default]
+    Background,
+    /// On the stepping thread.
+    Inline,
+}
+
 /// Writes `trace.csv` rows.
-pub struct Trace<W: Write> {
-    out: W,
+pub struct Trace<W: Write + Send + 'static> {
     dof: usize,
     aux: usize,
     every: u64,
+    out: Out<W>,
 }
 
-impl<W: Write> Trace<W> {
-    /// A trace of `dof` joints with the law's diagnostic columns `aux`.
-    pub fn new(mut out: W, dof: usize, aux: &[&str], every: u32) -> std::io::Result<Self> {
+enum Out<W: Write + Send + 'static> {
+    Inline(W),
+    Background(Background<W>),
+    Discard(W),
+}
+
+impl<W: Write + Send + 'static> Trace<W> {
+    /// A trace of `dof` joints with the law's diagnostic columns `aux`,
+    /// every `every`-th step, formatted where `writer` says.
+    pub fn new(mut out: W, dof: usize, aux: &[&str], every: u32, writer: TraceWriter) -> std::io::Result<Self> {
         let mut cols = vec!["t".to_string()];
         for name in ["q", "qd", "qref", "qdref", "e", "qhat", "qdhat", "tau_cmd", "tau_act", "s"] {
             cols.extend((1..=dof).map(|i| format!("{name}{i}")));
@@ -27,45 +50,89 @@ impl<W: Write> Trace<W> {
         cols.extend(aux.iter().map(|a| a.to_string()));
         cols.extend(["fault", "safety", "dropped", "latency"].map(String::from));
         writeln!(out, "{}", cols.join(","))?;
-        Ok(Trace { out, dof, aux: aux.len(), every: every.max(1) as u64 })
+        let out = match writer {
+            TraceWriter::Inline => Out::Inline(out),
+            TraceWriter::Background => Out::Background(Background::start(out, dof, aux.len())),
+        };
+        Ok(Trace { dof, aux: aux.len(), every: every.max(1) as u64, out })
     }
 
-    /// Writes the row of one step (every `every`-th step). The row is
-    /// formatted into a stack buffer and written once.
+    /// A trace that records nothing (sweeps keep only the metrics).
+    pub fn discard(out: W, dof: usize) -> Self {
+        Trace { dof, aux: 0, every: 1, out: Out::Discard(out) }
+    }
+
+    /// Records the row of one step (every `every`-th step) without heap
+    /// allocation: formatted into a stack buffer and written once, or
+    /// queued for the writer thread.
     pub fn row(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32) -> std::io::Result<()> {
         if s.h.step % self.every != 0 {
             return Ok(());
         }
-        let n = self.dof;
-        let mut row = Row { buf: [0; ROW], len: 0, f: ryu::Buffer::new() };
-        row.num(secs(s.h.t));
-        for g in [&s.q[..n], &s.qd[..n], &c.qref[..n], &c.qdref[..n]] {
-            g.iter().for_each(|&v| row.field(v));
+        let v = Values::of(s, e, c, a, flags, safety, self.dof, self.aux);
+        match &mut self.out {
+            Out::Inline(w) => {
+                let mut row = Row::new();
+                row.format(&v, self.dof, self.aux);
+                w.write_all(row.bytes())
+            }
+            Out::Background(b) => b.push(&v),
+            Out::Discard(_) => Ok(()),
         }
-        (0..n).for_each(|i| row.field(s.q[i] - c.qref[i]));
-        for g in [&e.q[..n], &e.qd[..n], &c.tau[..n], &a.tau[..n], &c.s[..n], &c.aux[..self.aux]] {
-            g.iter().for_each(|&v| row.field(v));
-        }
-        row.text(b",");
-        row.text(itoa::Buffer::new().format(flags).as_bytes());
-        row.text(b",");
-        row.text(itoa::Buffer::new().format(safety).as_bytes());
-        row.text(if a.dropped != 0 { b",1" } else { b",0" });
-        row.field(secs(a.apply_at - a.h.t));
-        row.text(b"\n");
-        self.out.write_all(&row.buf[..row.len])
     }
 
-    /// Flushes and returns the writer.
-    pub fn finish(mut self) -> std::io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
+    /// Writes every queued row, flushes and returns the writer.
+    pub fn finish(self) -> std::io::Result<W> {
+        match self.out {
+            Out::Inline(mut w) => {
+                w.flush()?;
+                Ok(w)
+            }
+            Out::Background(b) => b.finish(),
+            Out::Discard(w) => Ok(w),
+        }
     }
 }
 
 /// Longest trace row: 10 groups of 7 joints, 8 diagnostics, 4 more fields,
 /// each at most 24 bytes with its comma.
 const ROW: usize = (10 * bus::MAX_DOF + bus::AUX + 4) * 25;
+
+/// Most numbers of a row: t, 10 groups of joints, diagnostics, latency.
+const VALS: usize = 10 * bus::MAX_DOF + bus::AUX + 2;
+
+/// The numbers of one row before formatting.
+#[derive(Clone, Copy)]
+struct Values {
+    v: [f64; VALS],
+    flags: FaultFlags,
+    safety: u32,
+    dropped: bool,
+}
+
+impl Values {
+    #[allow(clippy::too_many_arguments)]
+    fn of(s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) -> Self {
+        let mut v = [0.0; VALS];
+        v[0] = secs(s.h.t);
+        let mut k = 1;
+        let mut put = |g: &[f64]| {
+            v[k..k + g.len()].copy_from_slice(g);
+            k += g.len();
+        };
+        for g in [&s.q[..n], &s.qd[..n], &c.qref[..n], &c.qdref[..n]] {
+            put(g);
+        }
+        let mut err = [0.0; bus::MAX_DOF];
+        (0..n).for_each(|i| err[i] = s.q[i] - c.qref[i]);
+        put(&err[..n]);
+        for g in [&e.q[..n], &e.qd[..n], &c.tau[..n], &a.tau[..n], &c.s[..n], &c.aux[..aux]] {
+            put(g);
+        }
+        put(&[secs(a.apply_at - a.h.t)]);
+        Values { v, flags, safety, dropped: a.dropped != 0 }
+    }
+}
 
 struct Row {
     buf: [u8; ROW],
@@ -74,6 +141,29 @@ struct Row {
 }
 
 impl Row {
+    fn new() -> Self {
+        Row { buf: [0; ROW], len: 0, f: ryu::Buffer::new() }
+    }
+
+    fn bytes(&self) -> &[u8] {
+        &self.buf[..self.len]
+    }
+
+    /// t, the joint groups and diagnostics, fault, safety, dropped, latency.
+    fn format(&mut self, v: &Values, dof: usize, aux: usize) {
+        self.len = 0;
+        let last = 1 + 10 * dof + aux;
+        self.num(v.v[0]);
+        v.v[1..last].iter().for_each(|&x| self.field(x));
+        self.text(b",");
+        self.text(itoa::Buffer::new().format(v.flags).as_bytes());
+        self.text(b",");
+        self.text(itoa::Buffer::new().format(v.safety).as_bytes());
+        self.text(if v.dropped { b",1" } else { b",0" });
+        self.field(v.v[last]);
+        self.text(b"\n");
+    }
+
     #[inline]
     fn text(&mut self, b: &[u8]) {
         self.buf[self.len..self.len + b.len()].copy_from_slice(b);
@@ -90,6 +180,144 @@ impl Row {
     fn field(&mut self, v: f64) {
         self.text(b",");
         self.num(v);
+    }
+}
+
+/// Rows queued between the stepping thread and the writer thread.
+const QUEUE: usize = 4096;
+
+/// A single-producer single-consumer queue of rows, allocated once.
+struct Queue {
+    slots: Box<[UnsafeCell<Values>]>,
+    /// Rows pushed (written by the producer only).
+    head: AtomicUsize,
+    /// Rows taken (written by the consumer only).
+    tail: AtomicUsize,
+    closed: AtomicBool,
+    failed: AtomicBool,
+}
+
+// SAFETY: a slot is written by the producer only while `head - tail <
+// QUEUE` says the consumer is not reading it, and read by the consumer only
+// after the producer's Release store of `head` published it.
+unsafe impl Sync for Queue {}
+
+/// The writer thread and its queue.
+struct Background<W: Write + Send + 'static> {
+    queue: Arc<Queue>,
+    thread: Option<std::thread::JoinHandle<(W, std::io::Result<()>)>>,
+}
+
+impl<W: Write + Send + 'static> Background<W> {
+    fn start(out: W, dof: usize, aux: usize) -> Self {
+        let blank = Values { v: [0.0; VALS], flags: 0, safety: 0, dropped: false };
+        let queue = Arc::new(Queue {
+            slots: (0..QUEUE).map(|_| UnsafeCell::new(blank)).collect(),
+            head: AtomicUsize::new(0),
+            tail: AtomicUsize::new(0),
+            closed: AtomicBool::new(false),
+            failed: AtomicBool::new(false),
+        });
+        let q = queue.clone();
+        let thread = std::thread::Builder::new()
+            .name("trace-writer".into())
+            .spawn(move || writer_thread(&q, out, dof, aux))
+            .expect("spawning the trace writer thread");
+        Background { queue, thread: Some(thread) }
+    }
+
+    fn push(&mut self, v: &Values) -> std::io::Result<()> {
+        let q = &*self.queue;
+        let head = q.head.load(Relaxed);
+        let mut waits = 0u32;
+        while head - q.tail.load(Acquire) >= QUEUE {
+            if q.failed.load(Acquire) {
+                return Err(std::io::Error::other("the trace writer failed"));
+            }
+            // Full: the writer is behind (a slow disk); wait, never drop.
+            waits += 1;
+            if waits < 64 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::sleep(Duration::from_micros(50));
+            }
+        }
+        if q.failed.load(Relaxed) {
+            return Err(std::io::Error::other("the trace writer failed"));
+        }
+        // SAFETY: see `Queue`: this slot is not being read.
+        unsafe { *q.slots[head % QUEUE].get() = *v };
+        q.head.store(head + 1, Release);
+        Ok(())
+    }
+
+    fn finish(mut self) -> std::io::Result<W> {
+        self.queue.closed.store(true, Release);
+        let (mut w, r) = self.thread.take().expect("joined once").join().map_err(|_| std::io::Error::other("the trace writer panicked"))?;
+        r?;
+        w.flush()?;
+        Ok(w)
+    }
+}
+
+impl<W: Write + Send + 'static> Drop for Background<W> {
+    fn drop(&mut self) {
+        // An early exit still writes every queued row (nothing recorded is lost).
+        self.queue.closed.store(true, Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Moves the writer off the stepping thread's CPUs when the process is
+/// pinned to a subset of them (the lockstep graph on one core).
+fn leave_pinned_cpus() {
+    // SAFETY: plain affinity calls on this thread with valid sets.
+    unsafe {
+        let mut mine: libc::cpu_set_t = std::mem::zeroed();
+        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut mine) != 0 {
+            return;
+        }
+        let online = libc::sysconf(libc::_SC_NPROCESSORS_ONLN).clamp(1, libc::CPU_SETSIZE as libc::c_long) as usize;
+        let mut others: libc::cpu_set_t = std::mem::zeroed();
+        for c in 0..online {
+            if !libc::CPU_ISSET(c, &mine) {
+                libc::CPU_SET(c, &mut others);
+            }
+        }
+        if libc::CPU_COUNT(&others) > 0 {
+            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &others);
+        }
+    }
+}
+
+fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W, std::io::Result<()>) {
+    leave_pinned_cpus();
+    let mut row = Row::new();
+    let mut tail = q.tail.load(Relaxed);
+    loop {
+        let closed = q.closed.load(Acquire);
+        let head = q.head.load(Acquire);
+        if tail == head {
+            if closed {
+                return (out, Ok(()));
+            }
+            std::thread::sleep(Duration::from_micros(500));
+            continue;
+        }
+        while tail < head {
+            // SAFETY: see `Queue`: published by the producer, not rewritten
+            // before `tail` moves past it.
+            let v = unsafe { *q.slots[tail % QUEUE].get() };
+            tail += 1;
+            q.tail.store(tail, Release);
+            row.format(&v, dof, aux);
+            if let Err(e) = out.write_all(row.bytes()) {
+                q.failed.store(true, Release);
+                return (out, Err(e));
+            }
+        }
     }
 }
 

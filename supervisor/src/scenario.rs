@@ -130,11 +130,14 @@ pub struct InitialSpec {
 pub struct RecordingSpec {
     /// Write every n-th control step to trace.csv (metrics use every step).
     pub every: u32,
+    /// Where rows are formatted: "background" (a writer thread beside the
+    /// stepping thread) or "inline"; the trace is the same byte for byte.
+    pub writer: crate::record::TraceWriter,
 }
 
 impl Default for RecordingSpec {
     fn default() -> Self {
-        RecordingSpec { every: 1 }
+        RecordingSpec { every: 1, writer: crate::record::TraceWriter::Background }
     }
 }
 

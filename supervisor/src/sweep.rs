@@ -121,7 +121,7 @@ fn run_case(text: &str, source: &str, sets: &[String]) -> anyhow::Result<(String
     let steps = step_count(s);
     crate::with_dof!(loaded.dof, N => {
         let mut engine = InProcess::<N>::new(s, 1)?;
-        let mut core = Core::new(s, N, engine.controller.aux_names(), 1, std::io::sink())?;
+        let mut core = Core::untraced(s, N, 1);
         let out = engine.run(&mut core, steps)?;
         let (_, metrics, _, _) = core.finish()?;
         let status = match out.status { Status::Ok => "ok", Status::Aborted => "aborted", Status::Diverged => "diverged" };
