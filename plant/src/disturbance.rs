@@ -91,6 +91,8 @@ pub struct Disturbance<const N: usize> {
     tone_amp: [[f64; MAX_TONES]; N],
     tone_freq: [[f64; MAX_TONES]; N],
     tone_phase: [[f64; MAX_TONES]; N],
+    /// Noise tones in use per joint (the rest have zero amplitude).
+    tones: usize,
 }
 
 /// Why a disturbance spec is unusable.
@@ -107,6 +109,7 @@ impl<const N: usize> Disturbance<N> {
             tone_amp: [[0.0; MAX_TONES]; N],
             tone_freq: [[0.0; MAX_TONES]; N],
             tone_phase: [[0.0; MAX_TONES]; N],
+            tones: 0,
         }
     }
 
@@ -129,6 +132,7 @@ impl<const N: usize> Disturbance<N> {
             }
             let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6469_7374_7572_6221);
             let a = (2.0 / n.components as f64).sqrt();
+            d.tones = n.components;
             for j in 0..N {
                 let std = n.std.get(j).copied().unwrap_or(0.0);
                 for c in 0..n.components {
@@ -154,7 +158,7 @@ impl<const N: usize> Disturbance<N> {
             }
         }
         for j in 0..N {
-            for c in 0..MAX_TONES {
+            for c in 0..self.tones {
                 let a = self.tone_amp[j][c];
                 if a != 0.0 {
                     d[j] += a * (self.tone_freq[j][c] * t + self.tone_phase[j][c]).sin();

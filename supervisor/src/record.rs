@@ -69,14 +69,16 @@ impl<W: Write + Send + 'static> Trace<W> {
         if s.h.step % self.every != 0 {
             return Ok(());
         }
-        let v = Values::of(s, e, c, a, flags, safety, self.dof, self.aux);
+        let (n, aux) = (self.dof, self.aux);
         match &mut self.out {
             Out::Inline(w) => {
+                let mut v = Values { v: [0.0; VALS], flags: 0, safety: 0, dropped: false };
+                v.fill(s, e, c, a, flags, safety, n, aux);
                 let mut row = Row::new();
-                row.format(&v, self.dof, self.aux);
+                row.format(&v, n, aux);
                 w.write_all(row.bytes())
             }
-            Out::Background(b) => b.push(&v),
+            Out::Background(b) => b.push(|v| v.fill(s, e, c, a, flags, safety, n, aux)),
             Out::Discard(_) => Ok(()),
         }
     }
@@ -111,9 +113,11 @@ struct Values {
 }
 
 impl Values {
+    /// Writes the numbers of one step into `self`, touching only the
+    /// entries the row uses.
     #[allow(clippy::too_many_arguments)]
-    fn of(s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) -> Self {
-        let mut v = [0.0; VALS];
+    fn fill(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) {
+        let v = &mut self.v;
         v[0] = secs(s.h.t);
         let mut k = 1;
         let mut put = |g: &[f64]| {
@@ -130,19 +134,21 @@ impl Values {
             put(g);
         }
         put(&[secs(a.apply_at - a.h.t)]);
-        Values { v, flags, safety, dropped: a.dropped != 0 }
+        self.flags = flags;
+        self.safety = safety;
+        self.dropped = a.dropped != 0;
     }
 }
 
 struct Row {
     buf: [u8; ROW],
     len: usize,
-    f: ryu::Buffer,
+    f: zmij::Buffer,
 }
 
 impl Row {
     fn new() -> Self {
-        Row { buf: [0; ROW], len: 0, f: ryu::Buffer::new() }
+        Row { buf: [0; ROW], len: 0, f: zmij::Buffer::new() }
     }
 
     fn bytes(&self) -> &[u8] {
@@ -205,6 +211,8 @@ unsafe impl Sync for Queue {}
 /// The writer thread and its queue.
 struct Background<W: Write + Send + 'static> {
     queue: Arc<Queue>,
+    /// The consumer's position as last read.
+    tail: usize,
     thread: Option<std::thread::JoinHandle<(W, std::io::Result<()>)>>,
 }
 
@@ -223,14 +231,20 @@ impl<W: Write + Send + 'static> Background<W> {
             .name("trace-writer".into())
             .spawn(move || writer_thread(&q, out, dof, aux))
             .expect("spawning the trace writer thread");
-        Background { queue, thread: Some(thread) }
+        Background { queue, tail: 0, thread: Some(thread) }
     }
 
-    fn push(&mut self, v: &Values) -> std::io::Result<()> {
+    fn push(&mut self, fill: impl FnOnce(&mut Values)) -> std::io::Result<()> {
         let q = &*self.queue;
         let head = q.head.load(Relaxed);
         let mut waits = 0u32;
-        while head - q.tail.load(Acquire) >= QUEUE {
+        // The consumer's position is read again only when the cached one
+        // says the queue is full (one shared cache line less per row).
+        while head - self.tail >= QUEUE {
+            self.tail = q.tail.load(Acquire);
+            if head - self.tail < QUEUE {
+                break;
+            }
             if q.failed.load(Acquire) {
                 return Err(std::io::Error::other("the trace writer failed"));
             }
@@ -246,7 +260,7 @@ impl<W: Write + Send + 'static> Background<W> {
             return Err(std::io::Error::other("the trace writer failed"));
         }
         // SAFETY: see `Queue`: this slot is not being read.
-        unsafe { *q.slots[head % QUEUE].get() = *v };
+        fill(unsafe { &mut *q.slots[head % QUEUE].get() });
         q.head.store(head + 1, Release);
         Ok(())
     }
@@ -309,10 +323,12 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
         while tail < head {
             // SAFETY: see `Queue`: published by the producer, not rewritten
             // before `tail` moves past it.
-            let v = unsafe { *q.slots[tail % QUEUE].get() };
+            row.format(unsafe { &*q.slots[tail % QUEUE].get() }, dof, aux);
             tail += 1;
-            q.tail.store(tail, Release);
-            row.format(&v, dof, aux);
+            // Hand slots back in batches (and at the end of what is there).
+            if tail % 64 == 0 || tail == head {
+                q.tail.store(tail, Release);
+            }
             if let Err(e) = out.write_all(row.bytes()) {
                 q.failed.store(true, Release);
                 return (out, Err(e));

@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::chain::{ChainSpec, Convention, LinkSpec};
+use crate::dynamics::Terms;
 use crate::{Dynamics, Mat3, Matrix, Vec3, Vector};
 
 /// Parameters of [`Elbow3`] (spec/000 Table A1; `h` and `g` are spec ASSUMPTIONS).
@@ -119,6 +120,11 @@ impl Elbow3 {
 
     /// Elbow-up inverse kinematics (spec/000 §2.4); `None` out of reach.
     pub fn inverse_kinematics(&self, x: &Vec3) -> Option<Vector<3>> {
+        self.inverse_kinematics_sc3(x).map(|(q, _)| q)
+    }
+
+    /// The IK and `(sin q3, cos q3)`, which it computes anyway.
+    fn inverse_kinematics_sc3(&self, x: &Vec3) -> Option<(Vector<3>, (f64, f64))> {
         let p = &self.p;
         let q1 = x.y.atan2(x.x);
         let r = x.x.hypot(x.y);
@@ -128,15 +134,18 @@ impl Elbow3 {
             return None;
         }
         let q3 = -dk.acos();
-        let q2 = z.atan2(r) - (p.l3 * q3.sin()).atan2(p.l2 + p.l3 * q3.cos());
-        Some(Vector::<3>::new(q1, q2, q3))
+        let (s3, c3) = q3.sin_cos();
+        let q2 = z.atan2(r) - (p.l3 * s3).atan2(p.l2 + p.l3 * c3);
+        Some((Vector::<3>::new(q1, q2, q3), (s3, c3)))
     }
 
     /// Geometric Jacobian of the end-effector position.
     pub fn jacobian(&self, q: &Vector<3>) -> Mat3 {
+        self.jacobian_at(q[0].sin_cos(), &trig(q))
+    }
+
+    fn jacobian_at(&self, (s1, c1): (f64, f64), t: &Trig) -> Mat3 {
         let p = &self.p;
-        let t = trig(q);
-        let (s1, c1) = q[0].sin_cos();
         let r = p.l2 * t.c2 + p.l3 * t.c23;
         let zz = p.l2 * t.s2 + p.l3 * t.s23;
         Mat3::new(
@@ -154,9 +163,11 @@ impl Elbow3 {
 
     /// `J̇(q, q̇) q̇`: the end-effector acceleration at zero joint acceleration.
     pub fn jacobian_dot_qd(&self, q: &Vector<3>, qd: &Vector<3>) -> Vec3 {
+        self.jacobian_dot_qd_at(q[0].sin_cos(), qd, &trig(q))
+    }
+
+    fn jacobian_dot_qd_at(&self, (s1, c1): (f64, f64), qd: &Vector<3>, t: &Trig) -> Vec3 {
         let p = &self.p;
-        let t = trig(q);
-        let (s1, c1) = q[0].sin_cos();
         let w23 = qd[1] + qd[2];
         let r = p.l2 * t.c2 + p.l3 * t.c23;
         let rd = -(p.l2 * t.s2 * qd[1] + p.l3 * t.s23 * w23);
@@ -173,18 +184,21 @@ impl Elbow3 {
     /// Joint position, velocity and acceleration along a Cartesian path
     /// point `(x, ẋ, ẍ)`: IK, then `q̇ = J⁻¹ẋ`, `q̈ = J⁻¹(ẍ − J̇q̇)`.
     pub fn joint_path(&self, x: &Vec3, xd: &Vec3, xdd: &Vec3) -> Option<(Vector<3>, Vector<3>, Vector<3>)> {
-        let q = self.inverse_kinematics(x)?;
-        let lu = self.jacobian(&q).lu();
+        let (q, (s3, c3)) = self.inverse_kinematics_sc3(x)?;
+        let (s2, c2) = q[1].sin_cos();
+        let (s23, c23) = (q[1] + q[2]).sin_cos();
+        let t = Trig { s2, c2, s3, c3, s23, c23 };
+        let sc1 = q[0].sin_cos();
+        let lu = self.jacobian_at(sc1, &t).lu();
         let qd = lu.solve(xd)?;
-        let qdd = lu.solve(&(xdd - self.jacobian_dot_qd(&q, &qd)))?;
+        let qdd = lu.solve(&(xdd - self.jacobian_dot_qd_at(sc1, &qd, &t)))?;
         Some((q, qd, qdd))
     }
 }
 
-impl Dynamics<3> for Elbow3 {
-    fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
+impl Elbow3 {
+    fn mass_matrix_at(&self, t: &Trig) -> Matrix<3> {
         let p = &self.p;
-        let t = trig(q);
         let (m2, m3) = (p.m[1], p.m[2]);
         let r = p.l2 * t.c2 + p.lc3 * t.c23;
         let m11 = p.i1[2]
@@ -198,17 +212,15 @@ impl Dynamics<3> for Elbow3 {
         let m33 = p.i3[1] + m3 * p.lc3 * p.lc3;
         Matrix::<3>::new(m11, 0.0, 0.0, 0.0, m22, m23, 0.0, m23, m33)
     }
-    fn coriolis(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
-        self.coriolis_matrix(q, qd) * qd
-    }
-    fn gravity(&self, q: &Vector<3>) -> Vector<3> {
+
+    fn gravity_at(&self, t: &Trig) -> Vector<3> {
         let p = &self.p;
-        let t = trig(q);
         let g3 = p.g * p.m[2] * p.lc3 * t.c23;
         Vector::<3>::new(0.0, p.g * (p.m[1] * p.lc2 + p.m[2] * p.l2) * t.c2 + g3, g3)
     }
-    fn coriolis_matrix(&self, q: &Vector<3>, qd: &Vector<3>) -> Matrix<3> {
-        let (b2, b3, h3) = self.b23(&trig(q));
+
+    fn coriolis_matrix_at(&self, qd: &Vector<3>, t: &Trig) -> Matrix<3> {
+        let (b2, b3, h3) = self.b23(t);
         Matrix::<3>::new(
             b2 * qd[1] + b3 * qd[2],
             b2 * qd[0],
@@ -220,5 +232,25 @@ impl Dynamics<3> for Elbow3 {
             h3 * qd[1],
             0.0,
         )
+    }
+}
+
+impl Dynamics<3> for Elbow3 {
+    fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
+        self.mass_matrix_at(&trig(q))
+    }
+    fn coriolis(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
+        self.coriolis_matrix(q, qd) * qd
+    }
+    fn gravity(&self, q: &Vector<3>) -> Vector<3> {
+        self.gravity_at(&trig(q))
+    }
+    fn coriolis_matrix(&self, q: &Vector<3>, qd: &Vector<3>) -> Matrix<3> {
+        self.coriolis_matrix_at(qd, &trig(q))
+    }
+    /// One evaluation of the trigonometry for M, C q̇ and G.
+    fn terms(&self, q: &Vector<3>, qd: &Vector<3>) -> Terms<3> {
+        let t = trig(q);
+        Terms { m: self.mass_matrix_at(&t), cqd: self.coriolis_matrix_at(qd, &t) * qd, g: self.gravity_at(&t) }
     }
 }
