@@ -6,7 +6,7 @@ use iceoryx2::prelude::*;
 
 use crate::graph::Svc;
 use crate::messages::Progress;
-use crate::names::{Channel, PREFIX, service};
+use crate::names::{Channel, PREFIX};
 
 /// One cosim node seen in the registry.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -46,17 +46,7 @@ pub fn list_nodes() -> Vec<NodeInfo> {
 /// The latest progress report of run `run`, if its supervisor publishes one.
 pub fn progress(run: &str) -> Option<Progress> {
     let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
-    let name = ServiceName::new(&service(run, Channel::Progress)).ok()?;
-    let svc = node
-        .service_builder(&name)
-        .publish_subscribe::<Progress>()
-        .subscriber_max_buffer_size(8)
-        .history_size(1)
-        .max_publishers(4)
-        .max_subscribers(8)
-        .max_nodes(16)
-        .open()
-        .ok()?;
+    let svc = crate::graph::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
     let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
     // The publisher hands its history to a new subscriber at its next send
     // (every 256 steps): wait up to 300 ms for it.

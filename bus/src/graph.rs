@@ -153,18 +153,7 @@ impl Graph {
         &self,
         ch: Channel,
     ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>, RecvError> {
-        let name = ServiceName::new(&service(&self.run, ch)).map_err(transport)?;
-        let history = matches!(ch, Channel::Progress) as usize;
-        self.node
-            .service_builder(&name)
-            .publish_subscribe::<T>()
-            .subscriber_max_buffer_size(8)
-            .history_size(history)
-            .max_publishers(4)
-            .max_subscribers(8)
-            .max_nodes(16)
-            .open_or_create()
-            .map_err(transport)
+        pubsub_builder::<T>(&self.node, &self.run, ch)?.open_or_create().map_err(transport)
     }
 
     fn event(&self, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
@@ -206,6 +195,34 @@ impl Graph {
         let listener = self.event(self.role)?.listener_builder().create().map_err(transport)?;
         Ok(Waiter { listener, wake })
     }
+}
+
+/// The publish-subscribe service of `ch` in run `run`, with the settings
+/// every opener must agree on.
+pub(crate) fn pubsub_builder<T: ZeroCopy>(
+    node: &Node<Svc>,
+    run: &str,
+    ch: Channel,
+) -> Result<iceoryx2::service::builder::publish_subscribe::Builder<T, (), Svc>, RecvError> {
+    let name = ServiceName::new(&service(run, ch)).map_err(transport)?;
+    let history = matches!(ch, Channel::Progress) as usize;
+    // As few ports as the channel needs: iceoryx2 visits every port slot
+    // on each send and receive. A step channel has one publisher, its
+    // receivers and room for taps (iceoryx2's own tools).
+    let (publishers, subscribers) = match ch {
+        Channel::Status => (4, 2),
+        Channel::Progress => (1, 8),
+        Channel::Control | Channel::Fault => (1, 4),
+        Channel::Sensors | Channel::Measurement | Channel::Estimate | Channel::Command | Channel::Actuation => (1, 4),
+    };
+    Ok(node
+        .service_builder(&name)
+        .publish_subscribe::<T>()
+        .subscriber_max_buffer_size(8)
+        .history_size(history)
+        .max_publishers(publishers)
+        .max_subscribers(subscribers)
+        .max_nodes(16))
 }
 
 impl<T: ZeroCopy> Outbox<T> {

@@ -385,8 +385,13 @@ static REALTIME: std::sync::Mutex<Option<crate::realtime::RealtimeReport>> = std
 
 /// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.
 fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
-    while let Ok(Some(e)) = inbox.try_recv() {
-        *slot = Some(e);
+    // One estimate per step: stop reading once step k is in (each empty
+    // receive costs about a thousand instructions in iceoryx2).
+    while !slot.is_some_and(|e| e.h.step >= k) {
+        match inbox.try_recv() {
+            Ok(Some(e)) => *slot = Some(e),
+            _ => break,
+        }
     }
     slot.is_some_and(|e| e.h.step == k)
 }
