@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Soak: 10^6 distributed lockstep steps of configs/examples/puma560-ctc.toml (1000 s at
 # 1 kHz, trace decimated to every 1000th step), with the resident set size of
-# every process sampled after 5 s and just before the end.
+# every process sampled after 5 s and after 90 % of the steps.
 # Usage: scripts/soak.sh [STEPS]   (needs a release build: cargo build --release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,8 +17,8 @@ sleep 5
 echo "== after 5 s"; rss
 while kill -0 $sup 2>/dev/null; do
   step=$($cosim ps --json | python3 -c "import json,sys; r=[x for x in json.load(sys.stdin) if x['run']=='$run']; print(r[0]['step'] if r and r[0]['step'] is not None else 0)")
-  if [ "$step" -ge $((steps - 20000)) ]; then echo "== at step $step"; rss; break; fi
-  sleep 1
+  if [ "$step" -ge $((steps * 9 / 10)) ]; then echo "== at step $step"; rss; break; fi
+  sleep 0.2
 done
 wait $sup || true
 tail -12 "$out/log"

@@ -1,8 +1,8 @@
 //! `cosim bench`: the lockstep step of the four-process graph next to the
 //! in-process step of the same scenario and two rings with the same 4
 //! processes and 5 hand-offs per cycle (plant→sup→observer→controller→
-//! sup→plant): an OS floor over pipes and plain iceoryx2 publish-subscribe
-//! with its default event. Repetitions are interleaved; medians and min–max
+//! sup→plant): an OS floor over pipes, and plain iceoryx2 publish-subscribe
+//! with its default (Unix-socket), semaphore and futex events. Repetitions are interleaved; medians and min–max
 //! come from one run, so the ratios are comparable on a noisy machine.
 
 use std::io::BufWriter;
@@ -46,8 +46,10 @@ pub struct Report {
     pub rows: Vec<Row>,
     /// (b) lockstep, block, one core / (c) pipe ring, one core.
     pub ratio_lockstep_to_pipes: f64,
-    /// (b) lockstep, block, one core / (d) iceoryx2 ring, one core.
+    /// (b) lockstep, block, one core / (d) iceoryx2 ring with its default event, one core.
     pub ratio_lockstep_to_iceoryx2: f64,
+    /// (b) lockstep, block, one core / (d) iceoryx2 ring with the graph's futex event, one core.
+    pub ratio_lockstep_to_futex_ring: f64,
     /// The distributed and in-process traces were byte-identical.
     pub traces_equal: bool,
 }
@@ -257,6 +259,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
         cpus,
         ratio_lockstep_to_pipes: rows[1].median_us / rows[5].median_us,
         ratio_lockstep_to_iceoryx2: rows[1].median_us / rows[7].median_us,
+        ratio_lockstep_to_futex_ring: rows[1].median_us / rows[11].median_us,
         rows,
         traces_equal,
     })
@@ -268,12 +271,13 @@ pub fn print(r: &Report) {
         "cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step",
         r.scenario, r.steps, r.reps, r.cpus
     );
-    println!("{:<34} {:>12} {:>20} {:>14}", "", "median µs", "min–max µs", "µs/hand-off");
+    println!("{:<44} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
     for row in &r.rows {
         let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };
-        println!("{:<34} {:>12.2} {:>20} {:>14}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
+        println!("{:<44} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
     }
     println!("ratio (b) lockstep block one core / (c) pipe ring one core: {:.2}", r.ratio_lockstep_to_pipes);
-    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring one core: {:.2}", r.ratio_lockstep_to_iceoryx2);
+    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring, default event, one core: {:.2}", r.ratio_lockstep_to_iceoryx2);
+    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring, futex event, one core: {:.2}", r.ratio_lockstep_to_futex_ring);
     println!("distributed trace == in-process trace: {}", r.traces_equal);
 }
