@@ -66,7 +66,7 @@ impl<W: Write + Send + 'static> Trace<W> {
     /// allocation: formatted into a stack buffer and written once, or
     /// queued for the writer thread.
     pub fn row(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32) -> std::io::Result<()> {
-        if s.h.step % self.every != 0 {
+        if !s.h.step.is_multiple_of(self.every) {
             return Ok(());
         }
         let (n, aux) = (self.dof, self.aux);
@@ -326,7 +326,7 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
             row.format(unsafe { &*q.slots[tail % QUEUE].get() }, dof, aux);
             tail += 1;
             // Hand slots back in batches (and at the end of what is there).
-            if tail % 64 == 0 || tail == head {
+            if tail.is_multiple_of(64) || tail == head {
                 q.tail.store(tail, Release);
             }
             if let Err(e) = out.write_all(row.bytes()) {
