@@ -27,6 +27,13 @@ pub trait Dynamics<const N: usize>: Send + Sync {
         Terms { m: self.mass_matrix(q), cqd: self.coriolis(q, qd), g: self.gravity(q) }
     }
 
+    /// `M⁻¹ b` for this model's `M` by Cholesky; `None` when `M` is not
+    /// positive definite. Models with a sparse `M` override it with the same
+    /// steps minus the zero terms.
+    fn solve_mass(&self, m: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
+        m.cholesky().map(|c| c.solve(b))
+    }
+
     /// The Coriolis matrix `C(q, q̇)` of the Christoffel symbols (so that
     /// `Ṁ − 2C` is skew-symmetric). The default differentiates `M` numerically
     /// (central differences); closed-form models override it.
@@ -90,6 +97,10 @@ impl<const N: usize> Dynamics<N> for Scaled<N> {
     fn terms(&self, q: &Vector<N>, qd: &Vector<N>) -> Terms<N> {
         let t = self.inner.terms(q, qd);
         Terms { m: t.m * self.m, cqd: t.cqd * self.c, g: t.g * self.g }
+    }
+    /// A scalar factor keeps the inner model's zero pattern.
+    fn solve_mass(&self, m: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
+        self.inner.solve_mass(m, b)
     }
     fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
         self.inner.coriolis_matrix(q, qd) * self.c

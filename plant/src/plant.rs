@@ -191,8 +191,5 @@ pub fn forward_dynamics<const N: usize>(
 ) -> Vector<N> {
     let terms = model.terms(q, qd);
     let rhs = tau - terms.cqd - terms.g - friction.torque(qd) - disturbance.at(t);
-    match terms.m.cholesky() {
-        Some(c) => c.solve(&rhs),
-        None => Vector::repeat(f64::NAN),
-    }
+    model.solve_mass(&terms.m, &rhs).unwrap_or_else(|| Vector::repeat(f64::NAN))
 }

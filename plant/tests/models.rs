@@ -294,3 +294,30 @@ fn energy_is_conserved_by_rk4_and_dopri5() {
         }
     }
 }
+
+#[test]
+fn elbow3_block_mass_solve_equals_cholesky_to_the_bit() {
+    let model = elbow3::Elbow3 { p: elbow3::Elbow3Params::default() };
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..20_000 {
+        let q = Vector::<3>::from_fn(|_, _| rng.random_range(-3.2..3.2));
+        let b = Vector::<3>::from_fn(|_, _| rng.random_range(-500.0..500.0));
+        let scale = rng.random_range(0.5..1.5);
+        let m = model.mass_matrix(&q) * scale;
+        let fast = model.solve_mass(&m, &b).unwrap();
+        let chol = m.cholesky().unwrap().solve(&b);
+        for i in 0..3 {
+            assert_eq!(fast[i].to_bits(), chol[i].to_bits(), "q = {q:?}, b = {b:?}, joint {i}");
+        }
+    }
+    // Not positive definite: no solution, as with Cholesky.
+    let mut m = model.mass_matrix(&Vector::<3>::zeros());
+    m[(2, 2)] = -1.0;
+    assert!(model.solve_mass(&m, &Vector::<3>::zeros()).is_none());
+    // A full matrix falls back to Cholesky.
+    let mut full = model.mass_matrix(&Vector::<3>::zeros());
+    full[(0, 1)] = 0.01;
+    full[(1, 0)] = 0.01;
+    let b = Vector::<3>::new(1.0, 2.0, 3.0);
+    assert_eq!(model.solve_mass(&full, &b).unwrap(), full.cholesky().unwrap().solve(&b));
+}

@@ -248,6 +248,27 @@ impl Dynamics<3> for Elbow3 {
     fn coriolis_matrix(&self, q: &Vector<3>, qd: &Vector<3>) -> Matrix<3> {
         self.coriolis_matrix_at(qd, &trig(q))
     }
+    /// `M` is block diagonal (`m12 = m13 = 0`, spec/000 §2.4): nalgebra's
+    /// Cholesky steps in its order, without the terms that are products with
+    /// those zeros (so the result is the same to the bit).
+    fn solve_mass(&self, m: &Matrix<3>, b: &Vector<3>) -> Option<Vector<3>> {
+        if m[(0, 1)] != 0.0 || m[(0, 2)] != 0.0 || m[(1, 0)] != 0.0 || m[(2, 0)] != 0.0 {
+            return m.cholesky().map(|c| c.solve(b));
+        }
+        let root = |v: f64| if v > 0.0 { Some(v.sqrt()) } else { None };
+        let l00 = root(m[(0, 0)])?;
+        let l11 = root(m[(1, 1)])?;
+        let l21 = m[(2, 1)] / l11;
+        let l22 = root(-l21 * l21 + m[(2, 2)])?;
+        // L y = b, then Lᵀ x = y.
+        let y0 = b[0] / l00;
+        let y1 = b[1] / l11;
+        let y2 = (-y1 * l21 + b[2]) / l22;
+        let x2 = y2 / l22;
+        let x1 = (y1 - l21 * x2) / l11;
+        let x0 = y0 / l00;
+        Some(Vector::<3>::new(x0, x1, x2))
+    }
     /// One evaluation of the trigonometry for M, C q̇ and G.
     fn terms(&self, q: &Vector<3>, qd: &Vector<3>) -> Terms<3> {
         let t = trig(q);
