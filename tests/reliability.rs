@@ -189,7 +189,9 @@ fn a_runs_shared_memory_is_private_to_its_user() {
                 continue;
             }
             use std::os::unix::fs::PermissionsExt;
-            let mode = e.metadata().unwrap().permissions().mode() & 0o777;
+            // A file of a run that just ended may vanish between the listing and here.
+            let Ok(md) = e.metadata() else { continue };
+            let mode = md.permissions().mode() & 0o777;
             assert_eq!(mode & 0o077, 0, "{root}/{name} is accessible to other users (mode {mode:o})");
             checked += 1;
         }

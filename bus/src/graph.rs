@@ -130,6 +130,9 @@ pub struct Inbox<T: ZeroCopy> {
 pub struct Waiter {
     listener: Listener<Svc>,
     wake: Wake,
+    /// A wait outside [`Waiter::recv`] may have taken a data message's
+    /// notification: the next `recv` looks before it waits.
+    look_first: std::cell::Cell<bool>,
 }
 
 impl Graph {
@@ -193,7 +196,7 @@ impl Graph {
     /// The wake event of this process's role.
     pub fn waiter(&self, wake: Wake) -> Result<Waiter, RecvError> {
         let listener = self.event(self.role)?.listener_builder().create().map_err(transport)?;
-        Ok(Waiter { listener, wake })
+        Ok(Waiter { listener, wake, look_first: std::cell::Cell::new(true) })
     }
 }
 
@@ -260,6 +263,7 @@ impl Waiter {
     pub fn wait(&self, slice: Duration) -> Result<(), RecvError> {
         // EINTR and friends are spurious wake-ups for every caller here.
         let _ = self.listener.timed_wait(|_| {}, slice);
+        self.look_first.set(true);
         Ok(())
     }
 
@@ -296,10 +300,20 @@ impl Waiter {
             }
         }
         let start = Instant::now();
+        // Blocking: wait first. In the lockstep every message is followed by
+        // a notification of its receiver, and a pending notification makes
+        // the wait return at once; that skips an empty iceoryx2 receive
+        // (about a thousand instructions) per hop. After a wait elsewhere
+        // (handshake, control) look first: that wait may have taken the
+        // notification of a message already here.
+        let mut look = !matches!(self.wake, Wake::Block) || self.look_first.replace(false);
         loop {
-            if let Some(m) = inbox.try_recv()? {
-                return check(m);
+            if look {
+                if let Some(m) = inbox.try_recv()? {
+                    return check(m);
+                }
             }
+            look = true;
             let left = deadline.saturating_sub(start.elapsed());
             if left.is_zero() {
                 return Err(RecvError::Timeout(deadline));

@@ -306,6 +306,11 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             }
             Ok(())
         };
+        // Ctrl-C is seen at every step boundary, not only when a wait is
+        // interrupted (the signal may land while this process computes).
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return abort(core, format!("interrupted (SIGINT) at step {k}"));
+        }
         // Live commands take effect at this step boundary; a pause holds here.
         loop {
             let t = k as i64 * period;
