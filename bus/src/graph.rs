@@ -359,13 +359,13 @@ struct RingPorts<S: iceoryx2::service::Service> {
     listener: Listener<S>,
 }
 
-fn ring_ports<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usize, usize)], tuned: bool) -> Result<(Node<S>, RingPorts<S>), RecvError> {
+fn ring_ports<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<S>, RingPorts<S>), RecvError> {
     let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)?;
     let event = |who: usize| -> Result<_, RecvError> {
         let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
         let b = node.service_builder(&n).event();
         // The graph's own setting (one event id) only with the graph's own event.
-        let b = if tuned { b.event_id_max_value(0) } else { b };
+        let b = if event == RingEvent::Futex { b.event_id_max_value(0) } else { b };
         b.open_or_create().map_err(transport)
     };
     let topic = |i: usize| -> Result<_, RecvError> {
@@ -386,7 +386,7 @@ fn ring_ports<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usiz
     Ok((node, RingPorts { out, inp, listener }))
 }
 
-fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, me: usize, hops: &[(usize, usize)], cycles: u64, blocking: bool) -> Result<(), RecvError> {
+fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
     let token = RingToken { bytes: [0; 256] };
     for _ in 0..cycles {
         for (i, (from, to)) in hops.iter().enumerate() {
@@ -401,7 +401,7 @@ fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, me: usize, hops:
                     if sub.receive().map_err(transport)?.is_some() {
                         break;
                     }
-                    if blocking {
+                    if event == RingEvent::Semaphore {
                         p.listener.blocking_wait(|_| {}).map_err(transport)?;
                     } else {
                         p.listener.timed_wait(|_| {}, Duration::from_secs(5)).map_err(transport)?;
@@ -413,14 +413,14 @@ fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, me: usize, hops:
     Ok(())
 }
 
-fn ring_run<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64, blocking: bool, tuned: bool) -> Result<f64, RecvError> {
+fn ring_run<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
     quiet_iceoryx();
-    let (_node, p) = ring_ports::<S>(tag, me, hops, tuned)?;
+    let (_node, p) = ring_ports::<S>(event, tag, me, hops)?;
     // Wait until every port of the ring is connected.
     std::thread::sleep(Duration::from_millis(300));
-    ring_cycles(&p, me, hops, 1, blocking)?;
+    ring_cycles(&p, event, me, hops, 1)?;
     let t0 = Instant::now();
-    ring_cycles(&p, me, hops, cycles, blocking)?;
+    ring_cycles(&p, event, me, hops, cycles)?;
     Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
 }
 
@@ -428,8 +428,8 @@ fn ring_run<S: iceoryx2::service::Service>(tag: &str, me: usize, hops: &[(usize,
 /// cycles; µs per cycle.
 pub fn ring_member(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
     match event {
-        RingEvent::Socket => ring_run::<ipc::Service>(tag, me, hops, cycles, false, false),
-        RingEvent::Semaphore => ring_run::<crate::service::SemaphoreIpc>(tag, me, hops, cycles, true, false),
-        RingEvent::Futex => ring_run::<crate::service::FutexIpc>(tag, me, hops, cycles, false, true),
+        RingEvent::Socket => ring_run::<ipc::Service>(event, tag, me, hops, cycles),
+        RingEvent::Semaphore => ring_run::<crate::service::SemaphoreIpc>(event, tag, me, hops, cycles),
+        RingEvent::Futex => ring_run::<crate::service::FutexIpc>(event, tag, me, hops, cycles),
     }
 }

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use bus::graph::{RingEvent, Wake};
 
+use crate::affinity::{self, CpuSet};
 use crate::distributed::{Options, Placement, run_distributed};
 use crate::engine::{Core, InProcess};
 use crate::scenario::Loaded;
@@ -63,26 +64,17 @@ fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
     (v[v.len() / 2], v[0], v[v.len() - 1])
 }
 
-fn set_affinity(mask: Option<&libc::cpu_set_t>) -> libc::cpu_set_t {
-    // SAFETY: get/setaffinity on this process with valid cpu_set_t values.
-    unsafe {
-        let mut old: libc::cpu_set_t = std::mem::zeroed();
-        libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut old);
-        if let Some(m) = mask {
-            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), m);
-        }
-        old
+/// Sets the affinity to `mask` (if any); the one before.
+fn set_affinity(mask: Option<&CpuSet>) -> CpuSet {
+    let old = affinity::current().unwrap_or_else(|| affinity::of([]));
+    if let Some(m) = mask {
+        affinity::set(m);
     }
+    old
 }
 
-fn one_cpu(all: &libc::cpu_set_t) -> libc::cpu_set_t {
-    // SAFETY: CPU_* on valid sets.
-    unsafe {
-        let first = (0..libc::CPU_SETSIZE as usize).find(|c| libc::CPU_ISSET(*c, all)).unwrap_or(0);
-        let mut one: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(first, &mut one);
-        one
-    }
+fn one_cpu(all: &CpuSet) -> CpuSet {
+    affinity::of([affinity::members(all).first().copied().unwrap_or(0)])
 }
 
 /// A ring of 4 processes passing 256 bytes along [`HOPS`] for `cycles`
@@ -172,8 +164,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
     let s = loaded.scenario.clone();
     let all = set_affinity(None);
     let one = one_cpu(&all);
-    // SAFETY: CPU_COUNT on a valid set.
-    let cpus = unsafe { libc::CPU_COUNT(&all) } as usize;
+    let cpus = affinity::members(&all).len();
     let mut scn = loaded.clone();
     scn.scenario.run.duration = crate::units::Secs(steps as f64 * s.timing.period.0);
     scn.scenario.metrics.window_start = 0.0;

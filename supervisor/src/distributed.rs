@@ -292,9 +292,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
     let mut pacer = opts.realtime.map(|o| crate::realtime::Pacer::new(period as u64, steps, o));
     for k in 0..=steps {
         let mut alive = || -> Result<(), String> {
-            if INTERRUPTED.load(Ordering::SeqCst) {
-                return Err("interrupted (SIGINT)".into());
-            }
+            sigint()?;
             while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
                 if st.kind == status::ERROR && st.h.run == run {
                     let role = Role::from_index(st.role).map_or("?", |r| r.as_str());
@@ -308,8 +306,8 @@ fn lockstep<W: std::io::Write + Send + 'static>(
         };
         // Ctrl-C is seen at every step boundary, not only when a wait is
         // interrupted (the signal may land while this process computes).
-        if INTERRUPTED.load(Ordering::Relaxed) {
-            return abort(core, format!("interrupted (SIGINT) at step {k}"));
+        if let Err(why) = sigint() {
+            return abort(core, format!("{why} at step {k}"));
         }
         // Live commands take effect at this step boundary; a pause holds here.
         loop {
@@ -388,6 +386,11 @@ fn lockstep<W: std::io::Write + Send + 'static>(
 /// The last paced run's statistics (taken by `run_distributed`).
 static REALTIME: std::sync::Mutex<Option<crate::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
 
+/// Err once Ctrl-C reached the supervisor.
+fn sigint() -> Result<(), String> {
+    if INTERRUPTED.load(Ordering::SeqCst) { Err("interrupted (SIGINT)".into()) } else { Ok(()) }
+}
+
 /// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.
 fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
     // One estimate per step: stop reading once step k is in (each empty
@@ -414,19 +417,10 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
 /// Pins this process (and so the nodes it spawns) to one online CPU, chosen
 /// from the run id so that concurrent graphs spread over the cores.
 fn pin_to_one_core(run: u64) {
-    // SAFETY: sched_getaffinity/sched_setaffinity get a valid cpu_set_t.
-    unsafe {
-        let mut set: libc::cpu_set_t = std::mem::zeroed();
-        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut set) != 0 {
-            return;
-        }
-        let cpus: Vec<usize> = (0..libc::CPU_SETSIZE as usize).filter(|c| libc::CPU_ISSET(*c, &set)).collect();
-        if cpus.len() < 2 {
-            return;
-        }
-        let cpu = cpus[(run % cpus.len() as u64) as usize];
-        let mut one: libc::cpu_set_t = std::mem::zeroed();
-        libc::CPU_SET(cpu, &mut one);
-        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &one);
+    let Some(set) = crate::affinity::current() else { return };
+    let cpus = crate::affinity::members(&set);
+    if cpus.len() < 2 {
+        return;
     }
+    crate::affinity::set(&crate::affinity::of([cpus[(run % cpus.len() as u64) as usize]]));
 }

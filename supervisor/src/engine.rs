@@ -128,7 +128,7 @@ pub struct Core<W: Write + Send + 'static> {
 impl Core<std::io::Sink> {
     /// A core that keeps the metrics and records no trace (sweeps).
     pub fn untraced(s: &Scenario, dof: usize, run: u64) -> Self {
-        Core::with_trace(s, dof, run, Trace::discard(std::io::sink(), dof))
+        Core::with_trace(s, dof, run, Trace::discard(std::io::sink()))
     }
 }
 

@@ -1,6 +1,7 @@
 //! The supervisor: scenarios, the clock, the fault and timing boundary,
 //! recording, metrics and the `cosim` command line.
 
+pub mod affinity;
 pub mod bench;
 pub mod boundary;
 pub mod distributed;

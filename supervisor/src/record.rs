@@ -58,8 +58,8 @@ impl<W: Write + Send + 'static> Trace<W> {
     }
 
     /// A trace that records nothing (sweeps keep only the metrics).
-    pub fn discard(out: W, dof: usize) -> Self {
-        Trace { dof, aux: 0, every: 1, out: Out::Discard(out) }
+    pub fn discard(out: W) -> Self {
+        Trace { dof: 0, aux: 0, every: 1, out: Out::Discard(out) }
     }
 
     /// Records the row of one step (every `every`-th step) without heap
@@ -72,7 +72,7 @@ impl<W: Write + Send + 'static> Trace<W> {
         let (n, aux) = (self.dof, self.aux);
         match &mut self.out {
             Out::Inline(w) => {
-                let mut v = Values { v: [0.0; VALS], flags: 0, safety: 0, dropped: false };
+                let mut v = Values::BLANK;
                 v.fill(s, e, c, a, flags, safety, n, aux);
                 let mut row = Row::new();
                 row.format(&v, n, aux);
@@ -113,6 +113,8 @@ struct Values {
 }
 
 impl Values {
+    const BLANK: Values = Values { v: [0.0; VALS], flags: 0, safety: 0, dropped: false };
+
     /// Writes the numbers of one step into `self`, touching only the
     /// entries the row uses.
     #[allow(clippy::too_many_arguments)]
@@ -218,9 +220,8 @@ struct Background<W: Write + Send + 'static> {
 
 impl<W: Write + Send + 'static> Background<W> {
     fn start(out: W, dof: usize, aux: usize) -> Self {
-        let blank = Values { v: [0.0; VALS], flags: 0, safety: 0, dropped: false };
         let queue = Arc::new(Queue {
-            slots: (0..QUEUE).map(|_| UnsafeCell::new(blank)).collect(),
+            slots: (0..QUEUE).map(|_| UnsafeCell::new(Values::BLANK)).collect(),
             head: AtomicUsize::new(0),
             tail: AtomicUsize::new(0),
             closed: AtomicBool::new(false),
@@ -238,15 +239,18 @@ impl<W: Write + Send + 'static> Background<W> {
         let q = &*self.queue;
         let head = q.head.load(Relaxed);
         let mut waits = 0u32;
-        // The consumer's position is read again only when the cached one
-        // says the queue is full (one shared cache line less per row).
-        while head - self.tail >= QUEUE {
-            self.tail = q.tail.load(Acquire);
+        loop {
+            if q.failed.load(Acquire) {
+                return Err(std::io::Error::other("the trace writer failed"));
+            }
             if head - self.tail < QUEUE {
                 break;
             }
-            if q.failed.load(Acquire) {
-                return Err(std::io::Error::other("the trace writer failed"));
+            // The consumer's position is read again only when the cached one
+            // says the queue is full (one shared cache line less per row).
+            self.tail = q.tail.load(Acquire);
+            if head - self.tail < QUEUE {
+                break;
             }
             // Full: the writer is behind (a slow disk); wait, never drop.
             waits += 1;
@@ -255,9 +259,6 @@ impl<W: Write + Send + 'static> Background<W> {
             } else {
                 std::thread::sleep(Duration::from_micros(50));
             }
-        }
-        if q.failed.load(Relaxed) {
-            return Err(std::io::Error::other("the trace writer failed"));
         }
         // SAFETY: see `Queue`: this slot is not being read.
         fill(unsafe { &mut *q.slots[head % QUEUE].get() });
@@ -287,22 +288,13 @@ impl<W: Write + Send + 'static> Drop for Background<W> {
 /// Moves the writer off the stepping thread's CPUs when the process is
 /// pinned to a subset of them (the lockstep graph on one core).
 fn leave_pinned_cpus() {
-    // SAFETY: plain affinity calls on this thread with valid sets.
-    unsafe {
-        let mut mine: libc::cpu_set_t = std::mem::zeroed();
-        if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &mut mine) != 0 {
-            return;
-        }
-        let online = libc::sysconf(libc::_SC_NPROCESSORS_ONLN).clamp(1, libc::CPU_SETSIZE as libc::c_long) as usize;
-        let mut others: libc::cpu_set_t = std::mem::zeroed();
-        for c in 0..online {
-            if !libc::CPU_ISSET(c, &mine) {
-                libc::CPU_SET(c, &mut others);
-            }
-        }
-        if libc::CPU_COUNT(&others) > 0 {
-            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &others);
-        }
+    let Some(mine) = crate::affinity::current() else { return };
+    // SAFETY: sysconf has no preconditions.
+    let online = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) }.max(1) as usize;
+    let mine = crate::affinity::members(&mine);
+    let others: Vec<usize> = (0..online).filter(|c| !mine.contains(c)).collect();
+    if !others.is_empty() {
+        crate::affinity::set(&crate::affinity::of(others));
     }
 }
 
