@@ -33,7 +33,7 @@ fn distributed_traces_equal_in_process_traces_for_every_scenario() {
 fn a_skipped_or_repeated_step_is_reported_with_node_and_step() {
     let dir = scratch("hooks");
     let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
-    for (hook, who, step) in [("observer:skip:100", "observer", "100"), ("plant:repeat:50", "plant", "51"), ("controller:skip:7", "controller", "7")] {
+    for (hook, who, step) in [("observer:skip:100", "observer", "100"), ("plant:repeat:50", "plant", "50"), ("controller:skip:7", "controller", "7")] {
         let out = dir.join(hook.replace(':', "-"));
         let run_id = format!("hook-{}-{}", hook.replace(':', "-"), std::process::id());
         let o = cosim()
@@ -102,7 +102,15 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     let me = json.as_array().unwrap().iter().find(|r| r["run"] == run_id.as_str()).expect("run in ps --json");
     assert_eq!(me["nodes_alive"], 4);
     assert!(me["step"].as_u64().unwrap() > 0);
-    assert_eq!(node_processes(&run_id).len(), 3);
+    let nodes = node_processes(&run_id);
+    assert_eq!(nodes.len(), 3);
+    // The lockstep default: every node under SCHED_BATCH, all on one and the same CPU.
+    let cpus: Vec<String> = nodes.iter().map(|pid| allowed_cpus(*pid)).collect();
+    assert!(cpus.iter().all(|c| *c == cpus[0] && !c.contains(',') && !c.contains('-')), "node CPUs {cpus:?}");
+    for pid in &nodes {
+        // SAFETY: sched_getscheduler on a pid has no preconditions.
+        assert_eq!(unsafe { libc::sched_getscheduler(*pid) }, libc::SCHED_BATCH, "scheduling policy of node {pid}");
+    }
     // SIGINT to cosim run: the graph stops, the summary says aborted.
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
@@ -133,7 +141,7 @@ fn bench_smoke_runs_and_traces_still_agree() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["traces_equal"], true);
     let rows = r["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 13);
+    assert_eq!(rows.len(), 18);
     for row in rows {
         let m = row["median_us"].as_f64().unwrap();
         assert!(m.is_finite() && m > 0.0, "{row}");
@@ -168,4 +176,10 @@ fn a_realtime_run_is_paced_reports_latencies_and_keeps_the_trace() {
     assert!(cosim().arg("report").arg(dir.join("rt")).status().unwrap().success());
     let html = std::fs::read_to_string(dir.join("rt/report.html")).unwrap();
     assert!(html.contains("Real-time end-to-end latency"));
+}
+
+/// The `Cpus_allowed_list` of process `pid`.
+fn allowed_cpus(pid: i32) -> String {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    status.lines().find_map(|l| l.strip_prefix("Cpus_allowed_list:")).unwrap().trim().to_string()
 }

@@ -4,19 +4,34 @@
 //! iceoryx2.
 //!
 //! Each receiving role has one wake event, `cosim/<run>/wake/<role>`; every
-//! sender notifies the receiver's event after publishing. A receiver drains
-//! its subscription first and waits on its event only when nothing is there,
-//! so a spurious or early wake-up is harmless.
+//! sender notifies the receiver's event after publishing. A receiver looks
+//! at its channel again after each wake-up, so a spurious or early wake-up
+//! is harmless.
+//!
+//! The five step channels (Sensors … Actuation) are iceoryx2 blackboards
+//! with one entry: the writer overwrites it, a reader copies it out. In the
+//! lockstep a message is read before the next one of its channel is written,
+//! so nothing has to queue, and a blackboard entry costs a copy and two
+//! atomics where a publish-subscribe sample costs about 2,700 instructions
+//! (loan, delivery, reclaim, receive). The header's `seq` numbers every
+//! write, so an overwritten, unread message is an error, as a queue's gap
+//! or repeat would be. Control, status, progress and faults keep
+//! publish-subscribe: they must queue.
 
 use std::time::{Duration, Instant};
+
+use std::cell::Cell;
 
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::reader::EntryHandle;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
+use iceoryx2::service::builder::blackboard::BlackboardOpenError;
 
-use crate::messages::Header;
+use crate::messages::{Header, StepMessage};
 use crate::names::{Channel, service};
 
 /// The iceoryx2 service type of every cosim service.
@@ -90,6 +105,14 @@ pub enum RecvError {
     /// A message of another run arrived.
     #[error("message of another run (hash {0:#x})")]
     Run(u64),
+    /// A step channel was written more than once since the last read.
+    #[error("{unread} unread message(s) overwritten before step {got} (a repeat or a gap)")]
+    Overwritten {
+        /// Writes never read.
+        unread: u64,
+        /// The step of the newest write.
+        got: u64,
+    },
     /// The transport failed.
     #[error("iceoryx2: {0}")]
     Transport(String),
@@ -124,6 +147,25 @@ pub struct Outbox<T: ZeroCopy> {
 /// A subscription.
 pub struct Inbox<T: ZeroCopy> {
     subscriber: Subscriber<Svc, T, ()>,
+}
+
+/// The writer of a step channel with the wake-up of its receivers.
+pub struct StepOut<T: StepMessage> {
+    entry: EntryHandleMut<Svc, u64, T>,
+    wake: Vec<Notifier<Svc>>,
+    seq: Cell<u64>,
+}
+
+/// A reader of a step channel.
+pub struct StepIn<T: StepMessage> {
+    entry: EntryHandle<Svc, u64, T>,
+    seen: Cell<u64>,
+}
+
+/// Where a receiver takes its next message from.
+pub trait Source<T> {
+    /// The next message, if one is there.
+    fn try_recv(&self) -> Result<Option<T>, RecvError>;
 }
 
 /// The wake event a role waits on.
@@ -174,6 +216,37 @@ impl Graph {
             .map_err(transport)
     }
 
+    fn board<T: StepMessage>(&self, ch: Channel) -> Result<iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>, RecvError> {
+        let name = ServiceName::new(&service(&self.run, ch)).map_err(transport)?;
+        let open = || self.node.service_builder(&name).blackboard_opener::<u64>().max_readers(4).max_nodes(16).open();
+        match open() {
+            Err(BlackboardOpenError::DoesNotExist) => {
+                match self.node.service_builder(&name).blackboard_creator::<u64>().max_readers(4).max_nodes(16).add_with_default::<T>(0).create() {
+                    Ok(f) => Ok(f),
+                    // Created by another process in the meantime.
+                    Err(_) => open().map_err(transport),
+                }
+            }
+            r => r.map_err(transport),
+        }
+    }
+
+    /// The writer of step channel `ch`; it wakes `to` after each message.
+    pub fn step_out<T: StepMessage>(&self, ch: Channel, to: &[Role]) -> Result<StepOut<T>, RecvError> {
+        let writer = self.board::<T>(ch)?.writer_builder().create().map_err(transport)?;
+        let entry = writer.entry::<T>(&0).map_err(transport)?;
+        let wake = to.iter().map(|r| self.event(*r)?.notifier_builder().create().map_err(transport)).collect::<Result<_, _>>()?;
+        Ok(StepOut { entry, wake, seq: Cell::new(0) })
+    }
+
+    /// A reader of step channel `ch`.
+    pub fn step_in<T: StepMessage>(&self, ch: Channel) -> Result<StepIn<T>, RecvError> {
+        let reader = self.board::<T>(ch)?.reader_builder().create().map_err(transport)?;
+        let entry = reader.entry::<T>(&0).map_err(transport)?;
+        let seen = Cell::new(entry.get().header().seq);
+        Ok(StepIn { entry, seen })
+    }
+
     /// A publisher on `ch` that wakes `to` after each message.
     pub fn outbox<T: ZeroCopy>(&self, ch: Channel, to: &[Role]) -> Result<Outbox<T>, RecvError> {
         let publisher = self.pubsub::<T>(ch)?.publisher_builder().create().map_err(transport)?;
@@ -185,12 +258,6 @@ impl Graph {
     pub fn inbox<T: ZeroCopy>(&self, ch: Channel) -> Result<Inbox<T>, RecvError> {
         let subscriber = self.pubsub::<T>(ch)?.subscriber_builder().buffer_size(8).create().map_err(transport)?;
         Ok(Inbox { subscriber })
-    }
-
-    /// Creates the service of `ch` without a port (so that it exists before
-    /// the nodes that open it start).
-    pub fn create<T: ZeroCopy>(&self, ch: Channel) -> Result<(), RecvError> {
-        self.pubsub::<T>(ch).map(|_| ())
     }
 
     /// The wake event of this process's role.
@@ -216,7 +283,9 @@ pub(crate) fn pubsub_builder<T: ZeroCopy>(
         Channel::Status => (4, 2),
         Channel::Progress => (1, 8),
         Channel::Control | Channel::Fault => (1, 4),
-        Channel::Sensors | Channel::Measurement | Channel::Estimate | Channel::Command | Channel::Actuation => (1, 4),
+        Channel::Sensors | Channel::Measurement | Channel::Estimate | Channel::Command | Channel::Actuation => {
+            return Err(RecvError::Transport(format!("{} is a step channel (a blackboard), not publish-subscribe", ch.as_str())));
+        }
     };
     Ok(node
         .service_builder(&name)
@@ -257,6 +326,52 @@ impl<T: ZeroCopy> Inbox<T> {
     }
 }
 
+impl<T: ZeroCopy> Source<T> for Inbox<T> {
+    fn try_recv(&self) -> Result<Option<T>, RecvError> {
+        Inbox::try_recv(self)
+    }
+}
+
+impl<T: StepMessage> StepOut<T> {
+    /// Writes `msg` (stamped with the time now and the next `seq`) and wakes
+    /// the receivers; returns the stamp.
+    pub fn send(&self, mut msg: T) -> Result<u64, RecvError> {
+        let stamp = crate::monotonic_ns();
+        self.seq.set(self.seq.get() + 1);
+        let h = msg.header_mut();
+        h.stamp = stamp;
+        h.seq = self.seq.get();
+        self.entry.update_with_copy(msg);
+        for n in &self.wake {
+            n.notify().map_err(transport)?;
+        }
+        Ok(stamp)
+    }
+}
+
+impl<T: StepMessage> StepIn<T> {
+    /// The message written since the last call, if any; an error if more
+    /// than one was.
+    pub fn try_recv(&self) -> Result<Option<T>, RecvError> {
+        let m = *self.entry.get();
+        let (seq, seen) = (m.header().seq, self.seen.get());
+        if seq == seen {
+            return Ok(None);
+        }
+        self.seen.set(seq);
+        if seq != seen + 1 {
+            return Err(RecvError::Overwritten { unread: seq.wrapping_sub(seen + 1), got: m.header().step });
+        }
+        Ok(Some(m))
+    }
+}
+
+impl<T: StepMessage> Source<T> for StepIn<T> {
+    fn try_recv(&self) -> Result<Option<T>, RecvError> {
+        StepIn::try_recv(self)
+    }
+}
+
 impl Waiter {
     /// Waits up to `slice` for a wake-up (spinning first if so configured
     /// and `ready` says nothing is there yet).
@@ -271,9 +386,9 @@ impl Waiter {
     /// step `step` of run `run`, for at most `deadline`. Whenever a wait of
     /// at most `slice` ends without a message, `alive()` is asked whether to
     /// go on (it looks at control messages and peer liveness).
-    pub fn recv<T: ZeroCopy>(
+    pub fn recv<T>(
         &self,
-        inbox: &Inbox<T>,
+        inbox: &impl Source<T>,
         header: impl Fn(&T) -> Header,
         run: u64,
         step: u64,

@@ -26,14 +26,40 @@ pub struct Header {
     pub t: Time,
     /// Monotonic clock at send (ns); 0 in the in-process engine.
     pub stamp: u64,
+    /// The sender's write count on a step channel (1 for the first; 0 when
+    /// not sent over one): a reader sees an unread, overwritten message.
+    pub seq: u64,
 }
 
 impl Header {
     /// A header for step `k` at time `t`.
     pub fn new(run: u64, step: u64, t: Time) -> Self {
-        Header { run, step, t, stamp: 0 }
+        Header { run, step, t, stamp: 0, seq: 0 }
     }
 }
+
+/// A message of one lockstep step (it travels over a step channel).
+pub trait StepMessage: Copy + Default + std::fmt::Debug + ZeroCopySend + 'static {
+    /// Its header.
+    fn header(&self) -> &Header;
+    /// Its header, to stamp.
+    fn header_mut(&mut self) -> &mut Header;
+}
+
+macro_rules! step_message {
+    ($($t:ty),*) => {$(
+        impl StepMessage for $t {
+            fn header(&self) -> &Header {
+                &self.h
+            }
+            fn header_mut(&mut self) -> &mut Header {
+                &mut self.h
+            }
+        }
+    )*};
+}
+
+step_message!(Sensors, Measurement, Estimate, Command, Actuation);
 
 /// Plant → supervisor: the true state at `t_k`.
 #[repr(C)]

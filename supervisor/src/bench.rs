@@ -2,8 +2,10 @@
 //! in-process step of the same scenario and two rings with the same 4
 //! processes and 5 hand-offs per cycle (plant→sup→observer→controller→
 //! sup→plant): an OS floor over pipes, and plain iceoryx2 publish-subscribe
-//! with its default (Unix-socket), semaphore and futex events. Repetitions are interleaved; medians and min–max
-//! come from one run, so the ratios are comparable on a noisy machine.
+//! with its default (Unix-socket), semaphore and futex events. Each ring
+//! runs on one core under both scheduling policies ([`crate::sched`]) and
+//! free. Repetitions are interleaved; medians and min–max come from one run,
+//! so the ratios are comparable on a noisy machine.
 
 use std::io::BufWriter;
 use std::time::Instant;
@@ -16,6 +18,7 @@ use crate::affinity::{self, CpuSet};
 use crate::distributed::{Options, Placement, run_distributed};
 use crate::engine::{Core, InProcess};
 use crate::scenario::Loaded;
+use crate::sched::{Policy, Scoped};
 
 /// One measured configuration.
 #[derive(Clone, Debug, Serialize)]
@@ -45,11 +48,11 @@ pub struct Report {
     pub cpus: usize,
     /// Rows.
     pub rows: Vec<Row>,
-    /// (b) lockstep, block, one core / (c) pipe ring, one core.
+    /// (b) lockstep, block, one core, batch / the faster (c) pipe ring on one core.
     pub ratio_lockstep_to_pipes: f64,
-    /// (b) lockstep, block, one core / (d) iceoryx2 ring with its default event, one core.
+    /// (b) / the faster (d) iceoryx2 ring with its default event on one core.
     pub ratio_lockstep_to_iceoryx2: f64,
-    /// (b) lockstep, block, one core / (d) iceoryx2 ring with the graph's futex event, one core.
+    /// (b) / the faster (d) iceoryx2 ring with the graph's futex event on one core.
     pub ratio_lockstep_to_futex_ring: f64,
     /// The distributed and in-process traces were byte-identical.
     pub traces_equal: bool,
@@ -159,6 +162,54 @@ pub fn iceoryx2_ring(event: RingEvent, cycles: u64, tag: &str) -> f64 {
     us
 }
 
+/// Where and how a ring or a graph runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Place {
+    /// Every process on one core, under `SCHED_OTHER`.
+    One,
+    /// Every process on one core, under `SCHED_BATCH`.
+    OneBatch,
+    /// Free placement, under `SCHED_BATCH`.
+    Free,
+}
+
+impl Place {
+    const RINGS: [Place; 3] = [Place::One, Place::OneBatch, Place::Free];
+
+    fn label(self) -> &'static str {
+        match self {
+            Place::One => "one core, normal",
+            Place::OneBatch => "one core, batch",
+            Place::Free => "free, batch",
+        }
+    }
+
+    fn policy(self) -> Policy {
+        if self == Place::One { Policy::Normal } else { Policy::Batch }
+    }
+}
+
+/// The graph configurations of (b); the first is `cosim run`'s default.
+const GRAPHS: [(Wake, Place); 5] = [
+    (Wake::Block, Place::OneBatch),
+    (Wake::Block, Place::One),
+    (Wake::SpinThenBlock(200), Place::OneBatch),
+    (Wake::Block, Place::Free),
+    (Wake::SpinThenBlock(200), Place::Free),
+];
+
+/// The ring transports of (c) and (d).
+const RINGS: [(&str, Option<RingEvent>); 4] = [
+    ("(c) pipe ring", None),
+    ("(d) iceoryx2 ring, default event", Some(RingEvent::Socket)),
+    ("(d) iceoryx2 ring, semaphore event", Some(RingEvent::Semaphore)),
+    ("(d) iceoryx2 ring, futex event", Some(RingEvent::Futex)),
+];
+
+fn ring_row(ring: usize, place: usize) -> usize {
+    1 + GRAPHS.len() + ring * Place::RINGS.len() + place
+}
+
 /// Runs the bench on `loaded` with `steps` steps per repetition.
 pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report> {
     let s = loaded.scenario.clone();
@@ -169,21 +220,19 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
     scn.scenario.run.duration = crate::units::Secs(steps as f64 * s.timing.period.0);
     scn.scenario.metrics.window_start = 0.0;
     scn.scenario.metrics.window_end = None;
-    let names = [
-        "(a) in-process",
-        "(b) lockstep block, one core",
-        "(b) lockstep spin:200, one core",
-        "(b) lockstep block, free",
-        "(b) lockstep spin:200, free",
-        "(c) pipe ring, one core",
-        "(c) pipe ring, free",
-        "(d) iceoryx2 ring, default event, one core",
-        "(d) iceoryx2 ring, default event, free",
-        "(d) iceoryx2 ring, semaphore event, one core",
-        "(d) iceoryx2 ring, semaphore event, free",
-        "(d) iceoryx2 ring, futex event, one core",
-        "(d) iceoryx2 ring, futex event, free",
-    ];
+    let mut names = vec!["(a) in-process".to_string()];
+    for (wake, place) in GRAPHS {
+        let w = match wake {
+            Wake::Block => "block".to_string(),
+            Wake::SpinThenBlock(n) => format!("spin:{n}"),
+        };
+        names.push(format!("(b) lockstep {w}, {}", place.label()));
+    }
+    for (ring, _) in RINGS {
+        for place in Place::RINGS {
+            names.push(format!("{ring}, {}", place.label()));
+        }
+    }
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
@@ -198,19 +247,12 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
         });
         samples[0].push(t * 1e6 / steps as f64);
         // (b)
-        for (i, (wake, place)) in [
-            (Wake::Block, Placement::OneCore),
-            (Wake::SpinThenBlock(200), Placement::OneCore),
-            (Wake::Block, Placement::Free),
-            (Wake::SpinThenBlock(200), Placement::Free),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        for (i, (wake, place)) in GRAPHS.into_iter().enumerate() {
             let dir = tmp.join(format!("b{i}-{rep}"));
             std::fs::create_dir_all(&dir)?;
             let id = format!("bench-{}-{i}-{rep}", std::process::id());
-            let opts = Options { wake, placement: place, ..Options::default() };
+            let placement = if place == Place::Free { Placement::Free } else { Placement::OneCore };
+            let opts = Options { wake, placement, sched: place.policy(), ..Options::default() };
             let saved = set_affinity(None);
             let sum = run_distributed(&scn, &id, &dir, &opts)?;
             set_affinity(Some(&saved));
@@ -223,12 +265,16 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
                 traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(ref_dir.join("trace.csv"))?;
             }
         }
-        // (c), (d): pinned then free.
-        for (k, mask) in [Some(&one), Some(&all)].into_iter().enumerate() {
-            set_affinity(mask);
-            samples[5 + k].push(pipe_ring(steps));
-            for (j, event) in [RingEvent::Socket, RingEvent::Semaphore, RingEvent::Futex].into_iter().enumerate() {
-                samples[7 + 2 * j + k].push(iceoryx2_ring(event, steps, &format!("{}-{rep}-{k}-{j}", std::process::id())));
+        // (c), (d)
+        for (k, place) in Place::RINGS.into_iter().enumerate() {
+            set_affinity(Some(if place == Place::Free { &all } else { &one }));
+            let _policy = Scoped::new(place.policy());
+            for (j, (_, event)) in RINGS.into_iter().enumerate() {
+                let us = match event {
+                    None => pipe_ring(steps),
+                    Some(e) => iceoryx2_ring(e, steps, &format!("{}-{rep}-{k}-{j}", std::process::id())),
+                };
+                samples[ring_row(j, k)].push(us);
             }
         }
         set_affinity(Some(&all));
@@ -243,14 +289,16 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
             Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if i == 0 { 0.0 } else { m / 5.0 } }
         })
         .collect();
+    // A ring's floor on one core is the faster of its two policies.
+    let pinned = |ring: usize| rows[ring_row(ring, 0)].median_us.min(rows[ring_row(ring, 1)].median_us);
     Ok(Report {
         scenario: s.run.name.clone(),
         steps,
         reps,
         cpus,
-        ratio_lockstep_to_pipes: rows[1].median_us / rows[5].median_us,
-        ratio_lockstep_to_iceoryx2: rows[1].median_us / rows[7].median_us,
-        ratio_lockstep_to_futex_ring: rows[1].median_us / rows[11].median_us,
+        ratio_lockstep_to_pipes: rows[1].median_us / pinned(0),
+        ratio_lockstep_to_iceoryx2: rows[1].median_us / pinned(1),
+        ratio_lockstep_to_futex_ring: rows[1].median_us / pinned(3),
         rows,
         traces_equal,
     })
@@ -262,13 +310,14 @@ pub fn print(r: &Report) {
         "cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step",
         r.scenario, r.steps, r.reps, r.cpus
     );
-    println!("{:<44} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
+    println!("{:<56} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
     for row in &r.rows {
         let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };
-        println!("{:<44} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
+        println!("{:<56} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
     }
-    println!("ratio (b) lockstep block one core / (c) pipe ring one core: {:.2}", r.ratio_lockstep_to_pipes);
-    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring, default event, one core: {:.2}", r.ratio_lockstep_to_iceoryx2);
-    println!("ratio (b) lockstep block one core / (d) iceoryx2 ring, futex event, one core: {:.2}", r.ratio_lockstep_to_futex_ring);
+    println!("ratios of (b) lockstep block, one core, batch (the default) to the faster pinned ring of each kind:");
+    println!("  / (c) pipe ring (the OS floor): {:.2}", r.ratio_lockstep_to_pipes);
+    println!("  / (d) iceoryx2 ring, default event: {:.2}", r.ratio_lockstep_to_iceoryx2);
+    println!("  / (d) iceoryx2 ring, futex event: {:.2}", r.ratio_lockstep_to_futex_ring);
     println!("distributed trace == in-process trace: {}", r.traces_equal);
 }

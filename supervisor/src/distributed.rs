@@ -14,7 +14,7 @@ use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, Waiter, Wake};
+use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, StepIn, StepOut, Waiter, Wake};
 use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
@@ -35,6 +35,8 @@ pub struct Options {
     pub step_deadline: Duration,
     /// CPU placement.
     pub placement: Placement,
+    /// Scheduling policy of every process of the graph.
+    pub sched: crate::sched::Policy,
     /// Pace against the wall clock with this overrun policy.
     pub realtime: Option<crate::realtime::Overrun>,
 }
@@ -55,6 +57,7 @@ impl Default for Options {
             connect_timeout: Duration::from_secs(10),
             step_deadline: Duration::from_secs(5),
             placement: Placement::OneCore,
+            sched: crate::sched::Policy::Batch,
             realtime: None,
         }
     }
@@ -82,11 +85,11 @@ const SLICE: Duration = Duration::from_millis(20);
 struct Ports {
     control: Outbox<Control>,
     status: Inbox<Status>,
-    sensors: Inbox<Sensors>,
-    measurement: Outbox<Measurement>,
-    estimate: Inbox<Estimate>,
-    command: Inbox<Command>,
-    actuation: Outbox<Actuation>,
+    sensors: StepIn<Sensors>,
+    measurement: StepOut<Measurement>,
+    estimate: StepIn<Estimate>,
+    command: StepIn<Command>,
+    actuation: StepOut<Actuation>,
     progress: Outbox<Progress>,
     waiter: Waiter,
 }
@@ -138,11 +141,11 @@ fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
     Ok(Ports {
         control: g.outbox(Channel::Control, &Role::NODES)?,
         status: g.inbox(Channel::Status)?,
-        sensors: g.inbox(Channel::Sensors)?,
-        measurement: g.outbox(Channel::Measurement, &[Role::Observer])?,
-        estimate: g.inbox(Channel::Estimate)?,
-        command: g.inbox(Channel::Command)?,
-        actuation: g.outbox(Channel::Actuation, &[Role::Plant])?,
+        sensors: g.step_in(Channel::Sensors)?,
+        measurement: g.step_out(Channel::Measurement, &[Role::Observer])?,
+        estimate: g.step_in(Channel::Estimate)?,
+        command: g.step_in(Channel::Command)?,
+        actuation: g.step_out(Channel::Actuation, &[Role::Plant])?,
         progress: g.outbox(Channel::Progress, &[])?,
         waiter: g.waiter(wake)?,
     })
@@ -216,6 +219,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     if opts.placement == Placement::OneCore {
         pin_to_one_core(run);
     }
+    // Inherited by the nodes spawned below and by the trace writer thread.
+    let _sched = crate::sched::Scoped::new(opts.sched);
     let graph = Graph::join(run_id, Role::Supervisor).map_err(|e| anyhow::anyhow!("cannot join the graph: {e}"))?;
     let ports = open_ports(&graph, opts.wake).map_err(|e| anyhow::anyhow!("cannot create the run's services: {e}"))?;
     let server = LiveServer::new(&graph.node, run_id).map_err(|e| anyhow::anyhow!("cannot create the fault service: {e}"))?;
@@ -341,7 +346,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             Err(stop) => return stop.outcome(core.steps()),
         };
         let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-        let meas_sent = match p.measurement.send(m, |m| &mut m.h) {
+        let meas_sent = match p.measurement.send(m) {
             Ok(stamp) => stamp,
             Err(e) => return abort(core, format!("sending Measurement({k}): {e}")),
         };
@@ -362,7 +367,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             Err(stop) => return stop.outcome(core.steps()),
         };
         if k < steps {
-            if let Err(e) = p.actuation.send(a, |m| &mut m.h) {
+            if let Err(e) = p.actuation.send(a) {
                 return abort(core, format!("sending Actuation({k}): {e}"));
             }
         }
@@ -391,14 +396,11 @@ fn sigint() -> Result<(), String> {
     if INTERRUPTED.load(Ordering::SeqCst) { Err("interrupted (SIGINT)".into()) } else { Ok(()) }
 }
 
-/// Reads the estimate channel up to step `k`; true when Estimate(k) is in `slot`.
-fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
-    // One estimate per step: stop reading once step k is in (each empty
-    // receive costs about a thousand instructions in iceoryx2).
-    while !slot.is_some_and(|e| e.h.step >= k) {
-        match inbox.try_recv() {
-            Ok(Some(e)) => *slot = Some(e),
-            _ => break,
+/// Reads the estimate channel; true when Estimate(k) is in `slot`.
+fn latest(inbox: &StepIn<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
+    if !slot.is_some_and(|e| e.h.step >= k) {
+        if let Ok(Some(e)) = inbox.try_recv() {
+            *slot = Some(e);
         }
     }
     slot.is_some_and(|e| e.h.step == k)
@@ -406,7 +408,7 @@ fn latest(inbox: &Inbox<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool 
 
 fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
     match e {
-        RecvError::Step { .. } | RecvError::Run(_) => format!("{node} node: protocol error in {msg}({k}): {e}"),
+        RecvError::Step { .. } | RecvError::Run(_) | RecvError::Overwritten { .. } => format!("{node} node: protocol error in {msg}({k}): {e}"),
         RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
         RecvError::Stopped(why) if why.contains("step") => why,
         RecvError::Stopped(why) => format!("{why} at step {k}"),

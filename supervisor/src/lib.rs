@@ -16,6 +16,7 @@ pub mod reproduce;
 pub mod run;
 pub mod safety;
 pub mod scenario;
+pub mod sched;
 pub mod svg;
 pub mod sweep;
 pub mod units;

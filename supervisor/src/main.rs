@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use bus::graph::{Role, Wake};
 use supervisor::distributed::{run_distributed, Options, Placement};
+use supervisor::sched::Policy;
 use supervisor::run::{default_dir, new_run_id, prepare_dir, run_in_process, Summary};
 use supervisor::scenario::{load, Loaded, ScenarioError, DEFAULT_SCENARIO};
 
@@ -55,6 +56,11 @@ enum Cmd {
         /// CPU placement of the graph: `one` core (default) or `free`.
         #[arg(long, default_value = "one", value_parser = ["one", "free"])]
         cpus: String,
+        /// Scheduling policy of the graph's processes: `batch` (a woken
+        /// process does not preempt the one that woke it; the lockstep
+        /// default) or `normal` (the default with --realtime).
+        #[arg(long, value_parser = ["batch", "normal"])]
+        sched: Option<String>,
         /// Seconds one lockstep step may take before the graph is declared hung.
         #[arg(long, default_value_t = 5.0)]
         step_deadline: f64,
@@ -313,7 +319,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Cmd::Run { scenario, in_process, out, force, sets, name, json, wake, cpus, step_deadline, realtime, overrun } => {
+        Cmd::Run { scenario, in_process, out, force, sets, name, json, wake, cpus, sched, step_deadline, realtime, overrun } => {
             let loaded = match read(scenario.as_ref(), &sets) {
                 Ok(l) => l,
                 Err(e) => return bad(e),
@@ -338,6 +344,12 @@ fn main() -> ExitCode {
                 let opts = Options {
                     wake,
                     placement: if cpus == "free" { Placement::Free } else { Placement::OneCore },
+                    sched: match sched.as_deref() {
+                        Some("normal") => Policy::Normal,
+                        Some(_) => Policy::Batch,
+                        None if realtime => Policy::Normal,
+                        None => Policy::Batch,
+                    },
                     step_deadline: Duration::from_secs_f64(step_deadline.max(0.001)),
                     realtime: realtime.then_some(if overrun == "skip" {
                         supervisor::realtime::Overrun::Skip

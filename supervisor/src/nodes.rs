@@ -4,9 +4,9 @@
 
 use std::time::Duration;
 
-use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, Waiter, Wake};
+use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, StepIn, StepOut, Waiter, Wake};
 use bus::names::{Channel, run_hash};
-use bus::{Actuation, Command, Control, Estimate, Measurement, Sensors, Status, control, status};
+use bus::{Actuation, Command, Control, Estimate, Measurement, Sensors, Status, StepMessage, control, status};
 
 use crate::engine::{build_controller, build_observer, build_plant, step_count};
 use crate::scenario::{Scenario, load};
@@ -138,17 +138,17 @@ fn node_body(shell: &Shell, role: Role) -> anyhow::Result<()> {
 }
 
 enum Ports {
-    Plant(Inbox<Actuation>, Outbox<Sensors>),
-    Observer(Inbox<Measurement>, Outbox<Estimate>),
-    Controller(Inbox<Estimate>, Outbox<Command>),
+    Plant(StepIn<Actuation>, StepOut<Sensors>),
+    Observer(StepIn<Measurement>, StepOut<Estimate>),
+    Controller(StepIn<Estimate>, StepOut<Command>),
 }
 
 impl Ports {
     fn open(g: &Graph, role: Role) -> Result<Self, RecvError> {
         Ok(match role {
-            Role::Plant => Ports::Plant(g.inbox(Channel::Actuation)?, g.outbox(Channel::Sensors, &[Role::Supervisor])?),
-            Role::Observer => Ports::Observer(g.inbox(Channel::Measurement)?, g.outbox(Channel::Estimate, &[Role::Controller])?),
-            Role::Controller => Ports::Controller(g.inbox(Channel::Estimate)?, g.outbox(Channel::Command, &[Role::Supervisor])?),
+            Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
+            Role::Observer => Ports::Observer(g.step_in(Channel::Measurement)?, g.step_out(Channel::Estimate, &[Role::Controller])?),
+            Role::Controller => Ports::Controller(g.step_in(Channel::Estimate)?, g.step_out(Channel::Command, &[Role::Supervisor])?),
             Role::Supervisor => return Err(RecvError::Stopped("the supervisor is not a node".into())),
         })
     }
@@ -156,15 +156,8 @@ impl Ports {
 
 /// Receives step `k` of message `what` (sent by `from`) on `inbox`, or
 /// `None` when told to stop.
-fn next<T: bus::graph::ZeroCopy>(
-    shell: &Shell,
-    inbox: &Inbox<T>,
-    what: &str,
-    from: &str,
-    h: impl Fn(&T) -> bus::Header,
-    k: u64,
-) -> anyhow::Result<Option<T>> {
-    match shell.waiter.recv(inbox, h, shell.run, k, FOREVER, SLICE, || shell.alive()) {
+fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &str, from: &str, k: u64) -> anyhow::Result<Option<T>> {
+    match shell.waiter.recv(inbox, |m: &T| *m.header(), shell.run, k, FOREVER, SLICE, || shell.alive()) {
         Ok(m) => Ok(Some(m)),
         Err(RecvError::Stopped(why)) if why == "stop" => Ok(None),
         Err(e) => Err(anyhow::anyhow!("{what}({k}) from the {from}: {e}")),
@@ -172,11 +165,11 @@ fn next<T: bus::graph::ZeroCopy>(
 }
 
 /// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
-fn publish<T: bus::graph::ZeroCopy>(shell: &Shell, out: &Outbox<T>, mut msg: T, k: u64, h: impl Fn(&mut T) -> &mut bus::Header) -> anyhow::Result<()> {
-    h(&mut msg).step = shell.stamp(k);
-    out.send(msg, &h)?;
+fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> anyhow::Result<()> {
+    msg.header_mut().step = shell.stamp(k);
+    out.send(msg)?;
     if shell.repeats(k) {
-        out.send(msg, &h)?;
+        out.send(msg)?;
     }
     Ok(())
 }
@@ -189,12 +182,12 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> anyho
             let mut plant = build_plant::<N>(s, run)?;
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
-            publish(shell, &output, plant.sense(0), 0, |m: &mut Sensors| &mut m.h)?;
+            publish(shell, &output, plant.sense(0), 0)?;
             for k in 0..steps {
-                let Some(a) = next(shell, &input, "Actuation", "supervisor", |m: &Actuation| m.h, k)? else { return Ok(()) };
+                let Some(a) = next(shell, &input, "Actuation", "supervisor", k)? else { return Ok(()) };
                 plant.push(&a);
                 plant.advance_to(a.next_sample);
-                publish(shell, &output, plant.sense(k + 1), k + 1, |m: &mut Sensors| &mut m.h)?;
+                publish(shell, &output, plant.sense(k + 1), k + 1)?;
             }
         }
         Ports::Observer(input, output) => {
@@ -202,8 +195,8 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> anyho
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(m) = next(shell, &input, "Measurement", "supervisor", |m: &Measurement| m.h, k)? else { return Ok(()) };
-                publish(shell, &output, obs.update(&m), k, |m: &mut Estimate| &mut m.h)?;
+                let Some(m) = next(shell, &input, "Measurement", "supervisor", k)? else { return Ok(()) };
+                publish(shell, &output, obs.update(&m), k)?;
             }
         }
         Ports::Controller(input, output) => {
@@ -211,8 +204,8 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> anyho
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(e) = next(shell, &input, "Estimate", "observer", |m: &Estimate| m.h, k)? else { return Ok(()) };
-                publish(shell, &output, ctl.update(&e), k, |m: &mut Command| &mut m.h)?;
+                let Some(e) = next(shell, &input, "Estimate", "observer", k)? else { return Ok(()) };
+                publish(shell, &output, ctl.update(&e), k)?;
             }
         }
     }

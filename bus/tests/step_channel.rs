@@ -1,0 +1,83 @@
+//! A step channel (an iceoryx2 blackboard entry numbered by `seq`) delivers
+//! each write once, wakes its receiver, and reports a write that was
+//! overwritten before it was read instead of losing it silently.
+
+use std::time::Duration;
+
+use bus::graph::{Graph, RecvError, Role, Wake};
+use bus::names::{Channel, run_hash};
+use bus::{Header, Measurement, Sensors};
+
+fn run_id(tag: &str) -> String {
+    bus::graph::quiet_iceoryx();
+    format!("steptest-{tag}-{}", std::process::id())
+}
+
+fn measurement(run: &str, step: u64) -> Measurement {
+    Measurement { h: Header::new(run_hash(run), step, step as i64 * 1_000_000), dof: 2, ..Default::default() }
+}
+
+#[test]
+fn each_write_is_read_once_and_wakes_the_receiver() {
+    let run = run_id("once");
+    let sup = Graph::join(&run, Role::Supervisor).unwrap();
+    let obs = Graph::join(&run, Role::Observer).unwrap();
+    let out = sup.step_out::<Measurement>(Channel::Measurement, &[Role::Observer]).unwrap();
+    let inbox = obs.step_in::<Measurement>(Channel::Measurement).unwrap();
+    let waiter = obs.waiter(Wake::Block).unwrap();
+    assert!(inbox.try_recv().unwrap().is_none(), "nothing written yet");
+    for k in 0..3 {
+        let mut m = measurement(&run, k);
+        m.q[0] = k as f64 + 0.5;
+        out.send(m).unwrap();
+        let got = waiter
+            .recv(&inbox, |m: &Measurement| m.h, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()))
+            .unwrap();
+        assert_eq!(got.h.step, k);
+        assert_eq!(got.h.seq, k + 1);
+        assert_eq!(got.q[0], k as f64 + 0.5);
+        assert!(inbox.try_recv().unwrap().is_none(), "step {k} read twice");
+    }
+}
+
+#[test]
+fn a_write_overwritten_before_it_was_read_is_an_error() {
+    let run = run_id("over");
+    let sup = Graph::join(&run, Role::Supervisor).unwrap();
+    let obs = Graph::join(&run, Role::Observer).unwrap();
+    let out = sup.step_out::<Measurement>(Channel::Measurement, &[Role::Observer]).unwrap();
+    let inbox = obs.step_in::<Measurement>(Channel::Measurement).unwrap();
+    out.send(measurement(&run, 7)).unwrap();
+    out.send(measurement(&run, 7)).unwrap();
+    match inbox.try_recv() {
+        Err(e @ RecvError::Overwritten { unread: 1, got: 7 }) => assert!(e.to_string().contains("a repeat"), "{e}"),
+        other => panic!("expected an overwritten message, got {other:?}"),
+    }
+    // The channel goes on from the newest write.
+    out.send(measurement(&run, 8)).unwrap();
+    assert_eq!(inbox.try_recv().unwrap().map(|m| m.h.step), Some(8));
+}
+
+#[test]
+fn a_step_of_the_wrong_number_is_a_gap_or_a_repeat() {
+    let run = run_id("gap");
+    let plant = Graph::join(&run, Role::Plant).unwrap();
+    let sup = Graph::join(&run, Role::Supervisor).unwrap();
+    let out = plant.step_out::<Sensors>(Channel::Sensors, &[Role::Supervisor]).unwrap();
+    let inbox = sup.step_in::<Sensors>(Channel::Sensors).unwrap();
+    let waiter = sup.waiter(Wake::Block).unwrap();
+    let h = |m: &Sensors| m.h;
+    let recv = |k| waiter.recv(&inbox, h, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()));
+    out.send(Sensors { h: Header::new(run_hash(&run), 5, 0), ..Default::default() }).unwrap();
+    assert_eq!(recv(4).unwrap_err(), RecvError::Step { expected: 4, got: 5 });
+    out.send(Sensors { h: Header::new(run_hash(&run), 5, 0), ..Default::default() }).unwrap();
+    assert!(recv(6).unwrap_err().to_string().contains("a repeat"));
+}
+
+#[test]
+fn a_step_channel_is_not_publish_subscribe() {
+    let run = run_id("kind");
+    let sup = Graph::join(&run, Role::Supervisor).unwrap();
+    let err = sup.inbox::<Sensors>(Channel::Sensors).err().expect("a subscription to a step channel");
+    assert!(err.to_string().contains("step channel"), "{err}");
+}
