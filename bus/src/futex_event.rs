@@ -5,9 +5,17 @@
 //! default trigger is a Unix datagram socket; this one is a 32-bit futex
 //! word stored in the event's shared memory beside the state. A notifier
 //! sets the word and, only when a listener sleeps, calls `FUTEX_WAKE`; a
-//! listener sleeps in `FUTEX_WAIT` with the kernel's own relative timeout,
-//! so `timed_wait` costs what `blocking_wait` costs (iceoryx2's semaphore
-//! trigger polls with sleeps in `timed_wait`).
+//! listener sleeps in `FUTEX_WAIT`, so `timed_wait` costs what
+//! `blocking_wait` costs (iceoryx2's semaphore trigger polls with sleeps in
+//! `timed_wait`).
+//!
+//! Timeouts of [`TICKED_FROM`] or more do not arm a kernel timer: a timer
+//! per wait cost 0.3–0.6 µs per lockstep hand-off on this VM (`cosim bench`,
+//! blackboard ring). Such a listener sleeps without a timeout, registered
+//! with its process's ticker thread, which wakes every registered word each
+//! [`TICK`]; the listener then looks at the clock. A timed wait so ends
+//! between its timeout and one tick later. Shorter timeouts use the
+//! kernel's own.
 //!
 //! The word is a shared (not process-private) futex: the event's memory is
 //! mapped by every process of the graph.
@@ -15,8 +23,8 @@
 use std::fmt::Debug;
 use std::mem::MaybeUninit;
 use std::ptr::NonNull;
-use std::sync::atomic::{AtomicU32, Ordering::SeqCst};
-use std::time::Duration;
+use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicU32, Ordering::SeqCst};
+use std::time::{Duration, Instant};
 
 use iceoryx2_bb_elementary_traits::testing::abandonable::Abandonable;
 use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
@@ -43,14 +51,83 @@ pub struct FutexWord {
 // SAFETY: two plain atomics, no pointers: valid in any process's mapping.
 unsafe impl ZeroCopySend for FutexWord {}
 
+/// Timed waits of at least this long are ended by the ticker, not by a
+/// kernel timer.
+pub const TICKED_FROM: Duration = Duration::from_millis(50);
+/// The ticker's period: a ticked wait ends at most this much late.
+pub const TICK: Duration = Duration::from_millis(10);
+
+/// Words of this process's listeners in a ticked wait.
+static TICKED: [AtomicPtr<u32>; 64] = [const { AtomicPtr::new(std::ptr::null_mut()) }; 64];
+/// Whether this process has its ticker thread (cleared in a forked child).
+static TICKER: AtomicBool = AtomicBool::new(false);
+
+/// A listener's place in [`TICKED`] for the length of one wait.
+struct Ticked(usize);
+
+impl Ticked {
+    fn register(word: &AtomicU32) -> Option<Ticked> {
+        if !start_ticker() {
+            return None;
+        }
+        let p = word.as_ptr();
+        (0..TICKED.len()).find(|i| TICKED[*i].compare_exchange(std::ptr::null_mut(), p, SeqCst, SeqCst).is_ok()).map(Ticked)
+    }
+}
+
+impl Drop for Ticked {
+    fn drop(&mut self) {
+        TICKED[self.0].store(std::ptr::null_mut(), SeqCst);
+    }
+}
+
+extern "C" fn ticker_forked() {
+    // fork copies the calling thread only: a child needs its own ticker.
+    TICKER.store(false, SeqCst);
+}
+
+/// Starts this process's ticker unless it runs; false if it cannot.
+fn start_ticker() -> bool {
+    if TICKER.load(SeqCst) || TICKER.swap(true, SeqCst) {
+        return true;
+    }
+    static AT_FORK: std::sync::Once = std::sync::Once::new();
+    // SAFETY: registers a child handler that only stores to an atomic.
+    AT_FORK.call_once(|| unsafe {
+        libc::pthread_atfork(None, None, Some(ticker_forked));
+    });
+    let spawned = std::thread::Builder::new().name("futex-ticker".into()).spawn(|| {
+        loop {
+            std::thread::sleep(TICK);
+            for slot in &TICKED {
+                let p = slot.load(SeqCst);
+                if !p.is_null() {
+                    let _ = futex_at(p, libc::FUTEX_WAKE, i32::MAX as u32, None);
+                }
+            }
+        }
+    });
+    if spawned.is_err() {
+        TICKER.store(false, SeqCst);
+    }
+    spawned.is_ok()
+}
+
 fn futex(word: &AtomicU32, op: i32, val: u32, timeout: Option<&libc::timespec>) -> Result<(), i32> {
+    futex_at(word.as_ptr(), op, val, timeout)
+}
+
+/// The futex call on an address that may no longer be mapped: the kernel
+/// then answers EFAULT (a stale wake-up of a reused address is spurious,
+/// which every futex user tolerates).
+fn futex_at(word: *mut u32, op: i32, val: u32, timeout: Option<&libc::timespec>) -> Result<(), i32> {
     let ts = timeout.map_or(std::ptr::null(), |t| t as *const libc::timespec);
-    // SAFETY: `word` is a live, aligned u32; FUTEX_WAIT/FUTEX_WAKE read only it
-    // and the optional timespec.
+    // SAFETY: the kernel reads `word` and the optional timespec; a bad
+    // address is an error return, not a fault in this process.
     let r = unsafe {
         libc::syscall(
             libc::SYS_futex,
-            word.as_ptr(),
+            word,
             op,
             val,
             ts,
@@ -84,7 +161,12 @@ impl FutexWord {
         if self.take() {
             return Ok(());
         }
-        let ts = timeout.map(|d| libc::timespec {
+        let ticked = match timeout {
+            Some(d) if d >= TICKED_FROM => Ticked::register(&self.pending).map(|t| (t, Instant::now() + d)),
+            _ => None,
+        };
+        // The kernel's timeout for a short wait (or a long one without a ticker).
+        let ts = timeout.filter(|_| ticked.is_none()).map(|d| libc::timespec {
             tv_sec: d.as_secs() as libc::time_t,
             tv_nsec: d.subsec_nanos() as libc::c_long,
         });
@@ -98,11 +180,15 @@ impl FutexWord {
             match r {
                 Err(libc::EINTR) => return Err(ListenerWaitError::InterruptSignal),
                 Err(libc::ETIMEDOUT) => return Ok(()),
-                // A wake-up whose notification another waiter took, or a
-                // value change between the check and the sleep: sleep again
-                // when waiting forever, otherwise let the caller look.
-                _ if timeout.is_none() => continue,
-                _ => return Ok(()),
+                // A tick, a wake-up whose notification another waiter took,
+                // or a value change between the check and the sleep: sleep
+                // again until the deadline (forever without one); with a
+                // kernel timeout, let the caller look.
+                _ => match (&ticked, timeout) {
+                    (None, None) => continue,
+                    (Some((_, deadline)), _) if Instant::now() < *deadline => continue,
+                    _ => return Ok(()),
+                },
             }
         }
     }

@@ -121,7 +121,7 @@ pub enum RecvError {
     Stopped(String),
 }
 
-fn transport(e: impl std::fmt::Debug) -> RecvError {
+pub(crate) fn transport(e: impl std::fmt::Debug) -> RecvError {
     RecvError::Transport(format!("{e:?}"))
 }
 
@@ -441,110 +441,5 @@ impl Waiter {
             }
             alive().map_err(RecvError::Stopped)?;
         }
-    }
-}
-
-/// The 256-byte payload of the bench ring.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, ZeroCopySend)]
-#[type_name("cosim::RingToken")]
-pub struct RingToken {
-    /// Payload bytes.
-    pub bytes: [u8; 256],
-}
-
-/// The wake-up of a bench ring's events.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RingEvent {
-    /// iceoryx2's default (`ipc::Service`: a Unix datagram socket).
-    Socket,
-    /// iceoryx2's shared-memory semaphore (waits with `blocking_wait`: its
-    /// `timed_wait` polls with sleeps).
-    Semaphore,
-    /// cosim's futex ([`crate::service::FutexIpc`]) with one event id: the
-    /// graph's own transport.
-    Futex,
-}
-
-type RingOut<S> = (usize, Publisher<S, RingToken, ()>, Notifier<S>);
-
-struct RingPorts<S: iceoryx2::service::Service> {
-    out: Vec<RingOut<S>>,
-    inp: Vec<(usize, Subscriber<S, RingToken, ()>)>,
-    listener: Listener<S>,
-}
-
-fn ring_ports<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<S>, RingPorts<S>), RecvError> {
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)?;
-    let event = |who: usize| -> Result<_, RecvError> {
-        let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
-        let b = node.service_builder(&n).event();
-        // The graph's own setting (one event id) only with the graph's own event.
-        let b = if event == RingEvent::Futex { b.event_id_max_value(0) } else { b };
-        b.open_or_create().map_err(transport)
-    };
-    let topic = |i: usize| -> Result<_, RecvError> {
-        let n = ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport)?;
-        node.service_builder(&n).publish_subscribe::<RingToken>().open_or_create().map_err(transport)
-    };
-    let mut out = Vec::new();
-    let mut inp = Vec::new();
-    for (i, (from, to)) in hops.iter().enumerate() {
-        if *from == me {
-            out.push((i, topic(i)?.publisher_builder().create().map_err(transport)?, event(*to)?.notifier_builder().create().map_err(transport)?));
-        }
-        if *to == me {
-            inp.push((i, topic(i)?.subscriber_builder().create().map_err(transport)?));
-        }
-    }
-    let listener = event(me)?.listener_builder().create().map_err(transport)?;
-    Ok((node, RingPorts { out, inp, listener }))
-}
-
-fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
-    let token = RingToken { bytes: [0; 256] };
-    for _ in 0..cycles {
-        for (i, (from, to)) in hops.iter().enumerate() {
-            if *from == me {
-                let (_, publisher, notifier) = p.out.iter().find(|o| o.0 == i).expect("own hop");
-                publisher.send_copy(token).map_err(transport)?;
-                notifier.notify().map_err(transport)?;
-            }
-            if *to == me {
-                let (_, sub) = p.inp.iter().find(|o| o.0 == i).expect("own hop");
-                loop {
-                    if sub.receive().map_err(transport)?.is_some() {
-                        break;
-                    }
-                    if event == RingEvent::Semaphore {
-                        p.listener.blocking_wait(|_| {}).map_err(transport)?;
-                    } else {
-                        p.listener.timed_wait(|_| {}, Duration::from_secs(5)).map_err(transport)?;
-                    }
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn ring_run<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
-    quiet_iceoryx();
-    let (_node, p) = ring_ports::<S>(event, tag, me, hops)?;
-    // Wait until every port of the ring is connected.
-    std::thread::sleep(Duration::from_millis(300));
-    ring_cycles(&p, event, me, hops, 1)?;
-    let t0 = Instant::now();
-    ring_cycles(&p, event, me, hops, cycles)?;
-    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
-}
-
-/// Member `me` of a bench ring (0 leads): one warm-up cycle, then `cycles`
-/// cycles; µs per cycle.
-pub fn ring_member(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
-    match event {
-        RingEvent::Socket => ring_run::<ipc::Service>(event, tag, me, hops, cycles),
-        RingEvent::Semaphore => ring_run::<crate::service::SemaphoreIpc>(event, tag, me, hops, cycles),
-        RingEvent::Futex => ring_run::<crate::service::FutexIpc>(event, tag, me, hops, cycles),
     }
 }

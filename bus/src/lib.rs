@@ -11,6 +11,7 @@ pub mod live;
 pub mod math;
 pub mod messages;
 pub mod names;
+pub mod ring;
 pub mod service;
 
 pub use messages::*;

@@ -78,3 +78,41 @@ fn a_blocked_listener_is_woken_from_another_thread() {
     t.join().unwrap();
     assert_eq!(n, 1);
 }
+
+#[test]
+fn a_long_timed_wait_ends_by_the_ticker_within_one_tick() {
+    use bus::futex_event::{TICK, TICKED_FROM};
+    let (_node, ev) = event("ticked");
+    let listener = ev.listener_builder().create().unwrap();
+    let timeout = TICKED_FROM + Duration::from_millis(30);
+    let t0 = Instant::now();
+    let mut n = 0;
+    listener.timed_wait(|_| n += 1, timeout).unwrap();
+    let took = t0.elapsed();
+    assert_eq!(n, 0);
+    assert!(took >= timeout, "returned early, after {took:?}");
+    // One tick late at most, plus scheduling slack on a shared machine.
+    assert!(took < timeout + TICK + Duration::from_millis(500), "returned after {took:?}");
+}
+
+#[test]
+fn a_notification_ends_a_long_timed_wait_at_once() {
+    let (_node, ev) = event("ticked-wake");
+    let listener = ev.listener_builder().create().unwrap();
+    let name = ev.name().clone();
+    let t = std::thread::spawn(move || {
+        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
+        let ev = node.service_builder(&name).event().open().unwrap();
+        let notifier = ev.notifier_builder().create().unwrap();
+        std::thread::sleep(Duration::from_millis(20));
+        notifier.notify().unwrap();
+    });
+    let t0 = Instant::now();
+    let mut n = 0;
+    while n == 0 && t0.elapsed() < Duration::from_secs(30) {
+        listener.timed_wait(|_| n += 1, Duration::from_secs(30)).unwrap();
+    }
+    t.join().unwrap();
+    assert_eq!(n, 1);
+    assert!(t0.elapsed() < Duration::from_secs(10), "woken after {:?}", t0.elapsed());
+}

@@ -12,7 +12,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use bus::graph::{RingEvent, Wake};
+use bus::graph::Wake;
+use bus::ring::RingEvent;
 
 use crate::affinity::{self, CpuSet};
 use crate::distributed::{Options, Placement, run_distributed};
@@ -54,6 +55,9 @@ pub struct Report {
     pub ratio_lockstep_to_iceoryx2: f64,
     /// (b) / the faster (d) iceoryx2 ring with the graph's futex event on one core.
     pub ratio_lockstep_to_futex_ring: f64,
+    /// (b) / the faster (d) blackboard ring with the futex event (the graph's
+    /// own transport, without its computation) on one core.
+    pub ratio_lockstep_to_board_ring: f64,
     /// The distributed and in-process traces were byte-identical.
     pub traces_equal: bool,
 }
@@ -148,13 +152,13 @@ pub fn iceoryx2_ring(event: RingEvent, cycles: u64, tag: &str) -> f64 {
         // SAFETY: the child creates its own iceoryx2 objects and _exits.
         let pid = unsafe { libc::fork() };
         if pid == 0 {
-            let code = bus::graph::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
+            let code = bus::ring::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
             // SAFETY: _exit ends the child.
             unsafe { libc::_exit(code) };
         }
         kids.push(pid);
     }
-    let us = bus::graph::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
+    let us = bus::ring::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
     for pid in kids {
         // SAFETY: waitpid on our own children.
         unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
@@ -199,11 +203,12 @@ const GRAPHS: [(Wake, Place); 5] = [
 ];
 
 /// The ring transports of (c) and (d).
-const RINGS: [(&str, Option<RingEvent>); 4] = [
+const RINGS: [(&str, Option<RingEvent>); 5] = [
     ("(c) pipe ring", None),
     ("(d) iceoryx2 ring, default event", Some(RingEvent::Socket)),
     ("(d) iceoryx2 ring, semaphore event", Some(RingEvent::Semaphore)),
     ("(d) iceoryx2 ring, futex event", Some(RingEvent::Futex)),
+    ("(d) iceoryx2 blackboard ring, futex event", Some(RingEvent::Board)),
 ];
 
 fn ring_row(ring: usize, place: usize) -> usize {
@@ -299,6 +304,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
         ratio_lockstep_to_pipes: rows[1].median_us / pinned(0),
         ratio_lockstep_to_iceoryx2: rows[1].median_us / pinned(1),
         ratio_lockstep_to_futex_ring: rows[1].median_us / pinned(3),
+        ratio_lockstep_to_board_ring: rows[1].median_us / pinned(4),
         rows,
         traces_equal,
     })
@@ -319,5 +325,6 @@ pub fn print(r: &Report) {
     println!("  / (c) pipe ring (the OS floor): {:.2}", r.ratio_lockstep_to_pipes);
     println!("  / (d) iceoryx2 ring, default event: {:.2}", r.ratio_lockstep_to_iceoryx2);
     println!("  / (d) iceoryx2 ring, futex event: {:.2}", r.ratio_lockstep_to_futex_ring);
+    println!("  / (d) iceoryx2 blackboard ring, futex event (the graph's transport): {:.2}", r.ratio_lockstep_to_board_ring);
     println!("distributed trace == in-process trace: {}", r.traces_equal);
 }
