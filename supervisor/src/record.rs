@@ -220,8 +220,16 @@ struct Background<W: Write + Send + 'static> {
 
 impl<W: Write + Send + 'static> Background<W> {
     fn start(out: W, dof: usize, aux: usize) -> Self {
+        let slots: Box<[UnsafeCell<Values>]> = (0..QUEUE).map(|_| UnsafeCell::new(Values::BLANK)).collect();
+        // All-zero slots may come from untouched zero pages: touch them now,
+        // not with a page fault on the stepping thread (and a resident set
+        // that grows for the first 4,096 rows).
+        for slot in slots.iter() {
+            // SAFETY: the queue is not shared yet; the slot is valid for writes.
+            unsafe { std::ptr::write_volatile(slot.get(), Values::BLANK) };
+        }
         let queue = Arc::new(Queue {
-            slots: (0..QUEUE).map(|_| UnsafeCell::new(Values::BLANK)).collect(),
+            slots,
             head: AtomicUsize::new(0),
             tail: AtomicUsize::new(0),
             closed: AtomicBool::new(false),
