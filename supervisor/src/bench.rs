@@ -316,10 +316,10 @@ pub fn print(r: &Report) {
         "cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step",
         r.scenario, r.steps, r.reps, r.cpus
     );
-    println!("{:<56} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
+    println!("{:<60} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
     for row in &r.rows {
         let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };
-        println!("{:<56} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
+        println!("{:<60} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
     }
     println!("ratios of (b) lockstep block, one core, batch (the default) to the faster pinned ring of each kind:");
     println!("  / (c) pipe ring (the OS floor): {:.2}", r.ratio_lockstep_to_pipes);

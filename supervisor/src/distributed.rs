@@ -398,10 +398,10 @@ fn sigint() -> Result<(), String> {
 
 /// Reads the estimate channel; true when Estimate(k) is in `slot`.
 fn latest(inbox: &StepIn<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
-    if !slot.is_some_and(|e| e.h.step >= k) {
-        if let Ok(Some(e)) = inbox.try_recv() {
-            *slot = Some(e);
-        }
+    if !slot.is_some_and(|e| e.h.step >= k)
+        && let Ok(Some(e)) = inbox.try_recv()
+    {
+        *slot = Some(e);
     }
     slot.is_some_and(|e| e.h.step == k)
 }
