@@ -1,7 +1,8 @@
 //! The node runtime shared by every process of a graph: open the run's
 //! services, send a message and wake its receiver, wait for the next
-//! message of an expected step. Only this module and the node shells touch
-//! iceoryx2.
+//! message of an expected step. The graph's processes reach iceoryx2 only
+//! through this module (the fault service, discovery and the bench rings
+//! have their own modules).
 //!
 //! Each receiving role has one wake event, `cosim/<run>/wake/<role>`; every
 //! sender notifies the receiver's event after publishing. A receiver looks
