@@ -13,9 +13,9 @@
 //! per wait cost 0.3–0.6 µs per lockstep hand-off on this VM (`cosim bench`,
 //! blackboard ring). Such a listener sleeps without a timeout, registered
 //! with its process's ticker thread, which wakes every registered word each
-//! [`TICK`]; the listener then looks at the clock. A timed wait so ends
-//! between its timeout and one tick later. Shorter timeouts use the
-//! kernel's own.
+//! [`TICK`]; the listener then looks at the clock (from its first such
+//! wake-up on). A timed wait so ends between its timeout and two ticks
+//! later. Shorter timeouts use the kernel's own.
 //!
 //! The word is a shared (not process-private) futex: the event's memory is
 //! mapped by every process of the graph.
@@ -54,7 +54,7 @@ unsafe impl ZeroCopySend for FutexWord {}
 /// Timed waits of at least this long are ended by the ticker, not by a
 /// kernel timer.
 pub const TICKED_FROM: Duration = Duration::from_millis(50);
-/// The ticker's period: a ticked wait ends at most this much late.
+/// The ticker's period: a ticked wait ends at most two of these late.
 pub const TICK: Duration = Duration::from_millis(10);
 
 /// Words of this process's listeners in a ticked wait.
@@ -162,9 +162,12 @@ impl FutexWord {
             return Ok(());
         }
         let ticked = match timeout {
-            Some(d) if d >= TICKED_FROM => Ticked::register(&self.pending).map(|t| (t, Instant::now() + d)),
+            Some(d) if d >= TICKED_FROM => Ticked::register(&self.pending),
             _ => None,
         };
+        // A ticked wait reads the clock first at its first wake-up without a
+        // notification (most waits end by one and never read it).
+        let mut deadline: Option<Instant> = None;
         // The kernel's timeout for a short wait (or a long one without a ticker).
         let ts = timeout.filter(|_| ticked.is_none()).map(|d| libc::timespec {
             tv_sec: d.as_secs() as libc::time_t,
@@ -186,7 +189,13 @@ impl FutexWord {
                 // kernel timeout, let the caller look.
                 _ => match (&ticked, timeout) {
                     (None, None) => continue,
-                    (Some((_, deadline)), _) if Instant::now() < *deadline => continue,
+                    (Some(_), Some(d)) => {
+                        let now = Instant::now();
+                        if now < *deadline.get_or_insert(now + d) {
+                            continue;
+                        }
+                        return Ok(());
+                    }
                     _ => return Ok(()),
                 },
             }

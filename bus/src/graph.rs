@@ -415,14 +415,16 @@ impl Waiter {
                 std::hint::spin_loop();
             }
         }
-        let start = Instant::now();
         // Blocking: wait first. In the lockstep every message is followed by
         // a notification of its receiver, and a pending notification makes
-        // the wait return at once; that skips an empty iceoryx2 receive
-        // (about a thousand instructions) per hop. After a wait elsewhere
-        // (handshake, control) look first: that wait may have taken the
-        // notification of a message already here.
+        // the wait return at once; that skips an empty receive per hop.
+        // After a wait elsewhere (handshake, control) look first: that wait
+        // may have taken the notification of a message already here.
         let mut look = !matches!(self.wake, Wake::Block) || self.look_first.replace(false);
+        // The clock is read only once a wait ends empty (not on every hop):
+        // the deadline runs from then, so a hang is declared up to one slice
+        // late, never early.
+        let mut start: Option<Instant> = None;
         loop {
             if look {
                 if let Some(m) = inbox.try_recv()? {
@@ -430,7 +432,7 @@ impl Waiter {
                 }
             }
             look = true;
-            let left = deadline.saturating_sub(start.elapsed());
+            let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));
             if left.is_zero() {
                 return Err(RecvError::Timeout(deadline));
             }
@@ -440,6 +442,7 @@ impl Waiter {
             if let Some(m) = inbox.try_recv()? {
                 return check(m);
             }
+            start.get_or_insert_with(Instant::now);
             alive().map_err(RecvError::Stopped)?;
         }
     }

@@ -80,7 +80,7 @@ fn a_blocked_listener_is_woken_from_another_thread() {
 }
 
 #[test]
-fn a_long_timed_wait_ends_by_the_ticker_within_one_tick() {
+fn a_long_timed_wait_ends_by_the_ticker_within_two_ticks() {
     use bus::futex_event::{TICK, TICKED_FROM};
     let (_node, ev) = event("ticked");
     let listener = ev.listener_builder().create().unwrap();
@@ -91,8 +91,8 @@ fn a_long_timed_wait_ends_by_the_ticker_within_one_tick() {
     let took = t0.elapsed();
     assert_eq!(n, 0);
     assert!(took >= timeout, "returned early, after {took:?}");
-    // One tick late at most, plus scheduling slack on a shared machine.
-    assert!(took < timeout + TICK + Duration::from_millis(500), "returned after {took:?}");
+    // Two ticks late at most, plus scheduling slack on a shared machine.
+    assert!(took < timeout + 2 * TICK + Duration::from_millis(500), "returned after {took:?}");
 }
 
 #[test]

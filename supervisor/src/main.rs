@@ -61,7 +61,8 @@ enum Cmd {
         /// default) or `normal` (the default with --realtime).
         #[arg(long, value_parser = ["batch", "normal"])]
         sched: Option<String>,
-        /// Seconds one lockstep step may take before the graph is declared hung.
+        /// Seconds one lockstep step may take before the graph is declared
+        /// hung (declared within about 0.1 s after that).
         #[arg(long, default_value_t = 5.0)]
         step_deadline: f64,
         /// Pace the graph at the control period against the wall clock
