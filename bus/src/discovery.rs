@@ -49,10 +49,11 @@ pub fn progress(run: &str) -> Option<Progress> {
     let svc = crate::graph::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
     let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
     // The publisher hands its history to a new subscriber at its next send
-    // (every 256 steps): wait up to 300 ms for it.
+    // (every 256 steps, a few ms): wait up to 1 s for it, enough for a graph
+    // slowed down by a loaded machine (300 ms was not, in a loaded test run).
     let start = std::time::Instant::now();
     let mut last = None;
-    while last.is_none() && start.elapsed() < std::time::Duration::from_millis(300) {
+    while last.is_none() && start.elapsed() < std::time::Duration::from_secs(1) {
         while let Ok(Some(s)) = sub.receive() {
             last = Some(*s);
         }

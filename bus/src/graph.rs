@@ -175,7 +175,9 @@ pub struct Waiter {
     wake: Wake,
     /// A wait outside [`Waiter::recv`] may have taken a data message's
     /// notification: the next `recv` looks before it waits.
-    look_first: std::cell::Cell<bool>,
+    look_first: Cell<bool>,
+    /// A wait saw [`LIVE_REQUEST`].
+    live: Cell<bool>,
 }
 
 impl Graph {
@@ -203,18 +205,7 @@ impl Graph {
     }
 
     fn event(&self, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
-        let name = ServiceName::new(&format!("{}/{}/wake/{}", crate::names::PREFIX, self.run, role.as_str())).map_err(transport)?;
-        // One event id: a listener's wait drains every id's counter (256 by
-        // default, about 1.5 µs per wake-up here).
-        self.node
-            .service_builder(&name)
-            .event()
-            .event_id_max_value(0)
-            .max_notifiers(8)
-            .max_listeners(4)
-            .max_nodes(16)
-            .open_or_create()
-            .map_err(transport)
+        wake_event(&self.node, &self.run, role)
     }
 
     fn board<T: StepMessage>(&self, ch: Channel) -> Result<iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>, RecvError> {
@@ -264,8 +255,39 @@ impl Graph {
     /// The wake event of this process's role.
     pub fn waiter(&self, wake: Wake) -> Result<Waiter, RecvError> {
         let listener = self.event(self.role)?.listener_builder().create().map_err(transport)?;
-        Ok(Waiter { listener, wake, look_first: std::cell::Cell::new(true) })
+        Ok(Waiter { listener, wake, look_first: Cell::new(true), live: Cell::new(false) })
     }
+}
+
+/// The event id a `cosim fault` client notifies the supervisor's wake event
+/// with: a live request is waiting (the step channels use id 0).
+pub const LIVE_REQUEST: EventId = EventId::new(1);
+
+/// The wake event of `role` in run `run`, with the settings every opener
+/// must agree on.
+fn wake_event(node: &Node<Svc>, run: &str, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
+    let name = ServiceName::new(&format!("{}/{run}/wake/{}", crate::names::PREFIX, role.as_str())).map_err(transport)?;
+    // As few event ids as needed: a listener's wait drains every id's
+    // counter (256 by default, about 1.5 µs per wake-up here). The
+    // supervisor's event has a second one for live requests.
+    let max_id = if role == Role::Supervisor { LIVE_REQUEST.as_value() } else { 0 };
+    node.service_builder(&name)
+        .event()
+        .event_id_max_value(max_id)
+        .max_notifiers(8)
+        .max_listeners(4)
+        .max_nodes(16)
+        .open_or_create()
+        .map_err(transport)
+}
+
+/// Tells the supervisor of run `run` that a live request is waiting, so that
+/// it serves the fault service at its next step boundary.
+pub fn nudge_supervisor(node: &Node<Svc>, run: &str) -> Result<(), RecvError> {
+    let event = wake_event(node, run, Role::Supervisor)?;
+    let notifier = event.notifier_builder().create().map_err(transport)?;
+    notifier.notify_with_custom_event_id(LIVE_REQUEST).map_err(transport)?;
+    Ok(())
 }
 
 /// The publish-subscribe service of `ch` in run `run`, with the settings
@@ -374,11 +396,22 @@ impl<T: StepMessage> Source<T> for StepIn<T> {
 }
 
 impl Waiter {
+    fn saw(&self, id: EventId) {
+        if id == LIVE_REQUEST {
+            self.live.set(true);
+        }
+    }
+
+    /// True once after a wait saw a live request's notification.
+    pub fn take_live_request(&self) -> bool {
+        self.live.replace(false)
+    }
+
     /// Waits up to `slice` for a wake-up (spinning first if so configured
     /// and `ready` says nothing is there yet).
     pub fn wait(&self, slice: Duration) -> Result<(), RecvError> {
         // EINTR and friends are spurious wake-ups for every caller here.
-        let _ = self.listener.timed_wait(|_| {}, slice);
+        let _ = self.listener.timed_wait(|a| self.saw(a.id), slice);
         self.look_first.set(true);
         Ok(())
     }
@@ -438,7 +471,7 @@ impl Waiter {
             }
             // A wait interrupted by a signal (EINTR) is a spurious wake-up:
             // the liveness check below says what happened.
-            let _ = self.listener.timed_wait(|_| {}, left.min(slice));
+            let _ = self.listener.timed_wait(|a| self.saw(a.id), left.min(slice));
             if let Some(m) = inbox.try_recv()? {
                 return check(m);
             }

@@ -113,8 +113,12 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
     req.bytes[..bytes.len()].copy_from_slice(bytes);
     let start = Instant::now();
     // The server sees a new client at its next receive; retry until then.
+    // Each try nudges the supervisor, which serves the fault service at the
+    // step boundary after a nudge (and every LIVE_POLL steps regardless).
     let pending = loop {
-        match client.send_copy(req) {
+        let sent = client.send_copy(req);
+        let _ = crate::graph::nudge_supervisor(&node, run);
+        match sent {
             Ok(p) if p.number_of_server_connections() > 0 => break p,
             _ if start.elapsed() > timeout => return Err(RecvError::Timeout(timeout)),
             _ => std::thread::sleep(Duration::from_millis(5)),

@@ -315,8 +315,13 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             return abort(core, format!("{why} at step {k}"));
         }
         // Live commands take effect at this step boundary; a pause holds here.
+        // The fault service is served after a client's nudge, while paused,
+        // and every LIVE_POLL steps (a poll costs ~1,100 instructions).
         loop {
             let t = k as i64 * period;
+            if !(live.paused || k % LIVE_POLL == 0 || p.waiter.take_live_request()) {
+                break;
+            }
             let served = server.serve(|req| {
                 let n = (req.len as usize).min(bus::live::COMMAND_MAX);
                 let a = live.handle(req.run, run, &req.bytes[..n], k, t, period, dof, &mut core.boundary);
@@ -387,6 +392,9 @@ fn lockstep<W: std::io::Write + Send + 'static>(
     }
     Outcome::ok(core.steps())
 }
+
+/// Steps between polls of the fault service without a client's nudge.
+const LIVE_POLL: u64 = 64;
 
 /// The last paced run's statistics (taken by `run_distributed`).
 static REALTIME: std::sync::Mutex<Option<crate::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
