@@ -244,7 +244,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     if let Err(why) = setup {
         let _ = send_control(&ports, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
-        let _ = graph.node.try_cleanup_dead_nodes();
+        let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
         anyhow::bail!("the graph did not start: {why}");
     }
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
@@ -262,8 +262,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     });
     let _ = send_control(&ports, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
-    // A node that was killed leaves its resources behind: remove them.
-    let _ = graph.node.try_cleanup_dead_nodes();
+    // A node that was killed leaves its resources behind: remove them. The
+    // blocking form waits for another process (a `cosim run` starting
+    // elsewhere cleans dead nodes too) that is cleaning the same node, so
+    // that nothing of the run is left once this process exits.
+    let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
     let wall = started.elapsed().as_secs_f64();
     let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, &safety, s.fault.len(), wall, loop_wall);
     let mut summary = summary;
@@ -392,6 +395,10 @@ fn lockstep<W: std::io::Write + Send + 'static>(
     }
     Outcome::ok(core.steps())
 }
+
+/// How long the supervisor waits for another process cleaning a dead node
+/// of its graph.
+const CLEANUP_WAIT: Duration = Duration::from_millis(500);
 
 /// Steps between polls of the fault service without a client's nudge.
 const LIVE_POLL: u64 = 64;
