@@ -25,6 +25,21 @@ fn event(
     (node, ev)
 }
 
+/// A thread with its own node that notifies `ev` after `delay`.
+fn notify_later(
+    ev: &iceoryx2::service::port_factory::event::PortFactory<FutexIpc>,
+    delay: Duration,
+) -> std::thread::JoinHandle<()> {
+    let name = *ev.name();
+    std::thread::spawn(move || {
+        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
+        let ev = node.service_builder(&name).event().open().unwrap();
+        let notifier = ev.notifier_builder().create().unwrap();
+        std::thread::sleep(delay);
+        notifier.notify().unwrap();
+    })
+}
+
 #[test]
 fn a_notification_before_the_wait_is_delivered() {
     let (_node, ev) = event("early");
@@ -63,14 +78,7 @@ fn a_timed_wait_without_notification_times_out() {
 fn a_blocked_listener_is_woken_from_another_thread() {
     let (_node, ev) = event("wake");
     let listener = ev.listener_builder().create().unwrap();
-    let name = ev.name().clone();
-    let t = std::thread::spawn(move || {
-        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
-        let ev = node.service_builder(&name).event().open().unwrap();
-        let notifier = ev.notifier_builder().create().unwrap();
-        std::thread::sleep(Duration::from_millis(20));
-        notifier.notify().unwrap();
-    });
+    let t = notify_later(&ev, Duration::from_millis(20));
     let mut n = 0;
     while n == 0 {
         listener.blocking_wait(|_| n += 1).unwrap();
@@ -99,14 +107,7 @@ fn a_long_timed_wait_ends_by_the_ticker_within_two_ticks() {
 fn a_notification_ends_a_long_timed_wait_at_once() {
     let (_node, ev) = event("ticked-wake");
     let listener = ev.listener_builder().create().unwrap();
-    let name = ev.name().clone();
-    let t = std::thread::spawn(move || {
-        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
-        let ev = node.service_builder(&name).event().open().unwrap();
-        let notifier = ev.notifier_builder().create().unwrap();
-        std::thread::sleep(Duration::from_millis(20));
-        notifier.notify().unwrap();
-    });
+    let t = notify_later(&ev, Duration::from_millis(20));
     let t0 = Instant::now();
     let mut n = 0;
     while n == 0 && t0.elapsed() < Duration::from_secs(30) {

@@ -4,13 +4,32 @@
 
 use std::time::Duration;
 
-use bus::graph::{Graph, RecvError, Role, Wake};
+use bus::graph::{Graph, RecvError, Role, StepIn, StepOut, Waiter, Wake};
 use bus::names::{Channel, run_hash};
-use bus::{Header, Measurement, Sensors};
+use bus::{Header, Measurement, Sensors, StepMessage};
 
 fn run_id(tag: &str) -> String {
     bus::graph::quiet_iceoryx();
     format!("steptest-{tag}-{}", std::process::id())
+}
+
+/// Two members of a fresh run joined by step channel `ch` (`from` → `to`),
+/// with the receiver's waiter.
+struct Link<T: StepMessage> {
+    run: String,
+    out: StepOut<T>,
+    inbox: StepIn<T>,
+    waiter: Waiter,
+    _graphs: (Graph, Graph),
+}
+
+fn link<T: StepMessage>(tag: &str, ch: Channel, from: Role, to: Role) -> Link<T> {
+    let run = run_id(tag);
+    let (a, b) = (Graph::join(&run, from).unwrap(), Graph::join(&run, to).unwrap());
+    let out = a.step_out::<T>(ch, &[to]).unwrap();
+    let inbox = b.step_in::<T>(ch).unwrap();
+    let waiter = b.waiter(Wake::Block).unwrap();
+    Link { run, out, inbox, waiter, _graphs: (a, b) }
 }
 
 fn measurement(run: &str, step: u64) -> Measurement {
@@ -19,19 +38,14 @@ fn measurement(run: &str, step: u64) -> Measurement {
 
 #[test]
 fn each_write_is_read_once_and_wakes_the_receiver() {
-    let run = run_id("once");
-    let sup = Graph::join(&run, Role::Supervisor).unwrap();
-    let obs = Graph::join(&run, Role::Observer).unwrap();
-    let out = sup.step_out::<Measurement>(Channel::Measurement, &[Role::Observer]).unwrap();
-    let inbox = obs.step_in::<Measurement>(Channel::Measurement).unwrap();
-    let waiter = obs.waiter(Wake::Block).unwrap();
+    let Link { run, out, inbox, waiter, _graphs: _g } = link::<Measurement>("once", Channel::Measurement, Role::Supervisor, Role::Observer);
     assert!(inbox.try_recv().unwrap().is_none(), "nothing written yet");
     for k in 0..3 {
         let mut m = measurement(&run, k);
         m.q[0] = k as f64 + 0.5;
         out.send(m).unwrap();
         let got = waiter
-            .recv(&inbox, |m: &Measurement| m.h, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()))
+            .recv(&inbox, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()))
             .unwrap();
         assert_eq!(got.h.step, k);
         assert_eq!(got.h.seq, k + 1);
@@ -42,11 +56,7 @@ fn each_write_is_read_once_and_wakes_the_receiver() {
 
 #[test]
 fn a_write_overwritten_before_it_was_read_is_an_error() {
-    let run = run_id("over");
-    let sup = Graph::join(&run, Role::Supervisor).unwrap();
-    let obs = Graph::join(&run, Role::Observer).unwrap();
-    let out = sup.step_out::<Measurement>(Channel::Measurement, &[Role::Observer]).unwrap();
-    let inbox = obs.step_in::<Measurement>(Channel::Measurement).unwrap();
+    let Link { run, out, inbox, waiter: _, _graphs: _g } = link::<Measurement>("over", Channel::Measurement, Role::Supervisor, Role::Observer);
     out.send(measurement(&run, 7)).unwrap();
     out.send(measurement(&run, 7)).unwrap();
     match inbox.try_recv() {
@@ -60,14 +70,8 @@ fn a_write_overwritten_before_it_was_read_is_an_error() {
 
 #[test]
 fn a_step_of_the_wrong_number_is_a_gap_or_a_repeat() {
-    let run = run_id("gap");
-    let plant = Graph::join(&run, Role::Plant).unwrap();
-    let sup = Graph::join(&run, Role::Supervisor).unwrap();
-    let out = plant.step_out::<Sensors>(Channel::Sensors, &[Role::Supervisor]).unwrap();
-    let inbox = sup.step_in::<Sensors>(Channel::Sensors).unwrap();
-    let waiter = sup.waiter(Wake::Block).unwrap();
-    let h = |m: &Sensors| m.h;
-    let recv = |k| waiter.recv(&inbox, h, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()));
+    let Link { run, out, inbox, waiter, _graphs: _g } = link::<Sensors>("gap", Channel::Sensors, Role::Plant, Role::Supervisor);
+    let recv = |k| waiter.recv(&inbox, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()));
     out.send(Sensors { h: Header::new(run_hash(&run), 5, 0), ..Default::default() }).unwrap();
     assert_eq!(recv(4).unwrap_err(), RecvError::Step { expected: 4, got: 5 });
     out.send(Sensors { h: Header::new(run_hash(&run), 5, 0), ..Default::default() }).unwrap();
