@@ -142,7 +142,16 @@ pub struct Graph {
 /// Publishers of one message type with the wake-up of their receivers.
 pub struct Outbox<T: ZeroCopy> {
     publisher: Publisher<Svc, T, ()>,
-    wake: Vec<Notifier<Svc>>,
+    wake: Wakes,
+}
+
+/// The wake-ups of a sender's receivers.
+struct Wakes(Vec<Notifier<Svc>>);
+
+impl Wakes {
+    fn notify(&self) -> Result<(), RecvError> {
+        self.0.iter().try_for_each(|n| n.notify().map(|_| ()).map_err(transport))
+    }
 }
 
 /// A subscription.
@@ -153,7 +162,7 @@ pub struct Inbox<T: ZeroCopy> {
 /// The writer of a step channel with the wake-up of its receivers.
 pub struct StepOut<T: StepMessage> {
     entry: EntryHandleMut<Svc, u64, T>,
-    wake: Vec<Notifier<Svc>>,
+    wake: Wakes,
     seq: Cell<u64>,
 }
 
@@ -161,12 +170,6 @@ pub struct StepOut<T: StepMessage> {
 pub struct StepIn<T: StepMessage> {
     entry: EntryHandle<Svc, u64, T>,
     seen: Cell<u64>,
-}
-
-/// Where a receiver takes its next message from.
-pub trait Source<T> {
-    /// The next message, if one is there.
-    fn try_recv(&self) -> Result<Option<T>, RecvError>;
 }
 
 /// The wake event a role waits on.
@@ -223,11 +226,16 @@ impl Graph {
         }
     }
 
+    /// Notifiers of the wake events of `to`.
+    fn wakes(&self, to: &[Role]) -> Result<Wakes, RecvError> {
+        to.iter().map(|r| self.event(*r)?.notifier_builder().create().map_err(transport)).collect::<Result<_, _>>().map(Wakes)
+    }
+
     /// The writer of step channel `ch`; it wakes `to` after each message.
     pub fn step_out<T: StepMessage>(&self, ch: Channel, to: &[Role]) -> Result<StepOut<T>, RecvError> {
         let writer = self.board::<T>(ch)?.writer_builder().create().map_err(transport)?;
         let entry = writer.entry::<T>(&0).map_err(transport)?;
-        let wake = to.iter().map(|r| self.event(*r)?.notifier_builder().create().map_err(transport)).collect::<Result<_, _>>()?;
+        let wake = self.wakes(to)?;
         Ok(StepOut { entry, wake, seq: Cell::new(0) })
     }
 
@@ -242,7 +250,7 @@ impl Graph {
     /// A publisher on `ch` that wakes `to` after each message.
     pub fn outbox<T: ZeroCopy>(&self, ch: Channel, to: &[Role]) -> Result<Outbox<T>, RecvError> {
         let publisher = self.pubsub::<T>(ch)?.publisher_builder().create().map_err(transport)?;
-        let wake = to.iter().map(|r| self.event(*r)?.notifier_builder().create().map_err(transport)).collect::<Result<_, _>>()?;
+        let wake = self.wakes(to)?;
         Ok(Outbox { publisher, wake })
     }
 
@@ -281,13 +289,20 @@ fn wake_event(node: &Node<Svc>, run: &str, role: Role) -> Result<iceoryx2::servi
         .map_err(transport)
 }
 
-/// Tells the supervisor of run `run` that a live request is waiting, so that
-/// it serves the fault service at its next step boundary.
-pub fn nudge_supervisor(node: &Node<Svc>, run: &str) -> Result<(), RecvError> {
-    let event = wake_event(node, run, Role::Supervisor)?;
-    let notifier = event.notifier_builder().create().map_err(transport)?;
-    notifier.notify_with_custom_event_id(LIVE_REQUEST).map_err(transport)?;
-    Ok(())
+/// Tells the supervisor of a run that a live request is waiting, so that it
+/// serves the fault service at its next step boundary.
+pub struct Nudge(Notifier<Svc>);
+
+impl Nudge {
+    /// A nudge of the supervisor of run `run`.
+    pub fn new(node: &Node<Svc>, run: &str) -> Result<Self, RecvError> {
+        Ok(Nudge(wake_event(node, run, Role::Supervisor)?.notifier_builder().create().map_err(transport)?))
+    }
+
+    /// Nudges the supervisor.
+    pub fn send(&self) -> Result<(), RecvError> {
+        self.0.notify_with_custom_event_id(LIVE_REQUEST).map(|_| ()).map_err(transport)
+    }
 }
 
 /// The publish-subscribe service of `ch` in run `run`, with the settings
@@ -327,18 +342,8 @@ impl<T: ZeroCopy> Outbox<T> {
         let stamp = crate::monotonic_ns();
         header(&mut msg).stamp = stamp;
         self.publisher.send_copy(msg).map_err(transport)?;
-        for n in &self.wake {
-            n.notify().map_err(transport)?;
-        }
+        self.wake.notify()?;
         Ok(stamp)
-    }
-
-    /// Wakes the receivers without a message (e.g. to make them look at
-    /// another channel).
-    pub fn wake(&self) {
-        for n in &self.wake {
-            let _ = n.notify();
-        }
     }
 }
 
@@ -346,12 +351,6 @@ impl<T: ZeroCopy> Inbox<T> {
     /// The next message, if any.
     pub fn try_recv(&self) -> Result<Option<T>, RecvError> {
         Ok(self.subscriber.receive().map_err(transport)?.map(|s| *s))
-    }
-}
-
-impl<T: ZeroCopy> Source<T> for Inbox<T> {
-    fn try_recv(&self) -> Result<Option<T>, RecvError> {
-        Inbox::try_recv(self)
     }
 }
 
@@ -365,9 +364,7 @@ impl<T: StepMessage> StepOut<T> {
         h.stamp = stamp;
         h.seq = self.seq.get();
         self.entry.update_with_copy(msg);
-        for n in &self.wake {
-            n.notify().map_err(transport)?;
-        }
+        self.wake.notify()?;
         Ok(stamp)
     }
 }
@@ -386,12 +383,6 @@ impl<T: StepMessage> StepIn<T> {
             return Err(RecvError::Overwritten { unread: seq.wrapping_sub(seen + 1), got: m.header().step });
         }
         Ok(Some(m))
-    }
-}
-
-impl<T: StepMessage> Source<T> for StepIn<T> {
-    fn try_recv(&self) -> Result<Option<T>, RecvError> {
-        StepIn::try_recv(self)
     }
 }
 
@@ -416,14 +407,13 @@ impl Waiter {
         Ok(())
     }
 
-    /// Waits for the next message of `inbox` whose header (via `header`) is
-    /// step `step` of run `run`, for at most `deadline`. Whenever a wait of
-    /// at most `slice` ends without a message, `alive()` is asked whether to
-    /// go on (it looks at control messages and peer liveness).
-    pub fn recv<T>(
+    /// Waits for the next message of `inbox`, which must be step `step` of
+    /// run `run`, for at most `deadline`. Whenever a wait of at most `slice`
+    /// ends without a message, `alive()` is asked whether to go on (it looks
+    /// at control messages and peer liveness).
+    pub fn recv<T: StepMessage>(
         &self,
-        inbox: &impl Source<T>,
-        header: impl Fn(&T) -> Header,
+        inbox: &StepIn<T>,
         run: u64,
         step: u64,
         deadline: Duration,
@@ -431,7 +421,7 @@ impl Waiter {
         mut alive: impl FnMut() -> Result<(), String>,
     ) -> Result<T, RecvError> {
         let check = |m: T| {
-            let h = header(&m);
+            let h = *m.header();
             if h.run != run {
                 Err(RecvError::Run(h.run))
             } else if h.step != step {
@@ -459,10 +449,8 @@ impl Waiter {
         // late, never early.
         let mut start: Option<Instant> = None;
         loop {
-            if look {
-                if let Some(m) = inbox.try_recv()? {
-                    return check(m);
-                }
+            if look && let Some(m) = inbox.try_recv()? {
+                return check(m);
             }
             look = true;
             let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));

@@ -111,13 +111,17 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
     let client = svc.client_builder().create().map_err(transport)?;
     let mut req = Request { run: crate::names::run_hash(run), len: bytes.len() as u32, bytes: [0; COMMAND_MAX] };
     req.bytes[..bytes.len()].copy_from_slice(bytes);
+    // A supervisor that cannot be nudged is still polled every LIVE_POLL steps.
+    let nudge = crate::graph::Nudge::new(&node, run).ok();
     let start = Instant::now();
     // The server sees a new client at its next receive; retry until then.
     // Each try nudges the supervisor, which serves the fault service at the
     // step boundary after a nudge (and every LIVE_POLL steps regardless).
     let pending = loop {
         let sent = client.send_copy(req);
-        let _ = crate::graph::nudge_supervisor(&node, run);
+        if let Some(n) = &nudge {
+            let _ = n.send();
+        }
         match sent {
             Ok(p) if p.number_of_server_connections() > 0 => break p,
             _ if start.elapsed() > timeout => return Err(RecvError::Timeout(timeout)),

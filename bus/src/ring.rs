@@ -49,19 +49,44 @@ struct RingPorts<S: iceoryx2::service::Service> {
     listener: Listener<S>,
 }
 
-fn ring_ports<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<(Node<S>, RingPorts<S>), RecvError> {
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)?;
-    let event = |who: usize| -> Result<_, RecvError> {
-        let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
-        let b = node.service_builder(&n).event();
-        // The graph's own setting (one event id) only with the graph's own event.
-        let b = if event == RingEvent::Futex { b.event_id_max_value(0) } else { b };
-        b.open_or_create().map_err(transport)
-    };
-    let topic = |i: usize| -> Result<_, RecvError> {
-        let n = ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport)?;
-        node.service_builder(&n).publish_subscribe::<RingToken>().open_or_create().map_err(transport)
-    };
+/// A ring member's iceoryx2 node.
+fn ring_node<S: iceoryx2::service::Service>() -> Result<Node<S>, RecvError> {
+    quiet_iceoryx();
+    NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)
+}
+
+/// The name of hop `i`'s data service in ring `tag`.
+fn hop_name(tag: &str, i: usize) -> Result<ServiceName, RecvError> {
+    ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport)
+}
+
+/// The wake event of member `who`; `one_id` is the graph's own setting.
+fn wake_event<S: iceoryx2::service::Service>(
+    node: &Node<S>,
+    tag: &str,
+    who: usize,
+    one_id: bool,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<S>, RecvError> {
+    let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
+    let b = node.service_builder(&n).event();
+    let b = if one_id { b.event_id_max_value(0) } else { b };
+    b.open_or_create().map_err(transport)
+}
+
+/// Lets every member connect, runs one warm-up cycle, then times `cycles`
+/// cycles of `run(first, count)`; µs per cycle.
+fn time_cycles(cycles: u64, mut run: impl FnMut(u64, u64) -> Result<(), RecvError>) -> Result<f64, RecvError> {
+    std::thread::sleep(Duration::from_millis(300));
+    run(0, 1)?;
+    let t0 = Instant::now();
+    run(1, cycles)?;
+    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+}
+
+fn ring_ports<S: iceoryx2::service::Service>(node: &Node<S>, event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<RingPorts<S>, RecvError> {
+    // The graph's own setting (one event id) only with the graph's own event.
+    let event = |who: usize| wake_event(node, tag, who, event == RingEvent::Futex);
+    let topic = |i: usize| -> Result<_, RecvError> { node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create().map_err(transport) };
     let mut out = Vec::new();
     let mut inp = Vec::new();
     for (i, (from, to)) in hops.iter().enumerate() {
@@ -73,7 +98,7 @@ fn ring_ports<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: us
         }
     }
     let listener = event(me)?.listener_builder().create().map_err(transport)?;
-    Ok((node, RingPorts { out, inp, listener }))
+    Ok(RingPorts { out, inp, listener })
 }
 
 fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
@@ -104,14 +129,9 @@ fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent
 }
 
 fn ring_run<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
-    quiet_iceoryx();
-    let (_node, p) = ring_ports::<S>(event, tag, me, hops)?;
-    // Wait until every port of the ring is connected.
-    std::thread::sleep(Duration::from_millis(300));
-    ring_cycles(&p, event, me, hops, 1)?;
-    let t0 = Instant::now();
-    ring_cycles(&p, event, me, hops, cycles)?;
-    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+    let node = ring_node::<S>()?;
+    let p = ring_ports(&node, event, tag, me, hops)?;
+    time_cycles(cycles, |_, n| ring_cycles(&p, event, me, hops, n))
 }
 
 /// Member `me` of a bench ring (0 leads): one warm-up cycle, then `cycles`
@@ -135,11 +155,8 @@ struct BoardPorts {
 }
 
 fn board_ports(node: &Node<FutexIpc>, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<BoardPorts, RecvError> {
-    let event = |who: usize| -> Result<_, RecvError> {
-        let n = ServiceName::new(&format!("cosim-bench/{tag}/wake/{who}")).map_err(transport)?;
-        node.service_builder(&n).event().event_id_max_value(0).open_or_create().map_err(transport)
-    };
-    let name = |i: usize| ServiceName::new(&format!("cosim-bench/{tag}/hop/{i}")).map_err(transport);
+    let event = |who: usize| wake_event(node, tag, who, true);
+    let name = |i: usize| hop_name(tag, i);
     let mut out = Vec::new();
     let mut inp = Vec::new();
     // Each hop's writer creates its blackboard; its reader opens it once it is there.
@@ -171,9 +188,11 @@ fn cycle_of(t: &RingToken) -> u64 {
     u64::from_le_bytes(t.bytes[..8].try_into().expect("8 bytes"))
 }
 
+/// Cycles `first .. first + cycles`; a token carries its cycle number plus
+/// one (the blackboard starts out holding 0).
 fn board_cycles(p: &BoardPorts, me: usize, hops: &[(usize, usize)], first: u64, cycles: u64) -> Result<(), RecvError> {
     let mut token = RingToken { bytes: [0; 256] };
-    for c in first..first + cycles {
+    for c in first + 1..first + cycles + 1 {
         token.bytes[..8].copy_from_slice(&c.to_le_bytes());
         for (i, (from, to)) in hops.iter().enumerate() {
             if *from == me {
@@ -193,12 +212,7 @@ fn board_cycles(p: &BoardPorts, me: usize, hops: &[(usize, usize)], first: u64, 
 }
 
 fn board_run(tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
-    quiet_iceoryx();
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<FutexIpc>().map_err(transport)?;
+    let node = ring_node::<FutexIpc>()?;
     let p = board_ports(&node, tag, me, hops)?;
-    std::thread::sleep(Duration::from_millis(300));
-    board_cycles(&p, me, hops, 1, 1)?;
-    let t0 = Instant::now();
-    board_cycles(&p, me, hops, 2, cycles)?;
-    Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+    time_cycles(cycles, |first, n| board_cycles(&p, me, hops, first, n))
 }

@@ -345,7 +345,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             std::thread::sleep(Duration::from_millis(5));
         }
         let release = pacer.as_mut().map_or(0, |pc| pc.release());
-        let sensors = match p.waiter.recv(&p.sensors, |m: &Sensors| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
+        let sensors = match p.waiter.recv(&p.sensors, run, k, opts.step_deadline, SLICE, &mut alive) {
             Ok(m) => m,
             Err(e) => return abort(core, fail("plant", "Sensors", k, e)),
         };
@@ -358,7 +358,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
             Ok(stamp) => stamp,
             Err(e) => return abort(core, format!("sending Measurement({k}): {e}")),
         };
-        let cmd = match p.waiter.recv(&p.command, |m: &Command| m.h, run, k, opts.step_deadline, SLICE, &mut alive) {
+        let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
             Ok(c) => c,
             Err(e) => {
                 let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };

@@ -157,7 +157,7 @@ impl Ports {
 /// Receives step `k` of message `what` (sent by `from`) on `inbox`, or
 /// `None` when told to stop.
 fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &str, from: &str, k: u64) -> anyhow::Result<Option<T>> {
-    match shell.waiter.recv(inbox, |m: &T| *m.header(), shell.run, k, FOREVER, SLICE, || shell.alive()) {
+    match shell.waiter.recv(inbox, shell.run, k, FOREVER, SLICE, || shell.alive()) {
         Ok(m) => Ok(Some(m)),
         Err(RecvError::Stopped(why)) if why == "stop" => Ok(None),
         Err(e) => Err(anyhow::anyhow!("{what}({k}) from the {from}: {e}")),
