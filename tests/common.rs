@@ -81,9 +81,9 @@ pub fn node_processes(run: &str) -> Vec<i32> {
 
 /// Whether iceoryx2 still knows a node or a service of run `run`.
 pub fn run_leftovers(run: &str) -> (bool, bool) {
-    bus::graph::quiet_iceoryx();
-    let nodes = bus::discovery::list_nodes().iter().any(|n| n.run == run);
-    (nodes, bus::discovery::run_has_services(run))
+    graph::transport::quiet_iceoryx();
+    let nodes = graph::discovery::list_nodes().iter().any(|n| n.run == run);
+    (nodes, graph::discovery::run_has_services(run))
 }
 
 /// The pid of node `role` of run `run`, if alive.

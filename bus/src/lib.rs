@@ -1,20 +1,19 @@
-//! The process boundary of cosim: the fixed-size messages every engine
-//! passes, the time base, and (in [`names`]) the per-run service names.
+//! The wire types of cosim: the fixed-size messages every engine passes,
+//! the time base, the graph's roles and (in [`names`]) the per-run service
+//! names. No transport lives here: the `graph` crate carries these types
+//! over iceoryx2; `plant`, `observer` and `controller` use them as the
+//! inputs and outputs of their step functions.
 //!
 //! The in-process engine and the distributed engine pass exactly these
 //! values, so both write the same trace.
 
-pub mod discovery;
-pub mod futex_event;
-pub mod graph;
 pub mod live;
-pub mod math;
 pub mod messages;
 pub mod names;
-pub mod ring;
-pub mod service;
+pub mod role;
 
 pub use messages::*;
+pub use role::Role;
 
 /// Virtual time in integer nanoseconds.
 pub type Time = i64;

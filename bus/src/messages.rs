@@ -4,7 +4,8 @@
 //! number `k`, the simulated time and a monotonic send stamp. A receiver
 //! checks `k`; a gap or a repeat is an error.
 
-use iceoryx2::prelude::ZeroCopySend;
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 
 use crate::Time;
 
@@ -222,7 +223,7 @@ pub struct Status {
     pub h: Header,
     /// One of [`status`].
     pub kind: u32,
-    /// Role index ([`crate::graph::Role::index`]).
+    /// Role index ([`crate::Role::index`]).
     pub role: u32,
     /// Process id.
     pub pid: u32,

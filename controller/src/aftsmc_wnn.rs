@@ -15,7 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::{sig, sign};
+use plant::math::{sig, sign};
 use plant::Vector;
 
 use crate::gains::PerJoint;

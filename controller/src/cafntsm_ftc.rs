@@ -18,7 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sig;
+use plant::math::sig;
 use plant::{Dynamics, Vector};
 
 use crate::law::{Law, Output, computed_torque};

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sig;
+use plant::math::sig;
 use plant::Vector;
 
 use crate::reference::RefPoint;

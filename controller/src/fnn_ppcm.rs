@@ -21,7 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sign;
+use plant::math::sign;
 use plant::{Dynamics, Vector};
 
 use crate::ft_smc::{SurfaceGains, reaching, surface};

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::{sig, sign};
+use plant::math::{sig, sign};
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;

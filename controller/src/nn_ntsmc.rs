@@ -12,7 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sig;
+use plant::math::sig;
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;

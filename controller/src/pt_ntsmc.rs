@@ -18,7 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sign;
+use plant::math::sign;
 use plant::{Dynamics, Vector};
 
 use crate::gains::PerJoint;

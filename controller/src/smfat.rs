@@ -17,7 +17,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use bus::math::sign;
+use plant::math::sign;
 use plant::{Matrix, Vector};
 
 use crate::dintsm::{Dintsm, DintsmGains, SurfaceForm};

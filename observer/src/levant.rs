@@ -12,7 +12,7 @@
 //! [`GainForm::Standard`] (spec/004 A6). Initial state `φ0 = q(0)`, `φ1 = φ2 = 0`.
 
 use nalgebra::SVector;
-use bus::math::{sig, sign};
+use plant::math::{sig, sign};
 use serde::{Deserialize, Serialize};
 
 /// Which ι2 the differentiator uses.

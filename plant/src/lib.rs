@@ -13,6 +13,7 @@ pub mod disturbance;
 pub mod dynamics;
 pub mod friction;
 pub mod integrator;
+pub mod math;
 pub mod models;
 pub mod plant;
 
@@ -28,4 +29,4 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 /// 3×3 matrix (rotations, inertia tensors).
 pub type Mat3 = nalgebra::Matrix3<f64>;
 
-pub use bus::math::{sig, sign};
+pub use math::{sig, sign};

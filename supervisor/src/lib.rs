@@ -1,23 +1,20 @@
-//! The supervisor: scenarios, the clock, the fault and timing boundary,
-//! recording, metrics and the `cosim` command line.
+//! The supervisor's deterministic engine: scenarios and their validation,
+//! the sensor and actuator boundary with its faults, the safety policy, the
+//! per-step [`engine::Core`] shared by both engines, the in-process engine,
+//! recording, metrics and the run directory.
+//!
+//! Nothing here opens a transport: the `graph` crate runs the same `Core`
+//! as the clock master of a process graph over iceoryx2.
 
 pub mod affinity;
-pub mod bench;
 pub mod boundary;
-pub mod distributed;
 pub mod engine;
 pub mod faults;
 pub mod live;
-pub mod nodes;
 pub mod realtime;
 pub mod record;
-pub mod report;
-pub mod reproduce;
 pub mod run;
 pub mod safety;
 pub mod scenario;
-pub mod sched;
-pub mod svg;
-pub mod sweep;
 pub mod units;
 pub mod validate;

@@ -14,15 +14,16 @@ use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, StepIn, StepOut, Waiter, Wake};
+use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
+use bus::Role;
 use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
-use crate::engine::{Core, Outcome, Status as RunStatus, step_count};
-use crate::live::Live;
-use bus::live::LiveServer;
-use crate::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
-use crate::scenario::Loaded;
+use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
+use supervisor::live::Live;
+use crate::live::LiveServer;
+use supervisor::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
+use supervisor::scenario::Loaded;
 
 /// Options of a distributed run.
 #[derive(Clone, Debug)]
@@ -38,7 +39,7 @@ pub struct Options {
     /// Scheduling policy of every process of the graph.
     pub sched: crate::sched::Policy,
     /// Pace against the wall clock with this overrun policy.
-    pub realtime: Option<crate::realtime::Overrun>,
+    pub realtime: Option<supervisor::realtime::Overrun>,
 }
 
 /// Where the graph's processes run.
@@ -165,7 +166,7 @@ fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvEr
     let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, bytes: [0; bus::CONFIG_MAX] };
     let b = text.as_bytes();
     if b.len() > bus::CONFIG_MAX {
-        return Err(RecvError::Stopped(format!("the resolved scenario is {} bytes, more than {}", b.len(), bus::CONFIG_MAX)));
+        return Err(RecvError::TooLarge { what: "the resolved scenario", bytes: b.len(), max: bus::CONFIG_MAX });
     }
     c.bytes[..b.len()].copy_from_slice(b);
     c.len = b.len() as u32;
@@ -210,9 +211,9 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
 pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options) -> anyhow::Result<Summary> {
     let s = &loaded.scenario;
     let run = run_hash(run_id);
-    bus::graph::quiet_iceoryx();
+    crate::transport::quiet_iceoryx();
     // Resources left by dead processes of earlier runs go first.
-    let stale = bus::discovery::clean_dead();
+    let stale = crate::discovery::clean_dead();
     if stale > 0 {
         tracing::info!("removed the stale resources of {stale} dead iceoryx2 node(s)");
     }
@@ -250,8 +251,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
     let steps = step_count(s);
     let loop_wall;
-    let (outcome, metrics, boundary, safety) = crate::with_dof!(loaded.dof, N => {
-        let aux = crate::engine::build_controller::<N>(s, run)?.aux_names();
+    let (outcome, metrics, boundary, safety) = supervisor::with_dof!(loaded.dof, N => {
+        let aux = supervisor::engine::build_controller::<N>(s, run)?.aux_names();
         let mut core = Core::new(s, N, aux, run, file)?;
         send_control(&ports, run, control::START, "")?;
         let t0 = Instant::now();
@@ -282,7 +283,7 @@ fn lockstep<W: std::io::Write + Send + 'static>(
     p: &Ports,
     nodes: &mut Nodes,
     core: &mut Core<W>,
-    s: &crate::scenario::Scenario,
+    s: &supervisor::scenario::Scenario,
     run: u64,
     steps: u64,
     opts: &Options,
@@ -297,18 +298,20 @@ fn lockstep<W: std::io::Write + Send + 'static>(
     name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
     let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
     let mut est: Option<Estimate> = None;
-    let mut pacer = opts.realtime.map(|o| crate::realtime::Pacer::new(period as u64, steps, o));
+    let mut pacer = opts.realtime.map(|o| supervisor::realtime::Pacer::new(period as u64, steps, o));
     for k in 0..=steps {
-        let mut alive = || -> Result<(), String> {
+        let mut alive = || -> Result<(), RecvError> {
             sigint()?;
-            while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
-                if st.kind == status::ERROR && st.h.run == run {
-                    let role = Role::from_index(st.role).map_or("?", |r| r.as_str());
-                    return Err(format!("{role} node failed: {}", st.text()));
+            while let Some(st) = p.status.try_recv()? {
+                if st.kind == status::ERROR
+                    && st.h.run == run
+                    && let Some(role) = Role::from_index(st.role)
+                {
+                    return Err(RecvError::Stopped(StopReason::NodeFailed { role, message: st.text() }));
                 }
             }
             if let Some((role, how)) = nodes.dead() {
-                return Err(format!("{} node {how}", role.as_str()));
+                return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
             }
             Ok(())
         };
@@ -404,11 +407,11 @@ const CLEANUP_WAIT: Duration = Duration::from_millis(500);
 const LIVE_POLL: u64 = 64;
 
 /// The last paced run's statistics (taken by `run_distributed`).
-static REALTIME: std::sync::Mutex<Option<crate::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
+static REALTIME: std::sync::Mutex<Option<supervisor::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
 
 /// Err once Ctrl-C reached the supervisor.
-fn sigint() -> Result<(), String> {
-    if INTERRUPTED.load(Ordering::SeqCst) { Err("interrupted (SIGINT)".into()) } else { Ok(()) }
+fn sigint() -> Result<(), RecvError> {
+    if INTERRUPTED.load(Ordering::SeqCst) { Err(RecvError::Stopped(StopReason::Interrupted("SIGINT"))) } else { Ok(()) }
 }
 
 /// Reads the estimate channel; true when Estimate(k) is in `slot`.
@@ -425,8 +428,10 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
     match e {
         RecvError::Step { .. } | RecvError::Run(_) | RecvError::Overwritten { .. } => format!("{node} node: protocol error in {msg}({k}): {e}"),
         RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
-        RecvError::Stopped(why) if why.contains("step") => why,
+        // A node's own message names the step it failed at.
+        RecvError::Stopped(why @ StopReason::NodeFailed { .. }) => why.to_string(),
         RecvError::Stopped(why) => format!("{why} at step {k}"),
+        RecvError::TooLarge { .. } => format!("{e} at step {k}"),
         RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
     }
 }
@@ -434,10 +439,10 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
 /// Pins this process (and so the nodes it spawns) to one online CPU, chosen
 /// from the run id so that concurrent graphs spread over the cores.
 fn pin_to_one_core(run: u64) {
-    let Some(set) = crate::affinity::current() else { return };
-    let cpus = crate::affinity::members(&set);
+    let Some(set) = supervisor::affinity::current() else { return };
+    let cpus = supervisor::affinity::members(&set);
     if cpus.len() < 2 {
         return;
     }
-    crate::affinity::set(&crate::affinity::of([cpus[(run % cpus.len() as u64) as usize]]));
+    supervisor::affinity::set(&supervisor::affinity::of([cpus[(run % cpus.len() as u64) as usize]]));
 }

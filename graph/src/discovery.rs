@@ -4,9 +4,9 @@
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 
-use crate::graph::Svc;
-use crate::messages::Progress;
-use crate::names::{Channel, PREFIX};
+use crate::transport::Svc;
+use bus::Progress;
+use bus::names::{Channel, PREFIX};
 
 /// One cosim node seen in the registry.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -46,7 +46,7 @@ pub fn list_nodes() -> Vec<NodeInfo> {
 /// The latest progress report of run `run`, if its supervisor publishes one.
 pub fn progress(run: &str) -> Option<Progress> {
     let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
-    let svc = crate::graph::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
+    let svc = crate::transport::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
     let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
     // The publisher hands its history to a new subscriber at its next send
     // (every 256 steps, a few ms): wait up to 1 s for it, enough for a graph

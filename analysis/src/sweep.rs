@@ -8,9 +8,9 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::engine::{Core, InProcess, Status, step_count};
-use crate::record::JointMetrics;
-use crate::scenario::{ScenarioError, load};
+use supervisor::engine::{Core, InProcess, Status, step_count};
+use supervisor::record::JointMetrics;
+use supervisor::scenario::{ScenarioError, load};
 use crate::svg::{Chart, Series};
 
 /// One `--vary KEY=VALUES`.
@@ -34,8 +34,8 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
         if n < 2 {
             return Err(format!("--vary {key}: a range needs at least 2 points"));
         }
-        let lo = crate::units::parse_secs(lo).map_err(|e| format!("--vary {key}: {e}"))?;
-        let hi = crate::units::parse_secs(hi).map_err(|e| format!("--vary {key}: {e}"))?;
+        let lo = supervisor::units::parse_secs(lo).map_err(|e| format!("--vary {key}: {e}"))?;
+        let hi = supervisor::units::parse_secs(hi).map_err(|e| format!("--vary {key}: {e}"))?;
         let numbers: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect();
         let values = numbers.iter().map(|v| format!("{v}")).collect();
         return Ok(Axis { key, values, numbers: Some(numbers) });
@@ -44,7 +44,7 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
     if values.is_empty() {
         return Err(format!("--vary {key}: no values"));
     }
-    let numbers = values.iter().map(|v| crate::units::parse_secs(v).ok()).collect::<Option<Vec<f64>>>();
+    let numbers = values.iter().map(|v| supervisor::units::parse_secs(v).ok()).collect::<Option<Vec<f64>>>();
     Ok(Axis { key, values, numbers })
 }
 
@@ -119,7 +119,7 @@ fn run_case(text: &str, source: &str, sets: &[String]) -> anyhow::Result<(String
     let loaded = load(source, text, sets).map_err(|e| anyhow::anyhow!("{e}"))?;
     let s = &loaded.scenario;
     let steps = step_count(s);
-    crate::with_dof!(loaded.dof, N => {
+    supervisor::with_dof!(loaded.dof, N => {
         let mut engine = InProcess::<N>::new(s, 1)?;
         let mut core = Core::untraced(s, N, 1);
         let out = engine.run(&mut core, steps)?;
@@ -224,7 +224,7 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
 /// Writes results.csv and the figures into `dir`.
 pub fn write(dir: &Path, table: &str, n_axes: usize) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    crate::run::write_atomic(&dir.join("results.csv"), table.as_bytes())?;
+    supervisor::run::write_atomic(&dir.join("results.csv"), table.as_bytes())?;
     let (head, rows) = parse_csv(table);
     for (name, svg) in figures(&head, &rows, n_axes) {
         std::fs::write(dir.join(name), svg)?;

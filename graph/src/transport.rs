@@ -32,8 +32,8 @@ use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::blackboard::BlackboardOpenError;
 
-use crate::messages::{Header, StepMessage};
-use crate::names::{Channel, service};
+use bus::{Header, Role, StepMessage};
+use bus::names::{Channel, service};
 
 /// The iceoryx2 service type of every cosim service.
 pub type Svc = crate::service::FutexIpc;
@@ -41,44 +41,6 @@ pub type Svc = crate::service::FutexIpc;
 /// What a message type must be to cross the boundary.
 pub trait ZeroCopy: std::fmt::Debug + Copy + ZeroCopySend + 'static {}
 impl<T: std::fmt::Debug + Copy + ZeroCopySend + 'static> ZeroCopy for T {}
-
-/// A process of the graph.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Role {
-    /// The clock master, interposed on sensors and actuation.
-    Supervisor,
-    /// The plant node.
-    Plant,
-    /// The observer node.
-    Observer,
-    /// The controller node.
-    Controller,
-}
-
-impl Role {
-    /// Every node role (not the supervisor).
-    pub const NODES: [Role; 3] = [Role::Plant, Role::Observer, Role::Controller];
-
-    /// The role's name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Role::Supervisor => "supervisor",
-            Role::Plant => "plant",
-            Role::Observer => "observer",
-            Role::Controller => "controller",
-        }
-    }
-
-    /// Role index for status messages.
-    pub fn index(self) -> u32 {
-        self as u32
-    }
-
-    /// The role with index `i`.
-    pub fn from_index(i: u32) -> Option<Role> {
-        [Role::Supervisor, Role::Plant, Role::Observer, Role::Controller].get(i as usize).copied()
-    }
-}
 
 /// How a receiver waits for its next message.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -117,9 +79,52 @@ pub enum RecvError {
     /// The transport failed.
     #[error("iceoryx2: {0}")]
     Transport(String),
-    /// The waiter asked to stop (e.g. the peer died).
+    /// The wait was given up before the message came.
     #[error("{0}")]
-    Stopped(String),
+    Stopped(StopReason),
+    /// A message or command does not fit its fixed-size slot.
+    #[error("{what} is {bytes} bytes, more than {max}")]
+    TooLarge {
+        /// What did not fit.
+        what: &'static str,
+        /// Its size.
+        bytes: usize,
+        /// The slot's size.
+        max: usize,
+    },
+}
+
+/// Why a process stopped waiting for its next message.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StopReason {
+    /// The supervisor sent its stop.
+    #[error("stopped by the supervisor")]
+    Requested,
+    /// The supervisor process is gone.
+    #[error("the supervisor is gone")]
+    SupervisorGone,
+    /// A signal reached the supervisor.
+    #[error("interrupted ({0})")]
+    Interrupted(&'static str),
+    /// A node reported an error.
+    #[error("{role} node failed: {message}")]
+    NodeFailed {
+        /// The node.
+        role: Role,
+        /// Its message.
+        message: String,
+    },
+    /// A node's process ended.
+    #[error("{role} node {how}")]
+    NodeExited {
+        /// The node.
+        role: Role,
+        /// How it ended.
+        how: String,
+    },
+    /// No graph of that run id can be reached.
+    #[error("no running graph with run id {0:?} (see `cosim ps`)")]
+    NoGraph(String),
 }
 
 pub(crate) fn transport(e: impl std::fmt::Debug) -> RecvError {
@@ -186,7 +191,7 @@ pub struct Waiter {
 impl Graph {
     /// Joins run `run` as `role` (node name `cosim/<run>/<role>`).
     pub fn join(run: &str, role: Role) -> Result<Self, RecvError> {
-        let name = NodeName::new(&format!("{}/{run}/{}", crate::names::PREFIX, role.as_str())).map_err(transport)?;
+        let name = NodeName::new(&format!("{}/{run}/{}", bus::names::PREFIX, role.as_str())).map_err(transport)?;
         let node = NodeBuilder::new()
             .name(&name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
@@ -274,7 +279,7 @@ pub const LIVE_REQUEST: EventId = EventId::new(1);
 /// The wake event of `role` in run `run`, with the settings every opener
 /// must agree on.
 fn wake_event(node: &Node<Svc>, run: &str, role: Role) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, RecvError> {
-    let name = ServiceName::new(&format!("{}/{run}/wake/{}", crate::names::PREFIX, role.as_str())).map_err(transport)?;
+    let name = ServiceName::new(&format!("{}/{run}/wake/{}", bus::names::PREFIX, role.as_str())).map_err(transport)?;
     // As few event ids as needed: a listener's wait drains every id's
     // counter (256 by default, about 1.5 µs per wake-up here). The
     // supervisor's event has a second one for live requests.
@@ -339,7 +344,7 @@ impl<T: ZeroCopy> Outbox<T> {
     /// Publishes `msg` and wakes the receivers; the header's `stamp` is set
     /// to now, before the send, and returned.
     pub fn send(&self, mut msg: T, header: impl Fn(&mut T) -> &mut Header) -> Result<u64, RecvError> {
-        let stamp = crate::monotonic_ns();
+        let stamp = bus::monotonic_ns();
         header(&mut msg).stamp = stamp;
         self.publisher.send_copy(msg).map_err(transport)?;
         self.wake.notify()?;
@@ -358,7 +363,7 @@ impl<T: StepMessage> StepOut<T> {
     /// Writes `msg` (stamped with the time now and the next `seq`) and wakes
     /// the receivers; returns the stamp.
     pub fn send(&self, mut msg: T) -> Result<u64, RecvError> {
-        let stamp = crate::monotonic_ns();
+        let stamp = bus::monotonic_ns();
         self.seq.set(self.seq.get() + 1);
         let h = msg.header_mut();
         h.stamp = stamp;
@@ -418,7 +423,7 @@ impl Waiter {
         step: u64,
         deadline: Duration,
         slice: Duration,
-        mut alive: impl FnMut() -> Result<(), String>,
+        mut alive: impl FnMut() -> Result<(), RecvError>,
     ) -> Result<T, RecvError> {
         let check = |m: T| {
             let h = *m.header();
@@ -464,7 +469,7 @@ impl Waiter {
                 return check(m);
             }
             start.get_or_insert_with(Instant::now);
-            alive().map_err(RecvError::Stopped)?;
+            alive()?;
         }
     }
 }

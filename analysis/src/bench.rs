@@ -3,7 +3,7 @@
 //! processes and 5 hand-offs per cycle (plant→sup→observer→controller→
 //! sup→plant): an OS floor over pipes, and plain iceoryx2 publish-subscribe
 //! with its default (Unix-socket), semaphore and futex events. Each ring
-//! runs on one core under both scheduling policies ([`crate::sched`]) and
+//! runs on one core under both scheduling policies ([`graph::sched`]) and
 //! free. Repetitions are interleaved; medians and min–max come from one run,
 //! so the ratios are comparable on a noisy machine.
 
@@ -12,14 +12,14 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use bus::graph::Wake;
-use bus::ring::RingEvent;
+use graph::transport::Wake;
+use graph::ring::RingEvent;
 
-use crate::affinity::{self, CpuSet};
-use crate::distributed::{Options, Placement, run_distributed};
-use crate::engine::{Core, InProcess};
-use crate::scenario::Loaded;
-use crate::sched::{Policy, Scoped};
+use supervisor::affinity::{self, CpuSet};
+use graph::distributed::{Options, Placement, run_distributed};
+use supervisor::engine::{Core, InProcess};
+use supervisor::scenario::Loaded;
+use graph::sched::{Policy, Scoped};
 
 /// One measured configuration.
 #[derive(Clone, Debug, Serialize)]
@@ -152,13 +152,13 @@ pub fn iceoryx2_ring(event: RingEvent, cycles: u64, tag: &str) -> f64 {
         // SAFETY: the child creates its own iceoryx2 objects and _exits.
         let pid = unsafe { libc::fork() };
         if pid == 0 {
-            let code = bus::ring::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
+            let code = graph::ring::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
             // SAFETY: _exit ends the child.
             unsafe { libc::_exit(code) };
         }
         kids.push(pid);
     }
-    let us = bus::ring::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
+    let us = graph::ring::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
     for pid in kids {
         // SAFETY: waitpid on our own children.
         unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
@@ -222,7 +222,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
     let one = one_cpu(&all);
     let cpus = affinity::members(&all).len();
     let mut scn = loaded.clone();
-    scn.scenario.run.duration = crate::units::Secs(steps as f64 * s.timing.period.0);
+    scn.scenario.run.duration = supervisor::units::Secs(steps as f64 * s.timing.period.0);
     scn.scenario.metrics.window_start = 0.0;
     scn.scenario.metrics.window_end = None;
     let mut names = vec!["(a) in-process".to_string()];
@@ -243,7 +243,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
     let mut traces_equal = true;
     for rep in 0..reps {
         // (a)
-        let t = crate::with_dof!(scn.dof, N => {
+        let t = supervisor::with_dof!(scn.dof, N => {
             let mut engine = InProcess::<N>::new(&scn.scenario, 1)?;
             let mut core = Core::new(&scn.scenario, N, engine.controller.aux_names(), 1, BufWriter::new(std::io::sink()))?;
             let t0 = Instant::now();
@@ -261,12 +261,12 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
             let saved = set_affinity(None);
             let sum = run_distributed(&scn, &id, &dir, &opts)?;
             set_affinity(Some(&saved));
-            anyhow::ensure!(sum.status == crate::engine::Status::Ok, "bench run {id}: {:?}", sum.reason);
+            anyhow::ensure!(sum.status == supervisor::engine::Status::Ok, "bench run {id}: {:?}", sum.reason);
             samples[1 + i].push(sum.loop_wall_s * 1e6 / steps as f64);
             if rep == 0 && i == 0 {
                 let ref_dir = tmp.join("in-process");
                 std::fs::create_dir_all(&ref_dir)?;
-                crate::run::run_in_process(&scn, &id, &ref_dir)?;
+                supervisor::run::run_in_process(&scn, &id, &ref_dir)?;
                 traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(ref_dir.join("trace.csv"))?;
             }
         }

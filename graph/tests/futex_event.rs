@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use bus::service::FutexIpc;
+use graph::service::FutexIpc;
 use iceoryx2::prelude::*;
 
 fn event(
@@ -13,7 +13,7 @@ fn event(
     Node<FutexIpc>,
     iceoryx2::service::port_factory::event::PortFactory<FutexIpc>,
 ) {
-    bus::graph::quiet_iceoryx();
+    graph::transport::quiet_iceoryx();
     let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
     let name = ServiceName::new(&format!("cosim-test/futex/{tag}/{}", std::process::id())).unwrap();
     let ev = node
@@ -89,7 +89,7 @@ fn a_blocked_listener_is_woken_from_another_thread() {
 
 #[test]
 fn a_long_timed_wait_ends_by_the_ticker_within_two_ticks() {
-    use bus::futex_event::{TICK, TICKED_FROM};
+    use graph::futex_event::{TICK, TICKED_FROM};
     let (_node, ev) = event("ticked");
     let listener = ev.listener_builder().create().unwrap();
     let timeout = TICKED_FROM + Duration::from_millis(30);

@@ -1,4 +1,5 @@
-//! The two scalar functions every law and observer shares.
+//! The two scalar functions every law and observer shares:
+//! `sign` and the signed power `sig`.
 
 /// `sign(x)` with `sign(0) = 0`, as every spec asks.
 #[inline]

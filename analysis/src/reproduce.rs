@@ -6,7 +6,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use crate::report::{RunData, comparison, single};
-use crate::scenario::load;
+use supervisor::scenario::load;
 
 /// One checked claim.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -238,7 +238,7 @@ fn paper003(r: &[RunData]) -> (String, Vec<Claim>) {
     };
     let (oc, oa, ol, of) = (ote(&r[3]), ote(&r[4]), ote(&r[5]), ote(&r[6]));
     let conv: Vec<f64> = r[7..10].iter().map(|x| (1..=3).map(|j| last_exit(x, j, 0.01)).fold(0.0, f64::max)).collect();
-    let bound = crate::scenario::Scenario::default_cafntsm_bound();
+    let bound = supervisor::scenario::Scenario::default_cafntsm_bound();
     let mut t = String::from("The paper reports no numbers (figures only). S1 RMSE over 5–20 s (rad):\n\n| controller | joint 1 | joint 2 | joint 3 |\n|---|---|---|---|\n");
     for (n, v) in [("CTC", &s1c), ("ANFTSMC", &s1a), ("CAFNTSMFTC", &s1f)] {
         let _ = writeln!(t, "| {n} | {:.3e} | {:.3e} | {:.3e} |", v[0], v[1], v[2]);
@@ -343,13 +343,13 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
         std::fs::create_dir_all(&dir)?;
         let run_id = format!("repro-{id}-{e}-{}", std::process::id());
         if distributed {
-            crate::distributed::run_distributed(&loaded, &run_id, &dir, &Default::default())?;
+            graph::distributed::run_distributed(&loaded, &run_id, &dir, &Default::default())?;
         } else {
-            crate::run::run_in_process(&loaded, &run_id, &dir)?;
+            supervisor::run::run_in_process(&loaded, &run_id, &dir)?;
         }
         let mut r = RunData::read(&dir)?;
         r.name = e.to_string();
-        crate::run::write_atomic(&dir.join("report.html"), single(&r).as_bytes())?;
+        supervisor::run::write_atomic(&dir.join("report.html"), single(&r).as_bytes())?;
         runs.push(r);
     }
     let (table, claims) = match id {
@@ -367,7 +367,7 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
     for (i, g) in groups.iter().enumerate() {
         let name = if groups.len() > 1 { format!("comparison-{}.html", ["s1", "s2", "s3"][i]) } else { "comparison.html".into() };
         let html = comparison(&format!("spec/{id}: {}", p.title), g, &format!("<p>Experiments of spec/{id}; per-run reports in the sub-directories.</p>"));
-        crate::run::write_atomic(&out.join(p.dir).join(name), html.as_bytes())?;
+        supervisor::run::write_atomic(&out.join(p.dir).join(name), html.as_bytes())?;
     }
     Ok(PaperResult { id: id.into(), title: p.title.into(), table, claims, deviations: deviations(id) })
 }

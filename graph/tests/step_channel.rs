@@ -4,12 +4,13 @@
 
 use std::time::Duration;
 
-use bus::graph::{Graph, RecvError, Role, StepIn, StepOut, Waiter, Wake};
+use bus::Role;
+use graph::transport::{Graph, RecvError, StepIn, StepOut, Waiter, Wake};
 use bus::names::{Channel, run_hash};
 use bus::{Header, Measurement, Sensors, StepMessage};
 
 fn run_id(tag: &str) -> String {
-    bus::graph::quiet_iceoryx();
+    graph::transport::quiet_iceoryx();
     format!("steptest-{tag}-{}", std::process::id())
 }
 

@@ -13,7 +13,7 @@ use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::blackboard::BlackboardOpenError;
 
-use crate::graph::{RecvError, quiet_iceoryx, transport};
+use crate::transport::{RecvError, quiet_iceoryx, transport};
 use crate::service::FutexIpc;
 
 /// The 256-byte payload of the bench ring.

@@ -4,12 +4,13 @@
 
 use std::time::Duration;
 
-use bus::graph::{Graph, Inbox, Outbox, RecvError, Role, StepIn, StepOut, Waiter, Wake};
+use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
+use bus::Role;
 use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Measurement, Sensors, Status, StepMessage, control, status};
 
-use crate::engine::{build_controller, build_observer, build_plant, step_count};
-use crate::scenario::{Scenario, load};
+use supervisor::engine::{build_controller, build_observer, build_plant, step_count};
+use supervisor::scenario::{Scenario, load};
 
 /// Wait slice between liveness checks of a node.
 const SLICE: Duration = Duration::from_millis(100);
@@ -62,14 +63,14 @@ impl Shell {
     }
 
     /// Ok while the supervisor lives and has not said stop.
-    fn alive(&self) -> Result<(), String> {
+    fn alive(&self) -> Result<(), RecvError> {
         // SAFETY: getppid has no preconditions.
         if unsafe { libc::getppid() } != self.parent {
-            return Err("the supervisor is gone".into());
+            return Err(RecvError::Stopped(StopReason::SupervisorGone));
         }
-        while let Some(c) = self.control.try_recv().map_err(|e| e.to_string())? {
+        while let Some(c) = self.control.try_recv()? {
             if c.kind == control::STOP {
-                return Err("stop".into());
+                return Err(RecvError::Stopped(StopReason::Requested));
             }
         }
         Ok(())
@@ -85,12 +86,12 @@ impl Shell {
                     return Ok(c);
                 }
                 if c.kind == control::STOP {
-                    return Err(RecvError::Stopped("stop".into()));
+                    return Err(RecvError::Stopped(StopReason::Requested));
                 }
             }
             // SAFETY: getppid has no preconditions.
             if unsafe { libc::getppid() } != self.parent {
-                return Err(RecvError::Stopped("the supervisor is gone".into()));
+                return Err(RecvError::Stopped(StopReason::SupervisorGone));
             }
             self.waiter.wait(SLICE)?;
         }
@@ -114,7 +115,7 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> anyhow::Result<()> {
     // Ctrl-C reaches the whole process group: the supervisor decides.
     // SAFETY: setting a signal disposition to SIG_IGN is always sound.
     unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
-    bus::graph::quiet_iceoryx();
+    crate::transport::quiet_iceoryx();
     let shell = Shell::join(run_id, role, wake)?;
     let result = node_body(&shell, role);
     match &result {
@@ -134,7 +135,7 @@ fn node_body(shell: &Shell, role: Role) -> anyhow::Result<()> {
     let cfg = shell.wait_control(control::CONFIG)?;
     let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize])?;
     let loaded = load("<scenario from the supervisor>", text, &[]).map_err(|e| anyhow::anyhow!("{e}"))?;
-    crate::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
+    supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
 enum Ports {
@@ -149,7 +150,7 @@ impl Ports {
             Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
             Role::Observer => Ports::Observer(g.step_in(Channel::Measurement)?, g.step_out(Channel::Estimate, &[Role::Controller])?),
             Role::Controller => Ports::Controller(g.step_in(Channel::Estimate)?, g.step_out(Channel::Command, &[Role::Supervisor])?),
-            Role::Supervisor => return Err(RecvError::Stopped("the supervisor is not a node".into())),
+            Role::Supervisor => unreachable!("the supervisor is not a node"),
         })
     }
 }
@@ -159,7 +160,7 @@ impl Ports {
 fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &str, from: &str, k: u64) -> anyhow::Result<Option<T>> {
     match shell.waiter.recv(inbox, shell.run, k, FOREVER, SLICE, || shell.alive()) {
         Ok(m) => Ok(Some(m)),
-        Err(RecvError::Stopped(why)) if why == "stop" => Ok(None),
+        Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
         Err(e) => Err(anyhow::anyhow!("{what}({k}) from the {from}: {e}")),
     }
 }

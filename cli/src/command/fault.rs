@@ -1,0 +1,156 @@
+//! `cosim fault`: live commands to a running graph.
+
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::ValueEnum;
+use supervisor::live::{LiveCommand, LiveFault};
+
+use crate::input::bad;
+
+/// `cosim fault` arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run id (see `cosim ps`).
+    run: String,
+    /// Where the fault acts [default: actuator; with --clear: every target].
+    #[arg(long, value_enum)]
+    target: Option<Target>,
+    /// Joint (1-based); every joint if omitted.
+    #[arg(long)]
+    joint: Option<u32>,
+    /// Actuator: lost fraction of effectiveness ρ ∈ [0, 1].
+    #[arg(long)]
+    loss: Option<f64>,
+    /// Actuator (N·m) or sensor (rad): additive bias.
+    #[arg(long)]
+    bias: Option<f64>,
+    /// Actuator: torque stuck at this value (N·m).
+    #[arg(long)]
+    stuck: Option<f64>,
+    /// Actuator: symmetric saturation limit (N·m).
+    #[arg(long)]
+    saturation: Option<f64>,
+    /// Actuator: total loss.
+    #[arg(long)]
+    total: bool,
+    /// Sensor: Gaussian noise σ (rad).
+    #[arg(long)]
+    noise: Option<f64>,
+    /// Sensor: dropout probability.
+    #[arg(long)]
+    dropout: Option<f64>,
+    /// Sensor: encoder resolution (rad).
+    #[arg(long)]
+    quantization: Option<f64>,
+    /// Link: extra latency (s, or e.g. 2ms).
+    #[arg(long, value_parser = supervisor::units::parse_secs)]
+    latency: Option<f64>,
+    /// Link: extra latency drawn uniformly in [0, jitter) each step (s, or e.g. 1ms).
+    #[arg(long, value_parser = supervisor::units::parse_secs)]
+    jitter: Option<f64>,
+    /// Link: drop probability.
+    #[arg(long)]
+    drop: Option<f64>,
+    /// Onset time (s); `now` (the default) is the next step.
+    #[arg(long)]
+    at: Option<String>,
+    /// Exponential onset rate κ: β = 1 − exp(−κ(t − T0)).
+    #[arg(long)]
+    ramp: Option<f64>,
+    /// End time (s).
+    #[arg(long)]
+    until: Option<f64>,
+    /// End the matching faults (target and joint, if given) now.
+    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
+    clear: bool,
+    /// Pause the run at the next step boundary.
+    #[arg(long, conflicts_with = "resume")]
+    pause: bool,
+    /// Resume a paused run.
+    #[arg(long)]
+    resume: bool,
+    /// Only report the run's step and time.
+    #[arg(long)]
+    status: bool,
+}
+
+/// Where a live fault acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Target {
+    /// The torque the drive applies.
+    Actuator,
+    /// The measured joint positions.
+    Sensor,
+    /// The link between the graph's processes (timing, drops).
+    Link,
+}
+
+impl Target {
+    fn code(self) -> u8 {
+        match self {
+            Target::Actuator => 0,
+            Target::Sensor => 1,
+            Target::Link => 2,
+        }
+    }
+}
+
+fn command(a: &Args) -> Result<LiveCommand, String> {
+    if a.status {
+        return Ok(LiveCommand::Status);
+    }
+    if a.pause {
+        return Ok(LiveCommand::Pause);
+    }
+    if a.resume {
+        return Ok(LiveCommand::Resume);
+    }
+    if a.clear {
+        return Ok(LiveCommand::Clear { target: a.target.map(Target::code), joint: a.joint });
+    }
+    let target = a.target.unwrap_or(Target::Actuator).code();
+    let at = match a.at.as_deref() {
+        None | Some("now") => None,
+        Some(v) => Some(v.parse::<f64>().map_err(|_| format!("--at {v:?}: a time in seconds or `now`"))?),
+    };
+    let f = LiveFault {
+        target,
+        joint: a.joint,
+        at,
+        until: a.until,
+        ramp: a.ramp,
+        loss: a.loss,
+        bias: a.bias,
+        stuck: a.stuck,
+        saturation: a.saturation,
+        total: a.total,
+        noise_std: a.noise,
+        dropout: a.dropout,
+        quantization: a.quantization,
+        latency: a.latency,
+        jitter: a.jitter,
+        drop: a.drop,
+    };
+    if f == (LiveFault { target, joint: a.joint, at, until: a.until, ramp: a.ramp, ..LiveFault::default() }) {
+        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
+    }
+    Ok(LiveCommand::Inject(f))
+}
+
+/// Runs `cosim fault`.
+pub fn run(a: Args) -> ExitCode {
+    graph::transport::quiet_iceoryx();
+    let cmd = match command(&a) {
+        Ok(c) => c,
+        Err(e) => return bad(e),
+    };
+    match graph::live::request(&a.run, &supervisor::live::encode(&cmd), Duration::from_secs(5)) {
+        Ok(ack) if ack.accepted != 0 => {
+            println!("{}: {}", a.run, ack.text());
+            ExitCode::SUCCESS
+        }
+        Ok(ack) => bad(format!("{}: refused: {}", a.run, ack.text())),
+        Err(e) => bad(format!("{}: {e}", a.run)),
+    }
+}

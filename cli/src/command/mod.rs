@@ -1,0 +1,12 @@
+//! One module per verb of `cosim`: its `Args` and its `run`.
+
+pub mod bench;
+pub mod check;
+pub mod clean;
+pub mod fault;
+pub mod node;
+pub mod ps;
+pub mod report;
+pub mod reproduce;
+pub mod run;
+pub mod sweep;

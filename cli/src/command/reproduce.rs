@@ -1,0 +1,109 @@
+//! `cosim reproduce`: a paper's experiments and claims.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use analysis::reproduce::{self, PaperResult};
+use clap::ValueEnum;
+
+use crate::input::failed;
+
+/// `cosim reproduce` arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Which paper (docs/papers/NNN.md), or all five; `all` also writes
+    /// ./REPRODUCTION.md.
+    #[arg(value_enum)]
+    paper: Paper,
+    /// Output directory.
+    #[arg(long, default_value = "runs/reproduce")]
+    out: PathBuf,
+    /// Use the process graph instead of the in-process engine.
+    #[arg(long)]
+    distributed: bool,
+    /// Shortened experiments (for CI): claims are evaluated, numbers differ.
+    #[arg(long)]
+    quick: bool,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// A paper of docs/papers/.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Paper {
+    /// FNN-PPCM on an elbow arm.
+    #[value(name = "000")]
+    P000,
+    /// PT-NTSMC on a 4-DOF arm.
+    #[value(name = "001")]
+    P001,
+    /// AFTSMC with a wavelet network.
+    #[value(name = "002")]
+    P002,
+    /// CAFNTSM fault-tolerant control on a PUMA560.
+    #[value(name = "003")]
+    P003,
+    /// Model-free adaptive control of an exoskeleton.
+    #[value(name = "004")]
+    P004,
+    /// All five.
+    All,
+}
+
+impl Paper {
+    fn ids(self) -> Vec<&'static str> {
+        match self {
+            Paper::P000 => vec!["000"],
+            Paper::P001 => vec!["001"],
+            Paper::P002 => vec!["002"],
+            Paper::P003 => vec!["003"],
+            Paper::P004 => vec!["004"],
+            Paper::All => reproduce::ids(),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Paper::All => "all",
+            p => p.ids()[0],
+        }
+    }
+}
+
+/// Runs `cosim reproduce`.
+pub fn run(a: Args) -> ExitCode {
+    let t0 = std::time::Instant::now();
+    let mut results: Vec<PaperResult> = Vec::new();
+    for id in a.paper.ids() {
+        match reproduce::run_paper(id, &a.out, a.quick, a.distributed) {
+            Ok(r) => results.push(r),
+            Err(e) => return failed(format!("docs/papers/{id}.md: {e:#}")),
+        }
+    }
+    let mut cmd = format!("cosim reproduce {}", a.paper.name());
+    if a.quick {
+        cmd += " --quick";
+    }
+    if a.distributed {
+        cmd += " --distributed";
+    }
+    let md = reproduce::markdown(&results, &cmd, &a.out);
+    let _ = supervisor::run::write_atomic(&a.out.join("REPRODUCTION.md"), md.as_bytes());
+    if a.paper == Paper::All && !a.quick {
+        let _ = supervisor::run::write_atomic(std::path::Path::new("REPRODUCTION.md"), md.as_bytes());
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&results).unwrap_or_default());
+    } else {
+        for r in &results {
+            let pass = r.claims.iter().filter(|c| c.pass).count();
+            println!("spec/{}: {pass}/{} claims hold — {}", r.id, r.claims.len(), r.title);
+            for c in &r.claims {
+                println!("  {} {} ({})", if c.pass { "PASS" } else { "FAIL" }, c.text, c.measured);
+            }
+        }
+        println!("{:.1} s; report: {}", t0.elapsed().as_secs_f64(), a.out.join("REPRODUCTION.md").display());
+    }
+    ExitCode::SUCCESS
+}

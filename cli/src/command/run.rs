@@ -1,0 +1,189 @@
+//! `cosim run`: run a scenario into its run directory.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::ValueEnum;
+use graph::distributed::{Options, Placement, run_distributed};
+use graph::sched::Policy;
+use graph::transport::Wake;
+use supervisor::engine::Status;
+use supervisor::realtime::Overrun;
+use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_process};
+
+use crate::input::{bad, failed, read_opt};
+
+/// `cosim run` arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenario file (TOML) [default: the embedded default].
+    scenario: Option<PathBuf>,
+    /// Run every part in this process instead of the process graph.
+    #[arg(long)]
+    in_process: bool,
+    /// Output directory [default: runs/<run id>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Overwrite an existing, non-empty output directory.
+    #[arg(long)]
+    force: bool,
+    /// Override a scenario key, e.g. --set run.duration=5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Run id [default: scenario name plus a unique suffix].
+    #[arg(long)]
+    name: Option<String>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Wake strategy of the graph: `block` (default) or `spin:N`
+    /// (poll N times before blocking).
+    #[arg(long, default_value = "block", value_parser = parse_wake)]
+    wake: Wake,
+    /// CPU placement of the graph.
+    #[arg(long, value_enum, default_value_t = Cpus::One)]
+    cpus: Cpus,
+    /// Scheduling policy of the graph's processes [default: batch; normal
+    /// with --realtime].
+    #[arg(long, value_enum)]
+    sched: Option<Sched>,
+    /// Seconds one lockstep step may take before the graph is declared
+    /// hung (declared within about 0.1 s after that).
+    #[arg(long, default_value_t = 5.0)]
+    step_deadline: f64,
+    /// Pace the graph at the control period against the wall clock
+    /// (absolute deadlines); latency statistics go to summary.json.
+    #[arg(long, conflicts_with = "in_process")]
+    realtime: bool,
+    /// Real-time overrun policy.
+    #[arg(long, value_enum, default_value_t = OverrunArg::CatchUp)]
+    overrun: OverrunArg,
+}
+
+/// Where the graph's processes run.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Cpus {
+    /// Every process on one core (lockstep runs one process at a time).
+    One,
+    /// Wherever the scheduler puts them.
+    Free,
+}
+
+/// Scheduling policy of the graph.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Sched {
+    /// A woken process does not preempt the one that woke it (the lockstep default).
+    Batch,
+    /// The kernel's default policy (the default with --realtime).
+    Normal,
+}
+
+/// What a paced run does with a late step.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum OverrunArg {
+    /// Run late steps back to back until the schedule is met again.
+    CatchUp,
+    /// Drop the missed release instants.
+    Skip,
+}
+
+/// Runs `cosim run`.
+pub fn run(a: Args) -> ExitCode {
+    let loaded = match read_opt(a.scenario.as_ref(), &a.sets) {
+        Ok(l) => l,
+        Err(e) => return bad(e),
+    };
+    let run_id = match a.name {
+        Some(n) if bus::names::valid_run_id(&n) => n,
+        Some(n) => return bad(format!("--name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ .")),
+        None => new_run_id(&loaded.scenario.run.name),
+    };
+    if !(a.step_deadline.is_finite() && a.step_deadline > 0.0) {
+        return bad(format!("--step-deadline {}: a positive number of seconds", a.step_deadline));
+    }
+    let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
+    if let Err(e) = prepare_dir(&dir, a.force) {
+        return bad(e);
+    }
+    let result = if a.in_process {
+        run_in_process(&loaded, &run_id, &dir)
+    } else {
+        graph::distributed::install_signal_handler();
+        let sched = match a.sched {
+            Some(Sched::Normal) => Policy::Normal,
+            Some(Sched::Batch) => Policy::Batch,
+            None if a.realtime => Policy::Normal,
+            None => Policy::Batch,
+        };
+        let opts = Options {
+            wake: a.wake,
+            placement: match a.cpus {
+                Cpus::One => Placement::OneCore,
+                Cpus::Free => Placement::Free,
+            },
+            sched,
+            step_deadline: Duration::from_secs_f64(a.step_deadline.max(0.001)),
+            realtime: a.realtime.then_some(match a.overrun {
+                OverrunArg::CatchUp => Overrun::CatchUp,
+                OverrunArg::Skip => Overrun::Skip,
+            }),
+            ..Options::default()
+        };
+        if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            eprintln!("run {run_id}: starting plant, observer and controller nodes");
+        }
+        run_distributed(&loaded, &run_id, &dir, &opts)
+    };
+    match result {
+        Ok(summary) => report(&summary, &dir, a.json),
+        Err(e) => failed(format!("{e:#}")),
+    }
+}
+
+fn parse_wake(s: &str) -> Result<Wake, String> {
+    match s.split_once(':') {
+        None if s == "block" => Ok(Wake::Block),
+        Some(("spin", n)) => n.parse().map(Wake::SpinThenBlock).map_err(|_| format!("spin:N needs a count, got {n:?}")),
+        _ => Err(format!("{s:?}: use `block` or `spin:N`")),
+    }
+}
+
+fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
+    if json {
+        println!("{}", serde_json::to_string_pretty(s).unwrap_or_default());
+    } else {
+        println!(
+            "{} [{}] {:?}: {} steps, {:.3} s simulated in {:.3} s wall ({:?} engine)",
+            s.run_id, s.controller, s.status, s.steps, s.sim_time_s, s.wall_time_s, s.engine
+        );
+        if let Some(r) = &s.reason {
+            println!("  reason: {r}");
+        }
+        println!("  metrics over [{}, {}] s:", s.window[0], s.window[1]);
+        println!("  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12}", "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering");
+        for (i, m) in s.metrics.iter().enumerate() {
+            let settle = m.settling_time.map_or("never".to_string(), |t| format!("{t:.3}"));
+            let num = |v: f64| if v.is_finite() && v.abs() < 1e5 { format!("{v:.4}") } else { format!("{v:.4e}") };
+            println!(
+                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11} {:>11} {:>12}",
+                i + 1,
+                m.rmse,
+                m.max_abs_error,
+                settle,
+                num(m.rms_torque),
+                num(m.max_abs_torque),
+                num(m.chattering)
+            );
+        }
+        if let Some(rt) = &s.realtime {
+            println!("  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s", rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s);
+            for h in &rt.latency {
+                println!("    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs", h.hop, h.p50_us, h.p99_us, h.p999_us, h.max_us);
+            }
+        }
+        println!("  run directory: {}", dir.display());
+    }
+    if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+}
+

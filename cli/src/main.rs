@@ -1,0 +1,77 @@
+//! `cosim`: run, check and inspect co-simulations of robot manipulators.
+//!
+//! `main` parses the command line and dispatches to one module per verb
+//! under [`command`]; each verb has its own `Args` struct and `run`.
+
+mod command;
+mod input;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Co-simulation of robot manipulators under robust, NN-augmented
+/// sliding-mode control.
+#[derive(Parser)]
+#[command(name = "cosim", version)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scenario and write its run directory (config.toml, trace.csv,
+    /// summary.json). With no SCENARIO, runs the embedded default
+    /// (docs/papers/000.md: FNN-PPCM on elbow3). Distributed over four
+    /// processes unless --in-process.
+    Run(command::run::Args),
+    /// Run one node of a graph (started by `cosim run`).
+    #[command(hide = true)]
+    Node(command::node::Args),
+    /// Inject, clear, pause or resume faults in a running graph, e.g.
+    /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --until 12`,
+    /// `cosim fault RUN --clear`, `cosim fault RUN --pause`.
+    Fault(command::fault::Args),
+    /// Validate a scenario without running it.
+    Check(command::check::Args),
+    /// List the graphs running on this machine (from iceoryx2's node registry).
+    Ps(command::ps::Args),
+    /// Remove the iceoryx2 resources of dead processes (stale runs).
+    Clean(command::clean::Args),
+    /// Run a grid of in-process cases of a scenario in parallel, e.g.
+    /// `cosim sweep S --vary timing.latency=0ms..5ms:11 --vary controller.kind=fnn_ppcm,smc`;
+    /// writes results.csv and one SVG figure per metric.
+    Sweep(command::sweep::Args),
+    /// (Re)build report.html of a run directory; with several, an overlay
+    /// comparison written to --out.
+    Report(command::report::Args),
+    /// Run a paper's experiments (000 … 004, or all), compare with the
+    /// paper and check its claims.
+    Reproduce(command::reproduce::Args),
+    /// Time the lockstep step of the four-process graph next to the
+    /// in-process step and pipe / iceoryx2 rings with the same hand-offs.
+    Bench(command::bench::Args),
+}
+
+fn main() -> ExitCode {
+    // A closed stdout (e.g. `cosim ps | head`) ends the process quietly.
+    // SAFETY: restoring the default disposition of SIGPIPE is always sound.
+    unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_writer(std::io::stderr)
+        .init();
+    match Cli::parse().cmd {
+        Cmd::Run(a) => command::run::run(a),
+        Cmd::Node(a) => command::node::run(a),
+        Cmd::Fault(a) => command::fault::run(a),
+        Cmd::Check(a) => command::check::run(a),
+        Cmd::Ps(a) => command::ps::run(a),
+        Cmd::Clean(a) => command::clean::run(a),
+        Cmd::Sweep(a) => command::sweep::run(a),
+        Cmd::Report(a) => command::report::run(a),
+        Cmd::Reproduce(a) => command::reproduce::run(a),
+        Cmd::Bench(a) => command::bench::run(a),
+    }
+}
