@@ -88,10 +88,9 @@ pub fn run_leftovers(run: &str) -> (bool, bool) {
 
 /// The pid of node `role` of run `run`, if alive.
 pub fn node_pid(run: &str, role: &str) -> Option<i32> {
-    node_processes(run).into_iter().find(|pid| {
-        std::fs::read(format!("/proc/{pid}/cmdline"))
-            .is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == role.as_bytes()))
-    })
+    node_processes(run)
+        .into_iter()
+        .find(|pid| std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == role.as_bytes())))
 }
 
 /// Waits up to `timeout` for `f`; panics naming `what` otherwise.

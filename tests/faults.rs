@@ -26,7 +26,12 @@ fn a_live_fault_at_a_paused_step_takes_effect_at_that_step() {
     assert!(ok, "{ack}");
     let paused = step_of(&ack);
     // Refused commands change nothing.
-    for bad in [&["--joint", "9", "--loss", "0.4"][..], &["--joint", "1", "--loss", "1.5"], &["--joint", "1", "--bias", "NaN"], &["--at", "0.01", "--joint", "1", "--loss", "0.2"]] {
+    for bad in [
+        &["--joint", "9", "--loss", "0.4"][..],
+        &["--joint", "1", "--loss", "1.5"],
+        &["--joint", "1", "--bias", "NaN"],
+        &["--at", "0.01", "--joint", "1", "--loss", "0.2"],
+    ] {
         let (ok, text) = fault(&run_id, bad);
         assert!(!ok, "{bad:?} was accepted: {text}");
         assert!(text.contains("refused"), "{bad:?}: {text}");

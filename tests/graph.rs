@@ -33,7 +33,9 @@ fn distributed_traces_equal_in_process_traces_for_every_scenario() {
 fn a_skipped_or_repeated_step_is_reported_with_node_and_step() {
     let dir = scratch("hooks");
     let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
-    for (hook, who, step) in [("observer:skip:100", "observer", "100"), ("plant:repeat:50", "plant", "50"), ("controller:skip:7", "controller", "7")] {
+    for (hook, who, step) in
+        [("observer:skip:100", "observer", "100"), ("plant:repeat:50", "plant", "50"), ("controller:skip:7", "controller", "7")]
+    {
         let out = dir.join(hook.replace(':', "-"));
         let run_id = format!("hook-{}-{}", hook.replace(':', "-"), std::process::id());
         let o = cosim()
@@ -96,7 +98,8 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
         let o = cosim().arg("ps").output().unwrap();
         let text = String::from_utf8_lossy(&o.stdout).to_string();
         let mut lines = text.lines();
-        lines.next().is_some_and(|h| h.starts_with("RUN")) && lines.any(|l| l.starts_with(&run_id) && l.contains("4/4") && !l.contains(" - "))
+        lines.next().is_some_and(|h| h.starts_with("RUN"))
+            && lines.any(|l| l.starts_with(&run_id) && l.contains("4/4") && !l.contains(" - "))
     });
     let json: serde_json::Value = serde_json::from_slice(&cosim().args(["ps", "--json"]).output().unwrap().stdout).unwrap();
     let me = json.as_array().unwrap().iter().find(|r| r["run"] == run_id.as_str()).expect("run in ps --json");

@@ -13,7 +13,8 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
     assert_eq!(papers.len(), 5);
     // Claims that hold for this reconstruction (in the full and the quick
     // runs): a regression here is a real change of behaviour.
-    let must_hold: [(&str, &[usize]); 5] = [("000", &[0, 1, 2, 4, 5]), ("001", &[0, 1, 2, 3, 4]), ("002", &[0, 1, 2, 3, 4]), ("003", &[0, 1, 2, 3]), ("004", &[4, 5])];
+    let must_hold: [(&str, &[usize]); 5] =
+        [("000", &[0, 1, 2, 4, 5]), ("001", &[0, 1, 2, 3, 4]), ("002", &[0, 1, 2, 3, 4]), ("003", &[0, 1, 2, 3]), ("004", &[4, 5])];
     for (p, (id, idx)) in papers.iter().zip(must_hold) {
         assert_eq!(p["id"], id);
         let claims = p["claims"].as_array().unwrap();
@@ -29,7 +30,10 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
     }
     let md = std::fs::read_to_string(dir.join("REPRODUCTION.md")).unwrap();
     assert!(md.starts_with("# Reproduction") && md.contains("cosim reproduce all --quick"));
-    assert_eq!(md.matches("**PASS**").count() + md.matches("**FAIL**").count(), papers.iter().map(|p| p["claims"].as_array().unwrap().len()).sum::<usize>());
+    assert_eq!(
+        md.matches("**PASS**").count() + md.matches("**FAIL**").count(),
+        papers.iter().map(|p| p["claims"].as_array().unwrap().len()).sum::<usize>()
+    );
     for sub in ["000-fnn-ppcm/comparison.html", "003-cafntsm-ftc/comparison-s2.html", "004-mfat/omfat/report.html"] {
         let html = std::fs::read_to_string(dir.join(sub)).unwrap();
         assert!(html.matches("<svg").count() >= 3, "{sub} has no figures");

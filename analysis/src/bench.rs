@@ -12,14 +12,14 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use graph::transport::Wake;
 use graph::ring::RingEvent;
+use graph::transport::Wake;
 
-use supervisor::affinity::{self, CpuSet};
 use graph::distributed::{Options, Placement, run_distributed};
+use graph::sched::{Policy, Scoped};
+use supervisor::affinity::{self, CpuSet};
 use supervisor::engine::{Core, InProcess};
 use supervisor::scenario::Loaded;
-use graph::sched::{Policy, Scoped};
 
 /// One measured configuration.
 #[derive(Clone, Debug, Serialize)]
@@ -312,10 +312,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
 
 /// Prints a report as a table.
 pub fn print(r: &Report) {
-    println!(
-        "cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step",
-        r.scenario, r.steps, r.reps, r.cpus
-    );
+    println!("cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step", r.scenario, r.steps, r.reps, r.cpus);
     println!("{:<60} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
     for row in &r.rows {
         let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };

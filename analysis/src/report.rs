@@ -96,7 +96,12 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
     figs.push(chart(
         "Joint positions q (solid) and references q_d (dashed)".into(),
         "angle (rad)",
-        joints(&|j| [r.series(&format!("q{j}"), &format!("q{j}"), false), r.series(&format!("qref{j}"), &format!("qref{j}"), true)].into_iter().flatten().collect()),
+        joints(&|j| {
+            [r.series(&format!("q{j}"), &format!("q{j}"), false), r.series(&format!("qref{j}"), &format!("qref{j}"), true)]
+                .into_iter()
+                .flatten()
+                .collect()
+        }),
         shade.clone(),
     ));
     for j in 1..=n {
@@ -104,18 +109,28 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
         if let Some(p) = r.col(&format!("P{j}")) {
             let t = r.col("t").unwrap();
             s.push(Series { name: format!("+P{j} (in force)"), points: t.iter().copied().zip(p.iter().copied()).collect(), dashed: true });
-            s.push(Series { name: format!("−P{j} (in force)"), points: t.iter().copied().zip(p.iter().map(|v| -v)).collect(), dashed: true });
+            s.push(Series {
+                name: format!("−P{j} (in force)"),
+                points: t.iter().copied().zip(p.iter().map(|v| -v)).collect(),
+                dashed: true,
+            });
         }
         let bounded = s.len() > 1;
         let title = if bounded { format!("Joint {j} error with the prescribed bounds ±P") } else { format!("Joint {j} tracking error") };
         if bounded {
             // The transient, where the bounds matter (spec/000 Figs. 5–7 assess 0–2 s).
-            let zoom: Vec<Series> = s.iter().map(|x| Series { points: x.points.iter().copied().filter(|p| p.0 <= 2.0).collect(), ..x.clone() }).collect();
+            let zoom: Vec<Series> =
+                s.iter().map(|x| Series { points: x.points.iter().copied().filter(|p| p.0 <= 2.0).collect(), ..x.clone() }).collect();
             figs.push(chart(format!("Joint {j} error and bounds, transient 0–2 s"), "error (rad)", zoom, shade.clone()));
         }
         figs.push(chart(title, "error (rad)", s, shade.clone()));
     }
-    figs.push(chart("Commanded torques".into(), "torque (N·m)", joints(&|j| r.series(&format!("tau_cmd{j}"), &format!("tau_cmd{j}"), false).into_iter().collect()), shade.clone()));
+    figs.push(chart(
+        "Commanded torques".into(),
+        "torque (N·m)",
+        joints(&|j| r.series(&format!("tau_cmd{j}"), &format!("tau_cmd{j}"), false).into_iter().collect()),
+        shade.clone(),
+    ));
     if r.summary["observer"] != "pass_through" {
         let t = r.col("t").unwrap_or(&[]);
         let s = joints(&|j| {
@@ -133,7 +148,9 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
 }
 
 fn metrics_table(runs: &[&RunData]) -> String {
-    let mut h = String::from("<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ (N·m)</th><th>max |τ| (N·m)</th><th>chattering (N·m/s)</th></tr>");
+    let mut h = String::from(
+        "<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ (N·m)</th><th>max |τ| (N·m)</th><th>chattering (N·m/s)</th></tr>",
+    );
     for r in runs {
         for (j, m) in r.summary["metrics"].as_array().into_iter().flatten().enumerate() {
             let f = |k: &str| m[k].as_f64().map_or("–".into(), |v| format!("{v:.4e}"));
@@ -160,7 +177,9 @@ const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:1em aut
 
 /// A whole HTML page.
 pub fn page(title: &str, body: &str) -> String {
-    format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{title}</title><style>{STYLE}</style></head><body><h1>{title}</h1>{body}</body></html>")
+    format!(
+        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{title}</title><style>{STYLE}</style></head><body><h1>{title}</h1>{body}</body></html>"
+    )
 }
 
 /// The report of one run.
@@ -181,7 +200,14 @@ pub fn single(r: &RunData) -> String {
     if let Some(f) = s["faults"].as_array().filter(|f| !f.is_empty()) {
         body += "<h2>Faults</h2><ul>";
         for e in f {
-            let _ = write!(body, "<li>{} ({}) from {} s{}</li>", e["what"].as_str().unwrap_or(""), e["source"].as_str().unwrap_or(""), e["start"], e["end"].as_f64().map_or(String::new(), |v| format!(" to {v} s")));
+            let _ = write!(
+                body,
+                "<li>{} ({}) from {} s{}</li>",
+                e["what"].as_str().unwrap_or(""),
+                e["source"].as_str().unwrap_or(""),
+                e["start"],
+                e["end"].as_f64().map_or(String::new(), |v| format!(" to {v} s"))
+            );
         }
         body += "</ul>";
     }
@@ -207,7 +233,13 @@ pub fn single(r: &RunData) -> String {
 /// The overlay comparison of several runs.
 pub fn comparison(title: &str, runs: &[&RunData], intro: &str) -> String {
     let n = runs.iter().map(|r| r.dof()).max().unwrap_or(0);
-    let label = |r: &RunData| if runs.iter().filter(|x| x.controller() == r.controller()).count() > 1 { format!("{} ({})", r.controller(), r.name) } else { r.controller() };
+    let label = |r: &RunData| {
+        if runs.iter().filter(|x| x.controller() == r.controller()).count() > 1 {
+            format!("{} ({})", r.controller(), r.name)
+        } else {
+            r.controller()
+        }
+    };
     let shade = runs.first().map_or(Vec::new(), |r| r.fault_intervals());
     let mut body = format!("{intro}<h2>Metrics</h2>{}<h2>Figures</h2>", metrics_table(runs));
     for j in 1..=n {

@@ -68,7 +68,18 @@ const PAPERS: [Paper; 5] = [
         id: "003",
         dir: "003-cafntsm-ftc",
         title: "CAFNTSMFTC (Anjum, Sun, Ahmed & Azar, PLoS ONE 2025), puma560",
-        experiments: &["s1-ctc", "s1-anftsmc", "s1-cafntsm-ftc", "s2-ctc", "s2-anftsmc", "s2-li-fixed-time", "s2-cafntsm-ftc", "s3-ic1", "s3-ic2", "s3-ic3"],
+        experiments: &[
+            "s1-ctc",
+            "s1-anftsmc",
+            "s1-cafntsm-ftc",
+            "s2-ctc",
+            "s2-anftsmc",
+            "s2-li-fixed-time",
+            "s2-cafntsm-ftc",
+            "s3-ic1",
+            "s3-ic2",
+            "s3-ic3",
+        ],
         quick: &["run.duration=17"],
     },
     Paper {
@@ -135,7 +146,9 @@ fn paper000(r: &[RunData]) -> (String, Vec<Claim>) {
         ("FNN-PPCM", [5.06e-7, 2.39e-7, 2.737e-6]),
     ];
     let ours = [smc, tsmc, ftsmc, f];
-    let mut t = String::from("Table 3: RMSE (rad) over 2–20 s.\n\n| controller | E1 paper | E1 cosim | ratio | E2 paper | E2 cosim | ratio | E3 paper | E3 cosim | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut t = String::from(
+        "Table 3: RMSE (rad) over 2–20 s.\n\n| controller | E1 paper | E1 cosim | ratio | E2 paper | E2 cosim | ratio | E3 paper | E3 cosim | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     for ((name, p), run) in paper.iter().zip(ours) {
         let _ = write!(t, "| {name} ");
         for j in 0..3 {
@@ -157,18 +170,39 @@ fn paper000(r: &[RunData]) -> (String, Vec<Claim>) {
     let worst = ratio.fold(0.0, f64::max);
     let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering")).iter().sum::<f64>();
     let claims = vec![
-        claim("FNN-PPCM keeps every joint error inside its prescribed bounds (Figs. 5–7)", format!("max |e|/P over the run = {worst:.3}"), inside && worst < 1.0),
-        claim("FNN-PPCM has a lower RMSE than SMC on every joint", format!("FNN-PPCM {} vs SMC {}", v3(&ef), v3(&es)), (0..3).all(|j| ef[j] < es[j])),
-        claim("TSMC and FTSMC have a lower RMSE than SMC on every joint", format!("TSMC {} FTSMC {}", v3(&et), v3(&eft)), (0..3).all(|j| et[j] < es[j] && eft[j] < es[j])),
+        claim(
+            "FNN-PPCM keeps every joint error inside its prescribed bounds (Figs. 5–7)",
+            format!("max |e|/P over the run = {worst:.3}"),
+            inside && worst < 1.0,
+        ),
+        claim(
+            "FNN-PPCM has a lower RMSE than SMC on every joint",
+            format!("FNN-PPCM {} vs SMC {}", v3(&ef), v3(&es)),
+            (0..3).all(|j| ef[j] < es[j]),
+        ),
+        claim(
+            "TSMC and FTSMC have a lower RMSE than SMC on every joint",
+            format!("TSMC {} FTSMC {}", v3(&et), v3(&eft)),
+            (0..3).all(|j| et[j] < es[j] && eft[j] < es[j]),
+        ),
         claim(
             "FNN-PPCM is one to two orders of magnitude below TSMC and FTSMC (Table 3)",
-            format!("smallest ratio TSMC or FTSMC / FNN-PPCM over joints = {:.2}", (0..3).map(|j| (et[j] / ef[j]).min(eft[j] / ef[j])).fold(f64::MAX, f64::min)),
+            format!(
+                "smallest ratio TSMC or FTSMC / FNN-PPCM over joints = {:.2}",
+                (0..3).map(|j| (et[j] / ef[j]).min(eft[j] / ef[j])).fold(f64::MAX, f64::min)
+            ),
             (0..3).all(|j| et[j] >= 10.0 * ef[j] && eft[j] >= 10.0 * ef[j]),
         ),
         claim("For FNN-PPCM, E2 < E1 < E3 (Table 3)", v3(&ef), ef[1] < ef[0] && ef[0] < ef[2]),
         claim(
             "FNN-PPCM significantly reduces chattering against SMC, TSMC, FTSMC (Figs. 11–12)",
-            format!("Σ chattering (N·m/s): FNN-PPCM {:.1}, SMC {:.1}, TSMC {:.1}, FTSMC {:.1}", chat(f), chat(smc), chat(tsmc), chat(ftsmc)),
+            format!(
+                "Σ chattering (N·m/s): FNN-PPCM {:.1}, SMC {:.1}, TSMC {:.1}, FTSMC {:.1}",
+                chat(f),
+                chat(smc),
+                chat(tsmc),
+                chat(ftsmc)
+            ),
             chat(f) < 0.1 * chat(smc).min(chat(tsmc)).min(chat(ftsmc)),
         ),
     ];
@@ -187,21 +221,66 @@ fn paper001(r: &[RunData]) -> (String, Vec<Claim>) {
     let p_acc = [1e-3, 1.5e-3, 5.5e-3, 4e-3];
     let p_c1 = [5.2, 5.7, 5.5, 6.1];
     let p_c2 = [4.54, 3.64, 3.45, 4.32];
-    let mut t = format!("Group 1 steady accuracy max |e| over t ≥ {ws} s (rad) and practical convergence times into |e| ≤ ι = 0.01 rad (s). The paper's numbers are hardware measurements on a ROKAE arm; cosim runs the srs4 surrogate.\n\n| joint | accuracy paper | accuracy cosim | ratio | conv. G1 paper | conv. G1 cosim | conv. G2 paper | conv. G2 cosim |\n|---|---|---|---|---|---|---|---|\n");
+    let mut t = format!(
+        "Group 1 steady accuracy max |e| over t ≥ {ws} s (rad) and practical convergence times into |e| ≤ ι = 0.01 rad (s). The paper's numbers are hardware measurements on a ROKAE arm; cosim runs the srs4 surrogate.\n\n| joint | accuracy paper | accuracy cosim | ratio | conv. G1 paper | conv. G1 cosim | conv. G2 paper | conv. G2 cosim |\n|---|---|---|---|---|---|---|---|\n"
+    );
     for j in 0..4 {
-        let _ = writeln!(t, "| {} | {:.1e} | {:.2e} | {:.2} | {} | {:.2} | {} | {:.2} |", j + 1, p_acc[j], a1[j], a1[j] / p_acc[j], p_c1[j], c1[j], p_c2[j], c2[j]);
+        let _ = writeln!(
+            t,
+            "| {} | {:.1e} | {:.2e} | {:.2} | {} | {:.2} | {} | {:.2} |",
+            j + 1,
+            p_acc[j],
+            a1[j],
+            a1[j] / p_acc[j],
+            p_c1[j],
+            c1[j],
+            p_c2[j],
+            c2[j]
+        );
     }
     let chat = |x: &RunData| all_joints(4, |j| metric(x, j, "chattering")).iter().sum::<f64>();
     let peak = |x: &RunData| all_joints(4, |j| metric(x, j, "max_abs_torque"));
     let claims = vec![
-        claim("Group 1 converges within its predefined time Td + Tc = 8 s", format!("last exit from |e| ≤ ι: {:?} s", c1.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()), c1.iter().all(|v| *v < 8.0)),
-        claim("Group 2 converges within 6 s", format!("{:?} s", c2.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()), c2.iter().all(|v| *v < 6.0)),
-        claim("A shorter predefined time gives faster convergence (Group 2 vs Group 1)", format!("slowest joint: G2 {:.2} s, G1 {:.2} s", c2.iter().cloned().fold(0.0, f64::max), c1.iter().cloned().fold(0.0, f64::max)), c2.iter().cloned().fold(0.0, f64::max) < c1.iter().cloned().fold(0.0, f64::max)),
+        claim(
+            "Group 1 converges within its predefined time Td + Tc = 8 s",
+            format!("last exit from |e| ≤ ι: {:?} s", c1.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()),
+            c1.iter().all(|v| *v < 8.0),
+        ),
+        claim(
+            "Group 2 converges within 6 s",
+            format!("{:?} s", c2.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()),
+            c2.iter().all(|v| *v < 6.0),
+        ),
+        claim(
+            "A shorter predefined time gives faster convergence (Group 2 vs Group 1)",
+            format!(
+                "slowest joint: G2 {:.2} s, G1 {:.2} s",
+                c2.iter().cloned().fold(0.0, f64::max),
+                c1.iter().cloned().fold(0.0, f64::max)
+            ),
+            c2.iter().cloned().fold(0.0, f64::max) < c1.iter().cloned().fold(0.0, f64::max),
+        ),
         claim("Steady accuracy of Group 1 at the mrad level (paper: 1–5.5 mrad)", v3(&a1), a1.iter().all(|v| *v < 1e-2)),
-        claim("Group 1 is more accurate than Group 4 (Table II)", format!("G1 {} vs G4 {}", v3(&a1), v3(&a4)), (0..4).all(|j| a1[j] < a4[j])),
-        claim("Without the NN (Group 3) tracking is significantly worse", format!("G3 {} vs G1 {}", v3(&a3), v3(&a1)), (0..4).all(|j| a3[j] > 5.0 * a1[j])),
-        claim("Group 1's torque is smoother than Group 4's (Figs. 5 vs 14)", format!("Σ chattering (N·m/s): G1 {:.1}, G4 {:.1}", chat(g1), chat(g4)), chat(g1) < chat(g4)),
-        claim("Group 1 needs a smaller maximum torque than Group 4", format!("max |τ|: G1 {} G4 {}", v3(&peak(g1)), v3(&peak(g4))), (0..4).all(|j| peak(g1)[j] <= peak(g4)[j])),
+        claim(
+            "Group 1 is more accurate than Group 4 (Table II)",
+            format!("G1 {} vs G4 {}", v3(&a1), v3(&a4)),
+            (0..4).all(|j| a1[j] < a4[j]),
+        ),
+        claim(
+            "Without the NN (Group 3) tracking is significantly worse",
+            format!("G3 {} vs G1 {}", v3(&a3), v3(&a1)),
+            (0..4).all(|j| a3[j] > 5.0 * a1[j]),
+        ),
+        claim(
+            "Group 1's torque is smoother than Group 4's (Figs. 5 vs 14)",
+            format!("Σ chattering (N·m/s): G1 {:.1}, G4 {:.1}", chat(g1), chat(g4)),
+            chat(g1) < chat(g4),
+        ),
+        claim(
+            "Group 1 needs a smaller maximum torque than Group 4",
+            format!("max |τ|: G1 {} G4 {}", v3(&peak(g1)), v3(&peak(g4))),
+            (0..4).all(|j| peak(g1)[j] <= peak(g4)[j]),
+        ),
     ];
     (t, claims)
 }
@@ -216,10 +295,26 @@ fn paper002(r: &[RunData]) -> (String, Vec<Claim>) {
     );
     let nu = on.col("nu_sum").unwrap_or(&[]);
     let claims = vec![
-        claim("All closed-loop signals stay bounded", format!("status {}, max |τ| {:.1} N·m", on.summary["status"], metric(on, 0, "max_abs_torque").max(metric(on, 1, "max_abs_torque"))), on.summary["status"] == "ok"),
+        claim(
+            "All closed-loop signals stay bounded",
+            format!(
+                "status {}, max |τ| {:.1} N·m",
+                on.summary["status"],
+                metric(on, 0, "max_abs_torque").max(metric(on, 1, "max_abs_torque"))
+            ),
+            on.summary["status"] == "ok",
+        ),
         claim("The tracking error converges (spec acceptance: RMS < 2e-3 rad)", v3(&eon), eon.iter().all(|v| *v < 2e-3)),
-        claim("The WNN learns the dynamics: without learning joint 1 is ≥ 5× worse", format!("off / on = {:.1}", eoff[0] / eon[0]), eoff[0] >= 5.0 * eon[0]),
-        claim("No prior bound is needed: the adaptive bound ν̂ only grows", format!("ν̂ sum from {:.3} to {:.3}", nu.first().copied().unwrap_or(0.0), nu.last().copied().unwrap_or(0.0)), nu.windows(2).all(|w| w[1] >= w[0])),
+        claim(
+            "The WNN learns the dynamics: without learning joint 1 is ≥ 5× worse",
+            format!("off / on = {:.1}", eoff[0] / eon[0]),
+            eoff[0] >= 5.0 * eon[0],
+        ),
+        claim(
+            "No prior bound is needed: the adaptive bound ν̂ only grows",
+            format!("ν̂ sum from {:.3} to {:.3}", nu.first().copied().unwrap_or(0.0), nu.last().copied().unwrap_or(0.0)),
+            nu.windows(2).all(|w| w[1] >= w[0]),
+        ),
         claim("Robust to an unknown payload change", format!("RMS after the change {}", v3(&epay)), epay.iter().all(|v| *v < 5e-3)),
     ];
     (t, claims)
@@ -239,18 +334,51 @@ fn paper003(r: &[RunData]) -> (String, Vec<Claim>) {
     let (oc, oa, ol, of) = (ote(&r[3]), ote(&r[4]), ote(&r[5]), ote(&r[6]));
     let conv: Vec<f64> = r[7..10].iter().map(|x| (1..=3).map(|j| last_exit(x, j, 0.01)).fold(0.0, f64::max)).collect();
     let bound = supervisor::scenario::Scenario::default_cafntsm_bound();
-    let mut t = String::from("The paper reports no numbers (figures only). S1 RMSE over 5–20 s (rad):\n\n| controller | joint 1 | joint 2 | joint 3 |\n|---|---|---|---|\n");
+    let mut t = String::from(
+        "The paper reports no numbers (figures only). S1 RMSE over 5–20 s (rad):\n\n| controller | joint 1 | joint 2 | joint 3 |\n|---|---|---|---|\n",
+    );
     for (n, v) in [("CTC", &s1c), ("ANFTSMC", &s1a), ("CAFNTSMFTC", &s1f)] {
         let _ = writeln!(t, "| {n} | {:.3e} | {:.3e} | {:.3e} |", v[0], v[1], v[2]);
     }
-    let _ = write!(t, "\nS2 overall tracking error ‖e‖ (RMS over t ≥ 10 s, the faults start at 10 s and 15 s): CTC {oc:.3e}, ANFTSMC {oa:.3e}, Li {ol:.3e}, CAFNTSMFTC {of:.3e} rad.\n\nS3 convergence time into |e| ≤ 0.01 rad for the three initial states: {:.3} s, {:.3} s, {:.3} s (reconstructed bound T_s,max = {bound} s).\n", conv[0], conv[1], conv[2]);
+    let _ = write!(
+        t,
+        "\nS2 overall tracking error ‖e‖ (RMS over t ≥ 10 s, the faults start at 10 s and 15 s): CTC {oc:.3e}, ANFTSMC {oa:.3e}, Li {ol:.3e}, CAFNTSMFTC {of:.3e} rad.\n\nS3 convergence time into |e| ≤ 0.01 rad for the three initial states: {:.3} s, {:.3} s, {:.3} s (reconstructed bound T_s,max = {bound} s).\n",
+        conv[0], conv[1], conv[2]
+    );
     let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering")).iter().sum::<f64>();
     let claims = vec![
-        claim("S1: CAFNTSMFTC outperforms ANFTSMC, which outperforms CTC, on every joint", format!("CTC {} ANFTSMC {} CAFNTSMFTC {}", v3(&s1c), v3(&s1a), v3(&s1f)), (0..3).all(|j| s1c[j] > s1a[j] && s1a[j] > s1f[j])),
-        claim("S2: with actuator faults CAFNTSMFTC has the smallest overall tracking error (Fig. 7)", format!("OTE RMS: CTC {oc:.2e} ANFTSMC {oa:.2e} Li {ol:.2e} CAFNTSMFTC {of:.2e}"), of < ol && of < oa && of < oc),
-        claim("S2: ranking CTC > ANFTSMC > Li > CAFNTSMFTC", format!("{oc:.2e} > {oa:.2e} > {ol:.2e} > {of:.2e}"), oc > oa && oa > ol && ol > of),
-        claim("S3: the convergence time is the same for the three initial states and below the fixed-time bound", format!("{conv:.3?} s, bound {bound} s"), conv.iter().all(|c| *c < bound) && conv.iter().cloned().fold(0.0, f64::max) - conv.iter().cloned().fold(f64::MAX, f64::min) < 0.2 * bound),
-        claim("CAFNTSMFTC gives a continuous, chattering-free torque (Fig. 11)", format!("Σ chattering (N·m/s) in S2: CAFNTSMFTC {:.1}, Li {:.1}, ANFTSMC {:.1}, CTC {:.1}", chat(&r[6]), chat(&r[5]), chat(&r[4]), chat(&r[3])), chat(&r[6]) <= chat(&r[4]).min(chat(&r[5]))),
+        claim(
+            "S1: CAFNTSMFTC outperforms ANFTSMC, which outperforms CTC, on every joint",
+            format!("CTC {} ANFTSMC {} CAFNTSMFTC {}", v3(&s1c), v3(&s1a), v3(&s1f)),
+            (0..3).all(|j| s1c[j] > s1a[j] && s1a[j] > s1f[j]),
+        ),
+        claim(
+            "S2: with actuator faults CAFNTSMFTC has the smallest overall tracking error (Fig. 7)",
+            format!("OTE RMS: CTC {oc:.2e} ANFTSMC {oa:.2e} Li {ol:.2e} CAFNTSMFTC {of:.2e}"),
+            of < ol && of < oa && of < oc,
+        ),
+        claim(
+            "S2: ranking CTC > ANFTSMC > Li > CAFNTSMFTC",
+            format!("{oc:.2e} > {oa:.2e} > {ol:.2e} > {of:.2e}"),
+            oc > oa && oa > ol && ol > of,
+        ),
+        claim(
+            "S3: the convergence time is the same for the three initial states and below the fixed-time bound",
+            format!("{conv:.3?} s, bound {bound} s"),
+            conv.iter().all(|c| *c < bound)
+                && conv.iter().cloned().fold(0.0, f64::max) - conv.iter().cloned().fold(f64::MAX, f64::min) < 0.2 * bound,
+        ),
+        claim(
+            "CAFNTSMFTC gives a continuous, chattering-free torque (Fig. 11)",
+            format!(
+                "Σ chattering (N·m/s) in S2: CAFNTSMFTC {:.1}, Li {:.1}, ANFTSMC {:.1}, CTC {:.1}",
+                chat(&r[6]),
+                chat(&r[5]),
+                chat(&r[4]),
+                chat(&r[3])
+            ),
+            chat(&r[6]) <= chat(&r[4]).min(chat(&r[5])),
+        ),
     ];
     (t, claims)
 }
@@ -265,7 +393,9 @@ fn paper004(r: &[RunData]) -> (String, Vec<Claim>) {
     ];
     let ours: Vec<Vec<f64>> = r.iter().map(|x| [rmsc(x, "e"), rmsc(x, "s"), rmsc(x, "tau_cmd")].concat()).collect();
     let rows = ["RMS(e1)", "RMS(e2)", "RMS(e3)", "RMS(η1)", "RMS(η2)", "RMS(η3)", "RMS(τ1)", "RMS(τ2)", "RMS(τ3)"];
-    let mut t = String::from("Table 1 (RMS over the whole run; e in rad, τ in N·m; RMS(η) is RMS(s) for FAT; ratio = cosim / paper):\n\n| variable | SMFAT paper | SMFAT cosim | ratio | OMFAT paper | OMFAT cosim | ratio | FAT paper | FAT cosim | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut t = String::from(
+        "Table 1 (RMS over the whole run; e in rad, τ in N·m; RMS(η) is RMS(s) for FAT; ratio = cosim / paper):\n\n| variable | SMFAT paper | SMFAT cosim | ratio | OMFAT paper | OMFAT cosim | ratio | FAT paper | FAT cosim | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     for (i, name) in rows.iter().enumerate() {
         let _ = write!(t, "| {name} ");
         for c in 0..3 {
@@ -275,14 +405,37 @@ fn paper004(r: &[RunData]) -> (String, Vec<Claim>) {
     }
     let (sm, om, fa) = (&ours[0], &ours[1], &ours[2]);
     let om_run = &r[1];
-    let obs = rms(&(0..om_run.col("t").map_or(0, |t| t.len())).filter(|&k| om_run.col("t").unwrap()[k] >= 2.0).map(|k| om_run.col("qd1").unwrap()[k] - om_run.col("qdhat1").unwrap()[k]).collect::<Vec<_>>());
+    let obs = rms(&(0..om_run.col("t").map_or(0, |t| t.len()))
+        .filter(|&k| om_run.col("t").unwrap()[k] >= 2.0)
+        .map(|k| om_run.col("qd1").unwrap()[k] - om_run.col("qdhat1").unwrap()[k])
+        .collect::<Vec<_>>());
     let claims = vec![
-        claim("RMS(e): SMFAT < OMFAT < FAT on every joint", format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[..3]), v3(&om[..3]), v3(&fa[..3])), (0..3).all(|j| sm[j] < om[j] && om[j] < fa[j])),
+        claim(
+            "RMS(e): SMFAT < OMFAT < FAT on every joint",
+            format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[..3]), v3(&om[..3]), v3(&fa[..3])),
+            (0..3).all(|j| sm[j] < om[j] && om[j] < fa[j]),
+        ),
         claim("RMS(e): SMFAT < FAT on every joint", format!("SMFAT {} FAT {}", v3(&sm[..3]), v3(&fa[..3])), (0..3).all(|j| sm[j] < fa[j])),
-        claim("RMS(η): SMFAT < OMFAT < FAT on every joint", format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[3..6]), v3(&om[3..6]), v3(&fa[3..6])), (3..6).all(|j| sm[j] < om[j] && om[j] < fa[j])),
-        claim("RMS(τ): SMFAT lowest on every joint", format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[6..]), v3(&om[6..]), v3(&fa[6..])), (6..9).all(|j| sm[j] < om[j] && sm[j] < fa[j])),
-        claim("Joint 2 carries the largest torque, joint 3 has the smallest error (SMFAT)", format!("RMS τ {} RMS e {}", v3(&sm[6..]), v3(&sm[..3])), sm[7] > sm[6] && sm[7] > sm[8] && sm[2] < sm[0] && sm[2] < sm[1]),
-        claim("The observer's velocity estimate matches the true velocity (Fig. 10), joint 1", format!("RMS(q̇1 − q̂̇1) over t ≥ 2 s = {obs:.3e} rad/s"), obs < 0.05),
+        claim(
+            "RMS(η): SMFAT < OMFAT < FAT on every joint",
+            format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[3..6]), v3(&om[3..6]), v3(&fa[3..6])),
+            (3..6).all(|j| sm[j] < om[j] && om[j] < fa[j]),
+        ),
+        claim(
+            "RMS(τ): SMFAT lowest on every joint",
+            format!("SMFAT {} OMFAT {} FAT {}", v3(&sm[6..]), v3(&om[6..]), v3(&fa[6..])),
+            (6..9).all(|j| sm[j] < om[j] && sm[j] < fa[j]),
+        ),
+        claim(
+            "Joint 2 carries the largest torque, joint 3 has the smallest error (SMFAT)",
+            format!("RMS τ {} RMS e {}", v3(&sm[6..]), v3(&sm[..3])),
+            sm[7] > sm[6] && sm[7] > sm[8] && sm[2] < sm[0] && sm[2] < sm[1],
+        ),
+        claim(
+            "The observer's velocity estimate matches the true velocity (Fig. 10), joint 1",
+            format!("RMS(q̇1 − q̂̇1) over t ≥ 2 s = {obs:.3e} rad/s"),
+            obs < 0.05,
+        ),
     ];
     (t, claims)
 }
@@ -366,7 +519,11 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
     };
     for (i, g) in groups.iter().enumerate() {
         let name = if groups.len() > 1 { format!("comparison-{}.html", ["s1", "s2", "s3"][i]) } else { "comparison.html".into() };
-        let html = comparison(&format!("spec/{id}: {}", p.title), g, &format!("<p>Experiments of spec/{id}; per-run reports in the sub-directories.</p>"));
+        let html = comparison(
+            &format!("spec/{id}: {}", p.title),
+            g,
+            &format!("<p>Experiments of spec/{id}; per-run reports in the sub-directories.</p>"),
+        );
         supervisor::run::write_atomic(&out.join(p.dir).join(name), html.as_bytes())?;
     }
     Ok(PaperResult { id: id.into(), title: p.title.into(), table, claims, deviations: deviations(id) })

@@ -133,7 +133,14 @@ impl Chart {
         let _ = write!(s, r##"<rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##);
         for v in nice_ticks(x0, x1, 8) {
             let x = px(v);
-            let _ = write!(s, r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#444"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##, t + ph, t + ph + 5.0, t + ph + 18.0, fmt(v));
+            let _ = write!(
+                s,
+                r##"<line x1="{x:.1}" y1="{}" x2="{x:.1}" y2="{}" stroke="#444"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                t + ph,
+                t + ph + 5.0,
+                t + ph + 18.0,
+                fmt(v)
+            );
             let _ = write!(s, r##"<line x1="{x:.1}" y1="{t}" x2="{x:.1}" y2="{}" stroke="#eee"/>"##, t + ph);
         }
         let yt = if self.log_y {
@@ -146,11 +153,19 @@ impl Chart {
         for v in yt {
             let y = t + ph - (v - y0) / (y1 - y0) * ph;
             let label = if self.log_y { fmt(10f64.powf(v)) } else { fmt(v) };
-            let _ = write!(s, r##"<line x1="{}" y1="{y:.1}" x2="{l}" y2="{y:.1}" stroke="#444"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##, l - 5.0, l - 8.0, y + 4.0, label);
+            let _ = write!(
+                s,
+                r##"<line x1="{}" y1="{y:.1}" x2="{l}" y2="{y:.1}" stroke="#444"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                l - 5.0,
+                l - 8.0,
+                y + 4.0,
+                label
+            );
             let _ = write!(s, r##"<line x1="{l}" y1="{y:.1}" x2="{}" y2="{y:.1}" stroke="#eee"/>"##, l + pw);
         }
         let _ = write!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, l + pw / 2.0, h - 10.0, esc(&self.x_label));
-        let _ = write!(s, r#"<text transform="translate(16,{}) rotate(-90)" text-anchor="middle">{}</text>"#, t + ph / 2.0, esc(&self.y_label));
+        let _ =
+            write!(s, r#"<text transform="translate(16,{}) rotate(-90)" text-anchor="middle">{}</text>"#, t + ph / 2.0, esc(&self.y_label));
         for (i, se) in self.series.iter().enumerate() {
             let c = colour(&se.name);
             let mut d = String::new();
@@ -178,7 +193,15 @@ impl Chart {
                 }
             }
             let ly = t + 14.0 + 16.0 * i as f64;
-            let _ = write!(s, r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"{dash}/><text x="{}" y="{}">{}</text>"#, l + pw + 10.0, l + pw + 30.0, l + pw + 35.0, ly + 4.0, esc(&se.name));
+            let _ = write!(
+                s,
+                r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{c}" stroke-width="2"{dash}/><text x="{}" y="{}">{}</text>"#,
+                l + pw + 10.0,
+                l + pw + 30.0,
+                l + pw + 35.0,
+                ly + 4.0,
+                esc(&se.name)
+            );
         }
         s.push_str("</svg>");
         s

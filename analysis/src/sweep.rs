@@ -8,10 +8,10 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::svg::{Chart, Series};
 use supervisor::engine::{Core, InProcess, Status, step_count};
 use supervisor::record::JointMetrics;
 use supervisor::scenario::{ScenarioError, load};
-use crate::svg::{Chart, Series};
 
 /// One `--vary KEY=VALUES`.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,7 +72,14 @@ pub struct CaseResult {
 
 /// Runs the cases of the grid that fall in shard `shard` = (i, n) (1-based
 /// i) with `jobs` threads.
-pub fn run(text: &str, source: &str, base: &[String], axes: &[Axis], jobs: usize, shard: (usize, usize)) -> Result<Vec<CaseResult>, ScenarioError> {
+pub fn run(
+    text: &str,
+    source: &str,
+    base: &[String],
+    axes: &[Axis],
+    jobs: usize,
+    shard: (usize, usize),
+) -> Result<Vec<CaseResult>, ScenarioError> {
     let all = cases(axes);
     let mine: Vec<(usize, Vec<usize>)> = all.into_iter().enumerate().filter(|(i, _)| i % shard.1 == shard.0 - 1).collect();
     let sets_of = |c: &[usize]| -> Vec<String> {
@@ -90,19 +97,21 @@ pub fn run(text: &str, source: &str, base: &[String], axes: &[Axis], jobs: usize
     let tty = std::io::stderr().is_terminal();
     std::thread::scope(|sc| {
         for _ in 0..jobs.max(1) {
-            sc.spawn(|| loop {
-                let j = next.fetch_add(1, Ordering::SeqCst);
-                let Some((index, c)) = mine.get(j) else { break };
-                let r = run_case(text, source, &sets_of(c));
-                let values = axes.iter().zip(c).map(|(a, &i)| a.values[i].clone()).collect();
-                let (status, metrics) = match r {
-                    Ok((s, m)) => (s, m),
-                    Err(e) => (format!("error: {e}"), Vec::new()),
-                };
-                results.lock().unwrap().push(CaseResult { index: *index, values, status, metrics });
-                let d = done.fetch_add(1, Ordering::SeqCst) + 1;
-                if tty {
-                    eprint!("\rsweep: {d}/{} cases", mine.len());
+            sc.spawn(|| {
+                loop {
+                    let j = next.fetch_add(1, Ordering::SeqCst);
+                    let Some((index, c)) = mine.get(j) else { break };
+                    let r = run_case(text, source, &sets_of(c));
+                    let values = axes.iter().zip(c).map(|(a, &i)| a.values[i].clone()).collect();
+                    let (status, metrics) = match r {
+                        Ok((s, m)) => (s, m),
+                        Err(e) => (format!("error: {e}"), Vec::new()),
+                    };
+                    results.lock().unwrap().push(CaseResult { index: *index, values, status, metrics });
+                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                    if tty {
+                        eprint!("\rsweep: {d}/{} cases", mine.len());
+                    }
                 }
             });
         }
@@ -177,7 +186,8 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
     let Some(x_axis) = (1..=n_axes).find(|&i| rows.iter().all(|r| r[i].parse::<f64>().is_ok())) else { return Vec::new() };
     let mut out = Vec::new();
     for m in METRICS {
-        let cols: Vec<usize> = head.iter().enumerate().filter(|(_, h)| h.strip_prefix(m).is_some_and(|r| r.parse::<u32>().is_ok())).map(|(i, _)| i).collect();
+        let cols: Vec<usize> =
+            head.iter().enumerate().filter(|(_, h)| h.strip_prefix(m).is_some_and(|r| r.parse::<u32>().is_ok())).map(|(i, _)| i).collect();
         let mut series: Vec<Series> = Vec::new();
         let status = head.iter().position(|h| h == "status").unwrap_or(n_axes + 1);
         let mut omitted = 0;

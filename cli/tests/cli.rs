@@ -40,31 +40,90 @@ fn bad_cases() -> Vec<Case> {
         ("negative period", edit(g, "period = \"1ms\"", "period = -0.001"), "timing.period", Some("period = -0.001")),
         ("zero period", edit(g, "period = \"1ms\"", "period = 0"), "timing.period", Some("period = 0")),
         ("negative duration", edit(g, "duration = 20.0", "duration = -5"), "run.duration", Some("duration = -5")),
-        ("substep larger than period", edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"2ms\""), "timing.substep", Some("substep = \"2ms\"")),
-        ("substep not dividing period", edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"0.3ms\""), "timing.substep", Some("substep = \"0.3ms\"")),
+        (
+            "substep larger than period",
+            edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"2ms\""),
+            "timing.substep",
+            Some("substep = \"2ms\""),
+        ),
+        (
+            "substep not dividing period",
+            edit(g, "period = \"1ms\"", "period = \"1ms\"\nsubstep = \"0.3ms\""),
+            "timing.substep",
+            Some("substep = \"0.3ms\""),
+        ),
         ("bad time unit", edit(g, "period = \"1ms\"", "period = \"1 fortnight\""), "timing.period", Some("period = \"1 fortnight\"")),
-        ("unknown integrator", edit(g, "integrator = \"rk4\"", "integrator = \"rk45\""), "timing.integrator", Some("integrator = \"rk45\"")),
-        ("DOF mismatch of controller gains", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = [150.0, 150.0]"), "controller.kp", Some("kp = [150.0, 150.0]")),
+        (
+            "unknown integrator",
+            edit(g, "integrator = \"rk4\"", "integrator = \"rk45\""),
+            "timing.integrator",
+            Some("integrator = \"rk45\""),
+        ),
+        (
+            "DOF mismatch of controller gains",
+            edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = [150.0, 150.0]"),
+            "controller.kp",
+            Some("kp = [150.0, 150.0]"),
+        ),
         ("DOF mismatch of the initial state", edit(g, "q = [0.0, 0.0, 0.0]", "q = [0.0, 0.0]"), "initial.q", Some("q = [0.0, 0.0]")),
-        ("DOF mismatch of friction", edit(g, "[reference]", "[friction]\nviscous = [1, 2, 3, 4]\n\n[reference]"), "friction.viscous", Some("viscous = [1, 2, 3, 4]")),
+        (
+            "DOF mismatch of friction",
+            edit(g, "[reference]", "[friction]\nviscous = [1, 2, 3, 4]\n\n[reference]"),
+            "friction.viscous",
+            Some("viscous = [1, 2, 3, 4]"),
+        ),
         ("NaN duration", edit(g, "duration = 20.0", "duration = nan"), "run.duration", Some("duration = nan")),
         ("NaN gain", edit(g, "kind = \"ctc\"", "kind = \"ctc\"\nkp = nan"), "controller.kp", Some("kp = nan")),
         ("unknown model", edit(g, "model = \"puma560\"", "model = \"puma600\""), "robot.model", Some("model = \"puma600\"")),
         ("unknown controller", edit(g, "kind = \"ctc\"", "kind = \"mpc\""), "controller", Some("kind = \"mpc\"")),
-        ("unknown observer", edit(g, "[controller]", "[observer]\nkind = \"kalman\"\n\n[controller]"), "observer", Some("kind = \"kalman\"")),
-        ("fault on a joint that does not exist", format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 4\nloss = 0.5\n"), "fault.1.joint", Some("joint = 4")),
-        ("fault value out of range", format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 1\nloss = 1.5\n"), "fault.1.loss", Some("loss = 1.5")),
+        (
+            "unknown observer",
+            edit(g, "[controller]", "[observer]\nkind = \"kalman\"\n\n[controller]"),
+            "observer",
+            Some("kind = \"kalman\""),
+        ),
+        (
+            "fault on a joint that does not exist",
+            format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 4\nloss = 0.5\n"),
+            "fault.1.joint",
+            Some("joint = 4"),
+        ),
+        (
+            "fault value out of range",
+            format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 1\nloss = 1.5\n"),
+            "fault.1.loss",
+            Some("loss = 1.5"),
+        ),
         (
             "overlapping contradictory faults",
-            format!("{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 2\nstuck = 3.0\nstart = 1.0\n\n[[fault]]\ntarget = \"actuator\"\njoint = 2\ntotal = true\nstart = 2.0\n"),
+            format!(
+                "{g}\n[[fault]]\ntarget = \"actuator\"\njoint = 2\nstuck = 3.0\nstart = 1.0\n\n[[fault]]\ntarget = \"actuator\"\njoint = 2\ntotal = true\nstart = 2.0\n"
+            ),
             "fault.2.total",
             Some("total = true"),
         ),
-        ("override for another model", edit(g, "model = \"puma560\"", "model = \"puma560\"\n\n[robot.planar2]\nm2 = 2.0"), "robot.planar2", Some("[robot.planar2]")),
-        ("omega2 outside (1/2, 1)", edit(FNN, "kind = \"fnn_ppcm\"", "kind = \"fnn_ppcm\"\nomega2 = 1.2"), "controller.omega2", Some("omega2 = 1.2")),
+        (
+            "override for another model",
+            edit(g, "model = \"puma560\"", "model = \"puma560\"\n\n[robot.planar2]\nm2 = 2.0"),
+            "robot.planar2",
+            Some("[robot.planar2]"),
+        ),
+        (
+            "omega2 outside (1/2, 1)",
+            edit(FNN, "kind = \"fnn_ppcm\"", "kind = \"fnn_ppcm\"\nomega2 = 1.2"),
+            "controller.omega2",
+            Some("omega2 = 1.2"),
+        ),
         ("B0 not above |e(0)|", edit(FNN, "q_offset = [0.30, 0.10, 0.25]", "q_offset = [0.30, 0.20, 0.25]"), "controller.b0", None),
         ("zero initial error for PPC", edit(FNN, "q_offset = [0.30, 0.10, 0.25]", "q_offset = [0.30, 0.0, 0.25]"), "controller.b0", None),
-        ("cartesian path on a 4-joint robot", edit(g, "model = \"puma560\"", "model = \"srs4\"").replace("kind = \"sine\"", "kind = \"cartesian_helix\"").replace("q = [0.0, 0.0, 0.0]", "q = [0.0, 0.0, 0.0, 0.0]"), "reference", None),
+        (
+            "cartesian path on a 4-joint robot",
+            edit(g, "model = \"puma560\"", "model = \"srs4\"")
+                .replace("kind = \"sine\"", "kind = \"cartesian_helix\"")
+                .replace("q = [0.0, 0.0, 0.0]", "q = [0.0, 0.0, 0.0, 0.0]"),
+            "reference",
+            None,
+        ),
     ]
 }
 
@@ -104,12 +163,7 @@ fn run_writes_the_run_directory_and_set_overrides_apply() {
     let f = dir.join("puma.toml");
     std::fs::write(&f, GOOD).unwrap();
     let out = dir.join("run");
-    let st = cosim()
-        .args(["run", "--in-process", "--set", "run.duration=0.5", "--out"])
-        .arg(&out)
-        .arg(&f)
-        .status()
-        .unwrap();
+    let st = cosim().args(["run", "--in-process", "--set", "run.duration=0.5", "--out"]).arg(&out).arg(&f).status().unwrap();
     assert!(st.success());
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "ok");
@@ -143,7 +197,19 @@ fn sweep_shards_merge_to_the_full_grid_and_jobs_do_not_change_results() {
         let o = cosim()
             .args(["sweep"])
             .arg(&f)
-            .args(["--vary", "timing.latency=0ms..2ms:3", "--vary", "controller.kind=ctc,pd_gravity", "--set", "run.duration=1", "--set", "controller.kp=150", "--set", "controller.kd=20", "--out"])
+            .args([
+                "--vary",
+                "timing.latency=0ms..2ms:3",
+                "--vary",
+                "controller.kind=ctc,pd_gravity",
+                "--set",
+                "run.duration=1",
+                "--set",
+                "controller.kp=150",
+                "--set",
+                "controller.kd=20",
+                "--out",
+            ])
             .arg(dir.join(out))
             .args(extra)
             .output()

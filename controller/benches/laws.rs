@@ -7,8 +7,8 @@ use controller::law::Law;
 use controller::reference::{Reference, ReferenceSpec};
 use controller::spec::{Context, ControllerSpec};
 use criterion::{Criterion, criterion_group, criterion_main};
-use plant::config::{ModelName, RobotSpec};
 use plant::Vector;
+use plant::config::{ModelName, RobotSpec};
 
 fn bench<const N: usize>(c: &mut Criterion, name: &str, spec: ControllerSpec, model: ModelName, reference: ReferenceSpec) {
     let robot = RobotSpec::named(model);
@@ -26,7 +26,12 @@ fn bench<const N: usize>(c: &mut Criterion, name: &str, spec: ControllerSpec, mo
 }
 
 fn laws(c: &mut Criterion) {
-    let sine4 = ReferenceSpec::Sine { offset: [0.0, 0.5, 0.0, -1.2].into(), amplitude: [0.5, 0.3, 0.5, 0.4].into(), omega: 0.5.into(), phase: 0.0.into() };
+    let sine4 = ReferenceSpec::Sine {
+        offset: [0.0, 0.5, 0.0, -1.2].into(),
+        amplitude: [0.5, 0.3, 0.5, 0.4].into(),
+        omega: 0.5.into(),
+        phase: 0.0.into(),
+    };
     let sine2 = ReferenceSpec::Sine { offset: 0.0.into(), amplitude: 1.0.into(), omega: 1.0.into(), phase: [0.0, 1.57].into() };
     let cos3 = ReferenceSpec::Sine { offset: (-1.0).into(), amplitude: 1.0.into(), omega: 0.628.into(), phase: 1.5708.into() };
     use ControllerSpec as C;

@@ -15,8 +15,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use plant::math::{sig, sign};
 use plant::Vector;
+use plant::math::{sig, sign};
 
 use crate::gains::PerJoint;
 use crate::law::{Law, Output};

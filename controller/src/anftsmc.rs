@@ -92,7 +92,8 @@ impl<const N: usize> Law<N> for Anftsmc<N> {
             let si = e + g.alpha * sig(e, g.lambda) + g.beta * sig(ed, g.gamma);
             s[i] = si;
             let k = g.eta + (0..3).map(|j| self.k_hat[j][i] * pw[j]).sum::<f64>();
-            v[i] = r.qdd[i] - sig(ed, 2.0 - g.gamma) * (1.0 + g.alpha * g.lambda * e.abs().powf(g.lambda - 1.0)) / (g.beta * g.gamma)
+            v[i] = r.qdd[i]
+                - sig(ed, 2.0 - g.gamma) * (1.0 + g.alpha * g.lambda * e.abs().powf(g.lambda - 1.0)) / (g.beta * g.gamma)
                 - k * si / (si.abs() + g.delta);
             let rate = si.abs() * g.beta * g.gamma * ed.abs().powf(g.gamma - 1.0);
             for j in 0..3 {

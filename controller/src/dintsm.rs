@@ -11,8 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use plant::math::sig;
 use plant::Vector;
+use plant::math::sig;
 
 use crate::reference::RefPoint;
 

@@ -96,13 +96,7 @@ impl Default for FnnPpcmGains {
             psi2: 0.2,
             rho2: 0.8,
             xi_sw: 0.01.into(),
-            rbf: RbfSpec {
-                centres: vec![-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5],
-                scale: 0.2,
-                width: 5.0,
-                gain: 0.01,
-                leakage: 0.0,
-            },
+            rbf: RbfSpec { centres: vec![-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5], scale: 0.2, width: 5.0, gain: 0.01, leakage: 0.0 },
             adaptation: Adaptation::Recommended,
             nn: true,
         }
@@ -225,7 +219,9 @@ impl<const N: usize> Law<N> for FnnPpcm<N> {
             if self.g.nn {
                 phi_hat[i] = (0..nodes).map(|l| self.w[i][l] * psi[l]).sum();
             }
-            v[i] = r.qdd[i] + tr[i].p_bar - phi_hat[i] - (f.power_rate + f.a_inv_xd) / tr[i].theta
+            v[i] = r.qdd[i] + tr[i].p_bar
+                - phi_hat[i]
+                - (f.power_rate + f.a_inv_xd) / tr[i].theta
                 - self.xi_sw[i] * sign(f.s)
                 - reaching(self.g.kappa_r, self.g.psi2, self.g.rho2, f.s);
             if self.g.nn {

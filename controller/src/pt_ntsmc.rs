@@ -105,16 +105,14 @@ pub fn sliding(e1: f64, e2: f64, n: f64, tc: f64, iota: f64) -> Sliding {
         let in_n = iota.powf(-n);
         let in_1n = iota.powf(-1.0 - n);
         let s = e2 + big_e * (c1 * in_n * e1 + c2 * in_1n * a * e1) / (n * tc);
-        let g5 = big_e * a.powf(n) * (c1 * in_n + c2 * in_1n * a) * e2 / tc
-            + big_e * (c1 * in_n + 2.0 * c2 * in_1n * a) * e2 / (n * tc);
+        let g5 = big_e * a.powf(n) * (c1 * in_n + c2 * in_1n * a) * e2 / tc + big_e * (c1 * in_n + 2.0 * c2 * in_1n * a) * e2 / (n * tc);
         Sliding { s, h: g5 }
     } else if s_hat != 0.0 {
         let g4 = (1.0 - n) / (n * tc) * big_e * a.powf(-n) * e2 + big_e * e2 / tc;
         Sliding { s: s_hat, h: g4 }
     } else {
         let e2x = (2.0 * a.powf(n)).exp();
-        let g2 = -e2x * a.powf(1.0 - n) * sign(e1) / (n * tc * tc)
-            - (1.0 - n) / (n * n * tc * tc) * e2x * a.powf(1.0 - 2.0 * n) * sign(e1);
+        let g2 = -e2x * a.powf(1.0 - n) * sign(e1) / (n * tc * tc) - (1.0 - n) / (n * n * tc * tc) * e2x * a.powf(1.0 - 2.0 * n) * sign(e1);
         Sliding { s: 0.0, h: g2 }
     }
 }

@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use plant::models::elbow3::{Elbow3, Elbow3Params};
 use plant::{Vec3, Vector};
 
-use crate::gains::PerJoint;
 use crate::ConfigError;
+use crate::gains::PerJoint;
 
 /// A reference sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,12 +180,9 @@ impl<const N: usize> Reference<N> {
     /// Cartesian path (the robot's own parameters).
     pub fn new(spec: &ReferenceSpec, arm: Option<&Elbow3Params>) -> Self {
         match spec {
-            ReferenceSpec::Sine { offset, amplitude, omega, phase } => Reference::Sine {
-                offset: offset.vec(),
-                amplitude: amplitude.vec(),
-                omega: omega.vec(),
-                phase: phase.vec(),
-            },
+            ReferenceSpec::Sine { offset, amplitude, omega, phase } => {
+                Reference::Sine { offset: offset.vec(), amplitude: amplitude.vec(), omega: omega.vec(), phase: phase.vec() }
+            }
             ReferenceSpec::Exponential { offset, rates, coef } => {
                 let mut r = [0.0; 4];
                 let mut c = [Vector::<N>::zeros(); 4];
@@ -250,11 +247,7 @@ impl<const N: usize> Reference<N> {
                         qd: Vector::<N>::from_fn(|i, _| qd[i]),
                         qdd: Vector::<N>::from_fn(|i, _| qdd[i]),
                     },
-                    None => RefPoint {
-                        q: Vector::repeat(f64::NAN),
-                        qd: Vector::repeat(f64::NAN),
-                        qdd: Vector::repeat(f64::NAN),
-                    },
+                    None => RefPoint { q: Vector::repeat(f64::NAN), qd: Vector::repeat(f64::NAN), qdd: Vector::repeat(f64::NAN) },
                 }
             }
             Reference::Polynomial { coef, n } => {

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use plant::Dynamics;
 
+use crate::ConfigError;
 use crate::aftsmc_wnn::{AftsmcWnn, AftsmcWnnGains};
 use crate::anftsmc::{Anftsmc, AnftsmcGains};
 use crate::baseline::{Ctc, CtcGains, Pd, PdGains};
@@ -18,7 +19,6 @@ use crate::nn_ntsmc::{NnNtsmc, NnNtsmcGains};
 use crate::pt_ntsmc::{PtNtsmc, PtNtsmcGains};
 use crate::smc::{SlidingMode, SmcGains, Surface};
 use crate::smfat::{Mfat, OmfatGains, SmfatGains};
-use crate::ConfigError;
 
 /// Every selectable law with its gains (defaults are the specs').
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -69,7 +69,8 @@ fn spec001_sliding_variable_derivative_is_h() {
     let mut rng = ChaCha8Rng::seed_from_u64(13);
     for k in 0..400 {
         // Half the points inside the band |e1| ≤ ι (the C¹ patch), half outside.
-        let e1: f64 = if k % 2 == 0 { rng.random_range(-0.0095..0.0095) } else { rng.random_range(0.02..1.0) * if k % 4 == 1 { 1.0 } else { -1.0 } };
+        let e1: f64 =
+            if k % 2 == 0 { rng.random_range(-0.0095..0.0095) } else { rng.random_range(0.02..1.0) * if k % 4 == 1 { 1.0 } else { -1.0 } };
         let e2 = rng.random_range(-0.5..0.5);
         let part = |x: f64| sliding(x, 0.0, n, tc, iota).s; // the e1-part of s (e2 = 0)
         let h = 1e-8 * e1.abs().max(1e-4);
@@ -139,7 +140,12 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
     }
     // spec/002 §5 t = 0 values: κ(0) = [−2.71901, 3.71901], μ(0) = [−63.294, 78.660].
     let r = Reference::<2>::new(
-        &ReferenceSpec::Sine { offset: 0.0.into(), amplitude: 1.0.into(), omega: 1.0.into(), phase: [0.0, std::f64::consts::FRAC_PI_2].into() },
+        &ReferenceSpec::Sine {
+            offset: 0.0.into(),
+            amplitude: 1.0.into(),
+            omega: 1.0.into(),
+            phase: [0.0, std::f64::consts::FRAC_PI_2].into(),
+        },
         None,
     );
     let mut law = AftsmcWnn::<2>::new(&AftsmcWnnGains::default(), 1e-3);
@@ -159,7 +165,7 @@ fn spec004_reference() -> RefPoint<3> {
 #[test]
 fn spec004_t0_torques() {
     use controller::fat::{Fat, FatGains};
-    use controller::smfat::{MfatGains, Mfat};
+    use controller::smfat::{Mfat, MfatGains};
     let r = spec004_reference();
     for (i, want) in [0.20, 2.00, -0.05].iter().enumerate() {
         close("q_d(0)", r.q[i], *want, 1e-12);

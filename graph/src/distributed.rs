@@ -19,9 +19,9 @@ use bus::Role;
 use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
+use crate::live::LiveServer;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::Live;
-use crate::live::LiveServer;
 use supervisor::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
 use supervisor::scenario::Loaded;
 
@@ -269,7 +269,19 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     // that nothing of the run is left once this process exits.
     let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
     let wall = started.elapsed().as_secs_f64();
-    let summary = summarize(run_id, s, loaded.dof, Engine::Distributed, &outcome, metrics.finish(s.timing.period.0), &boundary, &safety, s.fault.len(), wall, loop_wall);
+    let summary = summarize(
+        run_id,
+        s,
+        loaded.dof,
+        Engine::Distributed,
+        &outcome,
+        metrics.finish(s.timing.period.0),
+        &boundary,
+        &safety,
+        s.fault.len(),
+        wall,
+        loop_wall,
+    );
     let mut summary = summary;
     summary.live_commands = live.events;
     summary.realtime = REALTIME.lock().unwrap().take();
@@ -426,7 +438,9 @@ fn latest(inbox: &StepIn<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool
 
 fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
     match e {
-        RecvError::Step { .. } | RecvError::Run(_) | RecvError::Overwritten { .. } => format!("{node} node: protocol error in {msg}({k}): {e}"),
+        RecvError::Step { .. } | RecvError::Run(_) | RecvError::Overwritten { .. } => {
+            format!("{node} node: protocol error in {msg}({k}): {e}")
+        }
         RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
         // A node's own message names the step it failed at.
         RecvError::Stopped(why @ StopReason::NodeFailed { .. }) => why.to_string(),

@@ -33,9 +33,7 @@ use iceoryx2_bb_system_types::path::Path;
 use iceoryx2_cal::dynamic_storage::DynamicStorage;
 use iceoryx2_cal::event::event_state::EventState;
 use iceoryx2_cal::event::trigger::{Configuration, HandlerInterface, State, WaiterInterface};
-use iceoryx2_cal::event::{
-    ListenerCreateError, ListenerWaitError, NotifierNotifyError, NotifierOpenError,
-};
+use iceoryx2_cal::event::{ListenerCreateError, ListenerWaitError, NotifierNotifyError, NotifierOpenError};
 use iceoryx2_cal::named_concept::{NamedConceptPathHintRemoveError, NamedConceptRemoveError};
 
 /// The futex word and the count of listeners asleep on it, in shared memory.
@@ -124,22 +122,8 @@ fn futex_at(word: *mut u32, op: i32, val: u32, timeout: Option<&libc::timespec>)
     let ts = timeout.map_or(std::ptr::null(), |t| t as *const libc::timespec);
     // SAFETY: the kernel reads `word` and the optional timespec; a bad
     // address is an error return, not a fault in this process.
-    let r = unsafe {
-        libc::syscall(
-            libc::SYS_futex,
-            word,
-            op,
-            val,
-            ts,
-            std::ptr::null::<u32>(),
-            0u32,
-        )
-    };
-    if r < 0 {
-        Err(std::io::Error::last_os_error().raw_os_error().unwrap_or(0))
-    } else {
-        Ok(())
-    }
+    let r = unsafe { libc::syscall(libc::SYS_futex, word, op, val, ts, std::ptr::null::<u32>(), 0u32) };
+    if r < 0 { Err(std::io::Error::last_os_error().raw_os_error().unwrap_or(0)) } else { Ok(()) }
 }
 
 impl FutexWord {
@@ -169,10 +153,9 @@ impl FutexWord {
         // notification (most waits end by one and never read it).
         let mut deadline: Option<Instant> = None;
         // The kernel's timeout for a short wait (or a long one without a ticker).
-        let ts = timeout.filter(|_| ticked.is_none()).map(|d| libc::timespec {
-            tv_sec: d.as_secs() as libc::time_t,
-            tv_nsec: d.subsec_nanos() as libc::c_long,
-        });
+        let ts = timeout
+            .filter(|_| ticked.is_none())
+            .map(|d| libc::timespec { tv_sec: d.as_secs() as libc::time_t, tv_nsec: d.subsec_nanos() as libc::c_long });
         loop {
             self.sleepers.fetch_add(1, SeqCst);
             let r = futex(&self.pending, libc::FUTEX_WAIT, 0, ts.as_ref());
@@ -237,15 +220,10 @@ impl FutexWaiter {
     }
 }
 
-impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> WaiterInterface<E, FutexWord, S>
-    for FutexWaiter
-{
+impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> WaiterInterface<E, FutexWord, S> for FutexWaiter {
     const IS_FILE_DESCRIPTOR_BASED: bool = false;
 
-    unsafe fn remove(
-        _name: &FileName,
-        _config: &Configuration,
-    ) -> Result<bool, NamedConceptRemoveError> {
+    unsafe fn remove(_name: &FileName, _config: &Configuration) -> Result<bool, NamedConceptRemoveError> {
         Ok(true)
     }
 
@@ -253,18 +231,9 @@ impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> WaiterInterface<E, F
         Ok(())
     }
 
-    fn create(
-        _name: &FileName,
-        _config: &Configuration,
-        mgmt: &mut MaybeUninit<FutexWord>,
-    ) -> Result<Self, ListenerCreateError> {
-        let word = mgmt.write(FutexWord {
-            pending: AtomicU32::new(0),
-            sleepers: AtomicU32::new(0),
-        });
-        Ok(FutexWaiter {
-            word: NonNull::from(word),
-        })
+    fn create(_name: &FileName, _config: &Configuration, mgmt: &mut MaybeUninit<FutexWord>) -> Result<Self, ListenerCreateError> {
+        let word = mgmt.write(FutexWord { pending: AtomicU32::new(0), sleepers: AtomicU32::new(0) });
+        Ok(FutexWaiter { word: NonNull::from(word) })
     }
 
     fn try_wait(&self) -> Result<(), ListenerWaitError> {
@@ -286,17 +255,9 @@ impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> WaiterInterface<E, F
     }
 }
 
-impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> HandlerInterface<E, FutexWord, S>
-    for FutexNotifier
-{
-    fn open(
-        _name: &FileName,
-        _config: &Configuration,
-        mgmt: &FutexWord,
-    ) -> Result<Self, NotifierOpenError> {
-        Ok(FutexNotifier {
-            word: NonNull::from(mgmt),
-        })
+impl<E: EventState, S: DynamicStorage<State<E, FutexWord>>> HandlerInterface<E, FutexWord, S> for FutexNotifier {
+    fn open(_name: &FileName, _config: &Configuration, mgmt: &FutexWord) -> Result<Self, NotifierOpenError> {
+        Ok(FutexNotifier { word: NonNull::from(mgmt) })
     }
 
     fn notify(&self) -> Result<(), NotifierNotifyError> {

@@ -13,8 +13,8 @@ use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::blackboard::BlackboardOpenError;
 
-use crate::transport::{RecvError, quiet_iceoryx, transport};
 use crate::service::FutexIpc;
+use crate::transport::{RecvError, quiet_iceoryx, transport};
 
 /// The 256-byte payload of the bench ring.
 #[repr(C)]
@@ -83,15 +83,27 @@ fn time_cycles(cycles: u64, mut run: impl FnMut(u64, u64) -> Result<(), RecvErro
     Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
 }
 
-fn ring_ports<S: iceoryx2::service::Service>(node: &Node<S>, event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)]) -> Result<RingPorts<S>, RecvError> {
+fn ring_ports<S: iceoryx2::service::Service>(
+    node: &Node<S>,
+    event: RingEvent,
+    tag: &str,
+    me: usize,
+    hops: &[(usize, usize)],
+) -> Result<RingPorts<S>, RecvError> {
     // The graph's own setting (one event id) only with the graph's own event.
     let event = |who: usize| wake_event(node, tag, who, event == RingEvent::Futex);
-    let topic = |i: usize| -> Result<_, RecvError> { node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create().map_err(transport) };
+    let topic = |i: usize| -> Result<_, RecvError> {
+        node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create().map_err(transport)
+    };
     let mut out = Vec::new();
     let mut inp = Vec::new();
     for (i, (from, to)) in hops.iter().enumerate() {
         if *from == me {
-            out.push((i, topic(i)?.publisher_builder().create().map_err(transport)?, event(*to)?.notifier_builder().create().map_err(transport)?));
+            out.push((
+                i,
+                topic(i)?.publisher_builder().create().map_err(transport)?,
+                event(*to)?.notifier_builder().create().map_err(transport)?,
+            ));
         }
         if *to == me {
             inp.push((i, topic(i)?.subscriber_builder().create().map_err(transport)?));
@@ -101,7 +113,13 @@ fn ring_ports<S: iceoryx2::service::Service>(node: &Node<S>, event: RingEvent, t
     Ok(RingPorts { out, inp, listener })
 }
 
-fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<(), RecvError> {
+fn ring_cycles<S: iceoryx2::service::Service>(
+    p: &RingPorts<S>,
+    event: RingEvent,
+    me: usize,
+    hops: &[(usize, usize)],
+    cycles: u64,
+) -> Result<(), RecvError> {
     let token = RingToken { bytes: [0; 256] };
     for _ in 0..cycles {
         for (i, (from, to)) in hops.iter().enumerate() {
@@ -128,7 +146,13 @@ fn ring_cycles<S: iceoryx2::service::Service>(p: &RingPorts<S>, event: RingEvent
     Ok(())
 }
 
-fn ring_run<S: iceoryx2::service::Service>(event: RingEvent, tag: &str, me: usize, hops: &[(usize, usize)], cycles: u64) -> Result<f64, RecvError> {
+fn ring_run<S: iceoryx2::service::Service>(
+    event: RingEvent,
+    tag: &str,
+    me: usize,
+    hops: &[(usize, usize)],
+    cycles: u64,
+) -> Result<f64, RecvError> {
     let node = ring_node::<S>()?;
     let p = ring_ports(&node, event, tag, me, hops)?;
     time_cycles(cycles, |_, n| ring_cycles(&p, event, me, hops, n))
@@ -162,7 +186,12 @@ fn board_ports(node: &Node<FutexIpc>, tag: &str, me: usize, hops: &[(usize, usiz
     // Each hop's writer creates its blackboard; its reader opens it once it is there.
     for (i, (from, to)) in hops.iter().enumerate() {
         if *from == me {
-            let board = node.service_builder(&name(i)?).blackboard_creator::<u64>().add::<RingToken>(0, RingToken { bytes: [0; 256] }).create().map_err(transport)?;
+            let board = node
+                .service_builder(&name(i)?)
+                .blackboard_creator::<u64>()
+                .add::<RingToken>(0, RingToken { bytes: [0; 256] })
+                .create()
+                .map_err(transport)?;
             let entry = board.writer_builder().create().map_err(transport)?.entry::<RingToken>(&0).map_err(transport)?;
             out.push((i, entry, event(*to)?.notifier_builder().create().map_err(transport)?));
         }
@@ -172,7 +201,9 @@ fn board_ports(node: &Node<FutexIpc>, tag: &str, me: usize, hops: &[(usize, usiz
         if *to == me {
             let board = loop {
                 match node.service_builder(&name(i)?).blackboard_opener::<u64>().open() {
-                    Err(BlackboardOpenError::DoesNotExist) if start.elapsed() < Duration::from_secs(5) => std::thread::sleep(Duration::from_millis(1)),
+                    Err(BlackboardOpenError::DoesNotExist) if start.elapsed() < Duration::from_secs(5) => {
+                        std::thread::sleep(Duration::from_millis(1))
+                    }
                     r => break r.map_err(transport)?,
                 }
             };

@@ -18,9 +18,7 @@ use crate::futex_event::{FutexNotifier, FutexWaiter, FutexWord};
 pub type FutexEvent = event::common::EventImpl<
     RelocatableCountingBitSet,
     FutexWord,
-    dynamic_storage::posix_shared_memory::Storage<
-        event::trigger::State<RelocatableCountingBitSet, FutexWord>,
-    >,
+    dynamic_storage::posix_shared_memory::Storage<event::trigger::State<RelocatableCountingBitSet, FutexWord>>,
     FutexNotifier,
     FutexWaiter,
 >;

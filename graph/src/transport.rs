@@ -32,8 +32,8 @@ use iceoryx2::port::writer::EntryHandleMut;
 use iceoryx2::prelude::*;
 use iceoryx2::service::builder::blackboard::BlackboardOpenError;
 
-use bus::{Header, Role, StepMessage};
 use bus::names::{Channel, service};
+use bus::{Header, Role, StepMessage};
 
 /// The iceoryx2 service type of every cosim service.
 pub type Svc = crate::service::FutexIpc;
@@ -192,11 +192,7 @@ impl Graph {
     /// Joins run `run` as `role` (node name `cosim/<run>/<role>`).
     pub fn join(run: &str, role: Role) -> Result<Self, RecvError> {
         let name = NodeName::new(&format!("{}/{run}/{}", bus::names::PREFIX, role.as_str())).map_err(transport)?;
-        let node = NodeBuilder::new()
-            .name(&name)
-            .signal_handling_mode(SignalHandlingMode::Disabled)
-            .create::<Svc>()
-            .map_err(transport)?;
+        let node = NodeBuilder::new().name(&name).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
         Ok(Graph { node, run: run.to_string(), role })
     }
 
@@ -221,7 +217,15 @@ impl Graph {
         let open = || self.node.service_builder(&name).blackboard_opener::<u64>().max_readers(4).max_nodes(16).open();
         match open() {
             Err(BlackboardOpenError::DoesNotExist) => {
-                match self.node.service_builder(&name).blackboard_creator::<u64>().max_readers(4).max_nodes(16).add_with_default::<T>(0).create() {
+                match self
+                    .node
+                    .service_builder(&name)
+                    .blackboard_creator::<u64>()
+                    .max_readers(4)
+                    .max_nodes(16)
+                    .add_with_default::<T>(0)
+                    .create()
+                {
                     Ok(f) => Ok(f),
                     // Created by another process in the meantime.
                     Err(_) => open().map_err(transport),

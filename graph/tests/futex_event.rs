@@ -7,29 +7,16 @@ use std::time::{Duration, Instant};
 use graph::service::FutexIpc;
 use iceoryx2::prelude::*;
 
-fn event(
-    tag: &str,
-) -> (
-    Node<FutexIpc>,
-    iceoryx2::service::port_factory::event::PortFactory<FutexIpc>,
-) {
+fn event(tag: &str) -> (Node<FutexIpc>, iceoryx2::service::port_factory::event::PortFactory<FutexIpc>) {
     graph::transport::quiet_iceoryx();
     let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
     let name = ServiceName::new(&format!("cosim-test/futex/{tag}/{}", std::process::id())).unwrap();
-    let ev = node
-        .service_builder(&name)
-        .event()
-        .event_id_max_value(0)
-        .open_or_create()
-        .unwrap();
+    let ev = node.service_builder(&name).event().event_id_max_value(0).open_or_create().unwrap();
     (node, ev)
 }
 
 /// A thread with its own node that notifies `ev` after `delay`.
-fn notify_later(
-    ev: &iceoryx2::service::port_factory::event::PortFactory<FutexIpc>,
-    delay: Duration,
-) -> std::thread::JoinHandle<()> {
+fn notify_later(ev: &iceoryx2::service::port_factory::event::PortFactory<FutexIpc>, delay: Duration) -> std::thread::JoinHandle<()> {
     let name = *ev.name();
     std::thread::spawn(move || {
         let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
@@ -47,9 +34,7 @@ fn a_notification_before_the_wait_is_delivered() {
     let notifier = ev.notifier_builder().create().unwrap();
     notifier.notify().unwrap();
     let mut ids = Vec::new();
-    listener
-        .timed_wait(|a| ids.push(a.id), Duration::from_secs(5))
-        .unwrap();
+    listener.timed_wait(|a| ids.push(a.id), Duration::from_secs(5)).unwrap();
     assert_eq!(ids, vec![EventId::new(0)]);
     // Consumed: a second try finds nothing.
     let mut more = 0;
@@ -63,15 +48,9 @@ fn a_timed_wait_without_notification_times_out() {
     let listener = ev.listener_builder().create().unwrap();
     let t0 = Instant::now();
     let mut n = 0;
-    listener
-        .timed_wait(|_| n += 1, Duration::from_millis(30))
-        .unwrap();
+    listener.timed_wait(|_| n += 1, Duration::from_millis(30)).unwrap();
     assert_eq!(n, 0);
-    assert!(
-        t0.elapsed() >= Duration::from_millis(30),
-        "returned after {:?}",
-        t0.elapsed()
-    );
+    assert!(t0.elapsed() >= Duration::from_millis(30), "returned after {:?}", t0.elapsed());
 }
 
 #[test]

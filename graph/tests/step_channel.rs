@@ -5,9 +5,9 @@
 use std::time::Duration;
 
 use bus::Role;
-use graph::transport::{Graph, RecvError, StepIn, StepOut, Waiter, Wake};
 use bus::names::{Channel, run_hash};
 use bus::{Header, Measurement, Sensors, StepMessage};
+use graph::transport::{Graph, RecvError, StepIn, StepOut, Waiter, Wake};
 
 fn run_id(tag: &str) -> String {
     graph::transport::quiet_iceoryx();
@@ -45,9 +45,7 @@ fn each_write_is_read_once_and_wakes_the_receiver() {
         let mut m = measurement(&run, k);
         m.q[0] = k as f64 + 0.5;
         out.send(m).unwrap();
-        let got = waiter
-            .recv(&inbox, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(()))
-            .unwrap();
+        let got = waiter.recv(&inbox, run_hash(&run), k, Duration::from_secs(2), Duration::from_millis(100), || Ok(())).unwrap();
         assert_eq!(got.h.step, k);
         assert_eq!(got.h.seq, k + 1);
         assert_eq!(got.q[0], k as f64 + 0.5);
@@ -57,7 +55,8 @@ fn each_write_is_read_once_and_wakes_the_receiver() {
 
 #[test]
 fn a_write_overwritten_before_it_was_read_is_an_error() {
-    let Link { run, out, inbox, waiter: _, _graphs: _g } = link::<Measurement>("over", Channel::Measurement, Role::Supervisor, Role::Observer);
+    let Link { run, out, inbox, waiter: _, _graphs: _g } =
+        link::<Measurement>("over", Channel::Measurement, Role::Supervisor, Role::Observer);
     out.send(measurement(&run, 7)).unwrap();
     out.send(measurement(&run, 7)).unwrap();
     match inbox.try_recv() {

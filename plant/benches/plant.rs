@@ -13,7 +13,15 @@ use plant::integrator::{Integrator, Method, Tolerance};
 use plant::{Dynamics, Plant, Vector};
 
 fn step<const N: usize>(c: &mut Criterion, name: &str, model: Box<dyn Dynamics<N>>, method: Method) {
-    let mut p = Plant::new(model, Friction::none(), Disturbance::none(), Integrator::new(method, Tolerance { rtol: 1e-8, atol: 1e-10 }), 1_000_000, Vector::repeat(0.3), Vector::repeat(0.1));
+    let mut p = Plant::new(
+        model,
+        Friction::none(),
+        Disturbance::none(),
+        Integrator::new(method, Tolerance { rtol: 1e-8, atol: 1e-10 }),
+        1_000_000,
+        Vector::repeat(0.3),
+        Vector::repeat(0.1),
+    );
     let act = Actuation { dof: N as u32, tau: joints(&Vector::<N>::repeat(1.0)), ..Default::default() };
     p.push(&act);
     c.bench_function(&format!("plant_step/{name}/{method:?}"), |b| {

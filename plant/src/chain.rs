@@ -184,27 +184,15 @@ impl<const N: usize> SerialChain<N> {
         if found != N {
             return Err(ChainError::Dof { expected: N, found });
         }
-        let blank = Link {
-            a: 0.0,
-            ca: 1.0,
-            sa: 0.0,
-            d: 0.0,
-            offset: 0.0,
-            mass: 0.0,
-            com: Vec3::zeros(),
-            inertia: Mat3::zeros(),
-            locked: None,
-        };
+        let blank =
+            Link { a: 0.0, ca: 1.0, sa: 0.0, d: 0.0, offset: 0.0, mass: 0.0, com: Vec3::zeros(), inertia: Mat3::zeros(), locked: None };
         let mut links = [blank; MAX_LINKS];
         let mut active = [0usize; N];
         let mut armature = [0.0; N];
         let mut j = 0;
         for (i, l) in spec.link.iter().enumerate() {
-            let finite = [l.a, l.alpha, l.d, l.offset, l.mass, l.armature]
-                .iter()
-                .chain(l.com.iter())
-                .chain(l.inertia.iter())
-                .all(|v| v.is_finite());
+            let finite =
+                [l.a, l.alpha, l.d, l.offset, l.mass, l.armature].iter().chain(l.com.iter()).chain(l.inertia.iter()).all(|v| v.is_finite());
             if !finite {
                 return Err(ChainError::Bad { link: i + 1, what: "non-finite parameter".into() });
             }
@@ -424,10 +412,6 @@ impl<const N: usize> Dynamics<N> for SerialChain<N> {
     }
     fn terms(&self, q: &Vector<N>, qd: &Vector<N>) -> Terms<N> {
         let f = self.frames(q);
-        Terms {
-            m: self.crba(&f),
-            cqd: self.rnea(&f, qd, &Vector::zeros(), 0.0),
-            g: self.rnea(&f, &Vector::zeros(), &Vector::zeros(), 1.0),
-        }
+        Terms { m: self.crba(&f), cqd: self.rnea(&f, qd, &Vector::zeros(), 0.0), g: self.rnea(&f, &Vector::zeros(), &Vector::zeros(), 1.0) }
     }
 }

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Dynamics;
 use crate::chain::{ChainError, ChainSpec, SerialChain};
 use crate::dynamics::Scaled;
 use crate::models::elbow3::{Elbow3, Elbow3Params};
@@ -11,7 +12,6 @@ use crate::models::exo3::{Exo3, Exo3Params};
 use crate::models::planar2::{Planar2, Planar2Params};
 use crate::models::puma560::{Puma560, Puma560Variant};
 use crate::models::srs4;
-use crate::Dynamics;
 
 /// The named models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -142,7 +142,9 @@ impl RobotSpec {
                 }
             }
             ModelName::Srs4 => self.chain.as_ref().map_or(4, |c| c.dof()),
-            ModelName::Chain => self.chain.as_ref().ok_or_else(|| field("robot.chain", "model = \"chain\" needs a [robot.chain] table"))?.dof(),
+            ModelName::Chain => {
+                self.chain.as_ref().ok_or_else(|| field("robot.chain", "model = \"chain\" needs a [robot.chain] table"))?.dof()
+            }
         })
     }
 
@@ -155,11 +157,7 @@ impl RobotSpec {
         wrong("elbow3", self.elbow3.is_some(), self.model == ModelName::Elbow3)?;
         wrong("exo3", self.exo3.is_some(), self.model == ModelName::Exo3)?;
         wrong("variant", self.variant.is_some(), self.model == ModelName::Puma560)?;
-        wrong(
-            "chain",
-            self.chain.is_some(),
-            matches!(self.model, ModelName::Chain | ModelName::Srs4 | ModelName::Puma560),
-        )?;
+        wrong("chain", self.chain.is_some(), matches!(self.model, ModelName::Chain | ModelName::Srs4 | ModelName::Puma560))?;
         let dof = self.dof()?;
         if !(1..=bus::MAX_DOF).contains(&dof) {
             return Err(field("robot", format!("{dof} active joints; 1 to {} are supported", bus::MAX_DOF)));

@@ -44,11 +44,7 @@ pub trait Dynamics<const N: usize>: Send + Sync {
 
 /// `C_kj = Σ_i ½ (∂m_kj/∂q_i + ∂m_ki/∂q_j − ∂m_ij/∂q_k) q̇_i`, with the
 /// partial derivatives of `M` taken by central differences (step 1e-6).
-pub fn christoffel_coriolis<const N: usize>(
-    mass: impl Fn(&Vector<N>) -> Matrix<N>,
-    q: &Vector<N>,
-    qd: &Vector<N>,
-) -> Matrix<N> {
+pub fn christoffel_coriolis<const N: usize>(mass: impl Fn(&Vector<N>) -> Matrix<N>, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
     let h = 1e-6;
     let mut dm = [Matrix::<N>::zeros(); N];
     for (i, d) in dm.iter_mut().enumerate() {

@@ -105,13 +105,7 @@ impl<const N: usize> Plant<N> {
     /// The true state as a sensor message for step `k`.
     pub fn sense(&self, k: u64) -> Sensors {
         let finite = self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite());
-        Sensors {
-            h: Header::new(self.run, k, self.t),
-            dof: N as u32,
-            diverged: (!finite) as u32,
-            q: joints(&self.q),
-            qd: joints(&self.qd),
-        }
+        Sensors { h: Header::new(self.run, k, self.t), dof: N as u32, diverged: (!finite) as u32, q: joints(&self.q), qd: joints(&self.qd) }
     }
 
     /// Queues an actuation (a dropped one is ignored).
@@ -160,9 +154,9 @@ impl<const N: usize> Plant<N> {
             self.apply_due();
             let dt = self.substep.min(until - self.t);
             let (model, friction, dist, tau) = (&*self.model, &self.friction, &self.disturbance, self.tau);
-            let (q, qd) = self.integrator.step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| {
-                forward_dynamics(model, friction, dist, t, q, v, &tau)
-            });
+            let (q, qd) = self
+                .integrator
+                .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau));
             self.q = q;
             self.qd = qd;
             self.t += dt;

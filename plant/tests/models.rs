@@ -118,12 +118,7 @@ fn spec000_reference_and_model_unit_values() {
     check_vec("qd(0)", &q, &[0.231091, 1.169796, -1.160578], 1e-6);
     check_vec("q̇d(0)", &qd, &[0.114098, -0.020515, 0.029858], 1e-6);
     check_vec("q̈d(0)", &qdd, &[-0.003442, -0.017255, -0.057771], 1e-6);
-    check_mat(
-        "Mc",
-        &m.mass_matrix(&q),
-        &[&[7.919307, 0.0, 0.0], &[0.0, 19.230645, 3.619836], &[0.0, 3.619836, 2.250442]],
-        1e-5,
-    );
+    check_mat("Mc", &m.mass_matrix(&q), &[&[7.919307, 0.0, 0.0], &[0.0, 19.230645, 3.619836], &[0.0, 3.619836, 2.250442]], 1e-5);
     check_vec("Gc", &m.gravity(&q), &[0.0, 135.406463, 48.118855], 1e-5);
     // The forward kinematics closes the loop of the inverse.
     assert!((m.forward_kinematics(&q) - x).norm() < 1e-12);
@@ -137,12 +132,7 @@ fn spec001_srs4_unit_values() {
     check_mat(
         "M(q_a)",
         &c.mass_matrix(&q),
-        &[
-            &[1.09314, 0.0, 0.30737, 0.0],
-            &[0.0, 1.73292, 0.0, -0.29146],
-            &[0.30737, 0.0, 0.37410, 0.0],
-            &[0.0, -0.29146, 0.0, 0.39000],
-        ],
+        &[&[1.09314, 0.0, 0.30737, 0.0], &[0.0, 1.73292, 0.0, -0.29146], &[0.30737, 0.0, 0.37410, 0.0], &[0.0, -0.29146, 0.0, 0.39000]],
         1e-5,
     );
     check_vec("G(q_a)", &c.gravity(&q), &[0.0, -19.50831, 0.0, 6.80976], 1e-5);
@@ -269,9 +259,7 @@ fn energy_drift<const N: usize>(spec: &plant::chain::ChainSpec, method: plant::i
     let steps = (10.0 / h).round() as usize;
     let mut scale: f64 = e0.abs();
     for k in 0..steps {
-        let (q1, qd1) = integ.step(k as f64 * h, h, &q, &qd, |t, q, v| {
-            plant::plant::forward_dynamics(&chain, &fr, &di, t, q, v, &tau)
-        });
+        let (q1, qd1) = integ.step(k as f64 * h, h, &q, &qd, |t, q, v| plant::plant::forward_dynamics(&chain, &fr, &di, t, q, v, &tau));
         q = q1;
         qd = qd1;
         scale = scale.max((0.5 * (qd.transpose() * chain.mass_matrix(&q) * qd)[0]).abs());

@@ -107,8 +107,7 @@ impl Boundary {
     /// The sensor boundary.
     pub fn sensor(&mut self, s: &Sensors) -> Measurement {
         let t = secs(s.h.t);
-        let mut m =
-            Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd, tau: self.last_tau };
+        let mut m = Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd, tau: self.last_tau };
         for f in self.faults.iter().filter(|f| f.target == Target::Sensor) {
             let b = f.profile(t);
             for j in (0..self.dof).filter(|&j| f.on_joint(j)) {

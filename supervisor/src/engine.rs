@@ -4,14 +4,14 @@
 use std::io::Write;
 
 use bus::{Actuation, Command, Estimate, Measurement, Sensors};
+use controller::Controller;
 use controller::reference::Reference;
 use controller::spec::Context;
-use controller::Controller;
 use observer::Observer;
+use plant::Plant;
 use plant::disturbance::Disturbance;
 use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
-use plant::Plant;
 
 use crate::boundary::{Boundary, Sampler};
 use crate::record::{Metrics, Trace};
@@ -203,11 +203,7 @@ pub struct InProcess<const N: usize> {
 impl<const N: usize> InProcess<N> {
     /// Builds every part of `s`.
     pub fn new(s: &Scenario, run: u64) -> anyhow::Result<Self> {
-        Ok(InProcess {
-            plant: build_plant(s, run)?,
-            observer: build_observer(s),
-            controller: build_controller(s, run)?,
-        })
+        Ok(InProcess { plant: build_plant(s, run)?, observer: build_observer(s), controller: build_controller(s, run)? })
     }
 
     /// Runs steps `0..=steps` through `core`.
@@ -239,13 +235,34 @@ impl<const N: usize> InProcess<N> {
 macro_rules! with_dof {
     ($dof:expr, $n:ident => $body:expr) => {
         match $dof {
-            1 => { const $n: usize = 1; $body }
-            2 => { const $n: usize = 2; $body }
-            3 => { const $n: usize = 3; $body }
-            4 => { const $n: usize = 4; $body }
-            5 => { const $n: usize = 5; $body }
-            6 => { const $n: usize = 6; $body }
-            7 => { const $n: usize = 7; $body }
+            1 => {
+                const $n: usize = 1;
+                $body
+            }
+            2 => {
+                const $n: usize = 2;
+                $body
+            }
+            3 => {
+                const $n: usize = 3;
+                $body
+            }
+            4 => {
+                const $n: usize = 4;
+                $body
+            }
+            5 => {
+                const $n: usize = 5;
+                $body
+            }
+            6 => {
+                const $n: usize = 6;
+                $body
+            }
+            7 => {
+                const $n: usize = 7;
+                $body
+            }
             d => panic!("unsupported joint count {d}"),
         }
     };

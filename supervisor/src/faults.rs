@@ -211,17 +211,17 @@ impl FaultSpec {
                 }
             }
         }
-        let actuator = self.loss.is_some()
-            || self.bias_amplitude.is_some()
-            || self.stuck.is_some()
-            || self.saturation.is_some()
-            || self.total;
+        let actuator =
+            self.loss.is_some() || self.bias_amplitude.is_some() || self.stuck.is_some() || self.saturation.is_some() || self.total;
         let sensor = self.noise_std.is_some() || self.dropout.is_some() || self.quantization.is_some();
         let link = self.latency.is_some() || self.jitter.is_some() || self.drop.is_some();
         let (ok, name) = match self.target {
             Target::Actuator => (!sensor && !link, "actuator faults take loss, bias, bias_amplitude, bias_omega, stuck, saturation, total"),
             Target::Sensor => (!actuator && !link, "sensor faults take bias, noise_std, dropout, quantization"),
-            Target::Link => (!actuator && !sensor && self.bias.is_none() && self.joint.is_none(), "link faults take latency, jitter and drop, on no joint"),
+            Target::Link => (
+                !actuator && !sensor && self.bias.is_none() && self.joint.is_none(),
+                "link faults take latency, jitter and drop, on no joint",
+            ),
         };
         if !ok {
             return e("target", name.into());

@@ -158,7 +158,17 @@ pub struct Answer {
 impl Live {
     /// Handles a request of `run_hash` for step `k` at time `t` (ns) with
     /// control period `period` (ns), against `boundary` of `dof` joints.
-    pub fn handle(&mut self, req_run: u64, run_hash: u64, bytes: &[u8], k: u64, t: bus::Time, period: bus::Time, dof: usize, boundary: &mut Boundary) -> Answer {
+    pub fn handle(
+        &mut self,
+        req_run: u64,
+        run_hash: u64,
+        bytes: &[u8],
+        k: u64,
+        t: bus::Time,
+        period: bus::Time,
+        dof: usize,
+        boundary: &mut Boundary,
+    ) -> Answer {
         let refuse = |why: String| Answer { accepted: false, step: k, t, text: why };
         let (cmd, ans) = if req_run != run_hash {
             ("?".to_string(), refuse("the command names another run".into()))
@@ -225,7 +235,11 @@ impl Live {
                 }
                 let step = ((bus::from_secs(start) + period - 1) / period).max(k as i64) as u64;
                 let index = b.add(spec);
-                ok(step, step as i64 * period, format!("fault {} takes effect at step {step} (t = {} s)", index + 1, bus::secs(step as i64 * period)))
+                ok(
+                    step,
+                    step as i64 * period,
+                    format!("fault {} takes effect at step {step} (t = {} s)", index + 1, bus::secs(step as i64 * period)),
+                )
             }
         }
     }

@@ -19,7 +19,8 @@ pub enum Overrun {
 /// Hops measured each step.
 /// The first is the supervisor's wake-up lateness after the release (the
 /// sensor sample is already waiting); the last is the input–output latency.
-pub const HOPS: [&str; 5] = ["release_to_sensor_read", "measurement_to_estimate", "estimate_to_command", "command_to_supervisor", "release_to_actuation"];
+pub const HOPS: [&str; 5] =
+    ["release_to_sensor_read", "measurement_to_estimate", "estimate_to_command", "command_to_supervisor", "release_to_actuation"];
 
 /// The pacer and its recordings.
 pub struct Pacer {
@@ -95,7 +96,14 @@ impl Pacer {
             .map(|(s, name)| {
                 s.sort_unstable();
                 let q = |p: f64| if s.is_empty() { 0 } else { s[((s.len() - 1) as f64 * p).round() as usize] };
-                HopStats { hop: name.into(), p50_us: q(0.5), p90_us: q(0.9), p99_us: q(0.99), p999_us: q(0.999), max_us: s.last().copied().unwrap_or(0) }
+                HopStats {
+                    hop: name.into(),
+                    p50_us: q(0.5),
+                    p90_us: q(0.9),
+                    p99_us: q(0.99),
+                    p999_us: q(0.999),
+                    max_us: s.last().copied().unwrap_or(0),
+                }
             })
             .collect();
         let e2e = &self.samples[4];
@@ -108,7 +116,16 @@ impl Pacer {
             i += n;
             upper = upper.saturating_mul(2);
         }
-        RealtimeReport { period_s: self.period_ns as f64 * 1e-9, steps: e2e.len() as u64, wall_s: wall, deadline_misses: self.misses, skipped_releases: self.skipped, overrun: self.policy, latency: stats, end_to_end_histogram_us: hist }
+        RealtimeReport {
+            period_s: self.period_ns as f64 * 1e-9,
+            steps: e2e.len() as u64,
+            wall_s: wall,
+            deadline_misses: self.misses,
+            skipped_releases: self.skipped,
+            overrun: self.policy,
+            latency: stats,
+            end_to_end_histogram_us: hist,
+        }
     }
 }
 

@@ -97,11 +97,7 @@ pub struct FaultEvent {
 
 /// A run id: the scenario name plus a short unique suffix.
 pub fn new_run_id(name: &str) -> String {
-    let base: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' })
-        .take(40)
-        .collect();
+    let base: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).take(40).collect();
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
     let mix = bus::names::run_hash(&format!("{nanos}-{}", std::process::id()));
     format!("{base}-{:06x}", mix & 0xff_ffff)

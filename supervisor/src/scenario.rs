@@ -4,8 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use controller::reference::ReferenceSpec;
 use controller::ControllerSpec;
+use controller::reference::ReferenceSpec;
 use observer::ObserverSpec;
 use plant::config::{RobotSpec, UncertaintySpec};
 use plant::disturbance::DisturbanceSpec;
@@ -210,9 +210,8 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         err(line, None, first_line(e.message()))
     })?;
     for set in sets {
-        let (key, value) = set.split_once('=').ok_or_else(|| {
-            err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5"))
-        })?;
+        let (key, value) =
+            set.split_once('=').ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
         apply_set(&mut doc, key.trim(), value.trim()).map_err(|m| err(None, Some(key.trim().to_string()), format!("--set: {m}")))?;
     }
     let merged = doc.to_string();
@@ -232,8 +231,7 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         }
         err(line, field, msg)
     })?;
-    let dof = crate::validate::validate(&scenario)
-        .map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;
+    let dof = crate::validate::validate(&scenario).map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;
     Ok(Loaded { scenario, dof })
 }
 

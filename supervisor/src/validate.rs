@@ -91,7 +91,10 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
         for (j, b) in s.fault.iter().enumerate().skip(i + 1) {
             if contradiction(a, b) {
                 let key = if b.total { "total" } else { "stuck" };
-                bad(&format!("fault.{}.{key}", j + 1), format!("contradicts fault {} (both fix the torque of the same joint at overlapping times)", i + 1))?;
+                bad(
+                    &format!("fault.{}.{key}", j + 1),
+                    format!("contradicts fault {} (both fix the torque of the same joint at overlapping times)", i + 1),
+                )?;
             }
         }
     }

@@ -23,11 +23,17 @@ fn close(a: f64, b: f64) -> bool {
 fn actuator_faults_transform_the_torque_exactly() {
     let cases: [(&str, Box<dyn Fn(f64, f64) -> f64>); 6] = [
         ("target = \"actuator\"\njoint = 2\nstart = 0.5\nloss = 0.3", Box::new(|_, tau| 0.7 * tau)),
-        ("target = \"actuator\"\njoint = 2\nstart = 0.5\nbias = 5.0\nbias_amplitude = 2.0\nbias_omega = 3.0", Box::new(|t, tau| tau + 5.0 + 2.0 * (3.0 * t).sin())),
+        (
+            "target = \"actuator\"\njoint = 2\nstart = 0.5\nbias = 5.0\nbias_amplitude = 2.0\nbias_omega = 3.0",
+            Box::new(|t, tau| tau + 5.0 + 2.0 * (3.0 * t).sin()),
+        ),
         ("target = \"actuator\"\njoint = 2\nstart = 0.5\nstuck = 7.5", Box::new(|_, _| 7.5)),
         ("target = \"actuator\"\njoint = 2\nstart = 0.5\ntotal = true", Box::new(|_, _| 0.0)),
         ("target = \"actuator\"\njoint = 2\nstart = 0.5\nsaturation = 20.0", Box::new(|_, tau: f64| tau.clamp(-20.0, 20.0))),
-        ("target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 8.0\nloss = 0.5", Box::new(|t, tau| tau * (1.0 - 0.5 * (1.0 - (-8.0 * (t - 0.5)).exp())))),
+        (
+            "target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 8.0\nloss = 0.5",
+            Box::new(|t, tau| tau * (1.0 - 0.5 * (1.0 - (-8.0 * (t - 0.5)).exp()))),
+        ),
     ];
     for (fault, f) in cases {
         let tr = run(&with_fault(&format!("{fault}\nend = 1.5")), &["run.duration=2"]);

@@ -31,26 +31,32 @@ fn live_fault() -> impl Strategy<Value = LiveFault> {
         (value(), value(), value(), value(), any::<bool>()),
         (value(), value(), value(), value(), value(), value()),
     )
-        .prop_map(|((target, joint, at, until, ramp), (loss, bias, stuck, saturation, total), (noise_std, dropout, quantization, latency, jitter, drop))| {
-            LiveFault {
-                target,
-                joint,
-                at: at.map(|v| v.abs() * 3.0),
-                until,
-                ramp,
-                loss,
-                bias,
-                stuck,
-                saturation,
-                total,
-                noise_std,
-                dropout,
-                quantization,
-                latency,
-                jitter,
-                drop,
-            }
-        })
+        .prop_map(
+            |(
+                (target, joint, at, until, ramp),
+                (loss, bias, stuck, saturation, total),
+                (noise_std, dropout, quantization, latency, jitter, drop),
+            )| {
+                LiveFault {
+                    target,
+                    joint,
+                    at: at.map(|v| v.abs() * 3.0),
+                    until,
+                    ramp,
+                    loss,
+                    bias,
+                    stuck,
+                    saturation,
+                    total,
+                    noise_std,
+                    dropout,
+                    quantization,
+                    latency,
+                    jitter,
+                    drop,
+                }
+            },
+        )
 }
 
 fn faults_of(b: &Boundary) -> String {

@@ -64,7 +64,12 @@ fn spec002_wnn_tracks_to_2e_3_and_learning_matters() {
         assert!(m.rmse < 2e-3, "joint {}: RMS error over 10–20 s {} ≥ 2e-3", j + 1, m.rmse);
     }
     let off = run("002-aftsmc-wnn/no-learning.toml", &[]);
-    assert!(off.metrics[0].rmse >= 5.0 * on.metrics[0].rmse, "learning off: joint 1 {} not ≥ 5 × {}", off.metrics[0].rmse, on.metrics[0].rmse);
+    assert!(
+        off.metrics[0].rmse >= 5.0 * on.metrics[0].rmse,
+        "learning off: joint 1 {} not ≥ 5 × {}",
+        off.metrics[0].rmse,
+        on.metrics[0].rmse
+    );
     let nu = on.col("nu_sum");
     assert!(nu.windows(2).all(|w| w[1] >= w[0]), "ν̂ must be non-decreasing");
     assert!(on.col("omega_norm").iter().all(|v| *v < 1e4), "WNN weights unbounded");

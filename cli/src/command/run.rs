@@ -161,7 +161,10 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
             println!("  reason: {r}");
         }
         println!("  metrics over [{}, {}] s:", s.window[0], s.window[1]);
-        println!("  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12}", "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering");
+        println!(
+            "  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12}",
+            "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering"
+        );
         for (i, m) in s.metrics.iter().enumerate() {
             let settle = m.settling_time.map_or("never".to_string(), |t| format!("{t:.3}"));
             let num = |v: f64| if v.is_finite() && v.abs() < 1e5 { format!("{v:.4}") } else { format!("{v:.4e}") };
@@ -177,13 +180,18 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
             );
         }
         if let Some(rt) = &s.realtime {
-            println!("  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s", rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s);
+            println!(
+                "  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s",
+                rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s
+            );
             for h in &rt.latency {
-                println!("    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs", h.hop, h.p50_us, h.p99_us, h.p999_us, h.max_us);
+                println!(
+                    "    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs",
+                    h.hop, h.p50_us, h.p99_us, h.p999_us, h.max_us
+                );
             }
         }
         println!("  run directory: {}", dir.display());
     }
     if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
-

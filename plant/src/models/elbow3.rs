@@ -148,17 +148,7 @@ impl Elbow3 {
         let p = &self.p;
         let r = p.l2 * t.c2 + p.l3 * t.c23;
         let zz = p.l2 * t.s2 + p.l3 * t.s23;
-        Mat3::new(
-            -r * s1,
-            -zz * c1,
-            -p.l3 * t.s23 * c1,
-            r * c1,
-            -zz * s1,
-            -p.l3 * t.s23 * s1,
-            0.0,
-            r,
-            p.l3 * t.c23,
-        )
+        Mat3::new(-r * s1, -zz * c1, -p.l3 * t.s23 * c1, r * c1, -zz * s1, -p.l3 * t.s23 * s1, 0.0, r, p.l3 * t.c23)
     }
 
     /// `J̇(q, q̇) q̇`: the end-effector acceleration at zero joint acceleration.
@@ -174,11 +164,7 @@ impl Elbow3 {
         let rdd = -(p.l2 * t.c2 * qd[1] * qd[1] + p.l3 * t.c23 * w23 * w23);
         let zdd = -(p.l2 * t.s2 * qd[1] * qd[1] + p.l3 * t.s23 * w23 * w23);
         let w1 = qd[0];
-        Vec3::new(
-            rdd * c1 - 2.0 * rd * s1 * w1 - r * c1 * w1 * w1,
-            rdd * s1 + 2.0 * rd * c1 * w1 - r * s1 * w1 * w1,
-            zdd,
-        )
+        Vec3::new(rdd * c1 - 2.0 * rd * s1 * w1 - r * c1 * w1 * w1, rdd * s1 + 2.0 * rd * c1 * w1 - r * s1 * w1 * w1, zdd)
     }
 
     /// Joint position, velocity and acceleration along a Cartesian path

@@ -69,12 +69,8 @@ impl Exo3 {
             gravity: [0.0, 0.0, -p.g],
             link: vec![
                 LinkSpec::dh(0.0, FRAC_PI_2, 0.0, 0.0).body(0.0, [0.0; 3], [0.0, p.i1, 0.0]).armature(p.armature[0]),
-                LinkSpec::dh(p.l2, 0.0, 0.0, -FRAC_PI_2)
-                    .body(p.m2, [p.lc2 - p.l2, 0.0, 0.0], [0.0, p.i2, p.i2])
-                    .armature(p.armature[1]),
-                LinkSpec::dh(p.l3, 0.0, 0.0, 0.0)
-                    .body(p.m3, [p.lc3 - p.l3, 0.0, 0.0], [0.0, p.i3, p.i3])
-                    .armature(p.armature[2]),
+                LinkSpec::dh(p.l2, 0.0, 0.0, -FRAC_PI_2).body(p.m2, [p.lc2 - p.l2, 0.0, 0.0], [0.0, p.i2, p.i2]).armature(p.armature[1]),
+                LinkSpec::dh(p.l3, 0.0, 0.0, 0.0).body(p.m3, [p.lc3 - p.l3, 0.0, 0.0], [0.0, p.i3, p.i3]).armature(p.armature[2]),
             ],
         }
     }
