@@ -104,7 +104,7 @@ pub fn wait_until(what: &str, timeout: std::time::Duration, mut f: impl FnMut() 
 
 /// Starts a long distributed run `run_id` (puma560 CTC, 600 s) into `out`.
 pub fn start_long_run(run_id: &str, out: &Path, extra: &[&str]) -> std::process::Child {
-    // puma560 CTC stays bounded for 600 s (the spec/000 path reaches its IK
+    // puma560 CTC stays bounded for 600 s (the docs/papers/000.md path reaches its IK
     // singularity at t ≈ 85 s, about 2 s of wall time for a fast graph).
     start_long_run_of("examples/puma560-ctc.toml", run_id, out, extra)
 }

@@ -1,5 +1,5 @@
 //! Live faults into a running distributed graph, driven by `cosim fault`
-//! as a separate process; the spec/003 fault scenario run distributed.
+//! as a separate process; the docs/papers/003.md fault scenario run distributed.
 
 use std::time::Duration;
 

@@ -82,7 +82,7 @@ fn two_graphs_at_once_do_not_cross_talk() {
 fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     let dir = scratch("sigint");
     let run_id = format!("sigint-{}", std::process::id());
-    // A scenario that stays bounded for 600 s (spec/000 diverges at t ≈ 85 s).
+    // A scenario that stays bounded for 600 s (docs/papers/000.md diverges at t ≈ 85 s).
     let f = configs().join("examples/puma560-ctc.toml");
     let mut child = cosim()
         .arg("run")

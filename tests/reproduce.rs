@@ -18,12 +18,12 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
     for (p, (id, idx)) in papers.iter().zip(must_hold) {
         assert_eq!(p["id"], id);
         let claims = p["claims"].as_array().unwrap();
-        assert!(claims.len() >= 5, "spec/{id}: {} claims", claims.len());
+        assert!(claims.len() >= 5, "paper {id}: {} claims", claims.len());
         for c in claims {
-            assert!(!c["measured"].as_str().unwrap().is_empty(), "spec/{id}: a claim without its number");
+            assert!(!c["measured"].as_str().unwrap().is_empty(), "paper {id}: a claim without its number");
         }
         for &i in idx {
-            assert_eq!(claims[i]["pass"], true, "spec/{id}: {} — {}", claims[i]["text"], claims[i]["measured"]);
+            assert_eq!(claims[i]["pass"], true, "paper {id}: {} — {}", claims[i]["text"], claims[i]["measured"]);
         }
         assert!(!p["table"].as_str().unwrap().is_empty());
         assert!(!p["deviations"].as_array().unwrap().is_empty());

@@ -18,7 +18,6 @@ use graph::transport::Wake;
 use graph::distributed::{Options, Placement, run_distributed};
 use graph::sched::{Policy, Scoped};
 use supervisor::affinity::{self, CpuSet};
-use supervisor::engine::{Core, InProcess};
 use supervisor::scenario::Loaded;
 
 /// One measured configuration.
@@ -243,13 +242,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
     let mut traces_equal = true;
     for rep in 0..reps {
         // (a)
-        let t = supervisor::with_dof!(scn.dof, N => {
-            let mut engine = InProcess::<N>::new(&scn.scenario, 1)?;
-            let mut core = Core::new(&scn.scenario, N, engine.controller.aux_names(), 1, BufWriter::new(std::io::sink()))?;
-            let t0 = Instant::now();
-            engine.run(&mut core, steps)?;
-            t0.elapsed().as_secs_f64()
-        });
+        let t = supervisor::engine::run_in_process(&scn, 1, BufWriter::new(std::io::sink()), true)?.loop_wall_s;
         samples[0].push(t * 1e6 / steps as f64);
         // (b)
         for (i, (wake, place)) in GRAPHS.into_iter().enumerate() {

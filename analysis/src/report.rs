@@ -5,6 +5,8 @@
 use std::fmt::Write;
 use std::path::Path;
 
+use supervisor::run::Summary;
+
 use crate::svg::{Chart, Series};
 
 /// A run directory read back.
@@ -12,7 +14,7 @@ pub struct RunData {
     /// Directory name.
     pub name: String,
     /// summary.json.
-    pub summary: serde_json::Value,
+    pub summary: Summary,
     /// Trace columns.
     pub cols: Vec<String>,
     /// Trace columns' values (column-major).
@@ -21,14 +23,15 @@ pub struct RunData {
 
 impl RunData {
     /// Reads `dir`.
-    pub fn read(dir: &Path) -> anyhow::Result<Self> {
-        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
-        let text = std::fs::read_to_string(dir.join("trace.csv"))?;
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let summary = Summary::read(dir)?;
+        let trace = dir.join("trace.csv");
+        let text = std::fs::read_to_string(&trace).map_err(|e| format!("{}: {e}", trace.display()))?;
         Ok(Self::parse(dir.file_name().map_or("run".into(), |n| n.to_string_lossy().into_owned()), summary, &text))
     }
 
     /// From a summary and trace text.
-    pub fn parse(name: String, summary: serde_json::Value, text: &str) -> Self {
+    pub fn parse(name: String, summary: Summary, text: &str) -> Self {
         let mut lines = text.lines();
         let cols: Vec<String> = lines.next().unwrap_or("").split(',').map(String::from).collect();
         let mut data = vec![Vec::new(); cols.len()];
@@ -47,12 +50,12 @@ impl RunData {
 
     /// Joint count.
     pub fn dof(&self) -> usize {
-        self.summary["dof"].as_u64().unwrap_or(0) as usize
+        self.summary.dof
     }
 
     /// The controller's kind.
     pub fn controller(&self) -> String {
-        self.summary["controller"].as_str().unwrap_or("?").to_string()
+        self.summary.controller.clone()
     }
 
     /// Time intervals where any fault is active.
@@ -118,7 +121,7 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
         let bounded = s.len() > 1;
         let title = if bounded { format!("Joint {j} error with the prescribed bounds ±P") } else { format!("Joint {j} tracking error") };
         if bounded {
-            // The transient, where the bounds matter (spec/000 Figs. 5–7 assess 0–2 s).
+            // The transient, where the bounds matter (docs/papers/000.md Figs. 5–7 assess 0–2 s).
             let zoom: Vec<Series> =
                 s.iter().map(|x| Series { points: x.points.iter().copied().filter(|p| p.0 <= 2.0).collect(), ..x.clone() }).collect();
             figs.push(chart(format!("Joint {j} error and bounds, transient 0–2 s"), "error (rad)", zoom, shade.clone()));
@@ -131,7 +134,7 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
         joints(&|j| r.series(&format!("tau_cmd{j}"), &format!("tau_cmd{j}"), false).into_iter().collect()),
         shade.clone(),
     ));
-    if r.summary["observer"] != "pass_through" {
+    if r.summary.observer != "pass_through" {
         let t = r.col("t").unwrap_or(&[]);
         let s = joints(&|j| {
             let (Some(a), Some(b)) = (r.col(&format!("qd{j}")), r.col(&format!("qdhat{j}"))) else { return Vec::new() };
@@ -152,18 +155,18 @@ fn metrics_table(runs: &[&RunData]) -> String {
         "<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ (N·m)</th><th>max |τ| (N·m)</th><th>chattering (N·m/s)</th></tr>",
     );
     for r in runs {
-        for (j, m) in r.summary["metrics"].as_array().into_iter().flatten().enumerate() {
-            let f = |k: &str| m[k].as_f64().map_or("–".into(), |v| format!("{v:.4e}"));
+        for (j, m) in r.summary.metrics.iter().enumerate() {
+            let f = |k: &str| m.get(k).filter(|v| !v.is_nan()).map_or("–".into(), |v| format!("{v:.4e}"));
             let _ = write!(
                 h,
                 "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 r.name,
                 r.controller(),
-                r.summary["status"].as_str().unwrap_or("?"),
+                r.summary.status.as_str(),
                 j + 1,
                 f("rmse"),
                 f("max_abs_error"),
-                m["settling_time"].as_f64().map_or("never".into(), |v| format!("{v:.3}")),
+                m.settling_time.map_or("never".into(), |v| format!("{v:.3}")),
                 f("rms_torque"),
                 f("max_abs_torque"),
                 f("chattering")
@@ -187,35 +190,36 @@ pub fn single(r: &RunData) -> String {
     let s = &r.summary;
     let mut body = format!(
         "<p>scenario <b>{}</b>, controller <b>{}</b>, observer <b>{}</b>, engine {}, status <b>{}</b>{}, {} steps, {:.3} s wall.</p>",
-        s["scenario"].as_str().unwrap_or("?"),
+        s.scenario,
         r.controller(),
-        s["observer"].as_str().unwrap_or("?"),
-        s["engine"].as_str().unwrap_or("?"),
-        s["status"].as_str().unwrap_or("?"),
-        s["reason"].as_str().map_or(String::new(), |w| format!(" ({w})")),
-        s["steps"],
-        s["wall_time_s"].as_f64().unwrap_or(0.0)
+        s.observer,
+        match s.engine {
+            supervisor::run::Engine::InProcess => "in-process",
+            supervisor::run::Engine::Distributed => "distributed",
+        },
+        s.status.as_str(),
+        s.reason.as_ref().map_or(String::new(), |w| format!(" ({w})")),
+        s.steps,
+        s.wall_time_s
     );
     body += &metrics_table(&[r]);
-    if let Some(f) = s["faults"].as_array().filter(|f| !f.is_empty()) {
+    if !s.faults.is_empty() {
         body += "<h2>Faults</h2><ul>";
-        for e in f {
-            let _ = write!(
-                body,
-                "<li>{} ({}) from {} s{}</li>",
-                e["what"].as_str().unwrap_or(""),
-                e["source"].as_str().unwrap_or(""),
-                e["start"],
-                e["end"].as_f64().map_or(String::new(), |v| format!(" to {v} s"))
-            );
+        for e in &s.faults {
+            let source = match e.source {
+                supervisor::run::FaultSource::Scenario => "scenario",
+                supervisor::run::FaultSource::Live => "live",
+            };
+            let _ =
+                write!(body, "<li>{} ({source}) from {} s{}</li>", e.what, e.start, e.end.map_or(String::new(), |v| format!(" to {v} s")));
         }
         body += "</ul>";
     }
     body += "<h2>Figures</h2>";
-    if let Some(h) = s["realtime"]["end_to_end_histogram_us"].as_array() {
-        let pts: Vec<(f64, f64)> = h.iter().filter_map(|b| Some((b[0].as_f64()?, b[1].as_f64()?))).collect();
+    if let Some(rt) = &s.realtime {
+        let pts: Vec<(f64, f64)> = rt.end_to_end_histogram_us.iter().map(|&(us, n)| (us as f64, n as f64)).collect();
         let chart = Chart {
-            title: format!("Real-time end-to-end latency (release → actuation), {} deadline misses", s["realtime"]["deadline_misses"]),
+            title: format!("Real-time end-to-end latency (release → actuation), {} deadline misses", rt.deadline_misses),
             x_label: "latency bucket upper bound (µs, log2 buckets)".into(),
             y_label: "steps".into(),
             series: vec![Series { name: "steps per bucket".into(), points: pts, dashed: false }],

@@ -111,7 +111,7 @@ fn max_abs(v: &[f64]) -> f64 {
 }
 
 fn metric(r: &RunData, j: usize, k: &str) -> f64 {
-    r.summary["metrics"][j][k].as_f64().unwrap_or(f64::NAN)
+    r.summary.metrics.get(j).and_then(|m| m.get(k)).unwrap_or(f64::NAN)
 }
 
 fn end(r: &RunData) -> f64 {
@@ -213,7 +213,7 @@ fn paper001(r: &[RunData]) -> (String, Vec<Claim>) {
     let (g1, g2, g3, g4) = (&r[0], &r[1], &r[2], &r[3]);
     let iota = 0.01;
     let te = end(g1);
-    let ws = g1.summary["window"][0].as_f64().unwrap_or(15.0);
+    let ws = g1.summary.window[0];
     let acc = |x: &RunData| all_joints(4, |j| max_abs(&window(x, &format!("e{}", j + 1), ws, te)));
     let conv = |x: &RunData| all_joints(4, |j| last_exit(x, j + 1, iota));
     let (a1, a3, a4) = (acc(g1), acc(g3), acc(g4));
@@ -299,10 +299,10 @@ fn paper002(r: &[RunData]) -> (String, Vec<Claim>) {
             "All closed-loop signals stay bounded",
             format!(
                 "status {}, max |τ| {:.1} N·m",
-                on.summary["status"],
+                on.summary.status.as_str(),
                 metric(on, 0, "max_abs_torque").max(metric(on, 1, "max_abs_torque"))
             ),
-            on.summary["status"] == "ok",
+            on.summary.status == supervisor::engine::Status::Ok,
         ),
         claim("The tracking error converges (spec acceptance: RMS < 2e-3 rad)", v3(&eon), eon.iter().all(|v| *v < 2e-3)),
         claim(
@@ -463,7 +463,7 @@ fn deviations(id: &str) -> Vec<String> {
         ],
         "003" => &[
             "Every equation is a reconstruction (A1: the math was lost); gains other than r1..r3, Kp, Kd are the spec's (§5.8).",
-            "PUMA560 from the toolbox standard table (spec/puma560.md §2.1, offsets 0, π, π) with closed-form constants identified from it.",
+            "PUMA560 from the toolbox standard table (docs/papers/puma560.md §2.1, offsets 0, π, π) with closed-form constants identified from it.",
             "The controller is sampled and held at 1 ms (ZOH), not evaluated inside every RK4 stage (spec §4 allows this variant).",
             "Faults: joint-1 bias 15 + 10 sin 2t at 10 s, joint-2 30 % loss and joint-3 bias 5 + 5 sin 2t at 15 s, abrupt (A6).",
             "ANFTSMC and the Li controller are the spec's generic reconstructions (A20, A21).",
@@ -500,7 +500,7 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
         } else {
             supervisor::run::run_in_process(&loaded, &run_id, &dir)?;
         }
-        let mut r = RunData::read(&dir)?;
+        let mut r = RunData::read(&dir).map_err(anyhow::Error::msg)?;
         r.name = e.to_string();
         supervisor::run::write_atomic(&dir.join("report.html"), single(&r).as_bytes())?;
         runs.push(r);
@@ -520,9 +520,9 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
     for (i, g) in groups.iter().enumerate() {
         let name = if groups.len() > 1 { format!("comparison-{}.html", ["s1", "s2", "s3"][i]) } else { "comparison.html".into() };
         let html = comparison(
-            &format!("spec/{id}: {}", p.title),
+            &format!("docs/papers/{id}.md: {}", p.title),
             g,
-            &format!("<p>Experiments of spec/{id}; per-run reports in the sub-directories.</p>"),
+            &format!("<p>Experiments of docs/papers/{id}.md; per-run reports in the sub-directories.</p>"),
         );
         supervisor::run::write_atomic(&out.join(p.dir).join(name), html.as_bytes())?;
     }
@@ -538,7 +538,7 @@ pub fn markdown(results: &[PaperResult], command: &str, out: &Path) -> String {
     let (pass, total) = results.iter().flat_map(|r| &r.claims).fold((0, 0), |(p, t), c| (p + c.pass as usize, t + 1));
     let _ = writeln!(m, "Claims holding: {pass} of {total}.\n");
     for r in results {
-        let _ = writeln!(m, "## spec/{}: {}\n\n{}\n### Claims\n", r.id, r.title, r.table);
+        let _ = writeln!(m, "## docs/papers/{}.md: {}\n\n{}\n### Claims\n", r.id, r.title, r.table);
         for c in &r.claims {
             let _ = writeln!(m, "- **{}** {} — measured: {}", if c.pass { "PASS" } else { "FAIL" }, c.text, c.measured);
         }

@@ -9,7 +9,6 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::svg::{Chart, Series};
-use supervisor::engine::{Core, InProcess, Status, step_count};
 use supervisor::record::JointMetrics;
 use supervisor::scenario::{ScenarioError, load};
 
@@ -124,31 +123,16 @@ pub fn run(
     Ok(r)
 }
 
-fn run_case(text: &str, source: &str, sets: &[String]) -> anyhow::Result<(String, Vec<JointMetrics>)> {
-    let loaded = load(source, text, sets).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let s = &loaded.scenario;
-    let steps = step_count(s);
-    supervisor::with_dof!(loaded.dof, N => {
-        let mut engine = InProcess::<N>::new(s, 1)?;
-        let mut core = Core::untraced(s, N, 1);
-        let out = engine.run(&mut core, steps)?;
-        let (_, metrics, _, _) = core.finish()?;
-        let status = match out.status { Status::Ok => "ok", Status::Aborted => "aborted", Status::Diverged => "diverged" };
-        Ok((status.to_string(), metrics.finish(s.timing.period.0)))
-    })
+fn run_case(text: &str, source: &str, sets: &[String]) -> Result<(String, Vec<JointMetrics>), String> {
+    let loaded = load(source, text, sets).map_err(|e| e.to_string())?;
+    let run = supervisor::engine::run_in_process(&loaded, 1, std::io::sink(), false).map_err(|e| e.to_string())?;
+    Ok((run.outcome.status.as_str().to_string(), run.metrics))
 }
 
-const METRICS: [&str; 6] = ["rmse", "max_abs_error", "settling_time", "rms_torque", "max_abs_torque", "chattering"];
+const METRICS: [&str; 6] = JointMetrics::NAMES;
 
 fn metric(m: &JointMetrics, k: &str) -> f64 {
-    match k {
-        "rmse" => m.rmse,
-        "max_abs_error" => m.max_abs_error,
-        "settling_time" => m.settling_time.unwrap_or(f64::NAN),
-        "rms_torque" => m.rms_torque,
-        "max_abs_torque" => m.max_abs_torque,
-        _ => m.chattering,
-    }
+    m.get(k).unwrap_or(f64::NAN)
 }
 
 /// The results table.

@@ -13,12 +13,8 @@ pub fn read(path: Option<&Path>, sets: &[String]) -> Result<Loaded, ScenarioErro
     match path {
         None => load("<embedded default>", DEFAULT_SCENARIO, sets),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| ScenarioError {
-                source: p.display().to_string(),
-                line: None,
-                field: None,
-                msg: format!("cannot read: {e}"),
-            })?;
+            let text =
+                std::fs::read_to_string(p).map_err(|e| ScenarioError::whole(&p.display().to_string(), format!("cannot read: {e}")))?;
             load(&p.display().to_string(), &text, sets)
         }
     }

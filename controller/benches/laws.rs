@@ -1,6 +1,8 @@
 //! One update of each law at its paper's joint count (state near the
 //! reference, so every branch a steady run takes is exercised).
 
+#![allow(missing_docs)] // criterion_main! defines an undocumented main
+
 use std::hint::black_box;
 
 use controller::law::Law;
@@ -25,6 +27,7 @@ fn bench<const N: usize>(c: &mut Criterion, name: &str, spec: ControllerSpec, mo
     });
 }
 
+#[allow(clippy::approx_constant)] // the papers print π/2 as 1.5708
 fn laws(c: &mut Criterion) {
     let sine4 = ReferenceSpec::Sine {
         offset: [0.0, 0.5, 0.0, -1.2].into(),

@@ -1,5 +1,5 @@
 //! Adaptive fast terminal SMC with a wavelet network and an adaptive bound,
-//! spec/002 §4 (Rani & Kumar). With `e = ψd − ψ` (note the sign):
+//! docs/papers/002.md §4 (Rani & Kumar). With `e = ψd − ψ` (note the sign):
 //!
 //! ```text
 //! κ = ė + Υ1 e + Υ2 sig^η(e)                   z = [e; ė; ψd; ψ̇d; ψ̈d]
@@ -13,6 +13,7 @@
 //! ≤ 1e-300. Optional, off by default: σ-modification (A12) and a tanh
 //! boundary layer for sign(κ) (A18). `learning = false` keeps Ω̂ = 0.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::Vector;
@@ -23,7 +24,7 @@ use crate::law::{Law, Output};
 use crate::reference::RefPoint;
 use crate::wavelet::{Layer, MAX_P, MAX_W, Mother, evaluate};
 
-/// Gains of AFTSMC-WNN (spec/002 §6.2 defaults; the paper gives none).
+/// Gains of AFTSMC-WNN (docs/papers/002.md §6.2 defaults; the paper gives none).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AftsmcWnnGains {
@@ -89,8 +90,8 @@ impl Default for AftsmcWnnGains {
 
 impl AftsmcWnnGains {
     /// Checks ranges: η ∈ (1/2, 1), gains > 0, ξ0 > 0, 1 ≤ N ≤ 16.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         let pos = |v: f64| v > 0.0;
         self.upsilon1.check("controller.upsilon1", dof, pos, "must be > 0")?;
         self.upsilon2.check("controller.upsilon2", dof, pos, "must be > 0")?;
@@ -111,7 +112,7 @@ impl AftsmcWnnGains {
             ("beta", self.beta),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be > 0")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be > 0")));
             }
         }
         if !(self.sigma >= 0.0 && self.boundary_layer >= 0.0 && self.delta0.is_finite()) {

@@ -1,5 +1,5 @@
 //! ANFTSMC: adaptive nonsingular fast terminal SMC, the comparison law of
-//! spec/003 §5.10 (after Boukattaya, Mezghani & Damak 2018; the paper's Eq. 53
+//! docs/papers/003.md §5.10 (after Boukattaya, Mezghani & Damak 2018; the paper's Eq. 53
 //! and gains are lost, so structure and gains are ASSUMPTIONS, A20):
 //!
 //! ```text
@@ -8,6 +8,7 @@
 //! K_i = ηa + K̂0i + K̂1i‖x‖ + K̂2i‖x‖²,   dK̂_ji/dt = (1/ε_j) |s_i| βa γa |ė_i|^{γa−1} ‖x‖^j
 //! ```
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sig;
@@ -16,7 +17,7 @@ use plant::{Dynamics, Vector};
 use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
-/// Gains (spec/003 §5.10 defaults).
+/// Gains (docs/papers/003.md §5.10 defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AnftsmcGains {
@@ -44,8 +45,8 @@ impl Default for AnftsmcGains {
 
 impl AnftsmcGains {
     /// Checks ranges: 1 < γa < 2, λ > γa, α, βa, δ > 0.
-    pub fn validate(&self) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         if !(self.gamma > 1.0 && self.gamma < 2.0) {
             return Err(E::new("controller.gamma", format!("{} is outside (1, 2)", self.gamma)));
         }

@@ -1,5 +1,5 @@
 //! Baseline laws that close a loop with no adaptation: PD, PD with gravity
-//! compensation, and computed-torque control (spec/003 §5.9).
+//! compensation, and computed-torque control (docs/papers/003.md §5.9).
 
 use serde::{Deserialize, Serialize};
 
@@ -45,7 +45,7 @@ impl<const N: usize> Law<N> for Pd<N> {
     }
 }
 
-/// Gains of computed-torque control (spec/003 §5.9: Kp = 150, Kd = 20).
+/// Gains of computed-torque control (docs/papers/003.md §5.9: Kp = 150, Kd = 20).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CtcGains {

@@ -1,6 +1,6 @@
 //! CAFNTSMFTC: continuous adaptive fixed-time nonsingular terminal SMC for
-//! fault-tolerant tracking, spec/003 §5.1–5.6 (Anjum, Sun, Ahmed & Azar,
-//! PLoS ONE 2025). Every equation is a reconstruction (spec/003 A1).
+//! fault-tolerant tracking, docs/papers/003.md §5.1–5.6 (Anjum, Sun, Ahmed & Azar,
+//! PLoS ONE 2025). Every equation is a reconstruction (docs/papers/003.md A1).
 //!
 //! ```text
 //! s = ė + K1 sig^{p/q}(e) + K2 β(e),  β = sig^{a/b}(e) for |e| > ε, j1 e + j2 sig²(e) inside
@@ -12,10 +12,11 @@
 //! Deviations: the branch is chosen by |e| > ε alone (A13); the powers use
 //! max(θ̂, 0) and θ̂ is clamped at 0 (A26); γ2 = 0.001 for numerical safety
 //! (§5.12); the controller is sampled and held at the control period (ZOH),
-//! not evaluated inside every RK stage (spec/003 §4 allows this variant).
+//! not evaluated inside every RK stage (docs/papers/003.md §4 allows this variant).
 //! Diagnostic `kappa_h` is max_i (r1 + (θ̂1 + θ̂2 G²)/(2η²))·T, the stiffness
-//! spec/003 §5.12 asks to watch.
+//! docs/papers/003.md §5.12 asks to watch.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sig;
@@ -24,7 +25,7 @@ use plant::{Dynamics, Vector};
 use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
-/// Gains of CAFNTSMFTC (spec/003 §5.8).
+/// Gains of CAFNTSMFTC (docs/papers/003.md §5.8).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CafntsmFtcGains {
@@ -93,8 +94,8 @@ impl Default for CafntsmFtcGains {
 
 impl CafntsmFtcGains {
     /// Checks ranges: p > q, a < b, 0 < ρ1 < 1 < ρ2, positive gains.
-    pub fn validate(&self) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         if !(self.p > self.q && self.q > 0.0) {
             return Err(E::new("controller.p", format!("needs p > q > 0 (p = {}, q = {})", self.p, self.q)));
         }
@@ -115,12 +116,12 @@ impl CafntsmFtcGains {
             ("theta0", self.theta0),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be > 0")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be > 0")));
             }
         }
         for (k, v) in [("gamma1", self.gamma1), ("gamma2", self.gamma2), ("varpi1", self.varpi1), ("varpi2", self.varpi2)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be ≥ 0")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be ≥ 0")));
             }
         }
         Ok(())

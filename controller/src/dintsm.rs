@@ -1,4 +1,4 @@
-//! The double-integral nonsingular terminal sliding variable of spec/004
+//! The double-integral nonsingular terminal sliding variable of docs/papers/004.md
 //! §5.1, shared by SMFAT, OMFAT and the model-based DINTSMC.
 //!
 //! - `S-REC` (default, ASSUMPTION A4): `η = λė + λ1 e + λ2 ∫sig^β(e)`, i.e.

@@ -1,4 +1,4 @@
-//! The model-based DINTSMC of spec/004 Eq. 18 (reference only; not in the
+//! The model-based DINTSMC of docs/papers/004.md Eq. 18 (reference only; not in the
 //! paper's Table 1):
 //!
 //! `τ = −K s(η) + G(q) + f̂_ex + (1/λ)(M(q) ζ + C(q, q̇) α)`
@@ -8,6 +8,7 @@
 //! controller and taken as 0 (a deviation: Eq. 18 assumes it known).
 //! The robust term is `sign(η)` as printed, or `sat`/linear by option.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::{Dynamics, Vector};
@@ -57,8 +58,8 @@ impl Default for DintsmcGains {
 
 impl DintsmcGains {
     /// Checks ranges.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         self.k.check("controller.k", dof, |v| v >= 0.0, "must be ≥ 0")?;
         if !(self.lambda > 0.0 && self.phi > 0.0 && self.beta > 0.0 && self.beta < 1.0) {
             return Err(E::new("controller.lambda", "lambda, phi > 0 and beta in (0, 1)"));

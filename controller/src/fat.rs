@@ -1,5 +1,5 @@
 //! Conventional regressor-free FAT (Huang–Chien type), the comparison law of
-//! spec/004 §5.6 (ASSUMPTION A15: the paper gives no basis, surface or
+//! docs/papers/004.md §5.6 (ASSUMPTION A15: the paper gives no basis, surface or
 //! initial weights). Every model entry is a weighted Fourier series:
 //!
 //! ```text
@@ -12,6 +12,7 @@
 //! Initial weights: 1 on the constant term of diagonal M, C and of every G
 //! and F entry, so the initial estimates equal MFAT's.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::{Matrix, Vector};
@@ -77,8 +78,8 @@ impl Default for FatGains {
 
 impl FatGains {
     /// Checks ranges.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         self.k.check("controller.k", dof, |v| v >= 0.0, "must be ≥ 0")?;
         if self.harmonics > MAX_HARMONICS {
             return Err(E::new("controller.harmonics", format!("at most {MAX_HARMONICS}")));

@@ -1,5 +1,5 @@
 //! FNN-PPCM: fixed-time RBFNN-based prescribed-performance control,
-//! spec/000 §4.2 (Vo, Truong & Kang, Mathematics 2023).
+//! docs/papers/000.md §4.2 (Vo, Truong & Kang, Mathematics 2023).
 //!
 //! Per joint: prescribed bounds `P(t)` (Eq. 18–20), the arctan transformation
 //! `ϱ1 = tan(πe/2P)` (Eq. 22–24), the fixed-time surface on `ϱ1` (Eq. 31–32),
@@ -11,7 +11,7 @@
 //! dŴ_i/dt = Kw Θ_i A_i Ψ(X) s_i        (forward Euler)
 //! ```
 //!
-//! Deviations (spec/000 §6, all recorded in REPRODUCTION.md):
+//! Deviations (docs/papers/000.md §6, all recorded in REPRODUCTION.md):
 //! - A4: the reaching gain κr is a parameter, default 1 (κ2 = 2 diverges at
 //!   1 ms with explicit Euler); κ2 = 2 stays in the theoretical bounds.
 //! - A5: the weight gain is `Kw = 0.01` (Table 2's K_i read as the gain);
@@ -19,6 +19,7 @@
 //! - A6: Θ⁻¹ multiplies only the two ϱ̇ terms. A7: |ϑ| ≥ 1e-12 in A⁻¹.
 //! - §4.2.2: |e/P| is clipped below 1; a clip is counted as a violation.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sign;
@@ -31,7 +32,7 @@ use crate::ppc::{Bounds, transform};
 use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
-/// Which weight-update gain (spec/000 A5).
+/// Which weight-update gain (docs/papers/000.md A5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Adaptation {
@@ -42,7 +43,7 @@ pub enum Adaptation {
     Literal,
 }
 
-/// Gains of FNN-PPCM (spec/000 Table 2).
+/// Gains of FNN-PPCM (docs/papers/000.md Table 2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FnnPpcmGains {
@@ -104,10 +105,10 @@ impl Default for FnnPpcmGains {
 }
 
 impl FnnPpcmGains {
-    /// Range checks of spec/000: ω2 ∈ (1/2, 1), ξ2 > 1, B0 > |e0| > 0,
+    /// Range checks of docs/papers/000.md: ω2 ∈ (1/2, 1), ξ2 > 1, B0 > |e0| > 0,
     /// B0 ≥ B1 ≥ B∞ > 0, λ > 0, ρ2 ∈ (0, 1).
-    pub fn validate(&self, dof: usize, e0: &[f64]) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize, e0: &[f64]) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         let pos = |v: f64| v > 0.0;
         self.b0.check("controller.b0", dof, pos, "must be > 0")?;
         self.b1.check("controller.b1", dof, pos, "must be > 0")?;
@@ -124,12 +125,12 @@ impl FnnPpcmGains {
         }
         for (k, v) in [("gamma2", self.gamma2), ("alpha2", self.alpha2), ("lambda", self.lambda), ("kappa_r", self.kappa_r)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be > 0")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be > 0")));
             }
         }
         for (k, v) in [("psi2", self.psi2), ("kappa2", self.kappa2)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be ≥ 0")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be ≥ 0")));
             }
         }
         self.rbf.validate("controller.rbf")?;
@@ -139,13 +140,13 @@ impl FnnPpcmGains {
             if !(b0 >= b1 && b1 >= binf) {
                 return Err(E::new("controller.b1", format!("joint {}: needs B0 ≥ B1 ≥ B∞ ({b0} ≥ {b1} ≥ {binf})", i + 1)));
             }
-            if let Some(&e) = e0.get(i) {
-                if !(e.abs() > 0.0 && e.abs() < b0) {
-                    return Err(E::new(
-                        "controller.b0",
-                        format!("joint {}: needs B0 > |e(0)| > 0, but B0 = {b0} and e(0) = {e} (set initial.q_offset)", i + 1),
-                    ));
-                }
+            if let Some(&e) = e0.get(i)
+                && !(e.abs() > 0.0 && e.abs() < b0)
+            {
+                return Err(E::new(
+                    "controller.b0",
+                    format!("joint {}: needs B0 > |e(0)| > 0, but B0 = {b0} and e(0) = {e} (set initial.q_offset)", i + 1),
+                ));
             }
         }
         Ok(())

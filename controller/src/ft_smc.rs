@@ -1,13 +1,13 @@
-//! Fixed-time SMC with a known uncertainty bound: spec/000 §4.1 (Section 3,
+//! Fixed-time SMC with a known uncertainty bound: docs/papers/000.md §4.1 (Section 3,
 //! Theorem 1). The paper does not simulate it and gives no gains; the
-//! defaults reuse FNN-PPCM's surface and reaching gains (spec/000 A12), with
+//! defaults reuse FNN-PPCM's surface and reaching gains (docs/papers/000.md A12), with
 //! the reaching gain κ = 1 of A4 and the switching gain W = 10 of §4.3.
 //!
 //! Surface (8): `ϑ = γ sig^ξ(e) + ė`, `s = e + (1/α)^{1/ω} sig^{1/ω}(ϑ)`.
 //! Control (12)–(14), torque form:
 //! `τ = Mc[q̈d − γξ|e|^{ξ−1}ė − A⁻¹ė − W sign(s) − κ Γ sig^ρ(s)] + Cc q̇ + Gc`,
 //! `Γ = 1 + ψ²|s|^{2(1−ρ)}`. Deviation: `|ϑ|` is clamped ≥ 1e-12 inside
-//! `A⁻¹ė` (spec/000 A7).
+//! `A⁻¹ė` (docs/papers/000.md A7).
 
 use serde::{Deserialize, Serialize};
 

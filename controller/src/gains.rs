@@ -1,5 +1,6 @@
 //! Per-joint gains written as a scalar (same for every joint) or a list.
 
+use plant::FieldError;
 use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -33,15 +34,15 @@ impl PerJoint {
     }
 
     /// Checks the length against `dof` and every value with `ok`.
-    pub fn check(&self, field: &str, dof: usize, ok: impl Fn(f64) -> bool, what: &str) -> Result<(), crate::ConfigError> {
-        if let PerJoint::Each(v) = self {
-            if v.len() != dof {
-                return Err(crate::ConfigError::new(field, format!("has {} values but the robot has {dof} joints", v.len())));
-            }
+    pub fn check(&self, field: &str, dof: usize, ok: impl Fn(f64) -> bool, what: &str) -> Result<(), FieldError> {
+        if let PerJoint::Each(v) = self
+            && v.len() != dof
+        {
+            return Err(FieldError::new(field, format!("has {} values but the robot has {dof} joints", v.len())));
         }
         for &v in self.values() {
             if !v.is_finite() || !ok(v) {
-                return Err(crate::ConfigError::new(field, format!("{v} is out of range: {what}")));
+                return Err(FieldError::new(field, format!("{v} is out of range: {what}")));
             }
         }
         Ok(())

@@ -1,6 +1,6 @@
-//! The "Li fixed-time controller" compared in spec/003's fault scenario
+//! The "Li fixed-time controller" compared in docs/papers/003.md's fault scenario
 //! (ref. [45]; identity, law and gains lost, so this is the generic adaptive
-//! fixed-time NTSMC with a boundary layer of spec/003 §5.11, A21):
+//! fixed-time NTSMC with a boundary layer of docs/papers/003.md §5.11, A21):
 //!
 //! ```text
 //! s = ė + c1 sig^{m1}(e) + c2 sig^{m2}(e)
@@ -9,6 +9,7 @@
 //! dK̂/dt = λL |s| − σL K̂
 //! ```
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sig;
@@ -17,7 +18,7 @@ use plant::{Dynamics, Vector};
 use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
-/// Gains (spec/003 §5.11 defaults).
+/// Gains (docs/papers/003.md §5.11 defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LiFixedTimeGains {
@@ -51,8 +52,8 @@ impl Default for LiFixedTimeGains {
 
 impl LiFixedTimeGains {
     /// Checks ranges: 0 < m1 < 1 < m2, positive gains.
-    pub fn validate(&self) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         if !(self.m1 > 0.0 && self.m1 < 1.0 && self.m2 > 1.0) {
             return Err(E::new("controller.m1", "needs 0 < m1 < 1 < m2"));
         }

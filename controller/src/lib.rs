@@ -27,19 +27,4 @@ pub mod wavelet;
 pub use law::{Controller, Law, Output};
 pub use spec::ControllerSpec;
 
-/// A scenario value out of its range, with the dotted field that holds it.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {msg}")]
-pub struct ConfigError {
-    /// Dotted path of the field, e.g. `controller.omega2`.
-    pub field: String,
-    /// What is wrong.
-    pub msg: String,
-}
-
-impl ConfigError {
-    /// An error about `field`.
-    pub fn new(field: &str, msg: impl Into<String>) -> Self {
-        ConfigError { field: field.to_string(), msg: msg.into() }
-    }
-}
+pub use plant::FieldError;

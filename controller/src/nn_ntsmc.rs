@@ -1,4 +1,4 @@
-//! The "traditional" NN-NTSMC of spec/001's Group 4 (refs [35]–[37]), §4.9:
+//! The "traditional" NN-NTSMC of docs/papers/001.md's Group 4 (refs [35]–[37]), §4.9:
 //!
 //! ```text
 //! s = e1 + (1/σ) sig^γ(e2)                                   (ASSUMPTION A14)
@@ -10,6 +10,7 @@
 //! ρ = 0.1 as printed; the network is Group 1's. `k11_form = "scaled"` is the
 //! alternative reading `−K11 (σ/γ)|e2|^{γ−1} s` of A15.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sig;
@@ -20,7 +21,7 @@ use crate::law::{Law, Output};
 use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
-/// Reading of the garbled K11 factor (spec/001 A15).
+/// Reading of the garbled K11 factor (docs/papers/001.md A15).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum K11Form {
@@ -67,8 +68,8 @@ impl Default for NnNtsmcGains {
 
 impl NnNtsmcGains {
     /// Checks ranges: 1 < γ < 2, σ, ρ > 0, K ≥ 0.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         if !(self.gamma > 1.0 && self.gamma < 2.0) {
             return Err(E::new("controller.gamma", format!("{} is outside (1, 2)", self.gamma)));
         }

@@ -1,5 +1,5 @@
 //! Prescribed-performance functions and the arctan error transformation of
-//! spec/000 §4.2.1–4.2.2 (Eq. 18–24, App. A.2), per joint.
+//! docs/papers/000.md §4.2.1–4.2.2 (Eq. 18–24, App. A.2), per joint.
 
 /// Parameters of the two bounds `B_t` (convergence) and `B_b` (overshoot).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,5 +1,5 @@
 //! Predefined-time nonsingular terminal SMC with a per-joint RBF network,
-//! spec/001 §4.4–4.7 (Sun et al., IEEE TIE 2022). Groups 1–3 of the paper
+//! docs/papers/001.md §4.4–4.7 (Sun et al., IEEE TIE 2022). Groups 1–3 of the paper
 //! are configurations of this law (Group 3: `nn = false`).
 //!
 //! Per joint, with `a = |e1|`, `E = exp(a^n)`:
@@ -16,6 +16,7 @@
 //! derivative, not the printed e2·e1); A8 (branches per joint); the
 //! measure-zero `ŝ = 0` branch (G2) is implemented as specified.
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sign;
@@ -26,7 +27,7 @@ use crate::law::{Law, Output};
 use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
-/// Gains of the law (spec/001 §4.11 stand-in for the lost Table I).
+/// Gains of the law (docs/papers/001.md §4.11 stand-in for the lost Table I).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PtNtsmcGains {
@@ -68,8 +69,8 @@ impl Default for PtNtsmcGains {
 
 impl PtNtsmcGains {
     /// Checks ranges: 0 < n, m < 1/2; Tc, Td, ι > 0; λ, ε_max ≥ 0.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         let half = |v: f64| v > 0.0 && v < 0.5;
         self.n.check("controller.n", dof, half, "must be in (0, 1/2)")?;
         self.m.check("controller.m", dof, half, "must be in (0, 1/2)")?;
@@ -78,7 +79,7 @@ impl PtNtsmcGains {
         self.eps_max.check("controller.eps_max", dof, |v| v >= 0.0, "must be ≥ 0")?;
         for (k, v) in [("tc", self.tc), ("td", self.td)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(E::new(&format!("controller.{k}"), format!("{v} must be > 0 s")));
+                return Err(E::new(format!("controller.{k}"), format!("{v} must be > 0 s")));
             }
         }
         self.rbf.validate("controller.rbf")
@@ -94,7 +95,7 @@ pub struct Sliding {
     pub h: f64,
 }
 
-/// The modified nonsingular variable of spec/001 Eq. 9 and its `H` term.
+/// The modified nonsingular variable of docs/papers/001.md Eq. 9 and its `H` term.
 #[inline]
 pub fn sliding(e1: f64, e2: f64, n: f64, tc: f64, iota: f64) -> Sliding {
     let a = e1.abs();

@@ -1,7 +1,8 @@
 //! Gaussian radial-basis-function features `Ψ_l(x) = exp(−‖x − c_l‖² / w_l²)`
 //! with fixed-size storage. The weights and their update laws live in the
-//! laws that use them (spec/000 Eq. 25–30, spec/001 Eq. 6 and 13).
+//! laws that use them (docs/papers/000.md Eq. 25–30, docs/papers/001.md Eq. 6 and 13).
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Largest input dimension.
@@ -14,7 +15,7 @@ pub const MAX_NODES: usize = 32;
 #[serde(deny_unknown_fields)]
 pub struct RbfSpec {
     /// Node centre values: node `l` has centre `scale · centres[l]` in every
-    /// input dimension (the "grid" of spec/000 and spec/001).
+    /// input dimension (the "grid" of docs/papers/000.md and docs/papers/001.md).
     pub centres: Vec<f64>,
     /// Factor on the centre values.
     #[serde(default = "one")]
@@ -34,18 +35,18 @@ fn one() -> f64 {
 
 impl RbfSpec {
     /// Checks ranges; `field` prefixes the messages.
-    pub fn validate(&self, field: &str) -> Result<(), crate::ConfigError> {
+    pub fn validate(&self, field: &str) -> Result<(), FieldError> {
         if self.centres.is_empty() || self.centres.len() > MAX_NODES {
-            return Err(crate::ConfigError::new(&format!("{field}.centres"), format!("needs 1 to {MAX_NODES} nodes")));
+            return Err(FieldError::new(format!("{field}.centres"), format!("needs 1 to {MAX_NODES} nodes")));
         }
         if !(self.width.is_finite() && self.width > 0.0) {
-            return Err(crate::ConfigError::new(&format!("{field}.width"), "must be > 0"));
+            return Err(FieldError::new(format!("{field}.width"), "must be > 0"));
         }
-        if !(self.gain.is_finite() && self.gain >= 0.0) || !(self.leakage.is_finite() && self.leakage >= 0.0) {
-            return Err(crate::ConfigError::new(&format!("{field}.gain"), "gain and leakage must be ≥ 0"));
+        if !(self.gain.is_finite() && self.gain >= 0.0 && self.leakage.is_finite() && self.leakage >= 0.0) {
+            return Err(FieldError::new(format!("{field}.gain"), "gain and leakage must be ≥ 0"));
         }
         if !self.centres.iter().chain([&self.scale]).all(|v| v.is_finite()) {
-            return Err(crate::ConfigError::new(&format!("{field}.centres"), "must be finite"));
+            return Err(FieldError::new(format!("{field}.centres"), "must be finite"));
         }
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! Reference trajectories `(q_d, q̇_d, q̈_d)(t)`: sinusoids, the exponential
-//! reference of spec/004, spec/000's Cartesian path through elbow3's inverse
+//! reference of docs/papers/004.md, docs/papers/000.md's Cartesian path through elbow3's inverse
 //! kinematics, polynomials and set-points.
 
 use serde::{Deserialize, Serialize};
@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use plant::models::elbow3::{Elbow3, Elbow3Params};
 use plant::{Vec3, Vector};
 
-use crate::ConfigError;
 use crate::gains::PerJoint;
+use plant::FieldError;
 
 /// A reference sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,7 +38,7 @@ pub enum ReferenceSpec {
         #[serde(default = "zero")]
         phase: PerJoint,
     },
-    /// `q_d = offset + Σ_k coef_k · exp(−rate_k · t)` per joint (spec/004 §3.1:
+    /// `q_d = offset + Σ_k coef_k · exp(−rate_k · t)` per joint (docs/papers/004.md §3.1:
     /// offsets [1.25, 1.25, 1.0], rates [1, 4]).
     Exponential {
         /// Offset (rad).
@@ -48,7 +48,7 @@ pub enum ReferenceSpec {
         /// One coefficient list per rate, each per joint (rad).
         coef: Vec<PerJoint>,
     },
-    /// spec/000 Eq. 44: `X = x0 + vx t, Y = y0 + ay sin(ω t), Z = z0 + az cos(ω t)`
+    /// docs/papers/000.md Eq. 44: `X = x0 + vx t, Y = y0 + ay sin(ω t), Z = z0 + az cos(ω t)`
     /// mapped through elbow3's elbow-up inverse kinematics.
     CartesianHelix {
         /// X at t = 0 (m).
@@ -108,7 +108,7 @@ fn w05() -> f64 {
 }
 
 impl ReferenceSpec {
-    /// spec/004 §3.1's exponential reference.
+    /// docs/papers/004.md §3.1's exponential reference.
     pub fn spec004() -> Self {
         ReferenceSpec::Exponential {
             offset: [1.25, 1.25, 1.0].into(),
@@ -117,13 +117,13 @@ impl ReferenceSpec {
         }
     }
 
-    /// spec/000's Cartesian path.
+    /// docs/papers/000.md's Cartesian path.
     pub fn spec000() -> Self {
         ReferenceSpec::CartesianHelix { x0: x0(), vx: vx(), y0: y0(), ay: a02(), z0: z0(), az: a02(), omega: w05() }
     }
 
     /// Checks lengths against `dof` (and that a Cartesian path has 3 joints).
-    pub fn validate(&self, dof: usize) -> Result<(), ConfigError> {
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
         let any = |_| true;
         match self {
             ReferenceSpec::Sine { offset, amplitude, omega, phase } => {
@@ -135,7 +135,7 @@ impl ReferenceSpec {
             ReferenceSpec::Exponential { offset, rates, coef } => {
                 offset.check("reference.offset", dof, any, "")?;
                 if rates.len() != coef.len() || rates.len() > 4 {
-                    return Err(ConfigError::new("reference.coef", "needs one coefficient list per rate (at most 4)"));
+                    return Err(FieldError::new("reference.coef", "needs one coefficient list per rate (at most 4)"));
                 }
                 for c in coef {
                     c.check("reference.coef", dof, any, "")?;
@@ -143,12 +143,12 @@ impl ReferenceSpec {
             }
             ReferenceSpec::CartesianHelix { .. } => {
                 if dof != 3 {
-                    return Err(ConfigError::new("reference.kind", "cartesian_helix needs the 3-joint elbow3 robot"));
+                    return Err(FieldError::new("reference.kind", "cartesian_helix needs the 3-joint elbow3 robot"));
                 }
             }
             ReferenceSpec::Polynomial { coef } => {
                 if coef.is_empty() || coef.len() > 8 {
-                    return Err(ConfigError::new("reference.coef", "needs 1 to 8 coefficient lists"));
+                    return Err(FieldError::new("reference.coef", "needs 1 to 8 coefficient lists"));
                 }
                 for c in coef {
                     c.check("reference.coef", dof, any, "")?;
@@ -163,16 +163,24 @@ impl ReferenceSpec {
 /// A reference evaluator with fixed-size storage.
 #[derive(Clone, Debug)]
 pub enum Reference<const N: usize> {
-    /// Sinusoid.
+    /// Sinusoid `offset + amplitude ∘ sin(omega t + phase)`.
+    #[allow(missing_docs)]
     Sine { offset: Vector<N>, amplitude: Vector<N>, omega: Vector<N>, phase: Vector<N> },
-    /// Sum of exponentials.
+    /// `offset + Σ_i coef_i exp(−rates_i t)` over the first `n` terms.
+    #[allow(missing_docs)]
     Exponential { offset: Vector<N>, rates: [f64; 4], coef: [Vector<N>; 4], n: usize },
-    /// Cartesian path with inverse kinematics.
+    /// The helix `x = x0 + vx t`, `y = y0 + ay sin ωt`, `z = z0 + az cos ωt`
+    /// through `arm`'s inverse kinematics.
+    #[allow(missing_docs)]
     Cartesian { arm: Elbow3, x0: f64, vx: f64, y0: f64, ay: f64, z0: f64, az: f64, omega: f64 },
-    /// Polynomial.
+    /// `Σ_i coef_i tⁱ` over the first `n` coefficients.
+    #[allow(missing_docs)]
     Polynomial { coef: [Vector<N>; 8], n: usize },
     /// Set-point.
-    Constant { q: Vector<N> },
+    Constant {
+        /// The joint positions held.
+        q: Vector<N>,
+    },
 }
 
 impl<const N: usize> Reference<N> {

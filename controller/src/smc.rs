@@ -1,7 +1,7 @@
-//! The comparison sliding-mode controllers of spec/000 Appendix A.3: SMC,
+//! The comparison sliding-mode controllers of docs/papers/000.md Appendix A.3: SMC,
 //! TSMC and FTSMC. The paper gives only their surfaces; the laws are the
 //! equivalent control on the nominal model plus a common switching gain W,
-//! with no boundary layer (spec/000 §4.3 ASSUMPTION, A9):
+//! with no boundary layer (docs/papers/000.md §4.3 ASSUMPTION, A9):
 //!
 //! ```text
 //! SMC   s = ė + α01 e                     τ = Mc[q̈d − α01 ė − W sign(s)] + Cc q̇ + Gc
@@ -9,8 +9,9 @@
 //! FTSMC s = ė + α21 e + α22 sig^ω22(e)    τ = Mc[q̈d − α21 ė − α22 ω22 |e|^{ω22−1} ė − W sign(s)] + …
 //! ```
 //!
-//! Deviation: `|e|^{ω−1}` uses `|e| ≥ 1e-12` (spec/000 A7).
+//! Deviation: `|e|^{ω−1}` uses `|e| ≥ 1e-12` (docs/papers/000.md A7).
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::{sig, sign};
@@ -31,7 +32,7 @@ pub enum Surface {
     Ftsmc,
 }
 
-/// Gains of the three laws (spec/000 §4.3 defaults).
+/// Gains of the three laws (docs/papers/000.md §4.3 defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SmcGains {
@@ -41,7 +42,7 @@ pub struct SmcGains {
     pub alpha_t: f64,
     /// Terminal exponent ω ∈ (0, 1) (ω11, ω22).
     pub omega: f64,
-    /// Switching gain W (≥ max |φ_i| ≈ 6.1 along spec/000's path).
+    /// Switching gain W (≥ max |φ_i| ≈ 6.1 along docs/papers/000.md's path).
     pub w: PerJoint,
 }
 
@@ -53,8 +54,8 @@ impl Default for SmcGains {
 
 impl SmcGains {
     /// Checks ranges.
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         self.w.check("controller.w", dof, |v| v >= 0.0, "must be ≥ 0")?;
         if !(self.alpha > 0.0 && self.alpha_t > 0.0) {
             return Err(E::new("controller.alpha", "alpha and alpha_t must be > 0"));

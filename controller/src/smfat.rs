@@ -1,5 +1,5 @@
 //! SMFAT (state feedback, Eq. 23) and OMFAT (output feedback, Eq. 41–42):
-//! the modified function-approximation technique of spec/004 §5.3–5.5
+//! the modified function-approximation technique of docs/papers/004.md §5.3–5.5
 //! (Brahmi et al., Sensors 2024). The model is estimated directly:
 //!
 //! ```text
@@ -15,6 +15,7 @@
 //! linear for OMFAT (as printed); S-REC surface by default (A4); initial
 //! off-diagonal estimates 0 (A13).
 
+use plant::FieldError;
 use serde::{Deserialize, Serialize};
 
 use plant::math::sign;
@@ -93,12 +94,12 @@ impl MfatFields {
     }
 }
 
-/// SMFAT gains in a scenario (defaults of spec/004 §4.1).
+/// SMFAT gains in a scenario (defaults of docs/papers/004.md §4.1).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct SmfatGains(pub MfatGains);
 
-/// OMFAT gains in a scenario (defaults of spec/004 §4.2).
+/// OMFAT gains in a scenario (defaults of docs/papers/004.md §4.2).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct OmfatGains(pub MfatGains);
@@ -141,8 +142,8 @@ impl MfatGains {
     }
 
     /// Checks ranges: λ > 0, λK − ½I > 0 (Theorem 3), Λ > 0, Φ > 0, β ∈ (0, 1).
-    pub fn validate(&self, dof: usize) -> Result<(), crate::ConfigError> {
-        use crate::ConfigError as E;
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        use plant::FieldError as E;
         if !(self.lambda > 0.0 && self.lambda.is_finite()) {
             return Err(E::new("controller.lambda", "must be > 0"));
         }

@@ -4,7 +4,6 @@ use serde::{Deserialize, Serialize};
 
 use plant::Dynamics;
 
-use crate::ConfigError;
 use crate::aftsmc_wnn::{AftsmcWnn, AftsmcWnnGains};
 use crate::anftsmc::{Anftsmc, AnftsmcGains};
 use crate::baseline::{Ctc, CtcGains, Pd, PdGains};
@@ -19,6 +18,7 @@ use crate::nn_ntsmc::{NnNtsmc, NnNtsmcGains};
 use crate::pt_ntsmc::{PtNtsmc, PtNtsmcGains};
 use crate::smc::{SlidingMode, SmcGains, Surface};
 use crate::smfat::{Mfat, OmfatGains, SmfatGains};
+use plant::FieldError;
 
 /// Every selectable law with its gains (defaults are the specs').
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,37 +28,37 @@ pub enum ControllerSpec {
     Pd(PdGains),
     /// PD with nominal gravity compensation.
     PdGravity(PdGains),
-    /// Computed-torque control (spec/003 §5.9).
+    /// Computed-torque control (docs/papers/003.md §5.9).
     Ctc(CtcGains),
-    /// FNN-PPCM (spec/000 §4.2).
+    /// FNN-PPCM (docs/papers/000.md §4.2).
     FnnPpcm(FnnPpcmGains),
-    /// Fixed-time SMC with a known bound (spec/000 §4.1, Theorem 1).
+    /// Fixed-time SMC with a known bound (docs/papers/000.md §4.1, Theorem 1).
     FtSmc(FtSmcGains),
-    /// Conventional SMC (spec/000 App. A.3).
+    /// Conventional SMC (docs/papers/000.md App. A.3).
     Smc(SmcGains),
-    /// Terminal SMC (spec/000 App. A.3).
+    /// Terminal SMC (docs/papers/000.md App. A.3).
     Tsmc(SmcGains),
-    /// Fast terminal SMC (spec/000 App. A.3).
+    /// Fast terminal SMC (docs/papers/000.md App. A.3).
     Ftsmc(SmcGains),
-    /// Predefined-time NTSMC with RBF network (spec/001, Groups 1–3).
+    /// Predefined-time NTSMC with RBF network (docs/papers/001.md, Groups 1–3).
     PtNtsmc(PtNtsmcGains),
-    /// Traditional NN-NTSMC (spec/001 Group 4).
+    /// Traditional NN-NTSMC (docs/papers/001.md Group 4).
     NnNtsmc(NnNtsmcGains),
-    /// Adaptive fast terminal SMC with wavelet network (spec/002).
+    /// Adaptive fast terminal SMC with wavelet network (docs/papers/002.md).
     AftsmcWnn(AftsmcWnnGains),
-    /// CAFNTSMFTC (spec/003).
+    /// CAFNTSMFTC (docs/papers/003.md).
     CafntsmFtc(CafntsmFtcGains),
-    /// ANFTSMC (spec/003 comparison).
+    /// ANFTSMC (docs/papers/003.md comparison).
     Anftsmc(AnftsmcGains),
-    /// Li fixed-time controller (spec/003 comparison).
+    /// Li fixed-time controller (docs/papers/003.md comparison).
     LiFixedTime(LiFixedTimeGains),
-    /// SMFAT, state feedback (spec/004 Eq. 23).
+    /// SMFAT, state feedback (docs/papers/004.md Eq. 23).
     Smfat(SmfatGains),
-    /// OMFAT, output feedback (spec/004 Eq. 41).
+    /// OMFAT, output feedback (docs/papers/004.md Eq. 41).
     Omfat(OmfatGains),
-    /// Conventional FAT (spec/004 comparison).
+    /// Conventional FAT (docs/papers/004.md comparison).
     Fat(FatGains),
-    /// Model-based DINTSMC (spec/004 Eq. 18).
+    /// Model-based DINTSMC (docs/papers/004.md Eq. 18).
     Dintsmc(DintsmcGains),
 }
 
@@ -97,7 +97,7 @@ impl ControllerSpec {
 
     /// Checks gain lengths against `dof` and the ranges each law requires;
     /// `e0 = q(0) − q_d(0)` for laws with conditions on the initial error.
-    pub fn validate(&self, dof: usize, e0: &[f64]) -> Result<(), ConfigError> {
+    pub fn validate(&self, dof: usize, e0: &[f64]) -> Result<(), FieldError> {
         let pos = |v: f64| v >= 0.0;
         match self {
             ControllerSpec::Pd(g) | ControllerSpec::PdGravity(g) => {
@@ -112,10 +112,10 @@ impl ControllerSpec {
             ControllerSpec::FtSmc(g) => {
                 g.w.check("controller.w", dof, pos, "must be ≥ 0")?;
                 if !(g.omega > 0.5 && g.omega < 1.0) {
-                    return Err(ConfigError::new("controller.omega", format!("{} is outside (1/2, 1)", g.omega)));
+                    return Err(FieldError::new("controller.omega", format!("{} is outside (1/2, 1)", g.omega)));
                 }
                 if !(g.xi > 1.0 && g.gamma > 0.0 && g.alpha > 0.0 && g.rho > 0.0 && g.rho < 1.0) {
-                    return Err(ConfigError::new("controller.xi", "needs xi > 1, gamma, alpha > 0, rho in (0, 1)"));
+                    return Err(FieldError::new("controller.xi", "needs xi > 1, gamma, alpha > 0, rho in (0, 1)"));
                 }
                 Ok(())
             }

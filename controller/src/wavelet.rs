@@ -1,4 +1,4 @@
-//! The Mexican-hat wavelet network of spec/002 §4.4 with its sensitivities.
+//! The Mexican-hat wavelet network of docs/papers/002.md §4.4 with its sensitivities.
 //!
 //! Node `i` outputs `ϑ_i = Π_j φ(x_ij)`, `x_ij = δ_ij (z_j − ζ_ij)`,
 //! `φ(x) = (1 − x²) e^{−x²/2}` (the standard separable form, ASSUMPTION A5),
@@ -20,7 +20,7 @@ pub enum Mother {
     /// `Π_j (1 − x_ij²) e^{−x_ij²/2}`.
     #[default]
     Standard,
-    /// spec/002 eq. (3.5) as printed: `Π_j (1 − δ_ij² z_j²) · exp(−½ Σ_j δ_ij (z_j − ζ_ij)²)`.
+    /// docs/papers/002.md eq. (3.5) as printed: `Π_j (1 − δ_ij² z_j²) · exp(−½ Σ_j δ_ij (z_j − ζ_ij)²)`.
     Literal,
 }
 

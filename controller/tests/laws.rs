@@ -138,7 +138,7 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
             }
         }
     }
-    // spec/002 §5 t = 0 values: κ(0) = [−2.71901, 3.71901], μ(0) = [−63.294, 78.660].
+    // docs/papers/002.md §5 t = 0 values: κ(0) = [−2.71901, 3.71901], μ(0) = [−63.294, 78.660].
     let r = Reference::<2>::new(
         &ReferenceSpec::Sine {
             offset: 0.0.into(),
@@ -175,6 +175,7 @@ fn spec004_t0_torques() {
     }
     let q = Vector::<3>::new(0.0, 1.25, 0.0);
     let qd = Vector::<3>::zeros();
+    #[allow(clippy::type_complexity)]
     let cases: [(&str, Box<dyn Law<3>>, [f64; 3], f64); 3] = [
         ("SMFAT", Box::new(Mfat::<3>::new(&MfatGains::smfat(), 1e-4)), [37.503, 82.466, -2.121], 1e-3),
         ("OMFAT", Box::new(Mfat::<3>::new(&MfatGains::omfat(), 1e-4)), [38.703, 314.466, -2.121], 1e-3),
@@ -223,7 +224,7 @@ fn reference_derivatives_match_finite_differences() {
 #[test]
 fn levant_differentiator_converges_on_a_smooth_signal() {
     use observer::{GainForm, Levant};
-    // The spec/004 reference itself, sampled at 0.1 ms: after the first
+    // The docs/papers/004.md reference itself, sampled at 0.1 ms: after the first
     // second |q⃛_d| < ι = 4.2 and the estimate must settle.
     let r = Reference::<3>::new(&ReferenceSpec::spec004(), None);
     for form in [GainForm::Printed, GainForm::Standard] {

@@ -1,5 +1,5 @@
 //! The distributed engine: the supervisor as clock master of a graph of
-//! three node processes over iceoryx2 (DESIGN.md lockstep protocol).
+//! three node processes over iceoryx2 (docs/ARCHITECTURE.md, the lockstep protocol).
 //!
 //! One control step k: plant → Sensors(k) → supervisor (sensor boundary) →
 //! Measurement(k) → observer → Estimate(k) → controller → Command(k) →
@@ -20,9 +20,11 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::live::LiveServer;
+use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
-use supervisor::live::Live;
-use supervisor::run::{Engine, Summary, resolved_toml, summarize, write_atomic};
+use supervisor::live::{At, Live};
+use supervisor::realtime::RealtimeReport;
+use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
 
 /// Options of a distributed run.
@@ -207,8 +209,43 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
     }
 }
 
+/// Why a graph could not be run (a run that started and then failed ends
+/// with a summary instead).
+#[derive(Debug, thiserror::Error)]
+pub enum GraphError {
+    /// This process could not join the graph.
+    #[error("cannot join the graph: {0}")]
+    Join(RecvError),
+    /// The run's services could not be created.
+    #[error("cannot create the run's services: {0}")]
+    Services(RecvError),
+    /// A node process could not be started.
+    #[error("cannot start the {role} node: {source}")]
+    Spawn {
+        /// The node.
+        role: Role,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The nodes did not connect or get ready.
+    #[error("the graph did not start: {0}")]
+    NotStarted(String),
+    /// A control message could not be sent.
+    #[error("control channel: {0}")]
+    Control(RecvError),
+    /// A part could not be built, or the run directory not written.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+impl From<BuildError> for GraphError {
+    fn from(e: BuildError) -> Self {
+        GraphError::Run(RunError::Build(e))
+    }
+}
+
 /// Runs a loaded scenario on the process graph into `dir`.
-pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options) -> anyhow::Result<Summary> {
+pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options) -> Result<Summary, GraphError> {
     let s = &loaded.scenario;
     let run = run_hash(run_id);
     crate::transport::quiet_iceoryx();
@@ -222,19 +259,20 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     }
     // Inherited by the nodes spawned below and by the trace writer thread.
     let _sched = crate::sched::Scoped::new(opts.sched);
-    let graph = Graph::join(run_id, Role::Supervisor).map_err(|e| anyhow::anyhow!("cannot join the graph: {e}"))?;
-    let ports = open_ports(&graph, opts.wake).map_err(|e| anyhow::anyhow!("cannot create the run's services: {e}"))?;
-    let server = LiveServer::new(&graph.node, run_id).map_err(|e| anyhow::anyhow!("cannot create the fault service: {e}"))?;
+    let graph = Graph::join(run_id, Role::Supervisor).map_err(GraphError::Join)?;
+    let ports = open_ports(&graph, opts.wake).map_err(GraphError::Services)?;
+    let server = LiveServer::new(&graph.node, run_id).map_err(GraphError::Services)?;
     let mut live = Live::default();
     let text = resolved_toml(s);
-    write_atomic(&dir.join("config.toml"), text.as_bytes())?;
+    let config = dir.join("config.toml");
+    write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
     let mut nodes = Nodes { children: Vec::new() };
     for role in Role::NODES {
         match spawn(role, run_id, opts.wake) {
             Ok(c) => nodes.children.push((role, c)),
-            Err(e) => {
+            Err(source) => {
                 nodes.stop(Duration::ZERO);
-                anyhow::bail!("cannot start the {} node: {e}", role.as_str());
+                return Err(GraphError::Spawn { role, source });
             }
         }
     }
@@ -246,20 +284,21 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let _ = send_control(&ports, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
-        anyhow::bail!("the graph did not start: {why}");
+        return Err(GraphError::NotStarted(why));
     }
-    let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
+    let trace = dir.join("trace.csv");
+    let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
-    let loop_wall;
-    let (outcome, metrics, boundary, safety) = supervisor::with_dof!(loaded.dof, N => {
+    let finished = supervisor::with_dof!(loaded.dof, N => {
         let aux = supervisor::engine::build_controller::<N>(s, run)?.aux_names();
-        let mut core = Core::new(s, N, aux, run, file)?;
-        send_control(&ports, run, control::START, "")?;
+        let mut core = Core::new(s, N, aux, run, file).map_err(RunError::file(&trace))?;
+        send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
-        let outcome = lockstep(&ports, &mut nodes, &mut core, s, run, steps, opts, &server, &mut live, loaded.dof);
-        loop_wall = t0.elapsed().as_secs_f64();
-        let (_, metrics, boundary, safety) = core.finish()?;
-        (outcome, metrics, boundary, safety)
+        let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof };
+        let (outcome, realtime) = step.run(&mut core);
+        let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64()).map_err(RunError::file(&trace))?;
+        finished.realtime = realtime;
+        finished
     });
     let _ = send_control(&ports, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
@@ -268,147 +307,136 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     // elsewhere cleans dead nodes too) that is cleaning the same node, so
     // that nothing of the run is left once this process exits.
     let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
-    let wall = started.elapsed().as_secs_f64();
-    let summary = summarize(
-        run_id,
-        s,
-        loaded.dof,
-        Engine::Distributed,
-        &outcome,
-        metrics.finish(s.timing.period.0),
-        &boundary,
-        &safety,
-        s.fault.len(),
-        wall,
-        loop_wall,
-    );
-    let mut summary = summary;
+    let mut summary = Summary::of(run_id, loaded, Engine::Distributed, &finished, started.elapsed().as_secs_f64());
     summary.live_commands = live.events;
-    summary.realtime = REALTIME.lock().unwrap().take();
-    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     drop(ports);
     drop(graph);
     Ok(summary)
 }
 
-fn lockstep<W: std::io::Write + Send + 'static>(
-    p: &Ports,
-    nodes: &mut Nodes,
-    core: &mut Core<W>,
-    s: &supervisor::scenario::Scenario,
+/// The supervisor's side of the lockstep: its ports, nodes and live state.
+struct Lockstep<'a> {
+    p: &'a Ports,
+    nodes: &'a mut Nodes,
+    s: &'a supervisor::scenario::Scenario,
     run: u64,
     steps: u64,
-    opts: &Options,
-    server: &LiveServer,
-    live: &mut Live,
+    opts: &'a Options,
+    server: &'a LiveServer,
+    live: &'a mut Live,
     dof: usize,
-) -> Outcome {
-    let period = s.timing.period.ns();
-    let started = Instant::now();
-    let mut name = [0u8; 64];
-    let n = s.run.name.len().min(64);
-    name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
-    let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
-    let mut est: Option<Estimate> = None;
-    let mut pacer = opts.realtime.map(|o| supervisor::realtime::Pacer::new(period as u64, steps, o));
-    for k in 0..=steps {
-        let mut alive = || -> Result<(), RecvError> {
-            sigint()?;
-            while let Some(st) = p.status.try_recv()? {
-                if st.kind == status::ERROR
-                    && st.h.run == run
-                    && let Some(role) = Role::from_index(st.role)
-                {
-                    return Err(RecvError::Stopped(StopReason::NodeFailed { role, message: st.text() }));
+}
+
+impl Lockstep<'_> {
+    /// Steps `0..=steps` through `core`; how it ended and, when paced, the
+    /// latency statistics.
+    fn run<W: std::io::Write + Send + 'static>(&mut self, core: &mut Core<W>) -> (Outcome, Option<RealtimeReport>) {
+        let Lockstep { p, ref mut nodes, s, run, steps, opts, server, ref mut live, dof } = *self;
+        let period = s.timing.period.ns();
+        let started = Instant::now();
+        let mut name = [0u8; 64];
+        let n = s.run.name.len().min(64);
+        name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
+        let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
+        let mut est: Option<Estimate> = None;
+        let mut pacer = opts.realtime.map(|o| supervisor::realtime::Pacer::new(period as u64, steps, o));
+        for k in 0..=steps {
+            let mut alive = || -> Result<(), RecvError> {
+                sigint()?;
+                while let Some(st) = p.status.try_recv()? {
+                    if st.kind == status::ERROR
+                        && st.h.run == run
+                        && let Some(role) = Role::from_index(st.role)
+                    {
+                        return Err(RecvError::Stopped(StopReason::NodeFailed { role, message: st.text() }));
+                    }
                 }
+                if let Some((role, how)) = nodes.dead() {
+                    return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+                }
+                Ok(())
+            };
+            // Ctrl-C is seen at every step boundary, not only when a wait is
+            // interrupted (the signal may land while this process computes).
+            if let Err(why) = sigint() {
+                return (abort(core, format!("{why} at step {k}")), None);
             }
-            if let Some((role, how)) = nodes.dead() {
-                return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+            // Live commands take effect at this step boundary; a pause holds here.
+            // The fault service is served after a client's nudge, while paused,
+            // and every LIVE_POLL steps (a poll costs ~1,100 instructions).
+            loop {
+                let t = k as i64 * period;
+                if !(live.paused || k % LIVE_POLL == 0 || p.waiter.take_live_request()) {
+                    break;
+                }
+                let served = server.serve(|req| {
+                    let n = (req.len as usize).min(bus::live::COMMAND_MAX);
+                    let a = live.handle(At { run, step: k, t, period, dof }, req.run, &req.bytes[..n], &mut core.boundary);
+                    tracing::info!("live command at step {k}: {}", a.text);
+                    bus::live::Ack::new(a.accepted, live.paused, a.step, a.t, &a.text)
+                });
+                if let Err(e) = served {
+                    tracing::warn!("fault service: {e}");
+                }
+                if !live.paused {
+                    break;
+                }
+                if let Err(why) = alive() {
+                    return (abort(core, format!("{why} while paused at step {k}")), None);
+                }
+                let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name };
+                let _ = p.progress.send(prog, |m| &mut m.h);
+                std::thread::sleep(Duration::from_millis(5));
             }
-            Ok(())
-        };
-        // Ctrl-C is seen at every step boundary, not only when a wait is
-        // interrupted (the signal may land while this process computes).
-        if let Err(why) = sigint() {
-            return abort(core, format!("{why} at step {k}"));
+            let release = pacer.as_mut().map_or(0, |pc| pc.release());
+            let sensors = match p.waiter.recv(&p.sensors, run, k, opts.step_deadline, SLICE, &mut alive) {
+                Ok(m) => m,
+                Err(e) => return (abort(core, fail("plant", "Sensors", k, e)), None),
+            };
+            let m = match core.on_sensors(&sensors) {
+                Ok(m) => m,
+                Err(stop) => return (stop.outcome(core.steps()), None),
+            };
+            let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+            let meas_sent = match p.measurement.send(m) {
+                Ok(stamp) => stamp,
+                Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
+            };
+            let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
+                Ok(c) => c,
+                Err(e) => {
+                    let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
+                    return (abort(core, fail(stuck, "Command", k, e)), None);
+                }
+            };
+            let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+            if !latest(&p.estimate, &mut est, k) {
+                return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
+            }
+            let e = est.expect("checked");
+            let a = match core.on_command(&sensors, &e, &cmd) {
+                Ok(a) => a,
+                Err(stop) => return (stop.outcome(core.steps()), None),
+            };
+            if k < steps
+                && let Err(e) = p.actuation.send(a)
+            {
+                return (abort(core, format!("sending Actuation({k}): {e}")), None);
+            }
+            if let Some(pc) = pacer.as_mut() {
+                // The sensor sample of a paced step is the one waiting at its release.
+                let sent = sensors.h.stamp.max(release);
+                pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns());
+            }
+            if k % 256 == 0 || k == steps {
+                let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name };
+                let _ = p.progress.send(prog, |m| &mut m.h);
+            }
         }
-        // Live commands take effect at this step boundary; a pause holds here.
-        // The fault service is served after a client's nudge, while paused,
-        // and every LIVE_POLL steps (a poll costs ~1,100 instructions).
-        loop {
-            let t = k as i64 * period;
-            if !(live.paused || k % LIVE_POLL == 0 || p.waiter.take_live_request()) {
-                break;
-            }
-            let served = server.serve(|req| {
-                let n = (req.len as usize).min(bus::live::COMMAND_MAX);
-                let a = live.handle(req.run, run, &req.bytes[..n], k, t, period, dof, &mut core.boundary);
-                tracing::info!("live command at step {k}: {}", a.text);
-                bus::live::Ack::new(a.accepted, live.paused, a.step, a.t, &a.text)
-            });
-            if let Err(e) = served {
-                tracing::warn!("fault service: {e}");
-            }
-            if !live.paused {
-                break;
-            }
-            if let Err(why) = alive() {
-                return abort(core, format!("{why} while paused at step {k}"));
-            }
-            let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name };
-            let _ = p.progress.send(prog, |m| &mut m.h);
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        let release = pacer.as_mut().map_or(0, |pc| pc.release());
-        let sensors = match p.waiter.recv(&p.sensors, run, k, opts.step_deadline, SLICE, &mut alive) {
-            Ok(m) => m,
-            Err(e) => return abort(core, fail("plant", "Sensors", k, e)),
-        };
-        let m = match core.on_sensors(&sensors) {
-            Ok(m) => m,
-            Err(stop) => return stop.outcome(core.steps()),
-        };
-        let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-        let meas_sent = match p.measurement.send(m) {
-            Ok(stamp) => stamp,
-            Err(e) => return abort(core, format!("sending Measurement({k}): {e}")),
-        };
-        let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-            Ok(c) => c,
-            Err(e) => {
-                let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
-                return abort(core, fail(stuck, "Command", k, e));
-            }
-        };
-        let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-        if !latest(&p.estimate, &mut est, k) {
-            return abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived"));
-        }
-        let e = est.expect("checked");
-        let a = match core.on_command(&sensors, &e, &cmd) {
-            Ok(a) => a,
-            Err(stop) => return stop.outcome(core.steps()),
-        };
-        if k < steps {
-            if let Err(e) = p.actuation.send(a) {
-                return abort(core, format!("sending Actuation({k}): {e}"));
-            }
-        }
-        if let Some(pc) = pacer.as_mut() {
-            // The sensor sample of a paced step is the one waiting at its release.
-            let sent = sensors.h.stamp.max(release);
-            pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns());
-        }
-        if k % 256 == 0 || k == steps {
-            let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name };
-            let _ = p.progress.send(prog, |m| &mut m.h);
-        }
+        (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))
     }
-    if let Some(pc) = pacer {
-        *REALTIME.lock().unwrap() = Some(pc.finish());
-    }
-    Outcome::ok(core.steps())
 }
 
 /// How long the supervisor waits for another process cleaning a dead node
@@ -417,9 +445,6 @@ const CLEANUP_WAIT: Duration = Duration::from_millis(500);
 
 /// Steps between polls of the fault service without a client's nudge.
 const LIVE_POLL: u64 = 64;
-
-/// The last paced run's statistics (taken by `run_distributed`).
-static REALTIME: std::sync::Mutex<Option<supervisor::realtime::RealtimeReport>> = std::sync::Mutex::new(None);
 
 /// Err once Ctrl-C reached the supervisor.
 fn sigint() -> Result<(), RecvError> {

@@ -1,6 +1,8 @@
 //! One update of each velocity observer at 3 joints, 1 ms period, on a
 //! measured sine trajectory.
 
+#![allow(missing_docs)] // criterion_main! defines an undocumented main
+
 use std::hint::black_box;
 
 use bus::{Header, Measurement};

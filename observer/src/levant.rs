@@ -1,4 +1,4 @@
-//! Second-order Levant robust exact differentiator, per joint (spec/004 §4,
+//! Second-order Levant robust exact differentiator, per joint (docs/papers/004.md §4,
 //! Eq. 37), integrated by forward Euler:
 //!
 //! ```text
@@ -9,7 +9,7 @@
 //!
 //! Gains `ι1 = 3 ι^{1/3}`, `ι3 = 1.1 ι` and `ι2 = 1.5 ι^{1/3}` as printed
 //! (twice) in the paper; Levant's standard `ι2 = 1.5 ι^{1/2}` is
-//! [`GainForm::Standard`] (spec/004 A6). Initial state `φ0 = q(0)`, `φ1 = φ2 = 0`.
+//! [`GainForm::Standard`] (docs/papers/004.md A6). Initial state `φ0 = q(0)`, `φ1 = φ2 = 0`.
 
 use nalgebra::SVector;
 use plant::math::{sig, sign};
@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum GainForm {
-    /// ι2 = 1.5 ι^(1/3), as printed in spec/004.
+    /// ι2 = 1.5 ι^(1/3), as printed in docs/papers/004.md.
     #[default]
     Printed,
     /// ι2 = 1.5 ι^(1/2), Levant (2003).

@@ -1,7 +1,7 @@
 //! Velocity observers: what the controller believes about the state.
 //!
 //! - [`levant`]: the second-order Levant robust exact differentiator of
-//!   spec/004 §4 (the paper's "higher-order sliding-mode observer").
+//!   docs/papers/004.md §4 (the paper's "higher-order sliding-mode observer").
 //! - [`Observer::FiniteDifference`]: backward difference with a first-order
 //!   low-pass filter.
 //! - [`Observer::PassThrough`]: the measured (true) velocity.
@@ -27,9 +27,9 @@ pub enum ObserverSpec {
         #[serde(default = "default_cutoff")]
         cutoff_hz: f64,
     },
-    /// Levant's second-order differentiator (spec/004 Eq. 37).
+    /// Levant's second-order differentiator (docs/papers/004.md Eq. 37).
     Levant {
-        /// Lipschitz constant ι of q̈ (spec/004: 4.2).
+        /// Lipschitz constant ι of q̈ (docs/papers/004.md: 4.2).
         #[serde(default = "default_iota")]
         iota: f64,
         /// ι2 = 1.5 ι^(1/3) as printed, or 1.5 ι^(1/2) as in Levant (2003).
@@ -62,21 +62,21 @@ impl ObserverSpec {
     }
 
     /// Checks ranges; errors name the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), plant::FieldError> {
         match self {
             ObserverSpec::PassThrough => Ok(()),
             ObserverSpec::FiniteDifference { cutoff_hz } => {
                 if cutoff_hz.is_finite() && *cutoff_hz > 0.0 {
                     Ok(())
                 } else {
-                    Err(("observer.cutoff_hz".into(), format!("must be > 0, got {cutoff_hz}")))
+                    Err(plant::FieldError::new("observer.cutoff_hz", format!("must be > 0, got {cutoff_hz}")))
                 }
             }
             ObserverSpec::Levant { iota, substeps, .. } => {
                 if !(iota.is_finite() && *iota > 0.0) {
-                    Err(("observer.iota".into(), format!("must be > 0, got {iota}")))
+                    Err(plant::FieldError::new("observer.iota", format!("must be > 0, got {iota}")))
                 } else if *substeps == 0 || *substeps > 1000 {
-                    Err(("observer.substeps".into(), format!("must be in 1..=1000, got {substeps}")))
+                    Err(plant::FieldError::new("observer.substeps", format!("must be in 1..=1000, got {substeps}")))
                 } else {
                     Ok(())
                 }

@@ -1,6 +1,8 @@
 //! One 1 ms plant step (one substep, torque held) per robot model and
 //! integrator, and the growth of the generic chain's step with DOF.
 
+#![allow(missing_docs)] // criterion_main! defines an undocumented main
+
 use std::hint::black_box;
 
 use bus::{Actuation, joints};

@@ -129,10 +129,20 @@ pub enum ChainError {
     TooManyLinks(usize),
     /// Active joint count differs from the model's `N`.
     #[error("the chain has {found} active joints, {expected} expected")]
-    Dof { expected: usize, found: usize },
+    Dof {
+        /// The model's joint count.
+        expected: usize,
+        /// The chain's active joints.
+        found: usize,
+    },
     /// A negative mass or a non-finite parameter.
     #[error("link {link}: {what}")]
-    Bad { link: usize, what: String },
+    Bad {
+        /// Link index (1-based).
+        link: usize,
+        /// What is wrong.
+        what: String,
+    },
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -171,6 +181,8 @@ struct Frames {
     com: [Vec3; MAX_LINKS],
     /// Inertia of link `i` about its centre of mass, base frame.
     inertia: [Mat3; MAX_LINKS],
+    /// Origin of the last link's frame (the flange).
+    flange: Vec3,
 }
 
 impl<const N: usize> SerialChain<N> {
@@ -226,6 +238,7 @@ impl<const N: usize> SerialChain<N> {
             pivot: [Vec3::zeros(); MAX_LINKS],
             com: [Vec3::zeros(); MAX_LINKS],
             inertia: [Mat3::zeros(); MAX_LINKS],
+            flange: Vec3::zeros(),
         };
         let mut rot = Mat3::identity();
         let mut org = Vec3::zeros();
@@ -262,6 +275,7 @@ impl<const N: usize> SerialChain<N> {
             f.com[i] = org + rot * l.com;
             f.inertia[i] = rot * l.inertia * rot.transpose();
         }
+        f.flange = org;
         f
     }
 
@@ -364,39 +378,7 @@ impl<const N: usize> SerialChain<N> {
 
     /// Base-frame position of the last link's frame origin (the flange).
     pub fn flange(&self, q: &Vector<N>) -> Vec3 {
-        self.origin_after(q)
-    }
-
-    fn origin_after(&self, q: &Vector<N>) -> Vec3 {
-        let mut rot = Mat3::identity();
-        let mut org = Vec3::zeros();
-        let mut j = 0;
-        for i in 0..self.n_links {
-            let l = &self.links[i];
-            let qi = match l.locked {
-                Some(v) => v,
-                None => {
-                    j += 1;
-                    q[j - 1]
-                }
-            };
-            let (st, ct) = (qi + l.offset).sin_cos();
-            let rz = Mat3::new(ct, -st, 0.0, st, ct, 0.0, 0.0, 0.0, 1.0);
-            let rx = Mat3::new(1.0, 0.0, 0.0, 0.0, l.ca, -l.sa, 0.0, l.sa, l.ca);
-            match self.convention {
-                Convention::Standard => {
-                    let r_z = rot * rz;
-                    org += r_z * Vec3::new(l.a, 0.0, l.d);
-                    rot = r_z * rx;
-                }
-                Convention::Modified => {
-                    org += rot * Vec3::new(l.a, 0.0, 0.0);
-                    rot = rot * rx * rz;
-                    org += rot * Vec3::new(0.0, 0.0, l.d);
-                }
-            }
-        }
-        org
+        self.frames(q).flange
     }
 }
 

@@ -17,15 +17,15 @@ use crate::models::srs4;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelName {
-    /// 2-link vertical planar arm (spec/002).
+    /// 2-link vertical planar arm (docs/papers/002.md).
     Planar2,
-    /// 3-DOF elbow arm (spec/000).
+    /// 3-DOF elbow arm (docs/papers/000.md).
     Elbow3,
-    /// PUMA560, first three joints (spec/003).
+    /// PUMA560, first three joints (docs/papers/003.md).
     Puma560,
-    /// 4-DOF SRS surrogate (spec/001).
+    /// 4-DOF SRS surrogate (docs/papers/001.md).
     Srs4,
-    /// 3-DOF exoskeleton surrogate (spec/004).
+    /// 3-DOF exoskeleton surrogate (docs/papers/004.md).
     Exo3,
     /// A user table in `[robot.chain]`.
     Chain,
@@ -69,7 +69,7 @@ pub struct RobotSpec {
     pub chain: Option<ChainSpec>,
 }
 
-/// A change of one link's mass at an instant (spec/002's payload test).
+/// A change of one link's mass at an instant (docs/papers/002.md's payload test).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadChange {
@@ -85,14 +85,14 @@ pub struct PayloadChange {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct UncertaintySpec {
-    /// True `M` = m_scale × model `M` (spec/000 Table 1: 1.2).
+    /// True `M` = m_scale × model `M` (docs/papers/000.md Table 1: 1.2).
     pub m_scale: f64,
     /// True `C q̇` = c_scale × model.
     pub c_scale: f64,
     /// True `G` = g_scale × model.
     pub g_scale: f64,
     /// The controller's nominal model has link masses and inertias scaled
-    /// by this factor, armature exact (spec/001 M0: 0.85).
+    /// by this factor, armature exact (docs/papers/001.md M0: 0.85).
     pub nominal_link_scale: f64,
     /// Payload changes of the true plant (the controller is not told).
     pub payload: Vec<PayloadChange>,
@@ -111,17 +111,12 @@ pub enum RobotError {
     #[error(transparent)]
     Chain(#[from] ChainError),
     /// Anything else, with the offending field.
-    #[error("{field}: {msg}")]
-    Field {
-        /// Dotted field path.
-        field: String,
-        /// What is wrong.
-        msg: String,
-    },
+    #[error(transparent)]
+    Field(#[from] crate::FieldError),
 }
 
 fn field(field: &str, msg: impl Into<String>) -> RobotError {
-    RobotError::Field { field: field.into(), msg: msg.into() }
+    RobotError::Field(crate::FieldError::new(field, msg))
 }
 
 impl RobotSpec {

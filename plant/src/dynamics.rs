@@ -68,7 +68,7 @@ pub fn christoffel_coriolis<const N: usize>(mass: impl Fn(&Vector<N>) -> Matrix<
 }
 
 /// A model whose terms are those of another model scaled by constant factors:
-/// the "true plant = (1 + δ) × nominal" uncertainty of spec/000 Table 1.
+/// the "true plant = (1 + δ) × nominal" uncertainty of docs/papers/000.md Table 1.
 pub struct Scaled<const N: usize> {
     /// The underlying model.
     pub inner: Box<dyn Dynamics<N>>,

@@ -1,5 +1,5 @@
 //! Joint friction: viscous plus Coulomb, the Coulomb part either a hard
-//! `sign(q̇)` (spec/000, spec/003) or `tanh(q̇/width)` (spec/001, 002, 004).
+//! `sign(q̇)` (docs/papers/000.md, docs/papers/003.md) or `tanh(q̇/width)` (docs/papers/001.md, 002, 004).
 
 use serde::{Deserialize, Serialize};
 

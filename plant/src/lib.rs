@@ -11,6 +11,7 @@ pub mod chain;
 pub mod config;
 pub mod disturbance;
 pub mod dynamics;
+pub mod field;
 pub mod friction;
 pub mod integrator;
 pub mod math;
@@ -18,6 +19,7 @@ pub mod models;
 pub mod plant;
 
 pub use dynamics::{Dynamics, Terms};
+pub use field::FieldError;
 pub use plant::Plant;
 
 /// Joint-space vector of `N` joints.

@@ -1,5 +1,5 @@
 //! The simulated plant: true dynamics, friction, disturbance, integrator and
-//! the zero-order hold of the actuation (DESIGN.md time model).
+//! the zero-order hold of the actuation (docs/ARCHITECTURE.md, the time model).
 //!
 //! The plant integrates on a fixed substep grid `h`. An [`Actuation`] takes
 //! effect at the first grid instant at or after its `apply_at`; until then the
@@ -16,7 +16,7 @@ use crate::{Dynamics, Vector};
 /// Capacity of the queue of actuations not yet due.
 pub const QUEUE: usize = 64;
 
-/// A model change at a given instant (e.g. spec/002's payload step).
+/// A model change at a given instant (e.g. docs/papers/002.md's payload step).
 pub struct ModelSwitch<const N: usize> {
     /// Instant of the change (ns).
     pub at: Time,

@@ -110,7 +110,7 @@ fn check_mat<const N: usize>(what: &str, got: &Matrix<N>, want: &[&[f64]], tol: 
 #[test]
 fn spec000_reference_and_model_unit_values() {
     let m = elbow3::Elbow3 { p: elbow3::Elbow3Params::default() };
-    // spec/000 §3: X = 0.85 − 0.01t, Y = 0.2 + 0.2 sin(0.5t), Z = 0.7 + 0.2 cos(0.5t) at t = 0.
+    // docs/papers/000.md §3: X = 0.85 − 0.01t, Y = 0.2 + 0.2 sin(0.5t), Z = 0.7 + 0.2 cos(0.5t) at t = 0.
     let x = plant::Vec3::new(0.85, 0.2, 0.9);
     let xd = plant::Vec3::new(-0.01, 0.1, 0.0);
     let xdd = plant::Vec3::new(0.0, 0.0, -0.05);
@@ -163,7 +163,7 @@ fn spec001_srs4_unit_values() {
 
 #[test]
 fn puma560_reference_values() {
-    // spec/puma560.md §7, toolbox standard model in the spec's convention.
+    // docs/papers/puma560.md §7, toolbox standard model in the spec's convention.
     for model in [
         Box::new(puma560::Puma560::new(puma560::Puma560Variant::Toolbox)) as Box<dyn Dynamics<3>>,
         Box::new(SerialChain::<3>::new(&puma560::Puma560::chain(puma560::Puma560Variant::Toolbox)).unwrap()),

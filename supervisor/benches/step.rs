@@ -3,6 +3,8 @@
 //! runs whole chunks of steps and includes the trace writer's flush, so a
 //! background writer's formatting is inside the measured time.
 
+#![allow(missing_docs)] // criterion_main! defines an undocumented main
+
 use std::io::{BufWriter, Sink};
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -26,8 +28,8 @@ fn bench_scenario<const N: usize>(c: &mut Criterion, name: &str, text: &str, set
                 let sink: BufWriter<Sink> = BufWriter::with_capacity(1 << 16, std::io::sink());
                 let mut core = Core::new(&s, N, engine.controller.aux_names(), 1, sink).unwrap();
                 let t0 = std::time::Instant::now();
-                engine.run(&mut core, n - 1).unwrap();
-                let _ = core.finish().unwrap();
+                let outcome = engine.run(&mut core, n - 1).unwrap();
+                let _ = core.finish(outcome, 0.0).unwrap();
                 total += t0.elapsed();
                 left -= n;
             }

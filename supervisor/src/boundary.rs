@@ -121,12 +121,12 @@ impl Boundary {
                 if let Some(r) = f.quantization {
                     m.q[j] = (m.q[j] / r).round() * r;
                 }
-                if f.dropout.is_some_and(|p| drop < p) {
-                    if let Some(h) = &self.held {
-                        m.q[j] = h.q[j];
-                        m.qd[j] = h.qd[j];
-                        m.held |= 1 << j;
-                    }
+                if f.dropout.is_some_and(|p| drop < p)
+                    && let Some(h) = &self.held
+                {
+                    m.q[j] = h.q[j];
+                    m.qd[j] = h.qd[j];
+                    m.held |= 1 << j;
                 }
             }
         }

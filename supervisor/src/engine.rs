@@ -14,13 +14,13 @@ use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
 
 use crate::boundary::{Boundary, Sampler};
-use crate::record::{Metrics, Trace};
+use crate::record::{JointMetrics, Metrics, Trace};
 use crate::safety::Safety;
 use crate::scenario::Scenario;
 use crate::validate::{initial_state, vector};
 
 /// How a run ended.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
     /// Ran to the end.
@@ -29,6 +29,17 @@ pub enum Status {
     Aborted,
     /// The plant state stopped being finite.
     Diverged,
+}
+
+impl Status {
+    /// Its name in `summary.json`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Aborted => "aborted",
+            Status::Diverged => "diverged",
+        }
+    }
 }
 
 /// The end of a run.
@@ -61,9 +72,26 @@ pub fn step_count(s: &Scenario) -> u64 {
     (s.run.duration.ns() as f64 / s.timing.period.ns() as f64).round() as u64
 }
 
+/// Why a part of the graph could not be built from a scenario.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// The robot model.
+    #[error(transparent)]
+    Robot(#[from] plant::config::RobotError),
+    /// The disturbance.
+    #[error("disturbance: {0}")]
+    Disturbance(#[from] plant::disturbance::DisturbanceError),
+    /// A scenario field.
+    #[error(transparent)]
+    Field(#[from] crate::scenario::FieldError),
+    /// The trace file.
+    #[error("writing the trace: {0}")]
+    Io(#[from] std::io::Error),
+}
+
 /// The plant of a scenario.
-pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> anyhow::Result<Plant<N>> {
-    let (q0, qd0) = initial_state(s, N).map_err(|(f, m)| anyhow::anyhow!("{f}: {m}"))?;
+pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, BuildError> {
+    let (q0, qd0) = initial_state(s, N)?;
     let (model, switches) = s.uncertainty.true_model::<N>(&s.robot)?;
     let integ = Integrator::new(s.timing.integrator, Tolerance::default());
     let dist = Disturbance::<N>::new(&s.disturbance, s.run.seed)?;
@@ -78,7 +106,7 @@ pub fn build_observer<const N: usize>(s: &Scenario) -> Observer<N> {
 }
 
 /// The controller (law + reference) of a scenario.
-pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> anyhow::Result<Controller<N>> {
+pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Controller<N>, BuildError> {
     let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
     let law = s.controller.build(Context { nominal, dt: s.timing.period.0 });
     Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
@@ -123,13 +151,26 @@ pub struct Core<W: Write + Send + 'static> {
     /// The metrics.
     pub metrics: Metrics,
     steps: u64,
+    period: f64,
 }
 
-impl Core<std::io::Sink> {
-    /// A core that keeps the metrics and records no trace (sweeps).
-    pub fn untraced(s: &Scenario, dof: usize, run: u64) -> Self {
-        Core::with_trace(s, dof, run, Trace::discard(std::io::sink()))
-    }
+/// What a finished run leaves: how it ended, its trace writer, metrics,
+/// boundary (with every fault, live ones included) and safety record.
+pub struct Finished<W> {
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// The trace's writer, flushed.
+    pub trace: W,
+    /// Per-joint metrics over the window.
+    pub metrics: Vec<JointMetrics>,
+    /// The boundary at the end.
+    pub boundary: Boundary,
+    /// The safety policy's record.
+    pub safety: Safety,
+    /// Wall time of the stepping loop alone (s).
+    pub loop_wall_s: f64,
+    /// Latency statistics of a paced run.
+    pub realtime: Option<crate::realtime::RealtimeReport>,
 }
 
 impl<W: Write + Send + 'static> Core<W> {
@@ -154,6 +195,7 @@ impl<W: Write + Send + 'static> Core<W> {
             trace,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
             steps: 0,
+            period: s.timing.period.0,
         }
     }
 
@@ -182,9 +224,18 @@ impl<W: Write + Send + 'static> Core<W> {
         self.steps
     }
 
-    /// Flushes the trace.
-    pub fn finish(self) -> std::io::Result<(W, Metrics, Boundary, Safety)> {
-        Ok((self.trace.finish()?, self.metrics, self.boundary, self.safety))
+    /// Flushes the trace and computes the metrics of a run that ended with
+    /// `outcome` after `loop_wall_s` seconds of stepping.
+    pub fn finish(self, outcome: Outcome, loop_wall_s: f64) -> std::io::Result<Finished<W>> {
+        Ok(Finished {
+            outcome,
+            trace: self.trace.finish()?,
+            metrics: self.metrics.finish(self.period),
+            boundary: self.boundary,
+            safety: self.safety,
+            loop_wall_s,
+            realtime: None,
+        })
     }
 }
 
@@ -202,7 +253,7 @@ pub struct InProcess<const N: usize> {
 
 impl<const N: usize> InProcess<N> {
     /// Builds every part of `s`.
-    pub fn new(s: &Scenario, run: u64) -> anyhow::Result<Self> {
+    pub fn new(s: &Scenario, run: u64) -> Result<Self, BuildError> {
         Ok(InProcess { plant: build_plant(s, run)?, observer: build_observer(s), controller: build_controller(s, run)? })
     }
 
@@ -228,6 +279,32 @@ impl<const N: usize> InProcess<N> {
         }
         Ok(Outcome::ok(core.steps()))
     }
+}
+
+/// Runs `loaded` in this process from start to end: builds its parts, a
+/// [`Core`] recording into `out` (or only the metrics, when `trace` is
+/// false) and steps it. The one assembly behind `cosim run --in-process`,
+/// sweeps, the bench and the tests.
+pub fn run_in_process<W: Write + Send + 'static>(
+    loaded: &crate::scenario::Loaded,
+    run: u64,
+    out: W,
+    trace: bool,
+) -> Result<Finished<W>, BuildError> {
+    let s = &loaded.scenario;
+    let steps = step_count(s);
+    crate::with_dof!(loaded.dof, N => {
+        let mut engine = InProcess::<N>::new(s, run)?;
+        let mut core = if trace {
+            Core::new(s, N, engine.controller.aux_names(), run, out)?
+        } else {
+            Core::with_trace(s, N, run, Trace::discard(out))
+        };
+        let t0 = std::time::Instant::now();
+        let outcome = engine.run(&mut core, steps)?;
+        let wall = t0.elapsed().as_secs_f64();
+        Ok(core.finish(outcome, wall)?)
+    })
 }
 
 /// Calls `$body` with `const $n: usize` bound to the scenario's joint count.

@@ -1,6 +1,6 @@
-//! Faults at the drive/control-PC boundary (DESIGN.md "Faults").
+//! Faults at the drive/control-PC boundary (docs/ARCHITECTURE.md).
 //!
-//! An actuator fault on joint i follows spec/003 §3:
+//! An actuator fault on joint i follows docs/papers/003.md §3:
 //! `τa = τ + β(t)·[(ρ − 1)·τ + f(t)]` with remaining effectiveness
 //! `ρ = 1 − loss`, bias `f(t) = bias + bias_amplitude·sin(bias_omega·t)` and
 //! onset profile `β(t) = 1 − exp(−κ(t − start))` (`ramp = κ`) or a step.
@@ -10,6 +10,8 @@
 //! commands (the plant holds the last torque).
 
 use serde::{Deserialize, Serialize};
+
+use plant::FieldError;
 
 use crate::units::Secs;
 
@@ -157,12 +159,12 @@ impl FaultSpec {
     }
 
     /// Checks ranges and kinds for a robot of `dof` joints; errors name the field.
-    pub fn validate(&self, dof: usize) -> Result<(), (String, String)> {
-        let e = |f: &str, m: String| Err((f.to_string(), m));
-        if let Some(j) = self.joint {
-            if j == 0 || j > dof {
-                return e("joint", format!("joint {j} does not exist (the robot has joints 1..={dof})"));
-            }
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        let e = |f: &str, m: String| Err(FieldError::new(f, m));
+        if let Some(j) = self.joint
+            && (j == 0 || j > dof)
+        {
+            return e("joint", format!("joint {j} does not exist (the robot has joints 1..={dof})"));
         }
         let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
         let all = [
@@ -187,15 +189,15 @@ impl FaultSpec {
         if self.start < 0.0 {
             return e("start", format!("must be ≥ 0, got {}", self.start));
         }
-        if let Some(end) = self.end {
-            if end <= self.start {
-                return e("end", format!("must be after start ({} ≤ {})", end, self.start));
-            }
+        if let Some(end) = self.end
+            && end <= self.start
+        {
+            return e("end", format!("must be after start ({} ≤ {})", end, self.start));
         }
-        if let Some(k) = self.ramp {
-            if k <= 0.0 {
-                return e("ramp", format!("κ must be > 0, got {k}"));
-            }
+        if let Some(k) = self.ramp
+            && k <= 0.0
+        {
+            return e("ramp", format!("κ must be > 0, got {k}"));
         }
         let unit = |f: &str, v: Option<f64>| match v {
             Some(x) if !(0.0..=1.0).contains(&x) => e(f, format!("must be in [0, 1], got {x}")),
@@ -205,10 +207,10 @@ impl FaultSpec {
         unit("dropout", self.dropout)?;
         unit("drop", self.drop)?;
         for (f, v) in [("saturation", self.saturation), ("noise_std", self.noise_std), ("quantization", self.quantization)] {
-            if let Some(x) = v {
-                if x <= 0.0 && f != "noise_std" || x < 0.0 {
-                    return e(f, format!("must be > 0, got {x}"));
-                }
+            if let Some(x) = v
+                && (x <= 0.0 && f != "noise_std" || x < 0.0)
+            {
+                return e(f, format!("must be > 0, got {x}"));
             }
         }
         let actuator =
@@ -233,10 +235,10 @@ impl FaultSpec {
             return e("stuck", "stuck and total contradict each other".into());
         }
         for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
-            if let Some(l) = v {
-                if l.0 < 0.0 {
-                    return e(f, format!("must be ≥ 0, got {}", l.0));
-                }
+            if let Some(l) = v
+                && l.0 < 0.0
+            {
+                return e(f, format!("must be ≥ 0, got {}", l.0));
             }
         }
         Ok(())
@@ -250,7 +252,7 @@ impl FaultSpec {
         }
         let mut out = tau;
         if self.total {
-            out = (1.0 - b) * out;
+            out *= 1.0 - b;
         } else if let Some(s) = self.stuck {
             out += b * (s - out);
         } else {

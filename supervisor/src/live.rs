@@ -11,6 +11,7 @@ use crate::units::Secs;
 
 /// A command.
 #[derive(Clone, Debug, PartialEq, Encode, Decode)]
+#[allow(clippy::large_enum_variant)] // sent a few times a run, never stored in bulk
 pub enum LiveCommand {
     /// Add a fault.
     Inject(LiveFault),
@@ -118,7 +119,7 @@ impl LiveFault {
 }
 
 /// One live command in the summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct LiveEvent {
     /// What was asked.
     pub command: String,
@@ -155,20 +156,26 @@ pub struct Answer {
     pub text: String,
 }
 
+/// Where a running graph stands when a live command reaches it.
+#[derive(Clone, Copy, Debug)]
+pub struct At {
+    /// Hash of the graph's run id.
+    pub run: u64,
+    /// The step boundary the command is served at.
+    pub step: u64,
+    /// Simulated time of that step (ns).
+    pub t: bus::Time,
+    /// Control period (ns).
+    pub period: bus::Time,
+    /// Joint count.
+    pub dof: usize,
+}
+
 impl Live {
-    /// Handles a request of `run_hash` for step `k` at time `t` (ns) with
-    /// control period `period` (ns), against `boundary` of `dof` joints.
-    pub fn handle(
-        &mut self,
-        req_run: u64,
-        run_hash: u64,
-        bytes: &[u8],
-        k: u64,
-        t: bus::Time,
-        period: bus::Time,
-        dof: usize,
-        boundary: &mut Boundary,
-    ) -> Answer {
+    /// Handles a request for run `req_run` (its encoded command `bytes`) at
+    /// `at`, against `boundary`.
+    pub fn handle(&mut self, at: At, req_run: u64, bytes: &[u8], boundary: &mut Boundary) -> Answer {
+        let At { run: run_hash, step: k, t, period, dof } = at;
         let refuse = |why: String| Answer { accepted: false, step: k, t, text: why };
         let (cmd, ans) = if req_run != run_hash {
             ("?".to_string(), refuse("the command names another run".into()))
@@ -208,10 +215,10 @@ impl Live {
                     Ok(x) => x,
                     Err(e) => return no(e),
                 };
-                if let Some(j) = joint {
-                    if *j == 0 || *j as usize > dof {
-                        return no(format!("joint {j} does not exist (the robot has joints 1..={dof})"));
-                    }
+                if let Some(j) = joint
+                    && (*j == 0 || *j as usize > dof)
+                {
+                    return no(format!("joint {j} does not exist (the robot has joints 1..={dof})"));
                 }
                 let n = b.clear(tg, joint.map(|j| j as usize), now);
                 ok(k, t, format!("cleared {n} fault(s) at step {k} (t = {now} s)"))
@@ -227,8 +234,8 @@ impl Live {
                     Ok(s) => s,
                     Err(e) => return no(e),
                 };
-                if let Err((field, msg)) = spec.validate(dof) {
-                    return no(format!("{field}: {msg}"));
+                if let Err(e) = spec.validate(dof) {
+                    return no(e.to_string());
                 }
                 if let Some(i) = b.faults().iter().position(|g| contradiction(g, &spec)) {
                     return no(format!("contradicts fault {} (both fix the torque of the same joint)", i + 1));

@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 /// What to do when a step ends after its period.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Overrun {
     /// Run the late steps back to back until the schedule is met again.
@@ -130,7 +130,7 @@ impl Pacer {
 }
 
 /// One hop's latency percentiles (µs).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct HopStats {
     /// Which hop.
     pub hop: String,
@@ -147,7 +147,7 @@ pub struct HopStats {
 }
 
 /// The real-time section of summary.json.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct RealtimeReport {
     /// Control period (s).
     pub period_s: f64,

@@ -340,21 +340,50 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
     }
 }
 
-/// Per-joint metrics of a run (DESIGN.md run directory).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+/// Per-joint metrics of a run (docs/ARCHITECTURE.md, the run directory).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct JointMetrics {
     /// RMS of e = q − q_d over the window (rad).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub rmse: f64,
     /// max |e| over the window (rad).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub max_abs_error: f64,
     /// Time after which |e| stays within the settling band (s); null if never.
     pub settling_time: Option<f64>,
     /// RMS commanded torque over the window (N·m).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub rms_torque: f64,
     /// max |commanded torque| over the window (N·m).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub max_abs_torque: f64,
     /// Σ|τ_k − τ_(k−1)| over the window divided by its length (N·m/s).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub chattering: f64,
+}
+
+impl JointMetrics {
+    /// The names of the metrics, as in `summary.json`.
+    pub const NAMES: [&'static str; 6] = ["rmse", "max_abs_error", "settling_time", "rms_torque", "max_abs_torque", "chattering"];
+
+    /// The metric called `name` (one of [`Self::NAMES`]); a never-settled
+    /// settling time is NaN.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "rmse" => self.rmse,
+            "max_abs_error" => self.max_abs_error,
+            "settling_time" => self.settling_time.unwrap_or(f64::NAN),
+            "rms_torque" => self.rms_torque,
+            "max_abs_torque" => self.max_abs_torque,
+            "chattering" => self.chattering,
+            _ => return None,
+        })
+    }
+}
+
+/// JSON writes a non-finite number as null; read it back as NaN.
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Option::<f64>::deserialize(d).map(|v| v.unwrap_or(f64::NAN))
 }
 
 const J: usize = bus::MAX_DOF;

@@ -7,14 +7,14 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::engine::{Core, InProcess, Outcome, Status, step_count};
+use crate::engine::{BuildError, Finished, Status};
 use crate::record::JointMetrics;
 use crate::scenario::{Loaded, Scenario};
 
 /// Which engine ran.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Engine {
     /// One process.
@@ -24,7 +24,7 @@ pub enum Engine {
 }
 
 /// `summary.json`.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
     /// Run id.
     pub run_id: String,
@@ -70,7 +70,7 @@ pub struct Summary {
 }
 
 /// What the safety policy did.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SafetyReport {
     /// Policy.
     pub policy: crate::safety::Policy,
@@ -81,18 +81,28 @@ pub struct SafetyReport {
 }
 
 /// A fault in the summary.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FaultEvent {
     /// Index (bit of the trace's fault column).
     pub index: usize,
     /// What it does.
     pub what: String,
     /// Scheduled in the scenario or sent live.
-    pub source: &'static str,
+    pub source: FaultSource,
     /// Start (s).
     pub start: f64,
     /// End (s), if any.
     pub end: Option<f64>,
+}
+
+/// Where a fault came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaultSource {
+    /// The scenario's `[[fault]]` tables.
+    Scenario,
+    /// `cosim fault` during the run.
+    Live,
 }
 
 /// A run id: the scenario name plus a short unique suffix.
@@ -127,86 +137,96 @@ pub fn resolved_toml(s: &Scenario) -> String {
     toml::to_string(s).unwrap_or_else(|e| format!("# could not serialise the scenario: {e}\n"))
 }
 
-/// The summary of an outcome.
-pub fn summarize(
-    run_id: &str,
-    s: &Scenario,
-    dof: usize,
-    engine: Engine,
-    outcome: &Outcome,
-    metrics: Vec<JointMetrics>,
-    boundary: &crate::boundary::Boundary,
-    safety: &crate::safety::Safety,
-    scheduled: usize,
-    wall: f64,
-    loop_wall: f64,
-) -> Summary {
-    let period = s.timing.period.0;
-    Summary {
-        run_id: run_id.to_string(),
-        scenario: s.run.name.clone(),
-        engine,
-        status: outcome.status.clone(),
-        reason: outcome.reason.clone(),
-        steps: outcome.steps,
-        sim_time_s: outcome.steps.saturating_sub(1) as f64 * period,
-        wall_time_s: wall,
-        controller: s.controller.kind().to_string(),
-        observer: s.observer.kind().to_string(),
-        dof,
-        window: [s.metrics.window_start, s.metrics.window_end.unwrap_or(s.run.duration.0)],
-        metrics,
-        faults: boundary
-            .faults()
-            .iter()
-            .enumerate()
-            .map(|(i, f)| FaultEvent {
-                index: i,
-                what: f.describe(),
-                source: if i < scheduled { "scenario" } else { "live" },
-                start: f.start,
-                end: f.end,
-            })
-            .collect(),
-        loop_wall_s: loop_wall,
-        safety: SafetyReport { policy: s.safety.policy, events: safety.events, first_step: safety.first },
-        detected_monotonic_ns: outcome.detected_at,
-        live_commands: Vec::new(),
-        realtime: None,
+impl Summary {
+    /// The summary of `finished`, a run of `loaded` with id `run_id` on
+    /// `engine` that took `wall` seconds from start-up to shut-down.
+    pub fn of<W>(run_id: &str, loaded: &Loaded, engine: Engine, finished: &Finished<W>, wall: f64) -> Summary {
+        let s = &loaded.scenario;
+        let outcome = &finished.outcome;
+        let scheduled = s.fault.len();
+        Summary {
+            run_id: run_id.to_string(),
+            scenario: s.run.name.clone(),
+            engine,
+            status: outcome.status.clone(),
+            reason: outcome.reason.clone(),
+            steps: outcome.steps,
+            sim_time_s: outcome.steps.saturating_sub(1) as f64 * s.timing.period.0,
+            wall_time_s: wall,
+            controller: s.controller.kind().to_string(),
+            observer: s.observer.kind().to_string(),
+            dof: loaded.dof,
+            window: [s.metrics.window_start, s.metrics.window_end.unwrap_or(s.run.duration.0)],
+            metrics: finished.metrics.clone(),
+            faults: finished
+                .boundary
+                .faults()
+                .iter()
+                .enumerate()
+                .map(|(i, f)| FaultEvent {
+                    index: i,
+                    what: f.describe(),
+                    source: if i < scheduled { FaultSource::Scenario } else { FaultSource::Live },
+                    start: f.start,
+                    end: f.end,
+                })
+                .collect(),
+            loop_wall_s: finished.loop_wall_s,
+            safety: SafetyReport { policy: s.safety.policy, events: finished.safety.events, first_step: finished.safety.first },
+            detected_monotonic_ns: outcome.detected_at,
+            live_commands: Vec::new(),
+            realtime: finished.realtime.clone(),
+        }
+    }
+
+    /// Writes `summary.json` into `dir` (atomically).
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        write_atomic(&dir.join("summary.json"), text.as_bytes())
+    }
+
+    /// Reads `summary.json` from `dir`.
+    pub fn read(dir: &Path) -> Result<Summary, String> {
+        let path = dir.join("summary.json");
+        let text = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// Why a run could not be carried out (as opposed to a run that ended
+/// aborted or diverged, which has a [`Summary`]).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A part could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// A file of the run directory.
+    #[error("{path}: {source}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+impl RunError {
+    /// A failed file operation on `path`.
+    pub fn file(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+        move |source| RunError::File { path: path.to_path_buf(), source }
     }
 }
 
 /// Runs a loaded scenario in-process into `dir`.
-pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> anyhow::Result<Summary> {
-    let s = &loaded.scenario;
-    let run = bus::names::run_hash(run_id);
-    write_atomic(&dir.join("config.toml"), resolved_toml(s).as_bytes())?;
-    let file = BufWriter::with_capacity(1 << 16, fs::File::create(dir.join("trace.csv"))?);
-    let steps = step_count(s);
+pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summary, RunError> {
+    let config = dir.join("config.toml");
+    write_atomic(&config, resolved_toml(&loaded.scenario).as_bytes()).map_err(RunError::file(&config))?;
+    let trace = dir.join("trace.csv");
+    let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
     let started = Instant::now();
-    let (outcome, metrics, boundary, safety) = crate::with_dof!(loaded.dof, N => {
-        let mut engine = InProcess::<N>::new(s, run)?;
-        let mut core = Core::new(s, N, engine.controller.aux_names(), run, file)?;
-        let outcome = engine.run(&mut core, steps)?;
-        let (_, metrics, boundary, safety) = core.finish()?;
-        (outcome, metrics, boundary, safety)
-    });
-    let wall = started.elapsed().as_secs_f64();
-    let loop_wall = wall;
-    let summary = summarize(
-        run_id,
-        s,
-        loaded.dof,
-        Engine::InProcess,
-        &outcome,
-        metrics.finish(s.timing.period.0),
-        &boundary,
-        &safety,
-        s.fault.len(),
-        wall,
-        loop_wall,
-    );
-    write_atomic(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
+    let summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
+    summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     Ok(summary)
 }
 
@@ -216,16 +236,7 @@ pub fn default_dir(run_id: &str) -> PathBuf {
 }
 
 /// Runs a loaded scenario in-process with the trace in memory (for tests,
-/// sweeps and reproduction): the outcome, the metrics and the trace bytes.
-pub fn run_to_memory(loaded: &Loaded, run_id: &str) -> anyhow::Result<(Outcome, Vec<JointMetrics>, Vec<u8>)> {
-    let s = &loaded.scenario;
-    let run = bus::names::run_hash(run_id);
-    let steps = step_count(s);
-    crate::with_dof!(loaded.dof, N => {
-        let mut engine = InProcess::<N>::new(s, run)?;
-        let mut core = Core::new(s, N, engine.controller.aux_names(), run, Vec::with_capacity(1 << 20))?;
-        let outcome = engine.run(&mut core, steps)?;
-        let (trace, metrics, _, _) = core.finish()?;
-        Ok((outcome, metrics.finish(s.timing.period.0), trace))
-    })
+/// sweeps and reproduction).
+pub fn run_to_memory(loaded: &Loaded, run_id: &str) -> Result<Finished<Vec<u8>>, BuildError> {
+    crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), Vec::with_capacity(1 << 20), true)
 }

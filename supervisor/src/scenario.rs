@@ -160,36 +160,38 @@ impl Default for MetricsSpec {
     }
 }
 
-/// A scenario error: the field, its line in the file when known, the reason.
+pub use plant::FieldError;
+
+/// A scenario error: where the scenario came from and the [`FieldError`]
+/// (field, line when known, reason).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScenarioError {
     /// Source name (file path or `<embedded default>`).
     pub source: String,
-    /// 1-based line, when known.
-    pub line: Option<usize>,
-    /// Dotted field path, when known.
-    pub field: Option<String>,
-    /// What is wrong.
-    pub msg: String,
+    /// The field and what is wrong with it.
+    pub error: FieldError,
+}
+
+impl ScenarioError {
+    /// An error of `source` without a field or line (e.g. unreadable).
+    pub fn whole(source: &str, message: impl Into<String>) -> Self {
+        ScenarioError { source: source.to_string(), error: FieldError::new("", message) }
+    }
 }
 
 impl std::fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         write!(f, "{}", self.source)?;
-        if let Some(l) = self.line {
+        if let Some(l) = self.error.line {
             write!(f, ":{l}")?;
         }
-        write!(f, ": ")?;
-        if let Some(k) = &self.field {
-            write!(f, "{k}: ")?;
-        }
-        write!(f, "{}", self.msg)
+        write!(f, ": {}", self.error)
     }
 }
 
 impl std::error::Error for ScenarioError {}
 
-/// The scenario `cosim run` runs with no file: spec/000 FNN-PPCM on elbow3.
+/// The scenario `cosim run` runs with no file: docs/papers/000.md FNN-PPCM on elbow3.
 pub const DEFAULT_SCENARIO: &str = include_str!("../../configs/000-fnn-ppcm/fnn-ppcm.toml");
 
 /// A parsed, overridden and validated scenario with its source text.
@@ -204,7 +206,10 @@ pub struct Loaded {
 /// Parses `text` (named `source` in errors), applies `--set KEY=VALUE`
 /// overrides, and validates.
 pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
-    let err = |line, field: Option<String>, msg: String| ScenarioError { source: source.to_string(), line, field, msg };
+    let err = |line, field: Option<String>, msg: String| ScenarioError {
+        source: source.to_string(),
+        error: FieldError::new(field.unwrap_or_default(), msg).at_line(line),
+    };
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
         let line = e.span().map(|s| line_at(text, s.start));
         err(line, None, first_line(e.message()))
@@ -220,18 +225,21 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         let mut field = e.span().and_then(|s| path_at(&merged, s.start));
         // Inside tagged tables the span is the whole table: point at the key.
         let msg = first_line(e.message());
-        if let (Some(f), Some(key)) = (&field, msg.strip_prefix("unknown field `").and_then(|r| r.split('`').next())) {
-            if !f.ends_with(key) {
-                let full = format!("{f}.{key}");
-                if let Some(l) = find_line(&merged, &full) {
-                    line = Some(l);
-                    field = Some(full);
-                }
+        if let (Some(f), Some(key)) = (&field, msg.strip_prefix("unknown field `").and_then(|r| r.split('`').next()))
+            && !f.ends_with(key)
+        {
+            let full = format!("{f}.{key}");
+            if let Some(l) = find_line(&merged, &full) {
+                line = Some(l);
+                field = Some(full);
             }
         }
         err(line, field, msg)
     })?;
-    let dof = crate::validate::validate(&scenario).map_err(|(field, msg)| err(find_line(&merged, &field), Some(field), msg))?;
+    let dof = crate::validate::validate(&scenario).map_err(|e| {
+        let line = find_line(&merged, &e.path);
+        ScenarioError { source: source.to_string(), error: e.at_line(line) }
+    })?;
     Ok(Loaded { scenario, dof })
 }
 

@@ -1,15 +1,15 @@
 //! Every semantic check of a scenario, each naming its field.
 
 use controller::reference::Reference;
-use plant::Vector;
+use plant::{FieldError, Vector};
 
 use crate::faults::contradiction;
 use crate::scenario::Scenario;
 
-type Check = Result<(), (String, String)>;
+type Check = Result<(), FieldError>;
 
 fn bad(field: &str, msg: impl Into<String>) -> Check {
-    Err((field.to_string(), msg.into()))
+    Err(FieldError::new(field, msg))
 }
 
 fn len(field: &str, v: &[f64], dof: usize) -> Check {
@@ -23,7 +23,7 @@ fn len(field: &str, v: &[f64], dof: usize) -> Check {
 }
 
 /// Validates the scenario; returns the joint count.
-pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
+pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if s.run.name.trim().is_empty() {
         bad("run.name", "must not be empty")?;
     }
@@ -61,7 +61,7 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
     if d / period > 1e9 {
         bad("run.duration", "more than 10⁹ control steps")?;
     }
-    s.robot.validate().map_err(|e| robot_err(e))?;
+    s.robot.validate().map_err(robot_err)?;
     let dof = s.robot.dof().map_err(robot_err)?;
     s.uncertainty.validate(&s.robot).map_err(robot_err)?;
     len("friction.viscous", &s.friction.viscous, dof)?;
@@ -78,14 +78,14 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
     if let Some(n) = &s.disturbance.noise {
         len("disturbance.noise.std", &n.std, dof)?;
     }
-    plant::disturbance::Disturbance::<7>::new(&s.disturbance, 0).map_err(|e| ("disturbance".to_string(), e.0))?;
-    s.reference.validate(dof).map_err(|e| (e.field, e.msg))?;
+    plant::disturbance::Disturbance::<7>::new(&s.disturbance, 0).map_err(|e| FieldError::new("disturbance", e.0))?;
+    s.reference.validate(dof)?;
     let q0 = initial_state(s, dof)?;
     s.observer.validate()?;
     let e0 = q0.0.iter().zip(reference_q0(s, dof)).map(|(a, b)| a - b).collect::<Vec<_>>();
-    s.controller.validate(dof, &e0).map_err(|e| (e.field, e.msg))?;
+    s.controller.validate(dof, &e0)?;
     for (i, f) in s.fault.iter().enumerate() {
-        f.validate(dof).map_err(|(k, m)| (format!("fault.{}.{k}", i + 1), m))?;
+        f.validate(dof).map_err(|e| e.under(&format!("fault.{}", i + 1)))?;
     }
     for (i, a) in s.fault.iter().enumerate() {
         for (j, b) in s.fault.iter().enumerate().skip(i + 1) {
@@ -116,34 +116,20 @@ pub fn validate(s: &Scenario) -> Result<usize, (String, String)> {
     Ok(dof)
 }
 
-fn robot_err(e: plant::config::RobotError) -> (String, String) {
+fn robot_err(e: plant::config::RobotError) -> FieldError {
     match e {
-        plant::config::RobotError::Field { field, msg } => (field, msg),
-        other => ("robot.chain".into(), other.to_string()),
+        plant::config::RobotError::Field(f) => f,
+        other => FieldError::new("robot.chain", other.to_string()),
     }
 }
 
 fn reference_q0(s: &Scenario, dof: usize) -> Vec<f64> {
     let arm = s.robot.elbow3.as_ref();
-    macro_rules! at0 {
-        ($n:literal) => {{
-            let r = Reference::<$n>::new(&s.reference, arm);
-            r.at(0.0).q.iter().copied().collect()
-        }};
-    }
-    match dof {
-        1 => at0!(1),
-        2 => at0!(2),
-        3 => at0!(3),
-        4 => at0!(4),
-        5 => at0!(5),
-        6 => at0!(6),
-        _ => at0!(7),
-    }
+    crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => Reference::<N>::new(&s.reference, arm).at(0.0).q.iter().copied().collect())
 }
 
 /// The initial state `(q0, q̇0)` of the scenario.
-pub fn initial_state(s: &Scenario, dof: usize) -> Result<(Vec<f64>, Vec<f64>), (String, String)> {
+pub fn initial_state(s: &Scenario, dof: usize) -> Result<(Vec<f64>, Vec<f64>), FieldError> {
     let i = &s.initial;
     if i.q.is_some() && i.q_offset.is_some() {
         bad("initial.q_offset", "give initial.q or initial.q_offset, not both")?;

@@ -6,7 +6,8 @@ use supervisor::scenario::load;
 fn run(text: &str, sets: &[&str]) -> (supervisor::engine::Outcome, Vec<supervisor::record::JointMetrics>, Vec<u8>) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let loaded = load("test", text, &sets).unwrap_or_else(|e| panic!("{e}"));
-    run_to_memory(&loaded, "test").unwrap()
+    let f = run_to_memory(&loaded, "test").unwrap();
+    (f.outcome, f.metrics, f.trace)
 }
 
 #[test]

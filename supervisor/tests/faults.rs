@@ -21,6 +21,7 @@ fn close(a: f64, b: f64) -> bool {
 
 #[test]
 fn actuator_faults_transform_the_torque_exactly() {
+    #[allow(clippy::type_complexity)]
     let cases: [(&str, Box<dyn Fn(f64, f64) -> f64>); 6] = [
         ("target = \"actuator\"\njoint = 2\nstart = 0.5\nloss = 0.3", Box::new(|_, tau| 0.7 * tau)),
         (

@@ -71,7 +71,7 @@ proptest! {
         let mut b = boundary();
         let before = faults_of(&b);
         let mut live = Live::default();
-        let ans = live.handle(RUN, RUN, &bytes, k, k as i64 * PERIOD, PERIOD, 3, &mut b);
+        let ans = live.handle(at(k), RUN, &bytes, &mut b);
         match decode(&bytes) {
             Err(_) => {
                 prop_assert!(!ans.accepted);
@@ -88,7 +88,7 @@ proptest! {
         let now = k as f64 * 1e-3;
         let mut live = Live::default();
         let bytes = encode(&LiveCommand::Inject(f.clone()));
-        let ans = live.handle(RUN, RUN, &bytes, k, k as i64 * PERIOD, PERIOD, 3, &mut b);
+        let ans = live.handle(at(k), RUN, &bytes, &mut b);
         let start = f.at.unwrap_or(now);
         let valid = f.at.is_none_or(|a| a.is_finite() && a >= now)
             && f.to_spec(start).is_ok_and(|s| s.validate(3).is_ok());
@@ -106,8 +106,13 @@ proptest! {
         prop_assume!(other != RUN);
         let mut b = boundary();
         let mut live = Live::default();
-        let ans = live.handle(other, RUN, &encode(&LiveCommand::Inject(f)), 10, 10 * PERIOD, PERIOD, 3, &mut b);
+        let ans = live.handle(at(10), other, &encode(&LiveCommand::Inject(f)), &mut b);
         prop_assert!(!ans.accepted);
         prop_assert!(b.faults().is_empty());
     }
+}
+
+/// The graph at step `k` of a 3-joint run `RUN`.
+fn at(k: u64) -> supervisor::live::At {
+    supervisor::live::At { run: RUN, step: k, t: k as i64 * PERIOD, period: PERIOD, dof: 3 }
 }

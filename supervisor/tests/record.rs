@@ -14,9 +14,9 @@ fn trace_with(path: &str, sets: &[&str]) -> Vec<u8> {
     let text = std::fs::read_to_string(path).unwrap();
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let loaded = load(path, &text, &sets).unwrap_or_else(|e| panic!("{e}"));
-    let (out, _, trace) = run_to_memory(&loaded, "writer").unwrap();
-    assert_eq!(out.status, supervisor::engine::Status::Ok, "{path}: {:?}", out.reason);
-    trace
+    let f = run_to_memory(&loaded, "writer").unwrap();
+    assert_eq!(f.outcome.status, supervisor::engine::Status::Ok, "{path}: {:?}", f.outcome.reason);
+    f.trace
 }
 
 #[test]
@@ -50,7 +50,7 @@ struct Slow(Vec<u8>);
 
 impl Write for Slow {
     fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
-        if self.0.len() % 97 == 0 {
+        if self.0.len().is_multiple_of(97) {
             std::thread::sleep(Duration::from_micros(300));
         }
         self.0.extend_from_slice(b);

@@ -98,7 +98,7 @@ pub fn run(a: Args) -> ExitCode {
     } else {
         for r in &results {
             let pass = r.claims.iter().filter(|c| c.pass).count();
-            println!("spec/{}: {pass}/{} claims hold — {}", r.id, r.claims.len(), r.title);
+            println!("paper {}: {pass}/{} claims hold — {}", r.id, r.claims.len(), r.title);
             for c in &r.claims {
                 println!("  {} {} ({})", if c.pass { "PASS" } else { "FAIL" }, c.text, c.measured);
             }

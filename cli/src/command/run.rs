@@ -107,7 +107,7 @@ pub fn run(a: Args) -> ExitCode {
         return bad(e);
     }
     let result = if a.in_process {
-        run_in_process(&loaded, &run_id, &dir)
+        run_in_process(&loaded, &run_id, &dir).map_err(anyhow::Error::from)
     } else {
         graph::distributed::install_signal_handler();
         let sched = match a.sched {
@@ -133,7 +133,7 @@ pub fn run(a: Args) -> ExitCode {
         if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
         }
-        run_distributed(&loaded, &run_id, &dir, &opts)
+        run_distributed(&loaded, &run_id, &dir, &opts).map_err(anyhow::Error::from)
     };
     match result {
         Ok(summary) => report(&summary, &dir, a.json),

@@ -1,4 +1,4 @@
-//! `elbow3`: the 3-DOF anthropomorphic (elbow) arm of spec/000 (Table A1,
+//! `elbow3`: the 3-DOF anthropomorphic (elbow) arm of docs/papers/000.md (Table A1,
 //! closed form of §2.4), with its forward and inverse kinematics for the
 //! Cartesian path of the FNN-PPCM scenario.
 //!
@@ -7,17 +7,18 @@
 //! to link 2. Link inertias are diagonal in SolidWorks-style frames (x along
 //! the link, y the pitch axis, z up at the zero pose).
 
+use super::{Trig, trig};
 use serde::{Deserialize, Serialize};
 
 use crate::chain::{ChainSpec, Convention, LinkSpec};
 use crate::dynamics::Terms;
 use crate::{Dynamics, Mat3, Matrix, Vec3, Vector};
 
-/// Parameters of [`Elbow3`] (spec/000 Table A1; `h` and `g` are spec ASSUMPTIONS).
+/// Parameters of [`Elbow3`] (docs/papers/000.md Table A1; `h` and `g` are spec ASSUMPTIONS).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Elbow3Params {
-    /// Shoulder height above the base (m); spec/000 A1: h = l1 = 0.25.
+    /// Shoulder height above the base (m); docs/papers/000.md A1: h = l1 = 0.25.
     pub h: f64,
     /// Length of link 2 (m).
     pub l2: f64,
@@ -59,27 +60,11 @@ impl Default for Elbow3Params {
     }
 }
 
-/// Closed-form model of spec/000 §2.4.
+/// Closed-form model of docs/papers/000.md §2.4.
 #[derive(Clone, Debug)]
 pub struct Elbow3 {
     /// The parameters.
     pub p: Elbow3Params,
-}
-
-struct Trig {
-    s2: f64,
-    c2: f64,
-    s3: f64,
-    c3: f64,
-    s23: f64,
-    c23: f64,
-}
-
-fn trig(q: &Vector<3>) -> Trig {
-    let (s2, c2) = q[1].sin_cos();
-    let (s3, c3) = q[2].sin_cos();
-    let (s23, c23) = (q[1] + q[2]).sin_cos();
-    Trig { s2, c2, s3, c3, s23, c23 }
 }
 
 impl Elbow3 {
@@ -118,7 +103,7 @@ impl Elbow3 {
         Vec3::new(r * q[0].cos(), r * q[0].sin(), p.h + p.l2 * t.s2 + p.l3 * t.s23)
     }
 
-    /// Elbow-up inverse kinematics (spec/000 §2.4); `None` out of reach.
+    /// Elbow-up inverse kinematics (docs/papers/000.md §2.4); `None` out of reach.
     pub fn inverse_kinematics(&self, x: &Vec3) -> Option<Vector<3>> {
         self.inverse_kinematics_sc3(x).map(|(q, _)| q)
     }
@@ -234,7 +219,7 @@ impl Dynamics<3> for Elbow3 {
     fn coriolis_matrix(&self, q: &Vector<3>, qd: &Vector<3>) -> Matrix<3> {
         self.coriolis_matrix_at(qd, &trig(q))
     }
-    /// `M` is block diagonal (`m12 = m13 = 0`, spec/000 §2.4): nalgebra's
+    /// `M` is block diagonal (`m12 = m13 = 0`, docs/papers/000.md §2.4): nalgebra's
     /// Cholesky steps in its order, without the terms that are products with
     /// those zeros (so the result is the same to the bit).
     fn solve_mass(&self, m: &Matrix<3>, b: &Vector<3>) -> Option<Vector<3>> {

@@ -1,4 +1,4 @@
-//! `exo3`: the 3-DOF shoulder–elbow exoskeleton surrogate of spec/004 §2.3.
+//! `exo3`: the 3-DOF shoulder–elbow exoskeleton surrogate of docs/papers/004.md §2.3.
 //! Joint 1 vertical, joint 2 measured from the downward vertical, joint 3
 //! relative to link 2; links 2 and 3 are slender rods.
 
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::chain::{ChainSpec, Convention, LinkSpec};
 use crate::{Dynamics, Matrix, Vector};
 
-/// Parameters of [`Exo3`] (spec/004 §2.3 defaults).
+/// Parameters of [`Exo3`] (docs/papers/004.md §2.3 defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Exo3Params {
@@ -53,7 +53,7 @@ impl Default for Exo3Params {
     }
 }
 
-/// Closed-form model of spec/004 §2.3.
+/// Closed-form model of docs/papers/004.md §2.3.
 #[derive(Clone, Debug)]
 pub struct Exo3 {
     /// The parameters.

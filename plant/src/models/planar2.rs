@@ -1,5 +1,5 @@
 //! `planar2`: the 2-link vertical planar arm with point masses at the link
-//! tips (spec/002 §6.2, after Lewis, Dawson & Abdallah). Joint 1 is measured
+//! tips (docs/papers/002.md §6.2, after Lewis, Dawson & Abdallah). Joint 1 is measured
 //! from the horizontal, joint 2 relative to link 1.
 
 use serde::{Deserialize, Serialize};
@@ -29,7 +29,7 @@ impl Default for Planar2Params {
     }
 }
 
-/// Closed-form model of spec/002 §6.2.
+/// Closed-form model of docs/papers/002.md §6.2.
 #[derive(Clone, Debug)]
 pub struct Planar2 {
     /// The parameters.

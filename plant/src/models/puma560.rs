@@ -1,11 +1,12 @@
 //! `puma560`: the first three joints of a PUMA560 with the wrist locked at
-//! zero (spec/003 §2.3 formulas, spec/puma560.md constants and tables).
+//! zero (docs/papers/003.md §2.3 formulas, docs/papers/puma560.md constants and tables).
 //!
 //! Angles are in the spec's (Armstrong's) convention. The default variant is
-//! the Robotics Toolbox standard table (spec/puma560.md §2.1, standard DH with
+//! the Robotics Toolbox standard table (docs/papers/puma560.md §2.1, standard DH with
 //! joint offsets 0, π, π); the `akb` variant is Armstrong's link data (§2.2,
 //! modified DH). The closed form uses the lumped constants of §5.1 / §5.2.
 
+use super::{Trig, trig};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use serde::{Deserialize, Serialize};
@@ -19,7 +20,7 @@ use crate::{Dynamics, Matrix, Vector};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Puma560Variant {
-    /// Robotics Toolbox standard `Puma560` (spec/puma560.md §2.1, §5.1).
+    /// Robotics Toolbox standard `Puma560` (docs/papers/puma560.md §2.1, §5.1).
     #[default]
     Toolbox,
     /// Armstrong, Khatib & Burdick link data (§2.2, §5.2).
@@ -36,8 +37,8 @@ pub struct Puma560Constants {
 }
 
 impl Puma560Constants {
-    /// The corrected constants of spec/puma560.md §5.1 or §5.2 (the small
-    /// wrist-coupling constants kept at spec/003's values).
+    /// The corrected constants of docs/papers/puma560.md §5.1 or §5.2 (the small
+    /// wrist-coupling constants kept at docs/papers/003.md's values).
     pub fn of(variant: Puma560Variant) -> Self {
         let mut i = [0.0; 23];
         // Wrist-coupling constants shared by both sets (1-based names).
@@ -96,8 +97,8 @@ impl Puma560Constants {
     /// chain: each entry of `M` and `G` is linear in the constants over the
     /// closed form's basis functions, so a least-squares fit over sampled
     /// configurations recovers them exactly (residual at rounding level). The
-    /// small wrist-coupling constants stay at spec/003's values, as in
-    /// spec/puma560.md §5; the armature comes from the table.
+    /// small wrist-coupling constants stay at docs/papers/003.md's values, as in
+    /// docs/papers/puma560.md §5; the armature comes from the table.
     pub fn identify(chain: &SerialChain<3>, spec: &ChainSpec) -> Self {
         let mut k = Puma560Constants::of(Puma560Variant::Toolbox);
         let arm: Vec<f64> = spec.link.iter().filter(|l| l.locked.is_none()).map(|l| l.armature).collect();
@@ -145,7 +146,7 @@ impl Puma560Constants {
     }
 }
 
-/// Closed-form PUMA560 (spec/003 §2.3 formulas).
+/// Closed-form PUMA560 (docs/papers/003.md §2.3 formulas).
 #[derive(Clone, Debug)]
 pub struct Puma560 {
     /// The lumped constants.
@@ -160,7 +161,7 @@ impl Puma560 {
         Puma560 { k: Puma560Constants::identify(&chain, &Self::chain(variant)) }
     }
 
-    /// Closed form with the rounded constants printed in spec/puma560.md.
+    /// Closed form with the rounded constants printed in docs/papers/puma560.md.
     pub fn printed(variant: Puma560Variant) -> Self {
         Puma560 { k: Puma560Constants::of(variant) }
     }
@@ -202,22 +203,6 @@ impl Puma560 {
             },
         }
     }
-}
-
-struct Trig {
-    s2: f64,
-    c2: f64,
-    s3: f64,
-    c3: f64,
-    s23: f64,
-    c23: f64,
-}
-
-fn trig(q: &Vector<3>) -> Trig {
-    let (s2, c2) = q[1].sin_cos();
-    let (s3, c3) = q[2].sin_cos();
-    let (s23, c23) = (q[1] + q[2]).sin_cos();
-    Trig { s2, c2, s3, c3, s23, c23 }
 }
 
 impl Dynamics<3> for Puma560 {

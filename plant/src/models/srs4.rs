@@ -1,4 +1,4 @@
-//! `srs4`: the 4-DOF SRS-type surrogate of spec/001 §2.4 (yaw, shoulder
+//! `srs4`: the 4-DOF SRS-type surrogate of docs/papers/001.md §2.4 (yaw, shoulder
 //! pitch, upper-arm roll, elbow pitch; wrist locked and lumped into link 4).
 //! Defined by its DH table only; the generic chain computes its dynamics.
 
@@ -6,7 +6,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use crate::chain::{ChainSpec, Convention, LinkSpec};
 
-/// The spec/001 §2.4 table: standard DH, inertial data in DH frame `i`,
+/// The docs/papers/001.md §2.4 table: standard DH, inertial data in DH frame `i`,
 /// armature (0.4, 0.4, 0.2, 0.2) kg·m².
 pub fn chain() -> ChainSpec {
     ChainSpec {

@@ -10,7 +10,8 @@ pub struct Trace {
     pub cols: Vec<String>,
     /// Rows.
     pub rows: Vec<Vec<f64>>,
-    /// Per-joint metrics.
+    /// Per-joint metrics (not every test reads them).
+    #[allow(dead_code)]
     pub metrics: Vec<supervisor::record::JointMetrics>,
 }
 
@@ -25,9 +26,10 @@ impl Trace {
 /// Runs `text` with `sets` overrides in-process; panics unless the run is ok.
 pub fn run_text(source: &str, text: &str, sets: &[String]) -> Trace {
     let loaded = load(source, text, sets).unwrap_or_else(|e| panic!("{e}"));
-    let (out, metrics, trace) = run_to_memory(&loaded, "test").unwrap();
-    assert_eq!(out.status, supervisor::engine::Status::Ok, "{source}: {:?}", out.reason);
-    let text = String::from_utf8(trace).unwrap();
+    let f = run_to_memory(&loaded, "test").unwrap();
+    assert_eq!(f.outcome.status, supervisor::engine::Status::Ok, "{source}: {:?}", f.outcome.reason);
+    let metrics = f.metrics;
+    let text = String::from_utf8(f.trace).unwrap();
     let mut l = text.lines();
     let cols = l.next().unwrap().split(',').map(String::from).collect();
     let rows = l.map(|r| r.split(',').map(|v| v.parse().unwrap()).collect()).collect();
