@@ -215,7 +215,7 @@ fn ring_row(ring: usize, place: usize) -> usize {
 }
 
 /// Runs the bench on `loaded` with `steps` steps per repetition.
-pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report> {
+pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::StudyError> {
     let s = loaded.scenario.clone();
     let all = set_affinity(None);
     let one = one_cpu(&all);
@@ -254,7 +254,9 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
             let saved = set_affinity(None);
             let sum = run_distributed(&scn, &id, &dir, &opts)?;
             set_affinity(Some(&saved));
-            anyhow::ensure!(sum.status == supervisor::engine::Status::Ok, "bench run {id}: {:?}", sum.reason);
+            if sum.status != supervisor::engine::Status::Ok {
+                return Err(crate::StudyError::Failed(format!("bench run {id}: {:?}", sum.reason)));
+            }
             samples[1 + i].push(sum.loop_wall_s * 1e6 / steps as f64);
             if rep == 0 && i == 0 {
                 let ref_dir = tmp.join("in-process");

@@ -7,3 +7,26 @@ pub mod report;
 pub mod reproduce;
 pub mod svg;
 pub mod sweep;
+
+/// Why a study (bench, reproduction) could not be carried out.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A scenario is not valid.
+    #[error(transparent)]
+    Scenario(#[from] supervisor::scenario::ScenarioError),
+    /// An in-process run could not be carried out.
+    #[error(transparent)]
+    Run(#[from] supervisor::run::RunError),
+    /// A part could not be built.
+    #[error(transparent)]
+    Build(#[from] supervisor::engine::BuildError),
+    /// A distributed run could not be carried out.
+    #[error(transparent)]
+    Graph(#[from] graph::distributed::GraphError),
+    /// A scratch or output file.
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+    /// Anything else, said in words.
+    #[error("{0}")]
+    Failed(String),
+}

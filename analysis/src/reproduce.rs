@@ -482,16 +482,16 @@ fn deviations(id: &str) -> Vec<String> {
 
 /// Runs paper `id` into `out/<dir>/` (`quick` shortens every experiment);
 /// returns the result with its claims.
-pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow::Result<PaperResult> {
-    let p = PAPERS.iter().find(|p| p.id == id).ok_or_else(|| anyhow::anyhow!("unknown paper {id:?}: use one of {:?} or all", ids()))?;
+pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> Result<PaperResult, crate::StudyError> {
+    let p = PAPERS.iter().find(|p| p.id == id).ok_or_else(|| crate::StudyError::Failed(format!("unknown paper {id:?}: use one of {:?} or all", ids())))?;
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs").join(p.dir);
     let base = if base.exists() { base } else { PathBuf::from("configs").join(p.dir) };
     let mut runs = Vec::new();
     for e in p.experiments {
         let path = base.join(format!("{e}.toml"));
-        let text = std::fs::read_to_string(&path).map_err(|err| anyhow::anyhow!("{}: {err}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(|err| crate::StudyError::Failed(format!("{}: {err}", path.display())))?;
         let sets: Vec<String> = if quick { p.quick.iter().map(|s| s.to_string()).collect() } else { Vec::new() };
-        let loaded = load(&path.display().to_string(), &text, &sets).map_err(|err| anyhow::anyhow!("{err}"))?;
+        let loaded = load(&path.display().to_string(), &text, &sets)?;
         let dir = out.join(p.dir).join(e);
         std::fs::create_dir_all(&dir)?;
         let run_id = format!("repro-{id}-{e}-{}", std::process::id());
@@ -500,7 +500,7 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> anyhow
         } else {
             supervisor::run::run_in_process(&loaded, &run_id, &dir)?;
         }
-        let mut r = RunData::read(&dir).map_err(anyhow::Error::msg)?;
+        let mut r = RunData::read(&dir).map_err(crate::StudyError::Failed)?;
         r.name = e.to_string();
         supervisor::run::write_atomic(&dir.join("report.html"), single(&r).as_bytes())?;
         runs.push(r);

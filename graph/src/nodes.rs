@@ -111,7 +111,37 @@ impl Shell {
 }
 
 /// Runs node `role` of run `run_id` until the supervisor says stop.
-pub fn run_node(role: Role, run_id: &str, wake: Wake) -> anyhow::Result<()> {
+/// Why a node stopped before the end of its run.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The transport failed.
+    #[error(transparent)]
+    Transport(#[from] RecvError),
+    /// A step message did not come as expected.
+    #[error("{what}({step}) from the {from}: {source}")]
+    Receive {
+        /// The message.
+        what: &'static str,
+        /// The step expected.
+        step: u64,
+        /// Its sender.
+        from: &'static str,
+        /// What happened.
+        source: RecvError,
+    },
+    /// The scenario sent by the supervisor is not valid.
+    #[error("the scenario from the supervisor: {0}")]
+    Scenario(#[from] supervisor::scenario::ScenarioError),
+    /// The scenario sent by the supervisor is not UTF-8.
+    #[error("the scenario from the supervisor is not UTF-8")]
+    NotUtf8,
+    /// A part could not be built.
+    #[error(transparent)]
+    Build(#[from] supervisor::engine::BuildError),
+}
+
+/// Runs the node `role` of run `run_id` until the supervisor stops it.
+pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
     // Ctrl-C reaches the whole process group: the supervisor decides.
     // SAFETY: setting a signal disposition to SIG_IGN is always sound.
     unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
@@ -121,20 +151,20 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> anyhow::Result<()> {
     match &result {
         Ok(()) => shell.say(status::BYE, 0, ""),
         Err(e) => {
-            tracing::error!("{} node: {e:#}", role.as_str());
-            shell.say(status::ERROR, 0, &format!("{e:#}"));
+            tracing::error!("{role} node: {e}");
+            shell.say(status::ERROR, 0, &e.to_string());
         }
     }
     result
 }
 
-fn node_body(shell: &Shell, role: Role) -> anyhow::Result<()> {
+fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     // Ports first, then hello: once the supervisor hears hello, every port exists.
     let ports = Ports::open(&shell.graph, role)?;
     shell.say(status::HELLO, 0, "");
     let cfg = shell.wait_control(control::CONFIG)?;
-    let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize])?;
-    let loaded = load("<scenario from the supervisor>", text, &[]).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize]).map_err(|_| NodeError::NotUtf8)?;
+    let loaded = load("<scenario from the supervisor>", text, &[])?;
     supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
@@ -157,16 +187,16 @@ impl Ports {
 
 /// Receives step `k` of message `what` (sent by `from`) on `inbox`, or
 /// `None` when told to stop.
-fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &str, from: &str, k: u64) -> anyhow::Result<Option<T>> {
+fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &'static str, from: &'static str, k: u64) -> Result<Option<T>, NodeError> {
     match shell.waiter.recv(inbox, shell.run, k, FOREVER, SLICE, || shell.alive()) {
         Ok(m) => Ok(Some(m)),
         Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
-        Err(e) => Err(anyhow::anyhow!("{what}({k}) from the {from}: {e}")),
+        Err(source) => Err(NodeError::Receive { what, step: k, from, source }),
     }
 }
 
 /// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
-fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> anyhow::Result<()> {
+fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> Result<(), NodeError> {
     msg.header_mut().step = shell.stamp(k);
     out.send(msg)?;
     if shell.repeats(k) {
@@ -175,7 +205,7 @@ fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) 
     Ok(())
 }
 
-fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> anyhow::Result<()> {
+fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Result<(), NodeError> {
     let steps = step_count(s);
     let run = shell.run;
     match ports {
