@@ -15,6 +15,7 @@ pub mod friction;
 pub mod integrator;
 pub mod models;
 pub mod plant;
+pub mod urdf;
 
 pub use dynamics::{Dynamics, Terms};
 pub use plant::Plant;
