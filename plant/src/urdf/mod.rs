@@ -1,9 +1,10 @@
 //! Robots from URDF: serial chains read with urdf-rs, modelled by RNEA and
 //! CRBA, and checked against Pinocchio (`plant/tests/urdf.rs`).
 //!
-//! A [`UrdfSpec`] names the file, the chain (`base_link`, `tip_link`) and
-//! the locked joints; [`UrdfSpec::chain`] reads and selects the chain
-//! ([`UrdfChain`], with the joint limits):
+//! A [`UrdfSpec`] names the file, the chain (`base_link`, `tip_link`), the
+//! locked joints, gravity and armature; [`UrdfSpec::chain`] reads and
+//! selects the chain ([`UrdfChain`], with the joint limits), and
+//! [`UrdfSpec::build`] makes the [`Dynamics`] model:
 //!
 //! ```no_run
 //! use plant::urdf::UrdfSpec;
@@ -14,6 +15,7 @@
 //!     ..Default::default()
 //! };
 //! let chain = spec.chain()?; // 7 moving joints, the limits in chain.limits()
+//! let model: Box<dyn plant::Dynamics<7>> = spec.build::<7>()?;
 //! # Ok::<(), plant::urdf::UrdfError>(())
 //! ```
 //!
@@ -22,9 +24,11 @@
 //! inertia with its own `<origin xyz rpy>`; links without `<inertial>`
 //! (massless). Fixed and locked joints merge their child's mass properties
 //! into the parent body. Refused, naming the joint: `mimic` joints that
-//! move, and floating, planar and spherical joints in the chain.
+//! move, and floating, planar and spherical joints in the chain. URDF
+//! carries no rotor inertia; give it as [`UrdfSpec::armature`].
 
 pub mod chain;
+pub mod dynamics;
 pub mod error;
 pub mod inertia;
 pub mod joint;
@@ -37,12 +41,16 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 pub use chain::{ChainJoint, UrdfChain};
+pub use dynamics::{DEFAULT_GRAVITY, UrdfDynamics};
 pub use error::UrdfError;
 pub use inertia::BodyInertia;
 pub use joint::{JointKind, JointLimits};
 pub use transform::Transform;
 
-/// A robot from a URDF file: which chain, which joints locked.
+use crate::Dynamics;
+
+/// A robot from a URDF file: which chain, which joints locked, gravity and
+/// armature.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfSpec {
@@ -59,6 +67,14 @@ pub struct UrdfSpec {
     /// their child links join the parent's body.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub locked: BTreeMap<String, f64>,
+    /// Gravity acceleration in the base link's frame (m/s²); default
+    /// [`DEFAULT_GRAVITY`], −9.81 along its `z` axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<[f64; 3]>,
+    /// Reflected rotor inertia added to the diagonal of `M`, by moving joint
+    /// name (kg·m² or kg); URDF has no such element.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub armature: BTreeMap<String, f64>,
 }
 
 impl UrdfSpec {
@@ -79,5 +95,31 @@ impl UrdfSpec {
             self.tip_link.as_deref(),
             &self.locked,
         )
+    }
+
+    /// The model of `chain` (selected by this spec) with this spec's gravity
+    /// and armature.
+    pub fn dynamics<const N: usize>(
+        &self,
+        chain: &UrdfChain,
+    ) -> Result<UrdfDynamics<N>, UrdfError> {
+        let mut armature = [0.0; N];
+        for (name, &a) in &self.armature {
+            let i = chain
+                .index_of(name)
+                .ok_or_else(|| UrdfError::UnknownJoint {
+                    role: "armature",
+                    joint: name.clone(),
+                })?;
+            if i < N {
+                armature[i] = a;
+            }
+        }
+        UrdfDynamics::new(chain, self.gravity.unwrap_or(DEFAULT_GRAVITY), armature)
+    }
+
+    /// Reads the file and builds the model with `N` moving joints.
+    pub fn build<const N: usize>(&self) -> Result<Box<dyn Dynamics<N>>, UrdfError> {
+        Ok(Box::new(self.dynamics::<N>(&self.chain()?)?))
     }
 }
