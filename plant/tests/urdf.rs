@@ -1,0 +1,675 @@
+//! URDF chains (`plant::urdf`) against independent references: Pinocchio's
+//! M, Cq̇ and G for UR5, Panda and a synthetic oblique-axis robot (the
+//! fixture of scripts/pinocchio_fixture.py), cosim's closed forms for the
+//! elbow3 and puma560 URDFs, the structure of M and C, energy under RK4,
+//! locking, chain selection, and malformed URDFs.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::{Path, PathBuf};
+
+use common::{agree, energy_drift, max_rel_mat, max_rel_vec, properties, random_state};
+use plant::disturbance::Disturbance;
+use plant::friction::Friction;
+use plant::integrator::Method;
+use plant::models::{elbow3, puma560};
+use plant::urdf::{JointLimits, UrdfDynamics, UrdfError, UrdfSpec};
+use plant::{Dynamics, Matrix, Vector};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde_json::Value;
+
+// ---------------------------------------------------------------- robots
+
+/// The repository root: the nearest ancestor of this crate holding `robots/`.
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|d| d.join("robots").is_dir())
+        .expect("a robots/ directory above the plant crate")
+        .to_path_buf()
+}
+
+fn spec(path: &str) -> UrdfSpec {
+    UrdfSpec {
+        path: repo().join(path),
+        ..Default::default()
+    }
+}
+
+fn ur5() -> UrdfSpec {
+    spec("robots/ur5/ur5_robot.urdf")
+}
+
+/// The 7-joint arm up to the hand, both fingers locked at 0.02 m (as in the fixture).
+fn panda() -> UrdfSpec {
+    UrdfSpec {
+        tip_link: Some("panda_hand".into()),
+        locked: [
+            ("panda_finger_joint1".into(), 0.02),
+            ("panda_finger_joint2".into(), 0.02),
+        ]
+        .into(),
+        ..spec("robots/panda/panda.urdf")
+    }
+}
+
+fn oblique() -> UrdfSpec {
+    UrdfSpec {
+        locked: [("j_lock".into(), 0.7)].into(),
+        ..spec("plant/tests/fixtures/oblique.urdf")
+    }
+}
+
+fn elbow3_urdf() -> UrdfSpec {
+    spec("robots/elbow3/elbow3.urdf")
+}
+
+/// The AKB PUMA560 with the wrist locked at 0, and optionally the reflected
+/// motor inertias of joints 1–3 from cosim's own table as armature.
+fn puma560_urdf(armature: bool) -> UrdfSpec {
+    let table = puma560::Puma560::chain(puma560::Puma560Variant::Akb);
+    let mut s = spec("robots/puma560/puma560.urdf");
+    s.locked = ["joint4", "joint5", "joint6"]
+        .iter()
+        .map(|j| (j.to_string(), 0.0))
+        .collect();
+    if armature {
+        s.armature = (0..3)
+            .map(|i| (format!("joint{}", i + 1), table.link[i].armature))
+            .collect();
+    }
+    s
+}
+
+fn model<const N: usize>(s: &UrdfSpec) -> UrdfDynamics<N> {
+    s.dynamics::<N>(&s.chain().unwrap()).unwrap()
+}
+
+// ------------------------------------------------------------- Pinocchio
+
+fn fixture() -> Value {
+    serde_json::from_str(include_str!("fixtures/pinocchio.json")).expect("fixture JSON")
+}
+
+fn vector<const N: usize>(v: &Value) -> Vector<N> {
+    let a = v.as_array().expect("array");
+    assert_eq!(a.len(), N);
+    Vector::<N>::from_fn(|i, _| a[i].as_f64().unwrap())
+}
+
+fn matrix<const N: usize>(v: &Value) -> Matrix<N> {
+    let rows: Vec<Vector<N>> = v.as_array().unwrap().iter().map(vector::<N>).collect();
+    assert_eq!(rows.len(), N);
+    Matrix::<N>::from_fn(|r, c| rows[r][c])
+}
+
+/// The spec of a fixture robot: the same file and chain Pinocchio was given.
+fn spec_of(robot: &Value) -> UrdfSpec {
+    let name = |k: &str| robot[k].as_str().map(String::from);
+    UrdfSpec {
+        base_link: name("base_link"),
+        tip_link: name("tip_link"),
+        locked: robot["locked"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_f64().unwrap()))
+            .collect(),
+        ..spec(robot["urdf"].as_str().unwrap())
+    }
+}
+
+/// M, Cq̇ and G at the fixture's 100 states equal Pinocchio's: per state and
+/// term, `‖ours − Pinocchio‖∞ / ‖Pinocchio‖∞ < 1e-9` (the largest entry of
+/// the difference over the largest entry of the reference; for a vector the
+/// larger of the two ∞-norms).
+fn against_pinocchio<const N: usize>(name: &str) {
+    let doc = fixture();
+    let robot = doc["robots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"] == name)
+        .unwrap();
+    let spec = spec_of(robot);
+    let chain = spec.chain().unwrap();
+    let joints: Vec<&str> = robot["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        chain.joint_names(),
+        joints,
+        "{name}: not the chain Pinocchio has"
+    );
+    let gravity = vector::<3>(&robot["gravity"]);
+    let model = spec.dynamics::<N>(&chain).unwrap();
+    assert_eq!(model.gravity_vector(), gravity);
+    let (mut wm, mut wc, mut wg): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let states = robot["states"].as_array().unwrap();
+    assert_eq!(states.len(), 100);
+    for s in states {
+        let (q, qd) = (vector::<N>(&s["q"]), vector::<N>(&s["qd"]));
+        let t = model.terms(&q, &qd);
+        wm = wm.max(max_rel_mat(&matrix::<N>(&s["m"]), &t.m));
+        wc = wc.max(max_rel_vec(&vector::<N>(&s["cqd"]), &t.cqd));
+        wg = wg.max(max_rel_vec(&vector::<N>(&s["g"]), &t.g));
+        // The separate functions compute the same numbers as terms().
+        assert_eq!(model.mass_matrix(&q), t.m);
+        assert_eq!(model.coriolis(&q, &qd), t.cqd);
+        assert_eq!(model.gravity(&q), t.g);
+    }
+    let version = doc["pinocchio_version"].as_str().unwrap();
+    eprintln!(
+        "{name} vs Pinocchio {version}: worst relative difference M {wm:.1e}, Cq̇ {wc:.1e}, G {wg:.1e}"
+    );
+    for (what, w) in [("M", wm), ("Cq̇", wc), ("G", wg)] {
+        assert!(
+            w < 1e-9,
+            "{name}: {what} differs from Pinocchio by {w:e} (relative)"
+        );
+    }
+}
+
+#[test]
+fn ur5_equals_pinocchio() {
+    against_pinocchio::<6>("ur5");
+}
+
+#[test]
+fn panda_equals_pinocchio() {
+    against_pinocchio::<7>("panda");
+}
+
+#[test]
+fn oblique_axes_prismatic_and_locked_joints_equal_pinocchio() {
+    against_pinocchio::<4>("oblique");
+}
+
+// ---------------------------------------------------------- closed forms
+
+#[test]
+fn elbow3_urdf_equals_the_closed_form() {
+    let worst = agree(
+        &elbow3::Elbow3 {
+            p: Default::default(),
+        },
+        &model::<3>(&elbow3_urdf()),
+        1e-9,
+        21,
+    );
+    eprintln!("elbow3 URDF vs closed form: {worst:.1e}");
+}
+
+#[test]
+fn puma560_urdf_equals_the_closed_form_with_and_without_armature() {
+    let closed = puma560::Puma560::new(puma560::Puma560Variant::Akb);
+    let worst = agree(&closed, &model::<3>(&puma560_urdf(true)), 1e-9, 22);
+    eprintln!("puma560 (AKB) URDF + armature vs closed form: {worst:.1e}");
+    let mut bare = closed.clone();
+    bare.k.im = [0.0; 3];
+    let worst = agree(&bare, &model::<3>(&puma560_urdf(false)), 1e-9, 23);
+    eprintln!("puma560 (AKB) URDF vs closed form without armature: {worst:.1e}");
+}
+
+// ------------------------------------------------------------ properties
+
+#[test]
+fn mass_matrix_spd_and_passivity() {
+    properties("ur5", &model::<6>(&ur5()));
+    properties("panda", &model::<7>(&panda()));
+    properties("oblique", &model::<4>(&oblique()));
+    properties("elbow3", &model::<3>(&elbow3_urdf()));
+    properties("puma560", &model::<3>(&puma560_urdf(true)));
+}
+
+fn drift<const N: usize>(name: &str, s: &UrdfSpec) {
+    let m = model::<N>(s);
+    let d = energy_drift(&m, &|q| m.potential(q), Method::Rk4, 1e-4);
+    assert!(
+        d < 1e-6,
+        "{name}: relative energy drift {d:e} over 10 s under RK4"
+    );
+}
+
+#[test]
+fn energy_is_conserved_by_rk4() {
+    drift::<6>("ur5", &ur5());
+    drift::<7>("panda", &panda());
+    drift::<4>("oblique", &oblique());
+    drift::<3>("puma560", &puma560_urdf(true));
+}
+
+#[test]
+fn locking_a_joint_equals_restricting_the_model() {
+    let full = model::<7>(&panda());
+    let mut s = panda();
+    s.locked.insert("panda_joint4".into(), -1.2);
+    let six = model::<6>(&s);
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let widen = |v: &Vector<6>, x: f64| {
+        Vector::<7>::from_fn(|i, _| [v[0], v[1], v[2], x, v[3], v[4], v[5]][i])
+    };
+    let keep = [0, 1, 2, 4, 5, 6];
+    for _ in 0..50 {
+        let (q, qd) = random_state::<6>(&mut rng);
+        let t7 = full.terms(&widen(&q, -1.2), &widen(&qd, 0.0));
+        let t6 = six.terms(&q, &qd);
+        let m7 = Matrix::<6>::from_fn(|r, c| t7.m[(keep[r], keep[c])]);
+        let pick = |v: &Vector<7>| Vector::<6>::from_fn(|i, _| v[keep[i]]);
+        assert!(max_rel_mat(&m7, &t6.m) < 1e-13);
+        assert!(max_rel_vec(&pick(&t7.cqd), &t6.cqd) < 1e-13);
+        assert!(max_rel_vec(&pick(&t7.g), &t6.g) < 1e-13);
+    }
+}
+
+// ------------------------------------------------------ chain selection
+
+#[test]
+fn ur5_chain_merges_its_fixed_links_and_any_tip_beyond_gives_the_same_model() {
+    let chain = ur5().chain().unwrap();
+    assert_eq!(
+        (chain.base_link.as_str(), chain.tip_link.as_str()),
+        ("world", "wrist_3_link")
+    );
+    assert_eq!(chain.base_links, ["world", "base_link", "base"]);
+    assert_eq!(chain.joints[5].links, ["wrist_3_link", "ee_link", "tool0"]);
+    let default = model::<6>(&ur5());
+    for (base, tip) in [
+        (None, Some("tool0")),
+        (Some("base_link"), Some("ee_link")),
+        (Some("base_link"), None),
+    ] {
+        let s = UrdfSpec {
+            base_link: base.map(Into::into),
+            tip_link: tip.map(Into::into),
+            ..ur5()
+        };
+        let other = model::<6>(&s);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..20 {
+            let (q, qd) = random_state::<6>(&mut rng);
+            assert_eq!(
+                default.terms(&q, &qd),
+                other.terms(&q, &qd),
+                "{base:?} → {tip:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn panda_needs_a_tip_and_locked_fingers() {
+    let bare = spec("robots/panda/panda.urdf");
+    assert_eq!(
+        bare.chain().unwrap_err(),
+        UrdfError::SeveralLeaves {
+            base: "panda_link0".into(),
+            leaves: vec![
+                "panda_hand_tcp".into(),
+                "panda_leftfinger".into(),
+                "panda_rightfinger".into()
+            ],
+        }
+    );
+    let unlocked = UrdfSpec {
+        tip_link: Some("panda_hand".into()),
+        ..bare.clone()
+    };
+    assert_eq!(
+        unlocked.chain().unwrap_err().to_string(),
+        "joint `panda_finger_joint1` moves link `panda_leftfinger`, which hangs off the chain at \
+         `panda_hand`: lock it, or choose a tip_link beyond it"
+    );
+    // A tip before the hand: the same 7 joints, the hand and fingers merged into link 7.
+    let link8 = UrdfSpec {
+        tip_link: Some("panda_link8".into()),
+        ..panda()
+    };
+    let (a, b) = (panda().chain().unwrap(), link8.chain().unwrap());
+    assert_eq!(a.joints, b.joints);
+    assert_eq!(
+        a.joints[6].links,
+        [
+            "panda_link7",
+            "panda_link8",
+            "panda_hand",
+            "panda_hand_tcp",
+            "panda_leftfinger",
+            "panda_rightfinger"
+        ]
+    );
+    assert_eq!(a.locked.len(), 2);
+    assert!((a.joints[6].body.mass - (0.735522 + 0.73 + 2.0 * 0.015)).abs() < 1e-12);
+}
+
+#[test]
+fn joint_limits_are_on_the_chain() {
+    let limits = panda().chain().unwrap().limits();
+    assert_eq!(
+        limits[3],
+        JointLimits {
+            position: Some((-3.0718, -0.0698)),
+            velocity: Some(2.175),
+            effort: Some(87.0)
+        }
+    );
+    assert_eq!(limits[6].effort, Some(12.0));
+    let ur5 = ur5().chain().unwrap().limits();
+    let pi_as_written: f64 = "3.14159265359".parse().unwrap(); // the elbow's limit in the URDF
+    assert_eq!(
+        ur5[2],
+        JointLimits {
+            position: Some((-pi_as_written, pi_as_written)),
+            velocity: Some(3.15),
+            effort: Some(150.0)
+        }
+    );
+    // Continuous joints without <limit>: nothing.
+    let e = elbow3_urdf().chain().unwrap().limits();
+    assert_eq!(
+        e[0],
+        JointLimits {
+            position: None,
+            velocity: None,
+            effort: None
+        }
+    );
+}
+
+#[test]
+fn the_spec_deserialises_and_refuses_unknown_keys() {
+    let s: UrdfSpec = serde_json::from_str(
+        r#"{"path": "robots/panda/panda.urdf", "tip_link": "panda_hand",
+            "locked": {"panda_finger_joint1": 0.02}, "armature": {"panda_joint1": 0.1}}"#,
+    )
+    .unwrap();
+    assert_eq!(s.locked["panda_finger_joint1"], 0.02);
+    assert!(serde_json::from_str::<UrdfSpec>(r#"{"path": "x", "tip": "y"}"#).is_err());
+}
+
+// ------------------------------------------------------------ allocation
+
+/// Counts this thread's allocations (tests run on threads of their own).
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: forwards to the system allocator; the count is a thread-local cell.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+#[test]
+fn the_state_functions_do_not_allocate() {
+    let m = model::<7>(&panda());
+    let (fr, di) = (Friction::<7>::none(), Disturbance::<7>::none());
+    let states: Vec<_> = {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        (0..50).map(|_| random_state::<7>(&mut rng)).collect()
+    };
+    let before = ALLOCATIONS.with(Cell::get);
+    let mut sink = 0.0;
+    for (q, qd) in &states {
+        let t = m.terms(q, qd);
+        sink += t.m[(0, 0)] + t.cqd[0] + t.g[1];
+        sink += m.mass_matrix(q)[(1, 1)] + m.coriolis(q, qd)[2] + m.gravity(q)[3] + m.potential(q);
+        sink += plant::plant::forward_dynamics(&m, &fr, &di, 0.0, q, qd, &Vector::<7>::zeros())[4];
+    }
+    assert_eq!(
+        ALLOCATIONS.with(Cell::get),
+        before,
+        "allocations in the state functions"
+    );
+    assert!(sink.is_finite());
+}
+
+// ------------------------------------------------------------ malformed
+
+/// A valid two-joint arm that the cases below break one way each.
+const ARM: &str = r#"<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/>
+    <child link="upper"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>
+  </joint>
+  <link name="upper">
+    <inertial>
+      <origin xyz="0.2 0 0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/>
+    </inertial>
+  </link>
+  <joint name="elbow" type="revolute">
+    <parent link="upper"/>
+    <child link="fore"/>
+    <origin xyz="0.4 0 0"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/>
+  </joint>
+  <link name="fore">
+    <inertial>
+      <origin xyz="0.15 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+</robot>
+"#;
+
+/// The arm with its first `from` replaced by `to`.
+fn arm(from: &str, to: &str) -> String {
+    assert!(ARM.contains(from), "{from}");
+    ARM.replacen(from, to, 1)
+}
+
+/// The arm with `extra` added before `</robot>`.
+fn arm_plus(extra: &str) -> String {
+    arm("</robot>", &format!("{extra}\n</robot>"))
+}
+
+const FORE: &str = r#"<link name="fore">
+    <inertial>
+      <origin xyz="0.15 0 0"/>
+      <mass value="0.5"/>
+      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>"#;
+
+fn two_joints(s: &UrdfSpec, xml: &str) -> Result<UrdfDynamics<2>, UrdfError> {
+    s.dynamics::<2>(&s.parse(xml)?)
+}
+
+#[test]
+fn the_template_arm_is_valid() {
+    let m = two_joints(&UrdfSpec::default(), ARM).unwrap();
+    assert!(m.mass_matrix(&Vector::<2>::zeros()).cholesky().is_some());
+}
+
+#[test]
+fn malformed_urdfs_give_one_error_naming_the_element() {
+    let d = UrdfSpec::default();
+    let with = |f: fn(&mut UrdfSpec)| {
+        let mut s = UrdfSpec::default();
+        f(&mut s);
+        s
+    };
+    let branch = |name: &str, child: &str| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="fore"/><child link="{child}"/>
+               <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+               <link name="{child}"><inertial><mass value="0.1"/>
+               <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>"#
+        )
+    };
+    let broken = arm("</link>\n</robot>", "\n</robot>");
+    let urdf_rs_says = urdf_rs::read_from_string(&broken).unwrap_err().to_string();
+    let cases: Vec<(&str, UrdfSpec, String, String)> = vec![
+        (
+            "singular M: nothing beyond the elbow",
+            d.clone(),
+            arm(FORE, r#"<link name="fore"/>"#),
+            "joint `elbow`: the mass matrix is singular".into(),
+        ),
+        (
+            "singular M: a point mass on the elbow axis",
+            d.clone(),
+            arm(FORE, r#"<link name="fore"><inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>"#),
+            "joint `elbow`: the mass matrix is singular".into(),
+        ),
+        ("negative mass", d.clone(), arm(r#"value="1.0""#, r#"value="-1.0""#), "link `upper`: <inertial> mass value: -1 is negative".into()),
+        (
+            "inertia violating the triangle inequality",
+            d.clone(),
+            arm(r#"izz="0.02""#, r#"izz="0.05""#),
+            "link `upper`: <inertial> inertia: principal moments".into(),
+        ),
+        (
+            "inertia not positive semi-definite",
+            d.clone(),
+            arm(r#"ixy="0" ixz="0" iyy="0.02""#, r#"ixy="0.5" ixz="0" iyy="0.02""#),
+            "link `upper`: <inertial> inertia: not positive semi-definite".into(),
+        ),
+        (
+            "several leaves and no tip_link",
+            d.clone(),
+            arm_plus(&(branch("wrist_a", "a") + &branch("wrist_b", "b"))),
+            "the tree below `base` branches into more than one moving chain; its leaf links are a, b: give tip_link".into(),
+        ),
+        (
+            "a mimic joint",
+            d.clone(),
+            arm(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 1 0"/><mimic joint="shoulder" multiplier="2"/>"#),
+            "joint `elbow`: <mimic joint=\"shoulder\">: mimic joints are not supported; lock it".into(),
+        ),
+        (
+            "an unknown joint type",
+            d.clone(),
+            arm(r#"name="elbow" type="revolute""#, r#"name="elbow" type="hinge""#),
+            "joint `elbow`: type `hinge` is not a URDF joint type".into(),
+        ),
+        ("broken XML", d.clone(), broken, format!("invalid URDF: {urdf_rs_says}")),
+        (
+            "a floating joint",
+            d.clone(),
+            arm(r#"name="elbow" type="revolute""#, r#"name="elbow" type="floating""#),
+            "joint `elbow`: floating joints are not supported".into(),
+        ),
+        (
+            "a planar joint",
+            d.clone(),
+            arm(r#"name="elbow" type="revolute""#, r#"name="elbow" type="planar""#),
+            "joint `elbow`: planar joints are not supported".into(),
+        ),
+        ("a missing child link", d.clone(), arm(r#"<child link="fore"/>"#, r#"<child link="hand"/>"#), "joint `elbow`: child link `hand` is not defined".into()),
+        ("a malformed number", d.clone(), arm(r#"value="1.0""#, r#"value="heavy""#), "link `upper`: <mass value=\"heavy\">: not a number".into()),
+        ("a short vector", d.clone(), arm(r#"<origin xyz="0.4 0 0"/>"#, r#"<origin xyz="0.4 0"/>"#), "joint `elbow`: <origin xyz=\"0.4 0\">: not 3 numbers".into()),
+        ("a zero axis", d.clone(), arm(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#), "joint `elbow`: <axis xyz=\"0 0 0\">: zero".into()),
+        ("a non-finite origin", d.clone(), arm(r#"<origin xyz="0.4 0 0"/>"#, r#"<origin xyz="0.4 nan 0"/>"#), "joint `elbow`: <origin>: non-finite xyz or rpy".into()),
+        ("a link defined twice", d.clone(), arm_plus(r#"<link name="upper"/>"#), "link `upper` is defined twice".into()),
+        (
+            "a link with two parents",
+            d.clone(),
+            arm_plus(r#"<joint name="again" type="fixed"><parent link="base"/><child link="fore"/></joint>"#),
+            "link `fore` is the child of two joints, `elbow` and `again`".into(),
+        ),
+        (
+            "several roots",
+            d.clone(),
+            arm_plus(r#"<link name="stray"/>"#),
+            "the URDF has several root links (base, stray): give base_link".into(),
+        ),
+        ("an unknown tip_link", with(|s| s.tip_link = Some("hand".into())), ARM.into(), "tip_link `hand`: no such link".into()),
+        (
+            "a tip_link above the base",
+            with(|s| {
+                s.base_link = Some("upper".into());
+                s.tip_link = Some("base".into());
+            }),
+            ARM.into(),
+            "tip_link `base` is not below base_link `upper`".into(),
+        ),
+        ("locking an unknown joint", with(|s| s.locked = [("wrist".into(), 0.0)].into()), ARM.into(), "locked `wrist`: no such joint".into()),
+        (
+            "locking a fixed joint",
+            with(|s| s.locked = [("tool".into(), 0.0)].into()),
+            arm_plus(r#"<joint name="tool" type="fixed"><parent link="fore"/><child link="t"/></joint><link name="t"/>"#),
+            "locked `tool`: a fixed joint cannot be locked".into(),
+        ),
+        (
+            "a moving joint off the chain",
+            with(|s| s.tip_link = Some("fore".into())),
+            arm_plus(&branch("wrist_a", "a").replace(r#"<parent link="fore"/>"#, r#"<parent link="upper"/>"#)),
+            "joint `wrist_a` moves link `a`, which hangs off the chain at `upper`".into(),
+        ),
+        ("an unknown armature joint", with(|s| s.armature = [("wrist".into(), 0.1)].into()), ARM.into(), "armature `wrist`: no such joint".into()),
+        (
+            "a negative armature",
+            with(|s| s.armature = [("elbow".into(), -0.1)].into()),
+            ARM.into(),
+            "armature `elbow`: -0.1 is not finite and ≥ 0".into(),
+        ),
+        (
+            "no moving joint",
+            d.clone(),
+            ARM.replace(r#"type="revolute""#, r#"type="fixed""#),
+            "no moving joint below `base`".into(),
+        ),
+    ];
+    for (what, s, xml, want) in &cases {
+        let got = two_joints(s, xml)
+            .err()
+            .unwrap_or_else(|| panic!("{what}: accepted"))
+            .to_string();
+        assert!(
+            got.starts_with(want.as_str()),
+            "{what}:\n  got  {got}\n  want {want}…"
+        );
+    }
+    // The model's joint count must match N.
+    let s = UrdfSpec::default();
+    let e = s.dynamics::<3>(&s.parse(ARM).unwrap()).err().unwrap();
+    assert_eq!(
+        e.to_string(),
+        "the chain from `base` to `fore` has 2 moving joints, 3 expected"
+    );
+    // A file that is not there.
+    let e = UrdfSpec {
+        path: "/nonexistent/robot.urdf".into(),
+        ..Default::default()
+    }
+    .chain()
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with("/nonexistent/robot.urdf: "),
+        "{e}"
+    );
+}
