@@ -1,45 +1,14 @@
 //! Closed forms against the generic serial chain, model properties and the
 //! specs' unit-test values.
 
+mod common;
+
+use common::{agree, properties, rel};
 use plant::chain::SerialChain;
 use plant::models::{elbow3, exo3, planar2, puma560, srs4};
 use plant::{Dynamics, Matrix, Vector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn rel(a: f64, b: f64, scale: f64) -> f64 {
-    (a - b).abs() / scale.max(1e-300)
-}
-
-fn max_rel_mat<const N: usize>(a: &Matrix<N>, b: &Matrix<N>) -> f64 {
-    let s = a.abs().max().max(1e-12);
-    (a - b).abs().max() / s
-}
-
-fn max_rel_vec<const N: usize>(a: &Vector<N>, b: &Vector<N>) -> f64 {
-    let s = a.abs().max().max(b.abs().max()).max(1e-12);
-    (a - b).abs().max() / s
-}
-
-/// Closed form and chain agree on M, Cq̇, G (relative to each term's scale).
-fn agree<const N: usize>(closed: &dyn Dynamics<N>, chain: &dyn Dynamics<N>, tol: f64, seed: u64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut worst: f64 = 0.0;
-    let mut worst_c: f64 = 0.0;
-    for _ in 0..200 {
-        let q = Vector::<N>::from_fn(|_, _| rng.random_range(-3.0..3.0));
-        let qd = Vector::<N>::from_fn(|_, _| rng.random_range(-2.0..2.0));
-        worst = worst.max(max_rel_mat(&closed.mass_matrix(&q), &chain.mass_matrix(&q)));
-        worst = worst.max(max_rel_vec(&closed.coriolis(&q, &qd), &chain.coriolis(&q, &qd)));
-        worst = worst.max(max_rel_vec(&closed.gravity(&q), &chain.gravity(&q)));
-        // C(q,q̇) as a matrix (closed form, or central differences of M at
-        // step 1e-6 where the model has none) must reproduce C(q,q̇)q̇.
-        let cm = closed.coriolis_matrix(&q, &qd) * qd;
-        worst_c = worst_c.max(max_rel_vec(&cm, &closed.coriolis(&q, &qd)));
-    }
-    assert!(worst < tol, "closed form vs chain: worst relative difference {worst:e} ≥ {tol:e}");
-    assert!(worst_c < 1e-6, "C(q,q̇) matrix vs C(q,q̇)q̇: {worst_c:e}");
-}
 
 #[test]
 fn planar2_closed_form_equals_chain() {
@@ -220,23 +189,6 @@ fn every_model() -> Vec<(&'static str, plant::chain::ChainSpec)> {
     ]
 }
 
-fn properties<const N: usize>(name: &str, model: &dyn Dynamics<N>) {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for _ in 0..100 {
-        let q = Vector::<N>::from_fn(|_, _| rng.random_range(-3.0..3.0));
-        let qd = Vector::<N>::from_fn(|_, _| rng.random_range(-2.0..2.0));
-        let m = model.mass_matrix(&q);
-        assert!((m - m.transpose()).abs().max() < 1e-12, "{name}: M not symmetric");
-        assert!(m.cholesky().is_some(), "{name}: M not positive definite at {q:?}");
-        // Ṁ by central differences along q̇.
-        let h = 1e-6;
-        let mdot = (model.mass_matrix(&(q + qd * h)) - model.mass_matrix(&(q - qd * h))) / (2.0 * h);
-        let n = mdot - model.coriolis_matrix(&q, &qd) * 2.0;
-        let skew = (n + n.transpose()).abs().max() / mdot.abs().max().max(1e-9);
-        assert!(skew < 1e-5, "{name}: Ṁ − 2C not skew-symmetric ({skew:e})");
-    }
-}
-
 #[test]
 fn mass_matrix_spd_and_passivity() {
     properties("planar2", &planar2::Planar2 { p: Default::default() });
@@ -254,29 +206,8 @@ fn mass_matrix_spd_and_passivity() {
 }
 
 fn energy_drift<const N: usize>(spec: &plant::chain::ChainSpec, method: plant::integrator::Method, h: f64) -> f64 {
-    use plant::disturbance::Disturbance;
-    use plant::friction::Friction;
-    use plant::integrator::{Integrator, Tolerance};
     let chain = SerialChain::<N>::new(spec).unwrap();
-    let energy = |q: &Vector<N>, qd: &Vector<N>| 0.5 * (qd.transpose() * chain.mass_matrix(q) * qd)[0] + chain.potential(q);
-    let q0 = Vector::<N>::from_fn(|i, _| 0.4 + 0.3 * i as f64);
-    let qd0 = Vector::<N>::from_fn(|i, _| 0.5 - 0.2 * i as f64);
-    let e0 = energy(&q0, &qd0);
-    let mut integ = Integrator::new(method, Tolerance { rtol: 1e-11, atol: 1e-13 });
-    let (fr, di) = (Friction::<N>::none(), Disturbance::<N>::none());
-    let tau = Vector::<N>::zeros();
-    let (mut q, mut qd) = (q0, qd0);
-    let steps = (10.0 / h).round() as usize;
-    let mut scale: f64 = e0.abs();
-    for k in 0..steps {
-        let (q1, qd1) = integ.step(k as f64 * h, h, &q, &qd, |t, q, v| {
-            plant::plant::forward_dynamics(&chain, &fr, &di, t, q, v, &tau)
-        });
-        q = q1;
-        qd = qd1;
-        scale = scale.max((0.5 * (qd.transpose() * chain.mass_matrix(&q) * qd)[0]).abs());
-    }
-    (energy(&q, &qd) - e0).abs() / scale
+    common::energy_drift(&chain, &|q| chain.potential(q), method, h)
 }
 
 #[test]
