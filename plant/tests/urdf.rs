@@ -630,7 +630,7 @@ fn malformed_urdfs_give_one_error_naming_the_element() {
             arm_plus(&branch("wrist_a", "a").replace(r#"<parent link="fore"/>"#, r#"<parent link="upper"/>"#)),
             "joint `wrist_a` moves link `a`, which hangs off the chain at `upper`".into(),
         ),
-        ("an unknown armature joint", with(|s| s.armature = [("wrist".into(), 0.1)].into()), ARM.into(), "armature `wrist`: no such joint".into()),
+        ("an unknown armature joint", with(|s| s.armature = [("wrist".into(), 0.1)].into()), ARM.into(), "armature `wrist`: not a moving joint of the chain".into()),
         (
             "a negative armature",
             with(|s| s.armature = [("elbow".into(), -0.1)].into()),

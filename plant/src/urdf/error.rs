@@ -86,14 +86,17 @@ pub enum UrdfError {
         /// The name given.
         link: String,
     },
-    /// A joint named in `locked` or `armature` that does not exist.
+    /// A joint named in `locked` that does not exist.
     #[error("{role} `{joint}`: no such joint")]
     UnknownJoint {
-        /// `locked` or `armature`.
+        /// `locked`.
         role: &'static str,
         /// The name given.
         joint: String,
     },
+    /// A joint named in `armature` that is not a moving joint of the chain.
+    #[error("armature `{0}`: not a moving joint of the chain")]
+    NotInChain(String),
     /// `tip_link` is not in the subtree of `base_link`.
     #[error("tip_link `{tip}` is not below base_link `{base}`")]
     NotBelow {

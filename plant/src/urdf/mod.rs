@@ -107,10 +107,7 @@ impl UrdfSpec {
         for (name, &a) in &self.armature {
             let i = chain
                 .index_of(name)
-                .ok_or_else(|| UrdfError::UnknownJoint {
-                    role: "armature",
-                    joint: name.clone(),
-                })?;
+                .ok_or_else(|| UrdfError::NotInChain(name.clone()))?;
             if i < N {
                 armature[i] = a;
             }
