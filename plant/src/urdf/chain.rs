@@ -14,6 +14,9 @@
 //! single leaf: at each body, at most one moving joint may leave it (fixed
 //! leaves such as UR's `tool0` are merged and do not count); otherwise the
 //! error lists the tree's leaf links.
+//!
+//! The `<inertial>` of every link of a moving body is checked
+//! ([`inertia::check`]); the base's links never move and are not.
 
 use std::collections::{BTreeMap, HashMap};
 

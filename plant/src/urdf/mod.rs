@@ -26,6 +26,11 @@
 //! into the parent body. Refused, naming the joint: `mimic` joints that
 //! move, and floating, planar and spherical joints in the chain. URDF
 //! carries no rotor inertia; give it as [`UrdfSpec::armature`].
+//!
+//! Physical checks: every moving link's mass is ≥ 0 and its inertia
+//! positive semi-definite within the triangle inequality
+//! ([`inertia::check`]), and `M` is positive definite at a probe state
+//! ([`UrdfDynamics::new`]).
 
 pub mod chain;
 pub mod dynamics;
