@@ -206,53 +206,67 @@ impl<'a> Tree<'a> {
     }
 }
 
-/// Selects the chain of `robot` between `base_link` and `tip_link` (each
-/// optional) with the joints of `locked` held at their positions.
-pub fn select(
-    robot: &Robot,
-    base_link: Option<&str>,
-    tip_link: Option<&str>,
-    locked: &BTreeMap<String, f64>,
-) -> Result<UrdfChain, UrdfError> {
-    let tree = Tree::new(robot)?;
-    let joint_index: HashMap<&str, usize> = robot
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.name.as_str(), i))
-        .collect();
-    let mut lock_at = vec![None; robot.joints.len()];
-    for (name, &q) in locked {
-        let &j = joint_index
-            .get(name.as_str())
-            .ok_or_else(|| UrdfError::UnknownJoint {
-                role: "locked",
-                joint: name.clone(),
-            })?;
-        let joint = &robot.joints[j];
-        if joint.joint_type == JointType::Fixed {
-            return Err(UrdfError::CannotLock {
-                joint: name.clone(),
-                kind: "fixed".into(),
-            });
+/// The tree with the locked joints: how each joint enters the model.
+struct Selection<'a> {
+    tree: Tree<'a>,
+    lock_at: Vec<Option<f64>>,
+}
+
+/// Where each link below the base goes.
+struct Bodies {
+    /// 0 for the base body, `k + 1` for the body moved by moving joint `k`,
+    /// `usize::MAX` for links left out.
+    body_of: Vec<usize>,
+    /// Each link's frame in its body's frame.
+    frame: Vec<Transform>,
+    /// Each moving joint's frame (at 0) in the previous body's frame.
+    placement: Vec<Transform>,
+    ignored: Vec<String>,
+    used_locks: Vec<(String, f64)>,
+}
+
+impl<'a> Selection<'a> {
+    fn new(robot: &'a Robot, locked: &BTreeMap<String, f64>) -> Result<Self, UrdfError> {
+        let tree = Tree::new(robot)?;
+        let mut lock_at = vec![None; robot.joints.len()];
+        for (name, &q) in locked {
+            let j = robot
+                .joints
+                .iter()
+                .position(|j| j.name == *name)
+                .ok_or_else(|| UrdfError::UnknownJoint {
+                    role: "locked",
+                    joint: name.clone(),
+                })?;
+            let joint = &robot.joints[j];
+            if joint.joint_type == JointType::Fixed {
+                return Err(UrdfError::CannotLock {
+                    joint: name.clone(),
+                    kind: "fixed".into(),
+                });
+            }
+            if JointKind::of(&joint.joint_type).is_none() {
+                return Err(unsupported(joint));
+            }
+            if !q.is_finite() {
+                return Err(UrdfError::BadValue {
+                    what: format!("locked `{name}`"),
+                    value: q,
+                    expected: "finite",
+                });
+            }
+            lock_at[j] = Some(q);
         }
-        if JointKind::of(&joint.joint_type).is_none() {
-            return Err(UrdfError::UnsupportedJoint {
-                joint: name.clone(),
-                kind: type_name(&joint.joint_type).into(),
-            });
-        }
-        if !q.is_finite() {
-            return Err(UrdfError::BadValue {
-                what: format!("locked `{name}`"),
-                value: q,
-                expected: "finite",
-            });
-        }
-        lock_at[j] = Some(q);
+        Ok(Selection { tree, lock_at })
     }
-    let axis_of = |j: usize| -> Result<Vec3, UrdfError> {
-        let joint = tree.joint(j);
+
+    fn name(&self, link: usize) -> String {
+        self.tree.name(link).to_string()
+    }
+
+    /// The joint's unit axis.
+    fn axis(&self, j: usize) -> Result<Vec3, UrdfError> {
+        let joint = self.tree.joint(j);
         let a = Vec3::from(joint.axis.xyz.0);
         let bad = |problem| UrdfError::BadAxis {
             joint: joint.name.clone(),
@@ -269,9 +283,10 @@ pub fn select(
             return Err(bad("zero"));
         }
         Ok(a / n)
-    };
-    let origin_of = |j: usize| -> Result<Transform, UrdfError> {
-        let joint = tree.joint(j);
+    }
+
+    fn origin(&self, j: usize) -> Result<Transform, UrdfError> {
+        let joint = self.tree.joint(j);
         let t = Transform::from_xyz_rpy(joint.origin.xyz.0, joint.origin.rpy.0);
         if !t.is_finite() {
             return Err(UrdfError::BadOrigin {
@@ -279,221 +294,250 @@ pub fn select(
             });
         }
         Ok(t)
-    };
-    let role = |j: usize| -> Result<Role, UrdfError> {
-        let joint = tree.joint(j);
-        Ok(match (JointKind::of(&joint.joint_type), lock_at[j]) {
+    }
+
+    fn role(&self, j: usize) -> Result<Role, UrdfError> {
+        let joint = self.tree.joint(j);
+        Ok(match (JointKind::of(&joint.joint_type), self.lock_at[j]) {
             _ if joint.joint_type == JointType::Fixed => Role::Rigid(Transform::identity()),
-            (Some(kind), Some(q)) => Role::Rigid(kind.motion(&axis_of(j)?, q)),
+            (Some(kind), Some(q)) => Role::Rigid(kind.motion(&self.axis(j)?, q)),
             (Some(kind), None) => Role::Moving(kind),
             (None, _) => Role::Unsupported,
         })
-    };
-    // A moving joint the chain is to use: not a mimic, not floating or planar.
-    let usable = |j: usize| -> Result<JointKind, UrdfError> {
-        let joint = tree.joint(j);
-        match role(j)? {
-            Role::Moving(kind) => match &joint.mimic {
-                Some(m) => Err(UrdfError::Mimic {
-                    joint: joint.name.clone(),
-                    of: m.joint.clone(),
-                }),
-                None => Ok(kind),
-            },
-            _ => Err(UrdfError::UnsupportedJoint {
+    }
+
+    /// The kind of a joint the chain is to move: not a mimic, not
+    /// floating, planar or spherical.
+    fn usable(&self, j: usize) -> Result<JointKind, UrdfError> {
+        let joint = self.tree.joint(j);
+        match (self.role(j)?, &joint.mimic) {
+            (Role::Moving(_), Some(m)) => Err(UrdfError::Mimic {
                 joint: joint.name.clone(),
-                kind: type_name(&joint.joint_type).into(),
+                of: m.joint.clone(),
             }),
+            (Role::Moving(kind), None) => Ok(kind),
+            _ => Err(unsupported(joint)),
         }
-    };
+    }
 
-    let base = match base_link {
-        Some(name) => tree.link("base_link", name)?,
-        None => {
-            let roots: Vec<usize> = (0..robot.links.len())
-                .filter(|&l| tree.parent_joint[l].is_none())
-                .collect();
-            match roots.as_slice() {
-                [one] => *one,
-                [] => {
-                    return Err(UrdfError::Cycle(
-                        robot
-                            .links
-                            .first()
-                            .map(|l| l.name.clone())
-                            .unwrap_or_default(),
-                    ));
-                }
-                many => {
-                    return Err(UrdfError::SeveralRoots(
-                        many.iter().map(|&l| tree.name(l).to_string()).collect(),
-                    ));
-                }
+    /// `base_link`, or the tree's only root.
+    fn base(&self, base_link: Option<&str>) -> Result<usize, UrdfError> {
+        if let Some(name) = base_link {
+            return self.tree.link("base_link", name);
+        }
+        let links = &self.tree.robot.links;
+        let roots: Vec<usize> = (0..links.len())
+            .filter(|&l| self.tree.parent_joint[l].is_none())
+            .collect();
+        match roots.as_slice() {
+            [one] => Ok(*one),
+            [] => Err(UrdfError::Cycle(
+                links.first().map(|l| l.name.clone()).unwrap_or_default(),
+            )),
+            many => Err(UrdfError::SeveralRoots(
+                many.iter().map(|&l| self.name(l)).collect(),
+            )),
+        }
+    }
+
+    /// The moving joints from `base` up to the link `tip`, base outwards.
+    fn path_to(&self, base: usize, tip: &str) -> Result<(usize, Vec<usize>), UrdfError> {
+        let tip_index = self.tree.link("tip_link", tip)?;
+        let (mut chain, mut l) = (Vec::new(), tip_index);
+        for steps in 0.. {
+            if l == base {
+                break;
             }
+            if steps > self.tree.robot.joints.len() {
+                return Err(UrdfError::Cycle(tip.into()));
+            }
+            let Some(j) = self.tree.parent_joint[l] else {
+                return Err(UrdfError::NotBelow {
+                    base: self.name(base),
+                    tip: tip.into(),
+                });
+            };
+            if !matches!(self.role(j)?, Role::Rigid(_)) {
+                self.usable(j)?;
+                chain.push(j);
+            }
+            l = self.tree.parent_of[j];
         }
-    };
-    let subtree = tree.subtree(base)?;
+        chain.reverse();
+        Ok((tip_index, chain))
+    }
 
-    // The moving joints of the chain, base outwards.
-    let mut chain: Vec<usize> = Vec::new();
-    let tip = match tip_link {
-        Some(name) => {
-            let tip = tree.link("tip_link", name)?;
-            let mut l = tip;
-            for steps in 0.. {
-                if l == base {
-                    break;
+    /// The only moving chain below `base`: at most one moving joint may
+    /// leave each body. The tip is the last moving joint's child.
+    fn single_chain(
+        &self,
+        base: usize,
+        subtree: &[usize],
+    ) -> Result<(usize, Vec<usize>), UrdfError> {
+        let (mut chain, mut root) = (Vec::new(), base);
+        loop {
+            // The links rigidly attached to `root`, and the joints leaving them.
+            let (mut group, mut leaving) = (vec![root], Vec::new());
+            let mut k = 0;
+            while k < group.len() {
+                for &j in &self.tree.child_joints[group[k]] {
+                    match self.role(j)? {
+                        Role::Rigid(_) => group.push(self.tree.child_of[j]),
+                        _ => leaving.push(j),
+                    }
                 }
-                if steps > robot.joints.len() {
-                    return Err(UrdfError::Cycle(name.into()));
+                k += 1;
+            }
+            match leaving.as_slice() {
+                [] => return Ok((root, chain)),
+                [j] => {
+                    self.usable(*j)?;
+                    chain.push(*j);
+                    root = self.tree.child_of[*j];
                 }
-                let Some(j) = tree.parent_joint[l] else {
-                    return Err(UrdfError::NotBelow {
-                        base: tree.name(base).into(),
-                        tip: name.into(),
+                _ => {
+                    let leaves = subtree
+                        .iter()
+                        .filter(|&&l| self.tree.child_joints[l].is_empty())
+                        .map(|&l| self.name(l));
+                    return Err(UrdfError::SeveralLeaves {
+                        base: self.name(base),
+                        leaves: leaves.collect(),
                     });
-                };
-                if !matches!(role(j)?, Role::Rigid(_)) {
-                    usable(j)?;
-                    chain.push(j);
                 }
-                l = tree.parent_of[j];
             }
-            chain.reverse();
-            tip
         }
-        None => {
-            let mut root = base;
-            loop {
-                // The links rigidly attached to `root`, and the moving joints leaving them.
-                let (mut group, mut leaving) = (vec![root], Vec::new());
-                let mut k = 0;
-                while k < group.len() {
-                    for &j in &tree.child_joints[group[k]] {
-                        match role(j)? {
-                            Role::Rigid(_) => group.push(tree.child_of[j]),
-                            _ => leaving.push(j),
+    }
+
+    /// Assigns every link below `base` (`subtree`, parents first) to a body.
+    fn bodies(&self, base: usize, subtree: &[usize], chain: &[usize]) -> Result<Bodies, UrdfError> {
+        let n = self.tree.robot.links.len();
+        let mut out = Bodies {
+            body_of: vec![usize::MAX; n],
+            frame: vec![Transform::identity(); n],
+            placement: vec![Transform::identity(); chain.len()],
+            ignored: Vec::new(),
+            used_locks: Vec::new(),
+        };
+        out.body_of[base] = 0;
+        for &l in subtree {
+            let b = out.body_of[l];
+            if b == usize::MAX {
+                continue; // below a left-out joint
+            }
+            for &j in &self.tree.child_joints[l] {
+                let c = self.tree.child_of[j];
+                let joint = self.tree.joint(j);
+                if let Some(k) = chain.iter().position(|&m| m == j) {
+                    out.placement[k] = out.frame[l].then(&self.origin(j)?);
+                    out.body_of[c] = k + 1;
+                    continue;
+                }
+                match self.role(j)? {
+                    Role::Rigid(motion) => {
+                        out.frame[c] = out.frame[l].then(&self.origin(j)?).then(&motion);
+                        out.body_of[c] = b;
+                        if let Some(q) = self.lock_at[j] {
+                            out.used_locks.push((joint.name.clone(), q));
                         }
                     }
-                    k += 1;
-                }
-                match leaving.as_slice() {
-                    [] => break root,
-                    [j] => {
-                        usable(*j)?;
-                        chain.push(*j);
-                        root = tree.child_of[*j];
-                    }
-                    _ => {
-                        let leaves = subtree
-                            .iter()
-                            .filter(|&&l| tree.child_joints[l].is_empty())
-                            .map(|&l| tree.name(l).to_string());
-                        return Err(UrdfError::SeveralLeaves {
-                            base: tree.name(base).into(),
-                            leaves: leaves.collect(),
+                    _ if b == 0 => out.ignored.push(joint.name.clone()),
+                    Role::Moving(_) => {
+                        return Err(UrdfError::OffChain {
+                            joint: joint.name.clone(),
+                            link: self.name(c),
+                            at: self.name(l),
                         });
                     }
+                    Role::Unsupported => return Err(unsupported(joint)),
                 }
             }
         }
-    };
-    if chain.is_empty() {
-        return Err(UrdfError::NoMovingJoint {
-            base: tree.name(base).into(),
-            tip: tip_link.map(Into::into),
-        });
+        Ok(out)
     }
 
-    // Every link below the base: its body (0 = base, k = moved by chain[k-1])
-    // and its frame in that body's frame.
-    let position_in_chain: HashMap<usize, usize> =
-        chain.iter().enumerate().map(|(k, &j)| (j, k)).collect();
-    let mut body_of = vec![usize::MAX; robot.links.len()];
-    let mut frame = vec![Transform::identity(); robot.links.len()];
-    let mut placement = vec![Transform::identity(); chain.len()];
-    let (mut ignored, mut used_locks) = (Vec::new(), Vec::new());
-    body_of[base] = 0;
-    for &l in &subtree {
-        let b = body_of[l];
-        if b == usize::MAX {
-            continue; // below an ignored joint
-        }
-        for &j in &tree.child_joints[l] {
-            let c = tree.child_of[j];
-            if let Some(&k) = position_in_chain.get(&j) {
-                placement[k] = frame[l].then(&origin_of(j)?);
-                body_of[c] = k + 1;
-                continue;
-            }
-            match role(j)? {
-                Role::Rigid(motion) => {
-                    frame[c] = frame[l].then(&origin_of(j)?).then(&motion);
-                    body_of[c] = b;
-                    if let Some(q) = lock_at[j] {
-                        used_locks.push((tree.joint(j).name.clone(), q));
-                    }
-                }
-                _ if b == 0 => ignored.push(tree.joint(j).name.clone()),
-                Role::Moving(_) => {
-                    return Err(UrdfError::OffChain {
-                        joint: tree.joint(j).name.clone(),
-                        link: tree.name(c).into(),
-                        at: tree.name(l).into(),
-                    });
-                }
-                Role::Unsupported => {
-                    let joint = tree.joint(j);
-                    return Err(UrdfError::UnsupportedJoint {
-                        joint: joint.name.clone(),
-                        kind: type_name(&joint.joint_type).into(),
-                    });
-                }
-            }
-        }
-    }
-
-    let mut joints: Vec<ChainJoint> = Vec::with_capacity(chain.len());
-    for (k, &j) in chain.iter().enumerate() {
-        let joint = tree.joint(j);
-        let kind = usable(j)?;
-        let child = tree.child_of[j];
+    /// Moving joint `k` (URDF joint `j`) with the mass properties of its body.
+    fn chain_joint(
+        &self,
+        k: usize,
+        j: usize,
+        subtree: &[usize],
+        bodies: &Bodies,
+    ) -> Result<ChainJoint, UrdfError> {
+        let joint = self.tree.joint(j);
+        let kind = self.usable(j)?;
         let mut body = BodyInertia::zero();
         let mut links = Vec::new();
-        for &l in subtree.iter().filter(|&&l| body_of[l] == k + 1) {
-            let link = &robot.links[l];
+        for &l in subtree.iter().filter(|&&l| bodies.body_of[l] == k + 1) {
+            let link = &self.tree.robot.links[l];
             inertia::check(&link.name, &link.inertial)?;
-            body = body.merged(&BodyInertia::from_urdf(&link.inertial).transformed(&frame[l]));
+            body =
+                body.merged(&BodyInertia::from_urdf(&link.inertial).transformed(&bodies.frame[l]));
             links.push(link.name.clone());
         }
-        debug_assert_eq!(links.first().map(String::as_str), Some(tree.name(child)));
+        debug_assert_eq!(links.first(), Some(&joint.child.link));
         let dynamics = joint.dynamics.clone().unwrap_or_default();
-        joints.push(ChainJoint {
+        Ok(ChainJoint {
             name: joint.name.clone(),
             kind,
             parent_link: joint.parent.link.clone(),
             child_link: joint.child.link.clone(),
-            placement: placement[k],
-            axis: axis_of(j)?,
+            placement: bodies.placement[k],
+            axis: self.axis(j)?,
             limits: JointLimits::from_urdf(kind, &joint.limit),
             damping: dynamics.damping,
             friction: dynamics.friction,
             body,
             links,
+        })
+    }
+}
+
+fn unsupported(joint: &Joint) -> UrdfError {
+    UrdfError::UnsupportedJoint {
+        joint: joint.name.clone(),
+        kind: type_name(&joint.joint_type).into(),
+    }
+}
+
+/// Selects the chain of `robot` between `base_link` and `tip_link` (each
+/// optional) with the joints of `locked` held at their positions.
+pub fn select(
+    robot: &Robot,
+    base_link: Option<&str>,
+    tip_link: Option<&str>,
+    locked: &BTreeMap<String, f64>,
+) -> Result<UrdfChain, UrdfError> {
+    let sel = Selection::new(robot, locked)?;
+    let base = sel.base(base_link)?;
+    let subtree = sel.tree.subtree(base)?;
+    let (tip, chain) = match tip_link {
+        Some(name) => sel.path_to(base, name)?,
+        None => sel.single_chain(base, &subtree)?,
+    };
+    if chain.is_empty() {
+        return Err(UrdfError::NoMovingJoint {
+            base: sel.name(base),
+            tip: tip_link.map(Into::into),
         });
     }
-    let base_links = subtree
+    let bodies = sel.bodies(base, &subtree, &chain)?;
+    let joints = chain
         .iter()
-        .filter(|&&l| body_of[l] == 0)
-        .map(|&l| tree.name(l).to_string())
-        .collect();
+        .enumerate()
+        .map(|(k, &j)| sel.chain_joint(k, j, &subtree, &bodies))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(UrdfChain {
         robot: robot.name.clone(),
-        base_link: tree.name(base).into(),
-        tip_link: tree.name(tip).into(),
+        base_link: sel.name(base),
+        tip_link: sel.name(tip),
         joints,
-        base_links,
-        ignored_joints: ignored,
-        locked: used_locks,
+        base_links: subtree
+            .iter()
+            .filter(|&&l| bodies.body_of[l] == 0)
+            .map(|&l| sel.name(l))
+            .collect(),
+        ignored_joints: bodies.ignored,
+        locked: bodies.used_locks,
     })
 }
