@@ -483,7 +483,10 @@ fn deviations(id: &str) -> Vec<String> {
 /// Runs paper `id` into `out/<dir>/` (`quick` shortens every experiment);
 /// returns the result with its claims.
 pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> Result<PaperResult, crate::StudyError> {
-    let p = PAPERS.iter().find(|p| p.id == id).ok_or_else(|| crate::StudyError::Failed(format!("unknown paper {id:?}: use one of {:?} or all", ids())))?;
+    let p = PAPERS
+        .iter()
+        .find(|p| p.id == id)
+        .ok_or_else(|| crate::StudyError::Failed(format!("unknown paper {id:?}: use one of {:?} or all", ids())))?;
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs").join(p.dir);
     let base = if base.exists() { base } else { PathBuf::from("configs").join(p.dir) };
     let mut runs = Vec::new();

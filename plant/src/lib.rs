@@ -17,6 +17,7 @@ pub mod integrator;
 pub mod math;
 pub mod models;
 pub mod plant;
+pub mod urdf;
 
 pub use dynamics::{Dynamics, Terms};
 pub use field::FieldError;
