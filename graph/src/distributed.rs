@@ -11,7 +11,7 @@ use std::fs;
 use std::io::BufWriter;
 use std::path::Path;
 use std::process::{Child, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
@@ -66,19 +66,33 @@ impl Default for Options {
     }
 }
 
-/// Set by SIGINT / SIGTERM: the run stops at the next step boundary.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// The signal (SIGINT, SIGTERM or SIGHUP) that asked the run to stop at
+/// the next step boundary; 0 while none did.
+static INTERRUPTED: AtomicI32 = AtomicI32::new(0);
 
-extern "C" fn on_signal(_: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
+extern "C" fn on_signal(sig: libc::c_int) {
+    // The first signal names the interruption.
+    let _ = INTERRUPTED.compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst);
 }
 
-/// Installs the SIGINT/SIGTERM handler of `cosim run`.
+/// The name of the signal that interrupted the run, if any.
+fn interrupted() -> Option<&'static str> {
+    match INTERRUPTED.load(Ordering::SeqCst) {
+        0 => None,
+        libc::SIGTERM => Some("SIGTERM"),
+        libc::SIGHUP => Some("SIGHUP"),
+        _ => Some("SIGINT"),
+    }
+}
+
+/// Installs the SIGINT, SIGTERM and SIGHUP handler of `cosim run`: each
+/// ends the run at the next step boundary with its summary written.
 pub fn install_signal_handler() {
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
         libc::signal(libc::SIGINT, on_signal as *const () as libc::sighandler_t);
         libc::signal(libc::SIGTERM, on_signal as *const () as libc::sighandler_t);
+        libc::signal(libc::SIGHUP, on_signal as *const () as libc::sighandler_t);
     }
 }
 
@@ -198,7 +212,7 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
         if let Some((role, how)) = nodes.dead() {
             return Err(format!("{} node {how} before it was {what}", role.as_str()));
         }
-        if INTERRUPTED.load(Ordering::SeqCst) {
+        if interrupted().is_some() {
             return Err("interrupted".into());
         }
         if start.elapsed() > timeout {
@@ -448,7 +462,10 @@ const LIVE_POLL: u64 = 64;
 
 /// Err once Ctrl-C reached the supervisor.
 fn sigint() -> Result<(), RecvError> {
-    if INTERRUPTED.load(Ordering::SeqCst) { Err(RecvError::Stopped(StopReason::Interrupted("SIGINT"))) } else { Ok(()) }
+    match interrupted() {
+        Some(sig) => Err(RecvError::Stopped(StopReason::Interrupted(sig))),
+        None => Ok(()),
+    }
 }
 
 /// Reads the estimate channel; true when Estimate(k) is in `slot`.

@@ -144,7 +144,12 @@ pub enum NodeError {
 pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
     // Ctrl-C reaches the whole process group: the supervisor decides.
     // SAFETY: setting a signal disposition to SIG_IGN is always sound.
-    unsafe { libc::signal(libc::SIGINT, libc::SIG_IGN) };
+    // A terminal's hang-up too: the supervisor ends the run and stops us.
+    // SAFETY: setting signal dispositions to SIG_IGN is always sound.
+    unsafe {
+        libc::signal(libc::SIGINT, libc::SIG_IGN);
+        libc::signal(libc::SIGHUP, libc::SIG_IGN);
+    }
     crate::transport::quiet_iceoryx();
     let shell = Shell::join(run_id, role, wake)?;
     let result = node_body(&shell, role);

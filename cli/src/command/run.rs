@@ -99,8 +99,8 @@ pub fn run(a: Args) -> ExitCode {
         Some(n) => return bad(format!("--name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ .")),
         None => new_run_id(&loaded.scenario.run.name),
     };
-    if !(a.step_deadline.is_finite() && a.step_deadline > 0.0) {
-        return bad(format!("--step-deadline {}: a positive number of seconds", a.step_deadline));
+    if !(a.step_deadline.is_finite() && (0.001..=86_400.0).contains(&a.step_deadline)) {
+        return bad(format!("--step-deadline {}: a number of seconds from 0.001 to 86400", a.step_deadline));
     }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
     if let Err(e) = prepare_dir(&dir, a.force) {
@@ -123,7 +123,7 @@ pub fn run(a: Args) -> ExitCode {
                 Cpus::Free => Placement::Free,
             },
             sched,
-            step_deadline: Duration::from_secs_f64(a.step_deadline.max(0.001)),
+            step_deadline: Duration::from_secs_f64(a.step_deadline),
             realtime: a.realtime.then_some(match a.overrun {
                 OverrunArg::CatchUp => Overrun::CatchUp,
                 OverrunArg::Skip => Overrun::Skip,

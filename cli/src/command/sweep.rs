@@ -67,7 +67,7 @@ pub fn run(a: Args) -> ExitCode {
         Ok(_) => return bad("give at least one --vary KEY=VALUES"),
         Err(e) => return bad(e),
     };
-    let text = match std::fs::read_to_string(&path) {
+    let text = match crate::input::read_scenario_file(&path) {
         Ok(t) => t,
         Err(e) => return bad(format!("{}: {e}", path.display())),
     };
