@@ -24,6 +24,43 @@ use crate::law::{Law, Output};
 use crate::reference::RefPoint;
 use crate::wavelet::{Layer, MAX_P, MAX_W, Mother, evaluate};
 
+/// The initial translations ζ̂(0) (docs/papers/002.md §6.2, A17): node `i`,
+/// input `j`, both counted from 0, `N` nodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ZetaInit {
+    /// `ζ̂_ij(0) = −1 + 2i/(N − 1)` for every input j (0 if N = 1).
+    #[default]
+    Linspace,
+    /// `ζ̂_ij(0) = −1 + 2((i + j) mod N)/(N − 1)` (0 if N = 1): the same N
+    /// levels, shifted by one per input so that the nodes cover the grid's
+    /// diagonals instead of the main diagonal only.
+    Spread,
+    /// Independent uniform draws on [−1, 1] from a ChaCha8 generator seeded
+    /// by `run.seed`.
+    Random,
+}
+
+impl ZetaInit {
+    /// Writes ζ̂(0) for `nodes` nodes over `p` inputs into `zeta` (the rest
+    /// stays 0); `seed` drives [`ZetaInit::Random`].
+    pub fn fill(self, nodes: usize, p: usize, seed: u64, zeta: &mut [[f64; MAX_P]; MAX_W]) {
+        use rand::{Rng, SeedableRng};
+        let level = |k: usize| if nodes > 1 { -1.0 + 2.0 * k as f64 / (nodes - 1) as f64 } else { 0.0 };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7a65_7461_3069_6e69);
+        for (i, row) in zeta.iter_mut().enumerate().take(nodes) {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = match self {
+                    ZetaInit::Linspace => level(i),
+                    ZetaInit::Spread if j < p => level((i + j) % nodes),
+                    ZetaInit::Random if j < p => rng.random_range(-1.0..=1.0),
+                    _ => 0.0,
+                };
+            }
+        }
+    }
+}
+
 /// Gains of AFTSMC-WNN (docs/papers/002.md §6.2 defaults; the paper gives none).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -44,6 +81,8 @@ pub struct AftsmcWnnGains {
     pub mother: Mother,
     /// Initial dilation δ̂(0).
     pub delta0: f64,
+    /// Initial translations ζ̂(0): `"linspace"` (default), `"spread"`, `"random"`.
+    pub zeta0: ZetaInit,
     /// ΓΩ.
     pub gamma_omega: f64,
     /// Γδ.
@@ -75,6 +114,7 @@ impl Default for AftsmcWnnGains {
             nodes: 10,
             mother: Mother::Standard,
             delta0: 0.5,
+            zeta0: ZetaInit::Linspace,
             gamma_omega: 10.0,
             gamma_delta: 0.1,
             gamma_zeta: 0.1,
@@ -89,7 +129,7 @@ impl Default for AftsmcWnnGains {
 }
 
 impl AftsmcWnnGains {
-    /// Checks ranges: η ∈ (1/2, 1), gains > 0, ξ0 > 0, 1 ≤ N ≤ 16.
+    /// Checks ranges: η ∈ (1/2, 1), gains > 0, ξ0 > 0, 1 ≤ N ≤ [`MAX_W`].
     pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
         use plant::FieldError as E;
         let pos = |v: f64| v > 0.0;
@@ -138,13 +178,11 @@ pub struct AftsmcWnn<const N: usize> {
 }
 
 impl<const N: usize> AftsmcWnn<N> {
-    /// The law with control period `dt`; ζ̂_ij(0) = −1 + 2(i−1)/(N−1).
-    pub fn new(g: &AftsmcWnnGains, dt: f64) -> Self {
+    /// The law with control period `dt`; ζ̂(0) from `g.zeta0` (`seed` for
+    /// the random one).
+    pub fn new(g: &AftsmcWnnGains, dt: f64, seed: u64) -> Self {
         let mut zeta = [[0.0; MAX_P]; MAX_W];
-        for (i, row) in zeta.iter_mut().enumerate().take(g.nodes) {
-            let c = if g.nodes > 1 { -1.0 + 2.0 * i as f64 / (g.nodes - 1) as f64 } else { 0.0 };
-            row.iter_mut().for_each(|v| *v = c);
-        }
+        g.zeta0.fill(g.nodes, 5 * N, seed, &mut zeta);
         AftsmcWnn {
             g: g.clone(),
             ups1: g.upsilon1.vec(),
@@ -158,6 +196,11 @@ impl<const N: usize> AftsmcWnn<N> {
             layer: Box::new(Layer::zeros()),
             dt,
         }
+    }
+
+    /// The current translations ζ̂ (rows `0..nodes`, columns `0..5N` used).
+    pub fn zeta(&self) -> &[[f64; MAX_P]; MAX_W] {
+        &self.zeta
     }
 
     /// The sliding variable κ and the torque at time `t` (no adaptation).

@@ -22,8 +22,9 @@ use crate::law::{Law, Output};
 use crate::reference::RefPoint;
 use crate::smfat::{Switching, switch};
 
-/// Largest number of harmonics.
-pub const MAX_HARMONICS: usize = 10;
+/// Largest number of harmonics (docs/papers/004.md uses 5; 32 leaves room
+/// for a basis-size study; storage is fixed, the work is over 2H + 1 terms).
+pub const MAX_HARMONICS: usize = 32;
 const MAX_TERMS: usize = 2 * MAX_HARMONICS + 1;
 
 /// The Fourier basis `z(t)`.

@@ -74,6 +74,7 @@ pub struct FnnPpcmGains {
     /// Ξ: switching gain covering the approximation error.
     pub xi_sw: PerJoint,
     /// The RBF network (7 nodes, centres 0.2×[−1.5 … 1.5], width 5, gain 0.01).
+    #[serde(deserialize_with = "fnn_rbf")]
     pub rbf: RbfSpec,
     /// Weight-gain reading.
     pub adaptation: Adaptation,
@@ -248,4 +249,9 @@ impl<const N: usize> Law<N> for FnnPpcm<N> {
     fn aux_names(&self) -> &'static [&'static str] {
         if N == 3 { &AUX3 } else { &AUX3[..2] }
     }
+}
+
+/// `[controller.rbf]` with the missing keys from this law's defaults.
+fn fnn_rbf<'de, D: serde::Deserializer<'de>>(d: D) -> Result<RbfSpec, D::Error> {
+    crate::rbf::deserialize_over(d, || FnnPpcmGains::default().rbf)
 }

@@ -49,6 +49,7 @@ pub struct NnNtsmcGains {
     /// K11 reading.
     pub k11_form: K11Form,
     /// The network (Group 1's).
+    #[serde(deserialize_with = "nn_rbf")]
     pub rbf: RbfSpec,
 }
 
@@ -119,4 +120,9 @@ impl<const N: usize> Law<N> for NnNtsmc<N> {
         }
         Output { tau: self.model.mass_matrix(q) * v, s, aux: [0.0; bus::AUX] }
     }
+}
+
+/// `[controller.rbf]` with the missing keys from this law's defaults.
+fn nn_rbf<'de, D: serde::Deserializer<'de>>(d: D) -> Result<RbfSpec, D::Error> {
+    crate::rbf::deserialize_over(d, || NnNtsmcGains::default().rbf)
 }

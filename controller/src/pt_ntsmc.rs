@@ -46,6 +46,7 @@ pub struct PtNtsmcGains {
     /// NN error bound ε_max (rad/s²).
     pub eps_max: PerJoint,
     /// Per-joint network on z = [e1, e2]: centres (c_j, c_j), width b, gain P.
+    #[serde(deserialize_with = "pt_rbf")]
     pub rbf: RbfSpec,
     /// Use the network (Group 3: false).
     pub nn: bool,
@@ -187,4 +188,9 @@ impl<const N: usize> Law<N> for PtNtsmc<N> {
     fn aux_names(&self) -> &'static [&'static str] {
         &AUX[..N.min(7)]
     }
+}
+
+/// `[controller.rbf]` with the missing keys from this law's defaults.
+fn pt_rbf<'de, D: serde::Deserializer<'de>>(d: D) -> Result<RbfSpec, D::Error> {
+    crate::rbf::deserialize_over(d, || PtNtsmcGains::default().rbf)
 }

@@ -7,10 +7,15 @@ use serde::{Deserialize, Serialize};
 
 /// Largest input dimension.
 pub const MAX_IN: usize = 2 * bus::MAX_DOF;
-/// Largest node count.
-pub const MAX_NODES: usize = 32;
+/// Largest node count (the specs use 5 and 7; 64 leaves room for a
+/// layout study; storage is fixed, the work is over the nodes given).
+pub const MAX_NODES: usize = 64;
 
 /// `[controller.rbf]`: node layout of a Gaussian network.
+///
+/// In a scenario every key is optional: the missing ones keep the law's
+/// defaults ([`RbfFields::over`]; each law deserializes its `rbf` table with
+/// its own defaults, e.g. [`crate::fnn_ppcm::FnnPpcmGains::default`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RbfSpec {
@@ -18,19 +23,43 @@ pub struct RbfSpec {
     /// input dimension (the "grid" of docs/papers/000.md and docs/papers/001.md).
     pub centres: Vec<f64>,
     /// Factor on the centre values.
-    #[serde(default = "one")]
     pub scale: f64,
     /// Width `w` in `exp(−‖x − c‖²/w²)`.
     pub width: f64,
     /// Weight update gain.
     pub gain: f64,
     /// σ-modification (leakage) rate on the weights; 0 = off.
-    #[serde(default)]
     pub leakage: f64,
 }
 
-fn one() -> f64 {
-    1.0
+/// The scenario form of [`RbfSpec`]: every key optional.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RbfFields {
+    centres: Option<Vec<f64>>,
+    scale: Option<f64>,
+    width: Option<f64>,
+    gain: Option<f64>,
+    leakage: Option<f64>,
+}
+
+impl RbfFields {
+    /// The spec, with the missing keys from `base`.
+    pub fn over(self, base: RbfSpec) -> RbfSpec {
+        RbfSpec {
+            centres: self.centres.unwrap_or(base.centres),
+            scale: self.scale.unwrap_or(base.scale),
+            width: self.width.unwrap_or(base.width),
+            gain: self.gain.unwrap_or(base.gain),
+            leakage: self.leakage.unwrap_or(base.leakage),
+        }
+    }
+}
+
+/// Deserializes a partial `rbf` table over `base()` (for
+/// `#[serde(deserialize_with)]` through a law's own wrapper function).
+pub fn deserialize_over<'de, D: serde::Deserializer<'de>>(d: D, base: impl FnOnce() -> RbfSpec) -> Result<RbfSpec, D::Error> {
+    Ok(RbfFields::deserialize(d)?.over(base()))
 }
 
 impl RbfSpec {

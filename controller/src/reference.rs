@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use plant::models::elbow3::{Elbow3, Elbow3Params};
+use plant::models::elbow3::{Elbow3, Elbow3Params, ElbowBranch};
 use plant::{Vec3, Vector};
 
 use crate::gains::PerJoint;
@@ -49,7 +49,7 @@ pub enum ReferenceSpec {
         coef: Vec<PerJoint>,
     },
     /// docs/papers/000.md Eq. 44: `X = x0 + vx t, Y = y0 + ay sin(ω t), Z = z0 + az cos(ω t)`
-    /// mapped through elbow3's elbow-up inverse kinematics.
+    /// mapped through elbow3's inverse kinematics on the branch `elbow`.
     CartesianHelix {
         /// X at t = 0 (m).
         #[serde(default = "x0")]
@@ -72,6 +72,10 @@ pub enum ReferenceSpec {
         /// Angular frequency (rad/s).
         #[serde(default = "w05")]
         omega: f64,
+        /// Inverse-kinematics branch: `"up"` (q3 = −acos D, the default) or
+        /// `"down"` (q3 = +acos D), docs/papers/000.md §2.4.
+        #[serde(default)]
+        elbow: ElbowBranch,
     },
     /// `q_d = Σ_i c_i t^i` per joint, `coef[i]` per joint.
     Polynomial {
@@ -119,7 +123,7 @@ impl ReferenceSpec {
 
     /// docs/papers/000.md's Cartesian path.
     pub fn spec000() -> Self {
-        ReferenceSpec::CartesianHelix { x0: x0(), vx: vx(), y0: y0(), ay: a02(), z0: z0(), az: a02(), omega: w05() }
+        ReferenceSpec::CartesianHelix { x0: x0(), vx: vx(), y0: y0(), ay: a02(), z0: z0(), az: a02(), omega: w05(), elbow: ElbowBranch::Up }
     }
 
     /// Checks lengths against `dof` (and that a Cartesian path has 3 joints).
@@ -172,7 +176,7 @@ pub enum Reference<const N: usize> {
     /// The helix `x = x0 + vx t`, `y = y0 + ay sin ωt`, `z = z0 + az cos ωt`
     /// through `arm`'s inverse kinematics.
     #[allow(missing_docs)]
-    Cartesian { arm: Elbow3, x0: f64, vx: f64, y0: f64, ay: f64, z0: f64, az: f64, omega: f64 },
+    Cartesian { arm: Elbow3, x0: f64, vx: f64, y0: f64, ay: f64, z0: f64, az: f64, omega: f64, elbow: ElbowBranch },
     /// `Σ_i coef_i tⁱ` over the first `n` coefficients.
     #[allow(missing_docs)]
     Polynomial { coef: [Vector<N>; 8], n: usize },
@@ -200,7 +204,7 @@ impl<const N: usize> Reference<N> {
                 }
                 Reference::Exponential { offset: offset.vec(), rates: r, coef: c, n: rates.len() }
             }
-            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega } => Reference::Cartesian {
+            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega, elbow } => Reference::Cartesian {
                 arm: Elbow3 { p: arm.cloned().unwrap_or_default() },
                 x0: *x0,
                 vx: *vx,
@@ -209,6 +213,7 @@ impl<const N: usize> Reference<N> {
                 z0: *z0,
                 az: *az,
                 omega: *omega,
+                elbow: *elbow,
             },
             ReferenceSpec::Polynomial { coef } => {
                 let mut c = [Vector::<N>::zeros(); 8];
@@ -244,12 +249,12 @@ impl<const N: usize> Reference<N> {
                 }
                 p
             }
-            Reference::Cartesian { arm, x0, vx, y0, ay, z0, az, omega } => {
+            Reference::Cartesian { arm, x0, vx, y0, ay, z0, az, omega, elbow } => {
                 let (s, c) = (omega * t).sin_cos();
                 let x = Vec3::new(x0 + vx * t, y0 + ay * s, z0 + az * c);
                 let xd = Vec3::new(*vx, ay * omega * c, -az * omega * s);
                 let xdd = Vec3::new(0.0, -ay * omega * omega * s, -az * omega * omega * c);
-                match arm.joint_path(&x, &xd, &xdd) {
+                match arm.joint_path_branch(&x, &xd, &xdd, *elbow) {
                     Some((q, qd, qdd)) => RefPoint {
                         q: Vector::<N>::from_fn(|i, _| q[i]),
                         qd: Vector::<N>::from_fn(|i, _| qd[i]),

@@ -68,6 +68,8 @@ pub struct Context<const N: usize> {
     pub nominal: Box<dyn Dynamics<N>>,
     /// Control period (s).
     pub dt: f64,
+    /// `run.seed`, for laws with a random initialisation.
+    pub seed: u64,
 }
 
 impl ControllerSpec {
@@ -135,7 +137,7 @@ impl ControllerSpec {
 
     /// Builds the law.
     pub fn build<const N: usize>(&self, cx: Context<N>) -> Box<dyn Law<N>> {
-        let (m, dt) = (cx.nominal, cx.dt);
+        let (m, dt, seed) = (cx.nominal, cx.dt, cx.seed);
         match self {
             ControllerSpec::Pd(g) => Box::new(Pd::new(g, None)),
             ControllerSpec::PdGravity(g) => Box::new(Pd::new(g, Some(m))),
@@ -147,7 +149,7 @@ impl ControllerSpec {
             ControllerSpec::Ftsmc(g) => Box::new(SlidingMode::new(Surface::Ftsmc, g, m)),
             ControllerSpec::PtNtsmc(g) => Box::new(PtNtsmc::new(g, m, dt)),
             ControllerSpec::NnNtsmc(g) => Box::new(NnNtsmc::new(g, m, dt)),
-            ControllerSpec::AftsmcWnn(g) => Box::new(AftsmcWnn::new(g, dt)),
+            ControllerSpec::AftsmcWnn(g) => Box::new(AftsmcWnn::new(g, dt, seed)),
             ControllerSpec::CafntsmFtc(g) => Box::new(CafntsmFtc::new(g, m, dt)),
             ControllerSpec::Anftsmc(g) => Box::new(Anftsmc::new(g, m, dt)),
             ControllerSpec::LiFixedTime(g) => Box::new(LiFixedTime::new(g, m, dt)),

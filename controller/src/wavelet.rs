@@ -10,8 +10,9 @@ use serde::{Deserialize, Serialize};
 
 /// Largest input dimension (5 signals × 7 joints).
 pub const MAX_P: usize = 5 * bus::MAX_DOF;
-/// Largest node count.
-pub const MAX_W: usize = 16;
+/// Largest node count (docs/papers/002.md names N = 10 and 20; 64 leaves
+/// room for a node-count study; storage is fixed, the work is over `nodes`).
+pub const MAX_W: usize = 64;
 
 /// Which hidden-layer formula.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]

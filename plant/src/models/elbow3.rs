@@ -60,6 +60,17 @@ impl Default for Elbow3Params {
     }
 }
 
+/// Which inverse-kinematics solution: the sign of q3 (docs/papers/000.md §2.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ElbowBranch {
+    /// `q3 = −acos D` (the spec's choice).
+    #[default]
+    Up,
+    /// `q3 = +acos D`: the mirror solution, the elbow on the other side of the wrist line.
+    Down,
+}
+
 /// Closed-form model of docs/papers/000.md §2.4.
 #[derive(Clone, Debug)]
 pub struct Elbow3 {
@@ -105,11 +116,16 @@ impl Elbow3 {
 
     /// Elbow-up inverse kinematics (docs/papers/000.md §2.4); `None` out of reach.
     pub fn inverse_kinematics(&self, x: &Vec3) -> Option<Vector<3>> {
-        self.inverse_kinematics_sc3(x).map(|(q, _)| q)
+        self.inverse_kinematics_branch(x, ElbowBranch::Up)
+    }
+
+    /// Inverse kinematics on `branch`; `None` out of reach.
+    pub fn inverse_kinematics_branch(&self, x: &Vec3, branch: ElbowBranch) -> Option<Vector<3>> {
+        self.inverse_kinematics_sc3(x, branch).map(|(q, _)| q)
     }
 
     /// The IK and `(sin q3, cos q3)`, which it computes anyway.
-    fn inverse_kinematics_sc3(&self, x: &Vec3) -> Option<(Vector<3>, (f64, f64))> {
+    fn inverse_kinematics_sc3(&self, x: &Vec3, branch: ElbowBranch) -> Option<(Vector<3>, (f64, f64))> {
         let p = &self.p;
         let q1 = x.y.atan2(x.x);
         let r = x.x.hypot(x.y);
@@ -118,7 +134,10 @@ impl Elbow3 {
         if !(-1.0..=1.0).contains(&dk) {
             return None;
         }
-        let q3 = -dk.acos();
+        let q3 = match branch {
+            ElbowBranch::Up => -dk.acos(),
+            ElbowBranch::Down => dk.acos(),
+        };
         let (s3, c3) = q3.sin_cos();
         let q2 = z.atan2(r) - (p.l3 * s3).atan2(p.l2 + p.l3 * c3);
         Some((Vector::<3>::new(q1, q2, q3), (s3, c3)))
@@ -153,9 +172,14 @@ impl Elbow3 {
     }
 
     /// Joint position, velocity and acceleration along a Cartesian path
-    /// point `(x, ẋ, ẍ)`: IK, then `q̇ = J⁻¹ẋ`, `q̈ = J⁻¹(ẍ − J̇q̇)`.
+    /// point `(x, ẋ, ẍ)`: elbow-up IK, then `q̇ = J⁻¹ẋ`, `q̈ = J⁻¹(ẍ − J̇q̇)`.
     pub fn joint_path(&self, x: &Vec3, xd: &Vec3, xdd: &Vec3) -> Option<(Vector<3>, Vector<3>, Vector<3>)> {
-        let (q, (s3, c3)) = self.inverse_kinematics_sc3(x)?;
+        self.joint_path_branch(x, xd, xdd, ElbowBranch::Up)
+    }
+
+    /// [`Elbow3::joint_path`] on `branch`.
+    pub fn joint_path_branch(&self, x: &Vec3, xd: &Vec3, xdd: &Vec3, branch: ElbowBranch) -> Option<(Vector<3>, Vector<3>, Vector<3>)> {
+        let (q, (s3, c3)) = self.inverse_kinematics_sc3(x, branch)?;
         let (s2, c2) = q[1].sin_cos();
         let (s23, c23) = (q[1] + q[2]).sin_cos();
         let t = Trig { s2, c2, s3, c3, s23, c23 };
