@@ -548,5 +548,10 @@ pub fn markdown(results: &[PaperResult], command: &str, out: &Path) -> String {
         }
         m += "\n";
     }
+    m += VARIANTS;
     m
 }
+
+/// The "Variants" section of REPRODUCTION.md: each named variant and the
+/// option that selects it.
+pub const VARIANTS: &str = include_str!("variants.md");

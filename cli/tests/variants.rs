@@ -74,10 +74,18 @@ fn column(out: &Path, name: &str) -> Vec<f64> {
 
 /// (scenario, overrides, where the variant is named).
 const VARIANTS: &[(&str, &[&str], &str)] = &[
-    ("configs/000-fnn-ppcm/fnn-ppcm.toml", &["uncertainty.m_scale=0.8", "uncertainty.c_scale=0.8", "uncertainty.g_scale=0.8"], "000 §2.2 A3"),
     (
         "configs/000-fnn-ppcm/fnn-ppcm.toml",
-        &["robot.elbow3.i1=[0.7486, 0.5518, 0.5518]", "robot.elbow3.i2=[0.3080, 2.3938, 2.4655]", "robot.elbow3.i3=[0.0446, 0.7207, 0.7092]"],
+        &["uncertainty.m_scale=0.8", "uncertainty.c_scale=0.8", "uncertainty.g_scale=0.8"],
+        "000 §2.2 A3",
+    ),
+    (
+        "configs/000-fnn-ppcm/fnn-ppcm.toml",
+        &[
+            "robot.elbow3.i1=[0.7486, 0.5518, 0.5518]",
+            "robot.elbow3.i2=[0.3080, 2.3938, 2.4655]",
+            "robot.elbow3.i3=[0.0446, 0.7207, 0.7092]",
+        ],
         "000 §2.4",
     ),
     ("configs/000-fnn-ppcm/fnn-ppcm.toml", &["robot.elbow3.h=0.8711"], "000 §2.4"),
@@ -118,7 +126,11 @@ const VARIANTS: &[(&str, &[&str], &str)] = &[
     ("configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", &["timing.substep=\"0.1ms\""], "003 §4"),
     ("configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", &["robot.variant=\"akb\""], "003 §2.3"),
     ("configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", &["robot.form=\"chain\""], "003 §2.3"),
-    ("configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", &["uncertainty.m_scale=1.1", "uncertainty.c_scale=1.1", "uncertainty.g_scale=1.1"], "003 §2.5 A5"),
+    (
+        "configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml",
+        &["uncertainty.m_scale=1.1", "uncertainty.c_scale=1.1", "uncertainty.g_scale=1.1"],
+        "003 §2.5 A5",
+    ),
     ("configs/003-cafntsm-ftc/s1-cafntsm-ftc.toml", &["controller.varpi1=0.001", "controller.varpi2=0.001"], "003 A18"),
     ("configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", &["safety.torque_limit=[200.0, 200.0, 100.0]"], "003 §5.12 A24"),
     ("configs/004-mfat/smfat.toml", &["controller.surface=\"literal\""], "004 §5.1 A4"),
@@ -186,11 +198,18 @@ fn one_rbf_key_keeps_the_other_defaults_in_a_file_and_with_set_and_vary() {
     assert_eq!(o2, b);
 
     // The same in a file: a [controller.rbf] table with one key.
-    let text = std::fs::read_to_string(root().join(fnn)).unwrap().replace("kind = \"fnn_ppcm\"", "kind = \"fnn_ppcm\"\n[controller.rbf]\ngain = 1.0\n");
+    let text = std::fs::read_to_string(root().join(fnn))
+        .unwrap()
+        .replace("kind = \"fnn_ppcm\"", "kind = \"fnn_ppcm\"\n[controller.rbf]\ngain = 1.0\n");
     let f = dir.join("partial.toml");
     std::fs::write(&f, text).unwrap();
     let file_out = dir.join("file");
-    let r = cosim().args(["run", "--in-process", "--set", "run.duration=0.1", "--set", "metrics.window_start=0", "--out"]).arg(&file_out).arg(&f).output().unwrap();
+    let r = cosim()
+        .args(["run", "--in-process", "--set", "run.duration=0.1", "--set", "metrics.window_start=0", "--out"])
+        .arg(&file_out)
+        .arg(&f)
+        .output()
+        .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(lookup(&resolved(&file_out), "controller.rbf").unwrap(), ro);
 
@@ -277,7 +296,12 @@ fn twenty_thirty_two_and_sixty_four_wavelet_nodes_run_and_track() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("controller.nodes"), "{}", String::from_utf8_lossy(&bad.stderr));
     // The other capacities: 64 RBF nodes and 32 harmonics run; one more is refused.
-    let centres = |n: usize| format!("controller.rbf.centres=[{}]", (0..n).map(|i| format!("{:.3}", -1.5 + 3.0 * i as f64 / (n - 1) as f64)).collect::<Vec<_>>().join(", "));
+    let centres = |n: usize| {
+        format!(
+            "controller.rbf.centres=[{}]",
+            (0..n).map(|i| format!("{:.3}", -1.5 + 3.0 * i as f64 / (n - 1) as f64)).collect::<Vec<_>>().join(", ")
+        )
+    };
     let fnn = "configs/000-fnn-ppcm/fnn-ppcm.toml";
     let ok = cosim().arg("check").arg(root().join(fnn)).args(sets(&[&centres(64)])).output().unwrap();
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
