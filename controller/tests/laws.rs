@@ -148,7 +148,7 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
         },
         None,
     );
-    let mut law = AftsmcWnn::<2>::new(&AftsmcWnnGains::default(), 1e-3);
+    let mut law = AftsmcWnn::<2>::new(&AftsmcWnnGains::default(), 1e-3, 1);
     let out = law.update(0.0, &Vector::<2>::new(0.5, 0.5), &Vector::<2>::zeros(), &r.at(0.0));
     close("κ1(0)", out.s[0], -2.71901, 1e-5);
     close("κ2(0)", out.s[1], 3.71901, 1e-5);
