@@ -152,24 +152,25 @@ pub fn run_figures(r: &RunData) -> Vec<String> {
 
 fn metrics_table(runs: &[&RunData]) -> String {
     let mut h = String::from(
-        "<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ (N·m)</th><th>max |τ| (N·m)</th><th>chattering (N·m/s)</th></tr>",
+        "<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ cmd (N·m)</th><th>max |τ| cmd (N·m)</th><th>chattering cmd (N·m/s)</th><th>max |τ| applied (N·m)</th></tr>",
     );
     for r in runs {
         for (j, m) in r.summary.metrics.iter().enumerate() {
             let f = |k: &str| m.get(k).filter(|v| !v.is_nan()).map_or("–".into(), |v| format!("{v:.4e}"));
             let _ = write!(
                 h,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 r.name,
                 r.controller(),
                 r.summary.status.as_str(),
                 j + 1,
                 f("rmse"),
                 f("max_abs_error"),
-                m.settling_time.map_or("never".into(), |v| format!("{v:.3}")),
-                f("rms_torque"),
-                f("max_abs_torque"),
-                f("chattering")
+                m.settling_time.label(),
+                f("rms_torque_cmd"),
+                f("max_abs_torque_cmd"),
+                f("chattering_cmd"),
+                f("max_abs_torque_act")
             );
         }
     }

@@ -168,7 +168,7 @@ fn paper000(r: &[RunData]) -> (String, Vec<Claim>) {
         ee.iter().zip(p).map(|(a, b)| a.abs() / b).collect::<Vec<_>>()
     });
     let worst = ratio.fold(0.0, f64::max);
-    let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering")).iter().sum::<f64>();
+    let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering_cmd")).iter().sum::<f64>();
     let claims = vec![
         claim(
             "FNN-PPCM keeps every joint error inside its prescribed bounds (Figs. 5–7)",
@@ -238,8 +238,8 @@ fn paper001(r: &[RunData]) -> (String, Vec<Claim>) {
             c2[j]
         );
     }
-    let chat = |x: &RunData| all_joints(4, |j| metric(x, j, "chattering")).iter().sum::<f64>();
-    let peak = |x: &RunData| all_joints(4, |j| metric(x, j, "max_abs_torque"));
+    let chat = |x: &RunData| all_joints(4, |j| metric(x, j, "chattering_cmd")).iter().sum::<f64>();
+    let peak = |x: &RunData| all_joints(4, |j| metric(x, j, "max_abs_torque_cmd"));
     let claims = vec![
         claim(
             "Group 1 converges within its predefined time Td + Tc = 8 s",
@@ -300,7 +300,7 @@ fn paper002(r: &[RunData]) -> (String, Vec<Claim>) {
             format!(
                 "status {}, max |τ| {:.1} N·m",
                 on.summary.status.as_str(),
-                metric(on, 0, "max_abs_torque").max(metric(on, 1, "max_abs_torque"))
+                metric(on, 0, "max_abs_torque_cmd").max(metric(on, 1, "max_abs_torque_cmd"))
             ),
             on.summary.status == supervisor::engine::Status::Ok,
         ),
@@ -345,7 +345,7 @@ fn paper003(r: &[RunData]) -> (String, Vec<Claim>) {
         "\nS2 overall tracking error ‖e‖ (RMS over t ≥ 10 s, the faults start at 10 s and 15 s): CTC {oc:.3e}, ANFTSMC {oa:.3e}, Li {ol:.3e}, CAFNTSMFTC {of:.3e} rad.\n\nS3 convergence time into |e| ≤ 0.01 rad for the three initial states: {:.3} s, {:.3} s, {:.3} s (reconstructed bound T_s,max = {bound} s).\n",
         conv[0], conv[1], conv[2]
     );
-    let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering")).iter().sum::<f64>();
+    let chat = |x: &RunData| all_joints(3, |j| metric(x, j, "chattering_cmd")).iter().sum::<f64>();
     let claims = vec![
         claim(
             "S1: CAFNTSMFTC outperforms ANFTSMC, which outperforms CTC, on every joint",

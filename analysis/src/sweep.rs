@@ -129,7 +129,7 @@ fn run_case(text: &str, source: &str, sets: &[String]) -> Result<(String, Vec<Jo
     Ok((run.outcome.status.as_str().to_string(), run.metrics))
 }
 
-const METRICS: [&str; 6] = JointMetrics::NAMES;
+const METRICS: [&str; 9] = JointMetrics::NAMES;
 
 fn metric(m: &JointMetrics, k: &str) -> f64 {
     m.get(k).unwrap_or(f64::NAN)
@@ -196,7 +196,7 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
         let unit = match m {
             "rmse" | "max_abs_error" => " (rad)",
             "settling_time" => " (s)",
-            "chattering" => " (N·m/s)",
+            "chattering_cmd" | "chattering_act" => " (N·m/s)",
             _ => " (N·m)",
         };
         let key = &head[x_axis];
@@ -207,7 +207,7 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
             x_label: format!("{key}{x_unit}"),
             y_label: format!("{m}{unit}"),
             series,
-            log_y: matches!(m, "rmse" | "max_abs_error" | "chattering"),
+            log_y: matches!(m, "rmse" | "max_abs_error" | "chattering_cmd" | "chattering_act"),
             shade: Vec::new(),
         };
         out.push((format!("{m}.svg"), chart.svg(760.0, 420.0)));

@@ -170,7 +170,7 @@ fn run_writes_the_run_directory_and_set_overrides_apply() {
     assert_eq!(summary["engine"], "in-process");
     assert_eq!(summary["steps"], 501);
     assert!(summary["wall_time_s"].as_f64().unwrap() > 0.0);
-    for key in ["rmse", "max_abs_error", "settling_time", "rms_torque", "max_abs_torque", "chattering"] {
+    for key in supervisor::record::JointMetrics::NAMES {
         assert!(summary["metrics"][0].get(key).is_some(), "summary metric {key} missing");
     }
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();

@@ -1,5 +1,7 @@
 //! The supervisor's two boundaries: Sensors → Measurement (sensor faults)
-//! and Command → Actuation (actuator faults, latency, drops). Every random
+//! and Command → Actuation: the command's non-finite check, the actuator
+//! faults composed on each joint ([`Boundary::drive`], crate::faults::Composition),
+//! the drive limit (crate::safety), then latency and drops on the link. Every random
 //! draw comes from the boundary's own seeded generator, in step order, so
 //! both engines draw the same sequence.
 
@@ -8,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::faults::{FaultSpec, Target};
+use crate::faults::{Composition, FaultSpec, Target};
 
 /// Bits of the trace's `fault` column: bit `i` is fault `i` active.
 pub type FaultFlags = u64;
@@ -43,6 +45,11 @@ impl Sampler {
 /// The boundary state of one run.
 pub struct Boundary {
     faults: Vec<FaultSpec>,
+    /// Per fault and joint: the time from which a live clear stopped it
+    /// acting on that joint (+∞: never).
+    cleared: Vec<[f64; bus::MAX_DOF]>,
+    /// Per fault: removed by a live clear before it started (never acts).
+    removed: Vec<bool>,
     latency: Time,
     sampler: Sampler,
     rng: ChaCha8Rng,
@@ -58,6 +65,8 @@ impl Boundary {
     /// and the sampling instants of `sampler`.
     pub fn new(faults: Vec<FaultSpec>, latency: Time, sampler: Sampler, seed: u64, dof: usize, run: u64) -> Self {
         Boundary {
+            cleared: vec![[f64::INFINITY; bus::MAX_DOF]; faults.len()],
+            removed: vec![false; faults.len()],
             faults,
             latency,
             sampler,
@@ -73,19 +82,46 @@ impl Boundary {
     /// Adds a fault (a live one) from now on.
     pub fn add(&mut self, f: FaultSpec) -> usize {
         self.faults.push(f);
+        self.cleared.push([f64::INFINITY; bus::MAX_DOF]);
+        self.removed.push(false);
         self.faults.len() - 1
     }
 
-    /// Ends every fault that matches `target` and `joint` (all with `None`) at `t`.
-    pub fn clear(&mut self, target: Option<Target>, joint: Option<usize>, t: f64) -> usize {
-        let mut n = 0;
-        for f in &mut self.faults {
-            if target.is_none_or(|x| x == f.target) && joint.is_none_or(|j| f.joint == Some(j)) && f.end.is_none_or(|e| e > t) {
-                f.end = Some(t.max(f.start));
-                n += 1;
+    /// Ends, at `t`, every fault on `target` (every target with `None`)
+    /// that acts on `joint` (1-based; every joint with `None`; link faults
+    /// act on no joint). A fault that has not started yet (start ≥ t) is
+    /// removed; an all-joints fault cleared on one joint stops acting on it
+    /// and goes on acting on the others. Returns what was done, one entry a fault.
+    pub fn clear(&mut self, target: Option<Target>, joint: Option<usize>, t: f64) -> Vec<String> {
+        let mut done = Vec::new();
+        for (i, f) in self.faults.iter_mut().enumerate() {
+            if self.removed[i] || !target.is_none_or(|x| x == f.target) || f.end.is_some_and(|e| e <= t) {
+                continue;
+            }
+            let whole = match joint {
+                None => true,
+                Some(j) if f.target == Target::Link || !f.on_joint(j - 1) || self.cleared[i][j - 1] <= t => continue,
+                Some(j) if f.joint == Some(j) => true,
+                Some(j) => {
+                    self.cleared[i][j - 1] = t;
+                    let left = (0..self.dof).any(|k| self.cleared[i][k] > t);
+                    if left {
+                        done.push(format!("fault {} no longer acts on joint {j}", i + 1));
+                    }
+                    !left
+                }
+            };
+            if whole {
+                if f.start >= t {
+                    self.removed[i] = true;
+                    done.push(format!("fault {} removed before it started", i + 1));
+                } else {
+                    f.end = Some(t);
+                    done.push(format!("fault {} ended", i + 1));
+                }
             }
         }
-        n
+        done
     }
 
     /// The faults so far.
@@ -93,28 +129,68 @@ impl Boundary {
         &self.faults
     }
 
+    /// Whether fault `i` was removed before it started.
+    pub fn removed(&self, i: usize) -> bool {
+        self.removed[i]
+    }
+
+    /// The joints (1-based) on which fault `i` was cleared while it went on
+    /// acting on others, with the time of each clear.
+    pub fn cleared_joints(&self, i: usize) -> Vec<(usize, f64)> {
+        let end = self.faults[i].end.unwrap_or(f64::INFINITY);
+        (0..self.dof).filter(|&j| self.cleared[i][j] < end).map(|j| (j + 1, self.cleared[i][j])).collect()
+    }
+
+    /// Whether fault `i` acts at `t` (on `joint`, 0-based, if given).
+    fn acts(&self, i: usize, joint: Option<usize>, t: f64) -> bool {
+        let f = &self.faults[i];
+        if self.removed[i] || !f.active(t) {
+            return false;
+        }
+        match joint {
+            Some(j) => f.on_joint(j) && t < self.cleared[i][j],
+            None => f.target == Target::Link || (0..self.dof).any(|j| f.on_joint(j) && t < self.cleared[i][j]),
+        }
+    }
+
     /// Which faults are active at `t`.
     pub fn flags(&self, t: f64) -> FaultFlags {
         let mut bits = 0;
-        for (i, f) in self.faults.iter().enumerate().take(64) {
-            if f.active(t) {
+        for i in 0..self.faults.len().min(64) {
+            if self.acts(i, None, t) {
                 bits |= 1 << i;
             }
         }
         bits
     }
 
+    /// The actuator faults on `tau` at `t`: on each joint, every active
+    /// fault composed in the order of [`Composition`] (not the scenario's).
+    pub fn drive(&self, t: f64, tau: &mut bus::Joints) {
+        for (j, v) in tau.iter_mut().enumerate().take(self.dof) {
+            let mut c = Composition::default();
+            for (i, f) in self.faults.iter().enumerate() {
+                if f.target == Target::Actuator && self.acts(i, Some(j), t) {
+                    c.add(f, t);
+                }
+            }
+            *v = c.apply(*v);
+        }
+    }
+
     /// The sensor boundary.
     pub fn sensor(&mut self, s: &Sensors) -> Measurement {
         let t = secs(s.h.t);
         let mut m = Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd, tau: self.last_tau };
-        for f in self.faults.iter().filter(|f| f.target == Target::Sensor) {
+        for (i, f) in self.faults.iter().enumerate().filter(|(_, f)| f.target == Target::Sensor) {
+            // β scales the bias and the noise; quantisation and dropout act
+            // in full while the fault is active (β = 0 at a ramp's start).
             let b = f.profile(t);
             for j in (0..self.dof).filter(|&j| f.on_joint(j)) {
                 // Draw even when inactive, so the sequence does not depend on timing.
                 let noise: f64 = StandardNormal.sample(&mut self.rng);
                 let drop: f64 = self.rng.random();
-                if b == 0.0 {
+                if self.removed[i] || !f.active(t) || t >= self.cleared[i][j] {
                     continue;
                 }
                 m.q[j] += b * (f.bias.unwrap_or(0.0) + f.noise_std.unwrap_or(0.0) * noise);
@@ -134,25 +210,22 @@ impl Boundary {
         m
     }
 
-    /// The actuator boundary: faults, then latency and drops on the link.
+    /// The link after the drive: latency and drops on `c`, whose torque is
+    /// the one the drive applies (command after [`Boundary::drive`] and the
+    /// drive limit). A dropped command leaves the plant on the last torque
+    /// it received, and the actuation says so: its torque is that one.
     pub fn actuator(&mut self, c: &Command) -> Actuation {
         let t = secs(c.h.t);
         let mut tau = c.tau;
         let mut latency = self.latency;
         let mut dropped = 0;
-        for f in &self.faults {
+        for (i, f) in self.faults.iter().enumerate() {
             match f.target {
-                Target::Actuator => {
-                    for (j, v) in tau.iter_mut().enumerate().take(self.dof) {
-                        if f.on_joint(j) {
-                            *v = f.actuate(t, *v);
-                        }
-                    }
-                }
+                Target::Actuator => {}
                 Target::Link => {
                     let draw: f64 = self.rng.random();
                     let jit: f64 = self.rng.random();
-                    if f.active(t) {
+                    if !self.removed[i] && f.active(t) {
                         latency += f.latency.map_or(0, |l| l.ns());
                         latency += f.jitter.map_or(0, |j| (jit * j.ns() as f64) as Time);
                         if f.drop.is_some_and(|p| draw < p) {
@@ -168,6 +241,8 @@ impl Boundary {
         if dropped == 0 {
             self.last_apply = apply_at;
             self.last_tau = tau;
+        } else {
+            tau = self.last_tau;
         }
         let next_sample = self.sampler.instant(c.h.step + 1);
         Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at, next_sample }

@@ -14,7 +14,7 @@ use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
 
 use crate::boundary::{Boundary, Sampler};
-use crate::record::{JointMetrics, Metrics, Trace};
+use crate::record::{JointMetrics, Metrics, Trace, WindowReport};
 use crate::safety::Safety;
 use crate::scenario::Scenario;
 use crate::validate::{initial_state, vector};
@@ -163,6 +163,8 @@ pub struct Finished<W> {
     pub trace: W,
     /// Per-joint metrics over the window.
     pub metrics: Vec<JointMetrics>,
+    /// What the window held (samples, NaN samples, why metrics are null).
+    pub window: WindowReport,
     /// The boundary at the end.
     pub boundary: Boundary,
     /// The safety policy's record.
@@ -207,14 +209,18 @@ impl<W: Write + Send + 'static> Core<W> {
         Ok(self.boundary.sensor(s))
     }
 
-    /// Safety policy, actuator boundary and recording of the step.
+    /// The actuator boundary and recording of the step, in the order
+    /// command (non-finite check) → actuator faults → drive limit (the
+    /// safety policy) → link → plant.
     pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> Result<Actuation, Stop> {
-        let mut safe = *c;
-        let bits = self.safety.apply(&mut safe.tau, c.h.step).map_err(Stop::Aborted)?;
-        let a = self.boundary.actuator(&safe);
+        let mut drive = *c;
+        let bits = self.safety.command(&mut drive.tau, c.h.step).map_err(Stop::Aborted)?;
+        self.boundary.drive(bus::secs(c.h.t), &mut drive.tau);
+        let bits = self.safety.limit(&mut drive.tau, c.h.step, bits).map_err(Stop::Aborted)?;
+        let a = self.boundary.actuator(&drive);
         let flags = self.boundary.flags(bus::secs(s.h.t));
         self.trace.row(s, e, c, &a, flags, bits)?;
-        self.metrics.add(s, c);
+        self.metrics.add(s, c, &a);
         self.steps += 1;
         Ok(a)
     }
@@ -227,10 +233,12 @@ impl<W: Write + Send + 'static> Core<W> {
     /// Flushes the trace and computes the metrics of a run that ended with
     /// `outcome` after `loop_wall_s` seconds of stepping.
     pub fn finish(self, outcome: Outcome, loop_wall_s: f64) -> std::io::Result<Finished<W>> {
+        let (metrics, window) = self.metrics.finish(self.period);
         Ok(Finished {
             outcome,
             trace: self.trace.finish()?,
-            metrics: self.metrics.finish(self.period),
+            metrics,
+            window,
             boundary: self.boundary,
             safety: self.safety,
             loop_wall_s,

@@ -2,12 +2,21 @@
 //!
 //! An actuator fault on joint i follows docs/papers/003.md §3:
 //! `τa = τ + β(t)·[(ρ − 1)·τ + f(t)]` with remaining effectiveness
-//! `ρ = 1 − loss`, bias `f(t) = bias + bias_amplitude·sin(bias_omega·t)` and
-//! onset profile `β(t) = 1 − exp(−κ(t − start))` (`ramp = κ`) or a step.
-//! `stuck` drives the torque to a constant, `total` removes it, `saturation`
-//! clips it. Sensor faults add a bias, seeded Gaussian noise, quantisation,
-//! or drop samples (the last one is held). Link faults add latency or drop
-//! commands (the plant holds the last torque).
+//! `ρ = 1 − loss` (`loss` is the lost fraction), bias
+//! `f(t) = bias + bias_amplitude·sin(bias_omega·t)` and onset profile
+//! `β(t) = 1 − exp(−κ(t − start))` (`ramp = κ`) or a step. The ramp scales
+//! the magnitude kinds only (loss, bias, sensor bias and noise); the kinds
+//! without a magnitude (saturation, stuck, total, quantisation, dropout)
+//! act in full whenever the fault is active.
+//!
+//! Every actuator fault active on a joint composes in one physical order,
+//! whatever their order in the scenario ([`Composition`]): the losses act on
+//! the command (`τ·Π(1 − β_i·loss_i)`), the saturations clip what the drive
+//! delivers (to the smallest limit), the biases add to it (`+ Σ β_i·f_i(t)`),
+//! and a stuck or total fault replaces the result (`stuck`, or 0). Sensor
+//! faults add a bias, seeded Gaussian noise, quantisation, or drop samples
+//! (the last one is held). Link faults add latency or drop commands (the
+//! plant holds the last torque).
 
 use serde::{Deserialize, Serialize};
 
@@ -234,6 +243,24 @@ impl FaultSpec {
         if self.stuck.is_some() && self.total {
             return e("stuck", "stuck and total contradict each other".into());
         }
+        if self.stuck.is_some() || self.total {
+            let fixer = if self.total { "total" } else { "stuck" };
+            for (f, given) in [
+                ("loss", self.loss.is_some()),
+                ("bias", self.bias.is_some()),
+                ("bias_amplitude", self.bias_amplitude.is_some()),
+                ("bias_omega", self.bias_omega.is_some()),
+                ("saturation", self.saturation.is_some()),
+            ] {
+                if given {
+                    return e(f, format!("{fixer} fixes the torque, so {f} would have no effect (give it in a fault of its own)"));
+                }
+            }
+        }
+        let magnitude = self.loss.is_some() || self.bias.is_some() || self.bias_amplitude.is_some() || self.noise_std.is_some();
+        if self.ramp.is_some() && !magnitude {
+            return e("ramp", "the ramp scales loss, bias, bias_amplitude and noise_std; this fault has none of them".into());
+        }
         for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
             if let Some(l) = v
                 && l.0 < 0.0
@@ -244,24 +271,75 @@ impl FaultSpec {
         Ok(())
     }
 
-    /// Applies this actuator fault to torque `tau` of joint `j` at `t`.
-    pub fn actuate(&self, t: f64, tau: f64) -> f64 {
-        let b = self.profile(t);
-        if b == 0.0 {
-            return tau;
+    /// The bias term `f(t)` of an actuator fault (N·m).
+    pub fn bias_at(&self, t: f64) -> f64 {
+        self.bias.unwrap_or(0.0) + self.bias_amplitude.unwrap_or(0.0) * (self.bias_omega.unwrap_or(0.0) * t).sin()
+    }
+}
+
+/// The actuator faults acting on one joint at one instant, composed in the
+/// physical order of the module docs whatever their order in the scenario:
+/// `τa = fixed` if a stuck or total fault is active, else
+/// `clamp(τ·Π(1 − β_i·loss_i), ±min saturation) + Σ β_i·f_i(t)`.
+/// Products and sums are accumulated pairwise-symmetrically, so two faults
+/// give the same bits in either order.
+#[derive(Clone, Copy, Debug)]
+pub struct Composition {
+    /// `Π(1 − β_i·loss_i) − 1`.
+    gain_minus_one: f64,
+    loss: bool,
+    limit: f64,
+    add: f64,
+    bias: bool,
+    fixed: Option<f64>,
+}
+
+impl Default for Composition {
+    fn default() -> Self {
+        Composition { gain_minus_one: 0.0, loss: false, limit: f64::INFINITY, add: 0.0, bias: false, fixed: None }
+    }
+}
+
+impl Composition {
+    /// Adds actuator fault `f`, active at `t`.
+    pub fn add(&mut self, f: &FaultSpec, t: f64) {
+        let b = f.profile(t);
+        if f.total {
+            self.fixed = Some(0.0);
+        } else if let Some(s) = f.stuck {
+            self.fixed = Some(s);
+        }
+        if let Some(l) = f.loss {
+            let rho = 1.0 - l;
+            let x = b * (rho - 1.0);
+            // (1 + m)(1 + x) − 1, exact for the first factor.
+            let m = self.gain_minus_one;
+            self.gain_minus_one = (m + x) + m * x;
+            self.loss = true;
+        }
+        if let Some(s) = f.saturation {
+            self.limit = self.limit.min(s);
+        }
+        if f.bias.is_some() || f.bias_amplitude.is_some() {
+            self.add += b * f.bias_at(t);
+            self.bias = true;
+        }
+    }
+
+    /// The torque delivered for the command `tau`.
+    pub fn apply(&self, tau: f64) -> f64 {
+        if let Some(v) = self.fixed {
+            return v;
         }
         let mut out = tau;
-        if self.total {
-            out *= 1.0 - b;
-        } else if let Some(s) = self.stuck {
-            out += b * (s - out);
-        } else {
-            let rho = 1.0 - self.loss.unwrap_or(0.0);
-            let f = self.bias.unwrap_or(0.0) + self.bias_amplitude.unwrap_or(0.0) * (self.bias_omega.unwrap_or(0.0) * t).sin();
-            out += b * ((rho - 1.0) * out + f);
+        if self.loss {
+            out += self.gain_minus_one * out;
         }
-        if let Some(lim) = self.saturation {
-            out = out.clamp(-lim, lim);
+        if self.limit.is_finite() {
+            out = out.clamp(-self.limit, self.limit);
+        }
+        if self.bias {
+            out += self.add;
         }
         out
     }

@@ -16,7 +16,7 @@ pub enum LiveCommand {
     /// Add a fault.
     Inject(LiveFault),
     /// End the faults on `target` (0 actuator, 1 sensor, 2 link; all if none)
-    /// and `joint` (1-based; all if none).
+    /// acting on `joint` (1-based; all if none): see [`Boundary::clear`].
     Clear {
         /// Target code.
         target: Option<u8>,
@@ -220,8 +220,9 @@ impl Live {
                 {
                     return no(format!("joint {j} does not exist (the robot has joints 1..={dof})"));
                 }
-                let n = b.clear(tg, joint.map(|j| j as usize), now);
-                ok(k, t, format!("cleared {n} fault(s) at step {k} (t = {now} s)"))
+                let done = b.clear(tg, joint.map(|j| j as usize), now);
+                let what = if done.is_empty() { String::new() } else { format!(": {}", done.join("; ")) };
+                ok(k, t, format!("cleared {} fault(s) at step {k} (t = {now} s){what}", done.len()))
             }
             LiveCommand::Inject(f) => {
                 let start = match f.at {

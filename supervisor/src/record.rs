@@ -340,45 +340,124 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
     }
 }
 
-/// Per-joint metrics of a run (docs/ARCHITECTURE.md, the run directory).
+/// A joint's settling time, each case with its own representation in
+/// `summary.json`: `{"settled": t}`, `"never"`, `"not_computable"`,
+/// `"empty_window"`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum Settling {
+    /// |e| stays within the band from the window sample at `t` (s) to the
+    /// window's end: `t` is the first window sample after the last one
+    /// outside the band (the window's first sample if none is outside).
+    Settled(f64),
+    /// The window's last sample is outside the band.
+    Never,
+    /// The window holds a NaN error sample.
+    NotComputable,
+    /// No sample fell in the window.
+    EmptyWindow,
+}
+
+impl Settling {
+    /// The time, NaN unless settled.
+    pub fn time(&self) -> f64 {
+        match self {
+            Settling::Settled(t) => *t,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The time with three decimals, or the case's name.
+    pub fn label(&self) -> String {
+        match self {
+            Settling::Settled(t) => format!("{t:.3}"),
+            Settling::Never => "never".into(),
+            Settling::NotComputable => "n/a".into(),
+            Settling::EmptyWindow => "empty".into(),
+        }
+    }
+}
+
+/// Per-joint metrics of a run over the metrics window `[start, end]`
+/// (README, the run directory). A metric over an empty window, or over a
+/// window that holds a NaN sample of its quantity, is NaN (null in JSON);
+/// [`WindowReport`] says which.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct JointMetrics {
-    /// RMS of e = q − q_d over the window (rad).
+    /// RMS of e = q − q_d over the window samples (rad).
     #[serde(deserialize_with = "f64_or_nan")]
     pub rmse: f64,
     /// max |e| over the window (rad).
     #[serde(deserialize_with = "f64_or_nan")]
     pub max_abs_error: f64,
-    /// Time after which |e| stays within the settling band (s); null if never.
-    pub settling_time: Option<f64>,
-    /// RMS commanded torque over the window (N·m).
+    /// Settling time within the window.
+    pub settling_time: Settling,
+    /// RMS of the commanded torque `tau_cmd` over the window (N·m).
     #[serde(deserialize_with = "f64_or_nan")]
-    pub rms_torque: f64,
-    /// max |commanded torque| over the window (N·m).
+    pub rms_torque_cmd: f64,
+    /// max |tau_cmd| over the window (N·m).
     #[serde(deserialize_with = "f64_or_nan")]
-    pub max_abs_torque: f64,
-    /// Σ|τ_k − τ_(k−1)| over the window divided by its length (N·m/s).
+    pub max_abs_torque_cmd: f64,
+    /// Chattering of the command: Σ|τ_k − τ_(k−1)| over consecutive window
+    /// samples divided by the window's span t_last − t_first (at least one
+    /// period) (N·m/s).
     #[serde(deserialize_with = "f64_or_nan")]
-    pub chattering: f64,
+    pub chattering_cmd: f64,
+    /// RMS of the applied torque `tau_act` (what the plant received) (N·m).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub rms_torque_act: f64,
+    /// max |tau_act| over the window (N·m).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub max_abs_torque_act: f64,
+    /// Chattering of the applied torque, defined as for the command (N·m/s).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub chattering_act: f64,
 }
 
 impl JointMetrics {
     /// The names of the metrics, as in `summary.json`.
-    pub const NAMES: [&'static str; 6] = ["rmse", "max_abs_error", "settling_time", "rms_torque", "max_abs_torque", "chattering"];
+    pub const NAMES: [&'static str; 9] = [
+        "rmse",
+        "max_abs_error",
+        "settling_time",
+        "rms_torque_cmd",
+        "max_abs_torque_cmd",
+        "chattering_cmd",
+        "rms_torque_act",
+        "max_abs_torque_act",
+        "chattering_act",
+    ];
 
-    /// The metric called `name` (one of [`Self::NAMES`]); a never-settled
-    /// settling time is NaN.
+    /// The metric called `name` (one of [`Self::NAMES`]); a settling time
+    /// other than settled is NaN.
     pub fn get(&self, name: &str) -> Option<f64> {
         Some(match name {
             "rmse" => self.rmse,
             "max_abs_error" => self.max_abs_error,
-            "settling_time" => self.settling_time.unwrap_or(f64::NAN),
-            "rms_torque" => self.rms_torque,
-            "max_abs_torque" => self.max_abs_torque,
-            "chattering" => self.chattering,
+            "settling_time" => self.settling_time.time(),
+            "rms_torque_cmd" => self.rms_torque_cmd,
+            "max_abs_torque_cmd" => self.max_abs_torque_cmd,
+            "chattering_cmd" => self.chattering_cmd,
+            "rms_torque_act" => self.rms_torque_act,
+            "max_abs_torque_act" => self.max_abs_torque_act,
+            "chattering_act" => self.chattering_act,
             _ => return None,
         })
     }
+}
+
+/// What the metrics window held (`summary.json`'s `metrics_window`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct WindowReport {
+    /// Control steps whose sample time fell in the window.
+    pub samples: u64,
+    /// Of these, the ones holding a NaN in e, tau_cmd or tau_act of any joint.
+    pub nan_samples: u64,
+    /// The first such step.
+    pub first_nan_step: Option<u64>,
+    /// Why some metrics are null, if they are.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub null_reason: Option<String>,
 }
 
 /// JSON writes a non-finite number as null; read it back as NaN.
@@ -388,7 +467,36 @@ fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 
 const J: usize = bus::MAX_DOF;
 
-/// Online accumulators (fixed size).
+/// max with NaN propagating (f64::max would skip it).
+fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
+/// Sums of one signal over the window.
+#[derive(Clone, Copy, Debug)]
+struct Acc {
+    sum2: [f64; J],
+    max: [f64; J],
+    chatter: [f64; J],
+    prev: Option<[f64; J]>,
+}
+
+impl Acc {
+    const ZERO: Acc = Acc { sum2: [0.0; J], max: [0.0; J], chatter: [0.0; J], prev: None };
+
+    fn add(&mut self, v: &[f64; J], dof: usize) {
+        for i in 0..dof {
+            self.sum2[i] += v[i] * v[i];
+            self.max[i] = max_nan(self.max[i], v[i].abs());
+            if let Some(p) = &self.prev {
+                self.chatter[i] += (v[i] - p[i]).abs();
+            }
+        }
+        self.prev = Some(*v);
+    }
+}
+
+/// Online accumulators over the window (fixed size, no allocation).
 #[derive(Clone, Debug)]
 pub struct Metrics {
     dof: usize,
@@ -396,15 +504,19 @@ pub struct Metrics {
     end: f64,
     band: f64,
     n: u64,
-    sum_e2: [f64; J],
-    max_e: [f64; J],
-    sum_t2: [f64; J],
-    max_t: [f64; J],
-    chatter: [f64; J],
-    prev_tau: Option<[f64; J]>,
-    outside: [Option<f64>; J],
+    err: Acc,
+    cmd: Acc,
+    act: Acc,
+    /// Candidate settling time: the first window sample after the last
+    /// one outside the band (None while the last one is outside).
+    settle: [Option<f64>; J],
+    nan_e: [bool; J],
+    nan_samples: u64,
+    first_nan: Option<u64>,
     first_t: Option<f64>,
     last_t: f64,
+    /// Time of the last step seen, in the window or not.
+    seen: Option<f64>,
 }
 
 impl Metrics {
@@ -416,65 +528,92 @@ impl Metrics {
             end,
             band,
             n: 0,
-            sum_e2: [0.0; J],
-            max_e: [0.0; J],
-            sum_t2: [0.0; J],
-            max_t: [0.0; J],
-            chatter: [0.0; J],
-            prev_tau: None,
-            outside: [None; J],
+            err: Acc::ZERO,
+            cmd: Acc::ZERO,
+            act: Acc::ZERO,
+            settle: [None; J],
+            nan_e: [false; J],
+            nan_samples: 0,
+            first_nan: None,
             first_t: None,
             last_t: 0.0,
+            seen: None,
         }
     }
 
-    /// Adds one step.
-    pub fn add(&mut self, s: &Sensors, c: &Command) {
+    /// Adds one step: its sensors `s`, command `c` and actuation `a`.
+    pub fn add(&mut self, s: &Sensors, c: &Command, a: &Actuation) {
         let t = secs(s.h.t);
+        self.seen = Some(t);
         let eps = 1e-9;
-        for i in 0..self.dof {
-            let e = s.q[i] - c.qref[i];
-            if !(e.abs() <= self.band) {
-                self.outside[i] = Some(t);
-            }
-        }
         if t + eps < self.start || t > self.end + eps {
             return;
         }
         self.first_t.get_or_insert(t);
         self.last_t = t;
         self.n += 1;
+        let mut e = [0.0; J];
+        let mut nan = false;
         for i in 0..self.dof {
-            let e = s.q[i] - c.qref[i];
-            self.sum_e2[i] += e * e;
-            self.max_e[i] = self.max_e[i].max(e.abs());
-            let tau = c.tau[i];
-            self.sum_t2[i] += tau * tau;
-            self.max_t[i] = self.max_t[i].max(tau.abs());
-            if let Some(p) = &self.prev_tau {
-                self.chatter[i] += (tau - p[i]).abs();
+            e[i] = s.q[i] - c.qref[i];
+            nan |= e[i].is_nan() || c.tau[i].is_nan() || a.tau[i].is_nan();
+            self.nan_e[i] |= e[i].is_nan();
+            if e[i].abs() <= self.band {
+                self.settle[i].get_or_insert(t);
+            } else {
+                self.settle[i] = None;
             }
         }
-        self.prev_tau = Some(c.tau);
+        if nan {
+            self.nan_samples += 1;
+            self.first_nan.get_or_insert(s.h.step);
+        }
+        self.err.add(&e, self.dof);
+        self.cmd.add(&c.tau, self.dof);
+        self.act.add(&a.tau, self.dof);
     }
 
-    /// The metrics of every joint; `period` is the control period (s).
-    pub fn finish(&self, period: f64) -> Vec<JointMetrics> {
-        let n = self.n.max(1) as f64;
+    /// The metrics of every joint and what the window held; `period` is the
+    /// control period (s), the least span chattering divides by.
+    pub fn finish(&self, period: f64) -> (Vec<JointMetrics>, WindowReport) {
+        let n = self.n as f64;
         let span = self.first_t.map_or(0.0, |f| self.last_t - f).max(period);
-        (0..self.dof)
+        let empty = self.n == 0;
+        let rms = |acc: &Acc, i: usize| if empty { f64::NAN } else { (acc.sum2[i] / n).sqrt() };
+        let max = |acc: &Acc, i: usize| if empty { f64::NAN } else { acc.max[i] };
+        let chat = |acc: &Acc, i: usize| if empty { f64::NAN } else { acc.chatter[i] / span };
+        let metrics = (0..self.dof)
             .map(|i| JointMetrics {
-                rmse: (self.sum_e2[i] / n).sqrt(),
-                max_abs_error: self.max_e[i],
-                settling_time: match self.outside[i] {
-                    None => Some(0.0),
-                    Some(t) if t + period <= self.last_t + 1e-9 => Some(t + period),
-                    Some(_) => None,
+                rmse: rms(&self.err, i),
+                max_abs_error: max(&self.err, i),
+                settling_time: if empty {
+                    Settling::EmptyWindow
+                } else if self.nan_e[i] {
+                    Settling::NotComputable
+                } else {
+                    self.settle[i].map_or(Settling::Never, Settling::Settled)
                 },
-                rms_torque: (self.sum_t2[i] / n).sqrt(),
-                max_abs_torque: self.max_t[i],
-                chattering: self.chatter[i] / span,
+                rms_torque_cmd: rms(&self.cmd, i),
+                max_abs_torque_cmd: max(&self.cmd, i),
+                chattering_cmd: chat(&self.cmd, i),
+                rms_torque_act: rms(&self.act, i),
+                max_abs_torque_act: max(&self.act, i),
+                chattering_act: chat(&self.act, i),
             })
-            .collect()
+            .collect();
+        let null_reason = if empty {
+            Some(match self.seen {
+                Some(t) if t < self.start => {
+                    format!("empty window: the run's last step was at {t} s, before the window [{}, {}] s", self.start, self.end)
+                }
+                Some(_) => format!("empty window: no step fell in [{}, {}] s", self.start, self.end),
+                None => "empty window: the run recorded no step".into(),
+            })
+        } else {
+            self.first_nan.map(|k| {
+                format!("the window holds {} sample(s) with NaN (the first at step {k}); metrics over them are null", self.nan_samples)
+            })
+        };
+        (metrics, WindowReport { samples: self.n, nan_samples: self.nan_samples, first_nan_step: self.first_nan, null_reason })
     }
 }

@@ -10,7 +10,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::engine::{BuildError, Finished, Status};
-use crate::record::JointMetrics;
+use crate::record::{JointMetrics, WindowReport};
 use crate::scenario::{Loaded, Scenario};
 
 /// Which engine ran.
@@ -53,6 +53,10 @@ pub struct Summary {
     pub window: [f64; 2],
     /// Per-joint metrics.
     pub metrics: Vec<JointMetrics>,
+    /// What the metrics window held: samples, NaN samples and the first
+    /// step with one, why metrics are null.
+    #[serde(default)]
+    pub metrics_window: WindowReport,
     /// Fault events.
     pub faults: Vec<FaultEvent>,
     /// Wall time of the stepping loop alone (s), without start-up and shut-down.
@@ -93,6 +97,13 @@ pub struct FaultEvent {
     pub start: f64,
     /// End (s), if any.
     pub end: Option<f64>,
+    /// Removed by a live clear before it started: it never acted.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub removed: bool,
+    /// Joints (1-based) on which a live clear ended it at the given time (s)
+    /// while it went on acting on the others.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cleared_on: Vec<(usize, f64)>,
 }
 
 /// Where a fault came from.
@@ -158,6 +169,7 @@ impl Summary {
             dof: loaded.dof,
             window: [s.metrics.window_start, s.metrics.window_end.unwrap_or(s.run.duration.0)],
             metrics: finished.metrics.clone(),
+            metrics_window: finished.window.clone(),
             faults: finished
                 .boundary
                 .faults()
@@ -169,6 +181,8 @@ impl Summary {
                     source: if i < scheduled { FaultSource::Scenario } else { FaultSource::Live },
                     start: f.start,
                     end: f.end,
+                    removed: finished.boundary.removed(i),
+                    cleared_on: finished.boundary.cleared_joints(i),
                 })
                 .collect(),
             loop_wall_s: finished.loop_wall_s,

@@ -1,6 +1,10 @@
-//! The safety policy at the actuator boundary: a commanded torque that is
-//! NaN, infinite or beyond the configured limit is saturated, switched off
-//! (safe torque off: zero torque from then on) or aborts the run.
+//! The safety policy at the actuator boundary, in the order
+//! command → actuator faults → drive limit → plant. A command that holds NaN
+//! or Inf is caught on the command ([`Safety::command`]: zeroed, switched off
+//! or aborted); the torque limit acts on the torque the drive would apply
+//! after the faults ([`Safety::limit`]): it is saturated to ±limit, switched
+//! off (safe torque off: zero torque from then on) or aborts the run, so the
+//! applied torque never exceeds the limit.
 
 use serde::{Deserialize, Serialize};
 
@@ -60,31 +64,62 @@ impl Safety {
         Safety { limit, policy: spec.policy, dof, off: false, events: 0, first: None }
     }
 
-    /// Checks (and fixes) `tau` at step `k`; `Err` asks to abort.
-    pub fn apply(&mut self, tau: &mut bus::Joints, k: u64) -> Result<u32, String> {
+    fn act(&mut self, k: u64) {
+        self.events += 1;
+        self.first.get_or_insert(k);
+    }
+
+    /// Checks the command `tau` of step `k` for NaN or Inf (before the
+    /// faults): such entries become 0, and the policy switches the torque
+    /// off or asks to abort (`Err`). Returns the step's safety bits so far.
+    pub fn command(&mut self, tau: &mut bus::Joints, k: u64) -> Result<u32, String> {
         let mut bits = 0;
-        for (i, v) in tau.iter().enumerate().take(self.dof) {
+        for v in tau.iter_mut().take(self.dof) {
             if !v.is_finite() {
                 bits |= flag::NON_FINITE;
-            } else if v.abs() > self.limit[i] {
-                bits |= flag::SATURATED;
+                *v = 0.0;
             }
         }
         if bits != 0 {
-            self.events += 1;
-            self.first.get_or_insert(k);
             match self.policy {
                 Policy::Abort => {
-                    let what = if bits & flag::NON_FINITE != 0 { "a non-finite torque" } else { "a torque beyond its limit" };
-                    return Err(format!("the controller commanded {what} at step {k} (safety policy: abort)"));
+                    self.act(k);
+                    return Err(format!("the controller commanded a non-finite torque at step {k} (safety policy: abort)"));
+                }
+                Policy::SafeTorqueOff => self.off = true,
+                Policy::Saturate => {}
+            }
+        }
+        Ok(bits)
+    }
+
+    /// The drive limit on `tau`, the torque after the actuator faults, at
+    /// step `k` whose command gave `bits`: beyond its limit a torque is
+    /// clipped, switched off (latched) or aborts the run (`Err`); under safe
+    /// torque off every torque is 0. Returns the step's safety bits.
+    pub fn limit(&mut self, tau: &mut bus::Joints, k: u64, bits: u32) -> Result<u32, String> {
+        let mut bits = bits;
+        for (i, v) in tau.iter().enumerate().take(self.dof) {
+            if v.abs() > self.limit[i] {
+                bits |= flag::SATURATED;
+            }
+        }
+        if bits & flag::SATURATED != 0 {
+            match self.policy {
+                Policy::Abort => {
+                    self.act(k);
+                    return Err(format!("the drive would apply a torque beyond its limit at step {k} (safety policy: abort)"));
                 }
                 Policy::SafeTorqueOff => self.off = true,
                 Policy::Saturate => {
                     for (i, v) in tau.iter_mut().enumerate().take(self.dof) {
-                        *v = if v.is_finite() { v.clamp(-self.limit[i], self.limit[i]) } else { 0.0 };
+                        *v = v.clamp(-self.limit[i], self.limit[i]);
                     }
                 }
             }
+        }
+        if bits != 0 {
+            self.act(k);
         }
         if self.off {
             tau.iter_mut().for_each(|v| *v = 0.0);

@@ -19,7 +19,7 @@ pub struct Args {
     /// Joint (1-based); every joint if omitted.
     #[arg(long)]
     joint: Option<u32>,
-    /// Actuator: lost fraction of effectiveness ρ ∈ [0, 1].
+    /// Actuator: lost fraction of effectiveness, loss ∈ [0, 1] (the remaining effectiveness is ρ = 1 − loss).
     #[arg(long)]
     loss: Option<f64>,
     /// Actuator (N·m) or sensor (rad): additive bias.

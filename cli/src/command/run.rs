@@ -160,23 +160,27 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         if let Some(r) = &s.reason {
             println!("  reason: {r}");
         }
-        println!("  metrics over [{}, {}] s:", s.window[0], s.window[1]);
+        println!("  metrics over [{}, {}] s ({} samples):", s.window[0], s.window[1], s.metrics_window.samples);
+        if let Some(why) = &s.metrics_window.null_reason {
+            println!("  null metrics: {why}");
+        }
         println!(
-            "  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12}",
-            "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering"
+            "  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12} {:>11}",
+            "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering", "max|tau_act|"
         );
         for (i, m) in s.metrics.iter().enumerate() {
-            let settle = m.settling_time.map_or("never".to_string(), |t| format!("{t:.3}"));
+            let settle = m.settling_time.label();
             let num = |v: f64| if v.is_finite() && v.abs() < 1e5 { format!("{v:.4}") } else { format!("{v:.4e}") };
             println!(
-                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11} {:>11} {:>12}",
+                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11} {:>11} {:>12} {:>11}",
                 i + 1,
                 m.rmse,
                 m.max_abs_error,
                 settle,
-                num(m.rms_torque),
-                num(m.max_abs_torque),
-                num(m.chattering)
+                num(m.rms_torque_cmd),
+                num(m.max_abs_torque_cmd),
+                num(m.chattering_cmd),
+                num(m.max_abs_torque_act)
             );
         }
         if let Some(rt) = &s.realtime {
