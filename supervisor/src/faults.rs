@@ -257,10 +257,6 @@ impl FaultSpec {
                 }
             }
         }
-        let magnitude = self.loss.is_some() || self.bias.is_some() || self.bias_amplitude.is_some() || self.noise_std.is_some();
-        if self.ramp.is_some() && !magnitude {
-            return e("ramp", "the ramp scales loss, bias, bias_amplitude and noise_std; this fault has none of them".into());
-        }
         for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
             if let Some(l) = v
                 && l.0 < 0.0

@@ -167,6 +167,7 @@ fn dropped_commands_hold_the_last_torque_and_link_jitter_varies_the_latency() {
         let active = (0.1..0.15).contains(&t[k]);
         assert_eq!(dropped[k], active as u8 as f64, "dropped column at t = {}", t[k]);
         if active {
+            assert_eq!(act[k], act[last], "t = {}: tau_act must be the torque the plant kept", t[k]);
             let dv = act[last] * 0.001 / I_ROTOR;
             assert!((qd[k + 1] - qd[k] - dv).abs() < 1e-12, "t = {}: the held torque is not the last one", t[k]);
         }
@@ -179,4 +180,195 @@ fn dropped_commands_hold_the_last_torque_and_link_jitter_varies_the_latency() {
     let distinct: std::collections::BTreeSet<u64> = lat.iter().map(|l| (l * 1e9) as u64).collect();
     assert!(distinct.len() > 50, "link jitter does not vary ({} values)", distinct.len());
     assert_eq!(a.rows, run(&text, &[]).rows, "link jitter is not reproducible");
+}
+
+fn rotor_with(extra: &str) -> String {
+    format!("{ROTOR}\n{extra}\n")
+}
+
+fn actuator(joint: &str, body: &str) -> String {
+    format!("[[fault]]\ntarget = \"actuator\"\n{joint}{body}\n")
+}
+
+#[test]
+fn the_drive_limit_acts_on_the_torque_after_the_faults() {
+    // Saturate: τa = clamp(τ − 5, ±10) at every step; flag 1 exactly where it clipped.
+    let text = rotor_with(&format!("[safety]\ntorque_limit = [10]\npolicy = \"saturate\"\n{}", actuator("", "bias = -5.0")));
+    let tr = run(&text, &[]);
+    let (cmd, act, flag) = (tr.col("tau_cmd1"), tr.col("tau_act1"), tr.col("safety"));
+    let mut clipped = 0;
+    for k in 0..cmd.len() {
+        let faulted = cmd[k] + -5.0;
+        assert_eq!(act[k], faulted.clamp(-10.0, 10.0), "step {k}");
+        assert!(act[k].abs() <= 10.0, "step {k}: applied {} beyond the limit", act[k]);
+        assert_eq!(flag[k] == 1.0, faulted.abs() > 10.0, "step {k}: safety flag {}", flag[k]);
+        clipped += (faulted.abs() > 10.0) as usize;
+    }
+    assert!(clipped > 0, "the scenario never reaches the limit");
+    // Safe torque off: a stuck torque beyond the limit switches the drive off at step 0.
+    let text = rotor_with(&format!("[safety]\ntorque_limit = [3]\npolicy = \"safe_torque_off\"\n{}", actuator("", "stuck = 5.0")));
+    let tr = run(&text, &[]);
+    assert!(tr.col("tau_act1").iter().all(|v| *v == 0.0), "torque off must apply 0");
+    assert!(tr.col("safety").iter().all(|v| *v == 2.0), "torque off latched from step 0");
+    // A stuck torque within the limit is applied although the command exceeds it.
+    let text = rotor_with(&format!("[safety]\ntorque_limit = [3]\npolicy = \"safe_torque_off\"\n{}", actuator("", "stuck = 1.0")));
+    let tr = run(&text, &[]);
+    assert!(tr.col("tau_cmd1").iter().any(|v| v.abs() > 3.0), "the command should exceed the limit");
+    assert!(tr.col("tau_act1").iter().all(|v| *v == 1.0) && tr.col("safety").iter().all(|v| *v == 0.0));
+    // Abort is decided on the applied torque: a 0.9 loss keeps it within the limit…
+    let lim = "[safety]\ntorque_limit = [10]\npolicy = \"abort\"\n";
+    let free = run(&rotor_with(&actuator("", "bias = -5.0")), &[]);
+    let (f, _) = common::run_any("t", &rotor_with(&format!("{lim}{}", actuator("", "loss = 0.9"))), &[]);
+    assert_eq!(f.outcome.status, supervisor::engine::Status::Ok, "{:?}", f.outcome.reason);
+    // …and a −5 bias aborts at the first step whose applied torque is beyond it.
+    let first = free.col("tau_act1").iter().position(|v| v.abs() > 10.0).expect("the bias pushes past the limit");
+    let (f, tr) = common::run_any("t", &rotor_with(&format!("{lim}{}", actuator("", "bias = -5.0"))), &[]);
+    assert_eq!(f.outcome.status, supervisor::engine::Status::Aborted);
+    assert_eq!(tr.rows.len(), first, "abort at step {first}: {:?}", f.outcome.reason);
+    assert_eq!(f.safety.first, Some(first as u64));
+}
+
+/// The documented composition of the actuator faults of one joint.
+#[derive(Clone, Copy)]
+enum Kind {
+    Loss(f64),
+    Bias(f64, f64, f64),
+    Saturation(f64),
+    Stuck(f64),
+    Total,
+}
+
+impl Kind {
+    fn toml(&self) -> String {
+        match self {
+            Kind::Loss(l) => format!("loss = {l}"),
+            Kind::Bias(b, a, w) => format!("bias = {b}\nbias_amplitude = {a}\nbias_omega = {w}"),
+            Kind::Saturation(s) => format!("saturation = {s}"),
+            Kind::Stuck(s) => format!("stuck = {s}"),
+            Kind::Total => "total = true".into(),
+        }
+    }
+}
+
+/// τa = fixed if stuck/total, else clamp(τ·Π(1 − loss), ±min sat) + Σ f(t).
+fn compose(kinds: &[Kind], t: f64, tau: f64) -> f64 {
+    let (mut gain, mut lim, mut add, mut fixed) = (1.0, f64::INFINITY, 0.0, None);
+    for k in kinds {
+        match *k {
+            Kind::Loss(l) => gain *= 1.0 - l,
+            Kind::Bias(b, a, w) => add += b + a * (w * t).sin(),
+            Kind::Saturation(s) => lim = f64::min(lim, s),
+            Kind::Stuck(s) => fixed = Some(s),
+            Kind::Total => fixed = Some(0.0),
+        }
+    }
+    fixed.unwrap_or((tau * gain).clamp(-lim, lim) + add)
+}
+
+#[test]
+fn two_faults_on_a_joint_compose_in_one_order_whatever_the_file_order() {
+    let kinds = [Kind::Loss(0.5), Kind::Bias(1.0, 0.5, 4.0), Kind::Saturation(3.0), Kind::Stuck(2.0), Kind::Total, Kind::Loss(0.2)];
+    for i in 0..kinds.len() {
+        for j in i + 1..kinds.len() {
+            let (a, b) = (kinds[i], kinds[j]);
+            if matches!((a, b), (Kind::Stuck(_), Kind::Total)) {
+                continue; // refused: they contradict each other
+            }
+            let mut traces = Vec::new();
+            for (x, y) in [(a, b), (b, a)] {
+                let text = rotor_with(&format!(
+                    "{}{}",
+                    actuator("joint = 1\n", &format!("start = 0.05\n{}", x.toml())),
+                    actuator("", &format!("start = 0.05\n{}", y.toml()))
+                ));
+                let tr = run(&text, &[]);
+                let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd1"), tr.col("tau_act1"));
+                for k in 0..t.len() {
+                    let want = if t[k] >= 0.05 { compose(&[x, y], t[k], cmd[k]) } else { cmd[k] };
+                    assert!(close(act[k], want), "{} then {}: t = {}: applied {} want {want}", x.toml(), y.toml(), t[k], act[k]);
+                }
+                traces.push(tr.rows);
+            }
+            assert_eq!(traces[0], traces[1], "{} and {}: the file order changed the trace", a.toml(), b.toml());
+        }
+    }
+}
+
+#[test]
+fn a_ramp_starting_on_a_step_keeps_its_saturation_quantisation_and_dropout() {
+    // Saturation with a ramp that starts exactly on step 500 clips from step 500 on.
+    let tr = run(&with_fault("target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 5.0\nsaturation = 0.05"), &["run.duration=0.6"]);
+    let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd2"), tr.col("tau_act2"));
+    let k500 = t.iter().position(|x| *x == 0.5).expect("a step at 0.5 s");
+    for k in 0..t.len() {
+        let want = if k >= k500 { cmd[k].clamp(-0.05, 0.05) } else { cmd[k] };
+        assert_eq!(act[k], want, "t = {}", t[k]);
+    }
+    assert!(cmd[k500].abs() > 0.05, "the command at 0.5 s should be beyond the saturation");
+    // A ramped loss with saturation: the ramp scales the loss only.
+    let tr = run(&with_fault("target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 5.0\nloss = 0.5\nsaturation = 0.05"), &["run.duration=0.6"]);
+    let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd2"), tr.col("tau_act2"));
+    for k in k500..t.len() {
+        let beta = 1.0 - (-5.0 * (t[k] - 0.5)).exp();
+        assert!(close(act[k], (cmd[k] * (1.0 - beta * 0.5)).clamp(-0.05, 0.05)), "t = {}", t[k]);
+    }
+    // Sensor quantisation and dropout act at the ramp's first step too.
+    let base = "target = \"sensor\"\njoint = 1\nstart = 0.5\nramp = 5.0\nnoise_std = 0.001";
+    let tr = run(&with_fault(&format!("{base}\nquantization = 0.01")), &["run.duration=0.6"]);
+    let qh = tr.col("qhat1");
+    assert_eq!(qh[k500], (tr.col("q1")[k500] / 0.01).round() * 0.01, "quantised at the ramp's start");
+    let tr = run(&with_fault(&format!("{base}\ndropout = 1.0")), &["run.duration=0.6"]);
+    let qh = tr.col("qhat1");
+    assert_eq!(qh[k500], qh[k500 - 1], "dropped (held) at the ramp's start");
+}
+
+#[test]
+fn contradictory_fault_entries_are_refused_with_the_field_named() {
+    for (fault, field) in [
+        ("stuck = 1.0\nbias = 2.0", "fault.1.bias"),
+        ("stuck = 1.0\nloss = 0.5", "fault.1.loss"),
+        ("total = true\nloss = 0.3\nbias = 2.0", "fault.1.loss"),
+        ("stuck = 1.0\nsaturation = 2.0", "fault.1.saturation"),
+    ] {
+        let text = rotor_with(&actuator("", fault));
+        let err = supervisor::scenario::load("t", &text, &[]).err().unwrap_or_else(|| panic!("{fault}: accepted"));
+        assert!(err.to_string().contains(field), "{fault}: {err}");
+    }
+}
+
+#[test]
+fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
+    use supervisor::boundary::{Boundary, Sampler};
+    use supervisor::faults::{FaultSpec, Target};
+    use supervisor::live::{At, Live, LiveCommand, encode};
+    let mut all = FaultSpec::new(Target::Actuator);
+    all.loss = Some(0.5);
+    let mut future = FaultSpec::new(Target::Actuator);
+    future.joint = Some(1);
+    future.start = 2.0;
+    future.bias = Some(3.0);
+    let mut b = Boundary::new(vec![all, future], 0, Sampler::new(1_000_000, 0, 100_000, 1), 1, 2, 7);
+    let mut live = Live::default();
+    let at = At { run: 7, step: 1000, t: 1_000_000_000, period: 1_000_000, dof: 2 };
+    let clear = encode(&LiveCommand::Clear { target: None, joint: Some(1) });
+    let ans = live.handle(at, 7, &clear, &mut b);
+    assert!(ans.accepted, "{}", ans.text);
+    let mut tau = [0.0; bus::MAX_DOF];
+    for t in [0.5, 1.0, 1.5, 2.5] {
+        tau[..2].copy_from_slice(&[4.0, 4.0]);
+        b.drive(t, &mut tau);
+        let j1 = if t < 1.0 { 2.0 } else { 4.0 };
+        assert_eq!(tau[..2], [j1, 2.0], "t = {t}: joint 1 cleared at 1 s, joint 2 still at half effectiveness");
+    }
+    assert_eq!(b.flags(2.5), 1, "fault 1 still acts (on joint 2); fault 2 was removed");
+    assert!(b.removed(1) && !b.removed(0));
+    assert_eq!(b.cleared_joints(0), vec![(1, 1.0)]);
+    assert_eq!(b.faults()[0].end, None);
+    let msg = &live.events[0].message;
+    assert!(msg.contains("fault 1 no longer acts on joint 1") && msg.contains("fault 2 removed"), "{msg}");
+    // Clearing the other joint ends it.
+    let ans = live.handle(At { step: 1500, t: 1_500_000_000, ..at }, 7, &encode(&LiveCommand::Clear { target: None, joint: Some(2) }), &mut b);
+    assert!(ans.accepted && ans.text.contains("fault 1 ended"), "{}", ans.text);
+    assert_eq!(b.faults()[0].end, Some(1.5));
+    assert_eq!(b.flags(1.6), 0);
 }

@@ -35,3 +35,15 @@ pub fn run_text(source: &str, text: &str, sets: &[String]) -> Trace {
     let rows = l.map(|r| r.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     Trace { cols, rows, metrics }
 }
+
+/// A run of any outcome: the finished run (trace bytes taken out) and its trace.
+#[allow(dead_code)]
+pub fn run_any(source: &str, text: &str, sets: &[String]) -> (supervisor::engine::Finished<Vec<u8>>, Trace) {
+    let loaded = load(source, text, sets).unwrap_or_else(|e| panic!("{e}"));
+    let mut f = run_to_memory(&loaded, "test").unwrap();
+    let text = String::from_utf8(std::mem::take(&mut f.trace)).unwrap();
+    let mut l = text.lines();
+    let cols = l.next().unwrap().split(',').map(String::from).collect();
+    let rows = l.map(|r| r.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    (f, Trace { cols, rows, metrics: Vec::new() })
+}
