@@ -306,7 +306,8 @@ fn a_ramp_starting_on_a_step_keeps_its_saturation_quantisation_and_dropout() {
     }
     assert!(cmd[k500].abs() > 0.05, "the command at 0.5 s should be beyond the saturation");
     // A ramped loss with saturation: the ramp scales the loss only.
-    let tr = run(&with_fault("target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 5.0\nloss = 0.5\nsaturation = 0.05"), &["run.duration=0.6"]);
+    let tr =
+        run(&with_fault("target = \"actuator\"\njoint = 2\nstart = 0.5\nramp = 5.0\nloss = 0.5\nsaturation = 0.05"), &["run.duration=0.6"]);
     let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd2"), tr.col("tau_act2"));
     for k in k500..t.len() {
         let beta = 1.0 - (-5.0 * (t[k] - 0.5)).exp();
@@ -367,7 +368,8 @@ fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
     let msg = &live.events[0].message;
     assert!(msg.contains("fault 1 no longer acts on joint 1") && msg.contains("fault 2 removed"), "{msg}");
     // Clearing the other joint ends it.
-    let ans = live.handle(At { step: 1500, t: 1_500_000_000, ..at }, 7, &encode(&LiveCommand::Clear { target: None, joint: Some(2) }), &mut b);
+    let ans =
+        live.handle(At { step: 1500, t: 1_500_000_000, ..at }, 7, &encode(&LiveCommand::Clear { target: None, joint: Some(2) }), &mut b);
     assert!(ans.accepted && ans.text.contains("fault 1 ended"), "{}", ans.text);
     assert_eq!(b.faults()[0].end, Some(1.5));
     assert_eq!(b.flags(1.6), 0);

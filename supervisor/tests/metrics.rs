@@ -74,7 +74,8 @@ fn settling_is_defined_within_a_short_window() {
         f.metrics.iter().map(|m| m.settling_time).collect::<Vec<_>>()
     );
     // Under jitter the settling time is the next sample's actual time.
-    let (f, tr) = run_any(&path, &text, &sets(&["run.duration=3", "metrics.window_start=0", "metrics.window_end=2", "timing.jitter=0.3ms"]));
+    let (f, tr) =
+        run_any(&path, &text, &sets(&["run.duration=3", "metrics.window_start=0", "metrics.window_end=2", "timing.jitter=0.3ms"]));
     let t = tr.col("t");
     assert!(t.iter().enumerate().any(|(k, x)| *x != k as f64 * 1e-3), "jitter moved no sample");
     for j in 1..=3 {

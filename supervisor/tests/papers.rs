@@ -81,10 +81,14 @@ fn spec003_convergence_is_independent_of_the_initial_state_and_ranking_holds() {
     let mut times = Vec::new();
     for ic in 1..=3 {
         let r = run(&format!("003-cafntsm-ftc/s3-ic{ic}.toml"), &["metrics.settling_band=0.01".into(), "metrics.window_start=0".into()]);
-        let worst = r.metrics.iter().map(|m| match m.settling_time {
-            supervisor::record::Settling::Settled(t) => t,
-            other => panic!("S3 ic{ic}: does not settle: {other:?}"),
-        }).fold(0.0, f64::max);
+        let worst = r
+            .metrics
+            .iter()
+            .map(|m| match m.settling_time {
+                supervisor::record::Settling::Settled(t) => t,
+                other => panic!("S3 ic{ic}: does not settle: {other:?}"),
+            })
+            .fold(0.0, f64::max);
         times.push(worst);
         for k in ["theta1_1", "theta2_1", "theta1_2", "theta2_2"] {
             assert!(r.col(k).iter().all(|v| (0.0..1e3).contains(v)), "S3 ic{ic}: {k} out of [0, 1e3)");
