@@ -250,7 +250,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
             std::fs::create_dir_all(&dir)?;
             let id = format!("bench-{}-{i}-{rep}", std::process::id());
             let placement = if place == Place::Free { Placement::Free } else { Placement::OneCore };
-            let opts = Options { wake, placement, sched: place.policy(), ..Options::default() };
+            let opts = Options { wake, placement, sched: place.policy(), telemetry: graph::telemetry::Rate::Off, ..Options::default() };
             let saved = set_affinity(None);
             let sum = run_distributed(&scn, &id, &dir, &opts)?;
             set_affinity(Some(&saved));

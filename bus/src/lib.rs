@@ -11,6 +11,7 @@ pub mod live;
 pub mod messages;
 pub mod names;
 pub mod role;
+pub mod telemetry;
 
 pub use messages::*;
 pub use role::Role;

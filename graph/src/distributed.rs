@@ -42,6 +42,8 @@ pub struct Options {
     pub sched: crate::sched::Policy,
     /// Pace against the wall clock with this overrun policy.
     pub realtime: Option<supervisor::realtime::Overrun>,
+    /// Live telemetry on `cosim/<run>/telemetry` ([`crate::telemetry`]).
+    pub telemetry: crate::telemetry::Rate,
 }
 
 /// Where the graph's processes run.
@@ -62,6 +64,7 @@ impl Default for Options {
             placement: Placement::OneCore,
             sched: crate::sched::Policy::Batch,
             realtime: None,
+            telemetry: crate::telemetry::Rate::default(),
         }
     }
 }
@@ -263,6 +266,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let ports = open_ports(&graph, opts.wake).map_err(GraphError::Services)?;
     let server = LiveServer::new(&graph.node, run_id).map_err(GraphError::Services)?;
     let mut live = Live::default();
+    let telemetry = match opts.telemetry.every(s.timing.period.0) {
+        Some(every) => Some(crate::telemetry::TelemetryPublisher::new(run_id, every).map_err(GraphError::Services)?),
+        None => None,
+    };
     let text = resolved_toml(s);
     let config = dir.join("config.toml");
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
@@ -294,7 +301,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let mut core = Core::new(s, N, aux, run, file).map_err(RunError::file(&trace))?;
         send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
-        let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof };
+        let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof, telemetry: telemetry.as_ref() };
         let (outcome, realtime) = step.run(&mut core);
         let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64()).map_err(RunError::file(&trace))?;
         finished.realtime = realtime;
@@ -326,13 +333,14 @@ struct Lockstep<'a> {
     server: &'a LiveServer,
     live: &'a mut Live,
     dof: usize,
+    telemetry: Option<&'a crate::telemetry::TelemetryPublisher>,
 }
 
 impl Lockstep<'_> {
     /// Steps `0..=steps` through `core`; how it ended and, when paced, the
     /// latency statistics.
     fn run<W: std::io::Write + Send + 'static>(&mut self, core: &mut Core<W>) -> (Outcome, Option<RealtimeReport>) {
-        let Lockstep { p, ref mut nodes, s, run, steps, opts, server, ref mut live, dof } = *self;
+        let Lockstep { p, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
         let period = s.timing.period.ns();
         let started = Instant::now();
         let mut name = [0u8; 64];
@@ -428,6 +436,11 @@ impl Lockstep<'_> {
                 // The sensor sample of a paced step is the one waiting at its release.
                 let sent = sensors.h.stamp.max(release);
                 pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns());
+            }
+            if let Some(tx) = telemetry
+                && tx.due(k)
+            {
+                crate::telemetry::publish_step(tx, core.last_flags(), &sensors, &e, &cmd, &a, started);
             }
             if k % 256 == 0 || k == steps {
                 let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);

@@ -14,4 +14,5 @@ pub mod nodes;
 pub mod ring;
 pub mod sched;
 pub mod service;
+pub mod telemetry;
 pub mod transport;

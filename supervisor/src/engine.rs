@@ -13,6 +13,7 @@ use plant::disturbance::Disturbance;
 use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
 
+use crate::boundary::FaultFlags;
 use crate::boundary::{Boundary, Sampler};
 use crate::record::{JointMetrics, Metrics, Trace};
 use crate::safety::Safety;
@@ -152,6 +153,7 @@ pub struct Core<W: Write + Send + 'static> {
     pub metrics: Metrics,
     steps: u64,
     period: f64,
+    last_flags: (FaultFlags, u32),
 }
 
 /// What a finished run leaves: how it ended, its trace writer, metrics,
@@ -196,6 +198,7 @@ impl<W: Write + Send + 'static> Core<W> {
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
             steps: 0,
             period: s.timing.period.0,
+            last_flags: (0, 0),
         }
     }
 
@@ -214,9 +217,16 @@ impl<W: Write + Send + 'static> Core<W> {
         let a = self.boundary.actuator(&safe);
         let flags = self.boundary.flags(bus::secs(s.h.t));
         self.trace.row(s, e, c, &a, flags, bits)?;
+        self.last_flags = (flags, bits);
         self.metrics.add(s, c);
         self.steps += 1;
         Ok(a)
+    }
+
+    /// The fault mask and safety flags of the last recorded step (as in
+    /// the trace's `fault` and `safety` columns).
+    pub fn last_flags(&self) -> (FaultFlags, u32) {
+        self.last_flags
     }
 
     /// Steps recorded.

@@ -59,6 +59,10 @@ pub struct Args {
     /// Real-time overrun policy.
     #[arg(long, value_enum, default_value_t = OverrunArg::CatchUp)]
     overrun: OverrunArg,
+    /// Live telemetry on `cosim/<run>/telemetry`: samples per simulated
+    /// second, `every` (every control step) or `off` [default: 100].
+    #[arg(long, value_name = "HZ|every|off", value_parser = graph::telemetry::Rate::parse, conflicts_with = "in_process")]
+    telemetry_rate: Option<graph::telemetry::Rate>,
 }
 
 /// Where the graph's processes run.
@@ -128,6 +132,7 @@ pub fn run(a: Args) -> ExitCode {
                 OverrunArg::CatchUp => Overrun::CatchUp,
                 OverrunArg::Skip => Overrun::Skip,
             }),
+            telemetry: a.telemetry_rate.unwrap_or_default(),
             ..Options::default()
         };
         if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {

@@ -1,0 +1,49 @@
+//! A Python virtual environment under the target directory with the PyPI
+//! packages the whole-graph tests subscribe and read with (iceoryx2,
+//! flatbuffers, mcap), created and filled by the tests themselves.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// The pinned packages.
+const PACKAGES: &[&str] = &["iceoryx2==0.10.0", "flatbuffers", "mcap", "zstandard"];
+
+/// The environment's python, created and filled on first use; panics with
+/// what failed (a missing python3, a pip that cannot reach PyPI).
+pub fn python() -> PathBuf {
+    static PY: OnceLock<PathBuf> = OnceLock::new();
+    PY.get_or_init(|| {
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pyenv");
+        let py = dir.join("bin/python");
+        let ready =
+            || Command::new(&py).args(["-c", "import iceoryx2, flatbuffers, mcap, zstandard"]).output().is_ok_and(|o| o.status.success());
+        if ready() {
+            return py;
+        }
+        if !py.exists() {
+            let o = Command::new("python3").arg("-m").arg("venv").arg(&dir).output();
+            match o {
+                Ok(o) if o.status.success() => {}
+                Ok(o) => panic!("python3 -m venv {}: {}", dir.display(), String::from_utf8_lossy(&o.stderr)),
+                Err(e) => panic!("this test needs python3 (for a venv with {PACKAGES:?}): {e}"),
+            }
+        }
+        let o = Command::new(&py).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"]).args(PACKAGES).output().unwrap();
+        assert!(
+            o.status.success(),
+            "pip install {PACKAGES:?} into {} failed (PyPI unreachable?):\n{}{}",
+            dir.display(),
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(ready(), "the venv {} still cannot import {PACKAGES:?}", dir.display());
+        py
+    })
+    .clone()
+}
+
+/// A script of tests/python/.
+pub fn script(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python").join(name)
+}
