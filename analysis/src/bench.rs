@@ -237,6 +237,10 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
             names.push(format!("{ring}, {}", place.label()));
         }
     }
+    // Last, so that the rows above keep their places: (b)'s default with
+    // the live telemetry published at every step (docs/protocol.md).
+    names.push("(b) lockstep block, one core, batch, telemetry every step".to_string());
+    let telemetry_row = names.len() - 1;
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
@@ -262,6 +266,18 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> anyhow::Result<Report>
                 supervisor::run::run_in_process(&scn, &id, &ref_dir)?;
                 traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(ref_dir.join("trace.csv"))?;
             }
+        }
+        // (b) with telemetry
+        {
+            let dir = tmp.join(format!("bt-{rep}"));
+            std::fs::create_dir_all(&dir)?;
+            let id = format!("bench-{}-tel-{rep}", std::process::id());
+            let opts = Options { telemetry: graph::telemetry::Rate::Every, ..Options::default() };
+            let saved = set_affinity(None);
+            let sum = run_distributed(&scn, &id, &dir, &opts)?;
+            set_affinity(Some(&saved));
+            anyhow::ensure!(sum.status == supervisor::engine::Status::Ok, "bench run {id}: {:?}", sum.reason);
+            samples[telemetry_row].push(sum.loop_wall_s * 1e6 / steps as f64);
         }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {

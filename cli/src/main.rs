@@ -46,6 +46,10 @@ enum Cmd {
     /// (Re)build report.html of a run directory; with several, an overlay
     /// comparison written to --out.
     Report(command::report::Args),
+    /// Write a run directory as an MCAP recording (Foxglove) with one
+    /// channel per signal group, the faults and live commands as events
+    /// and the scenario as metadata.
+    Export(command::export::Args),
     /// Run a paper's experiments (000 … 004, or all), compare with the
     /// paper and check its claims.
     Reproduce(command::reproduce::Args),
@@ -71,6 +75,7 @@ fn main() -> ExitCode {
         Cmd::Clean(a) => command::clean::run(a),
         Cmd::Sweep(a) => command::sweep::run(a),
         Cmd::Report(a) => command::report::run(a),
+        Cmd::Export(a) => command::export::run(a),
         Cmd::Reproduce(a) => command::reproduce::run(a),
         Cmd::Bench(a) => command::bench::run(a),
     }
