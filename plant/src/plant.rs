@@ -1,10 +1,14 @@
 //! The simulated plant: true dynamics, friction, disturbance, integrator and
 //! the zero-order hold of the actuation (docs/ARCHITECTURE.md, the time model).
 //!
-//! The plant integrates on a fixed substep grid `h`. An [`Actuation`] takes
-//! effect at the first grid instant at or after its `apply_at`; until then the
-//! previous torque is held. Actuations are applied in order; a dropped one is
-//! ignored (the last torque is held).
+//! The plant integrates on the fixed substep grid `n·h` and, in addition,
+//! splits an integrator step exactly at every instant at which its input
+//! changes: each actuation's `apply_at`, each model switch and the sampling
+//! instant it integrates to. Within a segment the torque and the model are
+//! constant, so the result depends on `h` only through the integrator's
+//! error. An [`Actuation`] takes effect exactly at its `apply_at`; until then
+//! the previous torque is held. Actuations are applied in order; a dropped
+//! one is ignored (the last torque is held).
 
 use bus::{Actuation, Header, Sensors, Time, joints, secs, to_vector};
 
@@ -148,20 +152,31 @@ impl<const N: usize> Plant<N> {
         forward_dynamics(&*self.model, &self.friction, &self.disturbance, t, q, qd, tau)
     }
 
-    /// Integrates to `until` on the substep grid, applying due actuations.
+    /// Integrates to `until`, applying due actuations and model switches at
+    /// their exact instants: each integrator step ends at the next substep
+    /// grid point `n·h`, the next pending `apply_at`, the next model switch or
+    /// `until`, whichever comes first.
     pub fn advance_to(&mut self, until: Time) {
+        self.apply_due();
         while self.t < until {
-            self.apply_due();
-            let dt = self.substep.min(until - self.t);
+            let grid = (self.t.div_euclid(self.substep) + 1) * self.substep;
+            let mut end = until.min(grid);
+            if self.len > 0 {
+                end = end.min(self.queue[self.head].0);
+            }
+            if let Some(s) = self.switches.get(self.next_switch) {
+                end = end.min(s.at);
+            }
+            let dt = end - self.t;
             let (model, friction, dist, tau) = (&*self.model, &self.friction, &self.disturbance, self.tau);
             let (q, qd) = self
                 .integrator
                 .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau));
             self.q = q;
             self.qd = qd;
-            self.t += dt;
+            self.t = end;
+            self.apply_due();
         }
-        self.apply_due();
     }
 
     /// Queues `act`, integrates to `until` and senses step `k`.

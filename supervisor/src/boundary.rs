@@ -13,19 +13,18 @@ use crate::faults::{FaultSpec, Target};
 /// Bits of the trace's `fault` column: bit `i` is fault `i` active.
 pub type FaultFlags = u64;
 
-/// Sampling instants `s_k = kT + j_k`, `j_k` uniform in `[0, jitter)`
-/// rounded down to the plant substep, `s_0 = 0`, from their own seeded stream.
+/// Sampling instants `s_k = kT + j_k`, `j_k` uniform in `[0, jitter)` to the
+/// nanosecond (the time base), `s_0 = 0`, from their own seeded stream.
 pub struct Sampler {
     period: Time,
     jitter: Time,
-    substep: Time,
     rng: ChaCha8Rng,
 }
 
 impl Sampler {
     /// The sampler of a scenario.
-    pub fn new(period: Time, jitter: Time, substep: Time, seed: u64) -> Self {
-        Sampler { period, jitter, substep, rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6a69_7474_6572_0001) }
+    pub fn new(period: Time, jitter: Time, seed: u64) -> Self {
+        Sampler { period, jitter, rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6a69_7474_6572_0001) }
     }
 
     /// The instant of step `k` (call with k = 1, 2, … in order).
@@ -35,8 +34,61 @@ impl Sampler {
             return base;
         }
         let u: f64 = self.rng.random();
-        let j = ((u * self.jitter as f64) as Time / self.substep) * self.substep;
-        base + j
+        base + (u * self.jitter as f64) as Time
+    }
+}
+
+/// The timing of one link of the loop: a fixed latency plus a delay drawn
+/// uniformly in `[0, jitter)` each step from the link's own seeded stream.
+/// A link is in order (FIFO): a message never overtakes the one before it.
+pub struct Link {
+    latency: Time,
+    jitter: Time,
+    rng: ChaCha8Rng,
+    last: Time,
+}
+
+impl Link {
+    /// A link with `latency` and `jitter` (ns); `stream` tells the links' streams apart.
+    pub fn new(latency: Time, jitter: Time, seed: u64, stream: u64) -> Self {
+        Link { latency, jitter, rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6c69_6e6b_0000_0000 ^ stream), last: Time::MIN }
+    }
+
+    /// When a message sent at `sent` arrives (call once per step, in order).
+    pub fn arrival(&mut self, sent: Time) -> Time {
+        let mut at = sent + self.latency;
+        if self.jitter > 0 {
+            let u: f64 = self.rng.random();
+            at += (u * self.jitter as f64) as Time;
+        }
+        self.last = at.max(self.last);
+        self.last
+    }
+}
+
+/// The three links of the loop (`[timing.link.*]`): sensor → observer,
+/// observer → controller, controller → actuator.
+pub struct Links {
+    /// Sensor → observer.
+    pub sensor: Link,
+    /// Observer → controller.
+    pub observer: Link,
+    /// Controller → actuator (before `timing.latency` and link faults).
+    pub controller: Link,
+}
+
+impl Links {
+    /// Links without latency or jitter.
+    pub fn none() -> Self {
+        Links { sensor: Link::new(0, 0, 0, 1), observer: Link::new(0, 0, 0, 2), controller: Link::new(0, 0, 0, 3) }
+    }
+
+    /// When step `k`'s command, sampled at `sampled`, leaves the controller
+    /// → actuator link (before the boundary's own latency).
+    fn delivered(&mut self, sampled: Time) -> Time {
+        let at = self.sensor.arrival(sampled);
+        let at = self.observer.arrival(at);
+        self.controller.arrival(at)
     }
 }
 
@@ -45,6 +97,7 @@ pub struct Boundary {
     faults: Vec<FaultSpec>,
     latency: Time,
     sampler: Sampler,
+    links: Links,
     rng: ChaCha8Rng,
     held: Option<Measurement>,
     last_apply: Time,
@@ -61,6 +114,7 @@ impl Boundary {
             faults,
             latency,
             sampler,
+            links: Links::none(),
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x626f_756e_6461_7279),
             held: None,
             last_apply: Time::MIN,
@@ -68,6 +122,12 @@ impl Boundary {
             dof,
             run,
         }
+    }
+
+    /// Sets the per-link timing (`[timing.link.*]`).
+    pub fn with_links(mut self, links: Links) -> Self {
+        self.links = links;
+        self
     }
 
     /// Adds a fault (a live one) from now on.
@@ -163,8 +223,9 @@ impl Boundary {
                 Target::Sensor => {}
             }
         }
-        // In order: a command never overtakes the one before it.
-        let apply_at = (c.h.t + latency).max(self.last_apply);
+        // Through the three links, then the boundary's latency; in order: a
+        // command never overtakes the one before it.
+        let apply_at = (self.links.delivered(c.h.t) + latency).max(self.last_apply);
         if dropped == 0 {
             self.last_apply = apply_at;
             self.last_tau = tau;

@@ -176,7 +176,7 @@ pub struct Finished<W> {
 impl<W: Write + Send + 'static> Core<W> {
     /// A core writing its trace to `out` as `[recording]` says.
     pub fn new(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W) -> std::io::Result<Self> {
-        let trace = Trace::new(out, dof, aux, s.recording.every, s.recording.writer)?;
+        let trace = Trace::new(out, dof, aux, s.recording.every, s.recording.writer)?.with_period(s.timing.period.ns());
         Ok(Core::with_trace(s, dof, run, trace))
     }
 
@@ -186,11 +186,12 @@ impl<W: Write + Send + 'static> Core<W> {
             boundary: Boundary::new(
                 s.fault.clone(),
                 s.timing.latency.ns(),
-                Sampler::new(s.timing.period.ns(), s.timing.jitter.ns(), s.timing.substep().ns(), s.run.seed),
+                Sampler::new(s.timing.period.ns(), s.timing.jitter.ns(), s.run.seed),
                 s.run.seed,
                 dof,
                 run,
-            ),
+            )
+            .with_links(crate::timing::links(&s.timing, s.run.seed)),
             safety: Safety::new(&s.safety, dof),
             trace,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),

@@ -16,5 +16,6 @@ pub mod record;
 pub mod run;
 pub mod safety;
 pub mod scenario;
+pub mod timing;
 pub mod units;
 pub mod validate;

@@ -33,6 +33,7 @@ pub struct Trace<W: Write + Send + 'static> {
     dof: usize,
     aux: usize,
     every: u64,
+    period: bus::Time,
     out: Out<W>,
 }
 
@@ -51,18 +52,25 @@ impl<W: Write + Send + 'static> Trace<W> {
             cols.extend((1..=dof).map(|i| format!("{name}{i}")));
         }
         cols.extend(aux.iter().map(|a| a.to_string()));
-        cols.extend(["fault", "safety", "dropped", "latency"].map(String::from));
+        cols.extend(["fault", "safety", "dropped", "latency", "t_sample", "t_actuate"].map(String::from));
         writeln!(out, "{}", cols.join(","))?;
         let out = match writer {
             TraceWriter::Inline => Out::Inline(out),
             TraceWriter::Background => Out::Background(Background::start(out, dof, aux.len())),
         };
-        Ok(Trace { dof, aux: aux.len(), every: every.max(1) as u64, out })
+        Ok(Trace { dof, aux: aux.len(), every: every.max(1) as u64, period: 0, out })
+    }
+
+    /// Sets the control period (ns): the `t` column is then the step's
+    /// nominal instant `kT` (without it, the sampling instant).
+    pub fn with_period(mut self, period: bus::Time) -> Self {
+        self.period = period;
+        self
     }
 
     /// A trace that records nothing (sweeps keep only the metrics).
     pub fn discard(out: W) -> Self {
-        Trace { dof: 0, aux: 0, every: 1, out: Out::Discard(out) }
+        Trace { dof: 0, aux: 0, every: 1, period: 0, out: Out::Discard(out) }
     }
 
     /// Records the row of one step (every `every`-th step) without heap
@@ -73,15 +81,16 @@ impl<W: Write + Send + 'static> Trace<W> {
             return Ok(());
         }
         let (n, aux) = (self.dof, self.aux);
+        let t = if self.period > 0 { s.h.step as bus::Time * self.period } else { s.h.t };
         match &mut self.out {
             Out::Inline(w) => {
                 let mut v = Values::BLANK;
-                v.fill(s, e, c, a, flags, safety, n, aux);
+                v.fill(t, s, e, c, a, flags, safety, n, aux);
                 let mut row = Row::new();
                 row.format(&v, n, aux);
                 w.write_all(row.bytes())
             }
-            Out::Background(b) => b.push(|v| v.fill(s, e, c, a, flags, safety, n, aux)),
+            Out::Background(b) => b.push(|v| v.fill(t, s, e, c, a, flags, safety, n, aux)),
             Out::Discard(_) => Ok(()),
         }
     }
@@ -99,12 +108,13 @@ impl<W: Write + Send + 'static> Trace<W> {
     }
 }
 
-/// Longest trace row: 10 groups of 7 joints, 8 diagnostics, 4 more fields,
+/// Longest trace row: 10 groups of 7 joints, 8 diagnostics, 6 more fields,
 /// each at most 24 bytes with its comma.
-const ROW: usize = (10 * bus::MAX_DOF + bus::AUX + 4) * 25;
+const ROW: usize = (10 * bus::MAX_DOF + bus::AUX + 6) * 25;
 
-/// Most numbers of a row: t, 10 groups of joints, diagnostics, latency.
-const VALS: usize = 10 * bus::MAX_DOF + bus::AUX + 2;
+/// Most numbers of a row: t, 10 groups of joints, diagnostics, latency,
+/// t_sample, t_actuate.
+const VALS: usize = 10 * bus::MAX_DOF + bus::AUX + 4;
 
 /// The numbers of one row before formatting.
 #[derive(Clone, Copy)]
@@ -121,9 +131,9 @@ impl Values {
     /// Writes the numbers of one step into `self`, touching only the
     /// entries the row uses.
     #[allow(clippy::too_many_arguments)]
-    fn fill(&mut self, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) {
+    fn fill(&mut self, t: bus::Time, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) {
         let v = &mut self.v;
-        v[0] = secs(s.h.t);
+        v[0] = secs(t);
         let mut k = 1;
         let mut put = |g: &[f64]| {
             v[k..k + g.len()].copy_from_slice(g);
@@ -138,7 +148,10 @@ impl Values {
         for g in [&e.q[..n], &e.qd[..n], &c.tau[..n], &a.tau[..n], &c.s[..n], &c.aux[..aux]] {
             put(g);
         }
-        put(&[secs(a.apply_at - a.h.t)]);
+        // The latency applied, the sampling instant and the instant the torque
+        // reaches the plant (never, for a dropped command).
+        let actuate = if a.dropped != 0 { f64::NAN } else { secs(a.apply_at) };
+        put(&[secs(a.apply_at - a.h.t), secs(s.h.t), actuate]);
         self.flags = flags;
         self.safety = safety;
         self.dropped = a.dropped != 0;
@@ -160,7 +173,8 @@ impl Row {
         &self.buf[..self.len]
     }
 
-    /// t, the joint groups and diagnostics, fault, safety, dropped, latency.
+    /// t, the joint groups and diagnostics, fault, safety, dropped, latency,
+    /// t_sample, t_actuate.
     fn format(&mut self, v: &Values, dof: usize, aux: usize) {
         self.len = 0;
         let last = 1 + 10 * dof + aux;
@@ -171,7 +185,7 @@ impl Row {
         self.text(b",");
         self.text(itoa::Buffer::new().format(v.safety).as_bytes());
         self.text(if v.dropped { b",1" } else { b",0" });
-        self.field(v.v[last]);
+        v.v[last..last + 3].iter().for_each(|&x| self.field(x));
         self.text(b"\n");
     }
 

@@ -67,6 +67,10 @@ pub struct Summary {
     /// Latency statistics and deadline misses of a real-time run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub realtime: Option<crate::realtime::RealtimeReport>,
+    /// Whether every sampling and actuation instant was honoured exactly,
+    /// and what was not ([`crate::timing::notes`]).
+    #[serde(default)]
+    pub timing: crate::timing::TimingReport,
 }
 
 /// What the safety policy did.
@@ -176,6 +180,7 @@ impl Summary {
             detected_monotonic_ns: outcome.detected_at,
             live_commands: Vec::new(),
             realtime: finished.realtime.clone(),
+            timing: crate::timing::TimingReport::of(s, finished.realtime.is_some()),
         }
     }
 

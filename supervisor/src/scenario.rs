@@ -100,6 +100,57 @@ pub struct TimingSpec {
     /// Sampling jitter: uniform in [0, jitter) (seeded).
     #[serde(default)]
     pub jitter: Secs,
+    /// Per-link latency and jitter (`[timing.link.sensor]`, `.observer`, `.controller`).
+    #[serde(default, skip_serializing_if = "LinkTimings::is_none")]
+    pub link: LinkTimings,
+}
+
+/// `[timing.link]`: the timing of each link of the loop, named by the node
+/// that sends on it. The input–output latency is `timing.latency` plus the
+/// three links' latencies (and their jitter draws).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkTimings {
+    /// Sensor → observer.
+    #[serde(default, skip_serializing_if = "LinkTiming::is_none")]
+    pub sensor: LinkTiming,
+    /// Observer → controller.
+    #[serde(default, skip_serializing_if = "LinkTiming::is_none")]
+    pub observer: LinkTiming,
+    /// Controller → actuator.
+    #[serde(default, skip_serializing_if = "LinkTiming::is_none")]
+    pub controller: LinkTiming,
+}
+
+impl LinkTimings {
+    /// No link has latency or jitter.
+    pub fn is_none(&self) -> bool {
+        self.all().iter().all(|(_, l)| l.is_none())
+    }
+
+    /// The links with their key names.
+    pub fn all(&self) -> [(&'static str, &LinkTiming); 3] {
+        [("sensor", &self.sensor), ("observer", &self.observer), ("controller", &self.controller)]
+    }
+}
+
+/// `[timing.link.<name>]`: one link's latency and jitter.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkTiming {
+    /// Fixed latency of the link.
+    #[serde(default)]
+    pub latency: Secs,
+    /// Extra delay drawn uniformly in [0, jitter) each step (seeded, per link).
+    #[serde(default)]
+    pub jitter: Secs,
+}
+
+impl LinkTiming {
+    /// Neither latency nor jitter.
+    pub fn is_none(&self) -> bool {
+        self.latency.0 == 0.0 && self.jitter.0 == 0.0
+    }
 }
 
 impl TimingSpec {

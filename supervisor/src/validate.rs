@@ -58,6 +58,15 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if t.jitter.ns() >= t.period.ns() {
         bad("timing.jitter", format!("{} s must be shorter than the control period {} s", t.jitter.0, period))?;
     }
+    for (name, l) in t.link.all() {
+        if !(l.latency.0.is_finite() && l.latency.0 >= 0.0) {
+            bad(&format!("timing.link.{name}.latency"), "must be ≥ 0")?;
+        }
+        if !(l.jitter.0.is_finite() && l.jitter.0 >= 0.0) {
+            bad(&format!("timing.link.{name}.jitter"), "must be ≥ 0")?;
+        }
+    }
+    d_queue(s)?;
     if d / period > 1e9 {
         bad("run.duration", "more than 10⁹ control steps")?;
     }
@@ -114,6 +123,29 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         bad("metrics.settling_band", "must be > 0")?;
     }
     Ok(dof)
+}
+
+/// The plant queues at most [`crate::timing::QUEUE`] pending actuations: a
+/// longer delay could not be honoured exactly.
+fn d_queue(s: &Scenario) -> Check {
+    let t = &s.timing;
+    let room = (crate::timing::QUEUE as i64 - 2) * t.period.ns();
+    let delay = crate::timing::max_delay(s) + t.jitter.ns();
+    if delay > room {
+        let field = if t.link.is_none() { "timing.latency" } else { "timing.link" };
+        bad(
+            field,
+            format!(
+                "the longest delay from sampling to actuation, {} s (latencies, jitters and link faults), exceeds {} periods ({} s): \
+                 the plant holds at most {} pending actuations",
+                bus::secs(delay),
+                crate::timing::QUEUE - 2,
+                bus::secs(room),
+                crate::timing::QUEUE
+            ),
+        )?;
+    }
+    Ok(())
 }
 
 fn robot_err(e: plant::config::RobotError) -> FieldError {

@@ -143,17 +143,14 @@ fn latency_shifts_the_applied_torque_by_exactly_l() {
 #[test]
 fn jitter_samples_follow_the_seeded_sequence() {
     let tr = run(ROTOR, &["timing.jitter=0.0004", "run.seed=11"]);
-    let t = tr.col("t");
-    let mut s = supervisor::boundary::Sampler::new(1_000_000, 400_000, 100_000, 11);
-    let mut distinct = std::collections::BTreeSet::new();
+    let t = tr.col("t_sample");
+    let mut s = supervisor::boundary::Sampler::new(1_000_000, 400_000, 11);
     for (k, tk) in t.iter().enumerate() {
         let want = bus::secs(s.instant(k as u64));
         assert!(close(*tk, want), "step {k}: sampled at {tk}, sequence says {want}");
-        let j = ((tk - k as f64 * 0.001) * 1e4).round() as i64;
-        assert!((0..4).contains(&j), "jitter {j} × 0.1 ms outside [0, 0.4 ms)");
-        distinct.insert(j);
+        let j = tk - k as f64 * 0.001;
+        assert!((-1e-12..0.0004).contains(&j), "jitter {j} outside [0, 0.4 ms)");
     }
-    assert_eq!(distinct.len(), 4, "every substep offset should occur: {distinct:?}");
 }
 
 #[test]
