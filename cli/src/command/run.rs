@@ -191,6 +191,9 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
                 );
             }
         }
+        for note in &s.timing.notes {
+            println!("  timing not exact: {note}");
+        }
         println!("  run directory: {}", dir.display());
     }
     if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
