@@ -131,7 +131,18 @@ impl Values {
     /// Writes the numbers of one step into `self`, touching only the
     /// entries the row uses.
     #[allow(clippy::too_many_arguments)]
-    fn fill(&mut self, t: bus::Time, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, n: usize, aux: usize) {
+    fn fill(
+        &mut self,
+        t: bus::Time,
+        s: &Sensors,
+        e: &Estimate,
+        c: &Command,
+        a: &Actuation,
+        flags: FaultFlags,
+        safety: u32,
+        n: usize,
+        aux: usize,
+    ) {
         let v = &mut self.v;
         v[0] = secs(t);
         let mut k = 1;

@@ -47,12 +47,8 @@ pub fn links(t: &TimingSpec, seed: u64) -> Links {
 pub fn max_delay(s: &Scenario) -> i64 {
     let t = &s.timing;
     let links: i64 = t.link.all().iter().map(|(_, l)| l.latency.ns() + l.jitter.ns()).sum();
-    let faults: i64 = s
-        .fault
-        .iter()
-        .filter(|f| f.target == Target::Link)
-        .map(|f| f.latency.map_or(0, |l| l.ns()) + f.jitter.map_or(0, |j| j.ns()))
-        .sum();
+    let faults: i64 =
+        s.fault.iter().filter(|f| f.target == Target::Link).map(|f| f.latency.map_or(0, |l| l.ns()) + f.jitter.map_or(0, |j| j.ns())).sum();
     t.latency.ns() + links + faults
 }
 
