@@ -10,7 +10,7 @@ const RUN: u64 = 0xfeed;
 const PERIOD: i64 = 1_000_000;
 
 fn boundary() -> Boundary {
-    Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, PERIOD, 1), 1, 3, RUN)
+    Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN)
 }
 
 fn value() -> impl Strategy<Value = Option<f64>> {
