@@ -144,7 +144,7 @@ fn bench_smoke_runs_and_traces_still_agree() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["traces_equal"], true);
     let rows = r["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 21);
+    assert_eq!(rows.len(), 22);
     for row in rows {
         let m = row["median_us"].as_f64().unwrap();
         assert!(m.is_finite() && m > 0.0, "{row}");

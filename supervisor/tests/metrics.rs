@@ -19,9 +19,10 @@ fn sets(s: &[&str]) -> Vec<String> {
     s.iter().map(|x| x.to_string()).collect()
 }
 
-/// Every metric of joint `j` recomputed from the trace rows with t in [a, b].
+/// Every metric of joint `j` recomputed from the trace rows sampled in
+/// [a, b] (`t_sample`, the actual sampling instant, equals `t` without jitter).
 fn recompute(tr: &Trace, j: usize, a: f64, b: f64, band: f64) -> JointMetrics {
-    let t = tr.col("t");
+    let t = tr.col("t_sample");
     let (e, cmd, act) = (tr.col(&format!("e{j}")), tr.col(&format!("tau_cmd{j}")), tr.col(&format!("tau_act{j}")));
     let w: Vec<usize> = (0..t.len()).filter(|&k| t[k] + 1e-9 >= a && t[k] <= b + 1e-9).collect();
     let n = w.len() as f64;
@@ -76,7 +77,7 @@ fn settling_is_defined_within_a_short_window() {
     // Under jitter the settling time is the next sample's actual time.
     let (f, tr) =
         run_any(&path, &text, &sets(&["run.duration=3", "metrics.window_start=0", "metrics.window_end=2", "timing.jitter=0.3ms"]));
-    let t = tr.col("t");
+    let t = tr.col("t_sample");
     assert!(t.iter().enumerate().any(|(k, x)| *x != k as f64 * 1e-3), "jitter moved no sample");
     for j in 1..=3 {
         let want = recompute(&tr, j, 0.0, 2.0, band);
