@@ -158,7 +158,21 @@ pub struct Actuation {
     pub apply_at: Time,
     /// The next sampling instant `s_(k+1)`: the plant integrates to it.
     pub next_sample: Time,
+    /// Entries used in `switch_at` / `switch_tau` (at most [`SWITCHES`]).
+    pub switches: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// Instants after `apply_at` at which the torque of this command
+    /// changes because an actuator fault starts or ends (ns, increasing).
+    /// A later actuation cancels the switches at or after its `apply_at`.
+    pub switch_at: [Time; SWITCHES],
+    /// The torque from each `switch_at` on: the same command through the
+    /// fault composition at that instant (N·m).
+    pub switch_tau: [Joints; SWITCHES],
 }
+
+/// Most mid-period torque switches an [`Actuation`] carries.
+pub const SWITCHES: usize = 4;
 
 /// The first `N` entries of `j` as a vector.
 #[inline]

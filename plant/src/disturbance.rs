@@ -2,6 +2,12 @@
 //! `M q̈ + C q̇ + G + F + D = τ`: sinusoids, steps and seeded band-limited
 //! noise. Every term is a deterministic function of time, so the same
 //! disturbance is seen by every integrator stage and every engine.
+//!
+//! A step switches exactly at its instant: `at` and `until` are taken on the
+//! nanosecond time base (the nearest nanosecond, [`bus::from_secs`]), the plant ends an integrator
+//! step there ([`Disturbance::next_edge`]) and sets which steps act for the
+//! whole segment ([`Disturbance::enter`]), so no integrator stage of the
+//! segment before the instant sees the new value.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -79,8 +85,8 @@ struct Sine<const N: usize> {
 #[derive(Clone, Copy, Debug)]
 struct Step<const N: usize> {
     value: Vector<N>,
-    at: f64,
-    until: f64,
+    at: bus::Time,
+    until: bus::Time,
 }
 
 /// The disturbance generator (fixed-size; evaluating it never allocates).
@@ -93,6 +99,8 @@ pub struct Disturbance<const N: usize> {
     tone_phase: [[f64; MAX_TONES]; N],
     /// Noise tones in use per joint (the rest have zero amplitude).
     tones: usize,
+    /// Bit `i`: step `i` acts in the current segment ([`Disturbance::enter`]).
+    on: u8,
 }
 
 /// Why a disturbance spec is unusable.
@@ -110,7 +118,27 @@ impl<const N: usize> Disturbance<N> {
             tone_freq: [[0.0; MAX_TONES]; N],
             tone_phase: [[0.0; MAX_TONES]; N],
             tones: 0,
+            on: 0,
         }
+    }
+
+    /// Sets the steps that act from `t` until the next edge: step `i` acts
+    /// when `at ≤ t < until` (ns).
+    pub fn enter(&mut self, t: bus::Time) {
+        self.on = 0;
+        for (i, s) in self.steps.iter().enumerate() {
+            if let Some(s) = s
+                && s.at <= t
+                && t < s.until
+            {
+                self.on |= 1 << i;
+            }
+        }
+    }
+
+    /// The first step instant (start or end) strictly after `t` (ns).
+    pub fn next_edge(&self, t: bus::Time) -> Option<bus::Time> {
+        self.steps.iter().flatten().flat_map(|s| [s.at, s.until]).filter(|&e| e > t && e < bus::Time::MAX).min()
     }
 
     /// Builds from a spec; `seed` drives the noise tones.
@@ -124,8 +152,9 @@ impl<const N: usize> Disturbance<N> {
             *slot = Some(Sine { amp: pick(&s.amplitude), omega: s.omega, phase: s.phase });
         }
         for (slot, s) in d.steps.iter_mut().zip(&spec.step) {
-            *slot = Some(Step { value: pick(&s.value), at: s.at, until: s.until.unwrap_or(f64::INFINITY) });
+            *slot = Some(Step { value: pick(&s.value), at: bus::from_secs(s.at), until: s.until.map_or(bus::Time::MAX, bus::from_secs) });
         }
+        d.enter(0);
         if let Some(n) = &spec.noise {
             if n.components == 0 || n.components > MAX_TONES {
                 return Err(DisturbanceError(format!("noise.components must be in 1..={MAX_TONES}")));
@@ -145,15 +174,17 @@ impl<const N: usize> Disturbance<N> {
         Ok(d)
     }
 
-    /// `D(t)`.
+    /// `D(t)`, with the steps of the current segment ([`Disturbance::enter`]).
     #[inline]
     pub fn at(&self, t: f64) -> Vector<N> {
         let mut d = Vector::<N>::zeros();
         for s in self.sines.iter().flatten() {
             d += s.amp * (s.omega * t + s.phase).sin();
         }
-        for s in self.steps.iter().flatten() {
-            if t >= s.at && t < s.until {
+        for (i, s) in self.steps.iter().enumerate() {
+            if let Some(s) = s
+                && self.on & (1 << i) != 0
+            {
                 d += s.value;
             }
         }

@@ -3,8 +3,10 @@
 //!
 //! The plant integrates on the fixed substep grid `n·h` and, in addition,
 //! splits an integrator step exactly at every instant at which its input
-//! changes: each actuation's `apply_at`, each model switch and the sampling
-//! instant it integrates to. Within a segment the torque and the model are
+//! changes: each actuation's `apply_at` and mid-period torque switches
+//! (actuator fault onsets and ends, [`Actuation::switch_at`]), each model
+//! switch, each disturbance step instant and the sampling instant it
+//! integrates to. Within a segment the torque and the model are
 //! constant, so the result depends on `h` only through the integrator's
 //! error. An [`Actuation`] takes effect exactly at its `apply_at`; until then
 //! the previous torque is held. Actuations are applied in order; a dropped
@@ -19,6 +21,9 @@ use crate::{Dynamics, Vector};
 
 /// Capacity of the queue of actuations not yet due.
 pub const QUEUE: usize = 64;
+
+/// Room of the queue: the actuations plus their mid-period switches.
+const RING: usize = QUEUE + 4 * bus::SWITCHES;
 
 /// A model change at a given instant (e.g. docs/papers/002.md's payload step).
 pub struct ModelSwitch<const N: usize> {
@@ -41,7 +46,7 @@ pub struct Plant<const N: usize> {
     q: Vector<N>,
     qd: Vector<N>,
     tau: Vector<N>,
-    queue: [(Time, Vector<N>); QUEUE],
+    queue: [(Time, Vector<N>); RING],
     head: usize,
     len: usize,
     run: u64,
@@ -71,7 +76,7 @@ impl<const N: usize> Plant<N> {
             q: q0,
             qd: qd0,
             tau: Vector::zeros(),
-            queue: [(0, Vector::zeros()); QUEUE],
+            queue: [(0, Vector::zeros()); RING],
             head: 0,
             len: 0,
             run: 0,
@@ -112,34 +117,46 @@ impl<const N: usize> Plant<N> {
         Sensors { h: Header::new(self.run, k, self.t), dof: N as u32, diverged: (!finite) as u32, q: joints(&self.q), qd: joints(&self.qd) }
     }
 
-    /// Queues an actuation (a dropped one is ignored).
+    /// Queues an actuation and its mid-period switches (a dropped one is
+    /// ignored). It cancels what earlier actuations queued at or after its
+    /// `apply_at` (their switches for a command it replaces).
     pub fn push(&mut self, act: &Actuation) {
         if act.dropped != 0 {
             return;
         }
-        let tau = to_vector::<N>(&act.tau);
-        if act.apply_at <= self.t {
+        while self.len > 0 && self.queue[(self.head + self.len - 1) % RING].0 >= act.apply_at {
+            self.len -= 1;
+        }
+        self.enqueue(act.apply_at, to_vector::<N>(&act.tau));
+        for i in 0..(act.switches as usize).min(bus::SWITCHES) {
+            self.enqueue(act.switch_at[i], to_vector::<N>(&act.switch_tau[i]));
+        }
+    }
+
+    fn enqueue(&mut self, at: Time, tau: Vector<N>) {
+        if at <= self.t {
             // Due now: it replaces everything queued before it.
             self.len = 0;
             self.tau = tau;
             return;
         }
-        if self.len == QUEUE {
+        if self.len == RING {
             // Full: the oldest pending torque takes effect now.
             self.tau = self.queue[self.head].1;
-            self.head = (self.head + 1) % QUEUE;
+            self.head = (self.head + 1) % RING;
             self.len -= 1;
         }
-        self.queue[(self.head + self.len) % QUEUE] = (act.apply_at, tau);
+        self.queue[(self.head + self.len) % RING] = (at, tau);
         self.len += 1;
     }
 
     fn apply_due(&mut self) {
         while self.len > 0 && self.queue[self.head].0 <= self.t {
             self.tau = self.queue[self.head].1;
-            self.head = (self.head + 1) % QUEUE;
+            self.head = (self.head + 1) % RING;
             self.len -= 1;
         }
+        self.disturbance.enter(self.t);
         while self.next_switch < self.switches.len() && self.switches[self.next_switch].at <= self.t {
             std::mem::swap(&mut self.model, &mut self.switches[self.next_switch].model);
             self.next_switch += 1;
@@ -154,8 +171,9 @@ impl<const N: usize> Plant<N> {
 
     /// Integrates to `until`, applying due actuations and model switches at
     /// their exact instants: each integrator step ends at the next substep
-    /// grid point `n·h`, the next pending `apply_at`, the next model switch or
-    /// `until`, whichever comes first.
+    /// grid point `n·h`, the next pending `apply_at` or torque switch, the
+    /// next model switch, the next disturbance step instant or `until`,
+    /// whichever comes first.
     pub fn advance_to(&mut self, until: Time) {
         self.apply_due();
         while self.t < until {
@@ -166,6 +184,9 @@ impl<const N: usize> Plant<N> {
             }
             if let Some(s) = self.switches.get(self.next_switch) {
                 end = end.min(s.at);
+            }
+            if let Some(e) = self.disturbance.next_edge(self.t) {
+                end = end.min(e);
             }
             let dt = end - self.t;
             let (model, friction, dist, tau) = (&*self.model, &self.friction, &self.disturbance, self.tau);

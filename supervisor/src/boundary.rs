@@ -56,6 +56,11 @@ impl Link {
         Link { latency, jitter, rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6c69_6e6b_0000_0000 ^ stream), last: Time::MIN }
     }
 
+    /// The longest delay the link adds (ns): latency plus jitter.
+    pub fn max_delay(&self) -> Time {
+        self.latency + self.jitter
+    }
+
     /// When a message sent at `sent` arrives (call once per step, in order).
     pub fn arrival(&mut self, sent: Time) -> Time {
         let mut at = sent + self.latency;
@@ -184,6 +189,22 @@ impl Boundary {
         done
     }
 
+    /// The longest delay (ns) from a sampling instant to its actuation with
+    /// the faults so far: the sampling jitter, `timing.latency`, every
+    /// link's latency and jitter and the link faults' latency and jitter
+    /// (as crate::timing::max_delay plus the jitter, with live faults).
+    pub fn max_delay(&self) -> Time {
+        let links = self.links.sensor.max_delay() + self.links.observer.max_delay() + self.links.controller.max_delay();
+        let faults: Time = self
+            .faults
+            .iter()
+            .enumerate()
+            .filter(|(i, f)| f.target == Target::Link && !self.removed[*i])
+            .map(|(_, f)| f.latency.map_or(0, |l| l.ns()) + f.jitter.map_or(0, |j| j.ns()))
+            .sum();
+        self.sampler.jitter + self.latency + links + faults
+    }
+
     /// The faults so far.
     pub fn faults(&self) -> &[FaultSpec] {
         &self.faults
@@ -224,14 +245,21 @@ impl Boundary {
         bits
     }
 
-    /// The actuator faults on `tau` at `t`: on each joint, every active
-    /// fault composed in the order of [`Composition`] (not the scenario's).
-    pub fn drive(&self, t: f64, tau: &mut bus::Joints) {
+    /// The actuator faults on `tau` at the drive at instant `t` (ns): on
+    /// each joint, every fault active at `t` (its start and end to the
+    /// nearest nanosecond, [`crate::faults::FaultSpec::active_at`]) composed
+    /// in the order of [`Composition`] (not the scenario's).
+    pub fn drive(&self, t: Time, tau: &mut bus::Joints) {
         for (j, v) in tau.iter_mut().enumerate().take(self.dof) {
             let mut c = Composition::default();
             for (i, f) in self.faults.iter().enumerate() {
-                if f.target == Target::Actuator && self.acts(i, Some(j), t) {
-                    c.add(f, t);
+                if f.target == Target::Actuator
+                    && !self.removed[i]
+                    && f.on_joint(j)
+                    && f.active_at(t)
+                    && t < bus::from_secs(self.cleared[i][j])
+                {
+                    c.add_at(f, t);
                 }
             }
             *v = c.apply(*v);
@@ -270,13 +298,11 @@ impl Boundary {
         m
     }
 
-    /// The link after the drive: latency and drops on `c`, whose torque is
-    /// the one the drive applies (command after [`Boundary::drive`] and the
-    /// drive limit). A dropped command leaves the plant on the last torque
-    /// it received, and the actuation says so: its torque is that one.
-    pub fn actuator(&mut self, c: &Command) -> Actuation {
+    /// The link of command `c` (before the drive): its latency and drops.
+    /// Returns the instant its torque applies at the drive, `t_actuate`,
+    /// and whether it was dropped. Every draw is made here, once a step.
+    pub fn link(&mut self, c: &Command) -> (Time, u32) {
         let t = secs(c.h.t);
-        let mut tau = c.tau;
         let mut latency = self.latency;
         let mut dropped = 0;
         for (i, f) in self.faults.iter().enumerate() {
@@ -299,6 +325,16 @@ impl Boundary {
         // Through the three links, then the boundary's latency; in order: a
         // command never overtakes the one before it.
         let apply_at = (self.links.delivered(c.h.t) + latency).max(self.last_apply);
+        (apply_at, dropped)
+    }
+
+    /// The actuation of `c`, whose torque is the one the drive applies from
+    /// `apply_at` (the command after [`Boundary::drive`] at `apply_at` and
+    /// the drive limit), as [`Boundary::link`] timed it. A dropped command
+    /// leaves the plant on the last torque it received, and the actuation
+    /// says so: its torque is that one.
+    pub fn actuator(&mut self, c: &Command, apply_at: Time, dropped: u32) -> Actuation {
+        let mut tau = c.tau;
         if dropped == 0 {
             self.last_apply = apply_at;
             self.last_tau = tau;
@@ -306,6 +342,42 @@ impl Boundary {
             tau = self.last_tau;
         }
         let next_sample = self.sampler.instant(c.h.step + 1);
-        Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at, next_sample }
+        Actuation { h: Header::new(self.run, c.h.step, c.h.t), dof: c.dof, dropped, tau, apply_at, next_sample, ..Default::default() }
+    }
+
+    /// The first [`bus::SWITCHES`] instants strictly after `after` at which
+    /// an actuator fault starts or ends, to the nearest nanosecond
+    /// ([`bus::from_secs`]), including the ends set by live clears, in
+    /// increasing order; returns how many there are.
+    pub fn edges(&self, after: Time, out: &mut [Time; bus::SWITCHES]) -> usize {
+        let mut n = 0;
+        let mut add = |e: Time| {
+            if e <= after || e == Time::MAX || out[..n].contains(&e) {
+                return;
+            }
+            let at = out[..n].partition_point(|&x| x < e);
+            if at == bus::SWITCHES {
+                return;
+            }
+            let last = n.min(bus::SWITCHES - 1);
+            out.copy_within(at..last, at + 1);
+            out[at] = e;
+            n = (n + 1).min(bus::SWITCHES);
+        };
+        for (i, f) in self.faults.iter().enumerate() {
+            if f.target != Target::Actuator || self.removed[i] {
+                continue;
+            }
+            add(bus::from_secs(f.start));
+            if let Some(e) = f.end {
+                add(bus::from_secs(e));
+            }
+            for j in (0..self.dof).filter(|&j| f.on_joint(j)) {
+                if self.cleared[i][j].is_finite() {
+                    add(bus::from_secs(self.cleared[i][j]));
+                }
+            }
+        }
+        n
     }
 }

@@ -214,14 +214,31 @@ impl<W: Write + Send + 'static> Core<W> {
     }
 
     /// The actuator boundary and recording of the step, in the order
-    /// command (non-finite check) → actuator faults → drive limit (the
-    /// safety policy) → link → plant.
+    /// command (non-finite check) → link (when the torque reaches the drive,
+    /// `t_actuate`) → actuator faults at `t_actuate` → drive limit (the
+    /// safety policy) → plant, with the mid-period switches at every
+    /// actuator fault onset or end after `t_actuate` (the same command
+    /// through the faults at that instant).
     pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> Result<Actuation, Stop> {
-        let mut drive = *c;
-        let bits = self.safety.command(&mut drive.tau, c.h.step).map_err(Stop::Aborted)?;
-        self.boundary.drive(bus::secs(c.h.t), &mut drive.tau);
+        let mut cmd = *c;
+        let bits = self.safety.command(&mut cmd.tau, c.h.step).map_err(Stop::Aborted)?;
+        let (apply_at, dropped) = self.boundary.link(&cmd);
+        let mut drive = cmd;
+        self.boundary.drive(apply_at, &mut drive.tau);
         let bits = self.safety.limit(&mut drive.tau, c.h.step, bits).map_err(Stop::Aborted)?;
-        let a = self.boundary.actuator(&drive);
+        let mut a = self.boundary.actuator(&drive, apply_at, dropped);
+        if dropped == 0 {
+            // The same command through the faults at each fault onset or
+            // end after t_actuate: the plant switches there exactly.
+            let n = self.boundary.edges(apply_at, &mut a.switch_at);
+            for i in 0..n {
+                let mut tau = cmd.tau;
+                self.boundary.drive(a.switch_at[i], &mut tau);
+                self.safety.deliver(&mut tau);
+                a.switch_tau[i] = tau;
+            }
+            a.switches = n as u32;
+        }
         let flags = self.boundary.flags(bus::secs(s.h.t));
         self.trace.row(s, e, c, &a, flags, bits)?;
         self.last_flags = (flags, bits);

@@ -136,6 +136,26 @@ impl FaultSpec {
         }
     }
 
+    /// The onset profile at the drive at instant `t` (ns): as
+    /// [`FaultSpec::profile`] with `start` and `end` taken to the nearest
+    /// nanosecond ([`bus::from_secs`]), the instants at which the plant's
+    /// torque switches.
+    pub fn profile_at(&self, t: bus::Time) -> f64 {
+        if !self.active_at(t) {
+            return 0.0;
+        }
+        match self.ramp {
+            Some(k) => 1.0 - (-k * (bus::secs(t) - self.start).max(0.0)).exp(),
+            None => 1.0,
+        }
+    }
+
+    /// Whether the fault is active at instant `t` (ns), its `start` and
+    /// `end` taken to the nearest nanosecond.
+    pub fn active_at(&self, t: bus::Time) -> bool {
+        t >= bus::from_secs(self.start) && self.end.is_none_or(|e| t < bus::from_secs(e))
+    }
+
     /// Whether the fault is active at `t`.
     pub fn active(&self, t: f64) -> bool {
         t >= self.start && self.end.is_none_or(|e| t < e)
@@ -299,7 +319,16 @@ impl Default for Composition {
 impl Composition {
     /// Adds actuator fault `f`, active at `t`.
     pub fn add(&mut self, f: &FaultSpec, t: f64) {
-        let b = f.profile(t);
+        self.add_with(f, f.profile(t), t);
+    }
+
+    /// Adds actuator fault `f` at the drive at instant `t` (ns,
+    /// [`FaultSpec::profile_at`]).
+    pub fn add_at(&mut self, f: &FaultSpec, t: bus::Time) {
+        self.add_with(f, f.profile_at(t), bus::secs(t));
+    }
+
+    fn add_with(&mut self, f: &FaultSpec, b: f64, t: f64) {
         if f.total {
             self.fixed = Some(0.0);
         } else if let Some(s) = f.stuck {

@@ -238,6 +238,21 @@ impl Live {
                 if let Err(e) = spec.validate(dof) {
                     return no(e.to_string());
                 }
+                // As validate's timing check: the plant queues at most
+                // QUEUE pending actuations.
+                let extra = spec.latency.map_or(0, |l| l.ns()) + spec.jitter.map_or(0, |j| j.ns());
+                let room = (crate::timing::QUEUE as i64 - 2) * period;
+                if extra > 0 && b.max_delay() + extra > room {
+                    let field = if spec.latency.is_some() { "latency" } else { "jitter" };
+                    return no(format!(
+                        "{field}: the longest delay from sampling to actuation would be {} s, beyond {} periods ({} s): the plant \
+                         holds at most {} pending actuations",
+                        bus::secs(b.max_delay() + extra),
+                        crate::timing::QUEUE - 2,
+                        bus::secs(room),
+                        crate::timing::QUEUE
+                    ));
+                }
                 if let Some(i) = b.faults().iter().position(|g| contradiction(g, &spec)) {
                     return no(format!("contradicts fault {} (both fix the torque of the same joint)", i + 1));
                 }

@@ -93,6 +93,17 @@ impl Safety {
         Ok(bits)
     }
 
+    /// The drive limit on a mid-period torque switch `tau` (an actuator
+    /// fault starting or ending between two actuations): zero under safe
+    /// torque off, else clipped to ±limit whatever the policy (a policy acts
+    /// at the actuation instants; the switch is not a step, so it neither
+    /// latches nor aborts nor counts as an event).
+    pub fn deliver(&self, tau: &mut bus::Joints) {
+        for (i, v) in tau.iter_mut().enumerate().take(self.dof) {
+            *v = if self.off { 0.0 } else { v.clamp(-self.limit[i], self.limit[i]) };
+        }
+    }
+
     /// The drive limit on `tau`, the torque after the actuator faults, at
     /// step `k` whose command gave `bits`: beyond its limit a torque is
     /// clipped, switched off (latched) or aborts the run (`Err`); under safe

@@ -1,6 +1,7 @@
 //! The timing model's guards: what a scenario's timing costs in exactness.
 //!
-//! The plant integrates exactly to every sampling and actuation instant
+//! The plant integrates exactly to every sampling and actuation instant,
+//! actuator fault onset and end and disturbance step instant
 //! (docs/ARCHITECTURE.md, the time model). Some options cannot honour those
 //! instants exactly; [`notes`] names each, for `cosim check` and
 //! `summary.json`, so that nothing degrades silently.
@@ -68,6 +69,28 @@ pub fn notes(s: &Scenario, realtime: bool) -> Vec<String> {
         out.push(format!(
             "the controller discretises with the fixed control period {} s, not the jittered sampling intervals (timing.jitter = {} s)",
             t.period.0, t.jitter.0
+        ));
+    }
+    // An actuation carries at most bus::SWITCHES fault instants after its
+    // t_actuate; more within one actuation interval are not all honoured.
+    let mut edges: Vec<i64> = s
+        .fault
+        .iter()
+        .filter(|f| f.target == Target::Actuator)
+        .flat_map(|f| [Some(f.start), f.end].into_iter().flatten())
+        .map(bus::from_secs)
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    let window = t.period.ns() + t.jitter.ns() + max_delay(s);
+    if let Some(w) = edges.windows(bus::SWITCHES + 1).find(|w| w[bus::SWITCHES] - w[0] <= window) {
+        out.push(format!(
+            "more than {} actuator fault onsets and ends within {} s (from {} s): an actuation switches its torque at the first {} \
+             only, the rest take effect at the next actuation",
+            bus::SWITCHES,
+            bus::secs(window),
+            bus::secs(w[0]),
+            bus::SWITCHES
         ));
     }
     if realtime && (t.jitter.0 > 0.0 || max_delay(s) > 0) {

@@ -354,7 +354,7 @@ fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
     let mut tau = [0.0; bus::MAX_DOF];
     for t in [0.5, 1.0, 1.5, 2.5] {
         tau[..2].copy_from_slice(&[4.0, 4.0]);
-        b.drive(t, &mut tau);
+        b.drive(bus::from_secs(t), &mut tau);
         let j1 = if t < 1.0 { 2.0 } else { 4.0 };
         assert_eq!(tau[..2], [j1, 2.0], "t = {t}: joint 1 cleared at 1 s, joint 2 still at half effectiveness");
     }

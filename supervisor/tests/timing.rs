@@ -179,3 +179,134 @@ fn check_notes_what_cannot_be_exact() {
     let e = supervisor::scenario::load("rotor", ROTOR, &["timing.link.sensor.jitter=-1ms".into()]).unwrap_err();
     assert_eq!(e.error.path, "timing.link.sensor.jitter", "{e}");
 }
+
+/// A bias fault with onset and end off the grid.
+const FAULT: &str = "\n[[fault]]\ntarget = \"actuator\"\nbias = 0.8\nstart = 0.5003\nend = 0.7517\n";
+/// (bias, start, end) of [`FAULT`] (s): the documented switching instants.
+const BIAS: (f64, f64, f64) = (0.8, 0.5003, 0.7517);
+/// A disturbance step off the grid.
+const STEP: &str = "\n[[disturbance.step]]\nvalue = [0.7]\nat = 0.3007\nuntil = 0.6111\n";
+/// (value, at, until) of [`STEP`] (s).
+const DIST: (f64, f64, f64) = (0.7, 0.3007, 0.6111);
+
+/// The double integrator `I q̈ = τ(t) − D(t)` in closed form from row 0,
+/// with `τ(t)` the trace's `tau_cmd` of the last actuation with
+/// `t_actuate ≤ t` (0 before the first) plus `bias` on `[start, end)`, and
+/// `D(t)` the disturbance step `value` on `[at, until)`: the input switches
+/// at each `t_actuate` and at each documented fault and disturbance instant,
+/// and is constant in between. Checks every row's (q, q̇) at `t_sample` and
+/// that `tau_act` is the command through the fault at `t_actuate`.
+fn assert_switched_closed_form(tr: &Trace, what: &str, bias: (f64, f64, f64), dist: (f64, f64, f64)) {
+    let (ts, q, qd) = (tr.col("t_sample"), tr.col("q1"), tr.col("qd1"));
+    let (cmd, act, ta, dropped) = (tr.col("tau_cmd1"), tr.col("tau_act1"), tr.col("t_actuate"), tr.col("dropped"));
+    let on = |(v, a, b): (f64, f64, f64), t: f64| if a <= t && t < b { v } else { 0.0 };
+    let acts: Vec<(f64, f64)> = (0..ts.len()).filter(|&k| dropped[k] == 0.0).map(|k| (ta[k], cmd[k])).collect();
+    for &(t, c) in &acts {
+        let want = c + on(bias, t);
+        assert!((act.iter().zip(&ta).find(|(_, x)| **x == t).unwrap().0 - want).abs() < 1e-12, "{what}: tau_act at {t}");
+    }
+    let mut instants: Vec<f64> = acts.iter().map(|a| a.0).chain([bias.1, bias.2, dist.1, dist.2]).collect();
+    instants.sort_by(f64::total_cmp);
+    let input = |t: f64| {
+        let c = acts.iter().rev().find(|a| a.0 <= t).map_or(0.0, |a| a.1 + on(bias, t));
+        c - on(dist, t)
+    };
+    let (mut x, mut v, mut t) = (q[0], qd[0], ts[0]);
+    let mut next = 0;
+    for k in 0..ts.len() {
+        while t < ts[k] {
+            while next < instants.len() && instants[next] <= t {
+                next += 1;
+            }
+            let end = instants.get(next).map_or(ts[k], |e| e.min(ts[k]));
+            let (a, dt) = (input(t) / I, end - t);
+            x += v * dt + 0.5 * a * dt * dt;
+            v += a * dt;
+            t = end;
+        }
+        assert!((q[k] - x).abs() < 1e-12, "{what}: step {k}: q = {} but the closed form gives {x} (Δ {:e})", q[k], q[k] - x);
+        assert!((qd[k] - v).abs() < 1e-12, "{what}: step {k}: q̇ = {} but the closed form gives {v} (Δ {:e})", qd[k], qd[k] - v);
+    }
+}
+
+const NONE: (f64, f64, f64) = (0.0, f64::INFINITY, f64::INFINITY);
+
+#[test]
+fn fault_onset_and_end_off_the_grid_are_exact_instants() {
+    let text = format!("{ROTOR}{FAULT}");
+    for sets in [
+        &["run.duration=0.8"][..],
+        &["run.duration=0.8", "timing.latency=2.7ms"],
+        &["run.duration=0.8", "timing.jitter=0.4ms", "timing.latency=0.3ms", "run.seed=12"],
+    ] {
+        let what = sets.join(" ");
+        let tr = run(&text, sets);
+        assert_switched_closed_form(&tr, &what, BIAS, NONE);
+        let fault = tr.col("fault");
+        assert!(fault.iter().any(|f| *f != 0.0), "{what}: the fault never acted");
+    }
+}
+
+#[test]
+fn disturbance_steps_off_the_grid_are_exact_instants() {
+    let text = format!("{ROTOR}{STEP}");
+    let tr = run(&text, &["run.duration=0.8"]);
+    assert_switched_closed_form(&tr, "disturbance step", NONE, DIST);
+    let text = format!("{ROTOR}{STEP}{FAULT}");
+    let tr = run(&text, &["run.duration=0.8", "timing.jitter=0.4ms", "run.seed=3"]);
+    assert_switched_closed_form(&tr, "disturbance step and fault", BIAS, DIST);
+}
+
+#[test]
+fn fault_and_disturbance_instants_do_not_depend_on_the_substep() {
+    let text = format!("{ROTOR}{STEP}{FAULT}");
+    let runs: Vec<Trace> = ["1ms", "0.1ms", "0.01ms"]
+        .iter()
+        .map(|h| run(&text, &["run.duration=0.8", "timing.latency=0.45ms", &format!("timing.substep={h}")]))
+        .collect();
+    for r in &runs[1..] {
+        assert_eq!(r.cols, runs[0].cols);
+        for (k, (x, y)) in runs[0].rows.iter().zip(&r.rows).enumerate() {
+            for (c, (a, b)) in x.iter().zip(y).enumerate() {
+                let same = (a.is_nan() && b.is_nan()) || (a - b).abs() < 1e-12;
+                assert!(same, "step {k} column {}: {a} vs {b}", runs[0].cols[c]);
+            }
+        }
+    }
+}
+
+#[test]
+fn live_link_latency_beyond_the_actuation_queue_is_refused() {
+    use supervisor::boundary::{Boundary, Sampler};
+    use supervisor::live::{At, Live, LiveCommand, LiveFault, encode};
+    // 1 ms period, 10 ms scheduled latency: 52 ms of room are left (62 periods).
+    let mut b = Boundary::new(vec![], 10_000_000, Sampler::new(1_000_000, 0, 1), 1, 1, 7);
+    let mut live = Live::default();
+    let at = At { run: 7, step: 100, t: 100_000_000, period: 1_000_000, dof: 1 };
+    let inject = |latency: f64, jitter: Option<f64>| {
+        encode(&LiveCommand::Inject(LiveFault { target: 2, latency: Some(latency), jitter, ..Default::default() }))
+    };
+    let ans = live.handle(at, 7, &inject(0.053, None), &mut b);
+    assert!(!ans.accepted && ans.text.starts_with("latency:") && ans.text.contains("62 periods"), "{}", ans.text);
+    let ans = live.handle(at, 7, &inject(0.05, Some(0.003)), &mut b);
+    assert!(!ans.accepted, "latency + jitter beyond the queue: {}", ans.text);
+    let ans = live.handle(at, 7, &inject(0.05, None), &mut b);
+    assert!(ans.accepted, "{}", ans.text);
+    // The accepted one counts: another 3 ms would exceed the room.
+    let ans = live.handle(at, 7, &inject(0.003, None), &mut b);
+    assert!(!ans.accepted, "{}", ans.text);
+    assert_eq!(b.max_delay(), 60_000_000);
+}
+
+#[test]
+fn check_notes_more_fault_instants_than_an_actuation_carries() {
+    let mut text = ROTOR.to_string();
+    for (i, start) in [0.1001, 0.1002, 0.1003].iter().enumerate() {
+        text += &format!("\n[[fault]]\ntarget = \"actuator\"\nbias = {}\nstart = {start}\nend = {}\n", i + 1, start + 0.0005);
+    }
+    let l = supervisor::scenario::load("rotor", &text, &[]).unwrap();
+    let notes = supervisor::timing::notes(&l.scenario, false);
+    assert!(notes.iter().any(|n| n.contains("more than 4 actuator fault onsets")), "{notes:?}");
+    let l = supervisor::scenario::load("rotor", &format!("{ROTOR}{FAULT}"), &[]).unwrap();
+    assert!(supervisor::timing::notes(&l.scenario, false).is_empty(), "two instants 0.25 s apart need no note");
+}
