@@ -12,6 +12,7 @@ use crate::models::exo3::{Exo3, Exo3Params};
 use crate::models::planar2::{Planar2, Planar2Params};
 use crate::models::puma560::{Puma560, Puma560Variant};
 use crate::models::srs4;
+use crate::urdf::{UrdfChain, UrdfError, UrdfSpec};
 
 /// The named models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -29,6 +30,12 @@ pub enum ModelName {
     Exo3,
     /// A user table in `[robot.chain]`.
     Chain,
+    /// A URDF file in `robot.urdf` (the default when `robot.urdf` is given).
+    Urdf,
+}
+
+fn urdf_model() -> ModelName {
+    ModelName::Urdf
 }
 
 /// Closed form or generic chain.
@@ -46,7 +53,9 @@ pub enum Form {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// Named model.
+    /// Named model; may be left out when [`Self::urdf`] is given (it is
+    /// then `urdf`).
+    #[serde(default = "urdf_model")]
     pub model: ModelName,
     /// Closed form or chain.
     #[serde(default)]
@@ -67,6 +76,66 @@ pub struct RobotSpec {
     /// of `srs4` or `puma560` when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chain: Option<ChainSpec>,
+    /// A robot from a URDF file: `urdf = "path"` or a `[robot.urdf]` table
+    /// (`path`, `base_link`, `tip_link`, `locked`, `gravity`, `armature`;
+    /// [`UrdfSpec`]). A relative path is resolved against the scenario
+    /// file's directory when the scenario is loaded.
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "urdf_path_or_table")]
+    pub urdf: Option<UrdfSpec>,
+}
+
+/// `urdf = "path"` is short for `[robot.urdf] path = "path"`.
+fn urdf_path_or_table<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<UrdfSpec>, D::Error> {
+    struct V;
+    impl<'de> serde::de::Visitor<'de> for V {
+        type Value = UrdfSpec;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a URDF file path or a table with `path`")
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<UrdfSpec, E> {
+            Ok(UrdfSpec { path: v.into(), ..Default::default() })
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<UrdfSpec, A::Error> {
+            UrdfSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_any(V).map(Some)
+}
+
+/// The scenario field a URDF error belongs to: the chain settings by name,
+/// everything about the file's content `robot.urdf`. The message starts
+/// with the file.
+fn urdf_err(spec: &UrdfSpec, e: UrdfError) -> RobotError {
+    let key = match &e {
+        UrdfError::UnknownLink { role, .. } => role,
+        UrdfError::SeveralRoots(_) => "base_link",
+        UrdfError::NotBelow { .. } | UrdfError::SeveralLeaves { .. } | UrdfError::NoMovingJoint { .. } => "tip_link",
+        UrdfError::UnknownJoint { .. } | UrdfError::CannotLock { .. } => "locked",
+        UrdfError::NotInChain(_) => "armature",
+        UrdfError::BadValue { what, .. } => ["locked", "armature", "gravity"].into_iter().find(|k| what.starts_with(k)).unwrap_or(""),
+        _ => "",
+    };
+    let path = if key.is_empty() { "robot.urdf".to_string() } else { format!("robot.urdf.{key}") };
+    let msg = match e {
+        UrdfError::Io { .. } => e.to_string(),
+        _ => format!("{}: {e}", spec.path.display()),
+    };
+    field(&path, msg)
+}
+
+/// `M` positive definite at the probe state for a chain of `dof` joints
+/// (the model's own check, run at the chain's joint count).
+fn check_urdf(spec: &UrdfSpec, chain: &UrdfChain) -> Result<(), UrdfError> {
+    match chain.dof() {
+        1 => spec.dynamics::<1>(chain).map(drop),
+        2 => spec.dynamics::<2>(chain).map(drop),
+        3 => spec.dynamics::<3>(chain).map(drop),
+        4 => spec.dynamics::<4>(chain).map(drop),
+        5 => spec.dynamics::<5>(chain).map(drop),
+        6 => spec.dynamics::<6>(chain).map(drop),
+        7 => spec.dynamics::<7>(chain).map(drop),
+        _ => Ok(()),
+    }
 }
 
 /// A change of one link's mass at an instant (docs/papers/002.md's payload test).
@@ -119,10 +188,45 @@ fn field(field: &str, msg: impl Into<String>) -> RobotError {
     RobotError::Field(crate::FieldError::new(field, msg))
 }
 
+fn missing_model() -> RobotError {
+    field("robot.model", "missing: name a model (planar2, elbow3, puma560, srs4, exo3, chain) or give robot.urdf")
+}
+
 impl RobotSpec {
     /// A named model with defaults.
     pub fn named(model: ModelName) -> Self {
-        RobotSpec { model, form: Form::Closed, variant: None, planar2: None, elbow3: None, exo3: None, chain: None }
+        RobotSpec { model, form: Form::Closed, variant: None, planar2: None, elbow3: None, exo3: None, chain: None, urdf: None }
+    }
+
+    /// A robot from a URDF.
+    pub fn from_urdf(urdf: UrdfSpec) -> Self {
+        RobotSpec { urdf: Some(urdf), ..RobotSpec::named(ModelName::Urdf) }
+    }
+
+    /// The URDF chain of a `urdf` robot (read from the file), `None` for
+    /// the other models.
+    pub fn urdf_chain(&self) -> Result<Option<UrdfChain>, RobotError> {
+        match (self.model, &self.urdf) {
+            (ModelName::Urdf, Some(u)) => u.chain().map(Some).map_err(|e| urdf_err(u, e)),
+            (ModelName::Urdf, None) => Err(missing_model()),
+            _ => Ok(None),
+        }
+    }
+
+    /// Resolves a relative URDF path against `dir` (the scenario file's
+    /// directory) and makes it absolute, so that the resolved scenario
+    /// works from anywhere.
+    pub fn resolve_paths(&mut self, dir: &std::path::Path) {
+        if let Some(u) = &mut self.urdf {
+            let p = dir.join(&u.path);
+            u.path = std::fs::canonicalize(&p).or_else(|_| std::path::absolute(&p)).unwrap_or(p);
+        }
+    }
+
+    /// Symmetric torque limits from the URDF's `<limit effort>` (N·m or
+    /// N; infinite where a joint has none), `None` for the other models.
+    pub fn effort_limits(&self) -> Result<Option<Vec<f64>>, RobotError> {
+        Ok(self.urdf_chain()?.map(|c| c.limits().iter().map(|l| l.effort.unwrap_or(f64::INFINITY)).collect()))
     }
 
     /// Joint count of the robot.
@@ -140,6 +244,7 @@ impl RobotSpec {
             ModelName::Chain => {
                 self.chain.as_ref().ok_or_else(|| field("robot.chain", "model = \"chain\" needs a [robot.chain] table"))?.dof()
             }
+            ModelName::Urdf => self.urdf_chain()?.map_or(0, |c| c.dof()),
         })
     }
 
@@ -153,9 +258,17 @@ impl RobotSpec {
         wrong("exo3", self.exo3.is_some(), self.model == ModelName::Exo3)?;
         wrong("variant", self.variant.is_some(), self.model == ModelName::Puma560)?;
         wrong("chain", self.chain.is_some(), matches!(self.model, ModelName::Chain | ModelName::Srs4 | ModelName::Puma560))?;
+        wrong("urdf", self.urdf.is_some(), self.model == ModelName::Urdf)?;
+        if self.model == ModelName::Urdf && self.form != Form::Closed {
+            return Err(field("robot.form", "a URDF robot has one form (RNEA/CRBA); leave robot.form out"));
+        }
         let dof = self.dof()?;
         if !(1..=bus::MAX_DOF).contains(&dof) {
-            return Err(field("robot", format!("{dof} active joints; 1 to {} are supported", bus::MAX_DOF)));
+            let key = if self.model == ModelName::Urdf { "robot.urdf" } else { "robot" };
+            return Err(field(key, format!("{dof} active joints; 1 to {} are supported", bus::MAX_DOF)));
+        }
+        if let (Some(u), Some(c)) = (&self.urdf, self.urdf_chain()?) {
+            check_urdf(u, &c).map_err(|e| urdf_err(u, e))?;
         }
         Ok(())
     }
@@ -172,11 +285,40 @@ impl RobotSpec {
             ModelName::Puma560 => Puma560::chain(self.variant.unwrap_or_default()),
             ModelName::Srs4 => srs4::chain(),
             ModelName::Chain => unreachable!("validated: chain models carry a table"),
+            ModelName::Urdf => unreachable!("a URDF robot has no DH table; its models come from build and build_urdf"),
         }
+    }
+
+    /// The URDF model with every moving body's mass and inertia scaled by
+    /// `k` and then the masses of `payload` (link `i` = the body moved by
+    /// joint `i`, 1-based) set; armature unscaled.
+    pub fn build_urdf<const N: usize>(&self, k: f64, payload: &[(usize, f64)]) -> Result<Box<dyn Dynamics<N>>, RobotError> {
+        let (Some(u), Some(mut chain)) = (&self.urdf, self.urdf_chain()?) else {
+            return Err(field("robot.urdf", format!("robot.model is {:?}, not urdf", self.model)));
+        };
+        for j in &mut chain.joints {
+            j.body.mass *= k;
+            j.body.inertia *= k;
+        }
+        for &(link, mass) in payload {
+            let n = chain.dof();
+            let j = chain
+                .joints
+                .get_mut(link.wrapping_sub(1))
+                .ok_or_else(|| field("uncertainty.payload.link", format!("link {link} does not exist (the chain has {n} moving bodies)")))?;
+            j.body.mass = mass;
+        }
+        if chain.dof() != N {
+            return Err(field("robot", format!("model has {} joints, engine built for {N}", chain.dof())));
+        }
+        Ok(Box::new(u.dynamics::<N>(&chain).map_err(|e| urdf_err(u, e))?))
     }
 
     /// The same robot with link `link` (1-based) of mass `mass`.
     pub fn with_link_mass(&self, link: usize, mass: f64) -> Result<RobotSpec, RobotError> {
+        if self.model == ModelName::Urdf {
+            return Err(field("uncertainty.payload", "a URDF robot's payload goes through build_urdf"));
+        }
         let mut r = self.clone();
         let bad = || field("uncertainty.payload.link", format!("link {link} does not exist"));
         match (self.model, self.form, &self.chain) {
@@ -219,6 +361,9 @@ impl RobotSpec {
         if dof != N {
             return Err(field("robot", format!("model has {dof} joints, engine built for {N}")));
         }
+        if self.model == ModelName::Urdf {
+            return self.build_urdf::<N>(1.0, &[]);
+        }
         let closed = self.form == Form::Closed && self.chain.is_none();
         let boxed: Box<dyn Dynamics<N>> = match (self.model, closed) {
             (ModelName::Planar2, true) => boxed(Planar2 { p: self.planar2.clone().unwrap_or_default() }),
@@ -234,6 +379,9 @@ impl RobotSpec {
     pub fn build_scaled_links<const N: usize>(&self, k: f64) -> Result<Box<dyn Dynamics<N>>, RobotError> {
         if k == 1.0 {
             return self.build();
+        }
+        if self.model == ModelName::Urdf {
+            return self.build_urdf::<N>(k, &[]);
         }
         let mut r = self.clone();
         r.chain = Some(self.chain_spec().scale_links(k));
@@ -270,7 +418,14 @@ impl UncertaintySpec {
             if !(p.at.is_finite() && p.at >= 0.0) {
                 return Err(field("uncertainty.payload.at", "must be ≥ 0"));
             }
-            robot.with_link_mass(p.link, p.mass)?;
+            if robot.model == ModelName::Urdf {
+                let n = robot.dof()?;
+                if !(1..=n).contains(&p.link) {
+                    return Err(field("uncertainty.payload.link", format!("link {} does not exist (the chain has {n} moving bodies)", p.link)));
+                }
+            } else {
+                robot.with_link_mass(p.link, p.mass)?;
+            }
         }
         Ok(())
     }
@@ -293,6 +448,14 @@ impl UncertaintySpec {
         let mut current = robot.clone();
         let mut sorted = self.payload.clone();
         sorted.sort_by(|a, b| a.at.total_cmp(&b.at));
+        if robot.model == ModelName::Urdf {
+            let mut masses = Vec::new();
+            for p in &sorted {
+                masses.push((p.link, p.mass));
+                switches.push(crate::plant::ModelSwitch { at: bus::from_secs(p.at), model: self.scale(robot.build_urdf::<N>(1.0, &masses)?) });
+            }
+            return Ok((base, switches));
+        }
         for p in &sorted {
             current = current.with_link_mass(p.link, p.mass)?;
             switches.push(crate::plant::ModelSwitch { at: bus::from_secs(p.at), model: self.scale(current.build::<N>()?) });

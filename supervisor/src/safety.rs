@@ -21,7 +21,10 @@ pub enum Policy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct SafetySpec {
-    /// Symmetric torque limit per joint (N·m); none if empty.
+    /// Symmetric torque limit per joint (N·m); none if empty, `inf` for
+    /// no limit on a joint. Left out for a `robot.urdf` robot, it is the
+    /// URDF's `<limit effort>` per joint (filled in when the scenario is
+    /// loaded, so `config.toml` shows it).
     pub torque_limit: Vec<f64>,
     /// What to do.
     pub policy: Policy,

@@ -205,6 +205,12 @@ pub struct Loaded {
 
 /// Parses `text` (named `source` in errors), applies `--set KEY=VALUE`
 /// overrides, and validates.
+///
+/// A relative `robot.urdf` path is resolved against the directory of
+/// `source` when `source` names a file, else against the current
+/// directory, and stored absolute. A URDF robot without
+/// `safety.torque_limit` gets its `<limit effort>` values as the limits
+/// (infinite for a joint without one).
 pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
     let err = |line, field: Option<String>, msg: String| ScenarioError {
         source: source.to_string(),
@@ -236,10 +242,23 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         }
         err(line, field, msg)
     })?;
-    let dof = crate::validate::validate(&scenario).map_err(|e| {
+    let mut scenario = scenario;
+    let file = std::path::Path::new(source);
+    let dir = match file.parent() {
+        Some(d) if file.is_file() => d.to_path_buf(),
+        _ => std::env::current_dir().unwrap_or_default(),
+    };
+    scenario.robot.resolve_paths(&dir);
+    let located = |e: FieldError| {
         let line = find_line(&merged, &e.path);
         ScenarioError { source: source.to_string(), error: e.at_line(line) }
-    })?;
+    };
+    let dof = crate::validate::validate(&scenario).map_err(located)?;
+    if scenario.safety.torque_limit.is_empty()
+        && let Some(limits) = scenario.robot.effort_limits().map_err(|e| located(crate::validate::robot_err(e)))?
+    {
+        scenario.safety.torque_limit = limits;
+    }
     Ok(Loaded { scenario, dof })
 }
 

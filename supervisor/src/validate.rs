@@ -98,7 +98,9 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
             }
         }
     }
-    len("safety.torque_limit", &s.safety.torque_limit, dof)?;
+    // `inf` is allowed: no limit on that joint (a URDF joint without effort).
+    let finite_limits: Vec<f64> = s.safety.torque_limit.iter().map(|v| if *v == f64::INFINITY { 1.0 } else { *v }).collect();
+    len("safety.torque_limit", &finite_limits, dof)?;
     if s.safety.torque_limit.iter().any(|v| *v <= 0.0) {
         bad("safety.torque_limit", "limits must be > 0")?;
     }
@@ -116,7 +118,8 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     Ok(dof)
 }
 
-fn robot_err(e: plant::config::RobotError) -> FieldError {
+/// A robot error as the field it names.
+pub fn robot_err(e: plant::config::RobotError) -> FieldError {
     match e {
         plant::config::RobotError::Field(f) => f,
         other => FieldError::new("robot.chain", other.to_string()),
