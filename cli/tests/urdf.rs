@@ -79,8 +79,20 @@ fn check_refuses_malformed_urdfs_naming_file_element_and_attribute_with_exit_2()
     let file = std::fs::canonicalize(&dir).unwrap().join("arm.urdf").display().to_string();
     // (case, URDF, extra [robot.urdf] keys, field, what the message says)
     let cases: Vec<(&str, String, &str, &str, &str)> = vec![
-        ("negative mass", edit(r#"value="1.0""#, r#"value="-1.0""#), "", "robot.urdf", "link `upper`: <inertial> mass value: -1 is negative"),
-        ("a malformed number", edit(r#"value="1.0""#, r#"value="heavy""#), "", "robot.urdf", "link `upper`: <mass value=\"heavy\">: not a number"),
+        (
+            "negative mass",
+            edit(r#"value="1.0""#, r#"value="-1.0""#),
+            "",
+            "robot.urdf",
+            "link `upper`: <inertial> mass value: -1 is negative",
+        ),
+        (
+            "a malformed number",
+            edit(r#"value="1.0""#, r#"value="heavy""#),
+            "",
+            "robot.urdf",
+            "link `upper`: <mass value=\"heavy\">: not a number",
+        ),
         (
             "a mimic joint",
             edit(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 1 0"/><mimic joint="shoulder" multiplier="2"/>"#),
@@ -88,12 +100,30 @@ fn check_refuses_malformed_urdfs_naming_file_element_and_attribute_with_exit_2()
             "robot.urdf",
             "joint `elbow`: <mimic joint=\"shoulder\">: mimic joints are not supported",
         ),
-        ("a missing child link", edit(r#"<child link="fore"/>"#, r#"<child link="hand"/>"#), "", "robot.urdf", "joint `elbow`: child link `hand` is not defined"),
-        ("a zero axis", edit(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#), "", "robot.urdf", "joint `elbow`: <axis xyz=\"0 0 0\">: zero"),
+        (
+            "a missing child link",
+            edit(r#"<child link="fore"/>"#, r#"<child link="hand"/>"#),
+            "",
+            "robot.urdf",
+            "joint `elbow`: child link `hand` is not defined",
+        ),
+        (
+            "a zero axis",
+            edit(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#),
+            "",
+            "robot.urdf",
+            "joint `elbow`: <axis xyz=\"0 0 0\">: zero",
+        ),
         ("broken XML", edit("</link>\n</robot>", "\n</robot>"), "", "robot.urdf", "invalid URDF"),
         ("an unknown tip link", ARM.to_string(), "tip_link = \"hand\"", "robot.urdf.tip_link", "tip_link `hand`: no such link"),
         ("an unknown locked joint", ARM.to_string(), "locked = { wrist = 0.0 }", "robot.urdf.locked", "locked `wrist`: no such joint"),
-        ("armature of no joint", ARM.to_string(), "armature = { wrist = 0.1 }", "robot.urdf.armature", "armature `wrist`: not a moving joint"),
+        (
+            "armature of no joint",
+            ARM.to_string(),
+            "armature = { wrist = 0.1 }",
+            "robot.urdf.armature",
+            "armature `wrist`: not a moving joint",
+        ),
     ];
     for (name, urdf, extra, field, says) in cases {
         let (code, err) = check(&dir, &urdf, &scenario(extra));

@@ -302,10 +302,9 @@ impl RobotSpec {
         }
         for &(link, mass) in payload {
             let n = chain.dof();
-            let j = chain
-                .joints
-                .get_mut(link.wrapping_sub(1))
-                .ok_or_else(|| field("uncertainty.payload.link", format!("link {link} does not exist (the chain has {n} moving bodies)")))?;
+            let j = chain.joints.get_mut(link.wrapping_sub(1)).ok_or_else(|| {
+                field("uncertainty.payload.link", format!("link {link} does not exist (the chain has {n} moving bodies)"))
+            })?;
             j.body.mass = mass;
         }
         if chain.dof() != N {
@@ -421,7 +420,10 @@ impl UncertaintySpec {
             if robot.model == ModelName::Urdf {
                 let n = robot.dof()?;
                 if !(1..=n).contains(&p.link) {
-                    return Err(field("uncertainty.payload.link", format!("link {} does not exist (the chain has {n} moving bodies)", p.link)));
+                    return Err(field(
+                        "uncertainty.payload.link",
+                        format!("link {} does not exist (the chain has {n} moving bodies)", p.link),
+                    ));
                 }
             } else {
                 robot.with_link_mass(p.link, p.mass)?;
@@ -452,7 +454,8 @@ impl UncertaintySpec {
             let mut masses = Vec::new();
             for p in &sorted {
                 masses.push((p.link, p.mass));
-                switches.push(crate::plant::ModelSwitch { at: bus::from_secs(p.at), model: self.scale(robot.build_urdf::<N>(1.0, &masses)?) });
+                switches
+                    .push(crate::plant::ModelSwitch { at: bus::from_secs(p.at), model: self.scale(robot.build_urdf::<N>(1.0, &masses)?) });
             }
             return Ok((base, switches));
         }

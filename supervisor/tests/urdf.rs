@@ -60,19 +60,26 @@ fn the_urdf_effort_limits_are_the_torque_limits_unless_the_scenario_sets_its_own
     assert_eq!(loaded.scenario.safety.torque_limit, effort);
     let own = load(&src, &text, &["safety.torque_limit=[1, 2, 3, 4, 5, 6, 7]".into()]).unwrap();
     assert_eq!(own.scenario.safety.torque_limit, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-    // A large initial error: CTC asks for more than the wrist can give, and
-    // the applied torque is clipped at exactly the URDF's 12 N·m.
-    let sets = ["run.duration=0.05".to_string(), "initial.q_offset=[0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]".into()];
+    // A large initial error: CTC asks for more than the joints can give, and
+    // the applied torque is clipped at exactly the URDF's effort.
+    let sets =
+        ["run.duration=0.05".to_string(), "metrics.window_start=0".into(), "initial.q_offset=[0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]".into()];
     let t = common::run_text(&src, &text, &sets);
     for (j, lim) in effort.iter().enumerate() {
         let act = t.col(&format!("tau_act{}", j + 1));
         assert!(act.iter().all(|v| v.abs() <= *lim), "joint {} beyond {lim}", j + 1);
     }
-    let cmd5 = t.col("tau_cmd5");
-    let act5 = t.col("tau_act5");
-    let k = cmd5.iter().position(|v| v.abs() > 12.0).expect("the wrist saturates");
-    assert_eq!(act5[k].abs(), 12.0);
-    assert_eq!(t.col("safety")[k] as u32 & supervisor::safety::flag::SATURATED, 1);
+    let safety = t.col("safety");
+    let mut clipped = 0;
+    for (j, lim) in effort.iter().enumerate() {
+        let (cmd, act) = (t.col(&format!("tau_cmd{}", j + 1)), t.col(&format!("tau_act{}", j + 1)));
+        for k in (0..cmd.len()).filter(|&k| cmd[k].abs() > *lim) {
+            assert_eq!(act[k], lim.copysign(cmd[k]), "joint {} step {k}", j + 1);
+            assert_eq!(safety[k] as u32 & supervisor::safety::flag::SATURATED, 1);
+            clipped += 1;
+        }
+    }
+    assert!(clipped > 0, "CTC asks for more than the URDF's efforts somewhere");
 }
 
 #[test]
@@ -85,7 +92,8 @@ fn panda_ctc_tracks_to_below_a_milliradian() {
     for j in 1..=7 {
         // RMSE recomputed from the trace's q and qref over the metrics window.
         let (q, r) = (t.col(&format!("q{j}")), t.col(&format!("qref{j}")));
-        let e2: Vec<f64> = time.iter().zip(q.iter().zip(&r)).filter(|(t, _)| **t >= window_start).map(|(_, (a, b))| (a - b).powi(2)).collect();
+        let e2: Vec<f64> =
+            time.iter().zip(q.iter().zip(&r)).filter(|(t, _)| **t >= window_start).map(|(_, (a, b))| (a - b).powi(2)).collect();
         let rmse = (e2.iter().sum::<f64>() / e2.len() as f64).sqrt();
         assert!(rmse < 1e-3, "joint {j}: RMSE {rmse:.2e}");
         let m = t.metrics[j - 1].rmse;
@@ -115,7 +123,9 @@ fn references_of_six_and_seven_joints_validate_per_joint_or_scalar() {
             _ if r.contains("q = -0.5") => vec![-0.5; 7],
             _ if r.starts_with("kind = \"sine\"\noffset = 0.1") => vec![0.1; 7],
             _ if r.contains("exponential") => vec![0.3, -0.5, 0.3, -2.1, 0.3, 1.9, 0.9],
-            _ if r.contains("phase") => (0..7).map(|i| [0.0, -0.8, 0.0, -2.4, 0.0, 1.6, 0.8][i] + [0.1, 0.2][i % 2] * (i as f64).sin()).collect(),
+            _ if r.contains("phase") => {
+                (0..7).map(|i| [0.0, -0.8, 0.0, -2.4, 0.0, 1.6, 0.8][i] + [0.1, 0.2][i % 2] * (i as f64).sin()).collect()
+            }
             _ => vec![0.0, -0.8, 0.0, -2.4, 0.0, 1.6, 0.8],
         };
         for i in 0..7 {
@@ -123,8 +133,9 @@ fn references_of_six_and_seven_joints_validate_per_joint_or_scalar() {
             assert!((q0[i] - qd0[i] - off).abs() < 1e-12, "{r}: joint {}: {} vs {}", i + 1, q0[i], qd0[i] + off);
         }
     }
-    let e = load(&src, &format!("{head}[reference]\nkind = \"sine\"\namplitude = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\nomega = 1.0\n{tail}"), &[])
-        .unwrap_err();
+    let e =
+        load(&src, &format!("{head}[reference]\nkind = \"sine\"\namplitude = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\nomega = 1.0\n{tail}"), &[])
+            .unwrap_err();
     assert_eq!(e.error.path, "reference.amplitude");
     assert!(e.error.message.contains("has 6 values but the robot has 7 joints"), "{e}");
     // And six joints on the UR5.
