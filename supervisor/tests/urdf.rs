@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use plant::config::{ModelName, RobotSpec, UncertaintySpec};
 use plant::urdf::UrdfSpec;
-use plant::{Dynamics, Vector};
+use plant::Vector;
 use supervisor::run::{resolved_toml, run_to_memory};
 use supervisor::scenario::load;
 
