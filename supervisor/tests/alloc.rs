@@ -63,10 +63,12 @@ fn step_loops_allocate_nothing() {
     assert!(files.len() >= 5, "configs/ has {} scenarios", files.len());
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
-        let probe = load("probe", &text, &[]).unwrap_or_else(|e| panic!("{e}"));
+        // The file's path as source: a relative robot.urdf resolves beside it.
+        let source = f.display().to_string();
+        let probe = load(&source, &text, &[]).unwrap_or_else(|e| panic!("{e}"));
         let period = probe.scenario.timing.period.0;
         let sets = [format!("run.duration={}", 10_000.0 * period), "metrics.window_start=0".to_string()];
-        let loaded = load("alloc", &text, &sets).unwrap();
+        let loaded = load(&source, &text, &sets).unwrap();
         let s = &loaded.scenario;
         let count = supervisor::with_dof!(loaded.dof, N => {
             let mut engine = InProcess::<N>::new(s, 1).unwrap();
