@@ -6,9 +6,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use plant::Vector;
 use plant::config::{ModelName, RobotSpec, UncertaintySpec};
 use plant::urdf::UrdfSpec;
-use plant::Vector;
 use supervisor::run::{resolved_toml, run_to_memory};
 use supervisor::scenario::load;
 
