@@ -39,6 +39,11 @@ enum Cmd {
     Ps(command::ps::Args),
     /// Remove the iceoryx2 resources of dead processes (stale runs).
     Clean(command::clean::Args),
+    /// Watch a running graph live in the terminal: per joint the tracking
+    /// error and the torques of the last 10 s, the step, rates, faults and
+    /// safety flags; keys p (pause/resume), c (clear faults), q (quit).
+    /// Prints one line per second when stdout is not a terminal.
+    Watch(command::watch::Args),
     /// Run a grid of in-process cases of a scenario in parallel, e.g.
     /// `cosim sweep S --vary timing.latency=0ms..5ms:11 --vary controller.kind=fnn_ppcm,smc`;
     /// writes results.csv and one SVG figure per metric.
@@ -73,6 +78,7 @@ fn main() -> ExitCode {
         Cmd::Check(a) => command::check::run(a),
         Cmd::Ps(a) => command::ps::run(a),
         Cmd::Clean(a) => command::clean::run(a),
+        Cmd::Watch(a) => command::watch::run(a),
         Cmd::Sweep(a) => command::sweep::run(a),
         Cmd::Report(a) => command::report::run(a),
         Cmd::Export(a) => command::export::run(a),

@@ -1,0 +1,347 @@
+//! `cosim watch`: a live terminal view of a running graph, from its
+//! telemetry (`cosim/<run>/telemetry`, docs/protocol.md).
+//!
+//! The view only reads a subscriber whose queue the publisher overwrites
+//! when it is full, so it can never slow the graph. On a terminal it draws
+//! per joint the tracking error and the commanded and applied torques over
+//! the last [`WINDOW`] seconds of simulated time, the step, time, rates,
+//! fault mask and safety flags, and takes the keys `p` (pause / resume),
+//! `c` (clear every fault) and `q` (quit). When stdout is not a terminal it
+//! prints one plain line per second instead.
+
+use std::collections::VecDeque;
+use std::io::IsTerminal;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
+use graph::telemetry::{Telemetry, TelemetrySubscriber};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::Line;
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph};
+use supervisor::live::LiveCommand;
+
+use crate::input::{bad, failed};
+
+/// Seconds of simulated time the plots show.
+pub const WINDOW: f64 = 10.0;
+
+/// Samples kept at most (10 s of telemetry published at every 1 ms step).
+const KEEP: usize = 10_000;
+
+/// Time between two redraws (20 Hz).
+const FRAME: Duration = Duration::from_millis(50);
+
+/// Time between two checks that the graph still runs.
+const ALIVE_EVERY: Duration = Duration::from_millis(500);
+
+/// `cosim watch` arguments.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Run id (see `cosim ps`).
+    run: String,
+    /// Seconds to wait for the run's telemetry to appear.
+    #[arg(long, default_value_t = 10.0)]
+    wait: f64,
+}
+
+/// Set by SIGINT, SIGTERM and SIGHUP: leave cleanly.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+fn catch_signals() {
+    for s in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+        unsafe { libc::signal(s, on_signal as *const () as libc::sighandler_t) };
+    }
+}
+
+/// Whether any node of run `run` is alive in iceoryx2's registry.
+fn alive(run: &str) -> bool {
+    graph::discovery::list_nodes().iter().any(|n| n.run == run && n.alive)
+}
+
+/// The safety flags in words.
+fn safety_text(flags: u32) -> String {
+    let names = [(1, "saturated"), (2, "torque off"), (4, "non-finite")];
+    let v: Vec<&str> = names.iter().filter(|(b, _)| flags & b != 0).map(|(_, n)| *n).collect();
+    if v.is_empty() { "ok".into() } else { v.join(", ") }
+}
+
+/// The active faults of a mask (1-based fault numbers).
+fn fault_text(mask: u64) -> String {
+    if mask == 0 {
+        return "none".into();
+    }
+    let v: Vec<String> = (0..64).filter(|i| mask >> i & 1 == 1).map(|i| format!("#{}", i + 1)).collect();
+    v.join(" ")
+}
+
+/// The joints (1-based) whose applied torque differs from the command.
+fn differing(m: &Telemetry) -> String {
+    let n = (m.dof as usize).min(bus::MAX_DOF);
+    let v: Vec<String> = (0..n).filter(|&i| m.tau_act[i] != m.tau_cmd[i]).map(|i| format!("joint {}", i + 1)).collect();
+    if v.is_empty() { "-".into() } else { v.join(", ") }
+}
+
+/// Largest |e| over the joints of a sample.
+fn max_abs_e(m: &Telemetry) -> f64 {
+    m.e[..(m.dof as usize).min(bus::MAX_DOF)].iter().fold(0.0, |a, e| a.max(e.abs()))
+}
+
+/// What the view shows.
+struct View {
+    run: String,
+    samples: VecDeque<Telemetry>,
+    paused: Option<bool>,
+    message: String,
+    ended: bool,
+}
+
+impl View {
+    fn push(&mut self, m: Telemetry) {
+        if self.samples.back().is_some_and(|b| m.h.step <= b.h.step) {
+            // A new run under the same id, or a repeat: start over.
+            self.samples.clear();
+        }
+        self.samples.push_back(m);
+        let t = m.t;
+        while self.samples.len() > KEEP || self.samples.front().is_some_and(|f| f.t < t - WINDOW) {
+            self.samples.pop_front();
+        }
+    }
+
+    fn command(&mut self, cmd: LiveCommand) {
+        let what = format!("{cmd:?}");
+        match graph::live::request(&self.run, &supervisor::live::encode(&cmd), Duration::from_secs(2)) {
+            Ok(ack) if ack.accepted != 0 => {
+                match cmd {
+                    LiveCommand::Pause => self.paused = Some(true),
+                    LiveCommand::Resume => self.paused = Some(false),
+                    _ => {}
+                }
+                self.message = ack.text();
+            }
+            Ok(ack) => self.message = format!("{what} refused: {}", ack.text()),
+            Err(e) => self.message = format!("{what}: {e}"),
+        }
+    }
+}
+
+/// Runs `cosim watch`.
+pub fn run(a: Args) -> ExitCode {
+    graph::transport::quiet_iceoryx();
+    if !(a.wait >= 0.0) || !a.wait.is_finite() {
+        return bad(format!("--wait {}: a number of seconds ≥ 0", a.wait));
+    }
+    let sub = match TelemetrySubscriber::open(&a.run, Duration::from_secs_f64(a.wait)) {
+        Ok(s) => s,
+        Err(e) => return failed(format!("{}: no telemetry ({e}); is it running (`cosim ps`)?", a.run)),
+    };
+    catch_signals();
+    if std::io::stdout().is_terminal() { terminal(&a.run, &sub) } else { plain(&a.run, &sub) }
+}
+
+/// One line per second until the run ends.
+fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
+    let mut last: Option<Telemetry> = None;
+    let mut max_e = 0.0_f64;
+    let mut next = Instant::now() + Duration::from_secs(1);
+    loop {
+        loop {
+            match sub.try_recv() {
+                Ok(Some(m)) => {
+                    max_e = max_e.max(max_abs_e(&m));
+                    last = Some(m);
+                }
+                Ok(None) => break,
+                Err(e) => return failed(format!("{run}: {e}")),
+            }
+        }
+        if STOP.load(Ordering::Relaxed) {
+            return ExitCode::SUCCESS;
+        }
+        if Instant::now() >= next {
+            next += Duration::from_secs(1);
+            if let Some(m) = &last {
+                println!(
+                    "{run} step {} t {:.3} s rate {:.0} steps/s realtime {:.2} max|e| {:.3e} rad faults 0x{:x} safety {}",
+                    m.h.step,
+                    m.t,
+                    m.rate,
+                    m.realtime,
+                    max_e,
+                    m.faults,
+                    safety_text(m.safety)
+                );
+            }
+            max_e = 0.0;
+            if !alive(run) {
+                println!("run {run} ended");
+                return ExitCode::SUCCESS;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The full-screen view until `q`, Ctrl-C or the end of the run.
+fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
+    let mut view = View { run: run.to_string(), samples: VecDeque::new(), paused: None, message: String::new(), ended: false };
+    // Whether the run is paused already (another `cosim fault --pause`).
+    if let Ok(ack) = graph::live::request(run, &supervisor::live::encode(&LiveCommand::Status), Duration::from_secs(2))
+        && ack.accepted != 0
+    {
+        view.paused = Some(ack.text().starts_with("paused"));
+    }
+    // ratatui::init restores the terminal on a panic too.
+    let mut term = ratatui::init();
+    let mut checked = Instant::now();
+    let outcome = loop {
+        let received = loop {
+            match sub.try_recv() {
+                Ok(Some(m)) => view.push(m),
+                Ok(None) => break Ok(()),
+                Err(e) => break Err(format!("{run}: {e}")),
+            }
+        };
+        if let Err(e) = received {
+            break Err(e);
+        }
+        if checked.elapsed() >= ALIVE_EVERY {
+            checked = Instant::now();
+            if !alive(run) {
+                view.ended = true;
+                break Ok(true);
+            }
+        }
+        if let Err(e) = term.draw(|f| draw(f, &view)) {
+            break Err(format!("drawing: {e}"));
+        }
+        if STOP.load(Ordering::Relaxed) {
+            break Ok(false);
+        }
+        match event::poll(FRAME) {
+            Ok(true) => match event::read() {
+                Ok(Event::Key(k)) if k.kind == KeyEventKind::Press => match k.code {
+                    KeyCode::Char('q') | KeyCode::Esc => break Ok(false),
+                    KeyCode::Char('c') if k.modifiers.contains(KeyModifiers::CONTROL) => break Ok(false),
+                    KeyCode::Char('p') => {
+                        let cmd = if view.paused == Some(true) { LiveCommand::Resume } else { LiveCommand::Pause };
+                        view.command(cmd);
+                    }
+                    KeyCode::Char('c') => view.command(LiveCommand::Clear { target: None, joint: None }),
+                    _ => {}
+                },
+                Ok(_) => {}
+                Err(e) => break Err(format!("reading the terminal: {e}")),
+            },
+            Ok(false) => {}
+            Err(e) => break Err(format!("reading the terminal: {e}")),
+        }
+    };
+    ratatui::restore();
+    match outcome {
+        Ok(true) => {
+            println!("run {run} ended");
+            ExitCode::SUCCESS
+        }
+        Ok(false) => ExitCode::SUCCESS,
+        Err(e) => failed(e),
+    }
+}
+
+fn draw(f: &mut Frame, v: &View) {
+    let last = v.samples.back();
+    let dof = last.map_or(0, |m| (m.dof as usize).min(bus::MAX_DOF));
+    let [head, body] = Layout::vertical([Constraint::Length(6), Constraint::Min(0)]).areas(f.area());
+    let state = if v.ended {
+        "ended"
+    } else {
+        match v.paused {
+            Some(true) => "paused",
+            Some(false) => "running",
+            None => "?",
+        }
+    };
+    let lines: Vec<Line> = match last {
+        None => vec![
+            Line::from(format!("run {}  {state}  waiting for telemetry…", v.run)),
+            Line::from(""),
+            Line::from(""),
+            Line::from("keys: p pause/resume   c clear all faults   q quit"),
+        ],
+        Some(m) => vec![
+            Line::from(format!(
+                "run {}  {state}  step {}  t {:.3} s  rate {:.0} steps/s  real-time x{:.2}  (a sample every {} steps)",
+                v.run, m.h.step, m.t, m.rate, m.realtime, m.every
+            )),
+            Line::from(format!(
+                "faults: mask 0x{:x}  active {}   τ_act ≠ τ_cmd on: {}   safety: {}",
+                m.faults,
+                fault_text(m.faults),
+                differing(m),
+                safety_text(m.safety)
+            ))
+                .style(if m.faults != 0 || m.safety != 0 { Style::new().fg(Color::Yellow) } else { Style::new() }),
+            Line::from(format!("max |e| {:.3e} rad   last command: {}", max_abs_e(m), if v.message.is_empty() { "-" } else { &v.message })),
+            Line::from("keys: p pause/resume   c clear all faults   q quit"),
+        ],
+    };
+    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(" cosim watch ")), head);
+    if dof == 0 {
+        return;
+    }
+    let rows = Layout::vertical(vec![Constraint::Ratio(1, dof as u32); dof]).split(body);
+    for j in 0..dof {
+        let [left, right] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(rows[j]);
+        chart(f, left, v, &format!(" joint {} tracking error e (rad) ", j + 1), &[("e", Color::Cyan, &|m| m.e[j])]);
+        chart(
+            f,
+            right,
+            v,
+            &format!(" joint {} torque (N·m): τ_cmd, τ_act ", j + 1),
+            &[("τ_cmd", Color::Green, &|m| m.tau_cmd[j]), ("τ_act", Color::Red, &|m| m.tau_act[j])],
+        );
+    }
+}
+
+/// A signal of a sample, its name and colour.
+type Series<'a> = (&'a str, Color, &'a dyn Fn(&Telemetry) -> f64);
+
+/// A time plot of `series` over the samples of the last window.
+fn chart(f: &mut Frame, area: Rect, v: &View, title: &str, series: &[Series]) {
+    let Some(last) = v.samples.back() else { return };
+    let t1 = last.t.max(WINDOW);
+    let t0 = t1 - WINDOW;
+    // About two points per column of braille cells is all a plot can show.
+    let stride = (v.samples.len() / (4 * area.width.max(1) as usize)).max(1);
+    let points: Vec<Vec<(f64, f64)>> =
+        series.iter().map(|(_, _, get)| v.samples.iter().step_by(stride).map(|m| (m.t, get(m))).collect()).collect();
+    let (lo, hi) = points.iter().flatten().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
+    let (lo, hi) = if !(lo.is_finite() && hi.is_finite()) {
+        (-1.0, 1.0)
+    } else {
+        let pad = ((hi - lo) * 0.05).max(1e-9 + 1e-6 * hi.abs().max(lo.abs()));
+        (lo - pad, hi + pad)
+    };
+    let data: Vec<Dataset> = series
+        .iter()
+        .zip(&points)
+        .map(|((name, color, _), p)| {
+            Dataset::default().name(*name).marker(Marker::Braille).graph_type(GraphType::Line).style(Style::new().fg(*color)).data(p)
+        })
+        .collect();
+    let c = Chart::new(data)
+        .block(Block::bordered().title(title.to_string()))
+        .x_axis(Axis::default().bounds([t0, t1]).labels([format!("{t0:.0} s"), format!("{t1:.0} s")]))
+        .y_axis(Axis::default().bounds([lo, hi]).labels([format!("{lo:.2e}"), format!("{hi:.2e}")]));
+    f.render_widget(c, area);
+}
