@@ -1,0 +1,204 @@
+//! `cosim watch` on a real graph: the full-screen view in a detached tmux
+//! session (the screen read back with `tmux capture-pane`), a live fault
+//! seen on it, `q` leaving the graph running; and the plain lines it prints
+//! when stdout is not a terminal, checked against t = k·T.
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cosim_tests::*;
+
+/// Where the captured screens go (target/tmp/watch-*.txt).
+fn captures() -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/tmp");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// tmux, installed from Debian when missing and running as root.
+fn ensure_tmux() {
+    let has = || Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
+    if has() {
+        return;
+    }
+    // SAFETY: geteuid has no preconditions.
+    assert!(unsafe { libc::geteuid() } == 0, "tmux is missing and this test is not root: install it (`apt-get install -y tmux`)");
+    let install = || Command::new("apt-get").args(["install", "-y", "tmux"]).status().is_ok_and(|s| s.success());
+    if !install() {
+        let _ = Command::new("apt-get").arg("update").status();
+        assert!(install(), "`apt-get install -y tmux` failed");
+    }
+    assert!(has(), "tmux still missing after apt-get install");
+}
+
+/// A tmux server of its own (socket `-L`), so the test meets no other session.
+struct Tmux {
+    socket: String,
+    session: String,
+}
+
+impl Tmux {
+    fn cmd(&self) -> Command {
+        let mut c = Command::new("tmux");
+        c.args(["-L", &self.socket]);
+        c
+    }
+
+    fn run(&self, args: &[&str]) -> String {
+        let o = self.cmd().args(args).output().unwrap();
+        assert!(o.status.success(), "tmux {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+
+    fn screen(&self) -> String {
+        self.run(&["capture-pane", "-p", "-t", &self.session])
+    }
+
+    /// Polls the screen until `ok` holds (bounded); returns that screen.
+    fn wait_screen(&self, what: &str, timeout: Duration, ok: impl Fn(&str) -> bool) -> String {
+        let start = Instant::now();
+        loop {
+            let s = self.screen();
+            if ok(&s) {
+                return s;
+            }
+            assert!(start.elapsed() < timeout, "timed out waiting for {what}; the screen:\n{s}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.cmd().arg("kill-server").output();
+    }
+}
+
+/// The step shown on the header line `run RUN <state>  step K  t …`.
+fn shown_step(screen: &str, run: &str) -> Option<u64> {
+    let line = screen.lines().find(|l| l.contains(&format!("run {run} ")))?;
+    let rest = &line[line.find("  step ")? + 7..];
+    rest.split_whitespace().next()?.parse().ok()
+}
+
+#[test]
+fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() {
+    ensure_tmux();
+    let dir = scratch("watch-tmux");
+    let run_id = format!("watchtest-{}", std::process::id());
+    let out = dir.join("run");
+    let mut graph = cosim()
+        .arg("run")
+        .arg(configs().join("examples/planar2-ctc.toml"))
+        .args(["--set", "run.duration=60", "--realtime", "--name", &run_id, "--out"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_until("the graph's nodes", Duration::from_secs(10), || node_processes(&run_id).len() == 3);
+
+    let tmux = Tmux { socket: format!("cosim-watch-{}", std::process::id()), session: "watch".into() };
+    let watch = format!("{} watch {run_id}", cosim_bin().display());
+    tmux.run(&["new-session", "-d", "-s", &tmux.session, "-x", "120", "-y", "40", &watch]);
+    // Keep the pane after its process exits, to read its exit status.
+    tmux.run(&["set-option", "-t", &tmux.session, "remain-on-exit", "on"]);
+
+    let first = tmux.wait_screen("the run id and a step", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    std::fs::write(captures().join("watch-running.txt"), &first).unwrap();
+    assert!(first.contains("mask 0x0"), "no fault yet:\n{first}");
+    assert!(first.contains("joint 1 tracking error") && first.contains("joint 2 torque"), "a plot per joint:\n{first}");
+    assert!(!first.contains("joint 3"), "planar2 has two joints:\n{first}");
+    // The step advances on screen (refresh, not a frozen first frame).
+    let k0 = shown_step(&first, &run_id).unwrap();
+    tmux.wait_screen("the step to advance", Duration::from_secs(10), |s| shown_step(s, &run_id).is_some_and(|k| k > k0 + 200));
+
+    let o = cosim().args(["fault", &run_id, "--joint", "1", "--bias", "5"]).output().unwrap();
+    assert!(o.status.success(), "cosim fault: {}", String::from_utf8_lossy(&o.stderr));
+    let faulted = tmux.wait_screen("the live fault on screen", Duration::from_secs(10), |s| {
+        s.contains("mask 0x1  active #1") && s.contains("on: joint 1 ")
+    });
+    std::fs::write(captures().join("watch-fault.txt"), &faulted).unwrap();
+    assert!(!faulted.contains("joint 1, joint 2"), "the bias acts on joint 1 only:\n{faulted}");
+
+    // `c` clears it from the view.
+    tmux.run(&["send-keys", "-t", &tmux.session, "c"]);
+    let cleared = tmux.wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| {
+        s.contains("mask 0x0") && s.contains("cleared 1 fault(s)")
+    });
+    std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
+
+    tmux.run(&["send-keys", "-t", &tmux.session, "q"]);
+    let start = Instant::now();
+    let status = loop {
+        let s = tmux.run(&["display-message", "-p", "-t", &tmux.session, "#{pane_dead} #{pane_dead_status}"]);
+        if s.starts_with('1') {
+            break s.trim().to_string();
+        }
+        assert!(start.elapsed() < Duration::from_secs(10), "cosim watch did not exit on q");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert_eq!(status, "1 0", "cosim watch exits with status 0 on q");
+    let after = tmux.screen();
+    std::fs::write(captures().join("watch-after-q.txt"), &after).unwrap();
+    assert!(!after.contains("cosim watch ─"), "the alternate screen is left on q:\n{after}");
+
+    // The graph runs on.
+    assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the watcher");
+    assert_eq!(node_processes(&run_id).len(), 3, "the graph's nodes run on");
+
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(graph.id() as i32, libc::SIGINT) };
+    let o = graph.wait_with_output().unwrap();
+    let s = summary(&out);
+    assert!(s["status"] == "aborted" || s["status"] == "ok", "status {}", s["status"]);
+    assert!(s["steps"].as_u64().unwrap() > k0, "the summary counts the steps seen on screen");
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains(&run_id) && text.contains("metrics over"), "the run prints its summary:\n{text}");
+    let faults = s["faults"].as_array().unwrap();
+    assert_eq!(faults.len(), 1, "the live fault is recorded: {faults:?}");
+}
+
+#[test]
+fn watch_prints_plain_lines_when_stdout_is_not_a_terminal() {
+    let dir = scratch("watch-plain");
+    let run_id = format!("watchplain-{}", std::process::id());
+    let out = dir.join("run");
+    let graph = cosim()
+        .arg("run")
+        .arg(configs().join("examples/planar2-ctc.toml"))
+        .args(["--set", "run.duration=4", "--realtime", "--name", &run_id, "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Waits for the telemetry itself; the output is a pipe.
+    let w = cosim().args(["watch", &run_id]).output().unwrap();
+    let mut graph = graph;
+    assert!(graph.wait().unwrap().success());
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    let text = String::from_utf8_lossy(&w.stdout).into_owned();
+    std::fs::write(captures().join("watch-plain.txt"), &text).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.last().copied(), Some(format!("run {run_id} ended").as_str()), "{text}");
+    let rows: Vec<Vec<&str>> = lines[..lines.len() - 1].iter().map(|l| l.split_whitespace().collect()).collect();
+    assert!(rows.len() >= 2, "at least two lines in a 4 s run:\n{text}");
+    let mut prev = 0;
+    for r in &rows {
+        assert_eq!(r[0], run_id);
+        let field = |name: &str| r[r.iter().position(|w| *w == name).unwrap_or_else(|| panic!("no {name}: {r:?}")) + 1];
+        let k: u64 = field("step").parse().unwrap();
+        let t: f64 = field("t").parse().unwrap();
+        // t = k·T at T = 1 ms, independent of the view.
+        assert!((t - k as f64 * 1e-3).abs() < 1e-3, "t {t} at step {k}");
+        assert!(k > prev, "steps increase: {rows:?}");
+        prev = k;
+        assert_eq!(field("faults"), "0x0");
+        let e: f64 = field("max|e|").parse().unwrap();
+        assert!(e.is_finite() && e > 0.0 && e < 1.0, "max|e| {e}");
+    }
+    // About one line a second of a 4 s run paced in real time.
+    assert!(rows.len() <= 6, "one line per second:\n{text}");
+}
