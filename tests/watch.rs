@@ -124,9 +124,8 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
 
     // `c` clears it from the view.
     tmux.run(&["send-keys", "-t", &tmux.session, "c"]);
-    let cleared = tmux.wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| {
-        s.contains("mask 0x0") && s.contains("cleared 1 fault(s)")
-    });
+    let cleared = tmux
+        .wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| s.contains("mask 0x0") && s.contains("cleared 1 fault(s)"));
     std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
 
     tmux.run(&["send-keys", "-t", &tmux.session, "q"]);

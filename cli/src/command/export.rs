@@ -40,6 +40,6 @@ pub fn run(a: Args) -> ExitCode {
             println!("{}: {total} messages on {} channels", out.display(), ex.messages.len());
             ExitCode::SUCCESS
         }
-        Err(e) => failed(format!("{e:#}")),
+        Err(e) => failed(e),
     }
 }

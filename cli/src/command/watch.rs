@@ -290,7 +290,7 @@ fn draw(f: &mut Frame, v: &View) {
                 differing(m),
                 safety_text(m.safety)
             ))
-                .style(if m.faults != 0 || m.safety != 0 { Style::new().fg(Color::Yellow) } else { Style::new() }),
+            .style(if m.faults != 0 || m.safety != 0 { Style::new().fg(Color::Yellow) } else { Style::new() }),
             Line::from(format!("max |e| {:.3e} rad   last command: {}", max_abs_e(m), if v.message.is_empty() { "-" } else { &v.message })),
             Line::from("keys: p pause/resume   c clear all faults   q quit"),
         ],
@@ -341,6 +341,7 @@ fn chart(f: &mut Frame, area: Rect, v: &View, title: &str, series: &[Series]) {
         .collect();
     let c = Chart::new(data)
         .block(Block::bordered().title(title.to_string()))
+        .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)))
         .x_axis(Axis::default().bounds([t0, t1]).labels([format!("{t0:.0} s"), format!("{t1:.0} s")]))
         .y_axis(Axis::default().bounds([lo, hi]).labels([format!("{lo:.2e}"), format!("{hi:.2e}")]));
     f.render_widget(c, area);
