@@ -36,9 +36,39 @@ fn ensure_tmux() {
 struct Tmux {
     socket: String,
     session: String,
+    /// Where the shell writes the command's exit status.
+    status: PathBuf,
 }
 
 impl Tmux {
+    /// Starts `command` in a detached 120×40 session `name` on a server of
+    /// its own; the shell records its exit status in a file (tmux's
+    /// `pane_dead_status` is sometimes left empty, and a dead pane's last
+    /// output sometimes lost).
+    fn start(name: &str, command: &str, dir: &std::path::Path) -> Tmux {
+        let status = dir.join(format!("{name}.status"));
+        let _ = std::fs::remove_file(&status);
+        let t = Tmux { socket: format!("cosim-watch-{}-{name}", std::process::id()), session: name.into(), status };
+        // The shell stays a while so that the screen left behind can be read.
+        let line = format!("{command}; echo $? > {}; sleep 60", t.status.display());
+        t.run(&["new-session", "-d", "-s", name, "-x", "120", "-y", "40", &line]);
+        t
+    }
+
+    /// Waits (bounded) for the pane's process to exit; its exit status.
+    fn wait_exit(&self, what: &str) -> i32 {
+        let start = Instant::now();
+        loop {
+            if let Ok(s) = std::fs::read_to_string(&self.status)
+                && let Ok(code) = s.trim().parse()
+            {
+                return code;
+            }
+            assert!(start.elapsed() < Duration::from_secs(10), "cosim watch did not exit on {what}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
     fn cmd(&self) -> Command {
         let mut c = Command::new("tmux");
         c.args(["-L", &self.socket]);
@@ -99,11 +129,8 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
         .unwrap();
     wait_until("the graph's nodes", Duration::from_secs(10), || node_processes(&run_id).len() == 3);
 
-    let tmux = Tmux { socket: format!("cosim-watch-{}", std::process::id()), session: "watch".into() };
     let watch = format!("{} watch {run_id}", cosim_bin().display());
-    tmux.run(&["new-session", "-d", "-s", &tmux.session, "-x", "120", "-y", "40", &watch]);
-    // Keep the pane after its process exits, to read its exit status.
-    tmux.run(&["set-option", "-t", &tmux.session, "remain-on-exit", "on"]);
+    let tmux = Tmux::start("watch", &watch, &dir);
 
     let first = tmux.wait_screen("the run id and a step", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
     std::fs::write(captures().join("watch-running.txt"), &first).unwrap();
@@ -129,16 +156,7 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
 
     tmux.run(&["send-keys", "-t", &tmux.session, "q"]);
-    let start = Instant::now();
-    let status = loop {
-        let s = tmux.run(&["display-message", "-p", "-t", &tmux.session, "#{pane_dead} #{pane_dead_status}"]);
-        if s.starts_with('1') {
-            break s.trim().to_string();
-        }
-        assert!(start.elapsed() < Duration::from_secs(10), "cosim watch did not exit on q");
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert_eq!(status, "1 0", "cosim watch exits with status 0 on q");
+    assert_eq!(tmux.wait_exit("q"), 0, "cosim watch exits with status 0 on q");
     let after = tmux.screen();
     std::fs::write(captures().join("watch-after-q.txt"), &after).unwrap();
     assert!(!after.contains("cosim watch ─"), "the alternate screen is left on q:\n{after}");
@@ -147,9 +165,24 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the watcher");
     assert_eq!(node_processes(&run_id).len(), 3, "the graph's nodes run on");
 
+    // Ctrl-C quits too, the terminal restored.
+    let ctrl_c = Tmux::start("ctrlc", &watch, &dir);
+    ctrl_c.wait_screen("the second view", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    ctrl_c.run(&["send-keys", "-t", &ctrl_c.session, "C-c"]);
+    assert_eq!(ctrl_c.wait_exit("Ctrl-C"), 0, "cosim watch exits with status 0 on Ctrl-C");
+    assert!(!ctrl_c.screen().contains("cosim watch ─"), "the alternate screen is left on Ctrl-C");
+    assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the second watcher");
+
+    // A view open when the graph ends says so and exits.
+    let end = Tmux::start("end", &watch, &dir);
+    end.wait_screen("the third view", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(graph.id() as i32, libc::SIGINT) };
     let o = graph.wait_with_output().unwrap();
+    assert_eq!(end.wait_exit("the end of the run"), 0, "cosim watch exits with status 0 when the run ends");
+    let ended = end.screen();
+    std::fs::write(captures().join("watch-ended.txt"), &ended).unwrap();
+    assert!(ended.contains(&format!("run {run_id} ended")) && !ended.contains("cosim watch ─"), "{ended}");
     let s = summary(&out);
     assert!(s["status"] == "aborted" || s["status"] == "ok", "status {}", s["status"]);
     assert!(s["steps"].as_u64().unwrap() > k0, "the summary counts the steps seen on screen");
