@@ -135,6 +135,7 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     let first = tmux.wait_screen("the run id and a step", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
     std::fs::write(captures().join("watch-running.txt"), &first).unwrap();
     assert!(first.contains("mask 0x0"), "no fault yet:\n{first}");
+    tmux.wait_screen("the empty fault list", Duration::from_secs(10), |s| s.contains("fault list: no active fault"));
     assert!(first.contains("joint 1 tracking error") && first.contains("joint 2 torque"), "a plot per joint:\n{first}");
     assert!(!first.contains("joint 3"), "planar2 has two joints:\n{first}");
     // The step advances on screen (refresh, not a frozen first frame).
@@ -144,15 +145,16 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     let o = cosim().args(["fault", &run_id, "--joint", "1", "--bias", "5"]).output().unwrap();
     assert!(o.status.success(), "cosim fault: {}", String::from_utf8_lossy(&o.stderr));
     let faulted = tmux.wait_screen("the live fault on screen", Duration::from_secs(10), |s| {
-        s.contains("mask 0x1  active #1") && s.contains("on: joint 1 ")
+        s.contains("mask 0x1  active #1") && s.contains("on: joint 1 ") && s.contains("fault list: active faults: 1 (")
     });
     std::fs::write(captures().join("watch-fault.txt"), &faulted).unwrap();
     assert!(!faulted.contains("joint 1, joint 2"), "the bias acts on joint 1 only:\n{faulted}");
 
     // `c` clears it from the view.
     tmux.run(&["send-keys", "-t", &tmux.session, "c"]);
-    let cleared = tmux
-        .wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| s.contains("mask 0x0") && s.contains("cleared 1 fault(s)"));
+    let cleared = tmux.wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| {
+        s.contains("mask 0x0") && s.contains("cleared 1 fault(s)") && s.contains("fault list: no active fault")
+    });
     std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
 
     tmux.run(&["send-keys", "-t", &tmux.session, "q"]);

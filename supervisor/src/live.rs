@@ -27,7 +27,7 @@ pub enum LiveCommand {
     Pause,
     /// Go on.
     Resume,
-    /// Report the step and time.
+    /// Report the step, the time and the active faults.
     Status,
 }
 
@@ -209,7 +209,14 @@ impl Live {
                 self.paused = false;
                 ok(k, t, format!("resumed at step {k} (t = {now} s)"))
             }
-            LiveCommand::Status => ok(k, t, format!("{} at step {k} (t = {now} s)", if self.paused { "paused" } else { "running" })),
+            LiveCommand::Status => {
+                let active: Vec<String> = (0..b.faults().len())
+                    .filter(|&i| !b.removed(i) && b.faults()[i].active(now))
+                    .map(|i| format!("{} ({})", i + 1, b.faults()[i].describe()))
+                    .collect();
+                let faults = if active.is_empty() { "no active fault".into() } else { format!("active faults: {}", active.join("; ")) };
+                ok(k, t, format!("{} at step {k} (t = {now} s); {faults}", if self.paused { "paused" } else { "running" }))
+            }
             LiveCommand::Clear { target: tg, joint } => {
                 let tg = match tg.map(target).transpose() {
                     Ok(x) => x,

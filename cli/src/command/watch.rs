@@ -102,6 +102,10 @@ struct View {
     samples: VecDeque<Telemetry>,
     paused: Option<bool>,
     message: String,
+    /// The active faults as the supervisor describes them (`Status`).
+    faults: String,
+    /// The fault mask `faults` was asked for.
+    faults_of: Option<u64>,
     ended: bool,
 }
 
@@ -118,15 +122,30 @@ impl View {
         }
     }
 
+    /// Asks the supervisor for the active faults (at start and when the
+    /// mask changes: a live command, rare, served at a step boundary).
+    fn status(&mut self) {
+        let mask = self.samples.back().map(|m| m.faults);
+        if self.faults_of.is_some() && self.faults_of == mask {
+            return;
+        }
+        self.faults_of = mask;
+        match graph::live::request(&self.run, &supervisor::live::encode(&LiveCommand::Status), Duration::from_secs(2)) {
+            Ok(ack) if ack.accepted != 0 => {
+                self.paused = Some(ack.paused != 0);
+                let text = ack.text();
+                self.faults = text.split_once("; ").map_or(text.clone(), |(_, f)| f.to_string());
+            }
+            Ok(ack) => self.faults = format!("status refused: {}", ack.text()),
+            Err(e) => self.faults = format!("status: {e}"),
+        }
+    }
+
     fn command(&mut self, cmd: LiveCommand) {
         let what = format!("{cmd:?}");
         match graph::live::request(&self.run, &supervisor::live::encode(&cmd), Duration::from_secs(2)) {
             Ok(ack) if ack.accepted != 0 => {
-                match cmd {
-                    LiveCommand::Pause => self.paused = Some(true),
-                    LiveCommand::Resume => self.paused = Some(false),
-                    _ => {}
-                }
+                self.paused = Some(ack.paused != 0);
                 self.message = ack.text();
             }
             Ok(ack) => self.message = format!("{what} refused: {}", ack.text()),
@@ -194,13 +213,15 @@ fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
 
 /// The full-screen view until `q`, Ctrl-C or the end of the run.
 fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
-    let mut view = View { run: run.to_string(), samples: VecDeque::new(), paused: None, message: String::new(), ended: false };
-    // Whether the run is paused already (another `cosim fault --pause`).
-    if let Ok(ack) = graph::live::request(run, &supervisor::live::encode(&LiveCommand::Status), Duration::from_secs(2))
-        && ack.accepted != 0
-    {
-        view.paused = Some(ack.text().starts_with("paused"));
-    }
+    let mut view = View {
+        run: run.to_string(),
+        samples: VecDeque::new(),
+        paused: None,
+        message: String::new(),
+        faults: String::new(),
+        faults_of: None,
+        ended: false,
+    };
     // ratatui::init restores the terminal on a panic too.
     let mut term = ratatui::init();
     let mut checked = Instant::now();
@@ -215,6 +236,7 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         if let Err(e) = received {
             break Err(e);
         }
+        view.status();
         if checked.elapsed() >= ALIVE_EVERY {
             checked = Instant::now();
             if !alive(run) {
@@ -261,7 +283,7 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
 fn draw(f: &mut Frame, v: &View) {
     let last = v.samples.back();
     let dof = last.map_or(0, |m| (m.dof as usize).min(bus::MAX_DOF));
-    let [head, body] = Layout::vertical([Constraint::Length(6), Constraint::Min(0)]).areas(f.area());
+    let [head, body] = Layout::vertical([Constraint::Length(7), Constraint::Min(0)]).areas(f.area());
     let state = if v.ended {
         "ended"
     } else {
@@ -274,6 +296,7 @@ fn draw(f: &mut Frame, v: &View) {
     let lines: Vec<Line> = match last {
         None => vec![
             Line::from(format!("run {}  {state}  waiting for telemetry…", v.run)),
+            Line::from(""),
             Line::from(""),
             Line::from(""),
             Line::from("keys: p pause/resume   c clear all faults   q quit"),
@@ -291,6 +314,7 @@ fn draw(f: &mut Frame, v: &View) {
                 safety_text(m.safety)
             ))
             .style(if m.faults != 0 || m.safety != 0 { Style::new().fg(Color::Yellow) } else { Style::new() }),
+            Line::from(format!("fault list: {}", v.faults)),
             Line::from(format!("max |e| {:.3e} rad   last command: {}", max_abs_e(m), if v.message.is_empty() { "-" } else { &v.message })),
             Line::from("keys: p pause/resume   c clear all faults   q quit"),
         ],
