@@ -70,7 +70,7 @@ pub struct Args {
     /// Resume a paused run.
     #[arg(long)]
     resume: bool,
-    /// Only report the run's step and time.
+    /// Only report the run's step, time and active faults.
     #[arg(long)]
     status: bool,
 }
