@@ -201,3 +201,28 @@ fn a_runs_shared_memory_is_private_to_its_user() {
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();
 }
+
+#[test]
+fn a_second_graph_under_a_running_name_is_refused_before_writing() {
+    let dir = scratch("dup");
+    let run_id = format!("dup-{}", std::process::id());
+    let mut first = start_long_run(&run_id, &dir.join("first"), &[]);
+    let sup_pid = first.id() as i32;
+    let second = dir.join("second");
+    let o = cosim()
+        .arg("run")
+        .arg(configs().join("examples/puma560-ctc.toml"))
+        .args(["--name", &run_id, "--out"])
+        .arg(&second)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("a graph named {run_id} is already running (pid {sup_pid})")), "{err}");
+    assert!(!second.exists(), "the refused run created {}", second.display());
+    // The first graph is undisturbed: it still has its three nodes.
+    assert_eq!(node_processes(&run_id).len(), 3);
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup_pid, libc::SIGINT) };
+    let _ = first.wait();
+}

@@ -106,6 +106,11 @@ pub fn run(a: Args) -> ExitCode {
     if !(a.step_deadline.is_finite() && (0.001..=86_400.0).contains(&a.step_deadline)) {
         return bad(format!("--step-deadline {}: a number of seconds from 0.001 to 86400", a.step_deadline));
     }
+    // A second graph under a live run id would collide on its services
+    // (iceoryx2 refuses the extra ports): refuse before writing anything.
+    if let Some(pid) = running_pid(&run_id) {
+        return bad(format!("a graph named {run_id} is already running (pid {pid})"));
+    }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
     if let Err(e) = prepare_dir(&dir, a.force) {
         return bad(e);
@@ -144,6 +149,13 @@ pub fn run(a: Args) -> ExitCode {
         Ok(summary) => report(&summary, &dir, a.json),
         Err(e) => failed(format!("{e:#}")),
     }
+}
+
+/// The pid of a live node of run `run_id` (its supervisor's when it has one).
+fn running_pid(run_id: &str) -> Option<i32> {
+    graph::transport::quiet_iceoryx();
+    let live: Vec<_> = graph::discovery::list_nodes().into_iter().filter(|n| n.alive && n.run == run_id).collect();
+    live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid)
 }
 
 fn parse_wake(s: &str) -> Result<Wake, String> {
