@@ -226,3 +226,40 @@ fn a_second_graph_under_a_running_name_is_refused_before_writing() {
     unsafe { libc::kill(sup_pid, libc::SIGINT) };
     let _ = first.wait();
 }
+
+#[test]
+fn thirty_two_parallel_fault_clients_all_get_an_answer() {
+    let dir = scratch("clients");
+    let run_id = format!("clients-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run(&run_id, &out, &[]);
+    let children: Vec<_> = (0..32)
+        .map(|_| {
+            cosim()
+                .args(["fault", &run_id, "--joint", "1", "--bias", "0.001"])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let (mut ok, mut busy) = (0, 0);
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        if o.status.success() {
+            ok += 1;
+        } else {
+            assert!(err.contains("busy") && err.contains("retry"), "neither accepted nor a clear refusal: {err}");
+            busy += 1;
+        }
+    }
+    eprintln!("{ok} accepted, {busy} refused as busy");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+    // The supervisor's own record agrees: one accepted live command per success.
+    let s = summary(&out);
+    let accepted = s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count();
+    assert_eq!(accepted, ok, "{}", s["live_commands"]);
+}

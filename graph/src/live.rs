@@ -17,14 +17,58 @@ fn transport(e: impl std::fmt::Debug) -> RecvError {
     RecvError::Transport(format!("{e:?}"))
 }
 
-fn port_factory(
-    node: &Node<Svc>,
-    run: &str,
-    create: bool,
-) -> Result<iceoryx2::service::port_factory::request_response::PortFactory<Svc, Request, (), Ack, ()>, RecvError> {
-    let name = ServiceName::new(&service(run, Channel::Fault)).map_err(transport)?;
-    let b = node.service_builder(&name).request_response::<Request, Ack>().max_clients(8).max_servers(1).max_nodes(16);
-    if create { b.open_or_create().map_err(transport) } else { b.open().map_err(transport) }
+/// Most `cosim fault` clients connected to one run at once; more wait
+/// for a free slot (see [`request`]).
+pub const MAX_CLIENTS: usize = 16;
+/// Most nodes attached to the fault service at once (the supervisor, its
+/// clients, and some waiting to become clients).
+const MAX_NODES: usize = 2 * MAX_CLIENTS + 2;
+
+type Factory = iceoryx2::service::port_factory::request_response::PortFactory<Svc, Request, (), Ack, ()>;
+
+fn service_name(run: &str) -> Result<ServiceName, RecvError> {
+    ServiceName::new(&service(run, Channel::Fault)).map_err(transport)
+}
+
+fn create(node: &Node<Svc>, run: &str) -> Result<Factory, RecvError> {
+    node.service_builder(&service_name(run)?)
+        .request_response::<Request, Ack>()
+        .max_clients(MAX_CLIENTS)
+        .max_servers(1)
+        .max_nodes(MAX_NODES)
+        .open_or_create()
+        .map_err(transport)
+}
+
+/// What one try of a client to connect came to.
+enum Connect {
+    Connected(Box<iceoryx2::port::client::Client<Svc, Request, (), Ack, ()>>),
+    /// Every client or node slot is taken: wait and try again.
+    Busy,
+    Failed(RecvError),
+}
+
+fn connect(node: &Node<Svc>, run: &str) -> Connect {
+    use iceoryx2::service::builder::request_response::RequestResponseOpenError as Open;
+    use iceoryx2::service::port_factory::client::ClientCreateError;
+    let name = match service_name(run) {
+        Ok(n) => n,
+        Err(e) => return Connect::Failed(e),
+    };
+    // Opening asks for no more than one client: a service of any size will do.
+    let svc = match node.service_builder(&name).request_response::<Request, Ack>().max_clients(1).max_servers(1).max_nodes(1).open() {
+        Ok(s) => s,
+        Err(Open::ExceedsMaxNumberOfNodes) => return Connect::Busy,
+        Err(e) => {
+            tracing::debug!("opening the fault service of {run}: {e:?}");
+            return Connect::Failed(RecvError::Stopped(StopReason::NoGraph(run.to_string())));
+        }
+    };
+    match svc.client_builder().create() {
+        Ok(c) => Connect::Connected(Box::new(c)),
+        Err(ClientCreateError::ExceedsMaxSupportedClients) => Connect::Busy,
+        Err(e) => Connect::Failed(transport(e)),
+    }
 }
 
 /// The supervisor's end.
@@ -35,7 +79,7 @@ pub struct LiveServer {
 impl LiveServer {
     /// Serves run `run` on `node`.
     pub fn new(node: &Node<Svc>, run: &str) -> Result<Self, RecvError> {
-        Ok(LiveServer { server: port_factory(node, run, true)?.server_builder().create().map_err(transport)? })
+        Ok(LiveServer { server: create(node, run)?.server_builder().create().map_err(transport)? })
     }
 
     /// Answers every pending request with `handle(request)`.
@@ -56,16 +100,26 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
         return Err(RecvError::TooLarge { what: "the command", bytes: bytes.len(), max: COMMAND_MAX });
     }
     let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
-    let svc = port_factory(&node, run, false).map_err(|e| {
-        tracing::debug!("opening the fault service of {run}: {e}");
-        RecvError::Stopped(StopReason::NoGraph(run.to_string()))
-    })?;
-    let client = svc.client_builder().create().map_err(transport)?;
+    let start = Instant::now();
+    // With every client slot taken (MAX_CLIENTS commands in flight), wait
+    // for one to free up, within the same timeout; then refuse as busy.
+    let mut pause = 2;
+    let client = loop {
+        match connect(&node, run) {
+            Connect::Connected(c) => break c,
+            Connect::Failed(e) => return Err(e),
+            Connect::Busy if start.elapsed() > timeout => return Err(RecvError::Busy(timeout)),
+            Connect::Busy => {
+                // Spread the retries of clients that collided (pid-seeded jitter).
+                std::thread::sleep(Duration::from_millis(pause + u64::from(std::process::id() % 7)));
+                pause = (pause * 2).min(50);
+            }
+        }
+    };
     let mut req = Request { run: bus::names::run_hash(run), len: bytes.len() as u32, bytes: [0; COMMAND_MAX] };
     req.bytes[..bytes.len()].copy_from_slice(bytes);
     // A supervisor that cannot be nudged is still polled every LIVE_POLL steps.
     let nudge = crate::transport::Nudge::new(&node, run).ok();
-    let start = Instant::now();
     // The server sees a new client at its next receive; retry until then.
     // Each try nudges the supervisor, which serves the fault service at the
     // step boundary after a nudge (and every LIVE_POLL steps regardless).

@@ -82,6 +82,9 @@ pub enum RecvError {
     /// The wait was given up before the message came.
     #[error("{0}")]
     Stopped(StopReason),
+    /// Every client slot of a service stayed taken for the whole timeout.
+    #[error("busy: every one of the run's command slots stayed taken for {0:?}; retry")]
+    Busy(Duration),
     /// A message or command does not fit its fixed-size slot.
     #[error("{what} is {bytes} bytes, more than {max}")]
     TooLarge {
