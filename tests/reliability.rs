@@ -263,3 +263,36 @@ fn thirty_two_parallel_fault_clients_all_get_an_answer() {
     let accepted = s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count();
     assert_eq!(accepted, ok, "{}", s["live_commands"]);
 }
+
+#[test]
+fn a_bench_ring_member_that_exits_fails_the_bench_naming_it() {
+    for (hook, ring) in [("ring:exit:2", "ring pipe"), ("ring:exit:1:futex", "ring futex"), ("ring:exit:3:semaphore", "ring semaphore")] {
+        let dir = scratch("bench-exit");
+        let t0 = std::time::Instant::now();
+        let mut child = cosim()
+            .args(["bench", "--steps", "200", "--reps", "1"])
+            .current_dir(&dir)
+            .env("COSIM_TEST_HOOK", hook)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let member = &hook[10..11];
+        let st = loop {
+            if let Some(st) = child.try_wait().unwrap() {
+                break st;
+            }
+            if t0.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                panic!("{hook}: cosim bench still running after 60 s");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(st.code(), Some(1), "{hook}: {err}");
+        assert!(err.contains(&format!("member {member} (pid")) && err.contains("exit code 3") && err.contains(ring), "{hook}: {err}");
+        assert!(err.contains("exiting early (COSIM_TEST_HOOK)"), "{hook}: the member's own error is shown: {err}");
+        eprintln!("{hook}: failed after {:.1} s", t0.elapsed().as_secs_f64());
+    }
+}

@@ -115,24 +115,31 @@ pub fn pipe_ring(cycles: u64) -> f64 {
         }
     };
     let mut kids = Vec::new();
+    let hook = exit_hook("pipe");
     for me in 1..4 {
         // SAFETY: the child only does pipe I/O and _exit (async-signal-safe).
         let pid = unsafe { libc::fork() };
         if pid == 0 {
+            if hook == Some(me) {
+                let msg = b"bench ring pipe: exiting early (COSIM_TEST_HOOK)\n";
+                // SAFETY: write(2) of a static buffer, then _exit.
+                unsafe {
+                    libc::write(2, msg.as_ptr().cast(), msg.len());
+                    libc::_exit(3);
+                }
+            }
             hop(me, &fds, cycles + 1);
             // SAFETY: _exit ends the child without running destructors.
             unsafe { libc::_exit(0) };
         }
-        kids.push(pid);
+        kids.push((me, pid));
     }
+    let dog = Watchdog::start("pipe".into(), kids);
     hop(0, &fds, 1); // warm-up cycle
     let t0 = Instant::now();
     hop(0, &fds, cycles);
     let us = t0.elapsed().as_secs_f64() * 1e6 / cycles as f64;
-    for pid in kids {
-        // SAFETY: waitpid on our own children.
-        unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
-    }
+    dog.finish();
     for f in fds {
         // SAFETY: closing our own fds.
         unsafe {
@@ -143,25 +150,127 @@ pub fn pipe_ring(cycles: u64) -> f64 {
     us
 }
 
+/// The ring member a test asks to exit before its first cycle in ring
+/// `kind` (`COSIM_TEST_HOOK=ring:exit:<member>` for the first ring, or
+/// `ring:exit:<member>:<kind>` with kind pipe, socket, semaphore, futex or
+/// board; members 1–3; hidden, for tests).
+fn exit_hook(kind: &str) -> Option<usize> {
+    let hook = std::env::var("COSIM_TEST_HOOK").ok()?;
+    let rest = hook.strip_prefix("ring:exit:")?;
+    match rest.split_once(':') {
+        None => rest.parse().ok(),
+        Some((me, k)) if k == kind => me.parse().ok(),
+        Some(_) => None,
+    }
+}
+
+/// Liveness of a ring's forked members: a thread reaps them with
+/// `waitpid(WNOHANG)` every 20 ms while the ring runs. A member that exits
+/// with an error or dies of a signal ends the bench: the other members are
+/// killed and the process exits 1 naming the member (its own error is on
+/// stderr above), instead of the ring waiting for it forever.
+struct Watchdog {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: std::thread::JoinHandle<Vec<(usize, i32)>>,
+}
+
+impl Watchdog {
+    fn start(ring: String, kids: Vec<(usize, i32)>) -> Watchdog {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || {
+            let mut live = kids;
+            while !flag.load(std::sync::atomic::Ordering::Acquire) {
+                let mut failed = None;
+                live.retain(|&(me, pid)| {
+                    let mut st = 0;
+                    // SAFETY: waitpid on our own child into a local.
+                    if unsafe { libc::waitpid(pid, &mut st, libc::WNOHANG) } != pid {
+                        return true;
+                    }
+                    if !(libc::WIFEXITED(st) && libc::WEXITSTATUS(st) == 0) {
+                        let how = if libc::WIFEXITED(st) {
+                            format!("exit code {}", libc::WEXITSTATUS(st))
+                        } else {
+                            format!("signal {}", libc::WTERMSIG(st))
+                        };
+                        failed = Some(format!("member {me} (pid {pid}) ended with {how} before the ring finished"));
+                    }
+                    false
+                });
+                if let Some(why) = failed {
+                    kill_all(&live);
+                    eprintln!("cosim bench: ring {ring}: {why}");
+                    std::process::exit(1);
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            live
+        });
+        Watchdog { stop, thread }
+    }
+
+    /// The ring is done: waits for the members still running.
+    fn finish(self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Release);
+        for (_, pid) in self.thread.join().unwrap_or_default() {
+            // SAFETY: waitpid on our own child.
+            unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
+        }
+    }
+
+    /// Member 0 (this process) failed: ends the members and the bench.
+    fn abort(self, why: &str) -> ! {
+        self.stop.store(true, std::sync::atomic::Ordering::Release);
+        kill_all(&self.thread.join().unwrap_or_default());
+        eprintln!("cosim bench: ring: {why}");
+        std::process::exit(1);
+    }
+}
+
+fn kill_all(kids: &[(usize, i32)]) {
+    for &(_, pid) in kids {
+        // SAFETY: kill and reap our own child.
+        unsafe {
+            libc::kill(pid, libc::SIGKILL);
+            libc::waitpid(pid, std::ptr::null_mut(), 0);
+        }
+    }
+}
+
 /// The same ring over plain iceoryx2 publish-subscribe with the wake-up
 /// `event`; µs per cycle.
 pub fn iceoryx2_ring(event: RingEvent, cycles: u64, tag: &str) -> f64 {
     let mut kids = Vec::new();
+    let kind = format!("{event:?}").to_lowercase();
+    let hook = exit_hook(&kind);
     for me in 1..4 {
         // SAFETY: the child creates its own iceoryx2 objects and _exits.
         let pid = unsafe { libc::fork() };
         if pid == 0 {
-            let code = graph::ring::ring_member(event, tag, me, &HOPS, cycles).map_or(1, |_| 0);
+            let code = if hook == Some(me) {
+                eprintln!("bench ring {kind} {tag}: member {me}: exiting early (COSIM_TEST_HOOK)");
+                3
+            } else {
+                match graph::ring::ring_member(event, tag, me, &HOPS, cycles) {
+                    Ok(_) => 0,
+                    Err(e) => {
+                        eprintln!("bench ring {kind} {tag}: member {me}: {e}");
+                        1
+                    }
+                }
+            };
             // SAFETY: _exit ends the child.
             unsafe { libc::_exit(code) };
         }
-        kids.push(pid);
+        kids.push((me, pid));
     }
-    let us = graph::ring::ring_member(event, tag, 0, &HOPS, cycles).unwrap_or(f64::NAN);
-    for pid in kids {
-        // SAFETY: waitpid on our own children.
-        unsafe { libc::waitpid(pid, std::ptr::null_mut(), 0) };
-    }
+    let dog = Watchdog::start(format!("{kind} {tag}"), kids);
+    let us = match graph::ring::ring_member(event, tag, 0, &HOPS, cycles) {
+        Ok(us) => us,
+        Err(e) => dog.abort(&format!("member 0: {e}")),
+    };
+    dog.finish();
     us
 }
 
