@@ -95,3 +95,33 @@ fn spec003_s2_distributed_cafntsmftc_keeps_tracking_while_ctc_degrades() {
         assert!(post[1][j] > 5.0 * post[0][j], "joint {}: CTC {} vs CAFNTSMFTC {}", j + 1, post[1][j], post[0][j]);
     }
 }
+
+#[test]
+fn live_fault_times_and_latencies_are_bounded_and_non_finite_values_named() {
+    let dir = scratch("bounds");
+    let run_id = format!("bounds-{}", std::process::id());
+    let out = dir.join("run");
+    // 600 s of simulated time: a fault may start at most then.
+    let mut sup = start_long_run_of("examples/puma560-ctc.toml", &run_id, &out, &[]);
+    for (args, field) in [
+        (&["--at", "1e300", "--joint", "1", "--loss", "0.2"][..], "after the run's end (600 s)"),
+        (&["--at", "600.5", "--joint", "1", "--loss", "0.2"], "after the run's end (600 s)"),
+        (&["--target", "link", "--latency", "1000000"], "latency: must be in [0, 10] s"),
+        (&["--target", "link", "--jitter", "11"], "jitter: must be in [0, 10] s"),
+        (&["--joint", "1", "--loss", "0.2", "--until", "NaN"], "end: must be a finite number"),
+        (&["--joint", "1", "--bias", "inf"], "bias: must be a finite number"),
+    ] {
+        let (ok, text) = fault(&run_id, args);
+        assert!(!ok, "{args:?} was accepted: {text}");
+        assert!(text.contains("refused") && text.contains(field), "{args:?}: {text}");
+    }
+    // Within the bounds, accepted.
+    let (ok, text) = fault(&run_id, &["--target", "link", "--latency", "10"]);
+    assert!(ok, "{text}");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+    // Only the one accepted command is in the record.
+    let s = summary(&out);
+    assert_eq!(s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count(), 1);
+}

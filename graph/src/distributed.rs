@@ -394,7 +394,12 @@ impl Lockstep<'_> {
                 }
                 let served = server.serve(|req| {
                     let n = (req.len as usize).min(bus::live::COMMAND_MAX);
-                    let a = live.handle(At { run, step: k, t, period, dof }, req.run, &req.bytes[..n], &mut core.boundary);
+                    let a = live.handle(
+                        At { run, step: k, t, period, dof, end: steps as i64 * period },
+                        req.run,
+                        &req.bytes[..n],
+                        &mut core.boundary,
+                    );
                     tracing::info!("live command at step {k}: {}", a.text);
                     bus::live::Ack::new(a.accepted, live.paused, a.step, a.t, &a.text)
                 });

@@ -95,6 +95,10 @@ pub struct FaultSpec {
     pub drop: Option<f64>,
 }
 
+/// Largest link latency or jitter a fault may add (s): far beyond any
+/// control period, small enough that a delay line stays meaningful.
+pub const MAX_LINK_DELAY_S: f64 = 10.0;
+
 impl FaultSpec {
     /// An empty fault on `target`.
     pub fn new(target: Target) -> Self {
@@ -175,25 +179,32 @@ impl FaultSpec {
         {
             return e("joint", format!("joint {j} does not exist (the robot has joints 1..={dof})"));
         }
-        let finite = |v: Option<f64>| v.is_none_or(f64::is_finite);
         let all = [
-            self.loss,
-            self.bias,
-            self.bias_amplitude,
-            self.bias_omega,
-            self.stuck,
-            self.saturation,
-            self.noise_std,
-            self.dropout,
-            self.quantization,
-            self.drop,
-            self.ramp,
-            self.end,
-            self.latency.map(|s| s.0),
-            self.jitter.map(|s| s.0),
+            ("start", Some(self.start)),
+            ("loss", self.loss),
+            ("bias", self.bias),
+            ("bias_amplitude", self.bias_amplitude),
+            ("bias_omega", self.bias_omega),
+            ("stuck", self.stuck),
+            ("saturation", self.saturation),
+            ("noise_std", self.noise_std),
+            ("dropout", self.dropout),
+            ("quantization", self.quantization),
+            ("drop", self.drop),
+            ("ramp", self.ramp),
+            ("end", self.end),
+            ("latency", self.latency.map(|s| s.0)),
+            ("jitter", self.jitter.map(|s| s.0)),
         ];
-        if !self.start.is_finite() || !all.iter().all(|v| finite(*v)) {
-            return e("start", "every fault value must be a finite number".into());
+        if let Some((f, Some(v))) = all.iter().find(|(_, v)| v.is_some_and(|x| !x.is_finite())) {
+            return e(f, format!("must be a finite number, got {v}"));
+        }
+        for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
+            if let Some(Secs(x)) = v
+                && !(0.0..=MAX_LINK_DELAY_S).contains(&x)
+            {
+                return e(f, format!("must be in [0, {MAX_LINK_DELAY_S}] s, got {x} s"));
+            }
         }
         if self.start < 0.0 {
             return e("start", format!("must be ≥ 0, got {}", self.start));

@@ -169,20 +169,22 @@ pub struct At {
     pub period: bus::Time,
     /// Joint count.
     pub dof: usize,
+    /// Simulated time of the run's last step (ns): a fault cannot start later.
+    pub end: bus::Time,
 }
 
 impl Live {
     /// Handles a request for run `req_run` (its encoded command `bytes`) at
     /// `at`, against `boundary`.
     pub fn handle(&mut self, at: At, req_run: u64, bytes: &[u8], boundary: &mut Boundary) -> Answer {
-        let At { run: run_hash, step: k, t, period, dof } = at;
+        let At { run: run_hash, step: k, t, period, dof, end } = at;
         let refuse = |why: String| Answer { accepted: false, step: k, t, text: why };
         let (cmd, ans) = if req_run != run_hash {
             ("?".to_string(), refuse("the command names another run".into()))
         } else {
             match decode(bytes) {
                 Err(e) => ("?".to_string(), refuse(e)),
-                Ok(cmd) => (format!("{cmd:?}"), self.apply(&cmd, k, t, period, dof, boundary)),
+                Ok(cmd) => (format!("{cmd:?}"), self.apply(&cmd, At { step: k, t, period, dof, end, run: run_hash }, boundary)),
             }
         };
         self.events.push(LiveEvent {
@@ -196,7 +198,8 @@ impl Live {
         ans
     }
 
-    fn apply(&mut self, cmd: &LiveCommand, k: u64, t: bus::Time, period: bus::Time, dof: usize, b: &mut Boundary) -> Answer {
+    fn apply(&mut self, cmd: &LiveCommand, at: At, b: &mut Boundary) -> Answer {
+        let At { step: k, t, period, dof, end, .. } = at;
         let now = bus::secs(t);
         let ok = |step: u64, ts: bus::Time, text: String| Answer { accepted: true, step, t: ts, text };
         let no = |text: String| Answer { accepted: false, step: k, t, text };
@@ -229,6 +232,9 @@ impl Live {
                     None => now,
                     Some(a) if !a.is_finite() => return no(format!("--at {a} is not a finite time")),
                     Some(a) if a < now => return no(format!("--at {a} s is in the past (the run is at {now} s)")),
+                    Some(a) if a > bus::secs(end) => {
+                        return no(format!("--at {a} s is after the run's end ({} s)", bus::secs(end)));
+                    }
                     Some(a) => a,
                 };
                 let spec = match f.to_spec(start) {

@@ -347,7 +347,7 @@ fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
     future.bias = Some(3.0);
     let mut b = Boundary::new(vec![all, future], 0, Sampler::new(1_000_000, 0, 1), 1, 2, 7);
     let mut live = Live::default();
-    let at = At { run: 7, step: 1000, t: 1_000_000_000, period: 1_000_000, dof: 2 };
+    let at = At { run: 7, step: 1000, t: 1_000_000_000, period: 1_000_000, dof: 2, end: 10_000_000_000 };
     let clear = encode(&LiveCommand::Clear { target: None, joint: Some(1) });
     let ans = live.handle(at, 7, &clear, &mut b);
     assert!(ans.accepted, "{}", ans.text);

@@ -114,5 +114,5 @@ proptest! {
 
 /// The graph at step `k` of a 3-joint run `RUN`.
 fn at(k: u64) -> supervisor::live::At {
-    supervisor::live::At { run: RUN, step: k, t: k as i64 * PERIOD, period: PERIOD, dof: 3 }
+    supervisor::live::At { run: RUN, step: k, t: k as i64 * PERIOD, period: PERIOD, dof: 3, end: 1 << 50 }
 }
