@@ -201,3 +201,98 @@ fn a_runs_shared_memory_is_private_to_its_user() {
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();
 }
+
+#[test]
+fn a_second_graph_under_a_running_name_is_refused_before_writing() {
+    let dir = scratch("dup");
+    let run_id = format!("dup-{}", std::process::id());
+    let mut first = start_long_run(&run_id, &dir.join("first"), &[]);
+    let sup_pid = first.id() as i32;
+    let second = dir.join("second");
+    let o = cosim()
+        .arg("run")
+        .arg(configs().join("examples/puma560-ctc.toml"))
+        .args(["--name", &run_id, "--out"])
+        .arg(&second)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("a graph named {run_id} is already running (pid {sup_pid})")), "{err}");
+    assert!(!second.exists(), "the refused run created {}", second.display());
+    // The first graph is undisturbed: it still has its three nodes.
+    assert_eq!(node_processes(&run_id).len(), 3);
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup_pid, libc::SIGINT) };
+    let _ = first.wait();
+}
+
+#[test]
+fn thirty_two_parallel_fault_clients_all_get_an_answer() {
+    let dir = scratch("clients");
+    let run_id = format!("clients-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run(&run_id, &out, &[]);
+    let children: Vec<_> = (0..32)
+        .map(|_| {
+            cosim()
+                .args(["fault", &run_id, "--joint", "1", "--bias", "0.001"])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let (mut ok, mut busy) = (0, 0);
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        if o.status.success() {
+            ok += 1;
+        } else {
+            assert!(err.contains("busy") && err.contains("retry"), "neither accepted nor a clear refusal: {err}");
+            busy += 1;
+        }
+    }
+    eprintln!("{ok} accepted, {busy} refused as busy");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+    // The supervisor's own record agrees: one accepted live command per success.
+    let s = summary(&out);
+    let accepted = s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count();
+    assert_eq!(accepted, ok, "{}", s["live_commands"]);
+}
+
+#[test]
+fn a_bench_ring_member_that_exits_fails_the_bench_naming_it() {
+    for (hook, ring) in [("ring:exit:2", "ring pipe"), ("ring:exit:1:futex", "ring futex"), ("ring:exit:3:semaphore", "ring semaphore")] {
+        let dir = scratch("bench-exit");
+        let t0 = std::time::Instant::now();
+        let mut child = cosim()
+            .args(["bench", "--steps", "200", "--reps", "1"])
+            .current_dir(&dir)
+            .env("COSIM_TEST_HOOK", hook)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let member = &hook[10..11];
+        let st = loop {
+            if let Some(st) = child.try_wait().unwrap() {
+                break st;
+            }
+            if t0.elapsed() > Duration::from_secs(60) {
+                let _ = child.kill();
+                panic!("{hook}: cosim bench still running after 60 s");
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(st.code(), Some(1), "{hook}: {err}");
+        assert!(err.contains(&format!("member {member} (pid")) && err.contains("exit code 3") && err.contains(ring), "{hook}: {err}");
+        assert!(err.contains("exiting early (COSIM_TEST_HOOK)"), "{hook}: the member's own error is shown: {err}");
+        eprintln!("{hook}: failed after {:.1} s", t0.elapsed().as_secs_f64());
+    }
+}
