@@ -5,6 +5,7 @@
 pub mod bench;
 pub mod export;
 pub mod report;
+pub mod scenario_doc;
 pub mod reproduce;
 pub mod svg;
 pub mod sweep;

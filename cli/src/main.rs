@@ -35,6 +35,9 @@ enum Cmd {
     Fault(command::fault::Args),
     /// Validate a scenario without running it.
     Check(command::check::Args),
+    /// Print the JSON Schema of a scenario file (for taplo / Even Better
+    /// TOML); with --markdown, the scenario reference (docs/scenario.md).
+    Schema(command::schema::Args),
     /// List the graphs running on this machine (from iceoryx2's node registry).
     Ps(command::ps::Args),
     /// Remove the iceoryx2 resources of dead processes (stale runs).
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Cmd::Node(a) => command::node::run(a),
         Cmd::Fault(a) => command::fault::run(a),
         Cmd::Check(a) => command::check::run(a),
+        Cmd::Schema(a) => command::schema::run(a),
         Cmd::Ps(a) => command::ps::run(a),
         Cmd::Clean(a) => command::clean::run(a),
         Cmd::Sweep(a) => command::sweep::run(a),

@@ -10,7 +10,7 @@ use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains of the PD laws: `τ = −Kp e − Kd ė (+ G0(q))`, `e = q − q_d`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PdGains {
     /// Proportional gain (N·m/rad).
@@ -46,7 +46,7 @@ impl<const N: usize> Law<N> for Pd<N> {
 }
 
 /// Gains of computed-torque control (docs/papers/003.md §5.9: Kp = 150, Kd = 20).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CtcGains {
     /// Proportional gain (1/s²).

@@ -20,7 +20,7 @@ use crate::reference::RefPoint;
 use crate::smfat::{Switching, switch};
 
 /// Gains of DINTSMC.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct DintsmcGains {
     /// K.

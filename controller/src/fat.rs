@@ -54,7 +54,7 @@ impl FourierBasis {
 }
 
 /// Gains of FAT.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FatGains {
     /// K.

@@ -98,3 +98,16 @@ impl<'de> Deserialize<'de> for PerJoint {
         d.deserialize_any(V)
     }
 }
+
+impl schemars::JsonSchema for PerJoint {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "PerJoint".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "Per joint: a number (the same on every joint) or a list of numbers, one per joint.",
+            "anyOf": [{ "type": "number" }, { "type": "array", "items": { "type": "number" } }]
+        })
+    }
+}

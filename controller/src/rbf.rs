@@ -16,7 +16,7 @@ pub const MAX_NODES: usize = 64;
 /// In a scenario every key is optional: the missing ones keep the law's
 /// defaults ([`RbfFields::over`]; each law deserializes its `rbf` table with
 /// its own defaults, e.g. [`crate::fnn_ppcm::FnnPpcmGains::default`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RbfSpec {
     /// Node centre values: node `l` has centre `scale · centres[l]` in every
@@ -33,13 +33,18 @@ pub struct RbfSpec {
 }
 
 /// The scenario form of [`RbfSpec`]: every key optional.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RbfFields {
+    /// Node centre values: node `l` has centre `scale · centres[l]` in every input dimension.
     centres: Option<Vec<f64>>,
+    /// Factor on the centre values.
     scale: Option<f64>,
+    /// Width `w` in `exp(−‖x − c‖²/w²)`.
     width: Option<f64>,
+    /// Weight update gain.
     gain: Option<f64>,
+    /// σ-modification (leakage) rate on the weights; 0 = off.
     leakage: Option<f64>,
 }
 

@@ -22,7 +22,7 @@ pub struct RefPoint<const N: usize> {
 }
 
 /// `[reference]` of a scenario.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// `q_d = offset + amplitude · sin(omega·t + phase)` per joint.

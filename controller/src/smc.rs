@@ -33,7 +33,7 @@ pub enum Surface {
 }
 
 /// Gains of the three laws (docs/papers/000.md §4.3 defaults).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SmcGains {
     /// Linear gain (α01 for SMC, α21 for FTSMC).

@@ -27,7 +27,7 @@ use crate::law::{Law, Output};
 use crate::reference::RefPoint;
 
 /// The robust term `−K s(η)`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Switching {
     /// `sign(η)` (as printed in Eq. 23).
@@ -63,17 +63,26 @@ pub struct MfatGains {
 
 /// The scenario form of [`MfatGains`]: every field optional, filled from
 /// the SMFAT or OMFAT defaults.
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(Clone, Debug, Default, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MfatFields {
+    /// K (per joint).
     k: Option<PerJoint>,
+    /// λ.
     lambda: Option<f64>,
+    /// λ1.
     lambda1: Option<f64>,
+    /// λ2.
     lambda2: Option<f64>,
+    /// β.
     beta: Option<f64>,
+    /// Λ (the same for M, C, G, F; the rate is 1/Λ).
     big_lambda: Option<f64>,
+    /// Robust term: "sign", "sat" or "linear".
     switching: Option<Switching>,
+    /// Boundary-layer width Φ of `sat`.
     phi: Option<f64>,
+    /// Sliding variable.
     surface: Option<SurfaceForm>,
 }
 
@@ -228,5 +237,41 @@ impl<const N: usize> Law<N> for Mfat<N> {
 
     fn aux_names(&self) -> &'static [&'static str] {
         &AUX
+    }
+}
+
+/// The schema of [`MfatFields`] with each key's default from `base`.
+fn mfat_schema(generator: &mut schemars::SchemaGenerator, base: MfatGains, what: &str) -> schemars::Schema {
+    let mut schema = <MfatFields as schemars::JsonSchema>::json_schema(generator);
+    if let (Some(props), Ok(serde_json::Value::Object(defaults))) =
+        (schema.get_mut("properties").and_then(|p| p.as_object_mut()), serde_json::to_value(&base))
+    {
+        for (k, v) in defaults {
+            if let Some(serde_json::Value::Object(p)) = props.get_mut(&k) {
+                p.insert("default".into(), v);
+            }
+        }
+    }
+    schema.insert("description".into(), format!("{what} gains; every key optional (defaults of docs/papers/004.md).").into());
+    schema
+}
+
+impl schemars::JsonSchema for SmfatGains {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "SmfatGains".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        mfat_schema(generator, MfatGains::smfat(), "SMFAT")
+    }
+}
+
+impl schemars::JsonSchema for OmfatGains {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "OmfatGains".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        mfat_schema(generator, MfatGains::omfat(), "OMFAT")
     }
 }

@@ -21,7 +21,7 @@ use crate::smfat::{Mfat, OmfatGains, SmfatGains};
 use plant::FieldError;
 
 /// Every selectable law with its gains (defaults are the specs').
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
     /// PD.

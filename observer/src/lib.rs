@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 pub use levant::{GainForm, Levant};
 
 /// `[observer]` of a scenario.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObserverSpec {
     /// Position and velocity as measured.

@@ -14,7 +14,7 @@ use crate::models::puma560::{Puma560, Puma560Variant};
 use crate::models::srs4;
 
 /// The named models.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelName {
     /// 2-link vertical planar arm (docs/papers/002.md).
@@ -32,7 +32,7 @@ pub enum ModelName {
 }
 
 /// Closed form or generic chain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Form {
     /// The model's closed form where it has one, else the chain.
@@ -43,7 +43,7 @@ pub enum Form {
 }
 
 /// `[robot]`: which robot, in which form, with which parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Named model.
@@ -70,7 +70,7 @@ pub struct RobotSpec {
 }
 
 /// A change of one link's mass at an instant (docs/papers/002.md's payload test).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadChange {
     /// Instant of the change (s).
@@ -82,7 +82,7 @@ pub struct PayloadChange {
 }
 
 /// `[uncertainty]`: how the true plant differs from the controller's model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct UncertaintySpec {
     /// True `M` = m_scale × model `M` (docs/papers/000.md Table 1: 1.2).

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::{Vector, sign};
 
 /// Friction of every joint (N·m): `F_i = b_i q̇_i + c_i s(q̇_i)`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionSpec {
     /// Viscous coefficients `b_i` (N·m·s/rad), one per joint or empty.

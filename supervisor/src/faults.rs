@@ -25,7 +25,7 @@ use plant::FieldError;
 use crate::units::Secs;
 
 /// Where a fault acts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Target {
     /// Torque from the controller to the plant.
@@ -37,7 +37,7 @@ pub enum Target {
 }
 
 /// One `[[fault]]` entry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
     /// Actuator, sensor or link.

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::boundary::FaultFlags;
 
 /// Where trace rows are formatted (`[recording] writer`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum TraceWriter {
     /// On a thread of its own beside the stepping thread (the default): the

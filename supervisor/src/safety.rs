@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 /// What to do with an unsafe command.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Policy {
     /// Clip to ±limit (a non-finite torque becomes 0).
@@ -22,7 +22,7 @@ pub enum Policy {
 }
 
 /// `[safety]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SafetySpec {
     /// Symmetric torque limit per joint (N·m); none if empty.

@@ -16,7 +16,7 @@ use crate::faults::FaultSpec;
 use crate::units::Secs;
 
 /// A complete scenario.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Name, duration, seed.
@@ -66,7 +66,7 @@ impl Scenario {
 }
 
 /// `[run]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
     /// Scenario name (the run id is derived from it).
@@ -83,7 +83,7 @@ fn one() -> u64 {
 }
 
 /// `[timing]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimingSpec {
     /// Control period T.
@@ -108,7 +108,7 @@ pub struct TimingSpec {
 /// `[timing.link]`: the timing of each link of the loop, named by the node
 /// that sends on it. The input–output latency is `timing.latency` plus the
 /// three links' latencies (and their jitter draws).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkTimings {
     /// Sensor → observer.
@@ -135,7 +135,7 @@ impl LinkTimings {
 }
 
 /// `[timing.link.<name>]`: one link's latency and jitter.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkTiming {
     /// Fixed latency of the link.
@@ -161,7 +161,7 @@ impl TimingSpec {
 }
 
 /// `[initial]`: the initial state, absolute or relative to the reference.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
     /// q(0) (rad).
@@ -176,7 +176,7 @@ pub struct InitialSpec {
 }
 
 /// `[recording]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RecordingSpec {
     /// Write every n-th control step to trace.csv (metrics use every step).
@@ -193,7 +193,7 @@ impl Default for RecordingSpec {
 }
 
 /// `[metrics]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct MetricsSpec {
     /// Window start (s) for RMSE, max error, torque and chattering metrics.
@@ -397,4 +397,46 @@ pub fn find_line(text: &str, path: &str) -> Option<usize> {
         }
     }
     best
+}
+
+/// The JSON Schema (draft-07) of a scenario file, generated from
+/// [`Scenario`] and the specs it holds: every table and key with its type,
+/// default, allowed values and the doc comment as its description.
+pub fn json_schema() -> serde_json::Value {
+    let generator = schemars::generate::SchemaSettings::draft07().into_generator();
+    let mut schema = generator.into_root_schema_for::<Scenario>();
+    schema.insert("title".into(), "cosim scenario".into());
+    let mut v = schema.to_value();
+    drop_null(&mut v);
+    v
+}
+
+/// Removes the `null` alternative of every option: TOML has no null, an
+/// absent key is the only way to leave an option out.
+fn drop_null(v: &mut serde_json::Value) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => {
+            if let Some(Value::Array(types)) = m.get_mut("type") {
+                types.retain(|t| t != "null");
+                if types.len() == 1 {
+                    let t = types.remove(0);
+                    m.insert("type".into(), t);
+                }
+            }
+            for key in ["anyOf", "oneOf"] {
+                if let Some(Value::Array(alts)) = m.get_mut(key) {
+                    alts.retain(|a| a.get("type").is_none_or(|t| t != "null"));
+                    if alts.len() == 1 && key == "anyOf" {
+                        let one = alts.remove(0);
+                        m.remove(key);
+                        m.insert("allOf".into(), Value::Array(vec![one]));
+                    }
+                }
+            }
+            m.values_mut().for_each(drop_null);
+        }
+        Value::Array(a) => a.iter_mut().for_each(drop_null),
+        _ => {}
+    }
 }

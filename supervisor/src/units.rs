@@ -61,3 +61,19 @@ impl<'de> Deserialize<'de> for Secs {
         d.deserialize_any(V)
     }
 }
+
+impl schemars::JsonSchema for Secs {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Secs".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "A duration: a number of seconds, or a string with a unit like \"1ms\" (s, ms, us, ns, min).",
+            "anyOf": [
+                { "type": "number" },
+                { "type": "string", "pattern": "^\\s*[-+0-9.eE]+\\s*(s|ms|us|µs|ns|min)?\\s*$" }
+            ]
+        })
+    }
+}

@@ -10,4 +10,5 @@ pub mod ps;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+pub mod schema;
 pub mod sweep;

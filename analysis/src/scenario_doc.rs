@@ -1,0 +1,3 @@
+//! stub
+/// stub
+pub fn markdown(_s: &serde_json::Value) -> String { String::new() }
