@@ -1,0 +1,41 @@
+//! docs/scenario.md is what `cosim schema --markdown` prints today (real
+//! binary), so the checked-in reference cannot go stale; and the JSON Schema
+//! it comes from parses and names every required table.
+
+use std::process::Command;
+
+fn cosim(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim")).args(args).output().unwrap();
+    assert!(out.status.success(), "cosim {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn checked_in_scenario_reference_is_current() {
+    let generated = cosim(&["schema", "--markdown"]);
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/scenario.md");
+    let checked_in = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        generated == checked_in,
+        "docs/scenario.md is stale: regenerate it with\n    cargo run --release -- schema --markdown > docs/scenario.md"
+    );
+    // Every top-level table is documented, the required ones as required.
+    for t in ["run", "timing", "robot", "reference", "controller"] {
+        assert!(generated.contains(&format!("## `[{t}]` — required")), "[{t}] not marked required");
+    }
+    for t in ["initial", "uncertainty", "friction", "disturbance", "observer", "recording", "metrics", "safety"] {
+        assert!(generated.contains(&format!("## `[{t}]`\n")), "[{t}] missing");
+    }
+    assert!(generated.contains("## `[[fault]]`"));
+    // A per-joint gain and a scalar are told apart.
+    assert!(generated.contains("| `kp` | per joint |"));
+    assert!(generated.contains("| `seed` | integer |"));
+}
+
+#[test]
+fn json_schema_parses_and_requires_the_five_tables() {
+    let v: serde_json::Value = serde_json::from_str(&cosim(&["schema"])).unwrap();
+    assert_eq!(v["$schema"], "http://json-schema.org/draft-07/schema#");
+    assert_eq!(v["required"].as_array().unwrap().len(), 5);
+    assert_eq!(v["additionalProperties"], false);
+}
