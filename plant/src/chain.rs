@@ -45,11 +45,11 @@ pub struct LinkSpec {
     #[serde(default)]
     pub mass: f64,
     /// Centre of mass in the link frame (m).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly")]
     pub com: [f64; 3],
     /// Inertia about the centre of mass in the link frame:
     /// `[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]` (kg·m²).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly")]
     pub inertia: [f64; 6],
     /// Reflected rotor inertia added to the diagonal of `M` (kg·m²).
     #[serde(default)]
@@ -91,10 +91,18 @@ pub struct ChainSpec {
     #[serde(default)]
     pub convention: Convention,
     /// Gravity acceleration in the base frame (m/s²).
-    #[serde(default = "default_gravity")]
+    #[serde(default = "default_gravity", deserialize_with = "exactly")]
     pub gravity: [f64; 3],
     /// The links from the base outwards.
     pub link: Vec<LinkSpec>,
+}
+
+/// A fixed-length array that rejects a list of any other length (serde's
+/// arrays stop reading after `N` values and drop the rest).
+fn exactly<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::custom(format!("expected {N} values, got {n}")))
 }
 
 fn default_gravity() -> [f64; 3] {
