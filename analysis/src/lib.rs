@@ -5,8 +5,8 @@
 pub mod bench;
 pub mod export;
 pub mod report;
-pub mod scenario_doc;
 pub mod reproduce;
+pub mod scenario_doc;
 pub mod svg;
 pub mod sweep;
 

@@ -31,8 +31,20 @@ pub fn markdown(root: &Value) -> String {
     let mut tables = props(top);
     // In the order of a scenario file (the schema's maps are sorted).
     let order = [
-        "run", "timing", "robot", "initial", "uncertainty", "friction", "disturbance", "reference", "observer", "controller",
-        "fault", "recording", "metrics", "safety",
+        "run",
+        "timing",
+        "robot",
+        "initial",
+        "uncertainty",
+        "friction",
+        "disturbance",
+        "reference",
+        "observer",
+        "controller",
+        "fault",
+        "recording",
+        "metrics",
+        "safety",
     ];
     tables.sort_by_key(|(k, _)| order.iter().position(|o| o == k).unwrap_or(order.len()));
     for (name, prop) in tables {
@@ -231,8 +243,7 @@ fn section(root: &Value, out: &mut String, path: &str, prop: &Value, required: b
 /// The key table of one object schema, then its sub-tables.
 fn keys(root: &Value, out: &mut String, path: &str, s: &Value, level: usize, defaults: Option<&Value>) {
     let ps: Vec<_> = props(s).into_iter().filter(|(k, _)| *k != "kind").collect();
-    let (subs, plain): (Vec<_>, Vec<_>) =
-        ps.into_iter().partition(|(_, p)| is_table(root, p) || table_items(root, p).is_some());
+    let (subs, plain): (Vec<_>, Vec<_>) = ps.into_iter().partition(|(_, p)| is_table(root, p) || table_items(root, p).is_some());
     if !plain.is_empty() {
         out.push_str("| key | type | unit | default | meaning |\n| --- | --- | --- | --- | --- |\n");
         for (k, p) in &plain {

@@ -285,13 +285,52 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
                 field = Some(full);
             }
         }
+        let msg = missing_table(field.as_deref(), &msg).unwrap_or(msg);
+        if let Some(set) = set_of(sets, field.as_deref().unwrap_or("")) {
+            return err(None, field, format!("--set {set}: {msg}"));
+        }
         err(line, field, msg)
     })?;
     let dof = crate::validate::validate(&scenario).map_err(|e| {
+        if let Some(set) = set_of(sets, &e.path) {
+            let message = format!("--set {set}: {}", e.message);
+            return ScenarioError { source: source.to_string(), error: FieldError { message, ..e } };
+        }
         let line = find_line(&merged, &e.path);
         ScenarioError { source: source.to_string(), error: e.at_line(line) }
     })?;
     Ok(Loaded { scenario, dof })
+}
+
+/// The `--set` an error at `field` comes from: one that sets the field, a
+/// key inside it, or (for a tagged table, whose errors name the table) a key
+/// of the table.
+fn set_of<'a>(sets: &'a [String], field: &str) -> Option<&'a str> {
+    if field.is_empty() {
+        return None;
+    }
+    sets.iter().rev().map(String::as_str).find(|set| {
+        let key = set.split_once('=').map_or(*set, |(k, _)| k).trim();
+        key == field || key.starts_with(&format!("{field}.")) || field.starts_with(&format!("{key}."))
+    })
+}
+
+/// "missing field `timing`" at the top level, said as the missing table
+/// with the keys it needs (from the schema).
+fn missing_table(field: Option<&str>, msg: &str) -> Option<String> {
+    let name = msg.strip_prefix("missing field `")?.split('`').next()?;
+    if field.is_some_and(|f| !f.is_empty()) {
+        return Some(format!("missing key {:?}", name));
+    }
+    let schema = json_schema();
+    let mut t = &schema["properties"][name];
+    while let Some(r) = t.get("$ref").or_else(|| t.get("allOf")?.get(0)?.get("$ref")).and_then(|r| r.as_str()) {
+        t = &schema["definitions"][r.trim_start_matches("#/definitions/")];
+    }
+    let required: Vec<&str> =
+        t.get("required").and_then(|r| r.as_array()).map_or(Vec::new(), |r| r.iter().filter_map(|k| k.as_str()).collect());
+    let needs = if required.is_empty() { String::new() } else { format!(" (required: {})", required.join(", ")) };
+    Some(format!("missing table [{name}]{needs}; see docs/scenario.md"))
 }
 
 fn first_line(s: &str) -> String {
