@@ -6,6 +6,7 @@ pub mod bench;
 pub mod export;
 pub mod report;
 pub mod reproduce;
+pub mod scenario_doc;
 pub mod svg;
 pub mod sweep;
 

@@ -13,7 +13,7 @@ use crate::{Dynamics, Mat3, Matrix, Terms, Vec3, Vector};
 pub const MAX_LINKS: usize = 8;
 
 /// Denavit–Hartenberg convention of a table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Convention {
     /// Standard DH: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`; link `i`'s frame
@@ -26,7 +26,7 @@ pub enum Convention {
 }
 
 /// One row of a DH table with the link's inertial parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
     /// Link length `a` (m).
@@ -45,11 +45,11 @@ pub struct LinkSpec {
     #[serde(default)]
     pub mass: f64,
     /// Centre of mass in the link frame (m).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly")]
     pub com: [f64; 3],
     /// Inertia about the centre of mass in the link frame:
     /// `[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]` (kg·m²).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "exactly")]
     pub inertia: [f64; 6],
     /// Reflected rotor inertia added to the diagonal of `M` (kg·m²).
     #[serde(default)]
@@ -84,17 +84,25 @@ impl LinkSpec {
 }
 
 /// A DH table, the gravity vector and the links.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ChainSpec {
     /// DH convention of the table.
     #[serde(default)]
     pub convention: Convention,
     /// Gravity acceleration in the base frame (m/s²).
-    #[serde(default = "default_gravity")]
+    #[serde(default = "default_gravity", deserialize_with = "exactly")]
     pub gravity: [f64; 3],
     /// The links from the base outwards.
     pub link: Vec<LinkSpec>,
+}
+
+/// A fixed-length array that rejects a list of any other length (serde's
+/// arrays stop reading after `N` values and drop the rest).
+fn exactly<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| serde::de::Error::custom(format!("expected {N} values, got {n}")))
 }
 
 fn default_gravity() -> [f64; 3] {

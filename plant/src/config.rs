@@ -15,7 +15,7 @@ use crate::models::srs4;
 use crate::urdf::{UrdfChain, UrdfError, UrdfSpec};
 
 /// The named models.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum ModelName {
     /// 2-link vertical planar arm (docs/papers/002.md).
@@ -39,7 +39,7 @@ fn urdf_model() -> ModelName {
 }
 
 /// Closed form or generic chain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Form {
     /// The model's closed form where it has one, else the chain.
@@ -50,7 +50,7 @@ pub enum Form {
 }
 
 /// `[robot]`: which robot, in which form, with which parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Named model; may be left out when [`Self::urdf`] is given (it is
@@ -139,7 +139,7 @@ fn check_urdf(spec: &UrdfSpec, chain: &UrdfChain) -> Result<(), UrdfError> {
 }
 
 /// A change of one link's mass at an instant (docs/papers/002.md's payload test).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadChange {
     /// Instant of the change (s).
@@ -151,7 +151,7 @@ pub struct PayloadChange {
 }
 
 /// `[uncertainty]`: how the true plant differs from the controller's model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct UncertaintySpec {
     /// True `M` = m_scale × model `M` (docs/papers/000.md Table 1: 1.2).

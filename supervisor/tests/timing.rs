@@ -282,7 +282,7 @@ fn live_link_latency_beyond_the_actuation_queue_is_refused() {
     // 1 ms period, 10 ms scheduled latency: 52 ms of room are left (62 periods).
     let mut b = Boundary::new(vec![], 10_000_000, Sampler::new(1_000_000, 0, 1), 1, 1, 7);
     let mut live = Live::default();
-    let at = At { run: 7, step: 100, t: 100_000_000, period: 1_000_000, dof: 1 };
+    let at = At { run: 7, step: 100, t: 100_000_000, period: 1_000_000, dof: 1, end: 10_000_000_000 };
     let inject = |latency: f64, jitter: Option<f64>| {
         encode(&LiveCommand::Inject(LiveFault { target: 2, latency: Some(latency), jitter, ..Default::default() }))
     };

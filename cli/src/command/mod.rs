@@ -10,5 +10,6 @@ pub mod ps;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+pub mod schema;
 pub mod sweep;
 pub mod watch;

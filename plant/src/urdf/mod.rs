@@ -56,7 +56,7 @@ use crate::Dynamics;
 
 /// A robot from a URDF file: which chain, which joints locked, gravity and
 /// armature.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfSpec {
     /// The URDF file.
