@@ -174,6 +174,12 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
     out
 }
 
+/// Version of the node protocol (docs/protocol.md, "Node protocol"): a
+/// node announces it in its HELLO, the supervisor in its CONFIG, and each
+/// side refuses a peer of another version. Bumped on any change of a
+/// message layout, a type name or the handshake.
+pub const PROTOCOL_VERSION: u32 = 1;
+
 /// Bytes of scenario text a [`Control`] message carries.
 pub const CONFIG_MAX: usize = 64 * 1024;
 
@@ -198,6 +204,10 @@ pub struct Control {
     pub kind: u32,
     /// Bytes used in `bytes`.
     pub len: u32,
+    /// The supervisor's [`PROTOCOL_VERSION`].
+    pub version: u32,
+    /// Padding.
+    pub _pad: u32,
     /// Payload.
     pub bytes: [u8; CONFIG_MAX],
 }
@@ -229,6 +239,8 @@ pub struct Status {
     pub pid: u32,
     /// Bytes used in `text`.
     pub len: u32,
+    /// The node's [`PROTOCOL_VERSION`] (what a HELLO announces).
+    pub version: u32,
     /// A message (UTF-8).
     pub text: [u8; 512],
 }
@@ -240,7 +252,7 @@ impl Status {
         let b = text.as_bytes();
         let n = b.len().min(512);
         t[..n].copy_from_slice(&b[..n]);
-        Status { h: Header::new(run, step, 0), kind, role, pid: std::process::id(), len: n as u32, text: t }
+        Status { h: Header::new(run, step, 0), kind, role, pid: std::process::id(), len: n as u32, version: PROTOCOL_VERSION, text: t }
     }
 
     /// The text.
@@ -266,4 +278,33 @@ pub struct Progress {
     pub paused: u32,
     /// Scenario name (UTF-8, zero-padded).
     pub scenario: [u8; 64],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{offset_of, size_of};
+
+    /// The layout docs/protocol.md documents (a change is a protocol change).
+    #[test]
+    fn layout_matches_the_protocol_document() {
+        assert_eq!(size_of::<Header>(), 40);
+        assert_eq!((offset_of!(Estimate, dof), offset_of!(Estimate, q), offset_of!(Estimate, qd), size_of::<Estimate>()), (40, 48, 104, 160));
+        assert_eq!(
+            (offset_of!(Command, dof), offset_of!(Command, tau), offset_of!(Command, qref), offset_of!(Command, qdref), offset_of!(Command, s), offset_of!(Command, aux)),
+            (40, 48, 104, 160, 216, 272)
+        );
+        assert_eq!(size_of::<Command>(), 336);
+        assert_eq!(
+            (offset_of!(Measurement, dof), offset_of!(Measurement, held), offset_of!(Measurement, q), offset_of!(Measurement, qd), offset_of!(Measurement, tau)),
+            (40, 44, 48, 104, 160)
+        );
+        assert_eq!(size_of::<Measurement>(), 216);
+        assert_eq!((offset_of!(Control, kind), offset_of!(Control, len), offset_of!(Control, version), offset_of!(Control, bytes)), (40, 44, 48, 56));
+        assert_eq!(
+            (offset_of!(Status, kind), offset_of!(Status, role), offset_of!(Status, pid), offset_of!(Status, len), offset_of!(Status, version), offset_of!(Status, text)),
+            (40, 44, 48, 52, 56, 60)
+        );
+        assert_eq!(size_of::<Status>(), 576);
+    }
 }

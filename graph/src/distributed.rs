@@ -182,7 +182,7 @@ fn spawn(role: Role, run_id: &str, wake: Wake) -> std::io::Result<Child> {
 }
 
 fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
-    let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, bytes: [0; bus::CONFIG_MAX] };
+    let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, version: bus::PROTOCOL_VERSION, _pad: 0, bytes: [0; bus::CONFIG_MAX] };
     let b = text.as_bytes();
     if b.len() > bus::CONFIG_MAX {
         return Err(RecvError::TooLarge { what: "the resolved scenario", bytes: b.len(), max: bus::CONFIG_MAX });
@@ -204,6 +204,13 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
             let role = Role::from_index(st.role).map_or("?", |r| r.as_str());
             if st.kind == status::ERROR {
                 return Err(format!("{role} node failed: {}", st.text()));
+            }
+            if st.kind == status::HELLO && st.version != bus::PROTOCOL_VERSION {
+                return Err(format!(
+                    "{role} node speaks node protocol version {}, this supervisor version {} (docs/protocol.md)",
+                    st.version,
+                    bus::PROTOCOL_VERSION
+                ));
             }
             if st.kind == kind {
                 seen[st.role as usize] = true;

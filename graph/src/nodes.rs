@@ -24,6 +24,8 @@ enum Hook {
     None,
     Skip(u64),
     Repeat(u64),
+    /// Announce this protocol version instead of [`bus::PROTOCOL_VERSION`].
+    Version(u32),
 }
 
 fn hook(role: Role) -> Hook {
@@ -32,6 +34,7 @@ fn hook(role: Role) -> Hook {
     match parts.as_slice() {
         [r, "skip", k] if *r == role.as_str() => k.parse().map_or(Hook::None, Hook::Skip),
         [r, "repeat", k] if *r == role.as_str() => k.parse().map_or(Hook::None, Hook::Repeat),
+        [r, "version", v] if *r == role.as_str() => v.parse().map_or(Hook::None, Hook::Version),
         _ => Hook::None,
     }
 }
@@ -59,7 +62,21 @@ impl Shell {
     }
 
     fn say(&self, kind: u32, step: u64, text: &str) {
-        let _ = self.status.send(Status::new(self.run, step, kind, self.graph.role().index(), text), |m| &mut m.h);
+        let mut st = Status::new(self.run, step, kind, self.graph.role().index(), text);
+        if let Hook::Version(v) = self.hook {
+            st.version = v;
+        }
+        let _ = self.status.send(st, |m| &mut m.h);
+    }
+
+    /// The scenario of the supervisor's CONFIG, after the version check.
+    fn config(&self) -> Result<supervisor::scenario::Loaded, NodeError> {
+        let cfg = self.wait_control(control::CONFIG)?;
+        if cfg.version != bus::PROTOCOL_VERSION {
+            return Err(NodeError::Version { supervisor: cfg.version, node: bus::PROTOCOL_VERSION });
+        }
+        let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize]).map_err(|_| NodeError::NotUtf8)?;
+        Ok(load("<scenario from the supervisor>", text, &[])?)
     }
 
     /// Ok while the supervisor lives and has not said stop.
@@ -132,6 +149,14 @@ pub enum NodeError {
     /// The scenario sent by the supervisor is not valid.
     #[error("the scenario from the supervisor: {0}")]
     Scenario(#[from] supervisor::scenario::ScenarioError),
+    /// The supervisor speaks another version of the node protocol.
+    #[error("the supervisor speaks node protocol version {supervisor}, this node version {node} (docs/protocol.md)")]
+    Version {
+        /// The supervisor's version.
+        supervisor: u32,
+        /// This node's version.
+        node: u32,
+    },
     /// The scenario sent by the supervisor is not UTF-8.
     #[error("the scenario from the supervisor is not UTF-8")]
     NotUtf8,
@@ -167,9 +192,7 @@ fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     // Ports first, then hello: once the supervisor hears hello, every port exists.
     let ports = Ports::open(&shell.graph, role)?;
     shell.say(status::HELLO, 0, "");
-    let cfg = shell.wait_control(control::CONFIG)?;
-    let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize]).map_err(|_| NodeError::NotUtf8)?;
-    let loaded = load("<scenario from the supervisor>", text, &[])?;
+    let loaded = shell.config()?;
     supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
