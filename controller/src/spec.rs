@@ -60,6 +60,20 @@ pub enum ControllerSpec {
     Fat(FatGains),
     /// Model-based DINTSMC (docs/papers/004.md Eq. 18).
     Dintsmc(DintsmcGains),
+    /// A user's controller in its own process (docs/protocol.md, "Node
+    /// protocol"): cosim starts `command` as the controller node.
+    External(ExternalSpec),
+}
+
+/// `[controller] kind = "external"`: the program cosim starts as the
+/// controller node of a distributed run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalSpec {
+    /// The program and its arguments. A program name without `/` is looked
+    /// up on `PATH`; a relative path is taken from the working directory of
+    /// `cosim run`.
+    pub command: Vec<String>,
 }
 
 /// What a law may use besides its gains.
@@ -94,6 +108,15 @@ impl ControllerSpec {
             ControllerSpec::Omfat(_) => "omfat",
             ControllerSpec::Fat(_) => "fat",
             ControllerSpec::Dintsmc(_) => "dintsmc",
+            ControllerSpec::External(_) => "external",
+        }
+    }
+
+    /// The command of an external controller, if this is one.
+    pub fn external(&self) -> Option<&[String]> {
+        match self {
+            ControllerSpec::External(e) => Some(&e.command),
+            _ => None,
         }
     }
 
@@ -132,10 +155,15 @@ impl ControllerSpec {
             ControllerSpec::Omfat(g) => g.0.validate(dof),
             ControllerSpec::Fat(g) => g.validate(dof),
             ControllerSpec::Dintsmc(g) => g.validate(dof),
+            ControllerSpec::External(e) => match e.command.first() {
+                Some(p) if !p.is_empty() => Ok(()),
+                _ => Err(FieldError::new("controller.command", "needs the program to start, e.g. [\"target/release/custom-pd\"]")),
+            },
         }
     }
 
-    /// Builds the law.
+    /// Builds the law. An external controller has no law in this process:
+    /// check [`ControllerSpec::external`] first (it panics).
     pub fn build<const N: usize>(&self, cx: Context<N>) -> Box<dyn Law<N>> {
         let (m, dt, seed) = (cx.nominal, cx.dt, cx.seed);
         match self {
@@ -157,6 +185,7 @@ impl ControllerSpec {
             ControllerSpec::Omfat(g) => Box::new(Mfat::new(&g.0, dt)),
             ControllerSpec::Fat(g) => Box::new(Fat::new(g, dt)),
             ControllerSpec::Dintsmc(g) => Box::new(Dintsmc::new(g, m, dt)),
+            ControllerSpec::External(_) => unreachable!("an external controller runs in its own process"),
         }
     }
 }

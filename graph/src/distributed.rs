@@ -171,7 +171,14 @@ fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
     })
 }
 
-fn spawn(role: Role, run_id: &str, wake: Wake) -> std::io::Result<Child> {
+/// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
+/// program (with `COSIM_RUN` and `COSIM_ROLE` in its environment).
+fn spawn(role: Role, run_id: &str, wake: Wake, external: Option<&[String]>) -> std::io::Result<Child> {
+    if let Some([prog, args @ ..]) = external {
+        let mut cmd = std::process::Command::new(prog);
+        cmd.args(args).env("COSIM_RUN", run_id).env("COSIM_ROLE", role.as_str()).stdin(Stdio::null());
+        return cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("{prog}: {e}")));
+    }
     let exe = std::env::current_exe()?;
     let mut cmd = std::process::Command::new(exe);
     cmd.args(["node", role.as_str(), "--run", run_id]).stdin(Stdio::null());
@@ -296,7 +303,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
     let mut nodes = Nodes { children: Vec::new() };
     for role in Role::NODES {
-        match spawn(role, run_id, opts.wake) {
+        let external = if role == Role::Controller { s.controller.external() } else { None };
+        match spawn(role, run_id, opts.wake, external) {
             Ok(c) => nodes.children.push((role, c)),
             Err(source) => {
                 nodes.stop(Duration::ZERO);
@@ -318,7 +326,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
     let finished = supervisor::with_dof!(loaded.dof, N => {
-        let aux = supervisor::engine::build_controller::<N>(s, run)?.aux_names();
+        // An external controller's commands carry no named diagnostics.
+        let aux = match s.controller.external() {
+            Some(_) => &[],
+            None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
+        };
         let mut core = Core::new(s, N, aux, run, file).map_err(RunError::file(&trace))?;
         send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
@@ -439,6 +451,10 @@ impl Lockstep<'_> {
                     return (abort(core, fail(stuck, "Command", k, e)), None);
                 }
             };
+            if cmd.dof as usize != dof {
+                let why = format!("controller node: Command({k}) has {} joint torques, the robot has {dof} joints", cmd.dof);
+                return (abort(core, why), None);
+            }
             let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
             if !latest(&p.estimate, &mut est, k) {
                 return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);

@@ -163,6 +163,9 @@ pub enum NodeError {
     /// A part could not be built.
     #[error(transparent)]
     Build(#[from] supervisor::engine::BuildError),
+    /// A user's controller gave up ([`ControllerNode::fail`]).
+    #[error("{0}")]
+    User(String),
 }
 
 /// Runs the node `role` of run `run_id` until the supervisor stops it.
@@ -272,5 +275,295 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
     match shell.wait_control(u32::MAX) {
         Err(RecvError::Stopped(_)) | Ok(_) => Ok(()),
         Err(e) => Err(e.into()),
+    }
+}
+
+/// One control step as an external controller sees it: the estimate and
+/// the reference at `t` (slices of `dof` entries; fixed-size, no heap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// Control step `k`.
+    pub k: u64,
+    /// Simulated time `k · period` (s).
+    pub t: f64,
+    t_ns: bus::Time,
+    dof: usize,
+    q: bus::Joints,
+    qd: bus::Joints,
+    q_ref: bus::Joints,
+    qd_ref: bus::Joints,
+    qdd_ref: bus::Joints,
+}
+
+impl Step {
+    /// Joint count.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// Estimated positions q̂ (rad).
+    pub fn q(&self) -> &[f64] {
+        &self.q[..self.dof]
+    }
+    /// Estimated velocities q̂̇ (rad/s).
+    pub fn qd(&self) -> &[f64] {
+        &self.qd[..self.dof]
+    }
+    /// Reference positions q_ref(t) (rad).
+    pub fn q_ref(&self) -> &[f64] {
+        &self.q_ref[..self.dof]
+    }
+    /// Reference velocities q̇_ref(t) (rad/s).
+    pub fn qd_ref(&self) -> &[f64] {
+        &self.qd_ref[..self.dof]
+    }
+    /// Reference accelerations q̈_ref(t) (rad/s²).
+    pub fn qdd_ref(&self) -> &[f64] {
+        &self.qdd_ref[..self.dof]
+    }
+}
+
+/// The nominal model's terms at one state (`UncertaintySpec::nominal_model`:
+/// what a model-based built-in law uses).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelTerms {
+    /// Joint count: `m[i][j]`, `cqd[i]`, `g[i]` for `i, j < dof`.
+    pub dof: usize,
+    /// Inertia matrix M(q), row-major.
+    pub m: [[f64; bus::MAX_DOF]; bus::MAX_DOF],
+    /// Coriolis and centripetal torque C(q, q̇) q̇.
+    pub cqd: bus::Joints,
+    /// Gravity torque G(q).
+    pub g: bus::Joints,
+}
+
+/// The reference and nominal model of a scenario with the joint count erased.
+trait Plan: Send {
+    fn reference(&self, t: f64, step: &mut Step);
+    fn terms(&self, q: &[f64], qd: &[f64]) -> ModelTerms;
+}
+
+struct Typed<const N: usize> {
+    reference: controller::reference::Reference<N>,
+    nominal: Box<dyn plant::Dynamics<N>>,
+}
+
+impl<const N: usize> Plan for Typed<N> {
+    fn reference(&self, t: f64, step: &mut Step) {
+        let r = self.reference.at(t);
+        step.q_ref = bus::joints(&r.q);
+        step.qd_ref = bus::joints(&r.qd);
+        step.qdd_ref = bus::joints(&r.qdd);
+    }
+
+    fn terms(&self, q: &[f64], qd: &[f64]) -> ModelTerms {
+        let q = plant::Vector::<N>::from_fn(|i, _| q[i]);
+        let qd = plant::Vector::<N>::from_fn(|i, _| qd[i]);
+        let t = self.nominal.terms(&q, &qd);
+        let mut m = [[0.0; bus::MAX_DOF]; bus::MAX_DOF];
+        for i in 0..N {
+            for j in 0..N {
+                m[i][j] = t.m[(i, j)];
+            }
+        }
+        ModelTerms { dof: N, m, cqd: bus::joints(&t.cqd), g: bus::joints(&t.g) }
+    }
+}
+
+/// Why a user's controller could not take part in the run.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    /// The protocol or the scenario failed.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+    /// `COSIM_RUN` is not set: the program was not started by `cosim run`.
+    #[error("COSIM_RUN is not set: start this program through a scenario with [controller] kind = \"external\"")]
+    NoRun,
+    /// A reply had the wrong number of values.
+    #[error("{what} has {got} values, at most {max}")]
+    TooLong {
+        /// Which argument.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The most a Command carries.
+        max: usize,
+    },
+    /// `reply` came without a step to answer.
+    #[error("reply without a step: call next() first")]
+    NoStep,
+}
+
+/// A user's controller node (issue 16): joins a run started by `cosim run`
+/// with `[controller] kind = "external"`, then answers each step.
+///
+/// ```no_run
+/// let mut node = graph::nodes::ControllerNode::from_env()?;
+/// while let Some(step) = node.next()? {
+///     let tau: Vec<f64> = (0..step.dof()).map(|i| -100.0 * (step.q()[i] - step.q_ref()[i])).collect();
+///     node.reply(&tau)?;
+/// }
+/// # Ok::<(), graph::nodes::ControllerError>(())
+/// ```
+///
+/// Every call maps one-to-one onto a later Python binding: plain slices in
+/// and out, the scenario as TOML text.
+pub struct ControllerNode {
+    shell: Shell,
+    input: StepIn<Estimate>,
+    output: StepOut<Command>,
+    loaded: supervisor::scenario::Loaded,
+    toml: String,
+    plan: Box<dyn Plan>,
+    steps: u64,
+    k: u64,
+    pending: Option<Step>,
+    done: bool,
+}
+
+impl ControllerNode {
+    /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
+    pub fn from_env() -> Result<Self, ControllerError> {
+        let run = std::env::var("COSIM_RUN").map_err(|_| ControllerError::NoRun)?;
+        Self::join(&run)
+    }
+
+    /// Joins run `run_id` as its controller: HELLO, CONFIG, READY, START.
+    /// Returns once the first step may be asked for.
+    pub fn join(run_id: &str) -> Result<Self, ControllerError> {
+        crate::transport::quiet_iceoryx();
+        let shell = Shell::join(run_id, Role::Controller, Wake::Block).map_err(NodeError::from)?;
+        match Self::handshake(&shell) {
+            Ok(((input, output), (toml, steps, plan, loaded))) => {
+                Ok(ControllerNode { shell, input, output, loaded, toml, plan, steps, k: 0, pending: None, done: false })
+            }
+            Err(e) => {
+                shell.say(status::ERROR, 0, &e.to_string());
+                Err(e.into())
+            }
+        }
+    }
+
+    /// HELLO, CONFIG, READY, START: the ports and what the scenario gives.
+    #[allow(clippy::type_complexity)]
+    fn handshake(
+        shell: &Shell,
+    ) -> Result<((StepIn<Estimate>, StepOut<Command>), (String, u64, Box<dyn Plan>, supervisor::scenario::Loaded)), NodeError> {
+        let Ports::Controller(input, output) = Ports::open(&shell.graph, Role::Controller)? else {
+            unreachable!("a controller's ports")
+        };
+        shell.say(status::HELLO, 0, "");
+        let loaded = shell.config()?;
+        let s = &loaded.scenario;
+        let plan: Box<dyn Plan> = supervisor::with_dof!(loaded.dof, N => Box::new(Typed::<N> {
+            reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
+            nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
+        }));
+        let (toml, steps) = (supervisor::run::resolved_toml(s), step_count(s));
+        shell.say(status::READY, 0, "");
+        shell.wait_control(control::START)?;
+        Ok(((input, output), (toml, steps, plan, loaded)))
+    }
+
+    /// The scenario of the run (resolved, as the supervisor sent it).
+    pub fn scenario(&self) -> &Scenario {
+        &self.loaded.scenario
+    }
+
+    /// The scenario as resolved TOML text (what `config.toml` holds).
+    pub fn scenario_toml(&self) -> &str {
+        &self.toml
+    }
+
+    /// Joint count of the robot.
+    pub fn dof(&self) -> usize {
+        self.loaded.dof
+    }
+
+    /// Control period (s).
+    pub fn period(&self) -> f64 {
+        self.loaded.scenario.timing.period.0
+    }
+
+    /// The next step to answer, or `None` once the run is over (the node
+    /// has then said BYE). A protocol failure is reported to the
+    /// supervisor and returned. (Not an `Iterator`: a step can fail.)
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> Result<Option<Step>, ControllerError> {
+        if self.done {
+            return Ok(None);
+        }
+        if self.k > self.steps {
+            return self.finish(None);
+        }
+        let r = next(&self.shell, &self.input, "Estimate", "observer", self.k);
+        let e = match r {
+            Ok(Some(e)) => e,
+            Ok(None) => return self.finish(None),
+            Err(e) => return self.finish(Some(e)),
+        };
+        let t = bus::secs(e.h.t);
+        let mut step = Step { k: self.k, t, t_ns: e.h.t, dof: self.loaded.dof, q: e.q, qd: e.qd, q_ref: [0.0; bus::MAX_DOF], qd_ref: [0.0; bus::MAX_DOF], qdd_ref: [0.0; bus::MAX_DOF] };
+        self.plan.reference(t, &mut step);
+        self.pending = Some(step);
+        Ok(Some(step))
+    }
+
+    /// Answers the current step with torque `tau` (N·m, one per joint).
+    pub fn reply(&mut self, tau: &[f64]) -> Result<(), ControllerError> {
+        self.reply_with(tau, &[])
+    }
+
+    /// Answers the current step with torque `tau` and the law's sliding
+    /// variable (or main error signal) `s`, recorded as the trace's `s*`
+    /// (zero where `s` is shorter). A `tau` of another length than the
+    /// robot's is sent as it is: the supervisor ends the run naming the step.
+    pub fn reply_with(&mut self, tau: &[f64], s: &[f64]) -> Result<(), ControllerError> {
+        for (what, v) in [("tau", tau), ("s", s)] {
+            if v.len() > bus::MAX_DOF {
+                return Err(ControllerError::TooLong { what, got: v.len(), max: bus::MAX_DOF });
+            }
+        }
+        let step = self.pending.take().ok_or(ControllerError::NoStep)?;
+        let mut c = Command { h: bus::Header::new(self.shell.run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
+        c.tau[..tau.len()].copy_from_slice(tau);
+        c.s[..s.len()].copy_from_slice(s);
+        c.qref = step.q_ref;
+        c.qdref = step.qd_ref;
+        publish(&self.shell, &self.output, c, step.k).map_err(|e| self.fail(e))?;
+        self.k += 1;
+        Ok(())
+    }
+
+    /// The nominal model's M(q), C(q, q̇) q̇ and G(q) (`q`, `qd` of `dof` entries).
+    pub fn model(&self, q: &[f64], qd: &[f64]) -> ModelTerms {
+        self.plan.terms(q, qd)
+    }
+
+    /// Reports `why` to the supervisor (the run ends naming this node and
+    /// the current step) and stops answering.
+    pub fn fail(&mut self, why: impl std::fmt::Display) -> ControllerError {
+        let text = format!("step {}: {why}", self.k);
+        self.shell.say(status::ERROR, self.k, &text);
+        self.done = true;
+        ControllerError::Node(NodeError::User(text))
+    }
+
+    fn finish(&mut self, err: Option<NodeError>) -> Result<Option<Step>, ControllerError> {
+        self.done = true;
+        match err {
+            Some(e) => {
+                self.shell.say(status::ERROR, self.k, &e.to_string());
+                Err(e.into())
+            }
+            None => {
+                // The run is over: wait for the supervisor's stop, then leave.
+                match self.shell.wait_control(u32::MAX) {
+                    Err(RecvError::Stopped(_)) | Ok(_) => {}
+                    Err(e) => return Err(NodeError::from(e).into()),
+                }
+                self.shell.say(status::BYE, self.k, "");
+                Ok(None)
+            }
+        }
     }
 }

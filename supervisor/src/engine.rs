@@ -108,6 +108,12 @@ pub fn build_observer<const N: usize>(s: &Scenario) -> Observer<N> {
 
 /// The controller (law + reference) of a scenario.
 pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Controller<N>, BuildError> {
+    if s.controller.external().is_some() {
+        return Err(BuildError::Field(crate::scenario::FieldError::new(
+            "controller.kind",
+            "an external controller runs in its own process: run the scenario without --in-process",
+        )));
+    }
     let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
     let law = s.controller.build(Context { nominal, dt: s.timing.period.0, seed: s.run.seed });
     Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
