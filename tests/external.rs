@@ -25,3 +25,84 @@ fn a_node_of_another_protocol_version_is_refused() {
     assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 1"), "{err}");
     assert!(node_processes(&run_id).is_empty(), "node processes left");
 }
+
+/// The example's `custom-pd` binary, built for this test's profile.
+fn custom_pd() -> std::path::PathBuf {
+    let bin = cosim_bin().with_file_name("custom-pd");
+    if !bin.exists() {
+        let profile = cosim_bin().parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
+        let mut c = std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+        c.args(["build", "-p", "custom-controller"]);
+        if profile == "release" {
+            c.arg("--release");
+        }
+        assert!(c.status().unwrap().success(), "cannot build custom-pd");
+    }
+    bin
+}
+
+/// `command = [...]` for `--set`.
+fn command(args: &[&str]) -> String {
+    format!("controller.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
+}
+
+/// The example's own PD law through the node library writes the trace of
+/// the built-in `pd` with the same gains, byte for byte, over the 20 s
+/// default scenario (two independent implementations of the same law).
+#[test]
+fn the_custom_pd_example_reproduces_the_built_in_pd_byte_for_byte() {
+    let dir = scratch("custom-pd");
+    let (a, b) = (dir.join("builtin"), dir.join("external"));
+    let id = std::process::id();
+    let builtin = cosim()
+        .arg("run")
+        .args(["--set", "controller.kind=pd", "--set", "controller.kp=200", "--set", "controller.kd=30", "--force", "--out"])
+        .arg(&a)
+        .args(["--name", &format!("pd-builtin-{id}")])
+        .output()
+        .unwrap();
+    assert!(builtin.status.success(), "{}", String::from_utf8_lossy(&builtin.stderr));
+    let bin = custom_pd();
+    let external = run(
+        &configs().join("examples/custom-pd.toml"),
+        &b,
+        &["--set", &command(&[bin.to_str().unwrap(), "--kp", "200", "--kd", "30"]), "--name", &format!("pd-external-{id}")],
+    );
+    assert!(external.status.success(), "{}", String::from_utf8_lossy(&external.stderr));
+    assert_eq!(summary(&b)["controller"], "external");
+    assert_eq!(summary(&b)["steps"], summary(&a)["steps"]);
+    let (ta, tb) = (trace(&a), trace(&b));
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
+    assert!(ta == tb, "the external PD's trace differs from the built-in PD's");
+}
+
+/// An external controller that dies, hangs or replies with the wrong joint
+/// count ends the run with the node and the step named; the trace up to the
+/// failure is kept.
+#[test]
+fn a_failing_external_controller_ends_the_run_naming_node_and_step() {
+    let dir = scratch("faulty");
+    let f = configs().join("examples/custom-pd.toml");
+    let bin = env!("CARGO_BIN_EXE_faulty-controller");
+    for (mode, expect, extra) in [
+        ("kill", "controller node was killed (SIGKILL) at step 300", &[][..]),
+        ("sleep", "controller node: no Command(300) within the step deadline 1s (hung?)", &["--step-deadline", "1"][..]),
+        ("short", "controller node: Command(300) has 2 joint torques, the robot has 3 joints", &[][..]),
+    ] {
+        let out = dir.join(mode);
+        let run_id = format!("faulty-{mode}-{}", std::process::id());
+        let mut args = vec!["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id];
+        let cmd = command(&[bin, mode, "300"]);
+        args.extend(["--set", &cmd]);
+        args.extend(extra);
+        let o = run(&f, &out, &args);
+        assert!(!o.status.success(), "{mode}: the run succeeded");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{mode}");
+        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
+        // Steps 0–299 were recorded before the failure.
+        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
+        assert_eq!(rows, 300, "{mode}: trace rows");
+        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+    }
+}

@@ -13,6 +13,10 @@ fn distributed_traces_equal_in_process_traces_for_every_scenario() {
     let mut kinds = std::collections::BTreeSet::new();
     for f in files {
         let name = f.file_stem().unwrap().to_string_lossy().to_string();
+        // An external controller has no in-process engine (tests/external.rs covers it).
+        if std::fs::read_to_string(&f).unwrap().contains("kind = \"external\"") {
+            continue;
+        }
         let (a, b) = (dir.join(format!("{name}-in")), dir.join(format!("{name}-dist")));
         let ia = run(&f, &a, &["--in-process"]);
         assert!(ia.status.success(), "{name} in-process: {}", String::from_utf8_lossy(&ia.stderr));
