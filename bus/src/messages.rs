@@ -289,20 +289,46 @@ mod tests {
     #[test]
     fn layout_matches_the_protocol_document() {
         assert_eq!(size_of::<Header>(), 40);
-        assert_eq!((offset_of!(Estimate, dof), offset_of!(Estimate, q), offset_of!(Estimate, qd), size_of::<Estimate>()), (40, 48, 104, 160));
         assert_eq!(
-            (offset_of!(Command, dof), offset_of!(Command, tau), offset_of!(Command, qref), offset_of!(Command, qdref), offset_of!(Command, s), offset_of!(Command, aux)),
+            (offset_of!(Estimate, dof), offset_of!(Estimate, q), offset_of!(Estimate, qd), size_of::<Estimate>()),
+            (40, 48, 104, 160)
+        );
+        assert_eq!(
+            (
+                offset_of!(Command, dof),
+                offset_of!(Command, tau),
+                offset_of!(Command, qref),
+                offset_of!(Command, qdref),
+                offset_of!(Command, s),
+                offset_of!(Command, aux)
+            ),
             (40, 48, 104, 160, 216, 272)
         );
         assert_eq!(size_of::<Command>(), 336);
         assert_eq!(
-            (offset_of!(Measurement, dof), offset_of!(Measurement, held), offset_of!(Measurement, q), offset_of!(Measurement, qd), offset_of!(Measurement, tau)),
+            (
+                offset_of!(Measurement, dof),
+                offset_of!(Measurement, held),
+                offset_of!(Measurement, q),
+                offset_of!(Measurement, qd),
+                offset_of!(Measurement, tau)
+            ),
             (40, 44, 48, 104, 160)
         );
         assert_eq!(size_of::<Measurement>(), 216);
-        assert_eq!((offset_of!(Control, kind), offset_of!(Control, len), offset_of!(Control, version), offset_of!(Control, bytes)), (40, 44, 48, 56));
         assert_eq!(
-            (offset_of!(Status, kind), offset_of!(Status, role), offset_of!(Status, pid), offset_of!(Status, len), offset_of!(Status, version), offset_of!(Status, text)),
+            (offset_of!(Control, kind), offset_of!(Control, len), offset_of!(Control, version), offset_of!(Control, bytes)),
+            (40, 44, 48, 56)
+        );
+        assert_eq!(
+            (
+                offset_of!(Status, kind),
+                offset_of!(Status, role),
+                offset_of!(Status, pid),
+                offset_of!(Status, len),
+                offset_of!(Status, version),
+                offset_of!(Status, text)
+            ),
             (40, 44, 48, 52, 56, 60)
         );
         assert_eq!(size_of::<Status>(), 576);

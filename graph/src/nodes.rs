@@ -448,9 +448,7 @@ impl ControllerNode {
     fn handshake(
         shell: &Shell,
     ) -> Result<((StepIn<Estimate>, StepOut<Command>), (String, u64, Box<dyn Plan>, supervisor::scenario::Loaded)), NodeError> {
-        let Ports::Controller(input, output) = Ports::open(&shell.graph, Role::Controller)? else {
-            unreachable!("a controller's ports")
-        };
+        let Ports::Controller(input, output) = Ports::open(&shell.graph, Role::Controller)? else { unreachable!("a controller's ports") };
         shell.say(status::HELLO, 0, "");
         let loaded = shell.config()?;
         let s = &loaded.scenario;
@@ -502,7 +500,17 @@ impl ControllerNode {
             Err(e) => return self.finish(Some(e)),
         };
         let t = bus::secs(e.h.t);
-        let mut step = Step { k: self.k, t, t_ns: e.h.t, dof: self.loaded.dof, q: e.q, qd: e.qd, q_ref: [0.0; bus::MAX_DOF], qd_ref: [0.0; bus::MAX_DOF], qdd_ref: [0.0; bus::MAX_DOF] };
+        let mut step = Step {
+            k: self.k,
+            t,
+            t_ns: e.h.t,
+            dof: self.loaded.dof,
+            q: e.q,
+            qd: e.qd,
+            q_ref: [0.0; bus::MAX_DOF],
+            qd_ref: [0.0; bus::MAX_DOF],
+            qdd_ref: [0.0; bus::MAX_DOF],
+        };
         self.plan.reference(t, &mut step);
         self.pending = Some(step);
         Ok(Some(step))
@@ -524,7 +532,8 @@ impl ControllerNode {
             }
         }
         let step = self.pending.take().ok_or(ControllerError::NoStep)?;
-        let mut c = Command { h: bus::Header::new(self.shell.run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
+        let mut c =
+            Command { h: bus::Header::new(self.shell.run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
         c.tau[..tau.len()].copy_from_slice(tau);
         c.s[..s.len()].copy_from_slice(s);
         c.qref = step.q_ref;

@@ -14,7 +14,10 @@ use graph::nodes::ControllerNode;
 
 /// Gains of one joint count: one value for all, or one per joint.
 fn gains(list: &str, dof: usize, name: &str) -> Result<Vec<f64>, String> {
-    let v: Vec<f64> = list.split(',').map(|x| x.trim().parse::<f64>().map_err(|_| format!("{name} {list:?}: not a number list"))).collect::<Result<_, _>>()?;
+    let v: Vec<f64> = list
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|_| format!("{name} {list:?}: not a number list")))
+        .collect::<Result<_, _>>()?;
     match v.len() {
         1 => Ok(vec![v[0]; dof]),
         n if n == dof => Ok(v),
@@ -23,7 +26,11 @@ fn gains(list: &str, dof: usize, name: &str) -> Result<Vec<f64>, String> {
 }
 
 fn arg(args: &[String], name: &str) -> Result<String, String> {
-    args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned().ok_or_else(|| format!("usage: custom-pd --kp KP --kd KD (missing {name})"))
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .cloned()
+        .ok_or_else(|| format!("usage: custom-pd --kp KP --kd KD (missing {name})"))
 }
 
 fn main() -> ExitCode {
