@@ -68,6 +68,10 @@ fn step_loops_allocate_nothing() {
         let sets = [format!("run.duration={}", 10_000.0 * period), "metrics.window_start=0".to_string()];
         let loaded = load("alloc", &text, &sets).unwrap();
         let s = &loaded.scenario;
+        // An external controller runs in a process of its own (no in-process engine).
+        if s.controller.external().is_some() {
+            continue;
+        }
         let count = supervisor::with_dof!(loaded.dof, N => {
             let mut engine = InProcess::<N>::new(s, 1).unwrap();
             let sink = BufWriter::with_capacity(1 << 16, std::io::sink());
