@@ -115,8 +115,8 @@ fn live_fault_times_and_latencies_are_bounded_and_non_finite_values_named() {
         assert!(!ok, "{args:?} was accepted: {text}");
         assert!(text.contains("refused") && text.contains(field), "{args:?}: {text}");
     }
-    // Within the bounds, accepted.
-    let (ok, text) = fault(&run_id, &["--target", "link", "--latency", "10"]);
+    // Within the bounds (and the plant's 62-period actuation queue), accepted.
+    let (ok, text) = fault(&run_id, &["--target", "link", "--latency", "0.01"]);
     assert!(ok, "{text}");
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };

@@ -36,6 +36,11 @@ fn walk(root: &Value, s: &Value, table: &toml::Table, path: &str, out: &mut Vec<
     };
     for (k, v) in table {
         let p = format!("{path}.{k}");
+        // A map (e.g. `locked = { joint = position }`) takes any key.
+        let map = s.get("properties").is_none() && s.get("additionalProperties").is_some_and(|a| a.is_object() || a == true);
+        if map {
+            continue;
+        }
         let Some(prop) = s["properties"].get(k) else {
             out.push(p);
             continue;
@@ -90,7 +95,7 @@ fn required_tables_and_tagged_laws() {
     req.sort();
     assert_eq!(req, ["controller", "reference", "robot", "run", "timing"]);
     let laws = resolve(&root, &root["definitions"]["ControllerSpec"])["oneOf"].as_array().unwrap().len();
-    assert_eq!(laws, 18, "one schema branch per controller kind");
+    assert_eq!(laws, 19, "one schema branch per controller kind");
     // Durations take a number or a string with a unit.
     let secs = &root["definitions"]["Secs"]["anyOf"];
     assert_eq!(secs[0]["type"], "number");
