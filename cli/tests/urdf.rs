@@ -17,40 +17,8 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// plant/tests/urdf.rs's two-joint template arm.
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <joint name="shoulder" type="revolute">
-    <parent link="base"/>
-    <child link="upper"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="10" velocity="2"/>
-  </joint>
-  <link name="upper">
-    <inertial>
-      <origin xyz="0.2 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/>
-    </inertial>
-  </link>
-  <joint name="elbow" type="revolute">
-    <parent link="upper"/>
-    <child link="fore"/>
-    <origin xyz="0.4 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="4" velocity="2"/>
-  </joint>
-  <link name="fore">
-    <inertial>
-      <origin xyz="0.15 0 0"/>
-      <mass value="0.5"/>
-      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
-    </inertial>
-  </link>
-</robot>
-"#;
+/// The two-joint arm that plant/tests/urdf.rs breaks one way per case.
+const ARM: &str = include_str!("../../plant/tests/fixtures/two-joint-arm.urdf");
 
 /// A scenario on `arm.urdf` beside it; `extra` goes into `[robot.urdf]`.
 fn scenario(extra: &str) -> String {

@@ -340,39 +340,7 @@ fn the_state_functions_do_not_allocate() {
 // ------------------------------------------------------------ malformed
 
 /// A valid two-joint arm that the cases below break one way each.
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <joint name="shoulder" type="revolute">
-    <parent link="base"/>
-    <child link="upper"/>
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="10" velocity="2"/>
-  </joint>
-  <link name="upper">
-    <inertial>
-      <origin xyz="0.2 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/>
-    </inertial>
-  </link>
-  <joint name="elbow" type="revolute">
-    <parent link="upper"/>
-    <child link="fore"/>
-    <origin xyz="0.4 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="10" velocity="2"/>
-  </joint>
-  <link name="fore">
-    <inertial>
-      <origin xyz="0.15 0 0"/>
-      <mass value="0.5"/>
-      <inertia ixx="0.005" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
-    </inertial>
-  </link>
-</robot>
-"#;
+const ARM: &str = include_str!("fixtures/two-joint-arm.urdf");
 
 /// The arm with its first `from` replaced by `to`.
 fn arm(from: &str, to: &str) -> String {
