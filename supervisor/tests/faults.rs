@@ -88,7 +88,8 @@ fn sensor_faults_transform_the_measurement_exactly() {
 
 /// A single link rotating about a vertical axis: M = I constant, no gravity,
 /// no Coriolis, so RK4 is exact for a torque held over each substep.
-const ROTOR: &str = r#"
+const ROTOR: &str = concat!(
+    r#"
 [run]
 name = "rotor"
 duration = 0.2
@@ -98,25 +99,9 @@ period = "1ms"
 substep = "0.1ms"
 integrator = "rk4"
 
-[robot]
-model = "chain"
-
-[robot.chain]
-link = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.0, 0.0, 0.1, 0.0, 0.0, 0.0] }]
-
-[initial]
-q = [0.3]
-
-[reference]
-kind = "sine"
-amplitude = 0.2
-omega = 3.0
-
-[controller]
-kind = "pd"
-kp = 40.0
-kd = 4.0
-"#;
+"#,
+    include_str!("common/rotor.toml")
+);
 
 /// Inertia about the joint: Izz + m r² = 0.1 + 2·0.25².
 const I_ROTOR: f64 = 0.1 + 2.0 * 0.0625;
