@@ -18,9 +18,9 @@ pub fn cosim() -> Command {
     Command::new(cosim_bin())
 }
 
-/// A fresh scratch directory.
+/// A fresh scratch directory under the target's tmp directory (gone with `cargo clean`, reused by the next run).
 pub fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("cosim-it-{}-{name}", std::process::id()));
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("it-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
