@@ -20,7 +20,7 @@ pub fn cosim() -> Command {
 
 /// A fresh scratch directory under the target's tmp directory (gone with `cargo clean`, reused by the next run).
 pub fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("it-{name}"));
+    let d = cosim_bin().parent().and_then(Path::parent).expect("target/").join("tmp").join(format!("it-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
