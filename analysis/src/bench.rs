@@ -310,6 +310,12 @@ const GRAPHS: [(Wake, Place); 5] = [
     (Wake::SpinThenBlock(200), Place::Free),
 ];
 
+/// The telemetry rates of (b)'s default graph measured besides "off" (row 1).
+const TELEMETRY: [(&str, graph::telemetry::Rate); 2] = [
+    ("100 Hz (the default)", graph::telemetry::Rate::Hz(graph::telemetry::DEFAULT_HZ)),
+    ("every step", graph::telemetry::Rate::Every),
+];
+
 /// The ring transports of (c) and (d).
 const RINGS: [(&str, Option<RingEvent>); 5] = [
     ("(c) pipe ring", None),
@@ -347,9 +353,12 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         }
     }
     // Last, so that the rows above keep their places: (b)'s default with
-    // the live telemetry published at every step (docs/protocol.md).
-    names.push("(b) lockstep block, one core, batch, telemetry every step".to_string());
-    let telemetry_row = names.len() - 1;
+    // the live telemetry at `cosim run`'s default rate and at every step
+    // (docs/protocol.md); row 1 is the same graph with it off.
+    let telemetry_row = names.len();
+    for (label, _) in TELEMETRY {
+        names.push(format!("(b) lockstep block, one core, batch, telemetry {label}"));
+    }
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
@@ -379,18 +388,18 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
             }
         }
         // (b) with telemetry
-        {
-            let dir = tmp.join(format!("bt-{rep}"));
+        for (k, (_, telemetry)) in TELEMETRY.into_iter().enumerate() {
+            let dir = tmp.join(format!("bt{k}-{rep}"));
             std::fs::create_dir_all(&dir)?;
-            let id = format!("bench-{}-tel-{rep}", std::process::id());
-            let opts = Options { telemetry: graph::telemetry::Rate::Every, ..Options::default() };
+            let id = format!("bench-{}-tel{k}-{rep}", std::process::id());
+            let opts = Options { telemetry, ..Options::default() };
             let saved = set_affinity(None);
             let sum = run_distributed(&scn, &id, &dir, &opts)?;
             set_affinity(Some(&saved));
             if sum.status != supervisor::engine::Status::Ok {
                 return Err(crate::StudyError::Failed(format!("bench run {id}: {:?}", sum.reason)));
             }
-            samples[telemetry_row].push(sum.loop_wall_s * 1e6 / steps as f64);
+            samples[telemetry_row + k].push(sum.loop_wall_s * 1e6 / steps as f64);
         }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {
@@ -435,10 +444,10 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
 /// Prints a report as a table.
 pub fn print(r: &Report) {
     println!("cosim bench: {} — {} steps × {} interleaved repetitions, {} CPUs, 5 hand-offs per step", r.scenario, r.steps, r.reps, r.cpus);
-    println!("{:<60} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
+    println!("{:<68} {:>10} {:>16} {:>12}", "", "median µs", "min–max µs", "µs/hand-off");
     for row in &r.rows {
         let h = if row.per_handoff_us > 0.0 { format!("{:.2}", row.per_handoff_us) } else { "-".into() };
-        println!("{:<60} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
+        println!("{:<68} {:>10.2} {:>16} {:>12}", row.name, row.median_us, format!("{:.2}–{:.2}", row.min_us, row.max_us), h);
     }
     println!("ratios of (b) lockstep block, one core, batch (the default) to the faster pinned ring of each kind:");
     println!("  / (c) pipe ring (the OS floor): {:.2}", r.ratio_lockstep_to_pipes);
