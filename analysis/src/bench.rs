@@ -311,10 +311,8 @@ const GRAPHS: [(Wake, Place); 5] = [
 ];
 
 /// The telemetry rates of (b)'s default graph measured besides "off" (row 1).
-const TELEMETRY: [(&str, graph::telemetry::Rate); 2] = [
-    ("100 Hz (the default)", graph::telemetry::Rate::Hz(graph::telemetry::DEFAULT_HZ)),
-    ("every step", graph::telemetry::Rate::Every),
-];
+const TELEMETRY: [(&str, graph::telemetry::Rate); 2] =
+    [("100 Hz (the default)", graph::telemetry::Rate::Hz(graph::telemetry::DEFAULT_HZ)), ("every step", graph::telemetry::Rate::Every)];
 
 /// The ring transports of (c) and (d).
 const RINGS: [(&str, Option<RingEvent>); 5] = [
