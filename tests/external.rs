@@ -22,7 +22,7 @@ fn a_node_of_another_protocol_version_is_refused() {
         .unwrap();
     assert!(!o.status.success(), "the run succeeded");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 1"), "{err}");
+    assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 2"), "{err}");
     assert!(node_processes(&run_id).is_empty(), "node processes left");
 }
 

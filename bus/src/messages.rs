@@ -115,8 +115,9 @@ pub struct Estimate {
     pub qd: Joints,
 }
 
-/// Number of law-specific diagnostic values a command carries.
-pub const AUX: usize = 8;
+/// Number of law-specific diagnostic values a command carries: room for
+/// two per joint and two more (CAFNTSM-FTC's θ̂1, θ̂2 per joint and κ_h).
+pub const AUX: usize = 2 * MAX_DOF + 2;
 
 /// Controller → supervisor: the commanded torque and what it tracked.
 #[repr(C)]
@@ -192,7 +193,7 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
 /// node announces it in its HELLO, the supervisor in its CONFIG, and each
 /// side refuses a peer of another version. Bumped on any change of a
 /// message layout, a type name or the handshake.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Bytes of scenario text a [`Control`] message carries.
 pub const CONFIG_MAX: usize = 64 * 1024;
@@ -318,7 +319,7 @@ mod tests {
             ),
             (40, 48, 104, 160, 216, 272)
         );
-        assert_eq!(size_of::<Command>(), 336);
+        assert_eq!(size_of::<Command>(), 400);
         assert_eq!(
             (
                 offset_of!(Measurement, dof),

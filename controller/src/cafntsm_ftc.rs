@@ -13,7 +13,7 @@
 //! max(θ̂, 0) and θ̂ is clamped at 0 (A26); γ2 = 0.001 for numerical safety
 //! (§5.12); the controller is sampled and held at the control period (ZOH),
 //! not evaluated inside every RK stage (docs/papers/003.md §4 allows this variant).
-//! Diagnostic `kappa_h` is max_i (r1 + (θ̂1 + θ̂2 G²)/(2η²))·T, the stiffness
+//! Diagnostics: `theta1_i`, `theta2_i` per joint, and `kappa_h`, max_i (r1 + (θ̂1 + θ̂2 G²)/(2η²))·T, the stiffness
 //! docs/papers/003.md §5.12 asks to watch.
 
 use plant::FieldError;
@@ -166,7 +166,23 @@ impl<const N: usize> CafntsmFtc<N> {
     }
 }
 
-const AUX: [&str; 7] = ["theta1_1", "theta1_2", "theta1_3", "theta2_1", "theta2_2", "theta2_3", "kappa_h"];
+/// The diagnostic columns of `N` joints: θ̂1 and θ̂2 per joint, then κ_h.
+const AUX: [&[&str]; bus::MAX_DOF + 1] = [
+    &["kappa_h"],
+    &["theta1_1", "theta2_1", "kappa_h"],
+    &["theta1_1", "theta1_2", "theta2_1", "theta2_2", "kappa_h"],
+    &["theta1_1", "theta1_2", "theta1_3", "theta2_1", "theta2_2", "theta2_3", "kappa_h"],
+    &["theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "kappa_h"],
+    &["theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "theta2_5", "kappa_h"],
+    &[
+        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "theta2_5",
+        "theta2_6", "kappa_h",
+    ],
+    &[
+        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta1_7", "theta2_1", "theta2_2", "theta2_3", "theta2_4",
+        "theta2_5", "theta2_6", "theta2_7", "kappa_h",
+    ],
+];
 
 impl<const N: usize> Law<N> for CafntsmFtc<N> {
     fn update(&mut self, _t: f64, q: &Vector<N>, qd: &Vector<N>, r: &RefPoint<N>) -> Output<N> {
@@ -191,15 +207,15 @@ impl<const N: usize> Law<N> for CafntsmFtc<N> {
             self.theta2[i] = (self.theta2[i] + self.dt * (g.gamma2 * s2 * g2 - leak(self.theta2[i]))).max(0.0);
         }
         let mut aux = [0.0; bus::AUX];
-        for i in 0..N.min(3) {
+        for i in 0..N {
             aux[i] = self.theta1[i];
-            aux[3 + i] = self.theta2[i];
+            aux[N + i] = self.theta2[i];
         }
-        aux[6] = kappa_h;
+        aux[2 * N] = kappa_h;
         Output { tau: computed_torque(&*self.model, q, qd, &v), s, aux }
     }
 
     fn aux_names(&self) -> &'static [&'static str] {
-        &AUX
+        AUX[N]
     }
 }
