@@ -143,9 +143,11 @@ fn type_name(root: &Value, prop: &Value) -> String {
                 return "array of tables".into();
             }
             let it = type_name(root, items);
+            // A list of lists, e.g. `[[lo, hi], …]`: "list of (2 numbers)".
+            let it = if it.ends_with('s') { format!("({it})") } else { format!("{it}s") };
             match (s.get("minItems"), s.get("maxItems")) {
-                (Some(a), Some(b)) if a == b => format!("{a} {it}s"),
-                _ => format!("list of {it}s"),
+                (Some(a), Some(b)) if a == b => format!("{a} {it}"),
+                _ => format!("list of {it}"),
             }
         }
         _ if s.get("oneOf").is_some() => "table (by `kind`)".into(),

@@ -23,7 +23,7 @@ use crate::smfat::{Switching, switch};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct DintsmcGains {
-    /// K.
+    /// K (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub k: PerJoint,
     /// λ.
     pub lambda: f64,
@@ -44,7 +44,7 @@ pub struct DintsmcGains {
 impl Default for DintsmcGains {
     fn default() -> Self {
         DintsmcGains {
-            k: [30.0, 80.0, 30.0].into(),
+            k: PerJoint::Paper(vec![30.0, 80.0, 30.0]),
             lambda: 2.0,
             lambda1: 5.2,
             lambda2: 3.5,

@@ -57,7 +57,7 @@ impl FourierBasis {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FatGains {
-    /// K.
+    /// K (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub k: PerJoint,
     /// Λf (surface slope).
     pub lambda: f64,
@@ -73,7 +73,7 @@ pub struct FatGains {
 
 impl Default for FatGains {
     fn default() -> Self {
-        FatGains { k: [30.0, 80.0, 30.0].into(), lambda: 2.0, q: 0.1, harmonics: 5, period: 10.0, phi: 1.0 }
+        FatGains { k: PerJoint::Paper(vec![30.0, 80.0, 30.0]), lambda: 2.0, q: 0.1, harmonics: 5, period: 10.0, phi: 1.0 }
     }
 }
 

@@ -47,7 +47,7 @@ pub enum Adaptation {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FnnPpcmGains {
-    /// `B0` per joint (> |e(0)|).
+    /// `B0` per joint (> |e(0)|) (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub b0: PerJoint,
     /// `B1`.
     pub b1: PerJoint,
@@ -86,7 +86,7 @@ pub struct FnnPpcmGains {
 impl Default for FnnPpcmGains {
     fn default() -> Self {
         FnnPpcmGains {
-            b0: [0.34, 0.15, 0.3].into(),
+            b0: PerJoint::Paper(vec![0.34, 0.15, 0.3]),
             b1: 0.06.into(),
             b_inf: 0.0006.into(),
             lambda: 8.0,
@@ -137,7 +137,7 @@ impl FnnPpcmGains {
         }
         self.rbf.validate("controller.rbf")?;
         for i in 0..dof {
-            let pick = |p: &PerJoint| p.values().get(i).or(p.values().first()).copied().unwrap_or(0.0);
+            let pick = |p: &PerJoint| p.get(i);
             let (b0, b1, binf) = (pick(&self.b0), pick(&self.b1), pick(&self.b_inf));
             if !(b0 >= b1 && b1 >= binf) {
                 return Err(E::new("controller.b1", format!("joint {}: needs B0 ≥ B1 ≥ B∞ ({b0} ≥ {b1} ≥ {binf})", i + 1)));

@@ -13,6 +13,12 @@ pub enum PerJoint {
     All(f64),
     /// One value per joint.
     Each(Vec<f64>),
+    /// A law's default from its paper, one value per joint of the paper's
+    /// robot: on a robot with more joints the last value repeats, with
+    /// fewer the first ones apply. Never read from a scenario (a list given
+    /// there must have one value per joint); [`PerJoint::fit`] turns it
+    /// into [`PerJoint::Each`] once the joint count is known.
+    Paper(Vec<f64>),
 }
 
 impl PerJoint {
@@ -22,6 +28,24 @@ impl PerJoint {
         match self {
             PerJoint::All(v) => Vector::<N>::repeat(*v),
             PerJoint::Each(v) => Vector::<N>::from_fn(|i, _| v[i]),
+            PerJoint::Paper(_) => Vector::<N>::from_fn(|i, _| self.get(i)),
+        }
+    }
+
+    /// The value of joint `i` (0-based); a list shorter than `i` gives its
+    /// first value, a paper default its last.
+    pub fn get(&self, i: usize) -> f64 {
+        match self {
+            PerJoint::All(v) => *v,
+            PerJoint::Each(v) => v.get(i).or(v.first()).copied().unwrap_or(0.0),
+            PerJoint::Paper(v) => v[i.min(v.len() - 1)],
+        }
+    }
+
+    /// A paper default as one value per joint of `dof` joints (the others unchanged).
+    pub fn fit(&mut self, dof: usize) {
+        if let PerJoint::Paper(_) = self {
+            *self = PerJoint::Each((0..dof).map(|i| self.get(i)).collect());
         }
     }
 
@@ -29,7 +53,7 @@ impl PerJoint {
     pub fn values(&self) -> &[f64] {
         match self {
             PerJoint::All(v) => std::slice::from_ref(v),
-            PerJoint::Each(v) => v,
+            PerJoint::Each(v) | PerJoint::Paper(v) => v,
         }
     }
 
@@ -65,7 +89,7 @@ impl Serialize for PerJoint {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         match self {
             PerJoint::All(v) => s.serialize_f64(*v),
-            PerJoint::Each(v) => v.serialize(s),
+            PerJoint::Each(v) | PerJoint::Paper(v) => v.serialize(s),
         }
     }
 }

@@ -40,9 +40,9 @@ pub struct NnNtsmcGains {
     pub sigma: f64,
     /// γ ∈ (1, 2).
     pub gamma: f64,
-    /// K11.
+    /// K11 (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub k11: PerJoint,
-    /// K12.
+    /// K12 (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub k12: PerJoint,
     /// ρ (tanh width).
     pub rho: f64,
@@ -59,8 +59,8 @@ impl Default for NnNtsmcGains {
         NnNtsmcGains {
             sigma: 3.0,
             gamma: 103.0 / 79.0,
-            k11: [4.0, 5.0, 10.0, 20.0].into(),
-            k12: [6.0, 8.0, 10.0, 20.0].into(),
+            k11: PerJoint::Paper(vec![4.0, 5.0, 10.0, 20.0]),
+            k12: PerJoint::Paper(vec![6.0, 8.0, 10.0, 20.0]),
             rho: 0.1,
             k11_form: K11Form::Plain,
             rbf: crate::pt_ntsmc::PtNtsmcGains::default().rbf,

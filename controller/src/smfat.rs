@@ -41,7 +41,7 @@ pub enum Switching {
 /// Gains of SMFAT / OMFAT.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MfatGains {
-    /// K.
+    /// K (default: the paper's per joint, the last repeating beyond its robot's joints).
     pub k: PerJoint,
     /// λ.
     pub lambda: f64,
@@ -126,7 +126,7 @@ impl<'de> Deserialize<'de> for OmfatGains {
 }
 
 fn k_default() -> PerJoint {
-    [30.0, 80.0, 30.0].into()
+    PerJoint::Paper(vec![30.0, 80.0, 30.0])
 }
 
 impl MfatGains {

@@ -20,45 +20,53 @@ use crate::smc::{SlidingMode, SmcGains, Surface};
 use crate::smfat::{Mfat, OmfatGains, SmfatGains};
 use plant::FieldError;
 
-/// Every selectable law with its gains (defaults are the specs').
+/// Every selectable law with its gains (defaults are the specs'). Each runs
+/// on any joint count from 1 to 7; a gain given as one number applies to
+/// every joint. The laws that need the nominal model (`[uncertainty]`
+/// `nominal_link_scale`, the robot's own model by default) say which terms
+/// they use; the model-free ones use only q, q̇ and the reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
-    /// PD.
+    /// PD. Model-free.
     Pd(PdGains),
-    /// PD with nominal gravity compensation.
+    /// PD with nominal gravity compensation. Needs the nominal model: G.
     PdGravity(PdGains),
-    /// Computed-torque control (docs/papers/003.md §5.9).
+    /// Computed-torque control (docs/papers/003.md §5.9). Needs the nominal model: M, C q̇ and G.
     Ctc(CtcGains),
-    /// FNN-PPCM (docs/papers/000.md §4.2).
+    /// FNN-PPCM (docs/papers/000.md §4.2). Needs the nominal model: M, C q̇ and G.
     FnnPpcm(FnnPpcmGains),
-    /// Fixed-time SMC with a known bound (docs/papers/000.md §4.1, Theorem 1).
+    /// Fixed-time SMC with a known bound (docs/papers/000.md §4.1, Theorem 1). Needs the nominal model: M, C q̇ and G.
     FtSmc(FtSmcGains),
-    /// Conventional SMC (docs/papers/000.md App. A.3).
+    /// Conventional SMC (docs/papers/000.md App. A.3). Needs the nominal model: M, C q̇ and G.
     Smc(SmcGains),
-    /// Terminal SMC (docs/papers/000.md App. A.3).
+    /// Terminal SMC (docs/papers/000.md App. A.3). Needs the nominal model: M, C q̇ and G.
     Tsmc(SmcGains),
-    /// Fast terminal SMC (docs/papers/000.md App. A.3).
+    /// Fast terminal SMC (docs/papers/000.md App. A.3). Needs the nominal model: M, C q̇ and G.
     Ftsmc(SmcGains),
     /// Predefined-time NTSMC with RBF network (docs/papers/001.md, Groups 1–3).
+    /// Needs the nominal model: M (the network learns the rest).
     PtNtsmc(PtNtsmcGains),
-    /// Traditional NN-NTSMC (docs/papers/001.md Group 4).
+    /// Traditional NN-NTSMC (docs/papers/001.md Group 4). Needs the nominal
+    /// model: M (the network learns the rest).
     NnNtsmc(NnNtsmcGains),
     /// Adaptive fast terminal SMC with wavelet network (docs/papers/002.md).
+    /// Model-free.
     AftsmcWnn(AftsmcWnnGains),
-    /// CAFNTSMFTC (docs/papers/003.md).
+    /// CAFNTSMFTC (docs/papers/003.md). Needs the nominal model: M, C q̇ and G.
     CafntsmFtc(CafntsmFtcGains),
-    /// ANFTSMC (docs/papers/003.md comparison).
+    /// ANFTSMC (docs/papers/003.md comparison). Needs the nominal model: M, C q̇ and G.
     Anftsmc(AnftsmcGains),
-    /// Li fixed-time controller (docs/papers/003.md comparison).
+    /// Li fixed-time controller (docs/papers/003.md comparison). Needs the nominal model: M, C q̇ and G.
     LiFixedTime(LiFixedTimeGains),
-    /// SMFAT, state feedback (docs/papers/004.md Eq. 23).
+    /// SMFAT, state feedback (docs/papers/004.md Eq. 23). Model-free.
     Smfat(SmfatGains),
-    /// OMFAT, output feedback (docs/papers/004.md Eq. 41).
+    /// OMFAT, output feedback (docs/papers/004.md Eq. 41). Model-free.
     Omfat(OmfatGains),
-    /// Conventional FAT (docs/papers/004.md comparison).
+    /// Conventional FAT (docs/papers/004.md comparison). Model-free.
     Fat(FatGains),
-    /// Model-based DINTSMC (docs/papers/004.md Eq. 18).
+    /// Model-based DINTSMC (docs/papers/004.md Eq. 18). Needs the nominal
+    /// model: M, C and G.
     Dintsmc(DintsmcGains),
     /// A user's controller in its own process (docs/protocol.md, "Node
     /// protocol"): cosim starts `command` as the controller node.
@@ -159,6 +167,24 @@ impl ControllerSpec {
                 Some(p) if !p.is_empty() => Ok(()),
                 _ => Err(FieldError::new("controller.command", "needs the program to start, e.g. [\"target/release/custom-pd\"]")),
             },
+        }
+    }
+
+    /// Fits the laws' paper defaults given per joint of the paper's robot
+    /// to `dof` joints ([`crate::gains::PerJoint::Paper`]), so that the
+    /// resolved scenario lists one value per joint.
+    pub fn fit(&mut self, dof: usize) {
+        match self {
+            ControllerSpec::FnnPpcm(g) => g.b0.fit(dof),
+            ControllerSpec::NnNtsmc(g) => {
+                g.k11.fit(dof);
+                g.k12.fit(dof);
+            }
+            ControllerSpec::Dintsmc(g) => g.k.fit(dof),
+            ControllerSpec::Fat(g) => g.k.fit(dof),
+            ControllerSpec::Smfat(g) => g.0.k.fit(dof),
+            ControllerSpec::Omfat(g) => g.0.k.fit(dof),
+            _ => {}
         }
     }
 

@@ -229,6 +229,20 @@ impl RobotSpec {
         Ok(self.urdf_chain()?.map(|c| c.limits().iter().map(|l| l.effort.unwrap_or(f64::INFINITY)).collect()))
     }
 
+    /// Position limits `[lower, upper]` from the URDF's `<limit lower upper>`
+    /// (±∞ where a joint has none, e.g. a continuous joint), `None` for the
+    /// other models.
+    pub fn position_limits(&self) -> Result<Option<Vec<[f64; 2]>>, RobotError> {
+        let all = [f64::NEG_INFINITY, f64::INFINITY];
+        Ok(self.urdf_chain()?.map(|c| c.limits().iter().map(|l| l.position.map_or(all, |(lo, hi)| [lo, hi])).collect()))
+    }
+
+    /// Symmetric velocity limits from the URDF's `<limit velocity>` (rad/s
+    /// or m/s; infinite where a joint has none), `None` for the other models.
+    pub fn velocity_limits(&self) -> Result<Option<Vec<f64>>, RobotError> {
+        Ok(self.urdf_chain()?.map(|c| c.limits().iter().map(|l| l.velocity.unwrap_or(f64::INFINITY)).collect()))
+    }
+
     /// Joint count of the robot.
     pub fn dof(&self) -> Result<usize, RobotError> {
         Ok(match self.model {

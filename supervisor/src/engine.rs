@@ -228,6 +228,7 @@ impl<W: Write + Send + 'static> Core<W> {
     pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> Result<Actuation, Stop> {
         let mut cmd = *c;
         let bits = self.safety.command(&mut cmd.tau, c.h.step).map_err(Stop::Aborted)?;
+        let bits = self.safety.state(&s.q, &s.qd, c.h.step, bits).map_err(Stop::Aborted)?;
         let (apply_at, dropped) = self.boundary.link(&cmd);
         let mut drive = cmd;
         self.boundary.drive(apply_at, &mut drive.tau);

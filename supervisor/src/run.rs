@@ -86,6 +86,12 @@ pub struct SafetyReport {
     pub events: u64,
     /// First such step.
     pub first_step: Option<u64>,
+    /// Steps with a joint position outside its `safety.position_limit`.
+    #[serde(default)]
+    pub position_limit_steps: u64,
+    /// Steps with a joint speed beyond its `safety.velocity_limit`.
+    #[serde(default)]
+    pub velocity_limit_steps: u64,
 }
 
 /// A fault in the summary.
@@ -190,7 +196,13 @@ impl Summary {
                 })
                 .collect(),
             loop_wall_s: finished.loop_wall_s,
-            safety: SafetyReport { policy: s.safety.policy, events: finished.safety.events, first_step: finished.safety.first },
+            safety: SafetyReport {
+                policy: s.safety.policy,
+                events: finished.safety.events,
+                first_step: finished.safety.first,
+                position_limit_steps: finished.safety.position_steps,
+                velocity_limit_steps: finished.safety.velocity_steps,
+            },
             detected_monotonic_ns: outcome.detected_at,
             live_commands: Vec::new(),
             realtime: finished.realtime.clone(),

@@ -5,6 +5,13 @@
 //! after the faults ([`Safety::limit`]): it is saturated to ±limit, switched
 //! off (safe torque off: zero torque from then on) or aborts the run, so the
 //! applied torque never exceeds the limit.
+//!
+//! The position and velocity limits act on the plant's true state at the
+//! step's sample instant ([`Safety::state`], before the command): a state
+//! beyond its limit is flagged and counted under every policy; safe torque
+//! off then latches the torque off and abort stops the run, while saturate
+//! only records it (a torque limit cannot bring a joint back inside its
+//! range; the drives' own torque limit still applies).
 
 use serde::{Deserialize, Serialize};
 
@@ -30,7 +37,19 @@ pub struct SafetySpec {
     /// URDF's `<limit effort>` per joint (filled in when the scenario is
     /// loaded, so `config.toml` shows it).
     pub torque_limit: Vec<f64>,
-    /// What to do.
+    /// Position range `[lower, upper]` per joint (rad or m); none if
+    /// empty, `[-inf, inf]` for no limit on a joint. Left out for a
+    /// `robot.urdf` robot, it is the URDF's `<limit lower upper>` per joint.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub position_limit: Vec<[f64; 2]>,
+    /// Symmetric velocity limit per joint (rad/s or m/s); none if empty,
+    /// `inf` for no limit on a joint. Left out for a `robot.urdf` robot, it
+    /// is the URDF's `<limit velocity>` per joint.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub velocity_limit: Vec<f64>,
+    /// What to do: on a torque beyond its limit, clip it (`saturate`),
+    /// latch safe torque off, or abort; on a position or velocity beyond
+    /// its limit, only flag it (`saturate`), latch safe torque off, or abort.
     pub policy: Policy,
 }
 
@@ -42,19 +61,30 @@ pub mod flag {
     pub const TORQUE_OFF: u32 = 2;
     /// The command held NaN or Inf.
     pub const NON_FINITE: u32 = 4;
+    /// A joint position was outside its limits.
+    pub const POSITION: u32 = 8;
+    /// A joint speed was beyond its limit.
+    pub const VELOCITY: u32 = 16;
 }
 
 /// The policy's state in one run.
 #[derive(Clone, Debug)]
 pub struct Safety {
     limit: [f64; bus::MAX_DOF],
+    lower: [f64; bus::MAX_DOF],
+    upper: [f64; bus::MAX_DOF],
+    speed: [f64; bus::MAX_DOF],
     policy: Policy,
     dof: usize,
     off: bool,
-    /// Steps at which the policy acted.
+    /// Steps at which the policy acted or flagged a limit.
     pub events: u64,
     /// First step at which it acted.
     pub first: Option<u64>,
+    /// Steps with a position outside its limits.
+    pub position_steps: u64,
+    /// Steps with a speed beyond its limit.
+    pub velocity_steps: u64,
 }
 
 impl Safety {
@@ -64,7 +94,27 @@ impl Safety {
         for (l, v) in limit.iter_mut().zip(&spec.torque_limit) {
             *l = *v;
         }
-        Safety { limit, policy: spec.policy, dof, off: false, events: 0, first: None }
+        let (mut lower, mut upper, mut speed) =
+            ([f64::NEG_INFINITY; bus::MAX_DOF], [f64::INFINITY; bus::MAX_DOF], [f64::INFINITY; bus::MAX_DOF]);
+        for (i, [lo, hi]) in spec.position_limit.iter().enumerate() {
+            (lower[i], upper[i]) = (*lo, *hi);
+        }
+        for (l, v) in speed.iter_mut().zip(&spec.velocity_limit) {
+            *l = *v;
+        }
+        Safety {
+            limit,
+            lower,
+            upper,
+            speed,
+            policy: spec.policy,
+            dof,
+            off: false,
+            events: 0,
+            first: None,
+            position_steps: 0,
+            velocity_steps: 0,
+        }
     }
 
     fn act(&mut self, k: u64) {
@@ -94,6 +144,40 @@ impl Safety {
             }
         }
         Ok(bits)
+    }
+
+    /// Checks the true state `(q, q̇)` of step `k` against the position and
+    /// velocity limits: a joint beyond one sets its bit, and the policy
+    /// switches the torque off (latched) or asks to abort (`Err`); under
+    /// saturate the bits are only recorded. Returns `bits` with the state's.
+    pub fn state(&mut self, q: &bus::Joints, qd: &bus::Joints, k: u64, bits: u32) -> Result<u32, String> {
+        let mut own = 0;
+        let mut why = None;
+        for i in 0..self.dof {
+            if q[i] < self.lower[i] || q[i] > self.upper[i] {
+                own |= flag::POSITION;
+                why.get_or_insert_with(|| {
+                    format!("joint {} at {} is outside its position limits [{}, {}]", i + 1, q[i], self.lower[i], self.upper[i])
+                });
+            }
+            if qd[i].abs() > self.speed[i] {
+                own |= flag::VELOCITY;
+                why.get_or_insert_with(|| format!("joint {} at {} /s is beyond its velocity limit {}", i + 1, qd[i], self.speed[i]));
+            }
+        }
+        self.position_steps += u64::from(own & flag::POSITION != 0);
+        self.velocity_steps += u64::from(own & flag::VELOCITY != 0);
+        if let Some(why) = why {
+            match self.policy {
+                Policy::Abort => {
+                    self.act(k);
+                    return Err(format!("{why} at step {k} (safety policy: abort)"));
+                }
+                Policy::SafeTorqueOff => self.off = true,
+                Policy::Saturate => {}
+            }
+        }
+        Ok(bits | own)
     }
 
     /// The drive limit on a mid-period torque switch `tau` (an actuator

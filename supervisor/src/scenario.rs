@@ -42,7 +42,14 @@ pub struct Scenario {
     /// Velocity observer.
     #[serde(default)]
     pub observer: ObserverSpec,
-    /// Control law.
+    /// Control law. Every law runs on any joint count from 1 to 7, a gain
+    /// given as one number applying to every joint. Laws that need the
+    /// nominal model (built from the robot with `[uncertainty]`
+    /// `nominal_link_scale`): `pd_gravity` (G), `pt_ntsmc` and `nn_ntsmc`
+    /// (M), `ctc`, `fnn_ppcm`, `ft_smc`, `smc`, `tsmc`, `ftsmc`,
+    /// `cafntsm_ftc`, `anftsmc`, `li_fixed_time` and `dintsmc` (M, C, G);
+    /// model-free: `pd`, `aftsmc_wnn`, `smfat`, `omfat`, `fat` (and
+    /// `external`, whose program brings its own model if any).
     pub controller: ControllerSpec,
     /// Scheduled faults.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -261,7 +268,9 @@ pub struct Loaded {
 /// `source` when `source` names a file, else against the current
 /// directory, and stored absolute. A URDF robot without
 /// `safety.torque_limit` gets its `<limit effort>` values as the limits
-/// (infinite for a joint without one).
+/// (infinite for a joint without one), and likewise `safety.position_limit`
+/// its `<limit lower upper>` and `safety.velocity_limit` its `<limit
+/// velocity>`.
 pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
     let err = |line, field: Option<String>, msg: String| ScenarioError {
         source: source.to_string(),
@@ -313,10 +322,22 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         ScenarioError { source: source.to_string(), error: e.at_line(line) }
     };
     let dof = crate::validate::validate(&scenario).map_err(located)?;
+    scenario.controller.fit(dof);
+    let robot = |e| located(crate::validate::robot_err(e));
     if scenario.safety.torque_limit.is_empty()
-        && let Some(limits) = scenario.robot.effort_limits().map_err(|e| located(crate::validate::robot_err(e)))?
+        && let Some(limits) = scenario.robot.effort_limits().map_err(robot)?
     {
         scenario.safety.torque_limit = limits;
+    }
+    if scenario.safety.position_limit.is_empty()
+        && let Some(limits) = scenario.robot.position_limits().map_err(robot)?
+    {
+        scenario.safety.position_limit = limits;
+    }
+    if scenario.safety.velocity_limit.is_empty()
+        && let Some(limits) = scenario.robot.velocity_limits().map_err(robot)?
+    {
+        scenario.safety.velocity_limit = limits;
     }
     Ok(Loaded { scenario, dof })
 }

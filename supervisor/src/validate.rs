@@ -113,6 +113,18 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if s.safety.torque_limit.iter().any(|v| *v <= 0.0) {
         bad("safety.torque_limit", "limits must be > 0")?;
     }
+    let p = &s.safety.position_limit;
+    if !p.is_empty() && p.len() != dof {
+        bad("safety.position_limit", format!("has {} pairs but the robot has {dof} joints", p.len()))?;
+    }
+    if let Some([lo, hi]) = p.iter().find(|[lo, hi]| lo.is_nan() || hi.is_nan() || lo >= hi) {
+        bad("safety.position_limit", format!("[{lo}, {hi}] is not a range lower < upper"))?;
+    }
+    let finite_limits: Vec<f64> = s.safety.velocity_limit.iter().map(|v| if *v == f64::INFINITY { 1.0 } else { *v }).collect();
+    len("safety.velocity_limit", &finite_limits, dof)?;
+    if s.safety.velocity_limit.iter().any(|v| *v <= 0.0) {
+        bad("safety.velocity_limit", "limits must be > 0")?;
+    }
     if s.recording.every == 0 {
         bad("recording.every", "must be ≥ 1")?;
     }

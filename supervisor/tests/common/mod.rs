@@ -24,6 +24,7 @@ impl Trace {
 }
 
 /// Runs `text` with `sets` overrides in-process; panics unless the run is ok.
+#[allow(dead_code)]
 pub fn run_text(source: &str, text: &str, sets: &[String]) -> Trace {
     let loaded = load(source, text, sets).unwrap_or_else(|e| panic!("{e}"));
     let f = run_to_memory(&loaded, "test").unwrap();
