@@ -36,6 +36,6 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
     );
     for sub in ["000-fnn-ppcm/comparison.html", "003-cafntsm-ftc/comparison-s2.html", "004-mfat/omfat/report.html"] {
         let html = std::fs::read_to_string(dir.join(sub)).unwrap();
-        assert!(html.matches("<svg").count() >= 3, "{sub} has no figures");
+        assert!(html.matches("class=\"fig\"").count() >= 3, "{sub} has no figures");
     }
 }
