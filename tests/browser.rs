@@ -20,18 +20,22 @@ const HEAD: &str = r#"<script>window.__errs=[];addEventListener('error',e=>__err
 /// then zooms and pans the first joint figure and checks that it redrew.
 const TAIL: &str = r#"<script>
 function __px(c){const x=c.getContext('2d').getImageData(0,0,c.width,c.height).data;let n=0,h=0;for(let k=0;k<x.length;k+=4){const r=x[k],g=x[k+1],b=x[k+2],a=x[k+3];if(a>200&&Math.max(r,g,b)-Math.min(r,g,b)>40){n++;h=(h*31+k)%1000000007;}}return [n,h];}
-function __ev(el,type,x,y,o){const r=el.getBoundingClientRect();const init=Object.assign({bubbles:true,cancelable:true,clientX:r.left+x*r.width,clientY:r.top+y*r.height},o);el.dispatchEvent(type==='wheel'?new WheelEvent(type,init):new MouseEvent(type,init));}
+function __ev(target,box,type,x,y,o){const r=box.getBoundingClientRect();const init=Object.assign({bubbles:true,cancelable:true,clientX:r.left+x*r.width,clientY:r.top+y*r.height},o);target.dispatchEvent(type==='wheel'?new WheelEvent(type,init):new MouseEvent(type,init));}
+function __done(res){const p=document.createElement('pre');p.id='cosim-check';p.textContent=JSON.stringify(res);document.body.appendChild(p);}
+function __step(res,f){try{f();}catch(e){res.errors.push('checker: '+e);__done(res);return false;}return true;}
 addEventListener('load',()=>setTimeout(()=>{
- const figs=[...document.querySelectorAll('.fig')];const res={errors:__errs,figs:figs.length,empty:[],zoomed:null,panned:null};
- figs.forEach((f,i)=>{const c=f.querySelector('canvas');if(!c){res.empty.push(i+': no canvas');return;}const [n]=__px(c);if(n<50)res.empty.push(i+' '+f.textContent.slice(0,60)+': '+n+' line pixels');});
- const f=figs.find(f=>f.querySelector('.fig-title').textContent.startsWith('Joint 1'));
- if(!f){res.errors.push('checker: no Joint 1 figure');}
- const c=f&&f.querySelector('canvas'),o=f&&f.querySelector('.u-over');
- const before=c?__px(c)[1]:0;
- if(o)for(let k=0;k<4;k++)__ev(o,'wheel',0.3,0.5,{deltaY:-120});
- setTimeout(()=>{const mid=c?__px(c)[1]:0;res.zoomed=mid!==before;
-  if(o){__ev(o,'mousedown',0.5,0.5,{shiftKey:true,button:0});__ev(document,'mousemove',0.2,0.5,{shiftKey:true});__ev(document,'mouseup',0.2,0.5,{shiftKey:true});}
-  setTimeout(()=>{res.panned=(c?__px(c)[1]:0)!==mid;const p=document.createElement('pre');p.id='cosim-check';p.textContent=JSON.stringify(res);document.body.appendChild(p);},300);},300);
+ const res={errors:__errs,figs:0,empty:[],zoomed:null,panned:null};let c,o,before,mid;
+ if(!__step(res,()=>{
+  const figs=[...document.querySelectorAll('.fig')];res.figs=figs.length;
+  figs.forEach((f,i)=>{const c=f.querySelector('canvas');if(!c){res.empty.push(i+': no canvas');return;}const [n]=__px(c);if(n<50)res.empty.push(i+' '+f.textContent.slice(0,60)+': '+n+' line pixels');});
+  const f=figs.find(f=>f.querySelector('.fig-title').textContent.startsWith('Joint 1'));
+  c=f.querySelector('canvas');o=f.querySelector('.u-over');before=__px(c)[1];
+  for(let k=0;k<4;k++)__ev(o,o,'wheel',0.3,0.5,{deltaY:-120});
+ }))return;
+ setTimeout(()=>{if(!__step(res,()=>{mid=__px(c)[1];res.zoomed=mid!==before;
+   __ev(o,o,'mousedown',0.5,0.5,{shiftKey:true,button:0});__ev(document,o,'mousemove',0.2,0.5,{shiftKey:true});__ev(document,o,'mouseup',0.2,0.5,{shiftKey:true});
+  }))return;
+  setTimeout(()=>{if(__step(res,()=>{res.panned=__px(c)[1]!==mid;}))__done(res);},300);},300);
 },500));
 </script>"#;
 

@@ -1,5 +1,5 @@
-//! Tools that read or produce many runs: `report.html` and its SVG
-//! figures, the MCAP export, parameter sweeps, the reproduction of the five papers and the
+//! Tools that read or produce many runs: `report.html` (zoomable
+//! figures), the sweeps' SVG figures, the MCAP export, parameter sweeps, the reproduction of the five papers and the
 //! lockstep bench.
 
 pub mod bench;

@@ -52,7 +52,8 @@
     const { data, lines } = figData(f);
     const xs = data[0];
     const full = f.x_range || [xs[0], xs[xs.length - 1]];
-    const atFull = (u) => Math.abs(u.scales.x.min - full[0]) <= 1e-9 * (full[1] - full[0] || 1) && Math.abs(u.scales.x.max - full[1]) <= 1e-9 * (full[1] - full[0] || 1);
+    // Before the x scale is first set (the initial draw) the view is the whole run.
+    const atFull = (u) => !Number.isFinite(u.scales.x.min) || !Number.isFinite(u.scales.x.max) || Math.abs(u.scales.x.min - full[0]) <= 1e-9 * (full[1] - full[0] || 1) && Math.abs(u.scales.x.max - full[1]) <= 1e-9 * (full[1] - full[0] || 1);
     const yRange = (u, lo, hi) => {
       if (f.y_range && atFull(u)) return f.y_range;
       if (lo === null || hi === null || !isFinite(lo) || !isFinite(hi)) return f.y_range || [0, 1];

@@ -697,7 +697,8 @@ pub fn comparison(title: &str, runs: &[&RunData], intro: &str) -> String {
             .collect()
     };
     for j in 1..=n {
-        doc.time_fig(format!("Joint {j} tracking error"), "error (rad)", lines(&format!("e{j}"), false), &shade, false, false, "rad");
+        // Clipped (the peak stated) when one run's errors dwarf the others' (a blow-up).
+        doc.time_fig(format!("Joint {j} tracking error"), "error (rad)", lines(&format!("e{j}"), false), &shade, true, false, "rad");
         doc.time_fig(
             format!("Joint {j} tracking error magnitude |e{j}|, log scale"),
             "|error| (rad)",
