@@ -44,6 +44,10 @@ pub struct Options {
     pub realtime: Option<supervisor::realtime::Overrun>,
     /// Live telemetry on `cosim/<run>/telemetry` ([`crate::telemetry`]).
     pub telemetry: crate::telemetry::Rate,
+    /// The program (and its first arguments) started as cosim's own nodes,
+    /// followed by `ROLE --run ID`; `None`: this executable's `node` verb.
+    /// The Python package runs them as `python -m cosim node`.
+    pub node_program: Option<Vec<String>>,
 }
 
 /// Where the graph's processes run.
@@ -65,6 +69,7 @@ impl Default for Options {
             sched: crate::sched::Policy::Batch,
             realtime: None,
             telemetry: crate::telemetry::Rate::default(),
+            node_program: None,
         }
     }
 }
@@ -173,16 +178,26 @@ fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
 
 /// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
 /// program (with `COSIM_RUN` and `COSIM_ROLE` in its environment).
-fn spawn(role: Role, run_id: &str, wake: Wake, external: Option<&[String]>) -> std::io::Result<Child> {
+fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) -> std::io::Result<Child> {
     if let Some([prog, args @ ..]) = external {
         let mut cmd = std::process::Command::new(prog);
         cmd.args(args).env("COSIM_RUN", run_id).env("COSIM_ROLE", role.as_str()).stdin(Stdio::null());
         return cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("{prog}: {e}")));
     }
-    let exe = std::env::current_exe()?;
-    let mut cmd = std::process::Command::new(exe);
-    cmd.args(["node", role.as_str(), "--run", run_id]).stdin(Stdio::null());
-    if let Wake::SpinThenBlock(n) = wake {
+    let mut cmd = match opts.node_program.as_deref() {
+        Some([prog, args @ ..]) => {
+            let mut c = std::process::Command::new(prog);
+            c.args(args);
+            c
+        }
+        _ => {
+            let mut c = std::process::Command::new(std::env::current_exe()?);
+            c.arg("node");
+            c
+        }
+    };
+    cmd.args([role.as_str(), "--run", run_id]).stdin(Stdio::null());
+    if let Wake::SpinThenBlock(n) = opts.wake {
         cmd.args(["--spin", &n.to_string()]);
     }
     cmd.spawn()
@@ -304,7 +319,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let mut nodes = Nodes { children: Vec::new() };
     for role in Role::NODES {
         let external = if role == Role::Controller { s.controller.external() } else { None };
-        match spawn(role, run_id, opts.wake, external) {
+        match spawn(role, run_id, opts, external) {
             Ok(c) => nodes.children.push((role, c)),
             Err(source) => {
                 nodes.stop(Duration::ZERO);

@@ -1,0 +1,261 @@
+"""cosim from Python: your own controller as a cosim node, and runs as NumPy arrays.
+
+Build and install from the repository root (README.md, "Your own controller")::
+
+    pip install ./python
+
+``ControllerNode`` is a controller process started by ``cosim run`` for a
+scenario with ``[controller] kind = "external"``: it yields each step's
+inputs as NumPy float64 arrays and sends back the torque. The node protocol
+(iceoryx2, the futex wake-up, the lockstep checks) runs in the Rust
+extension ``cosim._cosim``, which waits without holding the GIL.
+
+``run`` runs a scenario with either engine and returns the summary (a dict)
+and the trace (a NumPy structured array; ``Run.frame()`` gives a pandas
+DataFrame when pandas is installed).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import sys
+import tomllib
+import traceback
+import weakref
+from collections import namedtuple
+from typing import Any, Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from . import _cosim
+from ._cosim import PROTOCOL_VERSION, NodeError
+
+__all__ = ["ControllerNode", "Step", "Model", "NodeError", "PROTOCOL_VERSION", "Run", "run", "read_trace"]
+
+Step = namedtuple("Step", "k t q qd q_ref qd_ref qdd_ref")
+Step.__doc__ = """One control step: step number k, time t (s), the observer's estimate
+q (q̂, rad) and qd (q̂̇, rad/s), and the reference q_ref, qd_ref, qdd_ref at t,
+each a float64 array of one value per joint (fresh arrays every step)."""
+
+Model = namedtuple("Model", "M cqd g")
+Model.__doc__ = """The scenario's nominal model at one state: the inertia matrix M(q)
+(dof × dof), the Coriolis and centripetal torque C(q, q̇) q̇ and the gravity G(q)."""
+
+# Nodes that have not finished: an uncaught exception is reported through them.
+_live: "weakref.WeakSet[ControllerNode]" = weakref.WeakSet()
+_previous_hook = sys.excepthook
+
+
+def _describe(exc: BaseException) -> str:
+    """'Python exception ZeroDivisionError: division by zero (at law.py:12 in law)'."""
+    where = ""
+    tb = traceback.extract_tb(exc.__traceback__)
+    if tb:
+        f = tb[-1]
+        where = f" (at {os.path.basename(f.filename)}:{f.lineno} in {f.name})"
+    text = str(exc)
+    return f"Python exception {type(exc).__name__}" + (f": {text}" if text else "") + where
+
+
+def _excepthook(kind, exc, tb):
+    for node in list(_live):
+        node.fail(_describe(exc))
+    _previous_hook(kind, exc, tb)
+
+
+sys.excepthook = _excepthook
+
+
+class ControllerNode:
+    """The controller node of a run, joined from the environment ``cosim run`` sets.
+
+    Use it as an iterator, replying once per step::
+
+        node = cosim.ControllerNode()
+        for step in node:
+            e, ed = step.q - step.q_ref, step.qd - step.qd_ref
+            node.reply(-200.0 * e - 30.0 * ed, s=ed + e)
+
+    or hand it a law with ``node.run(law)``, where ``law(step)`` returns the
+    torque or ``(tau, s)``. An exception that escapes the loop (or the law)
+    is sent to the supervisor, which ends the run naming this node, the step
+    and the exception; the trace up to that step is kept.
+    """
+
+    def __init__(self, run: str | None = None):
+        """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
+        run = run if run is not None else os.environ.get("COSIM_RUN")
+        if not run:
+            raise NodeError('COSIM_RUN is not set: start this program through a scenario with [controller] kind = "external"')
+        self._node = _cosim.Controller(run)
+        self._done = False
+        self._config: dict | None = None
+        _live.add(self)
+
+    @property
+    def dof(self) -> int:
+        """Joint count of the robot."""
+        return self._node.dof
+
+    @property
+    def period(self) -> float:
+        """Control period (s)."""
+        return self._node.period
+
+    @property
+    def scenario(self) -> dict:
+        """The run's resolved scenario (the parsed ``config.toml``)."""
+        if self._config is None:
+            self._config = tomllib.loads(self._node.scenario)
+        return self._config
+
+    def __iter__(self) -> Iterator[Step]:
+        return self
+
+    def __next__(self) -> Step:
+        if self._done:
+            raise StopIteration
+        try:
+            t = self._node.next()
+        except NodeError:
+            self._finish()
+            raise
+        if t is None:
+            self._finish()
+            raise StopIteration
+        return Step._make(t)
+
+    def reply(self, tau: Sequence[float], s: Sequence[float] | None = None) -> None:
+        """Answers the current step with torque ``tau`` (N·m, one per joint)
+        and optionally the sliding variable ``s`` (recorded as ``s*``). A
+        ``tau`` of another length than the robot's ends the run, named."""
+        self._node.reply(tau, s)
+
+    def model(self, q: Sequence[float], qd: Sequence[float]) -> Model:
+        """The nominal model's M(q), C(q, qd) qd and G(q)."""
+        return Model._make(self._node.model(q, qd))
+
+    def fail(self, why: str) -> str:
+        """Ends the run: the supervisor reports ``why`` naming this node and the step."""
+        if self._done:
+            return ""
+        self._finish()
+        return self._node.fail(why)
+
+    def run(self, law: Callable[[Step], Any]) -> None:
+        """Answers every step with ``law(step)``: the torque, or ``(tau, s)``."""
+        try:
+            for step in self:
+                out = law(step)
+                if isinstance(out, tuple):
+                    self._node.reply(out[0], out[1])
+                else:
+                    self._node.reply(out, None)
+        except NodeError:
+            raise
+        except BaseException as e:
+            self.fail(_describe(e))
+            raise
+
+    def __enter__(self) -> "ControllerNode":
+        return self
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is not None and not isinstance(exc, NodeError):
+            self.fail(_describe(exc))
+        return False
+
+    def _finish(self) -> None:
+        self._done = True
+        _live.discard(self)
+
+
+def _toml(v: Any) -> str:
+    """A value as --set takes it (a bare string stays bare, as on the command line)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.floating, np.integer)):
+        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
+    if isinstance(v, str):
+        return v
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(json.dumps(x) if isinstance(x, str) else _toml(x) for x in v) + "]"
+    raise TypeError(f"cannot pass {v!r} as a scenario value")
+
+
+# The trace's integer columns; every other column is float64.
+_INT_COLUMNS = {"fault": np.uint64, "safety": np.uint32, "dropped": np.uint8}
+
+
+def read_trace(path: str | os.PathLike) -> np.ndarray:
+    """A run's ``trace.csv`` as a NumPy structured array, one field per column
+    (float64; ``fault``, ``safety`` and ``dropped`` as integers)."""
+    path = pathlib.Path(path)
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+    dtype = np.dtype([(n, _INT_COLUMNS.get(n, np.float64)) for n in names])
+    return np.atleast_1d(np.loadtxt(path, delimiter=",", skiprows=1, dtype=dtype))
+
+
+class Run:
+    """A finished run: ``summary`` (summary.json as a dict), ``trace`` (a
+    structured array) and ``dir`` (the run directory). Unpacks as
+    ``summary, trace = cosim.run(...)``."""
+
+    def __init__(self, summary: dict, trace: np.ndarray, dir: pathlib.Path):
+        self.summary = summary
+        self.trace = trace
+        self.dir = dir
+
+    def __iter__(self):
+        return iter((self.summary, self.trace))
+
+    def frame(self):
+        """The trace as a pandas DataFrame (needs pandas: ``pip install pandas``)."""
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError("Run.frame() needs pandas: pip install pandas") from e
+        return pandas.DataFrame(self.trace)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return f"<cosim.Run {s.get('run_id')} {s.get('status')}: {s.get('steps')} steps in {self.dir}>"
+
+
+def run(
+    scenario: str | os.PathLike | None = None,
+    set: Mapping[str, Any] | Sequence[str] | None = None,
+    engine: str = "distributed",
+    out: str | os.PathLike | None = None,
+    name: str | None = None,
+    step_deadline: float = 5.0,
+) -> Run:
+    """Runs ``scenario`` (a TOML file; None: the embedded default) like
+    ``cosim run``: ``set`` overrides keys ({"controller.kind": "pd"} or
+    ["controller.kind=pd"]), ``engine`` is "distributed" (the process graph;
+    cosim's own nodes run as ``python -m cosim node``) or "in-process";
+    ``out`` is the run directory (default ``runs/<run id>``, overwritten).
+    A bad scenario raises ValueError naming the field; a run that fails
+    after it started returns with ``summary["status"] == "aborted"`` and
+    the ``reason``."""
+    if set is None:
+        sets = []
+    elif isinstance(set, Mapping):
+        sets = [f"{k}={_toml(v)}" for k, v in set.items()]
+    else:
+        sets = list(set)
+    program = [sys.executable, "-m", "cosim", "node"]
+    text, dir = _cosim.run(
+        None if scenario is None else os.fspath(scenario),
+        sets,
+        engine,
+        None if out is None else os.fspath(out),
+        name,
+        program,
+        float(step_deadline),
+    )
+    dir = pathlib.Path(dir)
+    return Run(json.loads(text), read_trace(dir / "trace.csv"), dir)

@@ -1,0 +1,219 @@
+//! `cosim._cosim`: the Rust half of the Python package `cosim` (PyO3).
+//!
+//! The node protocol (iceoryx2, the futex wake-up, the handshake) stays in
+//! `graph::nodes::ControllerNode`; this module hands each step to Python as
+//! NumPy arrays and takes the torque back, with the GIL released while it
+//! waits. `cosim.run` runs a scenario with either engine into a run
+//! directory, the distributed one with `python -m cosim node` as cosim's
+//! own nodes. python/cosim/__init__.py is the documented interface.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use graph::nodes::{ControllerError, ControllerNode, Step};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+pyo3::create_exception!(_cosim, NodeError, PyRuntimeError, "The node protocol failed: the run is over for this node.");
+
+fn node_err(e: ControllerError) -> PyErr {
+    NodeError::new_err(e.to_string())
+}
+
+/// The controller node, with the joint count erased.
+///
+/// Not `Send` (iceoryx2 ports): PyO3 keeps it on the thread that made it.
+#[pyclass(unsendable, module = "cosim._cosim")]
+struct Controller {
+    node: ControllerNode,
+}
+
+/// Lets a `!Send` value cross [`Python::detach`], which runs its closure on
+/// the calling thread: the GIL is released, the thread stays the same.
+struct SameThread<T>(T);
+// SAFETY: `detach` runs the closure on the current thread and returns before
+// the value is used again; it never reaches another thread.
+unsafe impl<T> Send for SameThread<T> {}
+// SAFETY: as above; no other thread sees the reference.
+unsafe impl<T> Sync for SameThread<T> {}
+
+/// A vector argument: a float64 array (read without a copy) or any sequence of floats.
+fn floats<'py>(v: &Bound<'py, PyAny>, what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usize> {
+    if let Ok(a) = v.extract::<PyReadonlyArray1<'py, f64>>() {
+        let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{what}: a contiguous float64 array")))?;
+        return copy_in(s, what, buf);
+    }
+    let s: Vec<f64> = v.extract().map_err(|_| PyValueError::new_err(format!("{what}: a sequence of floats")))?;
+    copy_in(&s, what, buf)
+}
+
+fn copy_in(s: &[f64], what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usize> {
+    if s.len() > bus::MAX_DOF {
+        return Err(PyValueError::new_err(format!("{what} has {} values, at most {}", s.len(), bus::MAX_DOF)));
+    }
+    buf[..s.len()].copy_from_slice(s);
+    Ok(s.len())
+}
+
+/// One step as a tuple `(k, t, q, qd, q_ref, qd_ref, qdd_ref)`.
+fn step_tuple<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyTuple>> {
+    let a = |v: &[f64]| PyArray1::from_slice(py, v);
+    (s.k, s.t, a(s.q()), a(s.qd()), a(s.q_ref()), a(s.qd_ref()), a(s.qdd_ref())).into_pyobject(py)
+}
+
+#[pymethods]
+impl Controller {
+    /// Joins run `run` (the handshake: HELLO, CONFIG, READY, START).
+    #[new]
+    fn new(py: Python<'_>, run: String) -> PyResult<Self> {
+        let node = py.detach(|| ControllerNode::join(&run).map(SameThread)).map_err(node_err)?;
+        Ok(Controller { node: node.0 })
+    }
+
+    /// Joint count of the robot.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.node.dof()
+    }
+
+    /// Control period (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.node.period()
+    }
+
+    /// The resolved scenario as TOML.
+    #[getter]
+    fn scenario(&self) -> &str {
+        self.node.scenario_toml()
+    }
+
+    /// The next step as a tuple, or `None` once the run is over. Waits
+    /// without the GIL.
+    fn next<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        let node = SameThread(&mut self.node);
+        let r = py.detach(move || {
+            let n = node;
+            n.0.next()
+        });
+        match r.map_err(node_err)? {
+            Some(s) => Ok(Some(step_tuple(py, &s)?)),
+            None => Ok(None),
+        }
+    }
+
+    /// Answers the current step with torque `tau` and, optionally, the
+    /// sliding variable `s` (the trace's `s*`).
+    #[pyo3(signature = (tau, s = None))]
+    fn reply(&mut self, tau: &Bound<'_, PyAny>, s: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (mut t, mut sv) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
+        let nt = floats(tau, "tau", &mut t)?;
+        let ns = match s {
+            Some(s) => floats(s, "s", &mut sv)?,
+            None => 0,
+        };
+        self.node.reply_with(&t[..nt], &sv[..ns]).map_err(node_err)
+    }
+
+    /// The nominal model at (q, qd): `(M, C(q, qd) qd, G)`.
+    fn model<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.node.dof();
+        let (mut a, mut b) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
+        for (what, v, buf) in [("q", q, &mut a), ("qd", qd, &mut b)] {
+            if floats(v, what, buf)? != n {
+                return Err(PyValueError::new_err(format!("{what} needs {n} values, one per joint")));
+            }
+        }
+        let m = self.node.model(&a[..n], &b[..n]);
+        let rows: Vec<Vec<f64>> = (0..n).map(|i| m.m[i][..n].to_vec()).collect();
+        let mm = PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        (mm, PyArray1::from_slice(py, &m.cqd[..n]), PyArray1::from_slice(py, &m.g[..n])).into_pyobject(py)
+    }
+
+    /// Reports `why` to the supervisor, which ends the run naming this node
+    /// and the current step; returns the text sent.
+    fn fail(&mut self, why: &str) -> String {
+        self.node.fail(why).to_string()
+    }
+}
+
+/// Runs scenario `path` (the embedded default when `None`) with `sets`
+/// applied into `out` with engine `engine` ("in-process" or
+/// "distributed"); returns the summary as JSON text. A scenario error is a
+/// `ValueError` naming the field; a run that fails after it started
+/// returns its summary (status `aborted`, `reason`). Returns the summary
+/// as JSON and the run directory (`out`, default `runs/<run id>`).
+#[pyfunction]
+#[pyo3(signature = (path, sets, engine, out, name, node_program, step_deadline))]
+#[allow(clippy::too_many_arguments)]
+fn run(
+    py: Python<'_>,
+    path: Option<PathBuf>,
+    sets: Vec<String>,
+    engine: &str,
+    out: Option<PathBuf>,
+    name: Option<String>,
+    node_program: Vec<String>,
+    step_deadline: f64,
+) -> PyResult<(String, PathBuf)> {
+    let loaded = match &path {
+        None => supervisor::scenario::load("<embedded default>", supervisor::scenario::DEFAULT_SCENARIO, &sets),
+        Some(p) => match std::fs::read_to_string(p) {
+            Ok(text) => supervisor::scenario::load(&p.display().to_string(), &text, &sets),
+            Err(e) => Err(supervisor::scenario::ScenarioError::whole(&p.display().to_string(), format!("cannot read: {e}"))),
+        },
+    }
+    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let run_id = match name {
+        Some(n) if bus::names::valid_run_id(&n) => n,
+        Some(n) => return Err(PyValueError::new_err(format!("name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ ."))),
+        None => supervisor::run::new_run_id(&loaded.scenario.run.name),
+    };
+    if !(step_deadline.is_finite() && (0.001..=86_400.0).contains(&step_deadline)) {
+        return Err(PyValueError::new_err(format!("step_deadline {step_deadline}: a number of seconds from 0.001 to 86400")));
+    }
+    let out = out.unwrap_or_else(|| supervisor::run::default_dir(&run_id));
+    supervisor::run::prepare_dir(&out, true).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    let summary = match engine {
+        "in-process" => py
+            .detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out))
+            .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?,
+        "distributed" => {
+            let opts = graph::distributed::Options {
+                node_program: Some(node_program),
+                step_deadline: Duration::from_secs_f64(step_deadline),
+                ..Default::default()
+            };
+            py.detach(|| graph::distributed::run_distributed(&loaded, &run_id, &out, &opts))
+                .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
+        }
+        e => return Err(PyValueError::new_err(format!("engine {e:?}: use \"in-process\" or \"distributed\""))),
+    };
+    let json = serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((json, out))
+}
+
+/// Runs cosim's own node `role` of run `run` (`python -m cosim node ROLE --run ID`).
+#[pyfunction]
+fn node(py: Python<'_>, role: &str, run: &str) -> PyResult<()> {
+    let r = match role {
+        "plant" => bus::Role::Plant,
+        "observer" => bus::Role::Observer,
+        "controller" => bus::Role::Controller,
+        r => return Err(PyValueError::new_err(format!("role {r:?}: plant, observer or controller"))),
+    };
+    py.detach(|| graph::nodes::run_node(r, run, graph::transport::Wake::Block)).map_err(|e| NodeError::new_err(e.to_string()))
+}
+
+/// The module `cosim._cosim`.
+#[pymodule]
+fn _cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Controller>()?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(node, m)?)?;
+    m.add("NodeError", m.py().get_type::<NodeError>())?;
+    m.add("PROTOCOL_VERSION", bus::PROTOCOL_VERSION)?;
+    Ok(())
+}
