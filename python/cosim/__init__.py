@@ -25,7 +25,7 @@ import tomllib
 import traceback
 import weakref
 from collections import namedtuple
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -34,10 +34,7 @@ from ._cosim import PROTOCOL_VERSION, NodeError
 
 __all__ = ["ControllerNode", "Step", "Model", "NodeError", "PROTOCOL_VERSION", "Run", "run", "read_trace"]
 
-Step = namedtuple("Step", "k t q qd q_ref qd_ref qdd_ref")
-Step.__doc__ = """One control step: step number k, time t (s), the observer's estimate
-q (q̂, rad) and qd (q̂̇, rad/s), and the reference q_ref, qd_ref, qdd_ref at t,
-each a float64 array of one value per joint (fresh arrays every step)."""
+Step = _cosim.Step
 
 Model = namedtuple("Model", "M cqd g")
 Model.__doc__ = """The scenario's nominal model at one state: the inertia matrix M(q)
@@ -60,15 +57,16 @@ def _describe(exc: BaseException) -> str:
 
 
 def _excepthook(kind, exc, tb):
-    for node in list(_live):
-        node.fail(_describe(exc))
+    if not isinstance(exc, NodeError):
+        for node in list(_live):
+            node.fail(_describe(exc))
     _previous_hook(kind, exc, tb)
 
 
 sys.excepthook = _excepthook
 
 
-class ControllerNode:
+class ControllerNode(_cosim.Controller):
     """The controller node of a run, joined from the environment ``cosim run`` sets.
 
     Use it as an iterator, replying once per step::
@@ -79,70 +77,31 @@ class ControllerNode:
             node.reply(-200.0 * e - 30.0 * ed, s=ed + e)
 
     or hand it a law with ``node.run(law)``, where ``law(step)`` returns the
-    torque or ``(tau, s)``. An exception that escapes the loop (or the law)
-    is sent to the supervisor, which ends the run naming this node, the step
-    and the exception; the trace up to that step is kept.
+    torque or ``(tau, s)``. Each ``step`` (a ``cosim.Step``) has ``k``,
+    ``t`` and the float64 arrays ``q``, ``qd`` (the observer's estimate),
+    ``q_ref``, ``qd_ref``, ``qdd_ref``. An exception that escapes the loop
+    (or the law) is sent to the supervisor, which ends the run naming this
+    node, the step and the exception; the trace up to that step is kept.
+
+    The iteration and ``reply`` are the Rust extension's own methods (no
+    Python layer per step); waiting for a step releases the GIL.
     """
 
     def __init__(self, run: str | None = None):
         """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
-        run = run if run is not None else os.environ.get("COSIM_RUN")
-        if not run:
-            raise NodeError('COSIM_RUN is not set: start this program through a scenario with [controller] kind = "external"')
-        self._node = _cosim.Controller(run)
-        self._done = False
         self._config: dict | None = None
         _live.add(self)
-
-    @property
-    def dof(self) -> int:
-        """Joint count of the robot."""
-        return self._node.dof
-
-    @property
-    def period(self) -> float:
-        """Control period (s)."""
-        return self._node.period
 
     @property
     def scenario(self) -> dict:
         """The run's resolved scenario (the parsed ``config.toml``)."""
         if self._config is None:
-            self._config = tomllib.loads(self._node.scenario)
+            self._config = tomllib.loads(self.scenario_toml)
         return self._config
 
-    def __iter__(self) -> Iterator[Step]:
-        return self
-
-    def __next__(self) -> Step:
-        if self._done:
-            raise StopIteration
-        try:
-            t = self._node.next()
-        except NodeError:
-            self._finish()
-            raise
-        if t is None:
-            self._finish()
-            raise StopIteration
-        return Step._make(t)
-
-    def reply(self, tau: Sequence[float], s: Sequence[float] | None = None) -> None:
-        """Answers the current step with torque ``tau`` (N·m, one per joint)
-        and optionally the sliding variable ``s`` (recorded as ``s*``). A
-        ``tau`` of another length than the robot's ends the run, named."""
-        self._node.reply(tau, s)
-
     def model(self, q: Sequence[float], qd: Sequence[float]) -> Model:
-        """The nominal model's M(q), C(q, qd) qd and G(q)."""
-        return Model._make(self._node.model(q, qd))
-
-    def fail(self, why: str) -> str:
-        """Ends the run: the supervisor reports ``why`` naming this node and the step."""
-        if self._done:
-            return ""
-        self._finish()
-        return self._node.fail(why)
+        """The scenario's nominal model at (q, qd): ``Model(M, cqd, g)``."""
+        return Model._make(self.terms(q, qd))
 
     def run(self, law: Callable[[Step], Any]) -> None:
         """Answers every step with ``law(step)``: the torque, or ``(tau, s)``."""
@@ -150,9 +109,9 @@ class ControllerNode:
             for step in self:
                 out = law(step)
                 if isinstance(out, tuple):
-                    self._node.reply(out[0], out[1])
+                    self.reply(out[0], out[1])
                 else:
-                    self._node.reply(out, None)
+                    self.reply(out)
         except NodeError:
             raise
         except BaseException as e:
@@ -166,10 +125,6 @@ class ControllerNode:
         if exc is not None and not isinstance(exc, NodeError):
             self.fail(_describe(exc))
         return False
-
-    def _finish(self) -> None:
-        self._done = True
-        _live.discard(self)
 
 
 def _toml(v: Any) -> str:

@@ -10,8 +10,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use graph::nodes::{ControllerError, ControllerNode, Step};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use graph::nodes::{ControllerError, ControllerNode};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -22,12 +22,49 @@ fn node_err(e: ControllerError) -> PyErr {
     NodeError::new_err(e.to_string())
 }
 
-/// The controller node, with the joint count erased.
+/// One control step: `k`, `t` (s), the estimate `q`, `qd` and the
+/// reference `q_ref`, `qd_ref`, `qdd_ref` at `t` (fresh float64 arrays).
+#[pyclass(frozen, module = "cosim._cosim")]
+struct Step {
+    /// Control step number.
+    #[pyo3(get)]
+    k: u64,
+    /// Simulated time (s).
+    #[pyo3(get)]
+    t: f64,
+    /// Estimated positions q̂ (rad).
+    #[pyo3(get)]
+    q: Py<PyArray1<f64>>,
+    /// Estimated velocities q̂̇ (rad/s).
+    #[pyo3(get)]
+    qd: Py<PyArray1<f64>>,
+    /// Reference positions (rad).
+    #[pyo3(get)]
+    q_ref: Py<PyArray1<f64>>,
+    /// Reference velocities (rad/s).
+    #[pyo3(get)]
+    qd_ref: Py<PyArray1<f64>>,
+    /// Reference accelerations (rad/s²).
+    #[pyo3(get)]
+    qdd_ref: Py<PyArray1<f64>>,
+}
+
+#[pymethods]
+impl Step {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let v = |a: &Py<PyArray1<f64>>| format!("{:?}", a.bind(py).to_vec().unwrap_or_default());
+        format!("Step(k={}, t={}, q={}, qd={}, q_ref={}, qd_ref={}, qdd_ref={})", self.k, self.t, v(&self.q), v(&self.qd), v(&self.q_ref), v(&self.qd_ref), v(&self.qdd_ref))
+    }
+}
+
+/// The controller node of a run (`cosim.ControllerNode` subclasses it).
 ///
 /// Not `Send` (iceoryx2 ports): PyO3 keeps it on the thread that made it.
-#[pyclass(unsendable, module = "cosim._cosim")]
+#[pyclass(unsendable, subclass, module = "cosim._cosim")]
 struct Controller {
     node: ControllerNode,
+    /// The run is over for this node (BYE or ERROR sent).
+    done: bool,
 }
 
 /// Lets a `!Send` value cross [`Python::detach`], which runs its closure on
@@ -41,7 +78,8 @@ unsafe impl<T> Sync for SameThread<T> {}
 
 /// A vector argument: a float64 array (read without a copy) or any sequence of floats.
 fn floats<'py>(v: &Bound<'py, PyAny>, what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usize> {
-    if let Ok(a) = v.extract::<PyReadonlyArray1<'py, f64>>() {
+    if let Ok(a) = v.cast::<PyArray1<f64>>() {
+        let a = a.readonly();
         let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{what}: a contiguous float64 array")))?;
         return copy_in(s, what, buf);
     }
@@ -57,19 +95,20 @@ fn copy_in(s: &[f64], what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usi
     Ok(s.len())
 }
 
-/// One step as a tuple `(k, t, q, qd, q_ref, qd_ref, qdd_ref)`.
-fn step_tuple<'py>(py: Python<'py>, s: &Step) -> PyResult<Bound<'py, PyTuple>> {
-    let a = |v: &[f64]| PyArray1::from_slice(py, v);
-    (s.k, s.t, a(s.q()), a(s.qd()), a(s.q_ref()), a(s.qd_ref()), a(s.qdd_ref())).into_pyobject(py)
-}
-
 #[pymethods]
 impl Controller {
-    /// Joins run `run` (the handshake: HELLO, CONFIG, READY, START).
+    /// Joins run `run` (default: `COSIM_RUN`, set by `cosim run`): the
+    /// handshake HELLO, CONFIG, READY, START, without the GIL.
     #[new]
-    fn new(py: Python<'_>, run: String) -> PyResult<Self> {
-        let node = py.detach(|| ControllerNode::join(&run).map(SameThread)).map_err(node_err)?;
-        Ok(Controller { node: node.0 })
+    #[pyo3(signature = (run = None))]
+    fn new(py: Python<'_>, run: Option<String>) -> PyResult<Self> {
+        let node = py
+            .detach(|| match run {
+                Some(r) => ControllerNode::join(&r).map(SameThread),
+                None => ControllerNode::from_env().map(SameThread),
+            })
+            .map_err(node_err)?;
+        Ok(Controller { node: node.0, done: false })
     }
 
     /// Joint count of the robot.
@@ -84,28 +123,49 @@ impl Controller {
         self.node.period()
     }
 
-    /// The resolved scenario as TOML.
+    /// The resolved scenario as TOML text.
     #[getter]
-    fn scenario(&self) -> &str {
+    fn scenario_toml(&self) -> &str {
         self.node.scenario_toml()
     }
 
-    /// The next step as a tuple, or `None` once the run is over. Waits
-    /// without the GIL.
-    fn next<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+    /// True once the run is over for this node.
+    #[getter]
+    fn done(&self) -> bool {
+        self.done
+    }
+
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// The next step (waiting without the GIL); `StopIteration` once the
+    /// run is over, `NodeError` when the protocol failed.
+    fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<Step>> {
         let node = SameThread(&mut self.node);
         let r = py.detach(move || {
             let n = node;
             n.0.next()
         });
-        match r.map_err(node_err)? {
-            Some(s) => Ok(Some(step_tuple(py, &s)?)),
-            None => Ok(None),
-        }
+        let s = match r {
+            Ok(Some(s)) => s,
+            Ok(None) => {
+                self.done = true;
+                return Ok(None);
+            }
+            Err(e) => {
+                self.done = true;
+                return Err(node_err(e));
+            }
+        };
+        let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
+        Ok(Some(Step { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), q_ref: a(s.q_ref()), qd_ref: a(s.qd_ref()), qdd_ref: a(s.qdd_ref()) }))
     }
 
-    /// Answers the current step with torque `tau` and, optionally, the
-    /// sliding variable `s` (the trace's `s*`).
+    /// Answers the current step with torque `tau` (N·m, one per joint) and,
+    /// optionally, the sliding variable `s` (the trace's `s*`). A `tau` of
+    /// another length than the robot's is sent: the supervisor ends the
+    /// run naming the step.
     #[pyo3(signature = (tau, s = None))]
     fn reply(&mut self, tau: &Bound<'_, PyAny>, s: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let (mut t, mut sv) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
@@ -118,7 +178,7 @@ impl Controller {
     }
 
     /// The nominal model at (q, qd): `(M, C(q, qd) qd, G)`.
-    fn model<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+    fn terms<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
         let n = self.node.dof();
         let (mut a, mut b) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
         for (what, v, buf) in [("q", q, &mut a), ("qd", qd, &mut b)] {
@@ -133,8 +193,13 @@ impl Controller {
     }
 
     /// Reports `why` to the supervisor, which ends the run naming this node
-    /// and the current step; returns the text sent.
+    /// and the current step; returns the text sent ("" when the run was
+    /// already over for this node).
     fn fail(&mut self, why: &str) -> String {
+        if self.done {
+            return String::new();
+        }
+        self.done = true;
         self.node.fail(why).to_string()
     }
 }
@@ -211,6 +276,7 @@ fn node(py: Python<'_>, role: &str, run: &str) -> PyResult<()> {
 #[pymodule]
 fn _cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Controller>()?;
+    m.add_class::<Step>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(node, m)?)?;
     m.add("NodeError", m.py().get_type::<NodeError>())?;
