@@ -1,0 +1,174 @@
+//! The Python package (issue 16) with real processes: `pip install ./python`
+//! into the tests' venv, then a Python PD that writes the built-in PD's trace
+//! byte for byte, `cosim.run` with both engines, the NN example's
+//! convergence, and a Python node that dies, raises, hangs, replies wrongly
+//! or speaks another protocol version.
+
+use std::path::{Path, PathBuf};
+
+use cosim_tests::*;
+
+mod pyenv;
+
+/// `command = [...]` for `--set`.
+fn command(args: &[&str]) -> String {
+    format!("controller.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/python").join(name)
+}
+
+fn text(p: &Path) -> String {
+    p.to_string_lossy().into_owned()
+}
+
+/// The built-in `pd` with the example's gains over the 20 s default scenario.
+fn builtin_pd(out: &Path, name: &str) {
+    let o = cosim()
+        .arg("run")
+        .args(["--set", "controller.kind=pd", "--set", "controller.kp=200", "--set", "controller.kd=30", "--force", "--out"])
+        .arg(out)
+        .args(["--name", name])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// examples/python/pd.py through the package writes the built-in `pd`'s
+/// trace byte for byte over the 20 s default scenario, distributed.
+#[test]
+fn the_python_pd_reproduces_the_built_in_pd_byte_for_byte() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-pd");
+    let (a, b) = (dir.join("builtin"), dir.join("python"));
+    let id = std::process::id();
+    builtin_pd(&a, &format!("pd-builtin-py-{id}"));
+    let cmd = command(&[&text(&py), &text(&example("pd.py")), "--kp", "200", "--kd", "30"]);
+    let o = run(&configs().join("examples/python-pd.toml"), &b, &["--set", &cmd, "--name", &format!("pd-python-{id}")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&b)["controller"], "external");
+    let (ta, tb) = (trace(&a), trace(&b));
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
+    assert!(ta == tb, "the Python PD's trace differs from the built-in PD's");
+}
+
+/// `cosim.run` returns the summary and a structured trace equal to the run
+/// directory's files (checked in Python against the csv module), for both
+/// engines; the distributed trace equals `cosim run`'s for the same keys.
+#[test]
+fn cosim_run_returns_summary_and_trace_for_both_engines() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-run");
+    let o = std::process::Command::new(&py).arg(pyenv::script("run_engines.py")).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 2);
+    for l in &lines {
+        assert_eq!(l["status"], "ok", "{l}");
+        assert_eq!(l["steps"], 501, "{l}");
+        assert_eq!(l["rows"], 501, "{l}");
+    }
+    let cli = dir.join("cli");
+    let sets = ["run.duration=0.5", "metrics.window_start=0.1", "controller.kind=pd", "controller.kp=200", "controller.kd=[30, 30, 30]"];
+    let mut c = cosim();
+    c.arg("run").arg("--force").arg("--out").arg(&cli).args(["--name", &format!("py-cli-{}", std::process::id())]);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(trace(&cli) == trace(&dir.join("distributed")), "cosim.run's distributed trace differs from cosim run's");
+    assert!(trace(&cli) == trace(&dir.join("in-process")), "cosim.run's in-process trace differs from cosim run's");
+}
+
+/// The NN-augmented PD converges on elbow3: over the metrics window every
+/// joint's RMSE is a tenth of the plain PD's or less, and the last second's
+/// largest error is below 0.01 rad (recomputed from the trace).
+#[test]
+fn the_nn_example_converges_on_elbow3() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-nn");
+    let (a, b) = (dir.join("pd"), dir.join("nn"));
+    let id = std::process::id();
+    builtin_pd(&a, &format!("nn-pd-{id}"));
+    let cmd = command(&[&text(&py), &text(&example("nn_pd.py"))]);
+    let o = run(&configs().join("examples/python-nn-pd.toml"), &b, &["--set", &cmd, "--name", &format!("nn-python-{id}")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (pd, nn) = (summary(&a), summary(&b));
+    for j in 0..3 {
+        let (p, n) = (pd["metrics"][j]["rmse"].as_f64().unwrap(), nn["metrics"][j]["rmse"].as_f64().unwrap());
+        assert!(n <= p / 10.0, "joint {}: NN rmse {n} vs PD {p}", j + 1);
+    }
+    let csv = String::from_utf8_lossy(&trace(&b)).into_owned();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (t, e) = (col("t"), [col("e1"), col("e2"), col("e3")]);
+    let mut worst = 0.0f64;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        if v[t] >= 19.0 {
+            worst = e.iter().fold(worst, |w, &i| w.max(v[i].abs()));
+        }
+    }
+    assert!(worst < 0.01, "last second's max |e| = {worst}");
+}
+
+/// A Python node that is killed, raises in its law, sleeps past the step
+/// deadline or replies with the wrong joint count ends the run with the
+/// node and the step named; the trace up to the failure is kept.
+#[test]
+fn a_failing_python_controller_ends_the_run_naming_node_and_step() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-faulty");
+    let f = configs().join("examples/python-pd.toml");
+    let script = text(&pyenv::script("faulty_law.py"));
+    for (mode, expect, extra) in [
+        ("kill", "controller node was killed (SIGKILL) at step 300", &[][..]),
+        (
+            "raise",
+            "controller node failed: step 300: Python exception ZeroDivisionError: division by zero (at faulty_law.py:22 in law)",
+            &[][..],
+        ),
+        ("sleep", "controller node: no Command(300) within the step deadline 1s (hung?)", &["--step-deadline", "1"][..]),
+        ("short", "controller node: Command(300) has 2 joint torques, the robot has 3 joints", &[][..]),
+    ] {
+        let out = dir.join(mode);
+        let run_id = format!("py-faulty-{mode}-{}", std::process::id());
+        let cmd = command(&[&text(&py), &script, mode, "300"]);
+        let mut args = vec!["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id, "--set", &cmd];
+        args.extend(extra);
+        let o = run(&f, &out, &args);
+        assert!(!o.status.success(), "{mode}: the run succeeded");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{mode}");
+        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
+        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
+        assert_eq!(rows, 300, "{mode}: trace rows");
+        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+    }
+}
+
+/// A Python node announcing another protocol version is refused at the
+/// handshake with both versions named; the run does not start.
+#[test]
+fn a_python_node_of_another_protocol_version_is_refused() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-version");
+    let run_id = format!("py-version-{}", std::process::id());
+    let cmd = command(&[&text(&py), &text(&pyenv::script("faulty_law.py")), "none", "0"]);
+    let o = cosim()
+        .env("COSIM_TEST_HOOK", "controller:version:99")
+        .arg("run")
+        .arg(configs().join("examples/python-pd.toml"))
+        .args(["--set", "run.duration=1", "--set", "metrics.window_start=0", "--set", &cmd, "--force", "--out"])
+        .arg(dir.join("run"))
+        .args(["--name", &run_id])
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "the run succeeded");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 1"), "{err}");
+    assert!(node_processes(&run_id).is_empty(), "node processes left");
+}
