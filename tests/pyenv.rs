@@ -60,17 +60,36 @@ pub fn cosim_python() -> PathBuf {
         let py = python();
         let has = |m: &str| Command::new(&py).args(["-c", &format!("import {m}")]).output().is_ok_and(|o| o.status.success());
         if !(has("maturin") && has("numpy")) {
-            let o = Command::new(&py).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "maturin>=1.7,<2", "numpy"]).output().unwrap();
+            let o = Command::new(&py)
+                .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "maturin>=1.7,<2", "numpy"])
+                .output()
+                .unwrap();
             assert!(o.status.success(), "pip install maturin numpy failed (PyPI unreachable?):\n{}", String::from_utf8_lossy(&o.stderr));
         }
         let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().to_path_buf();
         let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("python");
         let o = Command::new(&py)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-build-isolation", "--no-deps", "--force-reinstall"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "--no-build-isolation",
+                "--no-deps",
+                "--force-reinstall",
+            ])
             .arg(&src)
             .env("CARGO_TARGET_DIR", &target)
             // The build backend runs the venv's `maturin` by name.
-            .env("PATH", std::env::join_paths(std::iter::once(py.parent().unwrap().to_path_buf()).chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()))).unwrap())
+            .env(
+                "PATH",
+                std::env::join_paths(
+                    std::iter::once(py.parent().unwrap().to_path_buf())
+                        .chain(std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())),
+                )
+                .unwrap(),
+            )
             .output()
             .unwrap();
         assert!(

@@ -59,6 +59,10 @@ pub struct Report {
     pub ratio_lockstep_to_board_ring: f64,
     /// The distributed and in-process traces were byte-identical.
     pub traces_equal: bool,
+    /// (e) the Python PD node's row / the Rust PD node's row, when both ran.
+    pub ratio_python_to_rust_node: Option<f64>,
+    /// Rows left out, with why (a node program not built or installed).
+    pub skipped: Vec<String>,
 }
 
 /// Hops of one lockstep step: (from, to) with 0 = supervisor, 1 = plant,
@@ -350,6 +354,11 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
     // the live telemetry published at every step (docs/protocol.md).
     names.push("(b) lockstep block, one core, batch, telemetry every step".to_string());
     let telemetry_row = names.len() - 1;
+    // (e) the graph's default with a user's PD as an external controller
+    // node (docs/protocol.md), in Rust and in Python, when they are there.
+    let (nodes, skipped) = external_pd_nodes(&scn);
+    let node_row = names.len();
+    names.extend(nodes.iter().map(|(n, _)| n.clone()));
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
@@ -392,6 +401,20 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
             }
             samples[telemetry_row].push(sum.loop_wall_s * 1e6 / steps as f64);
         }
+        // (e)
+        for (i, (_, l)) in nodes.iter().enumerate() {
+            let dir = tmp.join(format!("e{i}-{rep}"));
+            std::fs::create_dir_all(&dir)?;
+            let id = format!("bench-{}-node{i}-{rep}", std::process::id());
+            let opts = Options { telemetry: graph::telemetry::Rate::Off, ..Options::default() };
+            let saved = set_affinity(None);
+            let sum = run_distributed(l, &id, &dir, &opts)?;
+            set_affinity(Some(&saved));
+            if sum.status != supervisor::engine::Status::Ok {
+                return Err(crate::StudyError::Failed(format!("bench run {id}: {:?}", sum.reason)));
+            }
+            samples[node_row + i].push(sum.loop_wall_s * 1e6 / steps as f64);
+        }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {
             set_affinity(Some(if place == Place::Free { &all } else { &one }));
@@ -427,9 +450,53 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         ratio_lockstep_to_iceoryx2: rows[1].median_us / pinned(1),
         ratio_lockstep_to_futex_ring: rows[1].median_us / pinned(3),
         ratio_lockstep_to_board_ring: rows[1].median_us / pinned(4),
+        ratio_python_to_rust_node: (nodes.len() == 2).then(|| rows[node_row + 1].median_us / rows[node_row].median_us),
         rows,
         traces_equal,
+        skipped,
     })
+}
+
+/// The row names and scenarios of (e): `scn` with the PD gains 200/30 as
+/// the examples' Rust node (custom-pd next to this executable) and Python
+/// node (examples/python/pd.py under `$COSIM_PYTHON`, default python3,
+/// with the package installed); a missing one is skipped with the reason.
+fn external_pd_nodes(scn: &Loaded) -> (Vec<(String, Loaded)>, Vec<String>) {
+    let (mut nodes, mut skipped) = (Vec::new(), Vec::new());
+    let with = |cmd: &[&str]| {
+        let mut l = scn.clone();
+        l.scenario.controller = controller::spec::ControllerSpec::External(controller::spec::ExternalSpec {
+            command: cmd.iter().map(|a| a.to_string()).collect(),
+        });
+        l
+    };
+    let rust = std::env::current_exe().map(|e| e.with_file_name("custom-pd")).ok().filter(|p| p.is_file());
+    match rust {
+        Some(p) => nodes.push((
+            "(e) lockstep block, one core, batch, Rust PD node".to_string(),
+            with(&[&p.to_string_lossy(), "--kp", "200", "--kd", "30"]),
+        )),
+        None => skipped.push("Rust PD node: custom-pd is not built (cargo build --release -p custom-controller)".into()),
+    }
+    let python = std::env::var("COSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let script = [
+        std::path::PathBuf::from("examples/python/pd.py"),
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/python/pd.py"),
+    ]
+    .into_iter()
+    .find(|p| p.is_file());
+    let installed = std::process::Command::new(&python).args(["-c", "import cosim"]).output().is_ok_and(|o| o.status.success());
+    match script {
+        _ if !installed => {
+            skipped.push(format!("Python PD node: {python} cannot import cosim (pip install ./python, or set COSIM_PYTHON)"))
+        }
+        None => skipped.push("Python PD node: examples/python/pd.py not found (run from the repository)".into()),
+        Some(sc) => nodes.push((
+            "(e) lockstep block, one core, batch, Python PD node".to_string(),
+            with(&[&python, &sc.to_string_lossy(), "--kp", "200", "--kd", "30"]),
+        )),
+    }
+    (nodes, skipped)
 }
 
 /// Prints a report as a table.
@@ -446,4 +513,10 @@ pub fn print(r: &Report) {
     println!("  / (d) iceoryx2 ring, futex event: {:.2}", r.ratio_lockstep_to_futex_ring);
     println!("  / (d) iceoryx2 blackboard ring, futex event (the graph's transport): {:.2}", r.ratio_lockstep_to_board_ring);
     println!("distributed trace == in-process trace: {}", r.traces_equal);
+    if let Some(x) = r.ratio_python_to_rust_node {
+        println!("(e) Python PD node / Rust PD node: {x:.2}");
+    }
+    for why in &r.skipped {
+        println!("skipped: {why}");
+    }
 }

@@ -53,7 +53,16 @@ struct Step {
 impl Step {
     fn __repr__(&self, py: Python<'_>) -> String {
         let v = |a: &Py<PyArray1<f64>>| format!("{:?}", a.bind(py).to_vec().unwrap_or_default());
-        format!("Step(k={}, t={}, q={}, qd={}, q_ref={}, qd_ref={}, qdd_ref={})", self.k, self.t, v(&self.q), v(&self.qd), v(&self.q_ref), v(&self.qd_ref), v(&self.qdd_ref))
+        format!(
+            "Step(k={}, t={}, q={}, qd={}, q_ref={}, qd_ref={}, qdd_ref={})",
+            self.k,
+            self.t,
+            v(&self.q),
+            v(&self.qd),
+            v(&self.q_ref),
+            v(&self.qd_ref),
+            v(&self.qdd_ref)
+        )
     }
 }
 
@@ -242,9 +251,9 @@ fn run(
     let out = out.unwrap_or_else(|| supervisor::run::default_dir(&run_id));
     supervisor::run::prepare_dir(&out, true).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
     let summary = match engine {
-        "in-process" => py
-            .detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out))
-            .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?,
+        "in-process" => {
+            py.detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
+        }
         "distributed" => {
             let opts = graph::distributed::Options {
                 node_program: Some(node_program),
