@@ -128,3 +128,24 @@ pub fn start_long_run_of(scenario: &str, run_id: &str, out: &Path, extra: &[&str
     });
     child
 }
+
+/// Binary `bin` of the workspace example package `package`, built for this
+/// test's profile when missing.
+pub fn example_bin(bin: &str, package: &str) -> PathBuf {
+    let path = cosim_bin().with_file_name(bin);
+    if !path.exists() {
+        let profile = cosim_bin().parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
+        let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+        c.args(["build", "-p", package]);
+        if profile == "release" {
+            c.arg("--release");
+        }
+        assert!(c.status().unwrap().success(), "cannot build {bin}");
+    }
+    path
+}
+
+/// `ROLE.command = [...]` for `--set`.
+pub fn node_command(role: &str, args: &[&str]) -> String {
+    format!("{role}.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
+}

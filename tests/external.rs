@@ -1,6 +1,7 @@
-//! Bring your own controller (issue 16) with real processes: the protocol
-//! version check, `kind = "external"` reproducing the built-in PD byte for
-//! byte, and an external node that dies, hangs or replies wrongly.
+//! Bring your own controller or observer (issue 16) with real processes:
+//! the protocol version check, `kind = "external"` reproducing the built-in
+//! PD and finite-difference observer byte for byte, and an external node
+//! that dies, hangs or replies wrongly.
 
 use cosim_tests::*;
 
@@ -26,24 +27,9 @@ fn a_node_of_another_protocol_version_is_refused() {
     assert!(node_processes(&run_id).is_empty(), "node processes left");
 }
 
-/// The example's `custom-pd` binary, built for this test's profile.
-fn custom_pd() -> std::path::PathBuf {
-    let bin = cosim_bin().with_file_name("custom-pd");
-    if !bin.exists() {
-        let profile = cosim_bin().parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
-        let mut c = std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-        c.args(["build", "-p", "custom-controller"]);
-        if profile == "release" {
-            c.arg("--release");
-        }
-        assert!(c.status().unwrap().success(), "cannot build custom-pd");
-    }
-    bin
-}
-
-/// `command = [...]` for `--set`.
+/// `controller.command = [...]` for `--set`.
 fn command(args: &[&str]) -> String {
-    format!("controller.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
+    node_command("controller", args)
 }
 
 /// The example's own PD law through the node library writes the trace of
@@ -62,7 +48,7 @@ fn the_custom_pd_example_reproduces_the_built_in_pd_byte_for_byte() {
         .output()
         .unwrap();
     assert!(builtin.status.success(), "{}", String::from_utf8_lossy(&builtin.stderr));
-    let bin = custom_pd();
+    let bin = example_bin("custom-pd", "custom-controller");
     let external = run(
         &configs().join("examples/custom-pd.toml"),
         &b,
@@ -105,4 +91,75 @@ fn a_failing_external_controller_ends_the_run_naming_node_and_step() {
         assert_eq!(rows, 300, "{mode}: trace rows");
         assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
     }
+}
+
+/// The example's own filtered finite difference through the observer node
+/// library writes the trace of the built-in `finite_difference` observer
+/// with the same cut-off, byte for byte, over the 20 s default scenario
+/// (the estimate columns `qdhat*` included).
+#[test]
+fn the_custom_fd_example_reproduces_the_built_in_finite_difference_byte_for_byte() {
+    let dir = scratch("custom-fd");
+    let (a, b) = (dir.join("builtin"), dir.join("external"));
+    let id = std::process::id();
+    let builtin = cosim()
+        .arg("run")
+        .args(["--set", "observer.kind=finite_difference", "--set", "observer.cutoff_hz=50", "--force", "--out"])
+        .arg(&a)
+        .args(["--name", &format!("fd-builtin-{id}")])
+        .output()
+        .unwrap();
+    assert!(builtin.status.success(), "{}", String::from_utf8_lossy(&builtin.stderr));
+    let bin = example_bin("custom-fd", "custom-observer");
+    let cmd = node_command("observer", &[bin.to_str().unwrap(), "--cutoff-hz", "50"]);
+    let external = run(&configs().join("examples/custom-fd.toml"), &b, &["--set", &cmd, "--name", &format!("fd-external-{id}")]);
+    assert!(external.status.success(), "{}", String::from_utf8_lossy(&external.stderr));
+    assert_eq!(summary(&b)["observer"], "external");
+    assert_eq!(summary(&a)["observer"], "finite_difference");
+    let (ta, tb) = (trace(&a), trace(&b));
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
+    assert!(ta == tb, "the external observer's trace differs from the built-in finite difference's");
+}
+
+/// An external observer that dies or replies with the wrong joint count or
+/// a NaN ends the run with the node and the step named; the trace up to the
+/// failure is kept. One announcing another protocol version is refused at
+/// the handshake.
+#[test]
+fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
+    let dir = scratch("faulty-observer");
+    let f = configs().join("examples/custom-fd.toml");
+    let bin = env!("CARGO_BIN_EXE_faulty-observer");
+    for (mode, expect) in [
+        ("kill", "observer node was killed (SIGKILL) at step 300"),
+        ("short", "observer node: Estimate(300) has 2 joints, the robot has 3 joints"),
+        ("nan", "observer node: Estimate(300) has a non-finite q̂̇ of joint 2: NaN"),
+    ] {
+        let out = dir.join(mode);
+        let run_id = format!("faulty-obs-{mode}-{}", std::process::id());
+        let cmd = node_command("observer", &[bin, mode, "300"]);
+        let o = run(&f, &out, &["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id, "--set", &cmd]);
+        assert!(!o.status.success(), "{mode}: the run succeeded");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{mode}");
+        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
+        // Steps 0–299 were recorded before the failure.
+        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
+        assert_eq!(rows, 300, "{mode}: trace rows");
+        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+    }
+    let run_id = format!("faulty-obs-version-{}", std::process::id());
+    let cmd = node_command("observer", &[bin, "kill", "100000"]);
+    let o = cosim()
+        .env("COSIM_TEST_HOOK", "observer:version:99")
+        .arg("run")
+        .arg(&f)
+        .args(["--set", "run.duration=1", "--set", &cmd, "--force", "--name", &run_id, "--out"])
+        .arg(dir.join("version"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "version: the run succeeded");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("observer node speaks node protocol version 99, this supervisor version 1"), "{err}");
+    assert!(node_processes(&run_id).is_empty(), "version: node processes left");
 }

@@ -87,3 +87,13 @@ pub fn run_has_services(run: &str) -> bool {
     });
     found
 }
+
+/// Whether process `pid` lives (exists and is not a zombie).
+pub fn process_alive(pid: i32) -> bool {
+    // SAFETY: signal 0 only checks that the process exists.
+    let exists = unsafe { libc::kill(pid, 0) } == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM);
+    // The state follows the command name's closing parenthesis.
+    exists
+        && std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .map_or(true, |st| st.rsplit_once(')').is_none_or(|(_, rest)| !rest.trim_start().starts_with('Z')))
+}

@@ -44,6 +44,19 @@ pub struct Options {
     pub realtime: Option<supervisor::realtime::Overrun>,
     /// Live telemetry on `cosim/<run>/telemetry` ([`crate::telemetry`]).
     pub telemetry: crate::telemetry::Rate,
+    /// A node to wait for instead of starting it (`cosim run --attach`).
+    pub attach: Option<Attach>,
+}
+
+/// A node that the supervisor does not start: it waits (up to
+/// [`Options::connect_timeout`]) for one started by hand.
+#[derive(Clone, Copy, Debug)]
+pub struct Attach {
+    /// The node's role (observer or controller).
+    pub role: Role,
+    /// Told, once the run's services exist, the shell command that starts
+    /// the node ([`attach_command`]) and how long the supervisor waits.
+    pub announce: fn(Role, &str, Duration),
 }
 
 /// Where the graph's processes run.
@@ -65,6 +78,7 @@ impl Default for Options {
             sched: crate::sched::Policy::Batch,
             realtime: None,
             telemetry: crate::telemetry::Rate::default(),
+            attach: None,
         }
     }
 }
@@ -116,6 +130,16 @@ struct Ports {
 
 struct Nodes {
     children: Vec<(Role, Child)>,
+    attached: Option<Attached>,
+}
+
+/// The node started by hand (`--attach`).
+struct Attached {
+    role: Role,
+    /// The command printed for it.
+    command: String,
+    /// Its process, from its HELLO.
+    pid: Option<i32>,
 }
 
 impl Nodes {
@@ -126,11 +150,34 @@ impl Nodes {
                 return Some((*role, describe_exit(st)));
             }
         }
-        None
+        match &self.attached {
+            Some(Attached { role, pid: Some(pid), .. }) if !crate::discovery::process_alive(*pid) => {
+                Some((*role, format!("exited (attached, pid {pid})")))
+            }
+            _ => None,
+        }
+    }
+
+    /// Notes the process of an attached node from its HELLO.
+    fn hello(&mut self, role: Role, pid: u32) {
+        if let Some(a) = self.attached.as_mut().filter(|a| a.role == role && a.pid.is_none()) {
+            a.pid = Some(pid as i32);
+        }
     }
 
     fn stop(&mut self, grace: Duration) {
         let start = Instant::now();
+        // An attached node leaves on STOP like the others; one that does
+        // not is ended too, so that nothing of the run is left.
+        if let Some(Attached { pid: Some(pid), .. }) = self.attached {
+            while start.elapsed() < grace && crate::discovery::process_alive(pid) {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            if crate::discovery::process_alive(pid) {
+                // SAFETY: kill has no memory preconditions.
+                unsafe { libc::kill(pid, libc::SIGKILL) };
+            }
+        }
         for (_, child) in &mut self.children {
             while start.elapsed() < grace {
                 if let Ok(Some(_)) = child.try_wait() {
@@ -169,6 +216,30 @@ fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
         progress: g.outbox(Channel::Progress, &[])?,
         waiter: g.waiter(wake)?,
     })
+}
+
+/// The shell command that starts node `role` of run `run_id` by hand:
+/// `cosim node ROLE --run RUN` (this executable), or the scenario's
+/// external command with `COSIM_RUN` and `COSIM_ROLE` set.
+pub fn attach_command(s: &supervisor::scenario::Scenario, role: Role, run_id: &str, wake: Wake) -> String {
+    let words: Vec<String> = match s.external(role) {
+        Some(cmd) => [format!("COSIM_RUN={run_id}"), format!("COSIM_ROLE={role}")].into_iter().chain(cmd.iter().map(|a| quote(a))).collect(),
+        None => {
+            let exe = std::env::current_exe().map_or_else(|_| "cosim".into(), |p| p.display().to_string());
+            let mut w = vec![quote(&exe), "node".into(), role.to_string(), "--run".into(), run_id.into()];
+            if let Wake::SpinThenBlock(n) = wake {
+                w.extend(["--spin".into(), n.to_string()]);
+            }
+            w
+        }
+    };
+    words.join(" ")
+}
+
+/// `word` quoted for a POSIX shell where it needs it.
+fn quote(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_-./,:=+@%".contains(c);
+    if !word.is_empty() && word.chars().all(plain) { word.to_string() } else { format!("'{}'", word.replace('\'', "'\\''")) }
 }
 
 /// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
@@ -212,6 +283,11 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
             if st.kind == status::ERROR {
                 return Err(format!("{role} node failed: {}", st.text()));
             }
+            if st.kind == status::HELLO
+                && let Some(r) = Role::from_index(st.role)
+            {
+                nodes.hello(r, st.pid);
+            }
             if st.kind == status::HELLO && st.version != bus::PROTOCOL_VERSION {
                 return Err(format!(
                     "{role} node speaks node protocol version {}, this supervisor version {} (docs/protocol.md)",
@@ -233,6 +309,9 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
             return Err("interrupted".into());
         }
         if start.elapsed() > timeout {
+            if let Some(a) = nodes.attached.as_ref().filter(|a| !seen[a.role.index() as usize] && a.pid.is_none()) {
+                return Err(format!("nothing attached as the {} node within {timeout:?} (start it with: {})", a.role, a.command));
+            }
             let missing: Vec<&str> = Role::NODES.iter().filter(|r| !seen[r.index() as usize]).map(|r| r.as_str()).collect();
             return Err(format!("{} not {what} within {:?}", missing.join(", "), timeout));
         }
@@ -301,10 +380,16 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let text = resolved_toml(s);
     let config = dir.join("config.toml");
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
-    let mut nodes = Nodes { children: Vec::new() };
+    let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
+    if let (Some(a), Some(at)) = (&attached, &opts.attach) {
+        (at.announce)(a.role, &a.command, opts.connect_timeout);
+    }
+    let mut nodes = Nodes { children: Vec::new(), attached };
     for role in Role::NODES {
-        let external = if role == Role::Controller { s.controller.external() } else { None };
-        match spawn(role, run_id, opts.wake, external) {
+        if opts.attach.is_some_and(|a| a.role == role) {
+            continue;
+        }
+        match spawn(role, run_id, opts.wake, s.external(role)) {
             Ok(c) => nodes.children.push((role, c)),
             Err(source) => {
                 nodes.stop(Duration::ZERO);
@@ -379,6 +464,7 @@ impl Lockstep<'_> {
         let mut name = [0u8; 64];
         let n = s.run.name.len().min(64);
         name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
+        let external_observer = s.observer.external().is_some();
         let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
         let mut est: Option<Estimate> = None;
         let mut pacer = opts.realtime.map(|o| supervisor::realtime::Pacer::new(period as u64, steps, o));
@@ -456,15 +542,18 @@ impl Lockstep<'_> {
                     return (abort(core, fail(stuck, "Command", k, e)), None);
                 }
             };
-            if cmd.dof as usize != dof {
-                let why = format!("controller node: Command({k}) has {} joint torques, the robot has {dof} joints", cmd.dof);
-                return (abort(core, why), None);
-            }
             let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
             if !latest(&p.estimate, &mut est, k) {
                 return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
             }
             let e = est.expect("checked");
+            if let Some(why) = bad_estimate(&e, dof, external_observer) {
+                return (abort(core, format!("observer node: Estimate({k}) {why}")), None);
+            }
+            if cmd.dof as usize != dof {
+                let why = format!("controller node: Command({k}) has {} joint torques, the robot has {dof} joints", cmd.dof);
+                return (abort(core, why), None);
+            }
             let a = match core.on_command(&sensors, &e, &cmd) {
                 Ok(a) => a,
                 Err(stop) => return (stop.outcome(core.steps()), None),
@@ -507,6 +596,23 @@ fn sigint() -> Result<(), RecvError> {
         Some(sig) => Err(RecvError::Stopped(StopReason::Interrupted(sig))),
         None => Ok(()),
     }
+}
+
+/// What is wrong with an estimate: another joint count than the robot's,
+/// or (from an external observer) a non-finite value.
+fn bad_estimate(e: &Estimate, dof: usize, external: bool) -> Option<String> {
+    if e.dof as usize != dof {
+        return Some(format!("has {} joints, the robot has {dof} joints", e.dof));
+    }
+    if !external {
+        return None;
+    }
+    let (q, qd) = (&e.q[..dof], &e.qd[..dof]);
+    let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
+    if let Some(i) = bad(q) {
+        return Some(format!("has a non-finite q̂ of joint {}: {}", i + 1, q[i]));
+    }
+    bad(qd).map(|i| format!("has a non-finite q̂̇ of joint {}: {}", i + 1, qd[i]))
 }
 
 /// Reads the estimate channel; true when Estimate(k) is in `slot`.

@@ -46,8 +46,17 @@ struct Shell {
     control: Inbox<Control>,
     status: Outbox<Status>,
     waiter: Waiter,
-    parent: i32,
+    supervisor: Watch,
     hook: Hook,
+}
+
+/// How a node sees that its supervisor is gone.
+#[derive(Clone, Copy, Debug)]
+enum Watch {
+    /// Started by the supervisor: the parent process changes.
+    Parent(i32),
+    /// Started by hand (`cosim run --attach`): the supervisor's process ends.
+    Pid(i32),
 }
 
 impl Shell {
@@ -58,7 +67,21 @@ impl Shell {
         let waiter = graph.waiter(wake)?;
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
-        Ok(Shell { graph, run: run_hash(run_id), control, status, waiter, parent, hook: hook(role) })
+        let pid = crate::discovery::list_nodes().into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid);
+        let supervisor = match pid {
+            Some(pid) if pid != parent => Watch::Pid(pid),
+            _ => Watch::Parent(parent),
+        };
+        Ok(Shell { graph, run: run_hash(run_id), control, status, waiter, supervisor, hook: hook(role) })
+    }
+
+    /// Whether the supervisor process still lives.
+    fn supervisor_alive(&self) -> bool {
+        match self.supervisor {
+            // SAFETY: getppid has no preconditions.
+            Watch::Parent(p) => (unsafe { libc::getppid() }) == p,
+            Watch::Pid(pid) => crate::discovery::process_alive(pid),
+        }
     }
 
     fn say(&self, kind: u32, step: u64, text: &str) {
@@ -81,8 +104,7 @@ impl Shell {
 
     /// Ok while the supervisor lives and has not said stop.
     fn alive(&self) -> Result<(), RecvError> {
-        // SAFETY: getppid has no preconditions.
-        if unsafe { libc::getppid() } != self.parent {
+        if !self.supervisor_alive() {
             return Err(RecvError::Stopped(StopReason::SupervisorGone));
         }
         while let Some(c) = self.control.try_recv()? {
@@ -106,8 +128,7 @@ impl Shell {
                     return Err(RecvError::Stopped(StopReason::Requested));
                 }
             }
-            // SAFETY: getppid has no preconditions.
-            if unsafe { libc::getppid() } != self.parent {
+            if !self.supervisor_alive() {
                 return Err(RecvError::Stopped(StopReason::SupervisorGone));
             }
             self.waiter.wait(SLICE)?;
@@ -163,7 +184,7 @@ pub enum NodeError {
     /// A part could not be built.
     #[error(transparent)]
     Build(#[from] supervisor::engine::BuildError),
-    /// A user's controller gave up ([`ControllerNode::fail`]).
+    /// A user's node gave up ([`ControllerNode::fail`], [`ObserverNode::fail`]).
     #[error("{0}")]
     User(String),
 }
@@ -253,7 +274,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             }
         }
         Ports::Observer(input, output) => {
-            let mut obs = build_observer::<N>(s);
+            let mut obs = build_observer::<N>(s)?;
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
@@ -369,6 +390,98 @@ impl<const N: usize> Plan for Typed<N> {
     }
 }
 
+/// A user's node after the handshake: the step channels of its role and
+/// the step it is at (what [`ControllerNode`] and [`ObserverNode`] share).
+struct Member<I: StepMessage, O: StepMessage> {
+    shell: Shell,
+    input: StepIn<I>,
+    output: StepOut<O>,
+    loaded: supervisor::scenario::Loaded,
+    toml: String,
+    steps: u64,
+    k: u64,
+    done: bool,
+}
+
+impl<I: StepMessage, O: StepMessage> Member<I, O> {
+    /// Joins run `run_id` as `role`: HELLO, CONFIG, `prepare` (what the
+    /// node needs of the scenario), READY, START. A failure is reported to
+    /// the supervisor and returned.
+    fn join<X>(
+        run_id: &str,
+        role: Role,
+        ports: fn(Ports) -> (StepIn<I>, StepOut<O>),
+        prepare: impl FnOnce(&supervisor::scenario::Loaded) -> Result<X, NodeError>,
+    ) -> Result<(Self, X), NodeError> {
+        crate::transport::quiet_iceoryx();
+        let shell = Shell::join(run_id, role, Wake::Block)?;
+        let handshake = || -> Result<_, NodeError> {
+            let (input, output) = ports(Ports::open(&shell.graph, role)?);
+            shell.say(status::HELLO, 0, "");
+            let loaded = shell.config()?;
+            let x = prepare(&loaded)?;
+            let (toml, steps) = (supervisor::run::resolved_toml(&loaded.scenario), step_count(&loaded.scenario));
+            shell.say(status::READY, 0, "");
+            shell.wait_control(control::START)?;
+            Ok((input, output, loaded, toml, steps, x))
+        };
+        match handshake() {
+            Ok((input, output, loaded, toml, steps, x)) => {
+                Ok((Member { shell, input, output, loaded, toml, steps, k: 0, done: false }, x))
+            }
+            Err(e) => {
+                shell.say(status::ERROR, 0, &e.to_string());
+                Err(e)
+            }
+        }
+    }
+
+    /// The next step's message (`what`, sent by `from`), or `None` once the
+    /// run is over (the node has then said BYE).
+    fn next(&mut self, what: &'static str, from: &'static str) -> Result<Option<I>, NodeError> {
+        if self.done {
+            return Ok(None);
+        }
+        if self.k > self.steps {
+            return self.finish(None);
+        }
+        match next(&self.shell, &self.input, what, from, self.k) {
+            Ok(Some(m)) => Ok(Some(m)),
+            Ok(None) => self.finish(None),
+            Err(e) => self.finish(Some(e)),
+        }
+    }
+
+    /// Publishes the reply to step `k` and moves on to the next step.
+    fn send(&mut self, msg: O, k: u64) -> Result<(), NodeError> {
+        publish(&self.shell, &self.output, msg, k).map_err(|e| self.fail(e))?;
+        self.k += 1;
+        Ok(())
+    }
+
+    fn fail(&mut self, why: impl std::fmt::Display) -> NodeError {
+        let text = format!("step {}: {why}", self.k);
+        self.shell.say(status::ERROR, self.k, &text);
+        self.done = true;
+        NodeError::User(text)
+    }
+
+    fn finish(&mut self, err: Option<NodeError>) -> Result<Option<I>, NodeError> {
+        self.done = true;
+        if let Some(e) = err {
+            self.shell.say(status::ERROR, self.k, &e.to_string());
+            return Err(e);
+        }
+        // The run is over: wait for the supervisor's stop, then leave.
+        match self.shell.wait_control(u32::MAX) {
+            Err(RecvError::Stopped(_)) | Ok(_) => {}
+            Err(e) => return Err(e.into()),
+        }
+        self.shell.say(status::BYE, self.k, "");
+        Ok(None)
+    }
+}
+
 /// Why a user's controller could not take part in the run.
 #[derive(Debug, thiserror::Error)]
 pub enum ControllerError {
@@ -408,16 +521,9 @@ pub enum ControllerError {
 /// Every call maps one-to-one onto a later Python binding: plain slices in
 /// and out, the scenario as TOML text.
 pub struct ControllerNode {
-    shell: Shell,
-    input: StepIn<Estimate>,
-    output: StepOut<Command>,
-    loaded: supervisor::scenario::Loaded,
-    toml: String,
+    member: Member<Estimate, Command>,
     plan: Box<dyn Plan>,
-    steps: u64,
-    k: u64,
     pending: Option<Step>,
-    done: bool,
 }
 
 impl ControllerNode {
@@ -430,56 +536,39 @@ impl ControllerNode {
     /// Joins run `run_id` as its controller: HELLO, CONFIG, READY, START.
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ControllerError> {
-        crate::transport::quiet_iceoryx();
-        let shell = Shell::join(run_id, Role::Controller, Wake::Block).map_err(NodeError::from)?;
-        match Self::handshake(&shell) {
-            Ok(((input, output), (toml, steps, plan, loaded))) => {
-                Ok(ControllerNode { shell, input, output, loaded, toml, plan, steps, k: 0, pending: None, done: false })
-            }
-            Err(e) => {
-                shell.say(status::ERROR, 0, &e.to_string());
-                Err(e.into())
-            }
-        }
-    }
-
-    /// HELLO, CONFIG, READY, START: the ports and what the scenario gives.
-    #[allow(clippy::type_complexity)]
-    fn handshake(
-        shell: &Shell,
-    ) -> Result<((StepIn<Estimate>, StepOut<Command>), (String, u64, Box<dyn Plan>, supervisor::scenario::Loaded)), NodeError> {
-        let Ports::Controller(input, output) = Ports::open(&shell.graph, Role::Controller)? else { unreachable!("a controller's ports") };
-        shell.say(status::HELLO, 0, "");
-        let loaded = shell.config()?;
-        let s = &loaded.scenario;
-        let plan: Box<dyn Plan> = supervisor::with_dof!(loaded.dof, N => Box::new(Typed::<N> {
-            reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
-            nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
-        }));
-        let (toml, steps) = (supervisor::run::resolved_toml(s), step_count(s));
-        shell.say(status::READY, 0, "");
-        shell.wait_control(control::START)?;
-        Ok(((input, output), (toml, steps, plan, loaded)))
+        let take = |p: Ports| match p {
+            Ports::Controller(i, o) => (i, o),
+            _ => unreachable!("a controller's ports"),
+        };
+        let (member, plan) = Member::join(run_id, Role::Controller, take, |loaded| {
+            let s = &loaded.scenario;
+            let plan: Box<dyn Plan> = supervisor::with_dof!(loaded.dof, N => Box::new(Typed::<N> {
+                reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
+                nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
+            }));
+            Ok(plan)
+        })?;
+        Ok(ControllerNode { member, plan, pending: None })
     }
 
     /// The scenario of the run (resolved, as the supervisor sent it).
     pub fn scenario(&self) -> &Scenario {
-        &self.loaded.scenario
+        &self.member.loaded.scenario
     }
 
     /// The scenario as resolved TOML text (what `config.toml` holds).
     pub fn scenario_toml(&self) -> &str {
-        &self.toml
+        &self.member.toml
     }
 
     /// Joint count of the robot.
     pub fn dof(&self) -> usize {
-        self.loaded.dof
+        self.member.loaded.dof
     }
 
     /// Control period (s).
     pub fn period(&self) -> f64 {
-        self.loaded.scenario.timing.period.0
+        self.member.loaded.scenario.timing.period.0
     }
 
     /// The next step to answer, or `None` once the run is over (the node
@@ -487,24 +576,13 @@ impl ControllerNode {
     /// supervisor and returned. (Not an `Iterator`: a step can fail.)
     #[allow(clippy::should_implement_trait)]
     pub fn next(&mut self) -> Result<Option<Step>, ControllerError> {
-        if self.done {
-            return Ok(None);
-        }
-        if self.k > self.steps {
-            return self.finish(None);
-        }
-        let r = next(&self.shell, &self.input, "Estimate", "observer", self.k);
-        let e = match r {
-            Ok(Some(e)) => e,
-            Ok(None) => return self.finish(None),
-            Err(e) => return self.finish(Some(e)),
-        };
+        let Some(e) = self.member.next("Estimate", "observer")? else { return Ok(None) };
         let t = bus::secs(e.h.t);
         let mut step = Step {
-            k: self.k,
+            k: self.member.k,
             t,
             t_ns: e.h.t,
-            dof: self.loaded.dof,
+            dof: self.member.loaded.dof,
             q: e.q,
             qd: e.qd,
             q_ref: [0.0; bus::MAX_DOF],
@@ -532,15 +610,13 @@ impl ControllerNode {
             }
         }
         let step = self.pending.take().ok_or(ControllerError::NoStep)?;
-        let mut c =
-            Command { h: bus::Header::new(self.shell.run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
+        let run = self.member.shell.run;
+        let mut c = Command { h: bus::Header::new(run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
         c.tau[..tau.len()].copy_from_slice(tau);
         c.s[..s.len()].copy_from_slice(s);
         c.qref = step.q_ref;
         c.qdref = step.qd_ref;
-        publish(&self.shell, &self.output, c, step.k).map_err(|e| self.fail(e))?;
-        self.k += 1;
-        Ok(())
+        Ok(self.member.send(c, step.k)?)
     }
 
     /// The nominal model's M(q), C(q, q̇) q̇ and G(q) (`q`, `qd` of `dof` entries).
@@ -551,28 +627,176 @@ impl ControllerNode {
     /// Reports `why` to the supervisor (the run ends naming this node and
     /// the current step) and stops answering.
     pub fn fail(&mut self, why: impl std::fmt::Display) -> ControllerError {
-        let text = format!("step {}: {why}", self.k);
-        self.shell.say(status::ERROR, self.k, &text);
-        self.done = true;
-        ControllerError::Node(NodeError::User(text))
+        ControllerError::Node(self.member.fail(why))
+    }
+}
+
+/// One control step as an external observer sees it: the measurement
+/// after the sensor boundary (noise, faults, timing), slices of `dof`
+/// entries (fixed-size, no heap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObserverStep {
+    /// Control step `k`.
+    pub k: u64,
+    /// Simulated time `k · period` (s).
+    pub t: f64,
+    t_ns: bus::Time,
+    dof: usize,
+    held: u32,
+    q: bus::Joints,
+    qd: bus::Joints,
+    tau: bus::Joints,
+}
+
+impl ObserverStep {
+    /// Joint count.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// Measured positions q (rad).
+    pub fn q(&self) -> &[f64] {
+        &self.q[..self.dof]
+    }
+    /// Measured velocities q̇ (rad/s): what `kind = "pass_through"` passes on.
+    pub fn qd(&self) -> &[f64] {
+        &self.qd[..self.dof]
+    }
+    /// Torque applied over the previous period (N·m), for model-based observers.
+    pub fn tau(&self) -> &[f64] {
+        &self.tau[..self.dof]
+    }
+    /// Bit `i` set: joint `i`'s sample is held from a sensor dropout.
+    pub fn held(&self) -> u32 {
+        self.held
+    }
+}
+
+/// Why a user's observer could not take part in the run.
+#[derive(Debug, thiserror::Error)]
+pub enum ObserverError {
+    /// The protocol or the scenario failed.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+    /// `COSIM_RUN` is not set: the program was not started by `cosim run`.
+    #[error("COSIM_RUN is not set: start this program through a scenario with [observer] kind = \"external\"")]
+    NoRun,
+    /// A reply had more values than an Estimate carries.
+    #[error("{what} has {got} values, at most {max}")]
+    TooLong {
+        /// Which argument.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The most an Estimate carries.
+        max: usize,
+    },
+    /// `reply` came without a step to answer.
+    #[error("reply without a step: call next() first")]
+    NoStep,
+}
+
+/// A user's observer node (issue 16): joins a run started by `cosim run`
+/// with `[observer] kind = "external"`, then answers each step's
+/// measurement with the estimate q̂, q̂̇ that the controller gets.
+///
+/// ```no_run
+/// let mut node = graph::nodes::ObserverNode::from_env()?;
+/// while let Some(step) = node.next()? {
+///     let (q, qd) = (step.q().to_vec(), step.qd().to_vec());
+///     node.reply(&q, &qd)?; // a pass-through observer
+/// }
+/// # Ok::<(), graph::nodes::ObserverError>(())
+/// ```
+///
+/// Like [`ControllerNode`], plain slices in and out for a Python binding.
+pub struct ObserverNode {
+    member: Member<Measurement, Estimate>,
+    pending: Option<ObserverStep>,
+}
+
+impl ObserverNode {
+    /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
+    pub fn from_env() -> Result<Self, ObserverError> {
+        let run = std::env::var("COSIM_RUN").map_err(|_| ObserverError::NoRun)?;
+        Self::join(&run)
     }
 
-    fn finish(&mut self, err: Option<NodeError>) -> Result<Option<Step>, ControllerError> {
-        self.done = true;
-        match err {
-            Some(e) => {
-                self.shell.say(status::ERROR, self.k, &e.to_string());
-                Err(e.into())
-            }
-            None => {
-                // The run is over: wait for the supervisor's stop, then leave.
-                match self.shell.wait_control(u32::MAX) {
-                    Err(RecvError::Stopped(_)) | Ok(_) => {}
-                    Err(e) => return Err(NodeError::from(e).into()),
-                }
-                self.shell.say(status::BYE, self.k, "");
-                Ok(None)
+    /// Joins run `run_id` as its observer: HELLO, CONFIG, READY, START.
+    /// Returns once the first step may be asked for.
+    pub fn join(run_id: &str) -> Result<Self, ObserverError> {
+        let take = |p: Ports| match p {
+            Ports::Observer(i, o) => (i, o),
+            _ => unreachable!("an observer's ports"),
+        };
+        let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(()))?;
+        Ok(ObserverNode { member, pending: None })
+    }
+
+    /// The scenario of the run (resolved, as the supervisor sent it).
+    pub fn scenario(&self) -> &Scenario {
+        &self.member.loaded.scenario
+    }
+
+    /// The scenario as resolved TOML text (what `config.toml` holds).
+    pub fn scenario_toml(&self) -> &str {
+        &self.member.toml
+    }
+
+    /// Joint count of the robot.
+    pub fn dof(&self) -> usize {
+        self.member.loaded.dof
+    }
+
+    /// Control period (s): the observer's step.
+    pub fn period(&self) -> f64 {
+        self.member.loaded.scenario.timing.period.0
+    }
+
+    /// The next measurement to answer, or `None` once the run is over (the
+    /// node has then said BYE). A protocol failure is reported to the
+    /// supervisor and returned.
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> Result<Option<ObserverStep>, ObserverError> {
+        let Some(m) = self.member.next("Measurement", "supervisor")? else { return Ok(None) };
+        let step = ObserverStep {
+            k: self.member.k,
+            t: bus::secs(m.h.t),
+            t_ns: m.h.t,
+            dof: self.member.loaded.dof,
+            held: m.held,
+            q: m.q,
+            qd: m.qd,
+            tau: m.tau,
+        };
+        self.pending = Some(step);
+        Ok(Some(step))
+    }
+
+    /// Answers the current step with the estimate `q` (q̂, rad) and `qd`
+    /// (q̂̇, rad/s), one value per joint each. An estimate of another length
+    /// than the robot's, or with a non-finite value, is sent as it is: the
+    /// supervisor ends the run naming this node and the step. `q` and `qd`
+    /// of different lengths end it from here (reported the same way).
+    pub fn reply(&mut self, q: &[f64], qd: &[f64]) -> Result<(), ObserverError> {
+        for (what, v) in [("q", q), ("qd", qd)] {
+            if v.len() > bus::MAX_DOF {
+                return Err(ObserverError::TooLong { what, got: v.len(), max: bus::MAX_DOF });
             }
         }
+        if q.len() != qd.len() {
+            return Err(self.fail(format_args!("Estimate q has {} values, qd {}", q.len(), qd.len())));
+        }
+        let step = self.pending.take().ok_or(ObserverError::NoStep)?;
+        let run = self.member.shell.run;
+        let mut e = Estimate { h: bus::Header::new(run, step.k, step.t_ns), dof: q.len() as u32, ..Estimate::default() };
+        e.q[..q.len()].copy_from_slice(q);
+        e.qd[..qd.len()].copy_from_slice(qd);
+        Ok(self.member.send(e, step.k)?)
+    }
+
+    /// Reports `why` to the supervisor (the run ends naming this node and
+    /// the current step) and stops answering.
+    pub fn fail(&mut self, why: impl std::fmt::Display) -> ObserverError {
+        ObserverError::Node(self.member.fail(why))
     }
 }

@@ -5,6 +5,9 @@
 //! - [`Observer::FiniteDifference`]: backward difference with a first-order
 //!   low-pass filter.
 //! - [`Observer::PassThrough`]: the measured (true) velocity.
+//!
+//! `kind = "external"` ([`ExternalSpec`]) is a user's observer in its own
+//! process (docs/protocol.md); it has no [`Observer`] here.
 
 pub mod levant;
 
@@ -39,6 +42,20 @@ pub enum ObserverSpec {
         #[serde(default = "one")]
         substeps: u32,
     },
+    /// A user's observer in its own process (docs/protocol.md, "Node
+    /// protocol"): cosim starts `command` as the observer node.
+    External(ExternalSpec),
+}
+
+/// `[observer] kind = "external"`: the program cosim starts as the
+/// observer node of a distributed run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalSpec {
+    /// The program and its arguments. A program name without `/` is looked
+    /// up on `PATH`; a relative path is taken from the working directory of
+    /// `cosim run`.
+    pub command: Vec<String>,
 }
 
 fn default_cutoff() -> f64 {
@@ -58,6 +75,15 @@ impl ObserverSpec {
             ObserverSpec::PassThrough => "pass_through",
             ObserverSpec::FiniteDifference { .. } => "finite_difference",
             ObserverSpec::Levant { .. } => "levant",
+            ObserverSpec::External(_) => "external",
+        }
+    }
+
+    /// The command of an external observer, if this is one.
+    pub fn external(&self) -> Option<&[String]> {
+        match self {
+            ObserverSpec::External(e) => Some(&e.command),
+            _ => None,
         }
     }
 
@@ -81,6 +107,10 @@ impl ObserverSpec {
                     Ok(())
                 }
             }
+            ObserverSpec::External(e) => match e.command.first() {
+                Some(p) if !p.is_empty() => Ok(()),
+                _ => Err(plant::FieldError::new("observer.command", "needs the program to start, e.g. [\"target/release/custom-fd\"]")),
+            },
         }
     }
 }
@@ -106,7 +136,9 @@ pub enum Observer<const N: usize> {
 }
 
 impl<const N: usize> Observer<N> {
-    /// Builds the observer for control period `dt` (s).
+    /// Builds the observer for control period `dt` (s). An external
+    /// observer has none in this process: check [`ObserverSpec::external`]
+    /// first (it panics).
     pub fn new(spec: &ObserverSpec, dt: f64) -> Self {
         match spec {
             ObserverSpec::PassThrough => Observer::PassThrough,
@@ -115,6 +147,7 @@ impl<const N: usize> Observer<N> {
                 Observer::FiniteDifference { alpha: dt / (dt + tf), dt, last: None, v: SVector::zeros() }
             }
             ObserverSpec::Levant { iota, gains, substeps } => Observer::Levant(Levant::new(*iota, *gains, dt, *substeps)),
+            ObserverSpec::External(_) => unreachable!("an external observer runs in its own process"),
         }
     }
 

@@ -102,8 +102,14 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
 }
 
 /// The observer of a scenario.
-pub fn build_observer<const N: usize>(s: &Scenario) -> Observer<N> {
-    Observer::new(&s.observer, s.timing.period.0)
+pub fn build_observer<const N: usize>(s: &Scenario) -> Result<Observer<N>, BuildError> {
+    if s.observer.external().is_some() {
+        return Err(BuildError::Field(crate::scenario::FieldError::new(
+            "observer.kind",
+            "an external observer runs in its own process: run the scenario without --in-process",
+        )));
+    }
+    Ok(Observer::new(&s.observer, s.timing.period.0))
 }
 
 /// The controller (law + reference) of a scenario.
@@ -296,7 +302,7 @@ pub struct InProcess<const N: usize> {
 impl<const N: usize> InProcess<N> {
     /// Builds every part of `s`.
     pub fn new(s: &Scenario, run: u64) -> Result<Self, BuildError> {
-        Ok(InProcess { plant: build_plant(s, run)?, observer: build_observer(s), controller: build_controller(s, run)? })
+        Ok(InProcess { plant: build_plant(s, run)?, observer: build_observer(s)?, controller: build_controller(s, run)? })
     }
 
     /// Runs steps `0..=steps` through `core`.

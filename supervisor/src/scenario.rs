@@ -59,6 +59,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The command of node `role` when the scenario makes it external
+    /// (`kind = "external"`), else `None`.
+    pub fn external(&self, role: bus::Role) -> Option<&[String]> {
+        match role {
+            bus::Role::Controller => self.controller.external(),
+            bus::Role::Observer => self.observer.external(),
+            _ => None,
+        }
+    }
+
     /// The reconstructed fixed-time bound of CAFNTSMFTC's default surface (s).
     pub fn default_cafntsm_bound() -> f64 {
         controller::cafntsm_ftc::CafntsmFtcGains::default().settling_bound()

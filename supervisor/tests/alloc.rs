@@ -70,8 +70,8 @@ fn step_loops_allocate_nothing() {
         let sets = [format!("run.duration={}", 10_000.0 * period), "metrics.window_start=0".to_string()];
         let loaded = load(&source, &text, &sets).unwrap();
         let s = &loaded.scenario;
-        // An external controller runs in a process of its own (no in-process engine).
-        if s.controller.external().is_some() {
+        // An external node runs in a process of its own (no in-process engine).
+        if s.controller.external().is_some() || s.observer.external().is_some() {
             continue;
         }
         let count = supervisor::with_dof!(loaded.dof, N => {

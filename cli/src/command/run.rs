@@ -5,7 +5,8 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::ValueEnum;
-use graph::distributed::{Options, Placement, run_distributed};
+use bus::Role;
+use graph::distributed::{Attach, Options, Placement, run_distributed};
 use graph::sched::Policy;
 use graph::transport::Wake;
 use supervisor::engine::Status;
@@ -63,6 +64,23 @@ pub struct Args {
     /// second, `every` (every control step) or `off` [default: 100].
     #[arg(long, value_name = "HZ|every|off", value_parser = graph::telemetry::Rate::parse, conflicts_with = "in_process")]
     telemetry_rate: Option<graph::telemetry::Rate>,
+    /// Do not start this node: wait for one started by hand (the command
+    /// to start it is printed on stderr), up to --connect-timeout.
+    #[arg(long, value_enum, conflicts_with = "in_process")]
+    attach: Option<AttachRole>,
+    /// Seconds the supervisor waits for every node (an attached one
+    /// included) to connect, and then to get ready.
+    #[arg(long, default_value_t = 10.0)]
+    connect_timeout: f64,
+}
+
+/// A node that `--attach` waits for.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum AttachRole {
+    /// The observer (built-in or `kind = "external"`).
+    Observer,
+    /// The controller (built-in or `kind = "external"`).
+    Controller,
 }
 
 /// Where the graph's processes run.
@@ -108,6 +126,9 @@ pub fn run(a: Args) -> ExitCode {
     }
     // A second graph under a live run id would collide on its services
     // (iceoryx2 refuses the extra ports): refuse before writing anything.
+    if !(a.connect_timeout.is_finite() && (0.001..=86_400.0).contains(&a.connect_timeout)) {
+        return bad(format!("--connect-timeout {}: a number of seconds from 0.001 to 86400", a.connect_timeout));
+    }
     if let Some(pid) = running_pid(&run_id) {
         return bad(format!("a graph named {run_id} is already running (pid {pid})"));
     }
@@ -138,7 +159,14 @@ pub fn run(a: Args) -> ExitCode {
                 OverrunArg::Skip => Overrun::Skip,
             }),
             telemetry: a.telemetry_rate.unwrap_or_default(),
-            ..Options::default()
+            connect_timeout: Duration::from_secs_f64(a.connect_timeout),
+            attach: a.attach.map(|r| Attach {
+                role: match r {
+                    AttachRole::Observer => Role::Observer,
+                    AttachRole::Controller => Role::Controller,
+                },
+                announce,
+            }),
         };
         if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
@@ -149,6 +177,11 @@ pub fn run(a: Args) -> ExitCode {
         Ok(summary) => report(&summary, &dir, a.json),
         Err(e) => failed(format!("{e:#}")),
     }
+}
+
+/// Tells the user how to start the node `--attach` waits for.
+fn announce(role: Role, command: &str, timeout: Duration) {
+    eprintln!("run waits up to {timeout:?} for the {role} node; start it with:\n  {command}");
 }
 
 /// The pid of a live node of run `run_id` (its supervisor's when it has one).
