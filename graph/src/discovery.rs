@@ -93,7 +93,9 @@ pub fn process_alive(pid: i32) -> bool {
     // SAFETY: signal 0 only checks that the process exists.
     let exists = unsafe { libc::kill(pid, 0) } == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM);
     // The state follows the command name's closing parenthesis.
-    exists
-        && std::fs::read_to_string(format!("/proc/{pid}/stat"))
-            .map_or(true, |st| st.rsplit_once(')').is_none_or(|(_, rest)| !rest.trim_start().starts_with('Z')))
+    let zombie = || {
+        std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .is_ok_and(|st| st.rsplit_once(')').is_some_and(|(_, rest)| rest.trim_start().starts_with('Z')))
+    };
+    exists && !zombie()
 }
