@@ -50,11 +50,12 @@ fn run_attached(role: &str, out: &std::path::Path, args: &[&str]) -> (bool, Stri
 fn a_node_started_by_hand_from_the_printed_command_runs_the_same_graph() {
     let dir = scratch("attach");
     let id = std::process::id();
-    let short = ["--set", "run.duration=2"];
+    let short = ["--set", "run.duration=2", "--set", "metrics.window_start=0"];
 
     // A built-in controller: `cosim node controller --run RUN`.
     let plain = dir.join("plain");
-    let o = cosim().arg("run").args(short).args(["--force", "--name", &format!("attach-plain-{id}"), "--out"]).arg(&plain).output().unwrap();
+    let o =
+        cosim().arg("run").args(short).args(["--force", "--name", &format!("attach-plain-{id}"), "--out"]).arg(&plain).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let attached = dir.join("attached");
     let run_id = format!("attach-ctl-{id}");
@@ -70,7 +71,20 @@ fn a_node_started_by_hand_from_the_printed_command_runs_the_same_graph() {
     let o = cosim()
         .arg("run")
         .args(short)
-        .args(["--set", "observer.kind=finite_difference", "--force", "--name", &format!("attach-fd-{id}"), "--out"])
+        .args([
+            "--set",
+            "observer.kind=finite_difference",
+            "--set",
+            "controller.kind=pd",
+            "--set",
+            "controller.kp=200",
+            "--set",
+            "controller.kd=30",
+            "--force",
+            "--name",
+            &format!("attach-fd-{id}"),
+            "--out",
+        ])
         .arg(&fd)
         .output()
         .unwrap();
@@ -80,7 +94,7 @@ fn a_node_started_by_hand_from_the_printed_command_runs_the_same_graph() {
     let ext = dir.join("external");
     let run_id = format!("attach-obs-{id}");
     let scenario = configs().join("examples/custom-fd.toml");
-    let args = [scenario.to_str().unwrap(), "--set", "run.duration=2", "--set", &cmd, "--name", &run_id];
+    let args = [&[scenario.to_str().unwrap()], &short[..], &["--set", &cmd, "--name", &run_id]].concat();
     let (ok, err) = run_attached("observer", &ext, &args);
     assert!(ok, "{err}");
     assert!(err.contains(&format!("COSIM_RUN={run_id} COSIM_ROLE=observer {} --cutoff-hz 50", bin.display())), "{err}");

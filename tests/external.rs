@@ -104,7 +104,20 @@ fn the_custom_fd_example_reproduces_the_built_in_finite_difference_byte_for_byte
     let id = std::process::id();
     let builtin = cosim()
         .arg("run")
-        .args(["--set", "observer.kind=finite_difference", "--set", "observer.cutoff_hz=50", "--force", "--out"])
+        .args([
+            "--set",
+            "observer.kind=finite_difference",
+            "--set",
+            "controller.kind=pd",
+            "--set",
+            "controller.kp=200",
+            "--set",
+            "controller.kd=30",
+            "--set",
+            "observer.cutoff_hz=50",
+            "--force",
+            "--out",
+        ])
         .arg(&a)
         .args(["--name", &format!("fd-builtin-{id}")])
         .output()
@@ -154,7 +167,7 @@ fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
         .env("COSIM_TEST_HOOK", "observer:version:99")
         .arg("run")
         .arg(&f)
-        .args(["--set", "run.duration=1", "--set", &cmd, "--force", "--name", &run_id, "--out"])
+        .args(["--set", "run.duration=1", "--set", "metrics.window_start=0", "--set", &cmd, "--force", "--name", &run_id, "--out"])
         .arg(dir.join("version"))
         .output()
         .unwrap();

@@ -223,7 +223,9 @@ fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
 /// external command with `COSIM_RUN` and `COSIM_ROLE` set.
 pub fn attach_command(s: &supervisor::scenario::Scenario, role: Role, run_id: &str, wake: Wake) -> String {
     let words: Vec<String> = match s.external(role) {
-        Some(cmd) => [format!("COSIM_RUN={run_id}"), format!("COSIM_ROLE={role}")].into_iter().chain(cmd.iter().map(|a| quote(a))).collect(),
+        Some(cmd) => {
+            [format!("COSIM_RUN={run_id}"), format!("COSIM_ROLE={role}")].into_iter().chain(cmd.iter().map(|a| quote(a))).collect()
+        }
         None => {
             let exe = std::env::current_exe().map_or_else(|_| "cosim".into(), |p| p.display().to_string());
             let mut w = vec![quote(&exe), "node".into(), role.to_string(), "--run".into(), run_id.into()];

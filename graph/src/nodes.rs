@@ -426,9 +426,7 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
             Ok((input, output, loaded, toml, steps, x))
         };
         match handshake() {
-            Ok((input, output, loaded, toml, steps, x)) => {
-                Ok((Member { shell, input, output, loaded, toml, steps, k: 0, done: false }, x))
-            }
+            Ok((input, output, loaded, toml, steps, x)) => Ok((Member { shell, input, output, loaded, toml, steps, k: 0, done: false }, x)),
             Err(e) => {
                 shell.say(status::ERROR, 0, &e.to_string());
                 Err(e)

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::ValueEnum;
 use bus::Role;
+use clap::ValueEnum;
 use graph::distributed::{Attach, Options, Placement, run_distributed};
 use graph::sched::Policy;
 use graph::transport::Wake;
