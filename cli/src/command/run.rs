@@ -132,6 +132,12 @@ pub fn run(a: Args) -> ExitCode {
     if let Some(pid) = running_pid(&run_id) {
         return bad(format!("a graph named {run_id} is already running (pid {pid})"));
     }
+    // An external node has no in-process engine: refuse before writing anything.
+    if a.in_process
+        && let Some(role) = [Role::Observer, Role::Controller].into_iter().find(|r| loaded.scenario.external(*r).is_some())
+    {
+        return bad(format!("{role}.kind = \"external\" runs in its own process: run the scenario without --in-process"));
+    }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
     if let Err(e) = prepare_dir(&dir, a.force) {
         return bad(e);
