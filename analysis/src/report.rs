@@ -81,7 +81,6 @@ impl RunData {
     }
 }
 
-
 /// Distinct line colours (no grey: a grey line would read as a grid line).
 pub const PALETTE: [&str; 12] =
     ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#393b79", "#637939", "#8c6d31"];
@@ -169,8 +168,9 @@ pub struct YRange {
 
 /// The y range of points (x, y): their full range, or, when a few outliers
 /// (the t = 0 torque spike) make it more than [`CLIP_FACTOR`] times the
-/// 1st–99th percentile band padded by 10 % on each side, that padded band,
-/// with the peak farthest outside it. None without finite points.
+/// 1st–99th percentile band padded by 10 % on each side, the range of the
+/// points within one band width of that band (+2 %), with the peak farthest
+/// outside it. None without finite points.
 pub fn robust_range(points: &[(f64, f64)]) -> Option<YRange> {
     let mut v: Vec<f64> = points.iter().map(|p| p.1).filter(|y| y.is_finite()).collect();
     if v.is_empty() {
@@ -185,7 +185,20 @@ pub fn robust_range(points: &[(f64, f64)]) -> Option<YRange> {
     if max - min <= CLIP_FACTOR * (hi - lo) {
         return Some(YRange { lo: min, hi: max, clipped: None });
     }
-    let outside = |y: f64| if y > hi { y - hi } else if y < lo { lo - y } else { 0.0 };
+    // Keep whatever lies within one band width of the band (a real transient);
+    // cut only what is farther out (the spike, the blow-up).
+    let w = hi - lo;
+    let lo = v.iter().copied().find(|&y| y >= lo - w).unwrap_or(lo) - 0.02 * w;
+    let hi = v.iter().rev().copied().find(|&y| y <= hi + w).unwrap_or(hi) + 0.02 * w;
+    let outside = |y: f64| {
+        if y > hi {
+            y - hi
+        } else if y < lo {
+            lo - y
+        } else {
+            0.0
+        }
+    };
     let peak = points.iter().copied().filter(|p| p.1.is_finite()).max_by(|a, b| outside(a.1).total_cmp(&outside(b.1)));
     Some(YRange { lo, hi, clipped: peak })
 }
@@ -288,14 +301,8 @@ impl Doc {
             return;
         }
         let pts = self.points(&lines);
-        let mut fig = Figure {
-            title,
-            x_label: "t (s)".into(),
-            y_label: y_label.into(),
-            shade: shade.to_vec(),
-            log_y: log,
-            ..Default::default()
-        };
+        let mut fig =
+            Figure { title, x_label: "t (s)".into(), y_label: y_label.into(), shade: shade.to_vec(), log_y: log, ..Default::default() };
         if log {
             fig.y_range = log_range(&pts);
         } else if clip {
@@ -309,7 +316,7 @@ impl Doc {
                     .map_or(String::new(), |l| format!("{} ", l.label));
                 fig.y_range = Some([lo, hi]);
                 fig.note = Some(format!(
-                    "y axis clipped to [{}, {}] {unit} (1st–99th percentile band + 10 %); peak {who}= {} {unit} at t = {} s is off the axis. Zoom or scroll out to see it.",
+                    "y axis clipped to [{}, {}] {unit} (the bulk of the signal); peak {who}= {} {unit} at t = {} s is off the axis. Zoom or scroll out to see it.",
                     num(lo),
                     num(hi),
                     num(y),
@@ -362,7 +369,10 @@ pub fn run_doc(r: &RunData) -> Doc {
         "Joint positions q (solid) and references q_d (dashed)".into(),
         "angle (rad)",
         joints(&|j| {
-            vec![line(format!("q{j}"), format!("q{j}"), c(j), false, false), line(format!("qref{j}"), format!("qref{j}"), c(j), true, false)]
+            vec![
+                line(format!("q{j}"), format!("q{j}"), c(j), false, false),
+                line(format!("qref{j}"), format!("qref{j}"), c(j), true, false),
+            ]
         }),
         &shade,
         false,
@@ -486,7 +496,9 @@ pub fn doc_json(doc: &Doc) -> String {
         let lines: Vec<serde_json::Value> = f
             .lines
             .iter()
-            .map(|l| serde_json::json!({"table": l.table, "col": l.col, "label": l.label, "colour": l.colour, "dash": l.dash, "neg": l.neg}))
+            .map(
+                |l| serde_json::json!({"table": l.table, "col": l.col, "label": l.label, "colour": l.colour, "dash": l.dash, "neg": l.neg}),
+            )
             .collect();
         let fin = |r: Option<[f64; 2]>| r.filter(|r| r[0].is_finite() && r[1].is_finite() && r[1] > r[0]);
         let v = serde_json::json!({
@@ -559,9 +571,7 @@ const REPORT_JS: &str = include_str!("report.js");
 /// A whole HTML page with `body` and, when given, the figures of `doc`.
 pub fn page(title: &str, body: &str, doc: Option<&Doc>) -> String {
     let title = esc(title);
-    let mut h = format!(
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{title}</title><style>{STYLE}</style>"
-    );
+    let mut h = format!("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>{title}</title><style>{STYLE}</style>");
     if doc.is_some() {
         let _ = write!(h, "<style>{UPLOT_CSS}</style>");
     }
@@ -581,7 +591,8 @@ pub fn page(title: &str, body: &str, doc: Option<&Doc>) -> String {
 /// The end-to-end latency histogram of a real-time run: log2 buckets on a
 /// log2 axis, counts on a log axis.
 fn latency_fig(doc: &mut Doc, rt: &supervisor::realtime::RealtimeReport) {
-    let (x, y): (Vec<f64>, Vec<f64>) = rt.end_to_end_histogram_us.iter().map(|&(us, n)| (us as f64, if n > 0 { n as f64 } else { f64::NAN })).unzip();
+    let (x, y): (Vec<f64>, Vec<f64>) =
+        rt.end_to_end_histogram_us.iter().map(|&(us, n)| (us as f64, if n > 0 { n as f64 } else { f64::NAN })).unzip();
     if x.is_empty() {
         return;
     }
@@ -590,7 +601,14 @@ fn latency_fig(doc: &mut Doc, rt: &supervisor::realtime::RealtimeReport) {
         title: format!("Real-time end-to-end latency (release → actuation), {} deadline misses", rt.deadline_misses),
         x_label: "latency bucket upper bound (µs, log2 buckets)".into(),
         y_label: "steps".into(),
-        lines: vec![Line { table: doc.tables.len() - 1, col: "steps".into(), label: "steps per bucket".into(), colour: PALETTE[0], dash: false, neg: false }],
+        lines: vec![Line {
+            table: doc.tables.len() - 1,
+            col: "steps".into(),
+            label: "steps per bucket".into(),
+            colour: PALETTE[0],
+            dash: false,
+            neg: false,
+        }],
         log_y: true,
         log2_x: true,
         bars: true,
@@ -710,7 +728,15 @@ pub fn comparison(title: &str, runs: &[&RunData], intro: &str) -> String {
         );
     }
     for j in 1..=n {
-        doc.time_fig(format!("Joint {j} commanded torque"), "torque (N·m)", lines(&format!("tau_cmd{j}"), false), &shade, true, false, "N·m");
+        doc.time_fig(
+            format!("Joint {j} commanded torque"),
+            "torque (N·m)",
+            lines(&format!("tau_cmd{j}"), false),
+            &shade,
+            true,
+            false,
+            "N·m",
+        );
     }
     let body = format!("{intro}<h2>Metrics</h2>{}<h2>Figures</h2>", metrics_table(runs));
     page(title, &body, Some(&doc))
@@ -728,13 +754,14 @@ mod tests {
     fn a_start_spike_is_clipped_and_named() {
         // A unit sine over 10 periods with a 500 N·m spike in its first 5 samples:
         // the band is the sine's ±1 (its 1st/99th percentiles are ±cos(0.02π) ≈ ±0.998)
-        // padded by 10 % of 2, so about ±1.2; the peak is the spike.
+        // padded by 10 % of 2, about ±1.2, width 2.4; the sine lies within it, the spike far
+        // outside: the range is ±1 + 2 % of 2.4 = ±1.048, the peak the spike.
         let mut p = sine(10_000);
         for (k, x) in p.iter_mut().enumerate().take(5) {
             x.1 = if k == 2 { 500.0 } else { 400.0 };
         }
         let r = robust_range(&p).unwrap();
-        assert!((r.lo + 1.2).abs() < 0.01 && (r.hi - 1.2).abs() < 0.01, "{r:?}");
+        assert!((r.lo + 1.048).abs() < 0.002 && (r.hi - 1.048).abs() < 0.002, "{r:?}");
         assert_eq!(r.clipped, Some((0.002, 500.0)));
     }
 
