@@ -305,24 +305,22 @@ impl Doc {
             Figure { title, x_label: "t (s)".into(), y_label: y_label.into(), shade: shade.to_vec(), log_y: log, ..Default::default() };
         if log {
             fig.y_range = log_range(&pts);
-        } else if clip {
-            if let Some(YRange { lo, hi, clipped: Some((x, y)) }) = robust_range(&pts) {
-                let who = lines
-                    .iter()
-                    .find(|l| {
-                        let t = &self.tables[l.table];
-                        t.get(&l.col).is_some_and(|c| t.x.iter().zip(c).any(|(&a, &b)| a == x && (if l.neg { -b } else { b }) == y))
-                    })
-                    .map_or(String::new(), |l| format!("{} ", l.label));
-                fig.y_range = Some([lo, hi]);
-                fig.note = Some(format!(
-                    "y axis clipped to [{}, {}] {unit} (the bulk of the signal); peak {who}= {} {unit} at t = {} s is off the axis. Zoom or scroll out to see it.",
-                    num(lo),
-                    num(hi),
-                    num(y),
-                    num(x)
-                ));
-            }
+        } else if clip && let Some(YRange { lo, hi, clipped: Some((x, y)) }) = robust_range(&pts) {
+            let who = lines
+                .iter()
+                .find(|l| {
+                    let t = &self.tables[l.table];
+                    t.get(&l.col).is_some_and(|c| t.x.iter().zip(c).any(|(&a, &b)| a == x && (if l.neg { -b } else { b }) == y))
+                })
+                .map_or(String::new(), |l| format!("{} ", l.label));
+            fig.y_range = Some([lo, hi]);
+            fig.note = Some(format!(
+                "y axis clipped to [{}, {}] {unit} (the bulk of the signal); peak {who}= {} {unit} at t = {} s is off the axis. Zoom or scroll out to see it.",
+                num(lo),
+                num(hi),
+                num(y),
+                num(x)
+            ));
         }
         fig.lines = lines;
         self.figs.push(fig);
