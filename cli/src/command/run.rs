@@ -173,6 +173,7 @@ pub fn run(a: Args) -> ExitCode {
                 },
                 announce,
             }),
+            node_program: None,
         };
         if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
