@@ -172,3 +172,38 @@ fn a_python_node_of_another_protocol_version_is_refused() {
     assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 1"), "{err}");
     assert!(node_processes(&run_id).is_empty(), "node processes left");
 }
+
+/// examples/python/pass_through.py (cosim.ObserverNode) as the observer
+/// node writes the built-in `pass_through` observer's trace byte for byte,
+/// distributed.
+#[test]
+fn the_python_pass_through_observer_reproduces_the_built_in_one() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-observer");
+    let (a, b) = (dir.join("builtin"), dir.join("python"));
+    let id = std::process::id();
+    let common = ["--set", "run.duration=5"];
+    let o = cosim()
+        .arg("run")
+        .args(common)
+        .args(["--set", "observer.kind=pass_through", "--force", "--out"])
+        .arg(&a)
+        .args(["--name", &format!("obs-builtin-py-{id}")])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cmd = format!("observer.command=[{:?}, {:?}]", text(&py), text(&example("pass_through.py")));
+    let o = cosim()
+        .arg("run")
+        .args(common)
+        .args(["--set", "observer.kind=external", "--set", &cmd, "--force", "--out"])
+        .arg(&b)
+        .args(["--name", &format!("obs-python-{id}")])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&b)["observer"], "external");
+    let (ta, tb) = (trace(&a), trace(&b));
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 5_002, "5 s at 1 ms plus the header");
+    assert!(ta == tb, "the Python observer's trace differs from the built-in pass_through's");
+}

@@ -6,7 +6,9 @@ Build and install from the repository root (README.md, "Your own controller")::
 
 ``ControllerNode`` is a controller process started by ``cosim run`` for a
 scenario with ``[controller] kind = "external"``: it yields each step's
-inputs as NumPy float64 arrays and sends back the torque. The node protocol
+inputs as NumPy float64 arrays and sends back the torque. ``ObserverNode``
+is the same for ``[observer] kind = "external"``: it yields each
+measurement and sends back the estimate q̂, q̂̇. The node protocol
 (iceoryx2, the futex wake-up, the lockstep checks) runs in the Rust
 extension ``cosim._cosim``, which waits without holding the GIL.
 
@@ -32,16 +34,17 @@ import numpy as np
 from . import _cosim
 from ._cosim import PROTOCOL_VERSION, NodeError
 
-__all__ = ["ControllerNode", "Step", "Model", "NodeError", "PROTOCOL_VERSION", "Run", "run", "read_trace"]
+__all__ = ["ControllerNode", "Step", "ObserverNode", "ObserverStep", "Model", "NodeError", "PROTOCOL_VERSION", "Run", "run", "read_trace"]
 
 Step = _cosim.Step
+ObserverStep = _cosim.ObserverStep
 
 Model = namedtuple("Model", "M cqd g")
 Model.__doc__ = """The scenario's nominal model at one state: the inertia matrix M(q)
 (dof × dof), the Coriolis and centripetal torque C(q, q̇) q̇ and the gravity G(q)."""
 
 # Nodes that have not finished: an uncaught exception is reported through them.
-_live: "weakref.WeakSet[ControllerNode]" = weakref.WeakSet()
+_live: "weakref.WeakSet[ControllerNode | ObserverNode]" = weakref.WeakSet()
 _previous_hook = sys.excepthook
 
 
@@ -119,6 +122,56 @@ class ControllerNode(_cosim.Controller):
             raise
 
     def __enter__(self) -> "ControllerNode":
+        return self
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is not None and not isinstance(exc, NodeError):
+            self.fail(_describe(exc))
+        return False
+
+
+class ObserverNode(_cosim.Observer):
+    """The observer node of a run, joined from the environment ``cosim run`` sets.
+
+    Use it as an iterator, replying once per step with the estimate::
+
+        node = cosim.ObserverNode()
+        for step in node:
+            node.reply(step.q, step.qd)   # the measured state, as pass_through
+
+    or hand it a law with ``node.run(law)``, where ``law(step)`` returns
+    ``(q_hat, qd_hat)``. Each ``step`` (a ``cosim.ObserverStep``) has ``k``,
+    ``t``, the float64 arrays ``q``, ``qd`` (measured), ``tau`` (applied over
+    the previous period) and ``held`` (dropout mask). An exception that
+    escapes is sent to the supervisor, which ends the run naming this node
+    and the step.
+    """
+
+    def __init__(self, run: str | None = None):
+        """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
+        self._config: dict | None = None
+        _live.add(self)
+
+    @property
+    def scenario(self) -> dict:
+        """The run's resolved scenario (the parsed ``config.toml``)."""
+        if self._config is None:
+            self._config = tomllib.loads(self.scenario_toml)
+        return self._config
+
+    def run(self, law: Callable[[ObserverStep], Any]) -> None:
+        """Answers every step with ``law(step)`` = ``(q_hat, qd_hat)``."""
+        try:
+            for step in self:
+                q_hat, qd_hat = law(step)
+                self.reply(q_hat, qd_hat)
+        except NodeError:
+            raise
+        except BaseException as e:
+            self.fail(_describe(e))
+            raise
+
+    def __enter__(self) -> "ObserverNode":
         return self
 
     def __exit__(self, kind, exc, tb) -> bool:

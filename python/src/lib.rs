@@ -1,7 +1,7 @@
 //! `cosim._cosim`: the Rust half of the Python package `cosim` (PyO3).
 //!
 //! The node protocol (iceoryx2, the futex wake-up, the handshake) stays in
-//! `graph::nodes::ControllerNode`; this module hands each step to Python as
+//! `graph::nodes::ControllerNode` and `ObserverNode`; this module hands each step to Python as
 //! NumPy arrays and takes the torque back, with the GIL released while it
 //! waits. `cosim.run` runs a scenario with either engine into a run
 //! directory, the distributed one with `python -m cosim node` as cosim's
@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use graph::nodes::{ControllerError, ControllerNode};
+use graph::nodes::{ControllerError, ControllerNode, ObserverError, ObserverNode};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -19,6 +19,10 @@ use pyo3::types::PyTuple;
 pyo3::create_exception!(_cosim, NodeError, PyRuntimeError, "The node protocol failed: the run is over for this node.");
 
 fn node_err(e: ControllerError) -> PyErr {
+    NodeError::new_err(e.to_string())
+}
+
+fn observer_err(e: ObserverError) -> PyErr {
     NodeError::new_err(e.to_string())
 }
 
@@ -213,6 +217,129 @@ impl Controller {
     }
 }
 
+/// One observer step: `k`, `t` (s), the measurement `q`, `qd` (the
+/// measured velocity), `tau` (the torque applied over the previous period)
+/// and `held` (bit i: joint i's sample is a held one, a sensor dropout).
+#[pyclass(frozen, module = "cosim._cosim")]
+struct ObserverStep {
+    /// Control step number.
+    #[pyo3(get)]
+    k: u64,
+    /// Simulated time (s).
+    #[pyo3(get)]
+    t: f64,
+    /// Measured positions (rad).
+    #[pyo3(get)]
+    q: Py<PyArray1<f64>>,
+    /// Measured velocities (rad/s).
+    #[pyo3(get)]
+    qd: Py<PyArray1<f64>>,
+    /// Torque applied over the previous period (N·m).
+    #[pyo3(get)]
+    tau: Py<PyArray1<f64>>,
+    /// Dropout mask: bit i set when joint i's sample is held.
+    #[pyo3(get)]
+    held: u32,
+}
+
+/// The observer node of a run (`cosim.ObserverNode` subclasses it).
+///
+/// Not `Send` (iceoryx2 ports): PyO3 keeps it on the thread that made it.
+#[pyclass(unsendable, subclass, module = "cosim._cosim")]
+struct Observer {
+    node: ObserverNode,
+    /// The run is over for this node (BYE or ERROR sent).
+    done: bool,
+}
+
+#[pymethods]
+impl Observer {
+    /// Joins run `run` (default: `COSIM_RUN`, set by `cosim run`) without the GIL.
+    #[new]
+    #[pyo3(signature = (run = None))]
+    fn new(py: Python<'_>, run: Option<String>) -> PyResult<Self> {
+        let node = py
+            .detach(|| match run {
+                Some(r) => ObserverNode::join(&r).map(SameThread),
+                None => ObserverNode::from_env().map(SameThread),
+            })
+            .map_err(observer_err)?;
+        Ok(Observer { node: node.0, done: false })
+    }
+
+    /// Joint count of the robot.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.node.dof()
+    }
+
+    /// Control period (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.node.period()
+    }
+
+    /// The resolved scenario as TOML text.
+    #[getter]
+    fn scenario_toml(&self) -> &str {
+        self.node.scenario_toml()
+    }
+
+    /// True once the run is over for this node.
+    #[getter]
+    fn done(&self) -> bool {
+        self.done
+    }
+
+    fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// The next measurement (waiting without the GIL); `StopIteration`
+    /// once the run is over, `NodeError` when the protocol failed.
+    fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<ObserverStep>> {
+        let node = SameThread(&mut self.node);
+        let r = py.detach(move || {
+            let n = node;
+            n.0.next()
+        });
+        let s = match r {
+            Ok(Some(s)) => s,
+            Ok(None) => {
+                self.done = true;
+                return Ok(None);
+            }
+            Err(e) => {
+                self.done = true;
+                return Err(observer_err(e));
+            }
+        };
+        let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
+        Ok(Some(ObserverStep { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), tau: a(s.tau()), held: s.held() }))
+    }
+
+    /// Answers the current step with the estimate `q_hat`, `qd_hat` (one
+    /// value per joint each). Another length than the robot's is sent: the
+    /// supervisor ends the run naming the step.
+    fn reply(&mut self, q_hat: &Bound<'_, PyAny>, qd_hat: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (mut a, mut b) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
+        let na = floats(q_hat, "q_hat", &mut a)?;
+        let nb = floats(qd_hat, "qd_hat", &mut b)?;
+        self.node.reply(&a[..na], &b[..nb]).map_err(observer_err)
+    }
+
+    /// Reports `why` to the supervisor, which ends the run naming this node
+    /// and the current step; returns the text sent ("" when the run was
+    /// already over for this node).
+    fn fail(&mut self, why: &str) -> String {
+        if self.done {
+            return String::new();
+        }
+        self.done = true;
+        self.node.fail(why).to_string()
+    }
+}
+
 /// Runs scenario `path` (the embedded default when `None`) with `sets`
 /// applied into `out` with engine `engine` ("in-process" or
 /// "distributed"); returns the summary as JSON text. A scenario error is a
@@ -286,6 +413,8 @@ fn node(py: Python<'_>, role: &str, run: &str) -> PyResult<()> {
 fn _cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Controller>()?;
     m.add_class::<Step>()?;
+    m.add_class::<Observer>()?;
+    m.add_class::<ObserverStep>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(node, m)?)?;
     m.add("NodeError", m.py().get_type::<NodeError>())?;
