@@ -39,3 +39,26 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
         assert!(html.matches("<svg").count() >= 3, "{sub} has no figures");
     }
 }
+
+/// `--out DIR` writes only under DIR; the working directory's
+/// REPRODUCTION.md is written only with `--update FILE`, naming DIR
+/// relative to FILE.
+#[test]
+fn reproduce_writes_only_under_out_unless_asked_to_update() {
+    let cwd = scratch("repro-cwd");
+    let o = cosim().current_dir(&cwd).args(["reproduce", "000", "--quick", "--out", "sub/dir"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let top: Vec<_> = std::fs::read_dir(&cwd).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(top, ["sub"], "reproduce wrote outside --out");
+    assert!(cwd.join("sub/dir/REPRODUCTION.md").is_file());
+
+    let abs = cwd.join("abs");
+    let o =
+        cosim().current_dir(&cwd).args(["reproduce", "000", "--quick", "--update", "REPRODUCTION.md", "--out"]).arg(&abs).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(cwd.join("REPRODUCTION.md")).unwrap();
+    assert!(md.contains("Figures: `abs/<paper>/"), "{}", &md[..400]);
+    assert!(!md.contains(&*cwd.to_string_lossy()), "the absolute path leaked into REPRODUCTION.md");
+    let own = std::fs::read_to_string(abs.join("REPRODUCTION.md")).unwrap();
+    assert!(own.contains(&*abs.to_string_lossy()), "DIR's own copy names DIR as given");
+}

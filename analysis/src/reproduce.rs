@@ -532,6 +532,17 @@ pub fn run_paper(id: &str, out: &Path, quick: bool, distributed: bool) -> Result
     Ok(PaperResult { id: id.into(), title: p.title.into(), table, claims, deviations: deviations(id) })
 }
 
+/// `out` as seen from the directory of `file` (for the figure paths of a
+/// REPRODUCTION.md written elsewhere): relative when `out` lies under that
+/// directory, as given otherwise.
+pub fn relative_to(out: &Path, file: &Path) -> PathBuf {
+    let parent = file.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match (std::fs::canonicalize(out), std::fs::canonicalize(parent)) {
+        (Ok(o), Ok(p)) => o.strip_prefix(&p).map_or_else(|_| out.to_path_buf(), Path::to_path_buf),
+        _ => out.to_path_buf(),
+    }
+}
+
 /// REPRODUCTION.md for the papers reproduced.
 pub fn markdown(results: &[PaperResult], command: &str, out: &Path) -> String {
     let mut m = format!(

@@ -11,13 +11,18 @@ use crate::input::failed;
 /// `cosim reproduce` arguments.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Which paper (docs/papers/NNN.md), or all five; `all` also writes
-    /// ./REPRODUCTION.md.
+    /// Which paper (docs/papers/NNN.md), or all five.
     #[arg(value_enum)]
     paper: Paper,
-    /// Output directory.
+    /// Output directory: everything is written under it, REPRODUCTION.md
+    /// included.
     #[arg(long, default_value = "runs/reproduce")]
     out: PathBuf,
+    /// Also write the report to FILE, e.g. the repository's
+    /// REPRODUCTION.md (`cosim reproduce all --update REPRODUCTION.md`);
+    /// the figures are named relative to FILE's directory.
+    #[arg(long, value_name = "FILE")]
+    update: Option<PathBuf>,
     /// Use the process graph instead of the in-process engine.
     #[arg(long)]
     distributed: bool,
@@ -89,9 +94,15 @@ pub fn run(a: Args) -> ExitCode {
         cmd += " --distributed";
     }
     let md = reproduce::markdown(&results, &cmd, &a.out);
-    let _ = supervisor::run::write_atomic(&a.out.join("REPRODUCTION.md"), md.as_bytes());
-    if a.paper == Paper::All && !a.quick {
-        let _ = supervisor::run::write_atomic(std::path::Path::new("REPRODUCTION.md"), md.as_bytes());
+    let own = a.out.join("REPRODUCTION.md");
+    if let Err(e) = supervisor::run::write_atomic(&own, md.as_bytes()) {
+        return failed(format!("{}: {e}", own.display()));
+    }
+    if let Some(file) = &a.update {
+        let md = reproduce::markdown(&results, &cmd, &reproduce::relative_to(&a.out, file));
+        if let Err(e) = supervisor::run::write_atomic(file, md.as_bytes()) {
+            return failed(format!("--update {}: {e}", file.display()));
+        }
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&results).unwrap_or_default());
