@@ -3,7 +3,6 @@
 //! per metric against the first varied parameter, one line per value of the
 //! others. `--shard I/N` runs a deterministic slice; `--merge` joins slices.
 
-use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -56,6 +55,68 @@ pub fn cases(axes: &[Axis]) -> Vec<Vec<usize>> {
     out
 }
 
+/// A grid: the scenario text, the overrides every case shares and the axes.
+#[derive(Clone, Copy, Debug)]
+pub struct Grid<'a> {
+    /// Scenario text.
+    pub text: &'a str,
+    /// Where it came from (for error messages).
+    pub source: &'a str,
+    /// `--set` overrides of every case.
+    pub base: &'a [String],
+    /// The varied keys.
+    pub axes: &'a [Axis],
+}
+
+impl Grid<'_> {
+    /// The grid's cases (value indices), in case order.
+    pub fn cases(&self) -> Vec<Vec<usize>> {
+        cases(self.axes)
+    }
+
+    /// The overrides of case `c`.
+    pub fn sets(&self, c: &[usize]) -> Vec<String> {
+        let mut s = self.base.to_vec();
+        s.extend(self.axes.iter().zip(c).map(|(a, &i)| format!("{}={}", a.key, a.values[i])));
+        s
+    }
+
+    /// The axis values of case `c`.
+    pub fn values(&self, c: &[usize]) -> Vec<String> {
+        self.axes.iter().zip(c).map(|(a, &i)| a.values[i].clone()).collect()
+    }
+
+    /// Loads every case (so a bad one is refused before any runs) and
+    /// returns the largest joint count, the joint columns of the table.
+    pub fn validate(&self) -> Result<usize, ScenarioError> {
+        let mut dof = 0;
+        for c in self.cases() {
+            dof = dof.max(load(self.source, self.text, &self.sets(&c))?.dof);
+        }
+        Ok(dof)
+    }
+
+    /// The grid as CSV: `case` (0-based, the `--index` of the case) and one
+    /// column per axis.
+    pub fn list(&self) -> String {
+        let mut out = std::iter::once("case").chain(self.axes.iter().map(|a| a.key.as_str())).collect::<Vec<_>>().join(",") + "\n";
+        for (i, c) in self.cases().iter().enumerate() {
+            out += &(std::iter::once(i.to_string()).chain(self.values(c)).collect::<Vec<_>>().join(",") + "\n");
+        }
+        out
+    }
+}
+
+/// The cases of shard `i` of `n` (1-based `i`) of a grid of `total` cases.
+pub fn shard(total: usize, (i, n): (usize, usize)) -> Vec<usize> {
+    (0..total).filter(|k| k % n == i - 1).collect()
+}
+
+/// The run directory of case `index` under `dir` (`--keep-traces`, `--index`).
+pub fn case_dir(dir: &Path, index: usize) -> std::path::PathBuf {
+    dir.join(format!("case-{index:04}"))
+}
+
 /// One case's result.
 #[derive(Clone, Debug)]
 pub struct CaseResult {
@@ -65,68 +126,58 @@ pub struct CaseResult {
     pub values: Vec<String>,
     /// ok | aborted | diverged | error.
     pub status: String,
+    /// Why the case is not ok.
+    pub reason: Option<String>,
     /// Metrics per joint (empty on error).
     pub metrics: Vec<JointMetrics>,
 }
 
-/// Runs the cases of the grid that fall in shard `shard` = (i, n) (1-based
-/// i) with `jobs` threads.
-pub fn run(
-    text: &str,
-    source: &str,
-    base: &[String],
-    axes: &[Axis],
-    jobs: usize,
-    shard: (usize, usize),
-) -> Result<Vec<CaseResult>, ScenarioError> {
-    let all = cases(axes);
-    let mine: Vec<(usize, Vec<usize>)> = all.into_iter().enumerate().filter(|(i, _)| i % shard.1 == shard.0 - 1).collect();
-    let sets_of = |c: &[usize]| -> Vec<String> {
-        let mut s = base.to_vec();
-        s.extend(axes.iter().zip(c).map(|(a, &i)| format!("{}={}", a.key, a.values[i])));
-        s
-    };
-    // Validate every case before running any.
-    for (_, c) in &mine {
-        load(source, text, &sets_of(c))?;
-    }
+/// Runs the cases `selected` (grid indices) of `grid` with `jobs` threads;
+/// with `keep`, each case's run directory (config.toml, trace.csv,
+/// summary.json) goes to [`case_dir`]`(keep, index)`. `done` is called as
+/// each case finishes (for progress). Validate the grid first
+/// ([`Grid::validate`]): a case that does not load is an `error` row.
+pub fn run(grid: &Grid, selected: &[usize], jobs: usize, keep: Option<&Path>, done: &(dyn Fn(&CaseResult) + Sync)) -> Vec<CaseResult> {
+    let all = grid.cases();
     let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
-    let tty = std::io::stderr().is_terminal();
     std::thread::scope(|sc| {
         for _ in 0..jobs.max(1) {
             sc.spawn(|| {
                 loop {
                     let j = next.fetch_add(1, Ordering::SeqCst);
-                    let Some((index, c)) = mine.get(j) else { break };
-                    let r = run_case(text, source, &sets_of(c));
-                    let values = axes.iter().zip(c).map(|(a, &i)| a.values[i].clone()).collect();
-                    let (status, metrics) = match r {
-                        Ok((s, m)) => (s, m),
-                        Err(e) => (format!("error: {e}"), Vec::new()),
+                    let Some(&index) = selected.get(j) else { break };
+                    let c = &all[index];
+                    let (status, reason, metrics) = match run_case(grid, &grid.sets(c), index, keep) {
+                        Ok(r) => r,
+                        Err(e) => ("error".to_string(), Some(e), Vec::new()),
                     };
-                    results.lock().unwrap().push(CaseResult { index: *index, values, status, metrics });
-                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
-                    if tty {
-                        eprint!("\rsweep: {d}/{} cases", mine.len());
-                    }
+                    let r = CaseResult { index, values: grid.values(c), status, reason, metrics };
+                    done(&r);
+                    results.lock().unwrap().push(r);
                 }
             });
         }
     });
-    if tty {
-        eprintln!();
-    }
     let mut r = results.into_inner().unwrap();
     r.sort_by_key(|c| c.index);
-    Ok(r)
+    r
 }
 
-fn run_case(text: &str, source: &str, sets: &[String]) -> Result<(String, Vec<JointMetrics>), String> {
-    let loaded = load(source, text, sets).map_err(|e| e.to_string())?;
-    let run = supervisor::engine::run_in_process(&loaded, 1, std::io::sink(), false).map_err(|e| e.to_string())?;
-    Ok((run.outcome.status.as_str().to_string(), run.metrics))
+type Outcome = (String, Option<String>, Vec<JointMetrics>);
+
+fn run_case(grid: &Grid, sets: &[String], index: usize, keep: Option<&Path>) -> Result<Outcome, String> {
+    let loaded = load(grid.source, grid.text, sets).map_err(|e| e.to_string())?;
+    let run_id = format!("sweep-case-{index:04}");
+    if let Some(dir) = keep {
+        let dir = case_dir(dir, index);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let s = supervisor::run::run_in_process(&loaded, &run_id, &dir).map_err(|e| e.to_string())?;
+        return Ok((s.status.as_str().to_string(), s.reason, s.metrics));
+    }
+    let run =
+        supervisor::engine::run_in_process(&loaded, bus::names::run_hash(&run_id), std::io::sink(), false).map_err(|e| e.to_string())?;
+    Ok((run.outcome.status.as_str().to_string(), run.outcome.reason, run.metrics))
 }
 
 const METRICS: [&str; 9] = JointMetrics::NAMES;
@@ -135,23 +186,45 @@ fn metric(m: &JointMetrics, k: &str) -> f64 {
     m.get(k).unwrap_or(f64::NAN)
 }
 
-/// The results table.
-pub fn csv(axes: &[Axis], rows: &[CaseResult]) -> String {
-    let dof = rows.iter().map(|r| r.metrics.len()).max().unwrap_or(0);
+/// The results table: one row per case, `dof` joint columns per metric.
+/// A metric that is not a number, and every metric of a case that is not
+/// `ok`, is an empty cell (NaN), never 0; `reason` says why a case is not ok.
+pub fn csv(axes: &[Axis], dof: usize, rows: &[CaseResult]) -> String {
     let mut head: Vec<String> = vec!["case".into()];
     head.extend(axes.iter().map(|a| a.key.clone()));
     head.push("status".into());
     for m in METRICS {
         head.extend((1..=dof).map(|j| format!("{m}{j}")));
     }
+    head.push("reason".into());
     let mut out = head.join(",") + "\n";
     for r in rows {
         let mut f: Vec<String> = vec![r.index.to_string()];
         f.extend(r.values.iter().cloned());
-        f.push(r.status.replace(',', ";"));
+        f.push(r.status.clone());
+        let ok = r.status == "ok";
         for m in METRICS {
-            f.extend((0..dof).map(|j| r.metrics.get(j).map_or(String::new(), |x| format!("{}", metric(x, m)))));
+            f.extend((0..dof).map(|j| match r.metrics.get(j).map(|x| metric(x, m)) {
+                Some(v) if ok && !v.is_nan() => format!("{v}"),
+                _ => String::new(),
+            }));
         }
+        f.push(
+            r.reason
+                .as_deref()
+                .unwrap_or("")
+                .chars()
+                .map(|c| {
+                    if c == ',' {
+                        ';'
+                    } else if c.is_control() {
+                        ' '
+                    } else {
+                        c
+                    }
+                })
+                .collect(),
+        );
         out += &(f.join(",") + "\n");
     }
     out

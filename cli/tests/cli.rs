@@ -232,3 +232,108 @@ fn sweep_shards_merge_to_the_full_grid_and_jobs_do_not_change_results() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.join("bad/results.csv").exists());
 }
+
+/// A sweep whose `abort` cases stop at the first step: their metrics are
+/// empty cells with the reason, the console names them; `--index` over every
+/// case plus `--merge` is the same results.csv and figures byte for byte;
+/// `--out` into a non-empty directory needs `--force`; `--keep-traces`
+/// keeps each case's run directory.
+#[test]
+fn sweep_failed_cases_index_merge_list_and_force() {
+    let dir = tmp("sweep-index");
+    let f = dir.join("puma.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let grid = [
+        "--vary",
+        "safety.policy=saturate,abort",
+        "--vary",
+        "timing.latency=0..0.001:2",
+        "--set",
+        "run.duration=0.2",
+        "--set",
+        "metrics.window_start=0",
+        "--set",
+        "safety.torque_limit=[5,5,5]",
+    ];
+    let sweep = |extra: &[&str]| cosim().arg("sweep").arg(&f).args(grid).args(extra).output().unwrap();
+    let full = dir.join("full");
+    let o = sweep(&["--keep-traces", "--out", full.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("2 not ok (case 2, 3)"), "{stdout}");
+    assert!(stderr.contains("case 2 (safety.policy=abort, timing.latency=0): aborted: "), "{stderr}");
+    let table = std::fs::read_to_string(full.join("results.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table.lines().map(|l| l.split(',').collect()).collect();
+    let head = &rows[0];
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (status, reason, first) = (col("status"), col("reason"), col("rmse1"));
+    assert_eq!(rows.len(), 5);
+    for r in &rows[1..] {
+        let metrics = &r[first..reason];
+        assert_eq!(metrics.len(), 27, "9 metrics × 3 joints");
+        if r[status] == "ok" {
+            // Every metric is a number (a settling time may be NaN: never settled).
+            let numbers = metrics.iter().zip(&head[first..]).filter(|(_, h)| !h.starts_with("settling_time"));
+            assert!(numbers.clone().count() == 24 && numbers.clone().all(|(m, _)| m.parse::<f64>().is_ok_and(f64::is_finite)), "{r:?}");
+            assert!(r[reason].is_empty());
+        } else {
+            assert_eq!(r[status], "aborted");
+            assert!(metrics.iter().all(|m| m.is_empty()), "a failed case has empty (NaN) metrics, never 0: {r:?}");
+            assert!(!r[reason].is_empty());
+        }
+    }
+    // The kept run directories, and an ok row against its own `cosim run`.
+    for i in 0..4 {
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(full.join(format!("case-{i:04}/summary.json"))).unwrap()).unwrap();
+        assert_eq!(s["status"], rows[i + 1][status]);
+        assert!(full.join(format!("case-{i:04}/trace.csv")).is_file());
+    }
+    let one = dir.join("one");
+    let o = cosim()
+        .args(["run", "--in-process", "--json", "--out"])
+        .arg(&one)
+        .arg(&f)
+        .args(["--set", "run.duration=0.2", "--set", "metrics.window_start=0", "--set", "safety.torque_limit=[5,5,5]"])
+        .args(["--set", "timing.latency=1ms"])
+        .output()
+        .unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rows[2][first].parse::<f64>().unwrap(), s["metrics"][0]["rmse"].as_f64().unwrap());
+
+    // --force.
+    let again = sweep(&["--out", full.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert!(sweep(&["--force", "--out", full.to_str().unwrap()]).status.success());
+
+    // --list.
+    let o = sweep(&["--list"]);
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        "case,safety.policy,timing.latency\n0,saturate,0\n1,saturate,0.001\n2,abort,0\n3,abort,0.001\n"
+    );
+
+    // Each case on its own (one through an environment variable), then merged.
+    let arr = dir.join("array");
+    for i in 0..4 {
+        let o = if i == 2 {
+            cosim().arg("sweep").arg(&f).args(grid).args(["--index-env", "TASK_ID", "--out"]).arg(&arr).env("TASK_ID", "2").output()
+        } else {
+            cosim().arg("sweep").arg(&f).args(grid).args(["--index", &i.to_string(), "--out"]).arg(&arr).output()
+        }
+        .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(arr.join(format!("case-{i:04}/trace.csv")).is_file());
+    }
+    let o = sweep(&["--index", "4", "--out", arr.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cases 0..=3"));
+    let o = cosim().arg("sweep").arg(&f).args(grid).args(["--index-env", "NO_SUCH_VAR_X"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let cases: Vec<_> = (0..4).rev().map(|i| arr.join(format!("case-{i:04}"))).collect();
+    let o = cosim().args(["sweep", "--merge"]).args(&cases).arg("--out").arg(&arr).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(arr.join("results.csv")).unwrap(), table);
+    assert_eq!(std::fs::read(arr.join("rmse.svg")).unwrap(), std::fs::read(full.join("rmse.svg")).unwrap());
+}
