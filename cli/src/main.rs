@@ -5,10 +5,11 @@
 
 mod command;
 mod input;
+mod progress;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// Co-simulation of robot manipulators under robust, NN-augmented
 /// sliding-mode control.
@@ -64,6 +65,12 @@ enum Cmd {
     /// Time the lockstep step of the four-process graph next to the
     /// in-process step and pipe / iceoryx2 rings with the same hand-offs.
     Bench(command::bench::Args),
+    /// Print a shell completion script, e.g.
+    /// `cosim completions bash > ~/.local/share/bash-completion/completions/cosim`.
+    Completions(command::completions::Args),
+    /// Print the man page cosim.1 (roff); with --dir, write it and one page
+    /// per verb, e.g. `cosim man --dir ~/.local/share/man/man1`.
+    Man(command::completions::ManArgs),
 }
 
 fn main() -> ExitCode {
@@ -88,5 +95,7 @@ fn main() -> ExitCode {
         Cmd::Export(a) => command::export::run(a),
         Cmd::Reproduce(a) => command::reproduce::run(a),
         Cmd::Bench(a) => command::bench::run(a),
+        Cmd::Completions(a) => command::completions::run(a, Cli::command()),
+        Cmd::Man(a) => command::completions::man(a, Cli::command()),
     }
 }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod clean;
+pub mod completions;
 pub mod export;
 pub mod fault;
 pub mod node;
