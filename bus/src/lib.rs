@@ -28,6 +28,15 @@ pub fn secs(t: Time) -> f64 {
     t as f64 * 1e-9
 }
 
+/// Seconds of a [`Time`] for people: the `f64` nearest to the decimal
+/// value, so a time on the step grid prints at the grid's resolution
+/// (`88.463`, where `t * 1e-9` of [`secs`] can print `88.46300000000001`).
+/// Messages and `summary.json` use it; the trace keeps [`secs`].
+#[inline]
+pub fn secs_shown(t: Time) -> f64 {
+    t as f64 / 1e9
+}
+
 /// The [`Time`] nearest to `s` seconds.
 #[inline]
 pub fn from_secs(s: f64) -> Time {

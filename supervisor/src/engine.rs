@@ -214,7 +214,7 @@ impl<W: Write + Send + 'static> Core<W> {
     /// Sensor boundary; stops when the plant diverged.
     pub fn on_sensors(&mut self, s: &Sensors) -> Result<Measurement, Stop> {
         if s.diverged != 0 {
-            return Err(Stop::Diverged(format!("plant state not finite at step {} (t = {} s)", s.h.step, bus::secs(s.h.t))));
+            return Err(Stop::Diverged(format!("plant state not finite at step {} (t = {} s)", s.h.step, bus::secs_shown(s.h.t))));
         }
         Ok(self.boundary.sensor(s))
     }

@@ -3,14 +3,16 @@
 //! step boundary (inject, clear, pause, resume, status).
 
 use bincode::{Decode, Encode};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::boundary::Boundary;
 use crate::faults::{FaultSpec, Target, contradiction};
 use crate::units::Secs;
 
-/// A command.
-#[derive(Clone, Debug, PartialEq, Encode, Decode)]
+/// A command (in `summary.json` as an object tagged by `kind`, e.g.
+/// `{"kind": "inject", "target": "actuator", "joint": 2, "loss": 0.4}`).
+#[derive(Clone, Debug, PartialEq, Encode, Decode, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 #[allow(clippy::large_enum_variant)] // sent a few times a run, never stored in bulk
 pub enum LiveCommand {
     /// Add a fault.
@@ -19,8 +21,10 @@ pub enum LiveCommand {
     /// acting on `joint` (1-based; all if none): see [`Boundary::clear`].
     Clear {
         /// Target code.
+        #[serde(with = "target_name::opt", default, skip_serializing_if = "Option::is_none")]
         target: Option<u8>,
         /// Joint.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         joint: Option<u32>,
     },
     /// Stop stepping at the next step boundary.
@@ -32,40 +36,92 @@ pub enum LiveCommand {
 }
 
 /// A fault as sent on the wire (the scenario's [`FaultSpec`] with flat fields).
-#[derive(Clone, Debug, PartialEq, Default, Encode, Decode)]
+#[derive(Clone, Debug, PartialEq, Default, Encode, Decode, Serialize, Deserialize)]
 pub struct LiveFault {
     /// 0 actuator, 1 sensor, 2 link.
+    #[serde(with = "target_name")]
     pub target: u8,
     /// Joint (1-based); all if none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint: Option<u32>,
     /// Onset (s); the next step if none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub at: Option<f64>,
     /// End (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub until: Option<f64>,
     /// Exponential onset rate κ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ramp: Option<f64>,
     /// Lost effectiveness.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loss: Option<f64>,
     /// Bias.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias: Option<f64>,
     /// Stuck-at torque.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stuck: Option<f64>,
     /// Saturation limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub saturation: Option<f64>,
     /// Total loss.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub total: bool,
     /// Sensor noise σ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_std: Option<f64>,
     /// Sensor dropout probability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dropout: Option<f64>,
     /// Encoder resolution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quantization: Option<f64>,
     /// Extra latency (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latency: Option<f64>,
     /// Extra latency drawn in [0, jitter) each step (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub jitter: Option<f64>,
     /// Command drop probability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drop: Option<f64>,
+}
+
+/// The target codes of the wire (0, 1, 2) as their names in JSON.
+mod target_name {
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    const NAMES: [&str; 3] = ["actuator", "sensor", "link"];
+
+    pub fn serialize<S: Serializer>(code: &u8, s: S) -> Result<S::Ok, S::Error> {
+        match NAMES.get(*code as usize) {
+            Some(n) => s.serialize_str(n),
+            None => s.serialize_u8(*code),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u8, D::Error> {
+        let name = String::deserialize(d)?;
+        NAMES.iter().position(|n| *n == name).map(|i| i as u8).ok_or_else(|| D::Error::custom(format!("unknown fault target {name:?}")))
+    }
+
+    pub mod opt {
+        use serde::{Deserialize, Deserializer, Serializer};
+
+        pub fn serialize<S: Serializer>(code: &Option<u8>, s: S) -> Result<S::Ok, S::Error> {
+            match code {
+                Some(c) => super::serialize(c, s),
+                None => s.serialize_none(),
+            }
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u8>, D::Error> {
+            #[derive(Deserialize)]
+            struct Wrap(#[serde(with = "super")] u8);
+            Ok(Option::<Wrap>::deserialize(d)?.map(|w| w.0))
+        }
+    }
 }
 
 fn config() -> impl bincode::config::Config {
@@ -121,8 +177,9 @@ impl LiveFault {
 /// One live command in the summary.
 #[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct LiveEvent {
-    /// What was asked.
-    pub command: String,
+    /// What was asked; null when the request could not be decoded or named
+    /// another run (`message` says which).
+    pub command: Option<LiveCommand>,
     /// Step at which it was received.
     pub requested_step: u64,
     /// Whether it was applied.
@@ -180,11 +237,14 @@ impl Live {
         let At { run: run_hash, step: k, t, period, dof, end } = at;
         let refuse = |why: String| Answer { accepted: false, step: k, t, text: why };
         let (cmd, ans) = if req_run != run_hash {
-            ("?".to_string(), refuse("the command names another run".into()))
+            (None, refuse("the command names another run".into()))
         } else {
             match decode(bytes) {
-                Err(e) => ("?".to_string(), refuse(e)),
-                Ok(cmd) => (format!("{cmd:?}"), self.apply(&cmd, At { step: k, t, period, dof, end, run: run_hash }, boundary)),
+                Err(e) => (None, refuse(e)),
+                Ok(cmd) => {
+                    let ans = self.apply(&cmd, At { step: k, t, period, dof, end, run: run_hash }, boundary);
+                    (Some(cmd), ans)
+                }
             }
         };
         self.events.push(LiveEvent {
@@ -192,7 +252,7 @@ impl Live {
             requested_step: k,
             accepted: ans.accepted,
             applied_step: ans.accepted.then_some(ans.step),
-            applied_t: ans.accepted.then_some(bus::secs(ans.t)),
+            applied_t: ans.accepted.then_some(bus::secs_shown(ans.t)),
             message: ans.text.clone(),
         });
         ans
@@ -200,7 +260,7 @@ impl Live {
 
     fn apply(&mut self, cmd: &LiveCommand, at: At, b: &mut Boundary) -> Answer {
         let At { step: k, t, period, dof, end, .. } = at;
-        let now = bus::secs(t);
+        let now = bus::secs_shown(t);
         let ok = |step: u64, ts: bus::Time, text: String| Answer { accepted: true, step, t: ts, text };
         let no = |text: String| Answer { accepted: false, step: k, t, text };
         match cmd {
@@ -239,8 +299,8 @@ impl Live {
                     None => now,
                     Some(a) if !a.is_finite() => return no(format!("--at {a} is not a finite time")),
                     Some(a) if a < now => return no(format!("--at {a} s is in the past (the run is at {now} s)")),
-                    Some(a) if a > bus::secs(end) => {
-                        return no(format!("--at {a} s is after the run's end ({} s)", bus::secs(end)));
+                    Some(a) if a > bus::secs_shown(end) => {
+                        return no(format!("--at {a} s is after the run's end ({} s)", bus::secs_shown(end)));
                     }
                     Some(a) => a,
                 };
@@ -260,9 +320,9 @@ impl Live {
                     return no(format!(
                         "{field}: the longest delay from sampling to actuation would be {} s, beyond {} periods ({} s): the plant \
                          holds at most {} pending actuations",
-                        bus::secs(b.max_delay() + extra),
+                        bus::secs_shown(b.max_delay() + extra),
                         crate::timing::QUEUE - 2,
-                        bus::secs(room),
+                        bus::secs_shown(room),
                         crate::timing::QUEUE
                     ));
                 }
@@ -274,7 +334,7 @@ impl Live {
                 ok(
                     step,
                     step as i64 * period,
-                    format!("fault {} takes effect at step {step} (t = {} s)", index + 1, bus::secs(step as i64 * period)),
+                    format!("fault {} takes effect at step {step} (t = {} s)", index + 1, bus::secs_shown(step as i64 * period)),
                 )
             }
         }

@@ -628,9 +628,12 @@ impl Metrics {
             .collect();
         let null_reason = if empty {
             Some(match self.seen {
-                Some(t) if t < self.start => {
-                    format!("empty window: the run's last step was at {t} s, before the window [{}, {}] s", self.start, self.end)
-                }
+                Some(t) if t < self.start => format!(
+                    "empty window: the run's last step was at {} s, before the window [{}, {}] s",
+                    bus::secs_shown(bus::from_secs(t)),
+                    self.start,
+                    self.end
+                ),
                 Some(_) => format!("empty window: no step fell in [{}, {}] s", self.start, self.end),
                 None => "empty window: the run recorded no step".into(),
             })

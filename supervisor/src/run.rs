@@ -49,7 +49,8 @@ pub struct Summary {
     pub observer: String,
     /// Joint count.
     pub dof: usize,
-    /// Metrics window [start, end] (s).
+    /// Metrics window [start, end] (s) actually simulated: the configured
+    /// window, ended at the last step of a run that stopped early.
     pub window: [f64; 2],
     /// Per-joint metrics.
     pub metrics: Vec<JointMetrics>,
@@ -159,6 +160,10 @@ impl Summary {
         let s = &loaded.scenario;
         let outcome = &finished.outcome;
         let scheduled = s.fault.len();
+        let sim_time_s = bus::secs_shown(outcome.steps.saturating_sub(1) as i64 * s.timing.period.ns());
+        let start = s.metrics.window_start;
+        // An interrupted run's window ends at its last step.
+        let end = s.metrics.window_end.unwrap_or(s.run.duration.0).min(sim_time_s).max(start);
         Summary {
             run_id: run_id.to_string(),
             scenario: s.run.name.clone(),
@@ -166,12 +171,12 @@ impl Summary {
             status: outcome.status.clone(),
             reason: outcome.reason.clone(),
             steps: outcome.steps,
-            sim_time_s: outcome.steps.saturating_sub(1) as f64 * s.timing.period.0,
+            sim_time_s,
             wall_time_s: wall,
             controller: s.controller.kind().to_string(),
             observer: s.observer.kind().to_string(),
             dof: loaded.dof,
-            window: [s.metrics.window_start, s.metrics.window_end.unwrap_or(s.run.duration.0)],
+            window: [start, end],
             metrics: finished.metrics.clone(),
             metrics_window: finished.window.clone(),
             faults: finished

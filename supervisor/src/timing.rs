@@ -88,8 +88,8 @@ pub fn notes(s: &Scenario, realtime: bool) -> Vec<String> {
             "more than {} actuator fault onsets and ends within {} s (from {} s): an actuation switches its torque at the first {} \
              only, the rest take effect at the next actuation",
             bus::SWITCHES,
-            bus::secs(window),
-            bus::secs(w[0]),
+            bus::secs_shown(window),
+            bus::secs_shown(w[0]),
             bus::SWITCHES
         ));
     }

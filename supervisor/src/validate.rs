@@ -140,9 +140,9 @@ fn d_queue(s: &Scenario) -> Check {
             format!(
                 "the longest delay from sampling to actuation, {} s (latencies, jitters and link faults), exceeds {} periods ({} s): \
                  the plant holds at most {} pending actuations",
-                bus::secs(delay),
+                bus::secs_shown(delay),
                 crate::timing::QUEUE - 2,
-                bus::secs(room),
+                bus::secs_shown(room),
                 crate::timing::QUEUE
             ),
         )?;

@@ -1,0 +1,39 @@
+//! Live commands as summary.json records them: structured JSON (not a Rust
+//! Debug string), and times in messages at the step's resolution.
+
+use supervisor::boundary::{Boundary, Sampler};
+use supervisor::live::{At, Live, LiveCommand, LiveFault, encode};
+
+const RUN: u64 = 0xfeed;
+const PERIOD: i64 = 1_000_000;
+
+fn at(k: u64) -> At {
+    At { run: RUN, step: k, t: k as i64 * PERIOD, period: PERIOD, dof: 3, end: 1 << 50 }
+}
+
+#[test]
+fn live_commands_are_json_objects_and_times_read_as_the_step_grid() {
+    // 88463 × 1e-9 s × 1e6 in f64 is 88.46300000000001: the messages must not show that.
+    assert_eq!(format!("{}", 88_463_000_000_i64 as f64 * 1e-9), "88.46300000000001");
+    let mut b = Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN);
+    let mut live = Live::default();
+    let k = 88_463;
+    let pause = live.handle(at(k), RUN, &encode(&LiveCommand::Pause), &mut b);
+    assert_eq!(pause.text, "paused before step 88463 (t = 88.463 s)");
+    let fault = LiveFault { target: 0, joint: Some(2), loss: Some(0.4), ramp: Some(5.0), ..LiveFault::default() };
+    let inject = live.handle(at(k), RUN, &encode(&LiveCommand::Inject(fault.clone())), &mut b);
+    assert_eq!(inject.text, "fault 1 takes effect at step 88463 (t = 88.463 s)");
+    live.handle(at(k), RUN, &encode(&LiveCommand::Clear { target: Some(2), joint: None }), &mut b);
+    live.handle(at(k), RUN, b"\xff\xff", &mut b);
+
+    let json = serde_json::to_value(&live.events).unwrap();
+    assert_eq!(json[0]["command"], serde_json::json!({ "kind": "pause" }));
+    assert_eq!(json[1]["command"], serde_json::json!({ "kind": "inject", "target": "actuator", "joint": 2, "ramp": 5.0, "loss": 0.4 }));
+    assert_eq!(json[1]["applied_t"].to_string(), "88.463");
+    assert_eq!(json[2]["command"], serde_json::json!({ "kind": "clear", "target": "link" }));
+    assert_eq!(json[3]["command"], serde_json::Value::Null, "an undecodable request has no command");
+    // And back: summary.json reads again into the same commands.
+    let back: Vec<supervisor::live::LiveEvent> = serde_json::from_value(json).unwrap();
+    assert_eq!(back[1].command, Some(LiveCommand::Inject(fault)));
+    assert_eq!(back[2].command, Some(LiveCommand::Clear { target: Some(2), joint: None }));
+}
