@@ -166,13 +166,43 @@ fn parse_wake(s: &str) -> Result<Wake, String> {
     }
 }
 
+/// The columns of the terminal summary table and their widths.
+const TABLE_HEAD: [(&str, usize); 8] = [
+    ("joint", 5),
+    ("rmse (rad)", 12),
+    ("max|e| (rad)", 12),
+    ("settle (s)", 10),
+    ("rms tau (N·m)", 13),
+    ("max|tau| (N·m)", 14),
+    ("chatter (N·m/s)", 15),
+    ("max|tau_act| (N·m)", 18),
+];
+
+/// `w` quoted for a POSIX shell when it needs it.
+fn shell_word(w: &str) -> String {
+    if !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=+,:@%".contains(c)) {
+        w.to_string()
+    } else {
+        format!("'{}'", w.replace('\'', "'\\''"))
+    }
+}
+
 fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
     if json {
         println!("{}", serde_json::to_string_pretty(s).unwrap_or_default());
     } else {
         println!(
-            "{} [{}] {:?}: {} steps, {:.3} s simulated in {:.3} s wall ({:?} engine)",
-            s.run_id, s.controller, s.status, s.steps, s.sim_time_s, s.wall_time_s, s.engine
+            "{} [{}] {}: {} steps, {} s simulated in {:.3} s wall ({} engine)",
+            s.run_id,
+            s.controller,
+            s.status.as_str(),
+            s.steps,
+            s.sim_time_s,
+            s.wall_time_s,
+            match s.engine {
+                supervisor::run::Engine::InProcess => "in-process",
+                supervisor::run::Engine::Distributed => "distributed",
+            }
         );
         if let Some(r) = &s.reason {
             println!("  reason: {r}");
@@ -181,24 +211,20 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         if let Some(why) = &s.metrics_window.null_reason {
             println!("  null metrics: {why}");
         }
-        println!(
-            "  {:>5} {:>12} {:>12} {:>10} {:>11} {:>11} {:>12} {:>11}",
-            "joint", "rmse", "max|e|", "settle", "rms tau", "max|tau|", "chattering", "max|tau_act|"
-        );
+        println!("  {}", TABLE_HEAD.map(|(name, w)| format!("{name:>w$}")).join(" "));
         for (i, m) in s.metrics.iter().enumerate() {
-            let settle = m.settling_time.label();
             let num = |v: f64| if v.is_finite() && v.abs() < 1e5 { format!("{v:.4}") } else { format!("{v:.4e}") };
-            println!(
-                "  {:>5} {:>12.4e} {:>12.4e} {:>10} {:>11} {:>11} {:>12} {:>11}",
-                i + 1,
-                m.rmse,
-                m.max_abs_error,
-                settle,
+            let cells = [
+                (i + 1).to_string(),
+                format!("{:.4e}", m.rmse),
+                format!("{:.4e}", m.max_abs_error),
+                m.settling_time.label(),
                 num(m.rms_torque_cmd),
                 num(m.max_abs_torque_cmd),
                 num(m.chattering_cmd),
-                num(m.max_abs_torque_act)
-            );
+                num(m.max_abs_torque_act),
+            ];
+            println!("  {}", cells.iter().zip(TABLE_HEAD).map(|(c, (_, w))| format!("{c:>w$}")).collect::<Vec<_>>().join(" "));
         }
         if let Some(rt) = &s.realtime {
             println!(
@@ -216,6 +242,7 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
             println!("  timing not exact: {note}");
         }
         println!("  run directory: {}", dir.display());
+        println!("next: cosim report {}", shell_word(&dir.display().to_string()));
     }
     if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
