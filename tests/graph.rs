@@ -118,6 +118,22 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
         // SAFETY: sched_getscheduler on a pid has no preconditions.
         assert_eq!(unsafe { libc::sched_getscheduler(*pid) }, libc::SCHED_BATCH, "scheduling policy of node {pid}");
     }
+    assert!(me["paused"] == false && me["eta_s"].as_f64().unwrap() > 0.0, "{me}");
+    let percent = me["percent"].as_f64().unwrap();
+    assert!(percent > 0.0 && percent < 100.0, "{me}");
+    // Paused: ps says so, with the percentage and no ETA.
+    let pause = cosim().args(["fault", &run_id, "--pause"]).output().unwrap();
+    assert!(pause.status.success(), "{}", String::from_utf8_lossy(&pause.stderr));
+    wait_until("cosim ps to show the graph paused", Duration::from_secs(10), || {
+        let text = String::from_utf8_lossy(&cosim().arg("ps").output().unwrap().stdout).to_string();
+        text.lines().any(|l| l.starts_with(&run_id) && l.contains(" paused ") && l.contains('%'))
+    });
+    let json: serde_json::Value = serde_json::from_slice(&cosim().args(["ps", "--json"]).output().unwrap().stdout).unwrap();
+    let me = json.as_array().unwrap().iter().find(|r| r["run"] == run_id.as_str()).unwrap().clone();
+    assert!(me["paused"] == true && me["eta_s"].is_null() && me["percent"].as_f64().unwrap() < 100.0, "{me}");
+    // SAFETY: getuid has no preconditions.
+    assert_eq!(me["uid"], unsafe { libc::getuid() });
+    assert!(cosim().args(["fault", &run_id, "--resume"]).output().unwrap().status.success());
     // SIGINT to cosim run: the graph stops, the summary says aborted.
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
@@ -126,6 +142,13 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     let s = summary(&dir.join("run"));
     assert_eq!(s["status"], "aborted");
     assert!(s["reason"].as_str().unwrap().contains("SIGINT"), "reason: {}", s["reason"]);
+    // The live commands as JSON objects; the metrics window is the one simulated.
+    let kinds: Vec<&str> = s["live_commands"].as_array().unwrap().iter().map(|c| c["command"]["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["pause", "resume"]);
+    let text = String::from_utf8(trace(&dir.join("run"))).unwrap();
+    let last_t: f64 = text.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    let (end, sim) = (s["window"][1].as_f64().unwrap(), s["sim_time_s"].as_f64().unwrap());
+    assert!(end < 600.0 && end == sim && (sim - last_t).abs() < 1e-9, "window end {end}, sim time {sim}, last trace t {last_t}");
     wait_until("node processes to exit", Duration::from_secs(2), || node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 resources of the run remain");
 }
