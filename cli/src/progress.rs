@@ -30,11 +30,6 @@ impl Progress {
         self.bar.inc(n);
     }
 
-    /// Sets the position.
-    pub fn set(&self, pos: u64) {
-        self.bar.set_position(pos);
-    }
-
     /// Prints `line` to stderr above the bar (plainly when there is none).
     pub fn println(&self, line: &str) {
         if self.bar.is_hidden() {

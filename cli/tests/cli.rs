@@ -337,3 +337,24 @@ fn sweep_failed_cases_index_merge_list_and_force() {
     assert_eq!(std::fs::read_to_string(arr.join("results.csv")).unwrap(), table);
     assert_eq!(std::fs::read(arr.join("rmse.svg")).unwrap(), std::fs::read(full.join("rmse.svg")).unwrap());
 }
+
+/// Completions and man pages come from the command line's definition: every
+/// verb and its flags are in them.
+#[test]
+fn completions_and_man_pages_name_every_verb() {
+    for shell in ["bash", "zsh", "fish"] {
+        let o = cosim().args(["completions", shell]).output().unwrap();
+        assert!(o.status.success());
+        let text = String::from_utf8_lossy(&o.stdout);
+        for word in ["sweep", "reproduce", "index-env", "keep-traces"] {
+            assert!(text.contains(word), "{shell} completion lacks {word}");
+        }
+    }
+    let dir = tmp("man");
+    assert!(cosim().args(["man", "--dir"]).arg(&dir).output().unwrap().status.success());
+    let sweep = std::fs::read_to_string(dir.join("cosim-sweep.1")).unwrap();
+    assert!(sweep.starts_with(".ie") && sweep.contains(".TH cosim-sweep 1") && sweep.contains("index\\-env"), "{}", &sweep[..200]);
+    let top = String::from_utf8(cosim().arg("man").output().unwrap().stdout).unwrap();
+    assert!(top.contains(".TH cosim 1") && top.contains("reproduce"));
+    assert!(!dir.join("cosim-node.1").exists(), "the hidden node verb has no page");
+}

@@ -312,6 +312,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             }
         }
     }
+    tracing::info!(run = run_id, "graph started: {} node processes spawned", Role::NODES.len());
     let started = Instant::now();
     let setup = gather(&ports, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
         .and_then(|_| send_control(&ports, run, control::CONFIG, &text).map_err(|e| e.to_string()))
@@ -321,6 +322,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
         return Err(GraphError::NotStarted(why));
+    }
+    tracing::info!(run = run_id, "nodes ready after {:.3} s", started.elapsed().as_secs_f64());
+    for (i, f) in s.fault.iter().enumerate() {
+        tracing::info!(run = run_id, "fault {} scheduled: {} from t = {} s", i + 1, f.describe(), f.start);
     }
     let trace = dir.join("trace.csv");
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
@@ -349,6 +354,14 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
     let mut summary = Summary::of(run_id, loaded, Engine::Distributed, &finished, started.elapsed().as_secs_f64());
     summary.live_commands = live.events;
+    tracing::info!(
+        run = run_id,
+        "run finished: {} after {} steps ({} s simulated, {:.3} s wall)",
+        summary.status.as_str(),
+        summary.steps,
+        summary.sim_time_s,
+        summary.wall_time_s
+    );
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     drop(ports);
     drop(graph);
