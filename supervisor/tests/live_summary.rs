@@ -13,8 +13,8 @@ fn at(k: u64) -> At {
 
 #[test]
 fn live_commands_are_json_objects_and_times_read_as_the_step_grid() {
-    // 88463 × 1e-9 s × 1e6 in f64 is 88.46300000000001: the messages must not show that.
-    assert_eq!(format!("{}", 88_463_000_000_i64 as f64 * 1e-9), "88.46300000000001");
+    // The trace's t = k × 1e-9 reads 88.46300000000001 here: the messages must not.
+    assert_eq!(format!("{}", bus::secs(88_463_000_000)), "88.46300000000001");
     let mut b = Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN);
     let mut live = Live::default();
     let k = 88_463;
