@@ -244,7 +244,7 @@ pub fn mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
     for c in summary["live_commands"].as_array().into_iter().flatten() {
         let t = c["applied_t"].as_f64().unwrap_or(0.0);
         let ok = if c["accepted"].as_bool() == Some(true) { "accepted" } else { "refused" };
-        let text = format!("live command {} ({ok}): {}", c["command"].as_str().unwrap_or(""), c["message"].as_str().unwrap_or(""));
+        let text = format!("live command {} ({ok}): {}", c["command"]["kind"].as_str().unwrap_or("?"), c["message"].as_str().unwrap_or(""));
         events.push((t, json!({ "t": t, "kind": "live_command", "text": text, "record": c })));
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
