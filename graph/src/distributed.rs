@@ -23,6 +23,7 @@ use crate::live::LiveServer;
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
+use supervisor::record::TraceWriter;
 use supervisor::realtime::RealtimeReport;
 use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
@@ -286,7 +287,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         tracing::info!("removed the stale resources of {stale} dead iceoryx2 node(s)");
     }
     if opts.placement == Placement::OneCore {
-        pin_to_one_core(run);
+        pin_to_one_core();
     }
     // Inherited by the nodes spawned below and by the trace writer thread.
     let _sched = crate::sched::Scoped::new(opts.sched);
@@ -331,7 +332,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             Some(_) => &[],
             None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
         };
-        let mut core = Core::new(s, N, aux, run, file).map_err(RunError::file(&trace))?;
+        // On one core a writer thread only takes turns with the graph (and
+        // cost more than formatting inline: 110 against 77 µs/step, loaded).
+        let writer = if opts.placement == Placement::OneCore { TraceWriter::Inline } else { s.recording.writer };
+        let mut core = Core::with_writer(s, N, aux, run, file, writer).map_err(RunError::file(&trace))?;
         send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
         let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof, telemetry: telemetry.as_ref() };
@@ -533,13 +537,22 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
     }
 }
 
-/// Pins this process (and so the nodes it spawns) to one online CPU, chosen
-/// from the run id so that concurrent graphs spread over the cores.
-fn pin_to_one_core(run: u64) {
+/// Pins this process (and so the nodes and the trace writer it starts) to
+/// the allowed CPU that was least busy over the last [`PLACEMENT_WINDOW`].
+/// The whole graph stays on that core: a thread of the graph elsewhere
+/// (the trace writer used to move off it) spreads the session's autogroup
+/// over two CPUs, and then a CPU-bound task pinned to the graph's core got
+/// almost none of it (BENCHMARKS.md, contention).
+fn pin_to_one_core() {
     let Some(set) = supervisor::affinity::current() else { return };
     let cpus = supervisor::affinity::members(&set);
     if cpus.len() < 2 {
         return;
     }
-    supervisor::affinity::set(&supervisor::affinity::of([cpus[(run % cpus.len() as u64) as usize]]));
+    let cpu = supervisor::affinity::least_loaded(&cpus, PLACEMENT_WINDOW);
+    tracing::info!("placing the graph on CPU {cpu} (least busy of {cpus:?})");
+    supervisor::affinity::set(&supervisor::affinity::of([cpu]));
 }
+
+/// How long the CPUs' load is sampled before the graph is placed.
+const PLACEMENT_WINDOW: Duration = Duration::from_millis(50);

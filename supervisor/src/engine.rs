@@ -186,7 +186,13 @@ pub struct Finished<W> {
 impl<W: Write + Send + 'static> Core<W> {
     /// A core writing its trace to `out` as `[recording]` says.
     pub fn new(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W) -> std::io::Result<Self> {
-        let trace = Trace::new(out, dof, aux, s.recording.every, s.recording.writer)?.with_period(s.timing.period.ns());
+        Core::with_writer(s, dof, aux, run, out, s.recording.writer)
+    }
+
+    /// A core whose trace rows are formatted where `writer` says (the same
+    /// bytes either way).
+    pub fn with_writer(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W, writer: crate::record::TraceWriter) -> std::io::Result<Self> {
+        let trace = Trace::new(out, dof, aux, s.recording.every, writer)?.with_period(s.timing.period.ns());
         Ok(Core::with_trace(s, dof, run, trace))
     }
 

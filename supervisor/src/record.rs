@@ -321,21 +321,7 @@ impl<W: Write + Send + 'static> Drop for Background<W> {
     }
 }
 
-/// Moves the writer off the stepping thread's CPUs when the process is
-/// pinned to a subset of them (the lockstep graph on one core).
-fn leave_pinned_cpus() {
-    let Some(mine) = crate::affinity::current() else { return };
-    // SAFETY: sysconf has no preconditions.
-    let online = unsafe { libc::sysconf(libc::_SC_NPROCESSORS_ONLN) }.max(1) as usize;
-    let mine = crate::affinity::members(&mine);
-    let others: Vec<usize> = (0..online).filter(|c| !mine.contains(c)).collect();
-    if !others.is_empty() {
-        crate::affinity::set(&crate::affinity::of(others));
-    }
-}
-
 fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W, std::io::Result<()>) {
-    leave_pinned_cpus();
     let mut row = Row::new();
     let mut tail = q.tail.load(Relaxed);
     loop {
