@@ -180,8 +180,10 @@ fn a_runs_shared_memory_is_private_to_its_user() {
     let run_id = format!("perm-{}", std::process::id());
     let mut sup = start_long_run(&run_id, &dir.join("run"), &[]);
     let mut checked = 0;
-    for root in ["/dev/shm", "/tmp/iceoryx2", "/tmp/iceoryx2/services", "/tmp/iceoryx2/nodes"] {
-        let Ok(entries) = std::fs::read_dir(root) else { continue };
+    // SAFETY: geteuid has no preconditions.
+    let home = format!("/dev/shm/cosim-{}", unsafe { libc::geteuid() });
+    for root in ["/dev/shm".to_string(), format!("{home}/services"), format!("{home}/nodes")] {
+        let Ok(entries) = std::fs::read_dir(&root) else { continue };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
             // iceoryx2's machine-wide management segment holds no run data.
@@ -294,5 +296,56 @@ fn a_bench_ring_member_that_exits_fails_the_bench_naming_it() {
         assert!(err.contains(&format!("member {member} (pid")) && err.contains("exit code 3") && err.contains(ring), "{hook}: {err}");
         assert!(err.contains("exiting early (COSIM_TEST_HOOK)"), "{hook}: the member's own error is shown: {err}");
         eprintln!("{hook}: failed after {:.1} s", t0.elapsed().as_secs_f64());
+    }
+}
+
+#[test]
+fn the_iceoryx2_root_is_per_user_mode_700_and_a_loose_or_foreign_one_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch("iox2-root");
+    // A fresh root is created owner-only, and a graph runs under it.
+    let fresh = dir.join("fresh");
+    let out = dir.join("run");
+    let o = cosim()
+        .env("COSIM_IOX2_ROOT", &fresh)
+        .args(["run", "--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777, 0o700);
+    assert!(fresh.join("nodes").is_dir(), "the graph's node registry is under the root");
+    // `cosim ps` says which root it reads.
+    let ps = cosim().env("COSIM_IOX2_ROOT", &fresh).arg("ps").output().unwrap();
+    assert!(String::from_utf8_lossy(&ps.stderr).contains(&fresh.display().to_string()));
+    // A root open to other users is refused, naming it; nothing is left of the run.
+    let loose = dir.join("loose");
+    std::fs::create_dir(&loose).unwrap();
+    std::fs::set_permissions(&loose, std::fs::Permissions::from_mode(0o777)).unwrap();
+    let out2 = dir.join("run2");
+    let o = cosim()
+        .env("COSIM_IOX2_ROOT", &loose)
+        .args(["run", "--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--out"])
+        .arg(&out2)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains(&loose.display().to_string()) && err.contains("mode 777"), "{err}");
+    assert!(!out2.exists(), "the run directory of a graph that did not start is removed");
+    let ps = cosim().env("COSIM_IOX2_ROOT", &loose).arg("ps").output().unwrap();
+    assert!(!ps.status.success() && String::from_utf8_lossy(&ps.stderr).contains("mode 777"));
+    // A root owned by another user (as root: chown to nobody) is refused.
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        let foreign = dir.join("foreign");
+        std::fs::create_dir(&foreign).unwrap();
+        std::fs::set_permissions(&foreign, std::fs::Permissions::from_mode(0o700)).unwrap();
+        std::os::unix::fs::chown(&foreign, Some(65534), Some(65534)).unwrap();
+        let o = cosim().env("COSIM_IOX2_ROOT", &foreign).arg("ps").output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("owned by uid 65534"), "{err}");
+    } else {
+        eprintln!("skipped the foreign-owner case: it needs root to chown a directory");
     }
 }

@@ -24,7 +24,8 @@ pub struct NodeInfo {
 /// Every cosim node registered on this machine (alive or dead).
 pub fn list_nodes() -> Vec<NodeInfo> {
     let mut out = Vec::new();
-    let _ = Node::<Svc>::list(Config::global_config(), |state| {
+    let Ok(cfg) = crate::root::config() else { return out };
+    let _ = Node::<Svc>::list(cfg, |state| {
         let (alive, details) = match &state {
             NodeState::Alive(v) => (true, v.details().clone()),
             NodeState::Dead(v) => (false, v.details().clone()),
@@ -45,7 +46,8 @@ pub fn list_nodes() -> Vec<NodeInfo> {
 
 /// The latest progress report of run `run`, if its supervisor publishes one.
 pub fn progress(run: &str) -> Option<Progress> {
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
+    let node =
+        NodeBuilder::new().config(crate::root::config().ok()?).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
     let svc = crate::transport::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
     let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
     // The publisher hands its history to a new subscriber at its next send
@@ -66,7 +68,8 @@ pub fn progress(run: &str) -> Option<Progress> {
 /// returns how many nodes were cleaned.
 pub fn clean_dead() -> usize {
     let mut dead = Vec::new();
-    let _ = Node::<Svc>::list(Config::global_config(), |state| {
+    let Ok(cfg) = crate::root::config() else { return 0 };
+    let _ = Node::<Svc>::list(cfg, |state| {
         if let NodeState::Dead(v) = state {
             dead.push(v);
         }
@@ -79,7 +82,8 @@ pub fn clean_dead() -> usize {
 pub fn run_has_services(run: &str) -> bool {
     let prefix = format!("{PREFIX}/{run}/");
     let mut found = false;
-    let _ = Svc::list(Config::global_config(), |s| {
+    let Ok(cfg) = crate::root::config() else { return false };
+    let _ = Svc::list(cfg, |s| {
         if s.static_details.name().as_str().starts_with(&prefix) {
             found = true;
         }

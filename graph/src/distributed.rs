@@ -23,8 +23,8 @@ use crate::live::LiveServer;
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
-use supervisor::record::TraceWriter;
 use supervisor::realtime::RealtimeReport;
+use supervisor::record::TraceWriter;
 use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
 
@@ -309,6 +309,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             Ok(c) => nodes.children.push((role, c)),
             Err(source) => {
                 nodes.stop(Duration::ZERO);
+                let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
+                let _ = fs::remove_file(&config);
                 return Err(GraphError::Spawn { role, source });
             }
         }
@@ -321,10 +323,12 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let _ = send_control(&ports, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
+        // A run that never started leaves nothing: its config.toml goes too.
+        let _ = fs::remove_file(&config);
         return Err(GraphError::NotStarted(why));
     }
     let trace = dir.join("trace.csv");
-    let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
+    let file = BufWriter::with_capacity(1 << 16, supervisor::run::replace_file(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
     let finished = supervisor::with_dof!(loaded.dof, N => {
         // An external controller's commands carry no named diagnostics.

@@ -12,6 +12,7 @@ pub mod futex_event;
 pub mod live;
 pub mod nodes;
 pub mod ring;
+pub mod root;
 pub mod sched;
 pub mod service;
 pub mod telemetry;

@@ -99,7 +99,11 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
     if bytes.len() > COMMAND_MAX {
         return Err(RecvError::TooLarge { what: "the command", bytes: bytes.len(), max: COMMAND_MAX });
     }
-    let node = NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
+    let node = NodeBuilder::new()
+        .config(crate::root::config().map_err(RecvError::Transport)?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(transport)?;
     let start = Instant::now();
     // With every client slot taken (MAX_CLIENTS commands in flight), wait
     // for one to free up, within the same timeout; then refuse as busy.

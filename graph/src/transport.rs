@@ -126,7 +126,7 @@ pub enum StopReason {
         how: String,
     },
     /// No graph of that run id can be reached.
-    #[error("no running graph with run id {0:?} (see `cosim ps`)")]
+    #[error("no running graph you can reach with run id {0:?} (see `cosim ps`)")]
     NoGraph(String),
 }
 
@@ -195,7 +195,12 @@ impl Graph {
     /// Joins run `run` as `role` (node name `cosim/<run>/<role>`).
     pub fn join(run: &str, role: Role) -> Result<Self, RecvError> {
         let name = NodeName::new(&format!("{}/{run}/{}", bus::names::PREFIX, role.as_str())).map_err(transport)?;
-        let node = NodeBuilder::new().name(&name).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().map_err(transport)?;
+        let node = NodeBuilder::new()
+            .name(&name)
+            .config(crate::root::config().map_err(RecvError::Transport)?)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Svc>()
+            .map_err(transport)?;
         Ok(Graph { node, run: run.to_string(), role })
     }
 

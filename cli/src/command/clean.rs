@@ -9,6 +9,10 @@ pub struct Args {}
 /// Runs `cosim clean`.
 pub fn run(_: Args) -> ExitCode {
     graph::transport::quiet_iceoryx();
+    if let Err(e) = graph::root::config() {
+        eprintln!("{e}");
+        return ExitCode::FAILURE;
+    }
     let n = graph::discovery::clean_dead();
     println!("removed the resources of {n} dead node(s)");
     ExitCode::SUCCESS

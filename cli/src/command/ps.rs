@@ -59,6 +59,12 @@ fn rows() -> Vec<Row> {
 /// Runs `cosim ps`.
 pub fn run(a: Args) -> ExitCode {
     graph::transport::quiet_iceoryx();
+    // Which registry this looks at (stderr: the table and --json stay as they are).
+    if let Err(e) = graph::root::config() {
+        eprintln!("{e}");
+        return ExitCode::FAILURE;
+    }
+    eprintln!("graphs under the iceoryx2 root {} (yours; {} sets another)", graph::root::path().display(), graph::root::ENV);
     let rows = rows();
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());

@@ -112,6 +112,7 @@ pub fn run(a: Args) -> ExitCode {
         return bad(format!("a graph named {run_id} is already running (pid {pid})"));
     }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
+    let created = !dir.exists();
     if let Err(e) = prepare_dir(&dir, a.force) {
         return bad(e);
     }
@@ -147,7 +148,13 @@ pub fn run(a: Args) -> ExitCode {
     };
     match result {
         Ok(summary) => report(&summary, &dir, a.json),
-        Err(e) => failed(format!("{e:#}")),
+        Err(e) => {
+            // A directory this run created and left empty (a graph that did not start) goes.
+            if created {
+                let _ = std::fs::remove_dir(&dir);
+            }
+            failed(format!("{e:#}"))
+        }
     }
 }
 
