@@ -130,20 +130,56 @@ pub fn new_run_id(name: &str) -> String {
 
 /// Creates the run directory; refuses an existing non-empty one unless `force`.
 pub fn prepare_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
+    let cannot = |what: &str, p: &Path, e: std::io::Error| anyhow::anyhow!("cannot {what} {}: {}", p.display(), os_text(&e));
     if dir.exists() {
-        let non_empty = fs::read_dir(dir)?.next().is_some();
+        let non_empty = fs::read_dir(dir).map_err(|e| cannot("create", dir, e))?.next().is_some();
         if non_empty && !force {
             anyhow::bail!("{} already exists; choose another --out or pass --force to overwrite", dir.display());
         }
+        // The run's own files go (links themselves, never what they point
+        // to), so that nothing stale (a report.html) outlives the new run.
+        for name in RUN_FILES.iter().flat_map(|f| [f.to_string(), format!("{f}.tmp")]) {
+            let p = dir.join(name);
+            match fs::remove_file(&p) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(cannot("remove", &p, e)),
+                _ => {}
+            }
+        }
     }
-    fs::create_dir_all(dir)?;
+    fs::create_dir_all(dir).map_err(|e| cannot("create", dir, e))?;
     Ok(())
+}
+
+/// The files a run writes into its directory (`--force` removes them first).
+pub const RUN_FILES: [&str; 4] = ["config.toml", "trace.csv", "summary.json", "report.html"];
+
+/// An I/O error's text without the "(os error N)" suffix.
+fn os_text(e: &std::io::Error) -> String {
+    let t = e.to_string();
+    t.split(" (os error").next().unwrap_or(&t).to_string()
+}
+
+/// Creates `path` as a new file: an existing file or link there is an
+/// error, so nothing is written through a link.
+pub fn create_new(path: &Path) -> std::io::Result<fs::File> {
+    fs::OpenOptions::new().write(true).create_new(true).open(path)
+}
+
+/// Replaces `path` by a new, empty file: a file or link there is removed
+/// first (a link's target is left as it is).
+pub fn replace_file(path: &Path) -> std::io::Result<fs::File> {
+    match fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+        _ => {}
+    }
+    create_new(path)
 }
 
 /// Writes `bytes` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
-    fs::write(&tmp, bytes)?;
+    // A leftover temporary file (or a link planted there) is replaced, never written through.
+    std::io::Write::write_all(&mut replace_file(&tmp)?, bytes)?;
     fs::rename(&tmp, path)
 }
 
@@ -241,7 +277,7 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summa
     let config = dir.join("config.toml");
     write_atomic(&config, resolved_toml(&loaded.scenario).as_bytes()).map_err(RunError::file(&config))?;
     let trace = dir.join("trace.csv");
-    let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
+    let file = BufWriter::with_capacity(1 << 16, replace_file(&trace).map_err(RunError::file(&trace))?);
     let started = Instant::now();
     let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
     let summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
