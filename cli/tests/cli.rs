@@ -232,3 +232,60 @@ fn sweep_shards_merge_to_the_full_grid_and_jobs_do_not_change_results() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.join("bad/results.csv").exists());
 }
+
+#[test]
+fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_the_path() {
+    let dir = tmp("force-link");
+    let f = dir.join("puma.toml");
+    std::fs::write(&f, GOOD).unwrap();
+    let out = dir.join("run");
+    std::fs::create_dir_all(&out).unwrap();
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "not a trace\n").unwrap();
+    std::os::unix::fs::symlink(&victim, out.join("trace.csv")).unwrap();
+    std::os::unix::fs::symlink(&victim, out.join("summary.json.tmp")).unwrap();
+    std::fs::write(out.join("report.html"), "<html>an older run</html>").unwrap();
+    let o = cosim()
+        .args(["run", "--in-process", "--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--out"])
+        .arg(&out)
+        .arg("--force")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "not a trace\n", "the link's target was written");
+    let md = std::fs::symlink_metadata(out.join("trace.csv")).unwrap();
+    assert!(md.file_type().is_file(), "trace.csv is a regular file now");
+    assert_eq!(std::fs::read_to_string(out.join("trace.csv")).unwrap().lines().count(), 502);
+    assert!(!out.join("report.html").exists(), "the stale report.html of the earlier run is gone");
+    // --out errors name the path and the reason.
+    let file = dir.join("plain-file");
+    std::fs::write(&file, "x").unwrap();
+    for target in [file.clone(), file.join("x")] {
+        let o = cosim()
+            .args(["run", "--in-process", "--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--out"])
+            .arg(&target)
+            .arg(&f)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("cannot create {}: Not a directory", target.display())), "{err}");
+    }
+}
+
+#[test]
+fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
+    let dir = tmp("nan-ref");
+    let out = dir.join("run");
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/examples/elbow3-ctc.toml");
+    let o = cosim().args(["run", "--in-process", "--set", "run.duration=210", "--set", "recording.every=1000", "--out"]).arg(&out).arg(scenario).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "diverged");
+    let why = s["reason"].as_str().unwrap();
+    assert!(why.contains("reference not finite") && why.contains("qref"), "{why}");
+    // The Cartesian path leaves the arm's reach at t ≈ 199.7 s (issue 15).
+    let t = s["sim_time_s"].as_f64().unwrap();
+    assert!((199.0..200.5).contains(&t), "stopped at t = {t}");
+}

@@ -191,7 +191,14 @@ impl<W: Write + Send + 'static> Core<W> {
 
     /// A core whose trace rows are formatted where `writer` says (the same
     /// bytes either way).
-    pub fn with_writer(s: &Scenario, dof: usize, aux: &[&str], run: u64, out: W, writer: crate::record::TraceWriter) -> std::io::Result<Self> {
+    pub fn with_writer(
+        s: &Scenario,
+        dof: usize,
+        aux: &[&str],
+        run: u64,
+        out: W,
+        writer: crate::record::TraceWriter,
+    ) -> std::io::Result<Self> {
         let trace = Trace::new(out, dof, aux, s.recording.every, writer)?.with_period(s.timing.period.ns());
         Ok(Core::with_trace(s, dof, run, trace))
     }
@@ -232,6 +239,19 @@ impl<W: Write + Send + 'static> Core<W> {
     /// actuator fault onset or end after `t_actuate` (the same command
     /// through the faults at that instant).
     pub fn on_command(&mut self, s: &Sensors, e: &Estimate, c: &Command) -> Result<Actuation, Stop> {
+        // A non-finite reference (a Cartesian path past the arm's reach)
+        // ends the run when it appears: every metric after it would be NaN.
+        let n = (c.dof as usize).min(c.qref.len());
+        if let Some(j) = (0..n).find(|j| !(c.qref[*j].is_finite() && c.qdref[*j].is_finite())) {
+            let which = if c.qref[j].is_finite() { "qdref" } else { "qref" };
+            return Err(Stop::Diverged(format!(
+                "reference not finite at step {} (t = {} s): {which}{} = {}",
+                c.h.step,
+                bus::secs(c.h.t),
+                j + 1,
+                if which == "qref" { c.qref[j] } else { c.qdref[j] }
+            )));
+        }
         let mut cmd = *c;
         let bits = self.safety.command(&mut cmd.tau, c.h.step).map_err(Stop::Aborted)?;
         let (apply_at, dropped) = self.boundary.link(&cmd);
