@@ -279,7 +279,12 @@ fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
     let dir = tmp("nan-ref");
     let out = dir.join("run");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/examples/elbow3-ctc.toml");
-    let o = cosim().args(["run", "--in-process", "--set", "run.duration=210", "--set", "recording.every=1000", "--out"]).arg(&out).arg(scenario).output().unwrap();
+    let o = cosim()
+        .args(["run", "--in-process", "--set", "run.duration=210", "--set", "recording.every=1000", "--out"])
+        .arg(&out)
+        .arg(scenario)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "diverged");
