@@ -116,6 +116,12 @@ fn duration(s: f64) -> String {
 /// Runs `cosim ps`.
 pub fn run(a: Args) -> ExitCode {
     graph::transport::quiet_iceoryx();
+    // Which registry this looks at (stderr: the table and --json stay as they are).
+    if let Err(e) = graph::root::config() {
+        eprintln!("{e}");
+        return ExitCode::FAILURE;
+    }
+    eprintln!("graphs under the iceoryx2 root {} (yours; {} sets another)", graph::root::path().display(), graph::root::ENV);
     let (rows, hidden) = rows(a.all);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
