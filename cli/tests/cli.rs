@@ -357,6 +357,7 @@ fn completions_and_man_pages_name_every_verb() {
     let top = String::from_utf8(cosim().arg("man").output().unwrap().stdout).unwrap();
     assert!(top.contains(".TH cosim 1") && top.contains("reproduce"));
     assert!(!dir.join("cosim-node.1").exists(), "the hidden node verb has no page");
+}
 
 #[test]
 fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_the_path() {
