@@ -7,6 +7,7 @@ pub mod export;
 pub mod report;
 pub mod reproduce;
 pub mod scenario_doc;
+pub mod scenario_init;
 pub mod svg;
 pub mod sweep;
 

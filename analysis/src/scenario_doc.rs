@@ -55,7 +55,7 @@ pub fn markdown(root: &Value) -> String {
 }
 
 /// Follows `$ref` and single-entry `allOf` to the schema itself.
-fn resolve<'a>(root: &'a Value, mut s: &'a Value) -> &'a Value {
+pub(crate) fn resolve<'a>(root: &'a Value, mut s: &'a Value) -> &'a Value {
     loop {
         if let Some(r) = s.get("$ref").and_then(Value::as_str) {
             s = &root["definitions"][r.trim_start_matches("#/definitions/")];
@@ -68,26 +68,26 @@ fn resolve<'a>(root: &'a Value, mut s: &'a Value) -> &'a Value {
 }
 
 /// The name of the definition `s` refers to, if any.
-fn ref_name(s: &Value) -> Option<&str> {
+pub(crate) fn ref_name(s: &Value) -> Option<&str> {
     let r = s.get("$ref").or_else(|| s.get("allOf")?.get(0)?.get("$ref"))?;
     r.as_str().map(|r| r.trim_start_matches("#/definitions/"))
 }
 
-fn props(s: &Value) -> Vec<(&str, &Value)> {
+pub(crate) fn props(s: &Value) -> Vec<(&str, &Value)> {
     s.get("properties").and_then(Value::as_object).map(|m| m.iter().map(|(k, v)| (k.as_str(), v)).collect()).unwrap_or_default()
 }
 
-fn is_required(s: &Value, key: &str) -> bool {
+pub(crate) fn is_required(s: &Value, key: &str) -> bool {
     s.get("required").and_then(Value::as_array).is_some_and(|r| r.iter().any(|k| k == key))
 }
 
 /// The first sentence or line of a doc comment, on one line.
-fn one_line(d: &str) -> String {
+pub(crate) fn one_line(d: &str) -> String {
     let first = d.split("\n\n").next().unwrap_or(d);
     first.split_whitespace().collect::<Vec<_>>().join(" ").replace('|', "\\|")
 }
 
-fn description<'a>(prop: &'a Value, target: &'a Value) -> &'a str {
+pub(crate) fn description<'a>(prop: &'a Value, target: &'a Value) -> &'a str {
     prop.get("description").or_else(|| target.get("description")).and_then(Value::as_str).unwrap_or("")
 }
 
@@ -107,7 +107,7 @@ fn unit(d: &str) -> String {
 }
 
 /// Allowed values of a string enum: `(value, doc)` pairs.
-fn allowed(s: &Value) -> Option<Vec<(String, String)>> {
+pub(crate) fn allowed(s: &Value) -> Option<Vec<(String, String)>> {
     if let Some(e) = s.get("enum").and_then(Value::as_array) {
         return Some(e.iter().map(|v| (v.as_str().unwrap_or_default().to_string(), String::new())).collect());
     }
@@ -120,7 +120,7 @@ fn allowed(s: &Value) -> Option<Vec<(String, String)>> {
         .collect()
 }
 
-fn type_name(root: &Value, prop: &Value) -> String {
+pub(crate) fn type_name(root: &Value, prop: &Value) -> String {
     match ref_name(prop) {
         Some("PerJoint") => return "per joint".into(),
         Some("Secs") => return "duration".into(),
@@ -153,12 +153,12 @@ fn type_name(root: &Value, prop: &Value) -> String {
     }
 }
 
-fn is_table(root: &Value, prop: &Value) -> bool {
+pub(crate) fn is_table(root: &Value, prop: &Value) -> bool {
     let s = resolve(root, prop);
     s.get("type").and_then(Value::as_str) == Some("object") || (s.get("oneOf").is_some() && allowed(s).is_none())
 }
 
-fn table_items<'a>(root: &'a Value, prop: &'a Value) -> Option<&'a Value> {
+pub(crate) fn table_items<'a>(root: &'a Value, prop: &'a Value) -> Option<&'a Value> {
     let s = resolve(root, prop);
     if s.get("type").and_then(Value::as_str) != Some("array") {
         return None;

@@ -30,11 +30,16 @@ enum Cmd {
     #[command(hide = true)]
     Node(command::node::Args),
     /// Inject, clear, pause or resume faults in a running graph, e.g.
-    /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --until 12`,
+    /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --end 12`,
     /// `cosim fault RUN --clear`, `cosim fault RUN --pause`.
     Fault(command::fault::Args),
     /// Validate a scenario without running it.
     Check(command::check::Args),
+    /// Write a complete, commented scenario to start from, e.g.
+    /// `cosim init --robot ur5 --controller ctc --out my.toml` (robots:
+    /// planar2, elbow3, puma560, srs4, exo3, chain, and the URDF robots
+    /// ur5, panda, elbow3-urdf, puma560-urdf of robots/).
+    Init(command::init::Args),
     /// Print the JSON Schema of a scenario file (for taplo / Even Better
     /// TOML); with --markdown, the scenario reference (docs/scenario.md).
     Schema(command::schema::Args),
@@ -78,6 +83,7 @@ fn main() -> ExitCode {
         Cmd::Run(a) => command::run::run(a),
         Cmd::Node(a) => command::node::run(a),
         Cmd::Fault(a) => command::fault::run(a),
+        Cmd::Init(a) => command::init::run(a),
         Cmd::Check(a) => command::check::run(a),
         Cmd::Schema(a) => command::schema::run(a),
         Cmd::Ps(a) => command::ps::run(a),

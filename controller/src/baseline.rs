@@ -10,13 +10,21 @@ use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains of the PD laws: `τ = −Kp e − Kd ė (+ G0(q))`, `e = q − q_d`.
+/// No paper specifies them: cosim's defaults are Kp = 100 N·m/rad and
+/// Kd = 20 N·m·s/rad on every joint, a starting point to tune.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PdGains {
     /// Proportional gain (N·m/rad).
+    #[serde(default = "kp100")]
     pub kp: PerJoint,
     /// Derivative gain (N·m·s/rad).
+    #[serde(default = "kd20")]
     pub kd: PerJoint,
+}
+
+fn kp100() -> PerJoint {
+    100.0.into()
 }
 
 /// PD, optionally with the nominal gravity torque added.

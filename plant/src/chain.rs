@@ -115,6 +115,28 @@ impl ChainSpec {
         self.link.iter().filter(|l| l.locked.is_none()).count()
     }
 
+    /// Physical validity of a user's table: per link mass ≥ 0, armature ≥ 0,
+    /// an inertia tensor that is positive semi-definite and satisfies the
+    /// triangle inequality (as for a URDF `<inertial>`). The built-in
+    /// models' tables are not checked (exo3's spec gives each link one
+    /// moment only).
+    pub fn check_physical(&self) -> Result<(), ChainError> {
+        for (i, l) in self.link.iter().enumerate() {
+            let bad = |key, what| Err(ChainError::Bad { link: i + 1, key, what });
+            if !(l.mass.is_finite() && l.mass >= 0.0) {
+                return bad("mass", format!("mass {} must be ≥ 0", l.mass));
+            }
+            if !l.inertia.iter().all(|v| v.is_finite()) {
+                return bad("inertia", "non-finite entry".into());
+            }
+            let [xx, yy, zz, xy, yz, xz] = l.inertia;
+            if let Err(what) = crate::urdf::inertia::physical_tensor(&Mat3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)) {
+                return bad("inertia", format!("[Ixx, Iyy, Izz, Ixy, Iyz, Ixz] = {:?}: {what}", l.inertia));
+            }
+        }
+        Ok(())
+    }
+
     /// The same chain with every link mass and inertia tensor scaled by `k`
     /// (armature unchanged): `M_links`, `C` and `G` scale by `k`.
     pub fn scale_links(&self, k: f64) -> ChainSpec {
@@ -143,11 +165,13 @@ pub enum ChainError {
         /// The chain's active joints.
         found: usize,
     },
-    /// A negative mass or a non-finite parameter.
+    /// A negative mass, a non-physical inertia or a non-finite parameter.
     #[error("link {link}: {what}")]
     Bad {
         /// Link index (1-based).
         link: usize,
+        /// The key of `[[robot.chain.link]]` at fault (`mass`, `inertia`, …).
+        key: &'static str,
         /// What is wrong.
         what: String,
     },
@@ -214,10 +238,13 @@ impl<const N: usize> SerialChain<N> {
             let finite =
                 [l.a, l.alpha, l.d, l.offset, l.mass, l.armature].iter().chain(l.com.iter()).chain(l.inertia.iter()).all(|v| v.is_finite());
             if !finite {
-                return Err(ChainError::Bad { link: i + 1, what: "non-finite parameter".into() });
+                return Err(ChainError::Bad { link: i + 1, key: "", what: "non-finite parameter".into() });
             }
-            if l.mass < 0.0 || l.armature < 0.0 {
-                return Err(ChainError::Bad { link: i + 1, what: "negative mass or armature".into() });
+            if l.mass < 0.0 {
+                return Err(ChainError::Bad { link: i + 1, key: "mass", what: format!("mass {} is negative", l.mass) });
+            }
+            if l.armature < 0.0 {
+                return Err(ChainError::Bad { link: i + 1, key: "armature", what: format!("armature {} is negative", l.armature) });
             }
             let [xx, yy, zz, xy, yz, xz] = l.inertia;
             links[i] = Link {

@@ -253,6 +253,9 @@ impl RobotSpec {
         let wrong = |name: &str, given: bool, ok: bool| {
             if given && !ok { Err(field(&format!("robot.{name}"), format!("given, but robot.model is {:?}", self.model))) } else { Ok(()) }
         };
+        if let Some(c) = &self.chain {
+            c.check_physical()?;
+        }
         wrong("planar2", self.planar2.is_some(), self.model == ModelName::Planar2)?;
         wrong("elbow3", self.elbow3.is_some(), self.model == ModelName::Elbow3)?;
         wrong("exo3", self.exo3.is_some(), self.model == ModelName::Exo3)?;

@@ -13,14 +13,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::Vector;
+use crate::{PerJoint, Vector};
 
 /// `D_i(t) = amplitude_i · sin(omega·t + phase)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SineTerm {
     /// Per-joint amplitude (N·m).
-    pub amplitude: Vec<f64>,
+    pub amplitude: PerJoint,
     /// Angular frequency (rad/s).
     pub omega: f64,
     /// Phase (rad); π/2 gives a cosine.
@@ -33,7 +33,7 @@ pub struct SineTerm {
 #[serde(deny_unknown_fields)]
 pub struct StepTerm {
     /// Per-joint value (N·m).
-    pub value: Vec<f64>,
+    pub value: PerJoint,
     /// Start time (s).
     pub at: f64,
     /// End time (s); never if absent.
@@ -47,7 +47,7 @@ pub struct StepTerm {
 #[serde(deny_unknown_fields)]
 pub struct NoiseTerm {
     /// Per-joint standard deviation (N·m).
-    pub std: Vec<f64>,
+    pub std: PerJoint,
     /// Upper band edge (Hz).
     pub band_hz: f64,
     /// Number of tones per joint (1..=16).
@@ -144,7 +144,7 @@ impl<const N: usize> Disturbance<N> {
     /// Builds from a spec; `seed` drives the noise tones.
     pub fn new(spec: &DisturbanceSpec, seed: u64) -> Result<Self, DisturbanceError> {
         let mut d = Self::none();
-        let pick = |v: &Vec<f64>| Vector::<N>::from_fn(|i, _| v.get(i).copied().unwrap_or(0.0));
+        let pick = |v: &PerJoint| Vector::<N>::from_fn(|i, _| v.get(i).unwrap_or(0.0));
         if spec.sine.len() > MAX_TERMS || spec.step.len() > MAX_TERMS {
             return Err(DisturbanceError(format!("at most {MAX_TERMS} sine and {MAX_TERMS} step terms")));
         }
@@ -163,7 +163,7 @@ impl<const N: usize> Disturbance<N> {
             let a = (2.0 / n.components as f64).sqrt();
             d.tones = n.components;
             for j in 0..N {
-                let std = n.std.get(j).copied().unwrap_or(0.0);
+                let std = n.std.get(j).unwrap_or(0.0);
                 for c in 0..n.components {
                     d.tone_amp[j][c] = std * a;
                     d.tone_freq[j][c] = 2.0 * std::f64::consts::PI * n.band_hz * (1.0 - rng.random::<f64>());

@@ -3,16 +3,16 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Vector, sign};
+use crate::{PerJoint, Vector, sign};
 
 /// Friction of every joint (N·m): `F_i = b_i q̇_i + c_i s(q̇_i)`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionSpec {
-    /// Viscous coefficients `b_i` (N·m·s/rad), one per joint or empty.
-    pub viscous: Vec<f64>,
-    /// Coulomb levels `c_i` (N·m), one per joint or empty.
-    pub coulomb: Vec<f64>,
+    /// Viscous coefficients `b_i` (N·m·s/rad): per joint, none if empty.
+    pub viscous: PerJoint,
+    /// Coulomb levels `c_i` (N·m): per joint, none if empty.
+    pub coulomb: PerJoint,
     /// Width of the tanh smoothing (rad/s); 0 uses `sign(q̇)` with sign(0) = 0.
     pub tanh_width: f64,
 }
@@ -28,7 +28,7 @@ pub struct Friction<const N: usize> {
 impl<const N: usize> Friction<N> {
     /// Builds from a spec; empty lists mean zero.
     pub fn new(spec: &FrictionSpec) -> Self {
-        let pick = |v: &Vec<f64>| Vector::<N>::from_fn(|i, _| v.get(i).copied().unwrap_or(0.0));
+        let pick = |v: &PerJoint| Vector::<N>::from_fn(|i, _| v.get(i).unwrap_or(0.0));
         Friction { viscous: pick(&spec.viscous), coulomb: pick(&spec.coulomb), width: spec.tanh_width }
     }
 

@@ -16,11 +16,13 @@ pub mod friction;
 pub mod integrator;
 pub mod math;
 pub mod models;
+pub mod per_joint;
 pub mod plant;
 pub mod urdf;
 
 pub use dynamics::{Dynamics, Terms};
 pub use field::FieldError;
+pub use per_joint::PerJoint;
 pub use plant::Plant;
 
 /// Joint-space vector of `N` joints.

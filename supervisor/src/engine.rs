@@ -119,6 +119,29 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
     Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
 }
 
+/// Builds the plant and the controller of a scenario of `dof` joints and
+/// drops them: what a run would refuse while building its parts (a robot
+/// model, a nominal model, a payload change, a disturbance) is found here,
+/// before any run directory is written. An external controller's nominal
+/// model is built; its law runs elsewhere.
+pub fn dry_build(s: &Scenario, dof: usize) -> Result<(), crate::scenario::FieldError> {
+    let field = |e: BuildError| match e {
+        BuildError::Robot(e) => crate::validate::robot_err(e),
+        BuildError::Disturbance(e) => crate::scenario::FieldError::new("disturbance", e.0),
+        BuildError::Field(f) => f,
+        BuildError::Io(e) => crate::scenario::FieldError::new("", e.to_string()),
+    };
+    crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => {
+        build_plant::<N>(s, 0).map_err(field)?;
+        if s.controller.external().is_some() {
+            s.uncertainty.nominal_model::<N>(&s.robot).map_err(|e| field(e.into()))?;
+        } else {
+            build_controller::<N>(s, 0).map_err(field)?;
+        }
+    });
+    Ok(())
+}
+
 /// Why a step could not complete.
 #[derive(Debug)]
 pub enum Stop {

@@ -237,10 +237,10 @@ impl Live {
             LiveCommand::Inject(f) => {
                 let start = match f.at {
                     None => now,
-                    Some(a) if !a.is_finite() => return no(format!("--at {a} is not a finite time")),
-                    Some(a) if a < now => return no(format!("--at {a} s is in the past (the run is at {now} s)")),
+                    Some(a) if !a.is_finite() => return no(format!("start {a} is not a finite time")),
+                    Some(a) if a < now => return no(format!("start {a} s is in the past (the run is at {now} s)")),
                     Some(a) if a > bus::secs(end) => {
-                        return no(format!("--at {a} s is after the run's end ({} s)", bus::secs(end)));
+                        return no(format!("start {a} s is after the run's end ({} s)", bus::secs(end)));
                     }
                     Some(a) => a,
                 };

@@ -91,7 +91,9 @@ pub struct SafetyReport {
 /// A fault in the summary.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FaultEvent {
-    /// Index (bit of the trace's fault column).
+    /// Fault number, 1-based as everywhere (`--set fault.N.…`, errors,
+    /// `cosim fault` replies): the trace's `fault` column has bit N − 1
+    /// (value 2^(N−1)) set while it is active.
     pub index: usize,
     /// What it does.
     pub what: String,
@@ -180,7 +182,7 @@ impl Summary {
                 .iter()
                 .enumerate()
                 .map(|(i, f)| FaultEvent {
-                    index: i,
+                    index: i + 1,
                     what: f.describe(),
                     source: if i < scheduled { FaultSource::Scenario } else { FaultSource::Live },
                     start: f.start,

@@ -25,11 +25,12 @@ pub enum Policy {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct SafetySpec {
-    /// Symmetric torque limit per joint (N·m); none if empty, `inf` for
-    /// no limit on a joint. Left out for a `robot.urdf` robot, it is the
+    /// Symmetric torque limit (N·m), per joint: `torque_limit = 100` on
+    /// every joint or one value per joint; none if empty, `inf` for no
+    /// limit on a joint. Left out for a `robot.urdf` robot, it is the
     /// URDF's `<limit effort>` per joint (filled in when the scenario is
     /// loaded, so `config.toml` shows it).
-    pub torque_limit: Vec<f64>,
+    pub torque_limit: plant::PerJoint,
     /// What to do.
     pub policy: Policy,
 }
@@ -61,8 +62,8 @@ impl Safety {
     /// The policy of a scenario for `dof` joints.
     pub fn new(spec: &SafetySpec, dof: usize) -> Self {
         let mut limit = [f64::INFINITY; bus::MAX_DOF];
-        for (l, v) in limit.iter_mut().zip(&spec.torque_limit) {
-            *l = *v;
+        for (j, l) in limit.iter_mut().enumerate().take(dof) {
+            *l = spec.torque_limit.get(j).unwrap_or(f64::INFINITY);
         }
         Safety { limit, policy: spec.policy, dof, off: false, events: 0, first: None }
     }

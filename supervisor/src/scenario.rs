@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use controller::ControllerSpec;
 use controller::reference::ReferenceSpec;
 use observer::ObserverSpec;
+use plant::PerJoint;
 use plant::config::{RobotSpec, UncertaintySpec};
 use plant::disturbance::DisturbanceSpec;
 use plant::friction::FrictionSpec;
@@ -164,15 +165,15 @@ impl TimingSpec {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InitialSpec {
-    /// q(0) (rad).
+    /// q(0) (rad), per joint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub q: Option<Vec<f64>>,
-    /// q(0) = q_d(0) + q_offset (rad).
+    pub q: Option<PerJoint>,
+    /// q(0) = q_d(0) + q_offset (rad), per joint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub q_offset: Option<Vec<f64>>,
-    /// q̇(0) (rad/s); zero if absent.
+    pub q_offset: Option<PerJoint>,
+    /// q̇(0) (rad/s), per joint; zero if absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub qd: Option<Vec<f64>>,
+    pub qd: Option<PerJoint>,
 }
 
 /// `[recording]`.
@@ -274,7 +275,8 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
     for set in sets {
         let (key, value) =
             set.split_once('=').ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
-        apply_set(&mut doc, key.trim(), value.trim()).map_err(|m| err(None, Some(key.trim().to_string()), format!("--set: {m}")))?;
+        apply_set(&mut doc, key.trim(), value.trim())
+            .map_err(|m| err(None, Some(key.trim().to_string()), format!("--set {}: {m}", set.trim())))?;
     }
     let merged = doc.to_string();
     let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
@@ -291,8 +293,17 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
                 field = Some(full);
             }
         }
-        let msg = missing_table(field.as_deref(), &msg).unwrap_or(msg);
+        let mut msg = missing_table(field.as_deref(), &msg).unwrap_or(msg);
+        if msg.starts_with("invalid type: sequence, expected f64") {
+            msg.push_str(" (this key is one number, not one per joint)");
+        }
         if let Some(set) = set_of(sets, field.as_deref().unwrap_or("")) {
+            // Inside a tagged table the error names the table: name the key set.
+            let key = set.split_once('=').map_or(set, |(k, _)| k).trim();
+            let field = match &field {
+                Some(f) if key.starts_with(&format!("{f}.")) => Some(key.to_string()),
+                f => f.clone(),
+            };
             return err(None, field, format!("--set {set}: {msg}"));
         }
         err(line, field, msg)
@@ -316,8 +327,9 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
     if scenario.safety.torque_limit.is_empty()
         && let Some(limits) = scenario.robot.effort_limits().map_err(|e| located(crate::validate::robot_err(e)))?
     {
-        scenario.safety.torque_limit = limits;
+        scenario.safety.torque_limit = PerJoint::Each(limits);
     }
+    crate::engine::dry_build(&scenario, dof).map_err(located)?;
     Ok(Loaded { scenario, dof })
 }
 
@@ -361,6 +373,8 @@ fn line_at(text: &str, byte: usize) -> usize {
 }
 
 /// Sets `key` (dotted) to `value` (a TOML value; a bare word is a string).
+/// A number after an array of tables picks its entry, 1-based:
+/// `fault.2.loss` is the second `[[fault]]`'s `loss`.
 fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
@@ -370,17 +384,40 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
         Ok(v) => v,
         Err(_) => toml_edit::Value::from(value),
     };
-    let mut item = doc.as_item_mut();
-    for p in &parts[..parts.len() - 1] {
-        if item.get(p).is_none() {
-            item[p] = toml_edit::table();
+    let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
+    let mut i = 0;
+    while i + 1 < parts.len() {
+        let p = parts[i];
+        if table.get(p).is_none() {
+            table.insert(p, toml_edit::table());
         }
-        item = &mut item[p];
-        if !item.is_table_like() {
-            return Err(format!("{p} is not a table"));
-        }
+        let item = table.get_mut(p).expect("just inserted");
+        table = match item {
+            toml_edit::Item::Table(t) => t,
+            toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => t,
+            toml_edit::Item::ArrayOfTables(a) => {
+                let n = a.len();
+                let idx = parts[i + 1];
+                let k: usize = match idx.parse() {
+                    Ok(k) if (1..=n).contains(&k) => k,
+                    _ => {
+                        return Err(format!(
+                            "{p}.{idx}: {p} is a list of {n} tables, numbered 1 to {n} (e.g. {p}.1.{})",
+                            parts.last().unwrap()
+                        ));
+                    }
+                };
+                i += 1;
+                if i + 1 == parts.len() {
+                    return Err(format!("{p}.{k} is a table: name one of its keys, e.g. {p}.{k}.start"));
+                }
+                a.get_mut(k - 1).expect("in range")
+            }
+            _ => return Err(format!("{p} is not a table")),
+        };
+        i += 1;
     }
-    item[parts[parts.len() - 1]] = toml_edit::value(v);
+    table.insert(parts[parts.len() - 1], toml_edit::value(v));
     Ok(())
 }
 

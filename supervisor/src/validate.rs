@@ -1,7 +1,7 @@
 //! Every semantic check of a scenario, each naming its field.
 
 use controller::reference::Reference;
-use plant::{FieldError, Vector};
+use plant::{FieldError, PerJoint, Vector};
 
 use crate::faults::contradiction;
 use crate::scenario::Scenario;
@@ -12,11 +12,17 @@ fn bad(field: &str, msg: impl Into<String>) -> Check {
     Err(FieldError::new(field, msg))
 }
 
-fn len(field: &str, v: &[f64], dof: usize) -> Check {
-    if !v.is_empty() && v.len() != dof {
-        return bad(field, format!("has {} values but the robot has {dof} joints", v.len()));
+fn len(field: &str, v: &PerJoint, dof: usize) -> Check {
+    if let PerJoint::Each(v) = v
+        && !v.is_empty()
+        && v.len() != dof
+    {
+        return bad(
+            field,
+            format!("has {} values but the robot has {dof} joints: give one number (the same on every joint) or {dof} values", v.len()),
+        );
     }
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+    if let Some(x) = v.values().iter().find(|x| !x.is_finite()) {
         return bad(field, format!("{x} is not a finite number"));
     }
     Ok(())
@@ -108,9 +114,11 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         }
     }
     // `inf` is allowed: no limit on that joint (a URDF joint without effort).
-    let finite_limits: Vec<f64> = s.safety.torque_limit.iter().map(|v| if *v == f64::INFINITY { 1.0 } else { *v }).collect();
+    let limits = &s.safety.torque_limit;
+    let finite_limits: Vec<f64> = limits.values().iter().map(|v| if *v == f64::INFINITY { 1.0 } else { *v }).collect();
+    let finite_limits = if matches!(limits, PerJoint::All(_)) { PerJoint::All(finite_limits[0]) } else { PerJoint::Each(finite_limits) };
     len("safety.torque_limit", &finite_limits, dof)?;
-    if s.safety.torque_limit.iter().any(|v| *v <= 0.0) {
+    if limits.values().iter().any(|v| *v <= 0.0) {
         bad("safety.torque_limit", "limits must be > 0")?;
     }
     if s.recording.every == 0 {
@@ -154,6 +162,10 @@ fn d_queue(s: &Scenario) -> Check {
 pub fn robot_err(e: plant::config::RobotError) -> FieldError {
     match e {
         plant::config::RobotError::Field(f) => f,
+        plant::config::RobotError::Chain(plant::chain::ChainError::Bad { link, key, what }) => {
+            let path = if key.is_empty() { format!("robot.chain.link.{link}") } else { format!("robot.chain.link.{link}.{key}") };
+            FieldError::new(path, what)
+        }
         other => FieldError::new("robot.chain", other.to_string()),
     }
 }
@@ -176,18 +188,18 @@ pub fn initial_state(s: &Scenario, dof: usize) -> Result<(Vec<f64>, Vec<f64>), F
     let q = match (&i.q, &i.q_offset) {
         (Some(q), _) => {
             len("initial.q", q, dof)?;
-            if q.is_empty() { r0.clone() } else { q.clone() }
+            if q.is_empty() { r0.clone() } else { q.expand(dof) }
         }
         (None, Some(o)) => {
             len("initial.q_offset", o, dof)?;
-            r0.iter().zip(o.iter().chain(std::iter::repeat(&0.0))).map(|(a, b)| a + b).collect()
+            r0.iter().enumerate().map(|(j, a)| a + o.get(j).unwrap_or(0.0)).collect()
         }
         (None, None) => r0.clone(),
     };
     let qd = match &i.qd {
         Some(v) => {
             len("initial.qd", v, dof)?;
-            if v.is_empty() { vec![0.0; dof] } else { v.clone() }
+            if v.is_empty() { vec![0.0; dof] } else { v.expand(dof) }
         }
         None => vec![0.0; dof],
     };

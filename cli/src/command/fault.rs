@@ -34,9 +34,9 @@ pub struct Args {
     /// Actuator: total loss.
     #[arg(long)]
     total: bool,
-    /// Sensor: Gaussian noise σ (rad).
-    #[arg(long)]
-    noise: Option<f64>,
+    /// Sensor: Gaussian noise standard deviation σ (rad) (TOML `noise_std`).
+    #[arg(long = "noise-std", alias = "noise")]
+    noise_std: Option<f64>,
     /// Sensor: dropout probability.
     #[arg(long)]
     dropout: Option<f64>,
@@ -52,17 +52,17 @@ pub struct Args {
     /// Link: drop probability.
     #[arg(long)]
     drop: Option<f64>,
-    /// Onset time (s); `now` (the default) is the next step.
-    #[arg(long)]
-    at: Option<String>,
+    /// Onset time (s) (TOML `start`); `now` (the default) is the next step.
+    #[arg(long = "start", alias = "at", value_name = "T|now")]
+    start: Option<String>,
     /// Exponential onset rate κ: β = 1 − exp(−κ(t − T0)).
     #[arg(long)]
     ramp: Option<f64>,
-    /// End time (s).
-    #[arg(long)]
-    until: Option<f64>,
+    /// End time (s) (TOML `end`); never if omitted.
+    #[arg(long = "end", alias = "until", value_name = "T")]
+    end: Option<f64>,
     /// End the matching faults (target and joint, if given) now.
-    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
+    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise_std", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
     clear: bool,
     /// Pause the run at the next step boundary.
     #[arg(long, conflicts_with = "resume")]
@@ -110,30 +110,30 @@ fn command(a: &Args) -> Result<LiveCommand, String> {
         return Ok(LiveCommand::Clear { target: a.target.map(Target::code), joint: a.joint });
     }
     let target = a.target.unwrap_or(Target::Actuator).code();
-    let at = match a.at.as_deref() {
+    let at = match a.start.as_deref() {
         None | Some("now") => None,
-        Some(v) => Some(v.parse::<f64>().map_err(|_| format!("--at {v:?}: a time in seconds or `now`"))?),
+        Some(v) => Some(v.parse::<f64>().map_err(|_| format!("--start {v:?}: a time in seconds or `now`"))?),
     };
     let f = LiveFault {
         target,
         joint: a.joint,
         at,
-        until: a.until,
+        until: a.end,
         ramp: a.ramp,
         loss: a.loss,
         bias: a.bias,
         stuck: a.stuck,
         saturation: a.saturation,
         total: a.total,
-        noise_std: a.noise,
+        noise_std: a.noise_std,
         dropout: a.dropout,
         quantization: a.quantization,
         latency: a.latency,
         jitter: a.jitter,
         drop: a.drop,
     };
-    if f == (LiveFault { target, joint: a.joint, at, until: a.until, ramp: a.ramp, ..LiveFault::default() }) {
-        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
+    if f == (LiveFault { target, joint: a.joint, at, until: a.end, ramp: a.ramp, ..LiveFault::default() }) {
+        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise-std, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
     }
     Ok(LiveCommand::Inject(f))
 }

@@ -5,6 +5,7 @@ pub mod check;
 pub mod clean;
 pub mod export;
 pub mod fault;
+pub mod init;
 pub mod node;
 pub mod ps;
 pub mod report;

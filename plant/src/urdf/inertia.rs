@@ -82,20 +82,23 @@ pub fn check(link: &str, inertial: &urdf_rs::Inertial) -> Result<(), UrdfError> 
         return Err(bad("inertia", "non-finite entry".into()));
     }
     let tensor = Mat3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    physical_tensor(&tensor).map_err(|p| bad("inertia", p))
+}
+
+/// Checks a symmetric inertia tensor: positive semi-definite, with
+/// principal moments satisfying the triangle inequality, each up to
+/// [`PHYSICAL_TOLERANCE`] × trace. The error says what is wrong.
+pub fn physical_tensor(tensor: &Mat3) -> Result<(), String> {
     let mut l: Vec<f64> = tensor.symmetric_eigenvalues().iter().copied().collect();
     l.sort_by(f64::total_cmp);
-    let tol = PHYSICAL_TOLERANCE * (i.ixx.abs() + i.iyy.abs() + i.izz.abs());
+    let tol = PHYSICAL_TOLERANCE * (tensor[(0, 0)].abs() + tensor[(1, 1)].abs() + tensor[(2, 2)].abs());
     if l[0] < -tol {
-        return Err(bad("inertia", format!("not positive semi-definite: principal moments {:e}, {:e}, {:e}", l[0], l[1], l[2])));
+        return Err(format!("not positive semi-definite: principal moments {:e}, {:e}, {:e}", l[0], l[1], l[2]));
     }
     if l[0] + l[1] < l[2] - tol {
-        return Err(bad(
-            "inertia",
-            format!(
-                "principal moments {:e}, {:e}, {:e} violate the triangle inequality \
-                 ({:e} + {:e} < {:e})",
-                l[0], l[1], l[2], l[0], l[1], l[2]
-            ),
+        return Err(format!(
+            "principal moments {:e}, {:e}, {:e} violate the triangle inequality ({:e} + {:e} < {:e})",
+            l[0], l[1], l[2], l[0], l[1], l[2]
         ));
     }
     Ok(())

@@ -1,0 +1,211 @@
+//! Inputs a new user writes: `cosim init` for every robot × law, scalar
+//! per-joint keys, fault addressing in `--set`/`--vary`, and `cosim check`
+//! refusing what a run would refuse (real binary).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn cosim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("inputs-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The values clap lists for `cosim init --FLAG`.
+fn possible(flag: &str) -> Vec<String> {
+    let help = String::from_utf8(cosim().args(["init", "--help"]).output().unwrap().stdout).unwrap();
+    let at = help.find(&format!("--{flag} <")).unwrap_or_else(|| panic!("no --{flag} in\n{help}"));
+    let rest = &help[at..];
+    let list = &rest[rest.find("[possible values: ").unwrap() + 18..];
+    list[..list.find(']').unwrap()].split(", ").map(|s| s.trim().to_string()).collect()
+}
+
+#[test]
+fn init_writes_a_valid_scenario_for_every_robot_and_law() {
+    let dir = tmp("init");
+    let robots = possible("robot");
+    let laws = possible("controller");
+    assert!(robots.len() >= 10 && robots.contains(&"panda".to_string()), "{robots:?}");
+    assert!(laws.len() >= 19 && laws.contains(&"cafntsm_ftc".to_string()), "{laws:?}");
+    let mut failures = Vec::new();
+    for r in &robots {
+        for c in &laws {
+            let f = dir.join(format!("{r}-{c}.toml"));
+            let o = cosim().args(["init", "--robot", r, "--controller", c, "--out"]).arg(&f).output().unwrap();
+            if !o.status.success() {
+                failures.push(format!("init {r} {c}: {}", String::from_utf8_lossy(&o.stderr)));
+                continue;
+            }
+            let o = cosim().arg("check").arg(&f).output().unwrap();
+            if !o.status.success() {
+                failures.push(format!("check {r} {c}: {}", String::from_utf8_lossy(&o.stderr)));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // Complete: every key of the law is set, the optional ones commented out.
+    let text = std::fs::read_to_string(dir.join("ur5-cafntsm_ftc.toml")).unwrap();
+    for key in ["\nk1 = ", "\nvarpi2 = ", "\n# [timing.link.sensor]", "\n# [[fault]]", "\npolicy = ", "\n# substep = "] {
+        assert!(text.contains(key), "no {key:?} in\n{text}");
+    }
+    // An existing file is not overwritten without --force.
+    let again = cosim().args(["init", "--robot", "ur5", "--controller", "ctc", "--out"]).arg(dir.join("ur5-ctc.toml")).output().unwrap();
+    assert_eq!(again.status.code(), Some(2));
+    // Observers too.
+    for obs in possible("observer") {
+        let f = dir.join(format!("obs-{obs}.toml"));
+        assert!(
+            cosim()
+                .args(["init", "--robot", "exo3", "--controller", "omfat", "--observer", &obs, "--out"])
+                .arg(&f)
+                .status()
+                .unwrap()
+                .success()
+        );
+        assert!(cosim().arg("check").arg(&f).status().unwrap().success(), "{obs}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_few_init_scenarios_run_and_track() {
+    let dir = tmp("init-run");
+    for (r, c) in [("elbow3", "ctc"), ("ur5", "ctc"), ("puma560", "cafntsm_ftc"), ("planar2", "pd_gravity")] {
+        let f = dir.join(format!("{r}-{c}.toml"));
+        assert!(cosim().args(["init", "--robot", r, "--controller", c, "--out"]).arg(&f).status().unwrap().success());
+        let out = dir.join(format!("run-{r}-{c}"));
+        let o = cosim().args(["run", "--in-process", "--json", "--set", "run.duration=1", "--out"]).arg(&out).arg(&f).output().unwrap();
+        assert!(o.status.success(), "{r} {c}: {}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(s["status"], "ok", "{r} {c}");
+        // Tracking, recomputed from the trace: |e| stays below 0.5 rad.
+        let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        let mut lines = trace.lines();
+        let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let e: Vec<usize> =
+            cols.iter().enumerate().filter(|(_, c)| c.starts_with('e') && c[1..].parse::<u32>().is_ok()).map(|(i, _)| i).collect();
+        assert!(!e.is_empty());
+        let worst = lines.flat_map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+            e.iter().map(move |&i| v[i].abs()).collect::<Vec<_>>()
+        });
+        let worst = worst.fold(0.0, f64::max);
+        assert!(worst < 0.5, "{r} {c}: max |e| = {worst}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+const ROTOR: &str = "[run]\nname = \"rotor\"\nduration = 1.0\n\n[timing]\nperiod = \"1ms\"\n\n[robot]\nmodel = \"chain\"\n\n[robot.chain]\n\
+link = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.05, 0.05, 0.1, 0.0, 0.0, 0.0] }]\n\n[initial]\nq = 0.3\n\n\
+[reference]\nkind = \"sine\"\namplitude = 0.2\nomega = 3.0\n\n[controller]\nkind = \"pd\"\nkp = 40.0\nkd = 4.0\n\n[safety]\ntorque_limit = 100\n\n\
+[[fault]]\ntarget = \"actuator\"\nstart = 0.2\nbias = 1.0\n\n[[fault]]\ntarget = \"actuator\"\nstart = 0.5\nloss = 0.2\n";
+
+fn metric(csv: &str, row: usize, col: &str) -> f64 {
+    let mut l = csv.lines();
+    let head: Vec<&str> = l.next().unwrap().split(',').collect();
+    let i = head.iter().position(|h| *h == col).unwrap_or_else(|| panic!("no {col} in {head:?}"));
+    l.nth(row).unwrap().split(',').nth(i).unwrap().parse().unwrap()
+}
+
+#[test]
+fn vary_addresses_faults_and_matches_single_runs_with_set() {
+    let dir = tmp("fault-vary");
+    let f = dir.join("rotor.toml");
+    std::fs::write(&f, ROTOR).unwrap();
+    let out = dir.join("sweep");
+    let o = cosim()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--vary", "fault.2.loss=0..0.6:4", "--vary", "fault.1.start=0.1..0.3:3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 12, "{csv}");
+    // Case (loss 0.6, start 0.3) is the last row; the same run with --set.
+    let single = dir.join("single");
+    let o = cosim()
+        .args(["run", "--in-process", "--json", "--set", "fault.2.loss=0.6", "--set", "fault.1.start=0.3", "--out"])
+        .arg(&single)
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rmse = s["metrics"][0]["rmse"].as_f64().unwrap();
+    let col = csv.lines().next().unwrap().split(',').find(|c| c.contains("rmse")).unwrap().to_string();
+    assert_eq!(metric(&csv, 11, &col), rmse, "{csv}");
+    assert_ne!(metric(&csv, 0, &col), rmse);
+    // A fault that does not exist names the override.
+    let o = cosim().arg("check").arg(&f).args(["--set", "fault.3.loss=0.5"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("--set fault.3.loss=0.5") && err.contains("numbered 1 to 2"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn scalar_per_joint_keys_broadcast() {
+    let dir = tmp("scalar");
+    let f = dir.join("rotor.toml");
+    // Scalars for torque_limit, initial.q, friction and disturbance amplitudes.
+    let text = format!("{ROTOR}\n[friction]\nviscous = 0.1\ncoulomb = 0.2\n\n[[disturbance.sine]]\namplitude = 0.5\nomega = 2.0\n");
+    std::fs::write(&f, &text).unwrap();
+    let list = dir.join("list.toml");
+    std::fs::write(
+        &list,
+        text.replace("q = 0.3", "q = [0.3]")
+            .replace("torque_limit = 100", "torque_limit = [100]")
+            .replace("viscous = 0.1", "viscous = [0.1]")
+            .replace("coulomb = 0.2", "coulomb = [0.2]")
+            .replace("amplitude = 0.5", "amplitude = [0.5]"),
+    )
+    .unwrap();
+    let trace = |scenario: &Path, name: &str| {
+        let out = dir.join(name);
+        assert!(cosim().args(["run", "--in-process", "--out"]).arg(&out).arg(scenario).output().unwrap().status.success());
+        std::fs::read(out.join("trace.csv")).unwrap()
+    };
+    assert_eq!(trace(&f, "a"), trace(&list, "b"), "a scalar and its one-joint list give different traces");
+    // On a 3-joint robot, a scalar limit equals the list of three.
+    let puma = "../configs/examples/puma560-ctc.toml";
+    let ok = cosim().args(["check", puma, "--set", "safety.torque_limit=100", "--set", "initial.qd=0.0"]).output().unwrap();
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    // A list of the wrong length names the field and the override.
+    let e = cosim().args(["check", puma, "--set", "controller.kp=[1,2]"]).output().unwrap();
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(err.contains("--set controller.kp=[1,2]") && err.contains("controller.kp") && err.contains("one number"), "{err}");
+    let e = cosim().args(["check", "../configs/003-cafntsm-ftc/s2-cafntsm-ftc.toml", "--set", "controller.k1=[1,2,3]"]).output().unwrap();
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert!(err.contains("controller.k1: --set controller.k1=[1,2,3]") && err.contains("one number, not one per joint"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn check_refuses_non_physical_chain_links_naming_the_link() {
+    let dir = tmp("physical");
+    for (from, to, field) in [
+        ("mass = 2.0", "mass = -2.0", "robot.chain.link.1.mass"),
+        ("inertia = [0.05, 0.05, 0.1,", "inertia = [0.05, -0.05, 0.1,", "robot.chain.link.1.inertia"),
+        ("inertia = [0.05, 0.05, 0.1,", "inertia = [0.01, 0.01, 0.1,", "robot.chain.link.1.inertia"),
+    ] {
+        let f = dir.join("bad.toml");
+        std::fs::write(&f, ROTOR.replace(from, to)).unwrap();
+        let o = cosim().arg("check").arg(&f).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(field) && err.contains("bad.toml:"), "{to}: {err}");
+        // And run refuses it the same way, without writing its directory.
+        let out = dir.join("never");
+        let o = cosim().args(["run", "--in-process", "--out"]).arg(&out).arg(&f).output().unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(!out.exists(), "{to}: run wrote its directory");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
