@@ -19,10 +19,10 @@ fn tmp(name: &str) -> PathBuf {
 /// The values clap lists for `cosim init --FLAG`.
 fn possible(flag: &str) -> Vec<String> {
     let help = String::from_utf8(cosim().args(["init", "--help"]).output().unwrap().stdout).unwrap();
-    let at = help.find(&format!("--{flag} <")).unwrap_or_else(|| panic!("no --{flag} in\n{help}"));
+    let at = help.find(&format!("  --{flag} <")).unwrap_or_else(|| panic!("no --{flag} in\n{help}"));
     let rest = &help[at..];
     let list = &rest[rest.find("[possible values: ").unwrap() + 18..];
-    list[..list.find(']').unwrap()].split(", ").map(|s| s.trim().to_string()).collect()
+    list[..list.find(']').unwrap()].split(',').map(|s| s.split_whitespace().collect::<String>()).collect()
 }
 
 #[test]

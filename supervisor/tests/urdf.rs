@@ -57,9 +57,9 @@ fn the_urdf_effort_limits_are_the_torque_limits_unless_the_scenario_sets_its_own
     let loaded = load(&src, &text, &[]).unwrap();
     let effort: Vec<f64> = panda().chain().unwrap().limits().iter().map(|l| l.effort.unwrap()).collect();
     assert_eq!(effort, [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]);
-    assert_eq!(loaded.scenario.safety.torque_limit, effort);
+    assert_eq!(loaded.scenario.safety.torque_limit.values(), &effort[..]);
     let own = load(&src, &text, &["safety.torque_limit=[1, 2, 3, 4, 5, 6, 7]".into()]).unwrap();
-    assert_eq!(own.scenario.safety.torque_limit, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    assert_eq!(own.scenario.safety.torque_limit.values(), [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
     // A large initial error: CTC asks for more than the joints can give, and
     // the applied torque is clipped at exactly the URDF's effort.
     let sets =
