@@ -137,7 +137,7 @@ impl FnnPpcmGains {
         }
         self.rbf.validate("controller.rbf")?;
         for i in 0..dof {
-            let pick = |p: &PerJoint| p.get(i);
+            let pick = |p: &PerJoint| p.get(i).or(p.values().first().copied()).unwrap_or(0.0);
             let (b0, b1, binf) = (pick(&self.b0), pick(&self.b1), pick(&self.b_inf));
             if !(b0 >= b1 && b1 >= binf) {
                 return Err(E::new("controller.b1", format!("joint {}: needs B0 ≥ B1 ≥ B∞ ({b0} ≥ {b1} ≥ {binf})", i + 1)));

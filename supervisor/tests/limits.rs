@@ -8,6 +8,7 @@
 
 mod common;
 
+use plant::PerJoint;
 use std::path::Path;
 
 use supervisor::run::run_to_memory;
@@ -44,7 +45,7 @@ fn the_urdf_position_and_velocity_limits_are_the_safety_limits_unless_the_scenar
     let inf = f64::INFINITY;
     assert_eq!(l.scenario.safety.position_limit, [[-0.3, 0.35], [-inf, inf]]);
     assert_eq!(l.scenario.safety.velocity_limit, [0.8, 3.0]);
-    assert_eq!(l.scenario.safety.torque_limit, [50.0, 20.0]);
+    assert_eq!(l.scenario.safety.torque_limit, PerJoint::from([50.0, 20.0]));
     // config.toml shows them and loads back to the same limits.
     let again = load("<resolved>", &supervisor::run::resolved_toml(&l.scenario), &[]).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(again.scenario.safety, l.scenario.safety);

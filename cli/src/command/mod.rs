@@ -6,6 +6,7 @@ pub mod clean;
 pub mod completions;
 pub mod export;
 pub mod fault;
+pub mod init;
 pub mod node;
 pub mod ps;
 pub mod report;
