@@ -73,6 +73,16 @@ pub struct Args {
     /// Only report the run's step, time and active faults.
     #[arg(long)]
     status: bool,
+    /// How long to wait for the supervisor's answer (s): it answers at a
+    /// step boundary, later on a loaded machine.
+    #[arg(long, default_value_t = 15.0, value_parser = timeout)]
+    timeout: f64,
+}
+
+/// A `--timeout`: finite, in (0, 3600] s.
+fn timeout(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v > 0.0 && v <= 3600.0 { Ok(v) } else { Err(format!("{v} is not in (0, 3600] s")) }
 }
 
 /// Where a live fault acts.
@@ -145,7 +155,7 @@ pub fn run(a: Args) -> ExitCode {
         Ok(c) => c,
         Err(e) => return bad(e),
     };
-    match graph::live::request(&a.run, &supervisor::live::encode(&cmd), Duration::from_secs(5)) {
+    match graph::live::request(&a.run, &supervisor::live::encode(&cmd), Duration::from_secs_f64(a.timeout)) {
         Ok(ack) if ack.accepted != 0 => {
             println!("{}: {}", a.run, ack.text());
             ExitCode::SUCCESS
