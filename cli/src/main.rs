@@ -26,8 +26,9 @@ enum Cmd {
     /// (docs/papers/000.md: FNN-PPCM on elbow3). Distributed over four
     /// processes unless --in-process.
     Run(command::run::Args),
-    /// Run one node of a graph (started by `cosim run`).
-    #[command(hide = true)]
+    /// Run one node of a graph: started by `cosim run`, or joined from
+    /// another host with `cosim node observer|controller --connect ENDPOINT`
+    /// (the graph of a `cosim run --place … --listen ENDPOINT`).
     Node(command::node::Args),
     /// Inject, clear, pause or resume faults in a running graph, e.g.
     /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --until 12`,
@@ -74,7 +75,12 @@ fn main() -> ExitCode {
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
         .with_writer(std::io::stderr)
         .init();
-    match Cli::parse().cmd {
+    let cli = Cli::parse();
+    if let Err(e) = graph::transport::use_iox2_root() {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    match cli.cmd {
         Cmd::Run(a) => command::run::run(a),
         Cmd::Node(a) => command::node::run(a),
         Cmd::Fault(a) => command::fault::run(a),

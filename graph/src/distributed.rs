@@ -20,6 +20,7 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::live::LiveServer;
+use crate::remote::Hub;
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
@@ -44,6 +45,9 @@ pub struct Options {
     pub realtime: Option<supervisor::realtime::Overrun>,
     /// Live telemetry on `cosim/<run>/telemetry` ([`crate::telemetry`]).
     pub telemetry: crate::telemetry::Rate,
+    /// The Zenoh endpoint remote nodes connect to (`cosim run --listen`);
+    /// needed when the scenario places nodes on another host.
+    pub listen: Option<String>,
 }
 
 /// Where the graph's processes run.
@@ -65,6 +69,7 @@ impl Default for Options {
             sched: crate::sched::Policy::Batch,
             realtime: None,
             telemetry: crate::telemetry::Rate::default(),
+            listen: None,
         }
     }
 }
@@ -188,7 +193,7 @@ fn spawn(role: Role, run_id: &str, wake: Wake, external: Option<&[String]>) -> s
     cmd.spawn()
 }
 
-fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
+fn send_control(p: &Ports, hub: Option<&Hub>, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
     let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, version: bus::PROTOCOL_VERSION, _pad: 0, bytes: [0; bus::CONFIG_MAX] };
     let b = text.as_bytes();
     if b.len() > bus::CONFIG_MAX {
@@ -196,15 +201,25 @@ fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvEr
     }
     c.bytes[..b.len()].copy_from_slice(b);
     c.len = b.len() as u32;
+    if let Some(h) = hub {
+        h.control(&c)?;
+    }
     p.control.send(c, |m| &mut m.h).map(|_| ())
 }
 
 /// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
-fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
+fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
     let mut seen = [false; 4];
     let start = Instant::now();
     loop {
-        while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
+        loop {
+            let st = match p.status.try_recv().map_err(|e| e.to_string())? {
+                Some(st) => st,
+                None => match hub.map(|h| h.status()).transpose().map_err(|e| e.to_string())?.flatten() {
+                    Some(st) => st,
+                    None => break,
+                },
+            };
             if st.h.run != run {
                 continue;
             }
@@ -226,14 +241,21 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
         if Role::NODES.iter().all(|r| seen[r.index() as usize]) {
             return Ok(());
         }
-        if let Some((role, how)) = nodes.dead() {
+        if let Some((role, how)) = nodes.dead().or_else(|| hub.and_then(|h| h.lost())) {
             return Err(format!("{} node {how} before it was {what}", role.as_str()));
         }
         if interrupted().is_some() {
             return Err("interrupted".into());
         }
         if start.elapsed() > timeout {
-            let missing: Vec<&str> = Role::NODES.iter().filter(|r| !seen[r.index() as usize]).map(|r| r.as_str()).collect();
+            let missing: Vec<String> = Role::NODES
+                .iter()
+                .filter(|r| !seen[r.index() as usize])
+                .map(|r| match hub {
+                    Some(h) if h.roles().contains(r) => format!("{} (remote, expected at {})", r.as_str(), h.endpoint()),
+                    _ => r.as_str().to_string(),
+                })
+                .collect();
             return Err(format!("{} not {what} within {:?}", missing.join(", "), timeout));
         }
         let _ = p.waiter.wait(SLICE);
@@ -264,6 +286,12 @@ pub enum GraphError {
     /// A control message could not be sent.
     #[error("control channel: {0}")]
     Control(RecvError),
+    /// The scenario places nodes on another host and no endpoint was given.
+    #[error("the scenario places the {0} on another host: give the endpoint to listen on (cosim run --listen tcp/ADDRESS:PORT)")]
+    NoListen(String),
+    /// The Zenoh endpoint could not be opened.
+    #[error("cannot open the link to the remote nodes: {0}")]
+    Listen(RecvError),
     /// A part could not be built, or the run directory not written.
     #[error(transparent)]
     Run(#[from] RunError),
@@ -301,8 +329,18 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let text = resolved_toml(s);
     let config = dir.join("config.toml");
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
+    let remote: Vec<Role> = Role::NODES.into_iter().filter(|r| s.placement.remote(*r)).collect();
+    let hub = match (&opts.listen, remote.is_empty()) {
+        (_, true) => None,
+        (None, false) => {
+            let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
+            return Err(GraphError::NoListen(names.join(" and ")));
+        }
+        (Some(ep), false) => Some(Hub::open(ep, run_id, &text, &remote).map_err(GraphError::Listen)?),
+    };
+    let hub = hub.as_ref();
     let mut nodes = Nodes { children: Vec::new() };
-    for role in Role::NODES {
+    for role in Role::NODES.into_iter().filter(|r| !remote.contains(r)) {
         let external = if role == Role::Controller { s.controller.external() } else { None };
         match spawn(role, run_id, opts.wake, external) {
             Ok(c) => nodes.children.push((role, c)),
@@ -313,11 +351,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         }
     }
     let started = Instant::now();
-    let setup = gather(&ports, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
-        .and_then(|_| send_control(&ports, run, control::CONFIG, &text).map_err(|e| e.to_string()))
-        .and_then(|_| gather(&ports, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
+    let setup = gather(&ports, hub, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
+        .and_then(|_| send_control(&ports, hub, run, control::CONFIG, &text).map_err(|e| e.to_string()))
+        .and_then(|_| gather(&ports, hub, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
     if let Err(why) = setup {
-        let _ = send_control(&ports, run, control::STOP, "");
+        let _ = send_control(&ports, hub, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
         return Err(GraphError::NotStarted(why));
@@ -325,6 +363,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let trace = dir.join("trace.csv");
     let file = BufWriter::with_capacity(1 << 16, fs::File::create(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
+    // Per-step network timing of a remote graph, allocated before the loop.
+    let mut net = Vec::with_capacity(if hub.is_some() { steps as usize + 1 } else { 0 });
     let finished = supervisor::with_dof!(loaded.dof, N => {
         // An external controller's commands carry no named diagnostics.
         let aux = match s.controller.external() {
@@ -332,16 +372,32 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
         };
         let mut core = Core::new(s, N, aux, run, file).map_err(RunError::file(&trace))?;
-        send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
+        send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
-        let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof, telemetry: telemetry.as_ref() };
+        let mut step = Lockstep {
+            p: &ports,
+            hub,
+            net: &mut net,
+            nodes: &mut nodes,
+            s,
+            run,
+            steps,
+            opts,
+            server: &server,
+            live: &mut live,
+            dof: loaded.dof,
+            telemetry: telemetry.as_ref(),
+        };
         let (outcome, realtime) = step.run(&mut core);
         let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64()).map_err(RunError::file(&trace))?;
         finished.realtime = realtime;
         finished
     });
-    let _ = send_control(&ports, run, control::STOP, "");
+    let _ = send_control(&ports, hub, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
+    if let Some(h) = hub {
+        await_bye(h, run, Duration::from_secs(2));
+    }
     // A node that was killed leaves its resources behind: remove them. The
     // blocking form waits for another process (a `cosim run` starting
     // elsewhere cleans dead nodes too) that is cleaning the same node, so
@@ -349,6 +405,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
     let mut summary = Summary::of(run_id, loaded, Engine::Distributed, &finished, started.elapsed().as_secs_f64());
     summary.live_commands = live.events;
+    if let Some(h) = hub {
+        let host = h.host(h.roles()[0]);
+        let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
+        summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
+    }
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     drop(ports);
     drop(graph);
@@ -358,6 +419,9 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
 /// The supervisor's side of the lockstep: its ports, nodes and live state.
 struct Lockstep<'a> {
     p: &'a Ports,
+    /// The link to the observer and controller on another host.
+    hub: Option<&'a Hub>,
+    net: &'a mut Vec<supervisor::network::StepTiming>,
     nodes: &'a mut Nodes,
     s: &'a supervisor::scenario::Scenario,
     run: u64,
@@ -373,7 +437,7 @@ impl Lockstep<'_> {
     /// Steps `0..=steps` through `core`; how it ended and, when paced, the
     /// latency statistics.
     fn run<W: std::io::Write + Send + 'static>(&mut self, core: &mut Core<W>) -> (Outcome, Option<RealtimeReport>) {
-        let Lockstep { p, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
+        let Lockstep { p, hub, ref mut net, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
         let period = s.timing.period.ns();
         let started = Instant::now();
         let mut name = [0u8; 64];
@@ -395,6 +459,20 @@ impl Lockstep<'_> {
                 }
                 if let Some((role, how)) = nodes.dead() {
                     return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+                }
+                if let Some(h) = hub {
+                    while let Some(st) = h.status()? {
+                        if st.kind == status::ERROR
+                            && st.h.run == run
+                            && let Some(role) = Role::from_index(st.role)
+                        {
+                            let message = format!("on {}: {}", h.host(role), st.text());
+                            return Err(RecvError::Stopped(StopReason::NodeFailed { role, message }));
+                        }
+                    }
+                    if let Some((role, how)) = h.lost() {
+                        return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+                    }
                 }
                 Ok(())
             };
@@ -445,26 +523,44 @@ impl Lockstep<'_> {
                 Err(stop) => return (stop.outcome(core.steps()), None),
             };
             let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            let meas_sent = match p.measurement.send(m) {
+            let sent = match hub {
+                Some(h) => h.send_measurement(m),
+                None => p.measurement.send(m),
+            };
+            let meas_sent = match sent {
                 Ok(stamp) => stamp,
                 Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
             };
-            let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-                Ok(c) => c,
-                Err(e) => {
-                    let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
-                    return (abort(core, fail(stuck, "Command", k, e)), None);
+            let (e, cmd, got_cmd) = if let Some(h) = hub {
+                // Estimate(k) comes with Command(k) from the controller's host.
+                let (e, cmd) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                    Ok(ec) => ec,
+                    Err(e) => {
+                        let who = format!("observer or controller (on {})", h.host(Role::Controller));
+                        return (abort(core, fail(&who, "Command", k, e)), None);
+                    }
+                };
+                let got = bus::monotonic_ns();
+                net.push(supervisor::network::StepTiming { k, round_trip: got - meas_sent, remote: cmd.h.stamp.saturating_sub(e.h.stamp) });
+                (e, cmd, got)
+            } else {
+                let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
+                        return (abort(core, fail(stuck, "Command", k, e)), None);
+                    }
+                };
+                let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+                if !latest(&p.estimate, &mut est, k) {
+                    return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
                 }
+                (est.expect("checked"), cmd, got_cmd)
             };
             if cmd.dof as usize != dof {
                 let why = format!("controller node: Command({k}) has {} joint torques, the robot has {dof} joints", cmd.dof);
                 return (abort(core, why), None);
             }
-            let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            if !latest(&p.estimate, &mut est, k) {
-                return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
-            }
-            let e = est.expect("checked");
             let a = match core.on_command(&sensors, &e, &cmd) {
                 Ok(a) => a,
                 Err(stop) => return (stop.outcome(core.steps()), None),
@@ -491,6 +587,23 @@ impl Lockstep<'_> {
             }
         }
         (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))
+    }
+}
+
+/// Waits up to `grace` for the BYE of every remote node (or its session's end).
+fn await_bye(h: &Hub, run: u64, grace: Duration) {
+    let start = Instant::now();
+    let mut left: Vec<Role> = h.roles().to_vec();
+    while !left.is_empty() && start.elapsed() < grace {
+        match h.status() {
+            Ok(Some(st)) if st.h.run == run && matches!(st.kind, status::BYE | status::ERROR) => left.retain(|r| r.index() != st.role),
+            Ok(Some(_)) => {}
+            Ok(None) => std::thread::sleep(Duration::from_millis(2)),
+            Err(_) => return,
+        }
+        if let Some((role, _)) = h.lost() {
+            left.retain(|r| *r != role);
+        }
     }
 }
 

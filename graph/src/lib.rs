@@ -11,6 +11,7 @@ pub mod distributed;
 pub mod futex_event;
 pub mod live;
 pub mod nodes;
+pub mod remote;
 pub mod ring;
 pub mod sched;
 pub mod service;

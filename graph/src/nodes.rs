@@ -4,6 +4,7 @@
 
 use std::time::Duration;
 
+use crate::remote::{Connect, Uplink};
 use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
 use bus::Role;
 use bus::names::{Channel, run_hash};
@@ -43,11 +44,17 @@ fn hook(role: Role) -> Hook {
 struct Shell {
     graph: Graph,
     run: u64,
-    control: Inbox<Control>,
-    status: Outbox<Status>,
+    link: Link,
     waiter: Waiter,
-    parent: i32,
     hook: Hook,
+}
+
+/// How a node hears the supervisor.
+enum Link {
+    /// Spawned by the supervisor on its host: control and status over iceoryx2.
+    Local { control: Inbox<Control>, status: Outbox<Status>, parent: i32 },
+    /// On another host: over Zenoh ([`crate::remote`]), with the CONFIG of its offer.
+    Remote { up: Box<Uplink>, config: Box<Control> },
 }
 
 impl Shell {
@@ -58,7 +65,25 @@ impl Shell {
         let waiter = graph.waiter(wake)?;
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
-        Ok(Shell { graph, run: run_hash(run_id), control, status, waiter, parent, hook: hook(role) })
+        Ok(Shell { graph, run: run_hash(run_id), link: Link::Local { control, status, parent }, waiter, hook: hook(role) })
+    }
+
+    /// Joins the graph offered at `to.endpoint` from another host: the run id
+    /// comes with the offer; this host's own shared memory carries the
+    /// estimate hop.
+    fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
+        let (up, run_id, config) = Uplink::connect(to, role)?;
+        let graph = Graph::join(&run_id, role)?;
+        let waiter = graph.waiter(wake)?;
+        let link = Link::Remote { up: Box::new(up), config: Box::new(config) };
+        Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role) })
+    }
+
+    fn remote(&self) -> Option<&Uplink> {
+        match &self.link {
+            Link::Remote { up, .. } => Some(up),
+            Link::Local { .. } => None,
+        }
     }
 
     fn say(&self, kind: u32, step: u64, text: &str) {
@@ -66,12 +91,20 @@ impl Shell {
         if let Hook::Version(v) = self.hook {
             st.version = v;
         }
-        let _ = self.status.send(st, |m| &mut m.h);
+        match &self.link {
+            Link::Local { status, .. } => {
+                let _ = status.send(st, |m| &mut m.h);
+            }
+            Link::Remote { up, .. } => up.say(st),
+        }
     }
 
     /// The scenario of the supervisor's CONFIG, after the version check.
     fn config(&self) -> Result<supervisor::scenario::Loaded, NodeError> {
-        let cfg = self.wait_control(control::CONFIG)?;
+        let cfg = match &self.link {
+            Link::Local { .. } => self.wait_control(control::CONFIG)?,
+            Link::Remote { config, .. } => **config,
+        };
         if cfg.version != bus::PROTOCOL_VERSION {
             return Err(NodeError::Version { supervisor: cfg.version, node: bus::PROTOCOL_VERSION });
         }
@@ -81,11 +114,15 @@ impl Shell {
 
     /// Ok while the supervisor lives and has not said stop.
     fn alive(&self) -> Result<(), RecvError> {
+        let (control, parent) = match &self.link {
+            Link::Local { control, parent, .. } => (control, *parent),
+            Link::Remote { up, .. } => return up.alive(),
+        };
         // SAFETY: getppid has no preconditions.
-        if unsafe { libc::getppid() } != self.parent {
+        if unsafe { libc::getppid() } != parent {
             return Err(RecvError::Stopped(StopReason::SupervisorGone));
         }
-        while let Some(c) = self.control.try_recv()? {
+        while let Some(c) = control.try_recv()? {
             if c.kind == control::STOP {
                 return Err(RecvError::Stopped(StopReason::Requested));
             }
@@ -93,9 +130,32 @@ impl Shell {
         Ok(())
     }
 
+    /// The next control message within one wait slice, if any.
+    fn next_control(&self) -> Result<Option<Control>, RecvError> {
+        match &self.link {
+            Link::Local { control, parent, .. } => {
+                if let Some(c) = control.try_recv()? {
+                    return Ok(Some(c));
+                }
+                // SAFETY: getppid has no preconditions.
+                if unsafe { libc::getppid() } != *parent {
+                    return Err(RecvError::Stopped(StopReason::SupervisorGone));
+                }
+                self.waiter.wait(SLICE)?;
+                Ok(None)
+            }
+            Link::Remote { up, .. } => {
+                if up.supervisor_gone() {
+                    return Err(RecvError::Stopped(StopReason::SupervisorGone));
+                }
+                up.wait_control(SLICE)
+            }
+        }
+    }
+
     fn wait_control(&self, kind: u32) -> Result<Control, RecvError> {
         loop {
-            while let Some(c) = self.control.try_recv()? {
+            if let Some(c) = self.next_control()? {
                 if c.h.run != self.run {
                     return Err(RecvError::Run(c.h.run));
                 }
@@ -106,11 +166,6 @@ impl Shell {
                     return Err(RecvError::Stopped(StopReason::Requested));
                 }
             }
-            // SAFETY: getppid has no preconditions.
-            if unsafe { libc::getppid() } != self.parent {
-                return Err(RecvError::Stopped(StopReason::SupervisorGone));
-            }
-            self.waiter.wait(SLICE)?;
         }
     }
 
@@ -166,6 +221,9 @@ pub enum NodeError {
     /// A user's controller gave up ([`ControllerNode::fail`]).
     #[error("{0}")]
     User(String),
+    /// Only the observer and the controller run on another host.
+    #[error("the {0} runs beside the supervisor: only the observer and the controller can join from another host")]
+    NotRemote(Role),
 }
 
 /// Runs the node `role` of run `run_id` until the supervisor stops it.
@@ -180,7 +238,23 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
     }
     crate::transport::quiet_iceoryx();
     let shell = Shell::join(run_id, role, wake)?;
-    let result = node_body(&shell, role);
+    finish_node(&shell, role, node_body(&shell, role))
+}
+
+/// Runs node `role` on another host than the supervisor's: connects to
+/// `to.endpoint`, joins the run it offers and runs until the supervisor
+/// stops it or is gone (docs/ARCHITECTURE.md, "Two hosts").
+pub fn run_remote_node(role: Role, to: &Connect, wake: Wake) -> Result<(), NodeError> {
+    if !matches!(role, Role::Observer | Role::Controller) {
+        return Err(NodeError::NotRemote(role));
+    }
+    crate::transport::quiet_iceoryx();
+    let shell = Shell::join_remote(to, role, wake)?;
+    finish_node(&shell, role, node_body(&shell, role))
+}
+
+/// Says BYE, or ERROR with the message, and returns `result`.
+fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Result<(), NodeError> {
     match &result {
         Ok(()) => shell.say(status::BYE, 0, ""),
         Err(e) => {
@@ -193,24 +267,32 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
 
 fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     // Ports first, then hello: once the supervisor hears hello, every port exists.
-    let ports = Ports::open(&shell.graph, role)?;
+    let ports = Ports::open(&shell.graph, role, shell.remote().is_some())?;
     shell.say(status::HELLO, 0, "");
     let loaded = shell.config()?;
     supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
+/// A node's step channels. `None`: the hop to or from the supervisor
+/// crosses to another host over Zenoh (the node's [`Link::Remote`]).
 enum Ports {
     Plant(StepIn<Actuation>, StepOut<Sensors>),
-    Observer(StepIn<Measurement>, StepOut<Estimate>),
-    Controller(StepIn<Estimate>, StepOut<Command>),
+    Observer(Option<StepIn<Measurement>>, StepOut<Estimate>),
+    Controller(StepIn<Estimate>, Option<StepOut<Command>>),
 }
 
 impl Ports {
-    fn open(g: &Graph, role: Role) -> Result<Self, RecvError> {
+    fn open(g: &Graph, role: Role, remote: bool) -> Result<Self, RecvError> {
         Ok(match role {
             Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
-            Role::Observer => Ports::Observer(g.step_in(Channel::Measurement)?, g.step_out(Channel::Estimate, &[Role::Controller])?),
-            Role::Controller => Ports::Controller(g.step_in(Channel::Estimate)?, g.step_out(Channel::Command, &[Role::Supervisor])?),
+            Role::Observer => {
+                let input = if remote { None } else { Some(g.step_in(Channel::Measurement)?) };
+                Ports::Observer(input, g.step_out(Channel::Estimate, &[Role::Controller])?)
+            }
+            Role::Controller => {
+                let output = if remote { None } else { Some(g.step_out(Channel::Command, &[Role::Supervisor])?) };
+                Ports::Controller(g.step_in(Channel::Estimate)?, output)
+            }
             Role::Supervisor => unreachable!("the supervisor is not a node"),
         })
     }
@@ -224,6 +306,29 @@ fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &'static str, fr
         Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
         Err(source) => Err(NodeError::Receive { what, step: k, from, source }),
     }
+}
+
+/// Receives Measurement(k) from the supervisor on another host, or `None`
+/// when told to stop.
+fn next_remote(shell: &Shell, k: u64) -> Result<Option<Measurement>, NodeError> {
+    let up = shell.remote().expect("a remote observer has an uplink");
+    match up.recv_measurement(shell.run, k, SLICE) {
+        Ok(m) => Ok(Some(m)),
+        Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
+        Err(source) => Err(NodeError::Receive { what: "Measurement", step: k, from: "supervisor", source }),
+    }
+}
+
+/// Sends Command(k) with the estimate it answers: over the local channel,
+/// or to the supervisor on another host.
+fn publish_command(shell: &Shell, out: Option<&StepOut<Command>>, e: &Estimate, mut cmd: Command, k: u64) -> Result<(), NodeError> {
+    let Some(up) = shell.remote() else { return publish(shell, out.expect("a local controller has a channel"), cmd, k) };
+    cmd.h.step = shell.stamp(k);
+    up.send_reply(e, cmd)?;
+    if shell.repeats(k) {
+        up.send_reply(e, cmd)?;
+    }
+    Ok(())
 }
 
 /// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
@@ -257,7 +362,11 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(m) = next(shell, &input, "Measurement", "supervisor", k)? else { return Ok(()) };
+                let m = match &input {
+                    Some(input) => next(shell, input, "Measurement", "supervisor", k)?,
+                    None => next_remote(shell, k)?,
+                };
+                let Some(m) = m else { return Ok(()) };
                 publish(shell, &output, obs.update(&m), k)?;
             }
         }
@@ -267,7 +376,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             shell.wait_control(control::START)?;
             for k in 0..=steps {
                 let Some(e) = next(shell, &input, "Estimate", "observer", k)? else { return Ok(()) };
-                publish(shell, &output, ctl.update(&e), k)?;
+                publish_command(shell, output.as_ref(), &e, ctl.update(&e), k)?;
             }
         }
     }
@@ -448,7 +557,9 @@ impl ControllerNode {
     fn handshake(
         shell: &Shell,
     ) -> Result<((StepIn<Estimate>, StepOut<Command>), (String, u64, Box<dyn Plan>, supervisor::scenario::Loaded)), NodeError> {
-        let Ports::Controller(input, output) = Ports::open(&shell.graph, Role::Controller)? else { unreachable!("a controller's ports") };
+        let Ports::Controller(input, Some(output)) = Ports::open(&shell.graph, Role::Controller, false)? else {
+            unreachable!("a local controller's ports")
+        };
         shell.say(status::HELLO, 0, "");
         let loaded = shell.config()?;
         let s = &loaded.scenario;

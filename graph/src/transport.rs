@@ -139,6 +139,26 @@ pub fn quiet_iceoryx() {
     set_log_level_from_env_or(LogLevel::Error);
 }
 
+/// The environment variable that gives a host its own iceoryx2 root.
+pub const IOX2_ROOT_ENV: &str = "COSIM_IOX2_ROOT";
+
+/// With `COSIM_IOX2_ROOT=DIR`, iceoryx2 keeps its registry under `DIR` and
+/// prefixes its shared-memory files with a tag of `DIR`, so that graphs
+/// under two roots on one machine share nothing (two "hosts"). Without
+/// it, iceoryx2's defaults. Call before anything opens iceoryx2.
+pub fn use_iox2_root() -> Result<(), String> {
+    let Ok(root) = std::env::var(IOX2_ROOT_ENV) else { return Ok(()) };
+    let root = format!("{}/", root.trim_end_matches('/'));
+    let err = |e: String| format!("{IOX2_ROOT_ENV}={root}: {e}");
+    std::fs::create_dir_all(&root).map_err(|e| err(e.to_string()))?;
+    let prefix = format!("c{:08x}_", bus::names::run_hash(&root) as u32);
+    let file = format!("{root}iceoryx2.toml");
+    std::fs::write(&file, format!("[global]\nroot-path = {root:?}\nprefix = {prefix:?}\n")).map_err(|e| err(e.to_string()))?;
+    let path = iceoryx2_bb_system_types::file_path::FilePath::new(file.as_bytes()).map_err(|e| err(format!("{e:?}")))?;
+    iceoryx2::config::Config::setup_global_config_from_file(&path).map_err(|e| err(format!("{e:?}")))?;
+    Ok(())
+}
+
 /// One process's membership of a run's graph.
 pub struct Graph {
     /// The iceoryx2 node.

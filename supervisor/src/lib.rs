@@ -11,6 +11,7 @@ pub mod boundary;
 pub mod engine;
 pub mod faults;
 pub mod live;
+pub mod network;
 pub mod realtime;
 pub mod record;
 pub mod run;

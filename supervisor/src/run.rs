@@ -71,6 +71,9 @@ pub struct Summary {
     /// Latency statistics and deadline misses of a real-time run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub realtime: Option<crate::realtime::RealtimeReport>,
+    /// Network timing when the observer and controller ran on another host.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<crate::network::NetworkReport>,
     /// Whether every sampling and actuation instant was honoured exactly,
     /// and what was not ([`crate::timing::notes`]).
     #[serde(default)]
@@ -194,6 +197,7 @@ impl Summary {
             detected_monotonic_ns: outcome.detected_at,
             live_commands: Vec::new(),
             realtime: finished.realtime.clone(),
+            network: None,
             timing: crate::timing::TimingReport::of(s, finished.realtime.is_some()),
         }
     }

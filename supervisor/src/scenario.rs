@@ -56,6 +56,51 @@ pub struct Scenario {
     /// Safety policy on commanded torques.
     #[serde(default)]
     pub safety: crate::safety::SafetySpec,
+    /// Which host each node runs on (`cosim run --place`).
+    #[serde(default, skip_serializing_if = "PlacementSpec::all_local")]
+    pub placement: PlacementSpec,
+}
+
+/// `[placement]`: where the observer and the controller run. The plant
+/// always runs beside the supervisor (host A, the drive electronics); a
+/// remote node joins from another host with `cosim node ROLE --connect`
+/// (docs/ARCHITECTURE.md, "Two hosts").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlacementSpec {
+    /// Host of the velocity observer.
+    #[serde(default)]
+    pub observer: Host,
+    /// Host of the controller.
+    #[serde(default)]
+    pub controller: Host,
+}
+
+/// Which host a node runs on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Host {
+    /// Beside the supervisor, in its shared memory (spawned by `cosim run`).
+    #[default]
+    Local,
+    /// On another host, joined over Zenoh (`cosim run --listen`).
+    Remote,
+}
+
+impl PlacementSpec {
+    /// True when every node runs beside the supervisor.
+    pub fn all_local(&self) -> bool {
+        *self == PlacementSpec::default()
+    }
+
+    /// True when `role` is placed on another host.
+    pub fn remote(&self, role: bus::Role) -> bool {
+        match role {
+            bus::Role::Observer => self.observer == Host::Remote,
+            bus::Role::Controller => self.controller == Host::Remote,
+            bus::Role::Plant | bus::Role::Supervisor => false,
+        }
+    }
 }
 
 impl Scenario {

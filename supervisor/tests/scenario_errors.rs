@@ -42,3 +42,20 @@ fn an_error_in_a_set_names_the_set() {
     let e = load("s.toml", &text, &[]).unwrap_err();
     assert!(e.error.line.is_some() && !e.to_string().contains("--set"), "{e}");
 }
+
+#[test]
+fn a_placement_splits_observer_and_controller_together_or_not_at_all() {
+    let both = load("s.toml", GOOD, &["placement.observer=remote".into(), "placement.controller=remote".into()]).unwrap();
+    assert!(both.scenario.placement.remote(bus::Role::Controller) && both.scenario.placement.remote(bus::Role::Observer));
+    // The resolved text keeps the placement; a local one writes nothing.
+    let text = supervisor::run::resolved_toml(&both.scenario);
+    assert!(text.contains("[placement]") && text.contains("controller = \"remote\""), "{text}");
+    let local = load("s.toml", GOOD, &[]).unwrap();
+    assert!(!supervisor::run::resolved_toml(&local.scenario).contains("placement"));
+    let e = load("s.toml", GOOD, &["placement.controller=remote".into()]).unwrap_err().to_string();
+    assert!(e.contains("placement.controller") && e.contains("placement.observer"), "{e}");
+    let e = load("s.toml", GOOD, &["placement.observer=remote".into()]).unwrap_err().to_string();
+    assert!(e.contains("placement.observer") && e.contains("same host"), "{e}");
+    let e = load("s.toml", GOOD, &["placement.plant=remote".into()]).unwrap_err().to_string();
+    assert!(e.contains("plant"), "{e}");
+}

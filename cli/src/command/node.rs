@@ -1,4 +1,5 @@
-//! `cosim node`: one node of a graph, started by `cosim run`.
+//! `cosim node`: one node of a graph, started by `cosim run`, or joined
+//! from another host with `--connect`.
 
 use std::process::ExitCode;
 
@@ -12,9 +13,19 @@ pub struct Args {
     /// Which node.
     #[arg(value_enum)]
     role: NodeRole,
-    /// Run id of the graph to join.
-    #[arg(long)]
-    run: String,
+    /// Run id of the graph to join (a node started by `cosim run`).
+    #[arg(long, required_unless_present = "connect", conflicts_with = "connect")]
+    run: Option<String>,
+    /// Join the graph of the `cosim run --listen ENDPOINT` on another host,
+    /// e.g. tcp/10.0.0.1:7447 (observer or controller).
+    #[arg(long, value_name = "ENDPOINT")]
+    connect: Option<String>,
+    /// This host's name in the supervisor's messages [default: the hostname].
+    #[arg(long, requires = "connect")]
+    host: Option<String>,
+    /// Seconds to keep trying to reach the supervisor.
+    #[arg(long, default_value_t = 10.0, requires = "connect")]
+    connect_timeout: f64,
     /// Poll this many times before blocking on a wake-up.
     #[arg(long)]
     spin: Option<u32>,
@@ -39,11 +50,32 @@ pub fn run(a: Args) -> ExitCode {
         NodeRole::Controller => Role::Controller,
     };
     let wake = a.spin.map_or(Wake::Block, Wake::SpinThenBlock);
-    match graph::nodes::run_node(role, &a.run, wake) {
+    let result = match (&a.connect, &a.run) {
+        (Some(endpoint), _) => {
+            if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
+                return crate::input::bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
+            }
+            let host = a.host.clone().unwrap_or_else(hostname);
+            let to = graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
+            graph::nodes::run_remote_node(role, &to, wake)
+        }
+        (None, Some(run)) => graph::nodes::run_node(role, run, wake),
+        (None, None) => unreachable!("clap requires --run or --connect"),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {role} node: {e:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// This machine's host name (`uname -n`).
+fn hostname() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or fails.
+    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
+    let n = buf.iter().position(|b| *b == 0).unwrap_or(0);
+    if ok && n > 0 { String::from_utf8_lossy(&buf[..n]).into_owned() } else { "unknown".into() }
 }

@@ -63,6 +63,17 @@ pub struct Args {
     /// second, `every` (every control step) or `off` [default: 100].
     #[arg(long, value_name = "HZ|every|off", value_parser = graph::telemetry::Rate::parse, conflicts_with = "in_process")]
     telemetry_rate: Option<graph::telemetry::Rate>,
+    /// Run a node on another host, e.g. --place controller=remote
+    /// --place observer=remote (the scenario's [placement]; repeatable).
+    #[arg(long = "place", value_name = "NODE=local|remote", conflicts_with = "in_process")]
+    places: Vec<String>,
+    /// Zenoh endpoint to listen on for remote nodes, e.g.
+    /// tcp/10.0.0.1:7447 (only this address; no scouting).
+    #[arg(long, value_name = "ENDPOINT", conflicts_with = "in_process")]
+    listen: Option<String>,
+    /// Seconds to wait for the nodes to connect and get ready.
+    #[arg(long, default_value_t = 10.0)]
+    connect_timeout: f64,
 }
 
 /// Where the graph's processes run.
@@ -94,7 +105,17 @@ enum OverrunArg {
 
 /// Runs `cosim run`.
 pub fn run(a: Args) -> ExitCode {
-    let loaded = match read_opt(a.scenario.as_ref(), &a.sets) {
+    let mut sets = a.sets.clone();
+    for p in &a.places {
+        match p.split_once('=') {
+            Some((node @ ("observer" | "controller"), host @ ("local" | "remote"))) => sets.push(format!("placement.{node}={host}")),
+            _ => return bad(format!("--place {p}: use observer=local|remote or controller=local|remote")),
+        }
+    }
+    if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
+        return bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
+    }
+    let loaded = match read_opt(a.scenario.as_ref(), &sets) {
         Ok(l) => l,
         Err(e) => return bad(e),
     };
@@ -110,6 +131,14 @@ pub fn run(a: Args) -> ExitCode {
     // (iceoryx2 refuses the extra ports): refuse before writing anything.
     if let Some(pid) = running_pid(&run_id) {
         return bad(format!("a graph named {run_id} is already running (pid {pid})"));
+    }
+    let placement = loaded.scenario.placement;
+    let remote: Vec<&str> = [bus::Role::Observer, bus::Role::Controller].into_iter().filter(|r| placement.remote(*r)).map(|r| r.as_str()).collect();
+    if !remote.is_empty() && a.in_process {
+        return bad("--in-process runs every node here: the scenario's [placement] puts nodes on another host");
+    }
+    if !remote.is_empty() && a.listen.is_none() {
+        return bad(format!("the {} run on another host: give --listen tcp/ADDRESS:PORT", remote.join(" and ")));
     }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
     if let Err(e) = prepare_dir(&dir, a.force) {
@@ -138,9 +167,19 @@ pub fn run(a: Args) -> ExitCode {
                 OverrunArg::Skip => Overrun::Skip,
             }),
             telemetry: a.telemetry_rate.unwrap_or_default(),
-            ..Options::default()
+            connect_timeout: Duration::from_secs_f64(a.connect_timeout),
+            listen: a.listen.clone(),
         };
-        if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        if let Some(ep) = a.listen.as_deref().filter(|_| !remote.is_empty()) {
+            eprintln!(
+                "run {run_id}: starting the {} here; waiting up to {} s at {ep} for the {} from another host \
+                 (there: {})",
+                if remote.len() == 2 { "plant node" } else { "plant and local nodes" },
+                a.connect_timeout,
+                remote.join(" and "),
+                remote.iter().map(|r| format!("cosim node {r} --connect {ep}")).collect::<Vec<_>>().join(" & ")
+            );
+        } else if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
         }
         run_distributed(&loaded, &run_id, &dir, &opts).map_err(anyhow::Error::from)
@@ -210,6 +249,12 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
                     "    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs",
                     h.hop, h.p50_us, h.p99_us, h.p999_us, h.max_us
                 );
+            }
+        }
+        if let Some(n) = &s.network {
+            println!("  network ({} at {}, {} steps):", n.host, n.endpoint, n.steps);
+            for (what, p) in [("round trip", &n.round_trip), ("remote nodes", &n.remote), ("network", &n.network)] {
+                println!("    {what:<13} p50 {:>8.1} µs  p90 {:>8.1} µs  p99 {:>8.1} µs  max {:>8.1} µs", p.p50_us, p.p90_us, p.p99_us, p.max_us);
             }
         }
         for note in &s.timing.notes {

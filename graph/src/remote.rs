@@ -1,0 +1,518 @@
+//! Two hosts over Zenoh (docs/ARCHITECTURE.md, "Two hosts"): the hops of
+//! the lockstep that cross from the supervisor's host A to the observer and
+//! controller on host B, and the control messages with them.
+//!
+//! Per step one message goes each way: Measurement(k) (supervisor →
+//! observer) and Reply(k) = Estimate(k) + Command(k) (controller →
+//! supervisor; the controller read the estimate from host B's shared
+//! memory, where the estimate hop stays). CONFIG travels in the offer a
+//! remote node queries first (it also names the run); START, STOP, HELLO,
+//! READY, ERROR and BYE are ordinary samples. Liveness is Zenoh's own:
+//! each side declares a liveliness token, and a token disappears when its
+//! session ends (process gone) or its link lease expires (link cut).
+//!
+//! Every session: multicast and gossip scouting off, explicit endpoints
+//! only; the supervisor listens only on the endpoint it is given and remote
+//! nodes listen on nothing (client mode).
+
+use std::cell::RefCell;
+use std::time::{Duration, Instant};
+
+use bus::{Command, Control, Estimate, Measurement, Role, Status, control, status};
+use zenoh::Wait;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::liveliness::LivelinessToken;
+use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::qos::CongestionControl;
+use zenoh::query::Queryable;
+use zenoh::sample::{Sample, SampleKind};
+use zenoh::session::Session;
+
+use crate::transport::{RecvError, StopReason};
+
+/// Zenoh link lease: a cut link is declared after at most this long
+/// (keep-alives go out four times per lease).
+pub const LEASE: Duration = Duration::from_millis(1000);
+
+/// The key a remote node queries first: the run's offer.
+const OFFER: &str = "cosim/offer";
+
+fn key(run: &str, what: &str) -> String {
+    format!("{}/{run}/{what}", bus::names::PREFIX)
+}
+
+fn zerr(e: impl std::fmt::Display) -> RecvError {
+    RecvError::Transport(format!("zenoh: {e}"))
+}
+
+/// A session config: scouting off, only the given endpoints.
+fn config(listen: Option<&str>, connect: Option<&str>) -> Result<zenoh::Config, RecvError> {
+    let mut c = zenoh::Config::default();
+    let list = |e: Option<&str>| serde_json::to_string(&e.map_or(vec![], |e| vec![e.to_string()])).expect("strings serialise");
+    let mode = if listen.is_some() { "peer" } else { "client" };
+    for (k, v) in [
+        ("mode", format!("{mode:?}")),
+        ("listen/endpoints", list(listen)),
+        ("connect/endpoints", list(connect)),
+        ("scouting/multicast/enabled", "false".into()),
+        ("scouting/multicast/listen", "false".into()),
+        ("scouting/gossip/enabled", "false".into()),
+        ("transport/link/tx/lease", LEASE.as_millis().to_string()),
+        ("transport/link/tx/keep_alive", "4".into()),
+    ] {
+        c.insert_json5(k, &v).map_err(|e| RecvError::Transport(format!("zenoh config {k} = {v}: {e}")))?;
+    }
+    Ok(c)
+}
+
+/// Messages that cross as their bytes: `#[repr(C)]`, plain numbers and
+/// byte arrays only, every bit pattern valid.
+///
+/// # Safety
+/// `LEN` bytes from the start hold no padding, and any bytes are a valid value.
+unsafe trait Wire: Copy {
+    /// Bytes that travel (a trailing pad is left out).
+    const LEN: usize;
+}
+
+// SAFETY: u64/u32/f64 fields and byte arrays; no padding before LEN
+// (Status ends with 4 pad bytes, left out).
+unsafe impl Wire for Measurement {
+    const LEN: usize = size_of::<Measurement>();
+}
+// SAFETY: as above.
+unsafe impl Wire for Estimate {
+    const LEN: usize = size_of::<Estimate>();
+}
+// SAFETY: as above.
+unsafe impl Wire for Command {
+    const LEN: usize = size_of::<Command>();
+}
+// SAFETY: as above.
+unsafe impl Wire for Control {
+    const LEN: usize = size_of::<Control>();
+}
+// SAFETY: as above.
+unsafe impl Wire for Status {
+    const LEN: usize = std::mem::offset_of!(Status, text) + 512;
+}
+
+fn bytes<T: Wire>(m: &T, len: usize) -> &[u8] {
+    // SAFETY: `len <= T::LEN` bytes of a `Wire` value hold no padding.
+    unsafe { std::slice::from_raw_parts((m as *const T).cast::<u8>(), len.min(T::LEN)) }
+}
+
+fn decode<T: Wire>(b: &[u8]) -> T {
+    // SAFETY: all-zero is a valid `Wire` value, and so is any byte written over it.
+    let mut m: T = unsafe { std::mem::zeroed() };
+    let n = b.len().min(T::LEN);
+    // SAFETY: `n` bytes fit in `m`; the regions do not overlap.
+    unsafe { std::ptr::copy_nonoverlapping(b.as_ptr(), (&mut m as *mut T).cast::<u8>(), n) };
+    m
+}
+
+/// A control message's bytes: its header fields and `len` bytes of text.
+fn control_bytes(c: &Control) -> &[u8] {
+    bytes(c, std::mem::offset_of!(Control, bytes) + c.len as usize)
+}
+
+fn payload(s: &Sample) -> std::borrow::Cow<'_, [u8]> {
+    s.payload().to_bytes()
+}
+
+/// The last path element of a liveliness token key: the role.
+fn token_role(s: &Sample) -> Option<Role> {
+    let k = s.key_expr().as_str();
+    Role::NODES.into_iter().find(|r| k.rsplit('/').next() == Some(r.as_str()))
+}
+
+/// The supervisor's side on host A.
+pub struct Hub {
+    session: Session,
+    endpoint: String,
+    roles: Vec<Role>,
+    measurement: Publisher<'static>,
+    control: Publisher<'static>,
+    status: Subscriber<FifoChannelHandler<Sample>>,
+    reply: Subscriber<FifoChannelHandler<Sample>>,
+    alive: Subscriber<FifoChannelHandler<Sample>>,
+    _token: LivelinessToken,
+    _offer: Queryable<()>,
+    /// The host each remote role named in its HELLO.
+    hosts: RefCell<[String; 4]>,
+    /// Roles whose token was seen.
+    joined: RefCell<[bool; 4]>,
+}
+
+impl Hub {
+    /// Listens on `endpoint` for the remote `roles` of run `run_id`, offering
+    /// them `config` (the resolved scenario).
+    pub fn open(endpoint: &str, run_id: &str, config_text: &str, roles: &[Role]) -> Result<Self, RecvError> {
+        let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
+        let offer = offer_message(run_id, config_text)?;
+        let offer_bytes = control_bytes(&offer).to_vec();
+        let offer = session
+            .declare_queryable(OFFER)
+            .callback(move |q| {
+                let _ = q.reply(OFFER, offer_bytes.clone()).wait();
+            })
+            .wait()
+            .map_err(zerr)?;
+        let publisher = |what: &str| session.declare_publisher(key(run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr);
+        let subscriber = |what: &str| session.declare_subscriber(key(run_id, what)).wait().map_err(zerr);
+        let hub = Hub {
+            measurement: publisher("measurement")?,
+            control: publisher("control")?,
+            status: subscriber("status")?,
+            reply: subscriber("reply")?,
+            alive: session.liveliness().declare_subscriber(key(run_id, "alive/*")).history(true).wait().map_err(zerr)?,
+            _token: session.liveliness().declare_token(key(run_id, "alive/supervisor")).wait().map_err(zerr)?,
+            _offer: offer,
+            endpoint: endpoint.into(),
+            roles: roles.to_vec(),
+            hosts: RefCell::new(Default::default()),
+            joined: RefCell::new([false; 4]),
+            session,
+        };
+        Ok(hub)
+    }
+
+    /// The endpoint listened on.
+    pub fn endpoint(&self) -> &str {
+        &self.endpoint
+    }
+
+    /// The remote roles.
+    pub fn roles(&self) -> &[Role] {
+        &self.roles
+    }
+
+    /// The host `role` named (or "the remote host" before its HELLO).
+    pub fn host(&self, role: Role) -> String {
+        let h = &self.hosts.borrow()[role.index() as usize];
+        if h.is_empty() { "the remote host".into() } else { format!("host {h}") }
+    }
+
+    /// Sends a control message to the remote nodes (not CONFIG: that is in the offer).
+    pub fn control(&self, c: &Control) -> Result<(), RecvError> {
+        if c.kind == control::CONFIG {
+            return Ok(());
+        }
+        self.control.put(control_bytes(c)).wait().map_err(zerr)
+    }
+
+    /// The next status from a remote node, if any.
+    pub fn status(&self) -> Result<Option<Status>, RecvError> {
+        let Some(s) = self.status.try_recv().map_err(zerr)? else { return Ok(None) };
+        let st: Status = decode(&payload(&s));
+        if st.kind == status::HELLO
+            && let Some(role) = Role::from_index(st.role)
+        {
+            self.hosts.borrow_mut()[role.index() as usize] = st.text();
+        }
+        Ok(Some(st))
+    }
+
+    /// A remote node whose session ended since it joined: the role and how.
+    pub fn lost(&self) -> Option<(Role, String)> {
+        while let Ok(Some(s)) = self.alive.try_recv() {
+            let Some(role) = token_role(&s) else { continue };
+            let i = role.index() as usize;
+            match s.kind() {
+                SampleKind::Put => self.joined.borrow_mut()[i] = true,
+                SampleKind::Delete if self.joined.borrow()[i] => {
+                    let how = format!(
+                        "on {} is gone: its Zenoh session ended (the process died, or no keep-alive within the {LEASE:?} lease: link down)",
+                        self.host(role)
+                    );
+                    return Some((role, how));
+                }
+                SampleKind::Delete => {}
+            }
+        }
+        None
+    }
+
+    /// Sends Measurement(k), stamped now; returns the stamp.
+    pub fn send_measurement(&self, mut m: Measurement) -> Result<u64, RecvError> {
+        let stamp = bus::monotonic_ns();
+        m.h.stamp = stamp;
+        self.measurement.put(bytes(&m, Measurement::LEN)).wait().map_err(zerr)?;
+        Ok(stamp)
+    }
+
+    /// Waits up to `wait` for the next Reply: the estimate and the command.
+    pub fn reply(&self, wait: Duration) -> Result<Option<(Estimate, Command)>, RecvError> {
+        let Some(s) = self.reply.recv_timeout(wait).map_err(zerr)? else { return Ok(None) };
+        let b = payload(&s);
+        if b.len() != Estimate::LEN + Command::LEN {
+            return Err(RecvError::Transport(format!("a reply of {} bytes, expected {}", b.len(), Estimate::LEN + Command::LEN)));
+        }
+        Ok(Some((decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]))))
+    }
+
+    /// Waits for Reply(k) of run `run` for at most `deadline`, asking
+    /// `alive()` after each empty `slice` (as [`crate::transport::Waiter::recv`]).
+    pub fn recv_reply(
+        &self,
+        run: u64,
+        k: u64,
+        deadline: Duration,
+        slice: Duration,
+        mut alive: impl FnMut() -> Result<(), RecvError>,
+    ) -> Result<(Estimate, Command), RecvError> {
+        let mut start: Option<Instant> = None;
+        loop {
+            let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));
+            if left.is_zero() {
+                return Err(RecvError::Timeout(deadline));
+            }
+            if let Some((e, c)) = self.reply(left.min(slice))? {
+                for h in [&e.h, &c.h] {
+                    if h.run != run {
+                        return Err(RecvError::Run(h.run));
+                    }
+                    if h.step != k {
+                        return Err(RecvError::Step { expected: k, got: h.step });
+                    }
+                }
+                return Ok((e, c));
+            }
+            start.get_or_insert_with(Instant::now);
+            alive()?;
+        }
+    }
+
+    /// Closes the session (the remote nodes see the supervisor's token go).
+    pub fn close(self) {
+        let _ = self.session.close().wait();
+    }
+}
+
+/// The offer: a CONFIG whose text is `<run id>\n<resolved scenario>`.
+fn offer_message(run_id: &str, config_text: &str) -> Result<Control, RecvError> {
+    let text = format!("{run_id}\n{config_text}");
+    let mut c = Control {
+        h: bus::Header::new(bus::names::run_hash(run_id), 0, 0),
+        kind: control::CONFIG,
+        len: 0,
+        version: bus::PROTOCOL_VERSION,
+        _pad: 0,
+        bytes: [0; bus::CONFIG_MAX],
+    };
+    if text.len() > bus::CONFIG_MAX {
+        return Err(RecvError::TooLarge { what: "the resolved scenario", bytes: text.len(), max: bus::CONFIG_MAX });
+    }
+    c.bytes[..text.len()].copy_from_slice(text.as_bytes());
+    c.len = text.len() as u32;
+    Ok(c)
+}
+
+/// Where a remote node connects and what it calls its host.
+#[derive(Clone, Debug)]
+pub struct Connect {
+    /// The supervisor's Zenoh endpoint, e.g. `tcp/10.0.0.1:7447`.
+    pub endpoint: String,
+    /// This host's name in the supervisor's messages.
+    pub host: String,
+    /// How long to try to reach the supervisor.
+    pub timeout: Duration,
+}
+
+/// A remote node's side on host B.
+pub struct Uplink {
+    session: Session,
+    host: String,
+    status: Publisher<'static>,
+    reply: Publisher<'static>,
+    control: Subscriber<FifoChannelHandler<Sample>>,
+    measurement: Subscriber<FifoChannelHandler<Sample>>,
+    supervisor: Subscriber<FifoChannelHandler<Sample>>,
+    _token: LivelinessToken,
+}
+
+impl Uplink {
+    /// Connects to the supervisor at `to.endpoint` as `role` (retrying for
+    /// `to.timeout`); returns the link, the run id and the CONFIG.
+    pub fn connect(to: &Connect, role: Role) -> Result<(Uplink, String, Control), RecvError> {
+        let start = Instant::now();
+        let session = loop {
+            match zenoh::open(config(None, Some(&to.endpoint))?).wait() {
+                Ok(s) => break s,
+                Err(e) if start.elapsed() >= to.timeout => {
+                    return Err(zerr(format!("no supervisor at {} within {:?}: {e}", to.endpoint, to.timeout)));
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(100)),
+            }
+        };
+        let offer = loop {
+            let replies = session.get(OFFER).timeout(Duration::from_millis(500)).wait().map_err(zerr)?;
+            if let Ok(Ok(s)) = replies.recv().map(|r| r.into_result()) {
+                break decode::<Control>(&payload(&s));
+            }
+            if start.elapsed() >= to.timeout {
+                return Err(zerr(format!("{} offers no graph within {:?}", to.endpoint, to.timeout)));
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        };
+        let len = (offer.len as usize).min(bus::CONFIG_MAX);
+        let text = std::str::from_utf8(&offer.bytes[..len]).map_err(|_| RecvError::Transport("the offer is not UTF-8".into()))?;
+        let (run_id, scenario) = text.split_once('\n').ok_or_else(|| RecvError::Transport("the offer names no run".into()))?;
+        let run_id = run_id.to_string();
+        let mut config = offer;
+        config.bytes = [0; bus::CONFIG_MAX];
+        config.bytes[..scenario.len()].copy_from_slice(scenario.as_bytes());
+        config.len = scenario.len() as u32;
+        let publisher = |what: &str| session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr);
+        let subscriber = |what: &str| session.declare_subscriber(key(&run_id, what)).wait().map_err(zerr);
+        let link = Uplink {
+            status: publisher("status")?,
+            reply: publisher("reply")?,
+            control: subscriber("control")?,
+            measurement: subscriber("measurement")?,
+            supervisor: session.liveliness().declare_subscriber(key(&run_id, "alive/supervisor")).history(true).wait().map_err(zerr)?,
+            _token: session.liveliness().declare_token(key(&run_id, &format!("alive/{}", role.as_str()))).wait().map_err(zerr)?,
+            host: to.host.clone(),
+            session,
+        };
+        Ok((link, run_id, config))
+    }
+
+    /// This host's name.
+    pub fn host(&self) -> &str {
+        &self.host
+    }
+
+    /// Sends a status to the supervisor (HELLO carries this host's name).
+    pub fn say(&self, mut st: Status) {
+        if st.kind == status::HELLO {
+            st = Status::new(st.h.run, st.h.step, st.kind, st.role, &self.host);
+        }
+        let _ = self.status.put(bytes(&st, Status::LEN)).wait();
+    }
+
+    /// The next control message, if any.
+    pub fn control(&self) -> Result<Option<Control>, RecvError> {
+        Ok(self.control.try_recv().map_err(zerr)?.map(|s| decode(&payload(&s))))
+    }
+
+    /// Waits up to `wait` for a control message.
+    pub fn wait_control(&self, wait: Duration) -> Result<Option<Control>, RecvError> {
+        Ok(self.control.recv_timeout(wait).map_err(zerr)?.map(|s| decode(&payload(&s))))
+    }
+
+    /// True once the supervisor's session has ended (or its link lease expired).
+    pub fn supervisor_gone(&self) -> bool {
+        while let Ok(Some(s)) = self.supervisor.try_recv() {
+            if s.kind() == SampleKind::Delete {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Ok while the supervisor lives and has not said stop.
+    pub fn alive(&self) -> Result<(), RecvError> {
+        if self.supervisor_gone() {
+            return Err(RecvError::Stopped(StopReason::SupervisorGone));
+        }
+        while let Some(c) = self.control()? {
+            if c.kind == control::STOP {
+                return Err(RecvError::Stopped(StopReason::Requested));
+            }
+        }
+        Ok(())
+    }
+
+    /// Waits for Measurement(k) of run `run` (`alive()` after each empty `slice`).
+    pub fn recv_measurement(&self, run: u64, k: u64, slice: Duration) -> Result<Measurement, RecvError> {
+        loop {
+            if let Some(s) = self.measurement.recv_timeout(slice).map_err(zerr)? {
+                let m: Measurement = decode(&payload(&s));
+                if m.h.run != run {
+                    return Err(RecvError::Run(m.h.run));
+                }
+                if m.h.step != k {
+                    return Err(RecvError::Step { expected: k, got: m.h.step });
+                }
+                return Ok(m);
+            }
+            self.alive()?;
+        }
+    }
+
+    /// Sends Reply(k): the estimate the command was computed from and the
+    /// command, stamped now.
+    pub fn send_reply(&self, e: &Estimate, mut c: Command) -> Result<(), RecvError> {
+        c.h.stamp = bus::monotonic_ns();
+        let mut buf = [0u8; Estimate::LEN + Command::LEN];
+        buf[..Estimate::LEN].copy_from_slice(bytes(e, Estimate::LEN));
+        buf[Estimate::LEN..].copy_from_slice(bytes(&c, Command::LEN));
+        self.reply.put(&buf[..]).wait().map_err(zerr)
+    }
+
+    /// Closes the session.
+    pub fn close(self) {
+        let _ = self.session.close().wait();
+    }
+}
+
+/// The key of the plain request/reply round trip of `cosim bench --two-host`.
+const ECHO: &str = "cosim/bench/echo";
+
+/// The plain Zenoh request/reply that `cosim bench --two-host` compares the
+/// split step with: a client that listens on `endpoint` (host A's side) and
+/// sends `n` queries of `request` bytes, one after the other; µs per round trip.
+pub fn echo_client(endpoint: &str, request: usize, n: u64, timeout: Duration) -> Result<Vec<f64>, RecvError> {
+    let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(zerr)?;
+    let payload = vec![0u8; request];
+    let start = Instant::now();
+    // Wait for the server's queryable to be reachable.
+    loop {
+        let r = session.get(ECHO).payload(payload.clone()).timeout(Duration::from_millis(200)).wait().map_err(zerr)?;
+        if matches!(r.recv().map(|r| r.into_result()), Ok(Ok(_))) {
+            break;
+        }
+        if start.elapsed() > timeout {
+            return Err(zerr(format!("no echo server reached {endpoint} within {timeout:?}")));
+        }
+    }
+    let mut us = Vec::with_capacity(n as usize);
+    for _ in 0..n {
+        let t = Instant::now();
+        let r = session.get(ECHO).payload(payload.clone()).timeout(Duration::from_secs(5)).wait().map_err(zerr)?;
+        match r.recv().map(|r| r.into_result()) {
+            Ok(Ok(_)) => us.push(t.elapsed().as_secs_f64() * 1e6),
+            _ => return Err(zerr("an echo query got no reply within 5 s")),
+        }
+    }
+    let _ = session.close().wait();
+    Ok(us)
+}
+
+/// The server of [`echo_client`] (host B's side): connects to `endpoint` and
+/// answers each query with `reply` bytes until the client's session ends.
+pub fn echo_server(endpoint: &str, reply: usize, timeout: Duration) -> Result<(), RecvError> {
+    let start = Instant::now();
+    let session = loop {
+        match zenoh::open(config(None, Some(endpoint))?).wait() {
+            Ok(s) => break s,
+            Err(e) if start.elapsed() >= timeout => return Err(zerr(format!("no echo client at {endpoint}: {e}"))),
+            Err(_) => std::thread::sleep(Duration::from_millis(50)),
+        }
+    };
+    let payload = vec![0u8; reply];
+    let _q = session
+        .declare_queryable(ECHO)
+        .callback(move |q| {
+            let _ = q.reply(ECHO, payload.clone()).wait();
+        })
+        .wait()
+        .map_err(zerr)?;
+    // Serve while connected to the client's host.
+    let connected = || session.info().routers_zid().wait().next().is_some() || session.info().peers_zid().wait().next().is_some();
+    while connected() {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Ok(())
+}

@@ -1,0 +1,254 @@
+//! Two hosts (docs/ARCHITECTURE.md, "Two hosts"): the supervisor and plant
+//! in one network namespace, the observer and controller in another,
+//! joined by a veth pair, each with its own iceoryx2 root and its own
+//! /dev/shm (a tmpfs in the mount namespace `ip netns exec` gives), so
+//! nothing can pass through shared memory. The traces must be the
+//! single-host ones byte for byte; a killed remote controller and a cut
+//! link must end the run naming the node, the host and the step.
+//!
+//! Where namespaces cannot be made, the test says so and runs the same
+//! checks with both "hosts" on loopback, each with its own iceoryx2 root
+//! (and shared-memory prefix); the link is then "cut" by stopping host B's
+//! processes (SIGSTOP), which silences their keep-alives the same way.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cosim_tests::*;
+
+/// The two "hosts" of one test.
+struct Hosts {
+    /// Network namespaces (A, B) and A's veth end, or None on loopback.
+    netns: Option<(String, String, String)>,
+    endpoint: String,
+    dir: PathBuf,
+}
+
+impl Hosts {
+    fn new(name: &str) -> Hosts {
+        let dir = scratch(&format!("xh-{name}"));
+        let id = std::process::id() % 100_000;
+        let tag = format!("{}{id}", &name[..name.len().min(3)]);
+        let (a, b, va, vb) = (format!("cxa{tag}"), format!("cxb{tag}"), format!("va{tag}"), format!("vb{tag}"));
+        // One /30 inside namespaces this test makes: nothing leaves them.
+        let net = 1 + (id % 250);
+        let (ia, ib) = (format!("10.251.{net}.1"), format!("10.251.{net}.2"));
+        let ok = |args: &[&str]| Command::new("ip").args(args).stderr(Stdio::null()).status().is_ok_and(|s| s.success());
+        let made = ok(&["netns", "add", &a])
+            && ok(&["netns", "add", &b])
+            && ok(&["link", "add", &va, "type", "veth", "peer", "name", &vb])
+            && ok(&["link", "set", &va, "netns", &a])
+            && ok(&["link", "set", &vb, "netns", &b])
+            && ok(&["-n", &a, "addr", "add", &format!("{ia}/30"), "dev", &va])
+            && ok(&["-n", &b, "addr", "add", &format!("{ib}/30"), "dev", &vb])
+            && ok(&["-n", &a, "link", "set", &va, "up"])
+            && ok(&["-n", &b, "link", "set", &vb, "up"])
+            && ok(&["-n", &a, "link", "set", "lo", "up"])
+            && ok(&["-n", &b, "link", "set", "lo", "up"]);
+        if made {
+            return Hosts { netns: Some((a, b, va)), endpoint: format!("tcp/{ia}:7447"), dir };
+        }
+        let _ = ok(&["netns", "del", &a]);
+        let _ = ok(&["netns", "del", &b]);
+        eprintln!("crosshost: network namespaces are not permitted here; both hosts on loopback with separate iceoryx2 roots");
+        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{}", 20_000 + id % 20_000), dir }
+    }
+
+    /// `script` run on host `h` ("a" or "b"): in its namespace with a
+    /// private /dev/shm, with its own iceoryx2 root, `$COSIM` the binary.
+    fn on(&self, h: &str, script: &str) -> Command {
+        let root = self.dir.join(format!("iox2-{h}"));
+        let mut c = match &self.netns {
+            Some((a, b, _)) => {
+                let mut c = Command::new("ip");
+                c.args(["netns", "exec", if h == "a" { a } else { b }, "sh", "-c"]);
+                c.arg(format!("mount -t tmpfs tmpfs /dev/shm && {script}"));
+                c
+            }
+            None => {
+                let mut c = Command::new("sh");
+                c.arg("-c").arg(script);
+                c
+            }
+        };
+        c.env("COSIM_IOX2_ROOT", root).env("COSIM", cosim_bin()).current_dir(&self.dir);
+        c
+    }
+
+    /// Starts host B's observer and controller (their pids and exit codes in `dir`).
+    fn start_b(&self) -> Child {
+        let ep = &self.endpoint;
+        let script = format!(
+            "\"$COSIM\" node observer --connect {ep} --host B --connect-timeout 60 & o=$!; echo $o > obs.pid; \
+             \"$COSIM\" node controller --connect {ep} --host B --connect-timeout 60 & c=$!; echo $c > ctl.pid; \
+             wait $o; echo $? > obs.rc; wait $c; echo $? > ctl.rc"
+        );
+        self.on("b", &script).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
+    }
+
+    /// Starts `cosim run ARGS --place … --listen` on host A into `out`.
+    fn start_a(&self, out: &Path, args: &str) -> Child {
+        let script = format!(
+            "exec \"$COSIM\" run {args} --place observer=remote --place controller=remote --listen {} --connect-timeout 60 --out {} --force",
+            self.endpoint,
+            out.display()
+        );
+        self.on("a", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
+    }
+
+    fn pid(&self, file: &str) -> i32 {
+        let p = self.dir.join(file);
+        wait_until(file, Duration::from_secs(30), || std::fs::read_to_string(&p).is_ok_and(|s| s.trim().parse::<i32>().is_ok()));
+        std::fs::read_to_string(p).unwrap().trim().parse().unwrap()
+    }
+
+    /// Both hosts' run: host A's output (after it exits) and B's shell.
+    fn run(&self, out: &Path, args: &str) -> (std::process::Output, Child) {
+        let b = self.start_b();
+        let a = self.start_a(out, args).wait_with_output().unwrap();
+        (a, b)
+    }
+}
+
+impl Drop for Hosts {
+    fn drop(&mut self) {
+        if let Some((a, b, _)) = &self.netns {
+            for n in [a, b] {
+                let _ = Command::new("ip").args(["netns", "del", n]).status();
+            }
+        }
+    }
+}
+
+/// Waits up to `timeout` for `child` to exit; its exit status.
+fn exits_within(child: &mut Child, timeout: Duration) -> Option<std::process::ExitStatus> {
+    let start = Instant::now();
+    while start.elapsed() < timeout {
+        if let Ok(Some(st)) = child.try_wait() {
+            return Some(st);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    None
+}
+
+fn text(o: &std::process::Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// The trace of the two-host run of `scenario` equals its single-host one.
+fn same_trace(name: &str, scenario: Option<&Path>) {
+    let h = Hosts::new(name);
+    let file = scenario.map_or(String::new(), |p| p.display().to_string());
+    let reference = h.dir.join("single");
+    let o = cosim().arg("run").args(scenario).args(["--in-process", "--out"]).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = h.dir.join("two");
+    let (a, mut b) = h.run(&out, &file);
+    assert!(a.status.success(), "host A: {}", text(&a));
+    assert!(exits_within(&mut b, Duration::from_secs(30)).is_some_and(|s| s.success()), "host B's nodes did not end");
+    for rc in ["obs.rc", "ctl.rc"] {
+        assert_eq!(std::fs::read_to_string(h.dir.join(rc)).unwrap().trim(), "0", "{rc}");
+    }
+    assert!(trace(&out) == trace(&reference), "the two-host trace differs from the single-host one");
+    let s = summary(&out);
+    assert_eq!(s["status"], "ok");
+    let net = &s["network"];
+    let steps = s["steps"].as_u64().unwrap();
+    assert_eq!(net["steps"].as_u64(), Some(steps), "one round trip per step: {net}");
+    assert_eq!(net["host"], "host B");
+    // The side file: one row per step; its round trips bound the percentiles.
+    let csv = std::fs::read_to_string(out.join("network.csv")).unwrap();
+    let mut rt: Vec<u64> = csv.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    assert_eq!(rt.len() as u64, steps);
+    rt.sort_unstable();
+    let p50 = rt[(rt.len() - 1) / 2] as f64 * 1e-3;
+    assert!((net["round_trip"]["p50_us"].as_f64().unwrap() - p50).abs() <= 1e-3 * p50.max(1.0) + 1.0, "{net}");
+    assert!(rt[0] > 0, "a round trip over the network takes time");
+}
+
+#[test]
+fn the_default_scenario_split_over_two_hosts_writes_the_single_host_trace() {
+    same_trace("def", None);
+}
+
+#[test]
+fn a_spec003_fault_scenario_split_over_two_hosts_writes_the_single_host_trace() {
+    same_trace("flt", Some(&configs().join("003-cafntsm-ftc/s1-ctc.toml")));
+}
+
+/// A long two-host run that has begun stepping: host A, host B, the run directory.
+fn long_run(h: &Hosts) -> (Child, Child, PathBuf) {
+    let out = h.dir.join("run");
+    let b = h.start_b();
+    let scenario = configs().join("examples/puma560-ctc.toml");
+    let a = h.start_a(&out, &format!("{} --set run.duration=600", scenario.display()));
+    wait_until("the two-host graph to step", Duration::from_secs(60), || {
+        out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000)
+    });
+    (a, b, out)
+}
+
+fn aborted(a: Child, out: &Path) -> String {
+    let o = a.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let s = summary(out);
+    assert_eq!(s["status"], "aborted");
+    let reason = s["reason"].as_str().unwrap().to_string();
+    // Every completed step is in the trace: one row per step up to the abort.
+    let rows = trace(out).split(|b| *b == b'\n').filter(|l| !l.is_empty()).count() as u64 - 1;
+    assert_eq!(rows, s["steps"].as_u64().unwrap(), "{reason}");
+    reason
+}
+
+#[test]
+fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
+    let h = Hosts::new("kil");
+    let (a, mut b, out) = long_run(&h);
+    let ctl = h.pid("ctl.pid");
+    let t = Instant::now();
+    // SAFETY: kill has no memory preconditions; the pid is host B's controller.
+    assert_eq!(unsafe { libc::kill(ctl, libc::SIGKILL) }, 0);
+    let reason = aborted(a, &out);
+    assert!(t.elapsed() < Duration::from_secs(5), "detected after {:?} (the step deadline is 5 s)", t.elapsed());
+    assert!(reason.contains("controller") && reason.contains("host B") && reason.contains("at step"), "{reason}");
+    // The observer on host B ends by itself.
+    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's observer did not exit");
+}
+
+#[test]
+fn a_cut_link_ends_the_run_and_the_remote_nodes_exit_by_themselves() {
+    let h = Hosts::new("cut");
+    let (a, mut b, out) = long_run(&h);
+    let t = Instant::now();
+    match &h.netns {
+        Some((ns_a, _, va)) => {
+            let st = Command::new("ip").args(["-n", ns_a, "link", "set", va, "down"]).status().unwrap();
+            assert!(st.success());
+        }
+        None => {
+            for pid in [h.pid("obs.pid"), h.pid("ctl.pid")] {
+                // SAFETY: kill has no memory preconditions; host B's nodes.
+                unsafe { libc::kill(pid, libc::SIGSTOP) };
+            }
+        }
+    }
+    let reason = aborted(a, &out);
+    assert!(t.elapsed() < Duration::from_secs(5), "detected after {:?} (the step deadline is 5 s)", t.elapsed());
+    assert!(reason.contains("host B") && reason.contains("at step") && reason.contains("link down"), "{reason}");
+    if h.netns.is_some() {
+        // Host B's nodes see the supervisor's lease expire and leave.
+        assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+        for rc in ["obs.rc", "ctl.rc"] {
+            assert!(std::fs::read_to_string(h.dir.join(rc)).is_ok(), "{rc}: host B's node did not exit");
+        }
+    } else {
+        for pid in [h.pid("obs.pid"), h.pid("ctl.pid")] {
+            // SAFETY: as above.
+            unsafe { libc::kill(pid, libc::SIGCONT) };
+        }
+        assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+    }
+}
