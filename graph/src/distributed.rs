@@ -336,7 +336,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
             return Err(GraphError::NoListen(names.join(" and ")));
         }
-        (Some(ep), false) => Some(Hub::open(ep, run_id, &text, &remote).map_err(GraphError::Listen)?),
+        (Some(ep), false) => Some(Hub::open(ep, run_id, &remote).map_err(GraphError::Listen)?),
     };
     let hub = hub.as_ref();
     let mut nodes = Nodes { children: Vec::new() };

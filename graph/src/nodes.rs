@@ -53,8 +53,8 @@ struct Shell {
 enum Link {
     /// Spawned by the supervisor on its host: control and status over iceoryx2.
     Local { control: Inbox<Control>, status: Outbox<Status>, parent: i32 },
-    /// On another host: over Zenoh ([`crate::remote`]), with the CONFIG of its offer.
-    Remote { up: Box<Uplink>, config: Box<Control> },
+    /// On another host: over Zenoh ([`crate::remote`]).
+    Remote { up: Box<Uplink> },
 }
 
 impl Shell {
@@ -72,10 +72,10 @@ impl Shell {
     /// comes with the offer; this host's own shared memory carries the
     /// estimate hop.
     fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
-        let (up, run_id, config) = Uplink::connect(to, role)?;
+        let (up, run_id) = Uplink::connect(to, role)?;
         let graph = Graph::join(&run_id, role)?;
         let waiter = graph.waiter(wake)?;
-        let link = Link::Remote { up: Box::new(up), config: Box::new(config) };
+        let link = Link::Remote { up: Box::new(up) };
         Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role) })
     }
 
@@ -101,10 +101,7 @@ impl Shell {
 
     /// The scenario of the supervisor's CONFIG, after the version check.
     fn config(&self) -> Result<supervisor::scenario::Loaded, NodeError> {
-        let cfg = match &self.link {
-            Link::Local { .. } => self.wait_control(control::CONFIG)?,
-            Link::Remote { config, .. } => **config,
-        };
+        let cfg = self.wait_control(control::CONFIG)?;
         if cfg.version != bus::PROTOCOL_VERSION {
             return Err(NodeError::Version { supervisor: cfg.version, node: bus::PROTOCOL_VERSION });
         }

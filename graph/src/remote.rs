@@ -5,9 +5,9 @@
 //! Per step one message goes each way: Measurement(k) (supervisor →
 //! observer) and Reply(k) = Estimate(k) + Command(k) (controller →
 //! supervisor; the controller read the estimate from host B's shared
-//! memory, where the estimate hop stays). CONFIG travels in the offer a
-//! remote node queries first (it also names the run); START, STOP, HELLO,
-//! READY, ERROR and BYE are ordinary samples. Liveness is Zenoh's own:
+//! memory, where the estimate hop stays). A remote node first queries the
+//! offer, which names the run; CONFIG, START, STOP, HELLO, READY, ERROR and
+//! BYE are then ordinary samples, in the order of the single-host handshake. Liveness is Zenoh's own:
 //! each side declares a liveliness token, and a token disappears when its
 //! session ends (process gone) or its link lease expires (link cut).
 //!
@@ -34,7 +34,7 @@ use crate::transport::{RecvError, StopReason};
 /// (keep-alives go out four times per lease).
 pub const LEASE: Duration = Duration::from_millis(1000);
 
-/// The key a remote node queries first: the run's offer.
+/// The key a remote node queries first: the offer, the run id.
 const OFFER: &str = "cosim/offer";
 
 fn key(run: &str, what: &str) -> String {
@@ -128,7 +128,7 @@ fn token_role(s: &Sample) -> Option<Role> {
 
 /// The supervisor's side on host A.
 pub struct Hub {
-    session: Session,
+    _session: Session,
     endpoint: String,
     roles: Vec<Role>,
     measurement: Publisher<'static>,
@@ -145,12 +145,10 @@ pub struct Hub {
 }
 
 impl Hub {
-    /// Listens on `endpoint` for the remote `roles` of run `run_id`, offering
-    /// them `config` (the resolved scenario).
-    pub fn open(endpoint: &str, run_id: &str, config_text: &str, roles: &[Role]) -> Result<Self, RecvError> {
+    /// Listens on `endpoint` for the remote `roles` of run `run_id`.
+    pub fn open(endpoint: &str, run_id: &str, roles: &[Role]) -> Result<Self, RecvError> {
         let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
-        let offer = offer_message(run_id, config_text)?;
-        let offer_bytes = control_bytes(&offer).to_vec();
+        let offer_bytes = run_id.as_bytes().to_vec();
         let offer = session
             .declare_queryable(OFFER)
             .callback(move |q| {
@@ -158,7 +156,9 @@ impl Hub {
             })
             .wait()
             .map_err(zerr)?;
-        let publisher = |what: &str| session.declare_publisher(key(run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr);
+        let publisher = |what: &str| {
+            session.declare_publisher(key(run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
+        };
         let subscriber = |what: &str| session.declare_subscriber(key(run_id, what)).wait().map_err(zerr);
         let hub = Hub {
             measurement: publisher("measurement")?,
@@ -172,7 +172,7 @@ impl Hub {
             roles: roles.to_vec(),
             hosts: RefCell::new(Default::default()),
             joined: RefCell::new([false; 4]),
-            session,
+            _session: session,
         };
         Ok(hub)
     }
@@ -193,11 +193,8 @@ impl Hub {
         if h.is_empty() { "the remote host".into() } else { format!("host {h}") }
     }
 
-    /// Sends a control message to the remote nodes (not CONFIG: that is in the offer).
+    /// Sends a control message to the remote nodes.
     pub fn control(&self, c: &Control) -> Result<(), RecvError> {
-        if c.kind == control::CONFIG {
-            return Ok(());
-        }
         self.control.put(control_bytes(c)).wait().map_err(zerr)
     }
 
@@ -282,30 +279,6 @@ impl Hub {
             alive()?;
         }
     }
-
-    /// Closes the session (the remote nodes see the supervisor's token go).
-    pub fn close(self) {
-        let _ = self.session.close().wait();
-    }
-}
-
-/// The offer: a CONFIG whose text is `<run id>\n<resolved scenario>`.
-fn offer_message(run_id: &str, config_text: &str) -> Result<Control, RecvError> {
-    let text = format!("{run_id}\n{config_text}");
-    let mut c = Control {
-        h: bus::Header::new(bus::names::run_hash(run_id), 0, 0),
-        kind: control::CONFIG,
-        len: 0,
-        version: bus::PROTOCOL_VERSION,
-        _pad: 0,
-        bytes: [0; bus::CONFIG_MAX],
-    };
-    if text.len() > bus::CONFIG_MAX {
-        return Err(RecvError::TooLarge { what: "the resolved scenario", bytes: text.len(), max: bus::CONFIG_MAX });
-    }
-    c.bytes[..text.len()].copy_from_slice(text.as_bytes());
-    c.len = text.len() as u32;
-    Ok(c)
 }
 
 /// Where a remote node connects and what it calls its host.
@@ -321,20 +294,22 @@ pub struct Connect {
 
 /// A remote node's side on host B.
 pub struct Uplink {
-    session: Session,
+    _session: Session,
     host: String,
     status: Publisher<'static>,
     reply: Publisher<'static>,
     control: Subscriber<FifoChannelHandler<Sample>>,
-    measurement: Subscriber<FifoChannelHandler<Sample>>,
+    /// The observer's only: a subscription nobody reads fills its bounded
+    /// channel and then blocks the session's receive path (STOP, liveliness).
+    measurement: Option<Subscriber<FifoChannelHandler<Sample>>>,
     supervisor: Subscriber<FifoChannelHandler<Sample>>,
     _token: LivelinessToken,
 }
 
 impl Uplink {
     /// Connects to the supervisor at `to.endpoint` as `role` (retrying for
-    /// `to.timeout`); returns the link, the run id and the CONFIG.
-    pub fn connect(to: &Connect, role: Role) -> Result<(Uplink, String, Control), RecvError> {
+    /// `to.timeout`); returns the link and the run id.
+    pub fn connect(to: &Connect, role: Role) -> Result<(Uplink, String), RecvError> {
         let start = Instant::now();
         let session = loop {
             match zenoh::open(config(None, Some(&to.endpoint))?).wait() {
@@ -348,34 +323,29 @@ impl Uplink {
         let offer = loop {
             let replies = session.get(OFFER).timeout(Duration::from_millis(500)).wait().map_err(zerr)?;
             if let Ok(Ok(s)) = replies.recv().map(|r| r.into_result()) {
-                break decode::<Control>(&payload(&s));
+                break payload(&s).into_owned();
             }
             if start.elapsed() >= to.timeout {
                 return Err(zerr(format!("{} offers no graph within {:?}", to.endpoint, to.timeout)));
             }
             std::thread::sleep(Duration::from_millis(100));
         };
-        let len = (offer.len as usize).min(bus::CONFIG_MAX);
-        let text = std::str::from_utf8(&offer.bytes[..len]).map_err(|_| RecvError::Transport("the offer is not UTF-8".into()))?;
-        let (run_id, scenario) = text.split_once('\n').ok_or_else(|| RecvError::Transport("the offer names no run".into()))?;
-        let run_id = run_id.to_string();
-        let mut config = offer;
-        config.bytes = [0; bus::CONFIG_MAX];
-        config.bytes[..scenario.len()].copy_from_slice(scenario.as_bytes());
-        config.len = scenario.len() as u32;
-        let publisher = |what: &str| session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr);
+        let run_id = String::from_utf8(offer).map_err(|_| RecvError::Transport("the offer's run id is not UTF-8".into()))?;
+        let publisher = |what: &str| {
+            session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
+        };
         let subscriber = |what: &str| session.declare_subscriber(key(&run_id, what)).wait().map_err(zerr);
         let link = Uplink {
             status: publisher("status")?,
             reply: publisher("reply")?,
             control: subscriber("control")?,
-            measurement: subscriber("measurement")?,
+            measurement: if role == Role::Observer { Some(subscriber("measurement")?) } else { None },
             supervisor: session.liveliness().declare_subscriber(key(&run_id, "alive/supervisor")).history(true).wait().map_err(zerr)?,
             _token: session.liveliness().declare_token(key(&run_id, &format!("alive/{}", role.as_str()))).wait().map_err(zerr)?,
             host: to.host.clone(),
-            session,
+            _session: session,
         };
-        Ok((link, run_id, config))
+        Ok((link, run_id))
     }
 
     /// This host's name.
@@ -386,7 +356,8 @@ impl Uplink {
     /// Sends a status to the supervisor (HELLO carries this host's name).
     pub fn say(&self, mut st: Status) {
         if st.kind == status::HELLO {
-            st = Status::new(st.h.run, st.h.step, st.kind, st.role, &self.host);
+            let named = Status::new(st.h.run, st.h.step, st.kind, st.role, &self.host);
+            (st.text, st.len) = (named.text, named.len);
         }
         let _ = self.status.put(bytes(&st, Status::LEN)).wait();
     }
@@ -427,7 +398,8 @@ impl Uplink {
     /// Waits for Measurement(k) of run `run` (`alive()` after each empty `slice`).
     pub fn recv_measurement(&self, run: u64, k: u64, slice: Duration) -> Result<Measurement, RecvError> {
         loop {
-            if let Some(s) = self.measurement.recv_timeout(slice).map_err(zerr)? {
+            let sub = self.measurement.as_ref().ok_or_else(|| RecvError::Transport("only the observer receives measurements".into()))?;
+            if let Some(s) = sub.recv_timeout(slice).map_err(zerr)? {
                 let m: Measurement = decode(&payload(&s));
                 if m.h.run != run {
                     return Err(RecvError::Run(m.h.run));
@@ -450,69 +422,4 @@ impl Uplink {
         buf[Estimate::LEN..].copy_from_slice(bytes(&c, Command::LEN));
         self.reply.put(&buf[..]).wait().map_err(zerr)
     }
-
-    /// Closes the session.
-    pub fn close(self) {
-        let _ = self.session.close().wait();
-    }
-}
-
-/// The key of the plain request/reply round trip of `cosim bench --two-host`.
-const ECHO: &str = "cosim/bench/echo";
-
-/// The plain Zenoh request/reply that `cosim bench --two-host` compares the
-/// split step with: a client that listens on `endpoint` (host A's side) and
-/// sends `n` queries of `request` bytes, one after the other; µs per round trip.
-pub fn echo_client(endpoint: &str, request: usize, n: u64, timeout: Duration) -> Result<Vec<f64>, RecvError> {
-    let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(zerr)?;
-    let payload = vec![0u8; request];
-    let start = Instant::now();
-    // Wait for the server's queryable to be reachable.
-    loop {
-        let r = session.get(ECHO).payload(payload.clone()).timeout(Duration::from_millis(200)).wait().map_err(zerr)?;
-        if matches!(r.recv().map(|r| r.into_result()), Ok(Ok(_))) {
-            break;
-        }
-        if start.elapsed() > timeout {
-            return Err(zerr(format!("no echo server reached {endpoint} within {timeout:?}")));
-        }
-    }
-    let mut us = Vec::with_capacity(n as usize);
-    for _ in 0..n {
-        let t = Instant::now();
-        let r = session.get(ECHO).payload(payload.clone()).timeout(Duration::from_secs(5)).wait().map_err(zerr)?;
-        match r.recv().map(|r| r.into_result()) {
-            Ok(Ok(_)) => us.push(t.elapsed().as_secs_f64() * 1e6),
-            _ => return Err(zerr("an echo query got no reply within 5 s")),
-        }
-    }
-    let _ = session.close().wait();
-    Ok(us)
-}
-
-/// The server of [`echo_client`] (host B's side): connects to `endpoint` and
-/// answers each query with `reply` bytes until the client's session ends.
-pub fn echo_server(endpoint: &str, reply: usize, timeout: Duration) -> Result<(), RecvError> {
-    let start = Instant::now();
-    let session = loop {
-        match zenoh::open(config(None, Some(endpoint))?).wait() {
-            Ok(s) => break s,
-            Err(e) if start.elapsed() >= timeout => return Err(zerr(format!("no echo client at {endpoint}: {e}"))),
-            Err(_) => std::thread::sleep(Duration::from_millis(50)),
-        }
-    };
-    let payload = vec![0u8; reply];
-    let _q = session
-        .declare_queryable(ECHO)
-        .callback(move |q| {
-            let _ = q.reply(ECHO, payload.clone()).wait();
-        })
-        .wait()
-        .map_err(zerr)?;
-    // Serve while connected to the client's host.
-    let connected = || session.info().routers_zid().wait().next().is_some() || session.info().peers_zid().wait().next().is_some();
-    while connected() {
-        std::thread::sleep(Duration::from_millis(50));
-    }
-    Ok(())
 }

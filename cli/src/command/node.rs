@@ -56,7 +56,8 @@ pub fn run(a: Args) -> ExitCode {
                 return crate::input::bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
             }
             let host = a.host.clone().unwrap_or_else(hostname);
-            let to = graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
+            let to =
+                graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
             graph::nodes::run_remote_node(role, &to, wake)
         }
         (None, Some(run)) => graph::nodes::run_node(role, run, wake),

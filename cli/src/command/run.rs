@@ -133,7 +133,8 @@ pub fn run(a: Args) -> ExitCode {
         return bad(format!("a graph named {run_id} is already running (pid {pid})"));
     }
     let placement = loaded.scenario.placement;
-    let remote: Vec<&str> = [bus::Role::Observer, bus::Role::Controller].into_iter().filter(|r| placement.remote(*r)).map(|r| r.as_str()).collect();
+    let remote: Vec<&str> =
+        [bus::Role::Observer, bus::Role::Controller].into_iter().filter(|r| placement.remote(*r)).map(|r| r.as_str()).collect();
     if !remote.is_empty() && a.in_process {
         return bad("--in-process runs every node here: the scenario's [placement] puts nodes on another host");
     }
@@ -254,7 +255,10 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         if let Some(n) = &s.network {
             println!("  network ({} at {}, {} steps):", n.host, n.endpoint, n.steps);
             for (what, p) in [("round trip", &n.round_trip), ("remote nodes", &n.remote), ("network", &n.network)] {
-                println!("    {what:<13} p50 {:>8.1} µs  p90 {:>8.1} µs  p99 {:>8.1} µs  max {:>8.1} µs", p.p50_us, p.p90_us, p.p99_us, p.max_us);
+                println!(
+                    "    {what:<13} p50 {:>8.1} µs  p90 {:>8.1} µs  p99 {:>8.1} µs  max {:>8.1} µs",
+                    p.p50_us, p.p90_us, p.p99_us, p.max_us
+                );
             }
         }
         for note in &s.timing.notes {
