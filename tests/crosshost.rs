@@ -52,7 +52,9 @@ impl Hosts {
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
         eprintln!("crosshost: network namespaces are not permitted here; both hosts on loopback with separate iceoryx2 roots");
-        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{}", 20_000 + id % 20_000), dir }
+        // One port per test of this process (tests run in parallel).
+        let port = 20_000 + (id % 4_000) * 8 + name.bytes().map(u32::from).sum::<u32>() % 8;
+        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{port}"), dir }
     }
 
     /// `script` run on host `h` ("a" or "b"): in its namespace with a
@@ -95,6 +97,20 @@ impl Hosts {
             out.display()
         );
         self.on("a", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
+    }
+
+    /// `cosim ARGS` run later on host A, beside the running `cosim run` `a`:
+    /// in its network and mount namespaces (its /dev/shm) with its iceoryx2 root.
+    fn cosim_on_a(&self, a: &Child, args: &[&str]) -> std::process::Output {
+        let mut c = match &self.netns {
+            Some(_) => {
+                let mut c = Command::new("nsenter");
+                c.args(["-t", &a.id().to_string(), "-m", "-n", "--"]).arg(cosim_bin());
+                c
+            }
+            None => cosim(),
+        };
+        c.args(args).env("COSIM_IOX2_ROOT", self.dir.join("iox2-a")).output().unwrap()
     }
 
     fn pid(&self, file: &str) -> i32 {
@@ -176,18 +192,18 @@ fn the_default_scenario_split_over_two_hosts_writes_the_single_host_trace() {
 
 #[test]
 fn a_spec003_fault_scenario_split_over_two_hosts_writes_the_single_host_trace() {
-    same_trace("flt", Some(&configs().join("003-cafntsm-ftc/s1-ctc.toml")));
+    // Scenario 2: actuator faults on joints 1, 2 and 3 from t = 10 s and 15 s.
+    same_trace("flt", Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
 }
 
-/// A long two-host run that has begun stepping: host A, host B, the run directory.
-fn long_run(h: &Hosts) -> (Child, Child, PathBuf) {
+/// A long two-host run named `name` that has begun stepping: host A, host
+/// B, the run directory.
+fn long_run(h: &Hosts, name: &str) -> (Child, Child, PathBuf) {
     let out = h.dir.join("run");
     let b = h.start_b();
     let scenario = configs().join("examples/puma560-ctc.toml");
-    let a = h.start_a(&out, &format!("{} --set run.duration=600", scenario.display()));
-    wait_until("the two-host graph to step", Duration::from_secs(60), || {
-        out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000)
-    });
+    let a = h.start_a(&out, &format!("{} --set run.duration=600 --name {name}", scenario.display()));
+    wait_until("the two-host graph to step", Duration::from_secs(60), || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000));
     (a, b, out)
 }
 
@@ -206,7 +222,7 @@ fn aborted(a: Child, out: &Path) -> String {
 #[test]
 fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
     let h = Hosts::new("kil");
-    let (a, mut b, out) = long_run(&h);
+    let (a, mut b, out) = long_run(&h, &format!("xhkil-{}", std::process::id()));
     let ctl = h.pid("ctl.pid");
     let t = Instant::now();
     // SAFETY: kill has no memory preconditions; the pid is host B's controller.
@@ -221,7 +237,7 @@ fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
 #[test]
 fn a_cut_link_ends_the_run_and_the_remote_nodes_exit_by_themselves() {
     let h = Hosts::new("cut");
-    let (a, mut b, out) = long_run(&h);
+    let (a, mut b, out) = long_run(&h, &format!("xhcut-{}", std::process::id()));
     let t = Instant::now();
     match &h.netns {
         Some((ns_a, _, va)) => {
@@ -251,4 +267,72 @@ fn a_cut_link_ends_the_run_and_the_remote_nodes_exit_by_themselves() {
         }
         assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
     }
+}
+
+fn step_of(ack: &str) -> u64 {
+    let i = ack.find("step ").expect("a step in the acknowledgement") + 5;
+    ack[i..].split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_live_fault_from_host_a_takes_effect_at_the_acknowledged_step() {
+    let h = Hosts::new("liv");
+    let run_id = format!("xhliv-{}", std::process::id());
+    let (a, mut b, out) = long_run(&h, &run_id);
+    let fault = |args: &[&str]| {
+        let o = h.cosim_on_a(&a, &[&["fault", &run_id][..], args].concat());
+        assert!(o.status.success(), "cosim fault {args:?} on host A: {}", text(&o));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let paused = step_of(&fault(&["--pause"]));
+    let ack = fault(&["--joint", "2", "--loss", "0.4"]);
+    assert_eq!(step_of(&ack), paused, "the fault must take effect at the paused step: {ack}");
+    fault(&["--resume"]);
+    // Let it run on past the fault, then stop it from host A.
+    let rows = |out: &Path| trace(out).iter().filter(|b| **b == b'\n').count() as u64;
+    wait_until("steps after the resume", Duration::from_secs(30), || rows(&out) > paused + 500);
+    // SAFETY: kill has no memory preconditions; host A's `cosim run`.
+    unsafe { libc::kill(a.id() as i32, libc::SIGINT) };
+    let o = a.wait_with_output().unwrap();
+    let s = summary(&out);
+    assert_eq!(s["faults"].as_array().map(Vec::len), Some(1), "{}", text(&o));
+    assert_eq!(s["faults"][0]["source"], "live");
+    // Joint 2's applied torque is 0.6 × commanded from the paused step on, and only then.
+    let csv = String::from_utf8(trace(&out)).unwrap();
+    let mut lines = csv.lines();
+    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
+    let (cmd, act, flag) = (at("tau_cmd2"), at("tau_act2"), at("fault"));
+    let mut after = 0;
+    for (k, row) in lines.enumerate() {
+        let f: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
+        if (k as u64) < paused {
+            assert!(f[act] == f[cmd] && f[flag] == 0.0, "step {k}: changed before the fault");
+        } else {
+            assert!((f[act] - 0.6 * f[cmd]).abs() <= 1e-12 * f[cmd].abs().max(1.0), "step {k}: {} vs 0.6 × {}", f[act], f[cmd]);
+            assert_eq!(f[flag], 1.0);
+            after += 1;
+        }
+    }
+    assert!(after > 500, "the run went on after the fault ({after} steps)");
+    // Host B's nodes leave by themselves once host A's supervisor is gone.
+    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+}
+
+#[test]
+fn host_a_says_what_it_waits_for_and_gives_up_after_the_connect_timeout() {
+    let h = Hosts::new("wai");
+    let out = h.dir.join("run");
+    let script = format!(
+        "exec \"$COSIM\" run --place observer=remote --place controller=remote --listen {} --connect-timeout 1 --out {}",
+        h.endpoint,
+        out.display()
+    );
+    let t = Instant::now();
+    let o = h.on("a", &script).output().unwrap();
+    let said = text(&o);
+    assert!(t.elapsed() < Duration::from_secs(10), "gave up after {:?}", t.elapsed());
+    assert!(!o.status.success(), "{said}");
+    assert!(said.contains(&format!("waiting up to 1 s at {} for the observer and controller", h.endpoint)), "{said}");
+    assert!(said.contains("observer (remote, expected at") && said.contains("not connected within"), "{said}");
 }
