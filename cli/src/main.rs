@@ -27,8 +27,9 @@ enum Cmd {
     /// (docs/papers/000.md: FNN-PPCM on elbow3). Distributed over four
     /// processes unless --in-process.
     Run(command::run::Args),
-    /// Run one node of a graph (started by `cosim run`).
-    #[command(hide = true)]
+    /// Run one node of a graph: started by `cosim run`, or joined from
+    /// another host with `cosim node observer|controller --connect ENDPOINT`
+    /// (the graph of a `cosim run --place … --listen ENDPOINT`).
     Node(command::node::Args),
     /// Inject, clear, pause or resume faults in a running graph, e.g.
     /// `cosim fault RUN --joint 2 --loss 0.4 --ramp 5 --end 12`,
@@ -83,10 +84,11 @@ fn main() -> ExitCode {
     // SAFETY: restoring the default disposition of SIGPIPE is always sound.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn,zenoh=error".into()))
         .with_writer(std::io::stderr)
         .init();
-    match Cli::parse().cmd {
+    let cli = Cli::parse();
+    match cli.cmd {
         Cmd::Run(a) => command::run::run(a),
         Cmd::Node(a) => command::node::run(a),
         Cmd::Fault(a) => command::fault::run(a),

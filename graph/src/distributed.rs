@@ -20,6 +20,7 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::live::LiveServer;
+use crate::remote::Hub;
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
@@ -51,6 +52,9 @@ pub struct Options {
     pub node_program: Option<Vec<String>>,
     /// A node to wait for instead of starting it (`cosim run --attach`).
     pub attach: Option<Attach>,
+    /// The Zenoh endpoint remote nodes connect to (`cosim run --listen`);
+    /// needed when the scenario places nodes on another host.
+    pub listen: Option<String>,
 }
 
 /// A node that the supervisor does not start: it waits (up to
@@ -85,6 +89,7 @@ impl Default for Options {
             telemetry: crate::telemetry::Rate::default(),
             node_program: None,
             attach: None,
+            listen: None,
         }
     }
 }
@@ -277,7 +282,7 @@ fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) 
     cmd.spawn()
 }
 
-fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
+fn send_control(p: &Ports, hub: Option<&Hub>, run: u64, kind: u32, text: &str) -> Result<(), RecvError> {
     let mut c = Control { h: Header::new(run, 0, 0), kind, len: 0, version: bus::PROTOCOL_VERSION, _pad: 0, bytes: [0; bus::CONFIG_MAX] };
     let b = text.as_bytes();
     if b.len() > bus::CONFIG_MAX {
@@ -285,15 +290,25 @@ fn send_control(p: &Ports, run: u64, kind: u32, text: &str) -> Result<(), RecvEr
     }
     c.bytes[..b.len()].copy_from_slice(b);
     c.len = b.len() as u32;
+    if let Some(h) = hub {
+        h.control(&c)?;
+    }
     p.control.send(c, |m| &mut m.h).map(|_| ())
 }
 
 /// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
-fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
+fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
     let mut seen = [false; 4];
     let start = Instant::now();
     loop {
-        while let Some(st) = p.status.try_recv().map_err(|e| e.to_string())? {
+        loop {
+            let st = match p.status.try_recv().map_err(|e| e.to_string())? {
+                Some(st) => st,
+                None => match hub.map(|h| h.status()).transpose().map_err(|e| e.to_string())?.flatten() {
+                    Some(st) => st,
+                    None => break,
+                },
+            };
             if st.h.run != run {
                 continue;
             }
@@ -320,7 +335,7 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
         if Role::NODES.iter().all(|r| seen[r.index() as usize]) {
             return Ok(());
         }
-        if let Some((role, how)) = nodes.dead() {
+        if let Some((role, how)) = nodes.dead().or_else(|| hub.and_then(|h| h.lost())) {
             return Err(format!("{} node {how} before it was {what}", role.as_str()));
         }
         if interrupted().is_some() {
@@ -330,7 +345,14 @@ fn gather(p: &Ports, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, 
             if let Some(a) = nodes.attached.as_ref().filter(|a| !seen[a.role.index() as usize] && a.pid.is_none()) {
                 return Err(format!("nothing attached as the {} node within {timeout:?} (start it with: {})", a.role, a.command));
             }
-            let missing: Vec<&str> = Role::NODES.iter().filter(|r| !seen[r.index() as usize]).map(|r| r.as_str()).collect();
+            let missing: Vec<String> = Role::NODES
+                .iter()
+                .filter(|r| !seen[r.index() as usize])
+                .map(|r| match hub {
+                    Some(h) if h.roles().contains(r) => format!("{} (remote, expected at {})", r.as_str(), h.endpoint()),
+                    _ => r.as_str().to_string(),
+                })
+                .collect();
             return Err(format!("{} not {what} within {:?}", missing.join(", "), timeout));
         }
         let _ = p.waiter.wait(SLICE);
@@ -361,6 +383,12 @@ pub enum GraphError {
     /// A control message could not be sent.
     #[error("control channel: {0}")]
     Control(RecvError),
+    /// The scenario places nodes on another host and no endpoint was given.
+    #[error("the scenario places the {0} on another host: give the endpoint to listen on (cosim run --listen tcp/ADDRESS:PORT)")]
+    NoListen(String),
+    /// The Zenoh endpoint could not be opened.
+    #[error("cannot open the link to the remote nodes: {0}")]
+    Listen(RecvError),
     /// A part could not be built, or the run directory not written.
     #[error(transparent)]
     Run(#[from] RunError),
@@ -398,12 +426,22 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let text = resolved_toml(s);
     let config = dir.join("config.toml");
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
+    let remote: Vec<Role> = Role::NODES.into_iter().filter(|r| s.placement.remote(*r)).collect();
+    let hub = match (&opts.listen, remote.is_empty()) {
+        (_, true) => None,
+        (None, false) => {
+            let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
+            return Err(GraphError::NoListen(names.join(" and ")));
+        }
+        (Some(ep), false) => Some(Hub::open(ep, run_id, &remote).map_err(GraphError::Listen)?),
+    };
+    let hub = hub.as_ref();
     let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
     if let (Some(a), Some(at)) = (&attached, &opts.attach) {
         (at.announce)(a.role, &a.command, opts.connect_timeout);
     }
     let mut nodes = Nodes { children: Vec::new(), attached };
-    for role in Role::NODES {
+    for role in Role::NODES.into_iter().filter(|r| !remote.contains(r)) {
         if opts.attach.is_some_and(|a| a.role == role) {
             continue;
         }
@@ -419,11 +457,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     }
     tracing::info!(run = run_id, "graph started: {} node processes spawned", Role::NODES.len());
     let started = Instant::now();
-    let setup = gather(&ports, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
-        .and_then(|_| send_control(&ports, run, control::CONFIG, &text).map_err(|e| e.to_string()))
-        .and_then(|_| gather(&ports, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
+    let setup = gather(&ports, hub, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
+        .and_then(|_| send_control(&ports, hub, run, control::CONFIG, &text).map_err(|e| e.to_string()))
+        .and_then(|_| gather(&ports, hub, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
     if let Err(why) = setup {
-        let _ = send_control(&ports, run, control::STOP, "");
+        let _ = send_control(&ports, hub, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
         // A run that never started leaves nothing: its config.toml goes too.
@@ -437,6 +475,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let trace = dir.join("trace.csv");
     let file = BufWriter::with_capacity(1 << 16, supervisor::run::replace_file(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
+    // Per-step network timing of a remote graph, allocated before the loop.
+    let mut net = Vec::with_capacity(if hub.is_some() { steps as usize + 1 } else { 0 });
     let finished = supervisor::with_dof!(loaded.dof, N => {
         // An external controller's commands carry no named diagnostics.
         let aux = match s.controller.external() {
@@ -447,16 +487,32 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         // cost more than formatting inline: 110 against 77 µs/step, loaded).
         let writer = if opts.placement == Placement::OneCore { TraceWriter::Inline } else { s.recording.writer };
         let mut core = Core::with_writer(s, N, aux, run, file, writer).map_err(RunError::file(&trace))?;
-        send_control(&ports, run, control::START, "").map_err(GraphError::Control)?;
+        send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
         let t0 = Instant::now();
-        let mut step = Lockstep { p: &ports, nodes: &mut nodes, s, run, steps, opts, server: &server, live: &mut live, dof: loaded.dof, telemetry: telemetry.as_ref() };
+        let mut step = Lockstep {
+            p: &ports,
+            hub,
+            net: &mut net,
+            nodes: &mut nodes,
+            s,
+            run,
+            steps,
+            opts,
+            server: &server,
+            live: &mut live,
+            dof: loaded.dof,
+            telemetry: telemetry.as_ref(),
+        };
         let (outcome, realtime) = step.run(&mut core);
         let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64()).map_err(RunError::file(&trace))?;
         finished.realtime = realtime;
         finished
     });
-    let _ = send_control(&ports, run, control::STOP, "");
+    let _ = send_control(&ports, hub, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
+    if let Some(h) = hub {
+        await_bye(h, run, Duration::from_secs(2));
+    }
     // A node that was killed leaves its resources behind: remove them. The
     // blocking form waits for another process (a `cosim run` starting
     // elsewhere cleans dead nodes too) that is cleaning the same node, so
@@ -472,6 +528,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         summary.sim_time_s,
         summary.wall_time_s
     );
+    if let Some(h) = hub {
+        let host = h.host(h.roles()[0]);
+        let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
+        summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
+    }
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     drop(ports);
     drop(graph);
@@ -481,6 +542,9 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
 /// The supervisor's side of the lockstep: its ports, nodes and live state.
 struct Lockstep<'a> {
     p: &'a Ports,
+    /// The link to the observer and controller on another host.
+    hub: Option<&'a Hub>,
+    net: &'a mut Vec<supervisor::network::StepTiming>,
     nodes: &'a mut Nodes,
     s: &'a supervisor::scenario::Scenario,
     run: u64,
@@ -496,7 +560,7 @@ impl Lockstep<'_> {
     /// Steps `0..=steps` through `core`; how it ended and, when paced, the
     /// latency statistics.
     fn run<W: std::io::Write + Send + 'static>(&mut self, core: &mut Core<W>) -> (Outcome, Option<RealtimeReport>) {
-        let Lockstep { p, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
+        let Lockstep { p, hub, ref mut net, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
         let period = s.timing.period.ns();
         let started = Instant::now();
         let mut name = [0u8; 64];
@@ -519,6 +583,20 @@ impl Lockstep<'_> {
                 }
                 if let Some((role, how)) = nodes.dead() {
                     return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+                }
+                if let Some(h) = hub {
+                    while let Some(st) = h.status()? {
+                        if st.kind == status::ERROR
+                            && st.h.run == run
+                            && let Some(role) = Role::from_index(st.role)
+                        {
+                            let message = format!("on {}: {}", h.host(role), st.text());
+                            return Err(RecvError::Stopped(StopReason::NodeFailed { role, message }));
+                        }
+                    }
+                    if let Some((role, how)) = h.lost() {
+                        return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
+                    }
                 }
                 Ok(())
             };
@@ -569,22 +647,40 @@ impl Lockstep<'_> {
                 Err(stop) => return (stop.outcome(core.steps()), None),
             };
             let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            let meas_sent = match p.measurement.send(m) {
+            let sent = match hub {
+                Some(h) => h.send_measurement(m),
+                None => p.measurement.send(m),
+            };
+            let meas_sent = match sent {
                 Ok(stamp) => stamp,
                 Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
             };
-            let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-                Ok(c) => c,
-                Err(e) => {
-                    let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
-                    return (abort(core, fail(stuck, "Command", k, e)), None);
+            let (e, cmd, got_cmd) = if let Some(h) = hub {
+                // Estimate(k) comes with Command(k) from the controller's host.
+                let (e, cmd) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                    Ok(ec) => ec,
+                    Err(e) => {
+                        let who = format!("observer or controller (on {})", h.host(Role::Controller));
+                        return (abort(core, fail(&who, "Command", k, e)), None);
+                    }
+                };
+                let got = bus::monotonic_ns();
+                net.push(supervisor::network::StepTiming { k, round_trip: got - meas_sent, remote: cmd.h.stamp.saturating_sub(e.h.stamp) });
+                (e, cmd, got)
+            } else {
+                let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
+                    Ok(c) => c,
+                    Err(e) => {
+                        let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
+                        return (abort(core, fail(stuck, "Command", k, e)), None);
+                    }
+                };
+                let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+                if !latest(&p.estimate, &mut est, k) {
+                    return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
                 }
+                (est.expect("checked"), cmd, got_cmd)
             };
-            let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            if !latest(&p.estimate, &mut est, k) {
-                return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
-            }
-            let e = est.expect("checked");
             if let Some(why) = bad_estimate(&e, dof, external_observer) {
                 return (abort(core, format!("observer node: Estimate({k}) {why}")), None);
             }
@@ -618,6 +714,23 @@ impl Lockstep<'_> {
             }
         }
         (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))
+    }
+}
+
+/// Waits up to `grace` for the BYE of every remote node (or its session's end).
+fn await_bye(h: &Hub, run: u64, grace: Duration) {
+    let start = Instant::now();
+    let mut left: Vec<Role> = h.roles().to_vec();
+    while !left.is_empty() && start.elapsed() < grace {
+        match h.status() {
+            Ok(Some(st)) if st.h.run == run && matches!(st.kind, status::BYE | status::ERROR) => left.retain(|r| r.index() != st.role),
+            Ok(Some(_)) => {}
+            Ok(None) => std::thread::sleep(Duration::from_millis(2)),
+            Err(_) => return,
+        }
+        if let Some((role, _)) = h.lost() {
+            left.retain(|r| *r != role);
+        }
     }
 }
 

@@ -4,6 +4,7 @@
 
 use std::time::Duration;
 
+use crate::remote::{Connect, Uplink};
 use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
 use bus::Role;
 use bus::names::{Channel, run_hash};
@@ -43,10 +44,8 @@ fn hook(role: Role) -> Hook {
 struct Shell {
     graph: Graph,
     run: u64,
-    control: Inbox<Control>,
-    status: Outbox<Status>,
+    link: Link,
     waiter: Waiter,
-    supervisor: Watch,
     hook: Hook,
 }
 
@@ -57,6 +56,25 @@ enum Watch {
     Parent(i32),
     /// Started by hand (`cosim run --attach`): the supervisor's process ends.
     Pid(i32),
+}
+
+impl Watch {
+    /// Whether the supervisor process still lives.
+    fn alive(self) -> bool {
+        match self {
+            // SAFETY: getppid has no preconditions.
+            Watch::Parent(p) => (unsafe { libc::getppid() }) == p,
+            Watch::Pid(pid) => crate::discovery::process_alive(pid),
+        }
+    }
+}
+
+/// How a node hears the supervisor.
+enum Link {
+    /// On the supervisor's host: control and status over iceoryx2.
+    Local { control: Inbox<Control>, status: Outbox<Status>, supervisor: Watch },
+    /// On another host: over Zenoh ([`crate::remote`]).
+    Remote { up: Box<Uplink> },
 }
 
 impl Shell {
@@ -72,15 +90,24 @@ impl Shell {
             Some(pid) if pid != parent => Watch::Pid(pid),
             _ => Watch::Parent(parent),
         };
-        Ok(Shell { graph, run: run_hash(run_id), control, status, waiter, supervisor, hook: hook(role) })
+        Ok(Shell { graph, run: run_hash(run_id), link: Link::Local { control, status, supervisor }, waiter, hook: hook(role) })
     }
 
-    /// Whether the supervisor process still lives.
-    fn supervisor_alive(&self) -> bool {
-        match self.supervisor {
-            // SAFETY: getppid has no preconditions.
-            Watch::Parent(p) => (unsafe { libc::getppid() }) == p,
-            Watch::Pid(pid) => crate::discovery::process_alive(pid),
+    /// Joins the graph offered at `to.endpoint` from another host: the run id
+    /// comes with the offer; this host's own shared memory carries the
+    /// estimate hop.
+    fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
+        let (up, run_id) = Uplink::connect(to, role)?;
+        let graph = Graph::join(&run_id, role)?;
+        let waiter = graph.waiter(wake)?;
+        let link = Link::Remote { up: Box::new(up) };
+        Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role) })
+    }
+
+    fn remote(&self) -> Option<&Uplink> {
+        match &self.link {
+            Link::Remote { up, .. } => Some(up),
+            Link::Local { .. } => None,
         }
     }
 
@@ -89,7 +116,12 @@ impl Shell {
         if let Hook::Version(v) = self.hook {
             st.version = v;
         }
-        let _ = self.status.send(st, |m| &mut m.h);
+        match &self.link {
+            Link::Local { status, .. } => {
+                let _ = status.send(st, |m| &mut m.h);
+            }
+            Link::Remote { up, .. } => up.say(st),
+        }
     }
 
     /// The scenario of the supervisor's CONFIG, after the version check.
@@ -104,10 +136,14 @@ impl Shell {
 
     /// Ok while the supervisor lives and has not said stop.
     fn alive(&self) -> Result<(), RecvError> {
-        if !self.supervisor_alive() {
+        let (control, supervisor) = match &self.link {
+            Link::Local { control, supervisor, .. } => (control, *supervisor),
+            Link::Remote { up, .. } => return up.alive(),
+        };
+        if !supervisor.alive() {
             return Err(RecvError::Stopped(StopReason::SupervisorGone));
         }
-        while let Some(c) = self.control.try_recv()? {
+        while let Some(c) = control.try_recv()? {
             if c.kind == control::STOP {
                 return Err(RecvError::Stopped(StopReason::Requested));
             }
@@ -115,9 +151,31 @@ impl Shell {
         Ok(())
     }
 
+    /// The next control message within one wait slice, if any.
+    fn next_control(&self) -> Result<Option<Control>, RecvError> {
+        match &self.link {
+            Link::Local { control, supervisor, .. } => {
+                if let Some(c) = control.try_recv()? {
+                    return Ok(Some(c));
+                }
+                if !supervisor.alive() {
+                    return Err(RecvError::Stopped(StopReason::SupervisorGone));
+                }
+                self.waiter.wait(SLICE)?;
+                Ok(None)
+            }
+            Link::Remote { up, .. } => {
+                if up.supervisor_gone() {
+                    return Err(RecvError::Stopped(StopReason::SupervisorGone));
+                }
+                up.wait_control(SLICE)
+            }
+        }
+    }
+
     fn wait_control(&self, kind: u32) -> Result<Control, RecvError> {
         loop {
-            while let Some(c) = self.control.try_recv()? {
+            if let Some(c) = self.next_control()? {
                 if c.h.run != self.run {
                     return Err(RecvError::Run(c.h.run));
                 }
@@ -128,10 +186,6 @@ impl Shell {
                     return Err(RecvError::Stopped(StopReason::Requested));
                 }
             }
-            if !self.supervisor_alive() {
-                return Err(RecvError::Stopped(StopReason::SupervisorGone));
-            }
-            self.waiter.wait(SLICE)?;
         }
     }
 
@@ -187,6 +241,9 @@ pub enum NodeError {
     /// A user's node gave up ([`ControllerNode::fail`], [`ObserverNode::fail`]).
     #[error("{0}")]
     User(String),
+    /// Only the observer and the controller run on another host.
+    #[error("the {0} runs beside the supervisor: only the observer and the controller can join from another host")]
+    NotRemote(Role),
 }
 
 /// Runs the node `role` of run `run_id` until the supervisor stops it.
@@ -201,7 +258,23 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
     }
     crate::transport::quiet_iceoryx();
     let shell = Shell::join(run_id, role, wake)?;
-    let result = node_body(&shell, role);
+    finish_node(&shell, role, node_body(&shell, role))
+}
+
+/// Runs node `role` on another host than the supervisor's: connects to
+/// `to.endpoint`, joins the run it offers and runs until the supervisor
+/// stops it or is gone (docs/ARCHITECTURE.md, "Two hosts").
+pub fn run_remote_node(role: Role, to: &Connect, wake: Wake) -> Result<(), NodeError> {
+    if !matches!(role, Role::Observer | Role::Controller) {
+        return Err(NodeError::NotRemote(role));
+    }
+    crate::transport::quiet_iceoryx();
+    let shell = Shell::join_remote(to, role, wake)?;
+    finish_node(&shell, role, node_body(&shell, role))
+}
+
+/// Says BYE, or ERROR with the message, and returns `result`.
+fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Result<(), NodeError> {
     match &result {
         Ok(()) => shell.say(status::BYE, 0, ""),
         Err(e) => {
@@ -214,24 +287,32 @@ pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
 
 fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     // Ports first, then hello: once the supervisor hears hello, every port exists.
-    let ports = Ports::open(&shell.graph, role)?;
+    let ports = Ports::open(&shell.graph, role, shell.remote().is_some())?;
     shell.say(status::HELLO, 0, "");
     let loaded = shell.config()?;
     supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
+/// A node's step channels. `None`: the hop to or from the supervisor
+/// crosses to another host over Zenoh (the node's [`Link::Remote`]).
 enum Ports {
     Plant(StepIn<Actuation>, StepOut<Sensors>),
-    Observer(StepIn<Measurement>, StepOut<Estimate>),
-    Controller(StepIn<Estimate>, StepOut<Command>),
+    Observer(Option<StepIn<Measurement>>, StepOut<Estimate>),
+    Controller(StepIn<Estimate>, Option<StepOut<Command>>),
 }
 
 impl Ports {
-    fn open(g: &Graph, role: Role) -> Result<Self, RecvError> {
+    fn open(g: &Graph, role: Role, remote: bool) -> Result<Self, RecvError> {
         Ok(match role {
             Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
-            Role::Observer => Ports::Observer(g.step_in(Channel::Measurement)?, g.step_out(Channel::Estimate, &[Role::Controller])?),
-            Role::Controller => Ports::Controller(g.step_in(Channel::Estimate)?, g.step_out(Channel::Command, &[Role::Supervisor])?),
+            Role::Observer => {
+                let input = if remote { None } else { Some(g.step_in(Channel::Measurement)?) };
+                Ports::Observer(input, g.step_out(Channel::Estimate, &[Role::Controller])?)
+            }
+            Role::Controller => {
+                let output = if remote { None } else { Some(g.step_out(Channel::Command, &[Role::Supervisor])?) };
+                Ports::Controller(g.step_in(Channel::Estimate)?, output)
+            }
             Role::Supervisor => unreachable!("the supervisor is not a node"),
         })
     }
@@ -245,6 +326,29 @@ fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &'static str, fr
         Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
         Err(source) => Err(NodeError::Receive { what, step: k, from, source }),
     }
+}
+
+/// Receives Measurement(k) from the supervisor on another host, or `None`
+/// when told to stop.
+fn next_remote(shell: &Shell, k: u64) -> Result<Option<Measurement>, NodeError> {
+    let up = shell.remote().expect("a remote observer has an uplink");
+    match up.recv_measurement(shell.run, k, SLICE) {
+        Ok(m) => Ok(Some(m)),
+        Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
+        Err(source) => Err(NodeError::Receive { what: "Measurement", step: k, from: "supervisor", source }),
+    }
+}
+
+/// Sends Command(k) with the estimate it answers: over the local channel,
+/// or to the supervisor on another host.
+fn publish_command(shell: &Shell, out: Option<&StepOut<Command>>, e: &Estimate, mut cmd: Command, k: u64) -> Result<(), NodeError> {
+    let Some(up) = shell.remote() else { return publish(shell, out.expect("a local controller has a channel"), cmd, k) };
+    cmd.h.step = shell.stamp(k);
+    up.send_reply(e, cmd)?;
+    if shell.repeats(k) {
+        up.send_reply(e, cmd)?;
+    }
+    Ok(())
 }
 
 /// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
@@ -278,7 +382,11 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(m) = next(shell, &input, "Measurement", "supervisor", k)? else { return Ok(()) };
+                let m = match &input {
+                    Some(input) => next(shell, input, "Measurement", "supervisor", k)?,
+                    None => next_remote(shell, k)?,
+                };
+                let Some(m) = m else { return Ok(()) };
                 publish(shell, &output, obs.update(&m), k)?;
             }
         }
@@ -288,7 +396,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             shell.wait_control(control::START)?;
             for k in 0..=steps {
                 let Some(e) = next(shell, &input, "Estimate", "observer", k)? else { return Ok(()) };
-                publish(shell, &output, ctl.update(&e), k)?;
+                publish_command(shell, output.as_ref(), &e, ctl.update(&e), k)?;
             }
         }
     }
@@ -416,7 +524,7 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
         crate::transport::quiet_iceoryx();
         let shell = Shell::join(run_id, role, Wake::Block)?;
         let handshake = || -> Result<_, NodeError> {
-            let (input, output) = ports(Ports::open(&shell.graph, role)?);
+            let (input, output) = ports(Ports::open(&shell.graph, role, false)?);
             shell.say(status::HELLO, 0, "");
             let loaded = shell.config()?;
             let x = prepare(&loaded)?;
@@ -535,7 +643,7 @@ impl ControllerNode {
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ControllerError> {
         let take = |p: Ports| match p {
-            Ports::Controller(i, o) => (i, o),
+            Ports::Controller(i, Some(o)) => (i, o),
             _ => unreachable!("a controller's ports"),
         };
         let (member, plan) = Member::join(run_id, Role::Controller, take, |loaded| {
@@ -723,8 +831,8 @@ impl ObserverNode {
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ObserverError> {
         let take = |p: Ports| match p {
-            Ports::Observer(i, o) => (i, o),
-            _ => unreachable!("an observer's ports"),
+            Ports::Observer(Some(i), o) => (i, o),
+            _ => unreachable!("a local observer's ports"),
         };
         let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(()))?;
         Ok(ObserverNode { member, pending: None })

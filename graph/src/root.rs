@@ -76,6 +76,14 @@ pub fn config() -> Result<&'static Config, String> {
                 .map_err(|e| format!("iceoryx2 root {}: not usable as a path ({e:?})", dir.display()))?;
             let mut c = Config::default();
             c.global.set_root_path(&root);
+            // A root given by COSIM_IOX2_ROOT is a "host" of its own (tests
+            // run two on one machine): its shared-memory files get their own
+            // prefix too, so that two roots share nothing.
+            if std::env::var_os(ENV).is_some_and(|p| !p.is_empty()) {
+                let prefix = format!("c{:08x}_", bus::names::run_hash(&text) as u32);
+                c.global.prefix = iceoryx2_bb_system_types::file_name::FileName::new(prefix.as_bytes())
+                    .map_err(|e| format!("iceoryx2 prefix {prefix}: {e:?}"))?;
+            }
             Ok(c)
         })
         .as_ref()
