@@ -349,3 +349,79 @@ fn the_iceoryx2_root_is_per_user_mode_700_and_a_loose_or_foreign_one_is_refused(
         eprintln!("skipped the foreign-owner case: it needs root to chown a directory");
     }
 }
+
+#[test]
+fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
+    use std::time::Instant;
+    let dir = scratch("rt-pause");
+    let run_id = format!("rt-pause-{}", std::process::id());
+    let out = dir.join("run");
+    let duration = 3.0;
+    let t0 = Instant::now();
+    let mut sup = cosim()
+        .arg("run")
+        .arg(configs().join("000-fnn-ppcm/fnn-ppcm.toml"))
+        .args(["--realtime", "--set", &format!("run.duration={duration}"), "--name", &run_id, "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Pause about a third into the run (step 1000 of 3001 at 1 ms).
+    wait_until("the paced run to reach step 1000", Duration::from_secs(20), || {
+        let o = cosim().args(["ps", "--json"]).output().unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap_or_default();
+        json.as_array().is_some_and(|a| a.iter().any(|r| r["run"] == run_id.as_str() && r["step"].as_u64().is_some_and(|s| s >= 1000)))
+    });
+    let fault = |arg: &str| {
+        let o = cosim().args(["fault", &run_id, arg]).output().unwrap();
+        assert!(o.status.success(), "{arg}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    let before_pause = Instant::now();
+    fault("--pause");
+    let paused = Instant::now();
+    std::thread::sleep(Duration::from_millis(1000));
+    let resuming = Instant::now();
+    fault("--resume");
+    let resumed = Instant::now();
+    let st = sup.wait().unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    assert!(st.success(), "cosim run failed");
+    let s = summary(&out);
+    let rt = &s["realtime"];
+    // The supervisor holds from serving --pause to serving --resume: within
+    // the test's inner interval (ack of --pause received → --resume sent)
+    // and its outer one (--pause sent → ack of --resume received), with 5 ms
+    // for the paused loop's poll period.
+    let (inner, outer) = ((resuming - paused).as_secs_f64(), (resumed - before_pause).as_secs_f64());
+    let paused_s = rt["paused_s"].as_f64().unwrap();
+    eprintln!("paused {paused_s:.4} s (test saw {inner:.4}..{outer:.4} s); wall {wall:.3} s; rt {rt}");
+    assert!(paused_s >= inner - 0.005 && paused_s <= outer + 0.005, "paused_s {paused_s} outside [{inner}, {outer}]");
+    assert_eq!(rt["pauses"], 1);
+    // The base moved on by the pause: the paced loop lasts the run's
+    // duration plus the pause (it raced through the pause's 1000 releases
+    // before, ending at ≈ the duration). 0.25 s covers the releases' slack
+    // and late steps of a loaded machine; the old behaviour is 1 s short.
+    let rt_wall = rt["wall_s"].as_f64().unwrap();
+    assert!(rt_wall - paused_s >= duration && rt_wall - paused_s < duration + 0.25, "paced loop {rt_wall} s, paused {paused_s} s");
+    assert!(wall >= duration + paused_s, "the whole run took {wall} s");
+    // No latency holds the pause: every release-to-actuation sample and
+    // histogram bucket is below a quarter of it (a counted pause puts the
+    // first step after the resume at ≈ 1 s and ~1000 steps behind it late).
+    let e2e = rt["latency"].as_array().unwrap().iter().find(|h| h["hop"] == "release_to_actuation").unwrap();
+    let max_us = e2e["max_us"].as_f64().unwrap();
+    assert!(max_us < 0.25e6 * paused_s, "release_to_actuation max {max_us} µs");
+    let hist = rt["end_to_end_histogram_us"].as_array().unwrap();
+    assert!(hist.iter().all(|b| b[1] == 0 || b[0].as_f64().unwrap() <= 2.0 * max_us.max(1.0)), "{hist:?}");
+    assert_eq!(hist.iter().map(|b| b[1].as_u64().unwrap()).sum::<u64>(), 3001);
+    // Misses: those of the same run unpaused, and not the ≈ pause/period
+    // (1000) that catching up would add; 250 allows for a loaded machine.
+    let base = dir.join("unpaused");
+    let o = run(&configs().join("000-fnn-ppcm/fnn-ppcm.toml"), &base, &["--realtime", "--set", &format!("run.duration={duration}")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (misses, unpaused) = (rt["deadline_misses"].as_u64().unwrap(), summary(&base)["realtime"]["deadline_misses"].as_u64().unwrap());
+    eprintln!("deadline misses: {misses} paused, {unpaused} unpaused");
+    assert!(misses <= unpaused + 250, "{misses} misses with the pause, {unpaused} without");
+    // The trace is the unpaused one: a pause changes wall time only.
+    assert!(trace(&out) == trace(&base));
+}

@@ -530,6 +530,8 @@ impl Lockstep<'_> {
             // Live commands take effect at this step boundary; a pause holds here.
             // The fault service is served after a client's nudge, while paused,
             // and every LIVE_POLL steps (a poll costs ~1,100 instructions).
+            // A pause shifts the real-time base by its length.
+            let mut held_since: Option<u64> = None;
             loop {
                 let t = k as i64 * period;
                 if !(live.paused || k % LIVE_POLL == 0 || p.waiter.take_live_request()) {
@@ -552,12 +554,16 @@ impl Lockstep<'_> {
                 if !live.paused {
                     break;
                 }
+                held_since.get_or_insert_with(bus::monotonic_ns);
                 if let Err(why) = alive() {
                     return (abort(core, format!("{why} while paused at step {k}")), None);
                 }
                 let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name };
                 let _ = p.progress.send(prog, |m| &mut m.h);
                 std::thread::sleep(Duration::from_millis(5));
+            }
+            if let (Some(pc), Some(since)) = (pacer.as_mut(), held_since) {
+                pc.shift(bus::monotonic_ns().saturating_sub(since));
             }
             let release = pacer.as_mut().map_or(0, |pc| pc.release());
             let sensors = match p.waiter.recv(&p.sensors, run, k, opts.step_deadline, SLICE, &mut alive) {

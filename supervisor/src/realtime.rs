@@ -33,6 +33,8 @@ pub struct Pacer {
     /// Steps whose actuation left after the end of their period.
     pub misses: u64,
     skipped: u64,
+    paused_ns: u64,
+    pauses: u64,
 }
 
 /// Sleeps until the absolute monotonic instant `ns`.
@@ -50,7 +52,18 @@ impl Pacer {
         unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong) };
         let cap = (steps as usize + 1).min(4_000_000);
         let t0 = bus::monotonic_ns() + 2_000_000;
-        Pacer { period_ns, t0, next: t0, policy, samples: std::array::from_fn(|_| Vec::with_capacity(cap)), cap, misses: 0, skipped: 0 }
+        Pacer {
+            period_ns,
+            t0,
+            next: t0,
+            policy,
+            samples: std::array::from_fn(|_| Vec::with_capacity(cap)),
+            cap,
+            misses: 0,
+            skipped: 0,
+            paused_ns: 0,
+            pauses: 0,
+        }
     }
 
     /// Waits for the release of the next step; returns the release instant.
@@ -66,6 +79,16 @@ impl Pacer {
         let r = self.next;
         self.next += self.period_ns;
         r
+    }
+
+    /// Shifts the real-time base by a pause of `ns` (a live `--pause` held
+    /// between two steps): the next release comes `ns` later, so the steps
+    /// after a resume are not late and the pause is neither latency nor a
+    /// deadline miss. Reported apart as `paused_s`.
+    pub fn shift(&mut self, ns: u64) {
+        self.next += ns;
+        self.paused_ns += ns;
+        self.pauses += 1;
     }
 
     /// Records one step: the stamps (ns) of Sensors (sent), its receipt,
@@ -89,6 +112,7 @@ impl Pacer {
     /// The statistics.
     pub fn finish(mut self) -> RealtimeReport {
         let wall = bus::monotonic_ns().saturating_sub(self.t0) as f64 * 1e-9;
+        let paused_s = self.paused_ns as f64 * 1e-9;
         let stats: Vec<HopStats> = self
             .samples
             .iter_mut()
@@ -120,6 +144,8 @@ impl Pacer {
             period_s: self.period_ns as f64 * 1e-9,
             steps: e2e.len() as u64,
             wall_s: wall,
+            paused_s,
+            pauses: self.pauses,
             deadline_misses: self.misses,
             skipped_releases: self.skipped,
             overrun: self.policy,
@@ -153,8 +179,15 @@ pub struct RealtimeReport {
     pub period_s: f64,
     /// Steps measured.
     pub steps: u64,
-    /// Wall time of the paced loop (s).
+    /// Wall time of the paced loop (s), pauses included.
     pub wall_s: f64,
+    /// Wall time spent paused by live `--pause` commands (s): the real-time
+    /// base moved on by it, and it is in no latency, miss or histogram.
+    #[serde(default)]
+    pub paused_s: f64,
+    /// Pauses held.
+    #[serde(default)]
+    pub pauses: u64,
     /// Steps whose actuation left after the end of their period.
     pub deadline_misses: u64,
     /// Release instants dropped by the `skip` policy.

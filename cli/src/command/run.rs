@@ -275,8 +275,8 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         }
         if let Some(rt) = &s.realtime {
             println!(
-                "  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s",
-                rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s
+                "  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s ({:.3} s paused)",
+                rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s, rt.paused_s
             );
             for h in &rt.latency {
                 println!(
