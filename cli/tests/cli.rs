@@ -356,7 +356,9 @@ fn completions_and_man_pages_name_every_verb() {
     assert!(sweep.starts_with(".ie") && sweep.contains(".TH cosim-sweep 1") && sweep.contains("index\\-env"), "{}", &sweep[..200]);
     let top = String::from_utf8(cosim().arg("man").output().unwrap().stdout).unwrap();
     assert!(top.contains(".TH cosim 1") && top.contains("reproduce"));
-    assert!(!dir.join("cosim-node.1").exists(), "the hidden node verb has no page");
+    // `cosim node` is public since a second host joins a graph with it.
+    let node = std::fs::read_to_string(dir.join("cosim-node.1")).unwrap();
+    assert!(node.contains("connect"), "the node page documents --connect");
 }
 
 #[test]
