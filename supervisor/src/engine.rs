@@ -210,6 +210,8 @@ pub struct Finished<W> {
     pub loop_wall_s: f64,
     /// Latency statistics of a paced run.
     pub realtime: Option<crate::realtime::RealtimeReport>,
+    /// Extremes over the whole run.
+    pub extent: crate::record::Extent,
 }
 
 impl<W: Write + Send + 'static> Core<W> {
@@ -333,6 +335,7 @@ impl<W: Write + Send + 'static> Core<W> {
             safety: self.safety,
             loop_wall_s,
             realtime: None,
+            extent: self.metrics.extent(),
         })
     }
 }

@@ -507,6 +507,25 @@ impl Acc {
     }
 }
 
+/// Extremes over the whole run (every step, in the window or not), what
+/// the warnings of a run that ended ok are judged on.
+#[derive(Clone, Copy, Debug)]
+pub struct Extent {
+    /// max |e| per joint.
+    pub max_abs_error: [f64; J],
+    /// Least reference position per joint.
+    pub ref_min: [f64; J],
+    /// Greatest reference position per joint.
+    pub ref_max: [f64; J],
+    /// max |τ_cmd| per joint.
+    pub max_abs_torque_cmd: [f64; J],
+}
+
+impl Extent {
+    const EMPTY: Extent =
+        Extent { max_abs_error: [0.0; J], ref_min: [f64::INFINITY; J], ref_max: [f64::NEG_INFINITY; J], max_abs_torque_cmd: [0.0; J] };
+}
+
 /// Online accumulators over the window (fixed size, no allocation).
 #[derive(Clone, Debug)]
 pub struct Metrics {
@@ -528,6 +547,7 @@ pub struct Metrics {
     last_t: f64,
     /// Time of the last step seen, in the window or not.
     seen: Option<f64>,
+    extent: Extent,
 }
 
 impl Metrics {
@@ -549,6 +569,7 @@ impl Metrics {
             first_t: None,
             last_t: 0.0,
             seen: None,
+            extent: Extent::EMPTY,
         }
     }
 
@@ -556,6 +577,13 @@ impl Metrics {
     pub fn add(&mut self, s: &Sensors, c: &Command, a: &Actuation) {
         let t = secs(s.h.t);
         self.seen = Some(t);
+        let x = &mut self.extent;
+        for i in 0..self.dof {
+            x.max_abs_error[i] = x.max_abs_error[i].max((s.q[i] - c.qref[i]).abs());
+            x.ref_min[i] = x.ref_min[i].min(c.qref[i]);
+            x.ref_max[i] = x.ref_max[i].max(c.qref[i]);
+            x.max_abs_torque_cmd[i] = x.max_abs_torque_cmd[i].max(c.tau[i].abs());
+        }
         let eps = 1e-9;
         if t + eps < self.start || t > self.end + eps {
             return;
@@ -582,6 +610,11 @@ impl Metrics {
         self.err.add(&e, self.dof);
         self.cmd.add(&c.tau, self.dof);
         self.act.add(&a.tau, self.dof);
+    }
+
+    /// The extremes over every step so far.
+    pub fn extent(&self) -> Extent {
+        self.extent
     }
 
     /// The metrics of every joint and what the window held; `period` is the

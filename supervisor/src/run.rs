@@ -76,6 +76,46 @@ pub struct Summary {
     /// and what was not ([`crate::timing::notes`]).
     #[serde(default)]
     pub timing: crate::timing::TimingReport,
+    /// Why a run that ended `ok` is clearly broken ([`warnings`]); empty
+    /// otherwise.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+/// How far above its scale a run's error or command must go to be called
+/// broken.
+pub const WARN_FACTOR: f64 = 100.0;
+
+/// The warnings of a run of `s` over `dof` joints that ended `status`
+/// with extremes `x`: per joint, max |e| over [`WARN_FACTOR`] × the
+/// reference's scale (its range, at least 1), and max |τ_cmd| over
+/// [`WARN_FACTOR`] × the joint's torque limit. None unless `ok`.
+pub fn warnings(s: &Scenario, dof: usize, status: &Status, x: &crate::record::Extent) -> Vec<String> {
+    let mut out = Vec::new();
+    if *status != Status::Ok {
+        return out;
+    }
+    for j in 0..dof {
+        let scale = (x.ref_max[j] - x.ref_min[j]).max(1.0);
+        if x.max_abs_error[j] > WARN_FACTOR * scale {
+            out.push(format!(
+                "joint {}: max |e| = {:.3e}, over {WARN_FACTOR} × the reference's scale ({scale:.3}, its range or 1): it does not track",
+                j + 1,
+                x.max_abs_error[j]
+            ));
+        }
+        let limit = s.safety.torque_limit.get(j).filter(|l| l.is_finite());
+        if let Some(l) = limit.or_else(|| crate::safety::default_torque_limit(s.robot.model))
+            && x.max_abs_torque_cmd[j] > WARN_FACTOR * l
+        {
+            out.push(format!(
+                "joint {}: max |tau_cmd| = {:.3e}, over {WARN_FACTOR} × its torque scale ({l}, the torque limit): the command blew up",
+                j + 1,
+                x.max_abs_torque_cmd[j]
+            ));
+        }
+    }
+    out
 }
 
 /// What the safety policy did.
@@ -250,6 +290,7 @@ impl Summary {
             live_commands: Vec::new(),
             realtime: finished.realtime.clone(),
             timing: crate::timing::TimingReport::of(s, finished.realtime.is_some()),
+            warnings: warnings(s, loaded.dof, &outcome.status, &finished.extent),
         }
     }
 

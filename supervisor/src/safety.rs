@@ -33,10 +33,14 @@ pub enum Policy {
 #[serde(deny_unknown_fields, default)]
 pub struct SafetySpec {
     /// Symmetric torque limit (N·m), per joint: `torque_limit = 100` on
-    /// every joint or one value per joint; none if empty, `inf` for no
-    /// limit on a joint. Left out for a `robot.urdf` robot, it is the
-    /// URDF's `<limit effort>` per joint (filled in when the scenario is
-    /// loaded, so `config.toml` shows it).
+    /// every joint or one value per joint; `inf` for no limit on a joint.
+    /// Left out, it is filled in when the scenario is loaded (so
+    /// `config.toml` shows it): for a `robot.urdf` robot the URDF's
+    /// `<limit effort>` per joint, else the model's default on every joint
+    /// (planar2 1000, elbow3 50000, puma560 100000, srs4 1000, exo3 5000,
+    /// chain 10000), at least ten times the largest torque any shipped
+    /// scenario commands on that robot, so that only a blown-up command is
+    /// clipped (and counted as a safety event).
     pub torque_limit: plant::PerJoint,
     /// Position range `[lower, upper]` per joint (rad or m); none if
     /// empty, `[-inf, inf]` for no limit on a joint. Left out for a
@@ -52,6 +56,23 @@ pub struct SafetySpec {
     /// latch safe torque off, or abort; on a position or velocity beyond
     /// its limit, only flag it (`saturate`), latch safe torque off, or abort.
     pub policy: Policy,
+}
+
+/// The torque limit (N·m, every joint) of a scenario that sets none, by
+/// model: at least ten times the largest torque a shipped scenario
+/// commands on it (elbow3 4.0e3, the t = 0 spike of 000 FNN-PPCM; puma560
+/// 8.5e3, 003 s3-ic3; exo3 332; planar2 100; srs4 54; the chain rotor
+/// 9.6). `None` for a URDF robot, whose limits are its `<limit effort>`.
+pub fn default_torque_limit(model: plant::config::ModelName) -> Option<f64> {
+    use plant::config::ModelName as M;
+    match model {
+        M::Planar2 | M::Srs4 => Some(1e3),
+        M::Elbow3 => Some(5e4),
+        M::Puma560 => Some(1e5),
+        M::Exo3 => Some(5e3),
+        M::Chain => Some(1e4),
+        M::Urdf => None,
+    }
 }
 
 /// Trace bits of the `safety` column.

@@ -349,6 +349,10 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         && let Some(limits) = scenario.robot.effort_limits().map_err(robot)?
     {
         scenario.safety.torque_limit = PerJoint::Each(limits);
+    } else if scenario.safety.torque_limit.is_empty()
+        && let Some(limit) = crate::safety::default_torque_limit(scenario.robot.model)
+    {
+        scenario.safety.torque_limit = PerJoint::All(limit);
     }
     if scenario.safety.position_limit.is_empty()
         && let Some(limits) = scenario.robot.position_limits().map_err(robot)?

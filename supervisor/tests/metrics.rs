@@ -88,7 +88,7 @@ fn settling_is_defined_within_a_short_window() {
 #[test]
 fn an_empty_window_is_null_with_its_reason() {
     let (path, text) = file("000-fnn-ppcm/fnn-ppcm.toml");
-    let (f, tr) = run_any(&path, &text, &sets(&["timing.latency=1ms", "timing.substep=0.1ms"]));
+    let (f, tr) = run_any(&path, &text, &sets(&["timing.latency=1ms", "timing.substep=0.1ms", "safety.torque_limit=inf"]));
     assert_eq!(f.outcome.status, supervisor::engine::Status::Diverged);
     let last = *tr.col("t").last().unwrap();
     assert!(last < 2.0, "diverged at {last} s, before the window");

@@ -235,6 +235,9 @@ fn shell_word(w: &str) -> String {
 }
 
 fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     if json {
         println!("{}", serde_json::to_string_pretty(s).unwrap_or_default());
     } else {
