@@ -128,6 +128,8 @@ fn the_readme_using_it_lines_run_as_printed() {
                 o.status,
                 String::from_utf8_lossy(&o.stderr)
             );
+            // Not a terminal: no progress bar (nor any escape code).
+            assert!(!o.stderr.contains(&0x1b), "`cosim {}` drew on a non-terminal stderr", words.join(" "));
         }
         ran += 1;
     }

@@ -80,12 +80,19 @@ impl Paper {
 pub fn run(a: Args) -> ExitCode {
     let t0 = std::time::Instant::now();
     let mut results: Vec<PaperResult> = Vec::new();
-    for id in a.paper.ids() {
+    let ids = a.paper.ids();
+    let progress = crate::progress::Progress::new("reproduce", ids.len() as u64, "papers");
+    for id in ids {
         match reproduce::run_paper(id, &a.out, a.quick, a.distributed) {
             Ok(r) => results.push(r),
-            Err(e) => return failed(format!("docs/papers/{id}.md: {e:#}")),
+            Err(e) => {
+                progress.finish();
+                return failed(format!("docs/papers/{id}.md: {e:#}"));
+            }
         }
+        progress.inc(1);
     }
+    progress.finish();
     let mut cmd = format!("cosim reproduce {}", a.paper.name());
     if a.quick {
         cmd += " --quick";
