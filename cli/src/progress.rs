@@ -25,6 +25,12 @@ impl Progress {
         Progress { bar }
     }
 
+    /// Sets the total to `total` and the position to `pos`.
+    pub fn set(&self, pos: u64, total: u64) {
+        self.bar.set_length(total);
+        self.bar.set_position(pos);
+    }
+
     /// Advances by `n`.
     pub fn inc(&self, n: u64) {
         self.bar.inc(n);

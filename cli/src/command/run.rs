@@ -179,7 +179,14 @@ pub fn run(a: Args) -> ExitCode {
         if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
         }
-        run_distributed(&loaded, &run_id, &dir, &opts).map_err(anyhow::Error::from)
+        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let bar = (!a.json).then(|| watch_progress(run_id.clone(), done.clone()));
+        let result = run_distributed(&loaded, &run_id, &dir, &opts).map_err(anyhow::Error::from);
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(b) = bar {
+            let _ = b.join();
+        }
+        result
     };
     match result {
         Ok(summary) => report(&summary, &dir, a.json),
@@ -191,6 +198,24 @@ pub fn run(a: Args) -> ExitCode {
             failed(format!("{e:#}"))
         }
     }
+}
+
+/// A progress bar of the graph running `run` (steps, rate, ETA from its
+/// published progress), on a terminal only, until `done`.
+fn watch_progress(run: String, done: std::sync::Arc<std::sync::atomic::AtomicBool>) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            return;
+        }
+        let bar = crate::progress::Progress::new("run", 0, "steps");
+        while !done.load(std::sync::atomic::Ordering::Relaxed) {
+            if let Some(p) = graph::discovery::progress(&run) {
+                bar.set(p.h.step + 1, p.steps);
+            }
+            std::thread::sleep(Duration::from_millis(250));
+        }
+        bar.finish();
+    })
 }
 
 /// Tells the user how to start the node `--attach` waits for.
