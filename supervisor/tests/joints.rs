@@ -41,7 +41,7 @@ fn robots() -> Vec<Robot> {
     vec![
         Robot {
             name: "rotor",
-            robot: "[robot]\nmodel = \"chain\"\n[robot.chain]\nlink = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.0, 0.0, 0.1, 0.0, 0.0, 0.0] }]\n".into(),
+            robot: "[robot]\nmodel = \"chain\"\n[robot.chain]\nlink = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.05, 0.05, 0.1, 0.0, 0.0, 0.0] }]\n".into(),
             pose: vec![0.3],
             pd: (40.0, 4.0),
         },

@@ -119,12 +119,13 @@ fn minimal(r: &Robot, controller: &str, observer: &str) -> String {
     let robot = r.robot.replace("{robots}", &robots_dir().display().to_string());
     let robot = if robot.starts_with('[') { robot } else { format!("[robot]\n{robot}") };
     let command = if controller == "external" { "\ncommand = [\"target/release/custom-pd\"]" } else { "" };
+    let observer_command = if observer == "external" { "\ncommand = [\"target/release/custom-fd\"]" } else { "" };
     let motion = match r.motion.split_once("[reference]") {
         Some((_, reference)) if controller == "fnn_ppcm" => format!("[initial]\nq_offset = 0.1\n\n[reference]{reference}"),
         _ => r.motion.to_string(),
     };
     format!(
-        "[run]\nname = \"{}-{controller}\"\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"\n\n[controller]\nkind = \"{controller}\"{command}\n",
+        "[run]\nname = \"{}-{controller}\"\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"{observer_command}\n\n[controller]\nkind = \"{controller}\"{command}\n",
         r.name
     )
 }
