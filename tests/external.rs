@@ -173,6 +173,7 @@ fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
         .unwrap();
     assert!(!o.status.success(), "version: the run succeeded");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("observer node speaks node protocol version 99, this supervisor version 1"), "{err}");
+    let expected = format!("observer node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
+    assert!(err.contains(&expected), "{err}");
     assert!(node_processes(&run_id).is_empty(), "version: node processes left");
 }

@@ -171,11 +171,12 @@ fn bench_smoke_runs_and_traces_still_agree() {
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["traces_equal"], true);
     let rows = r["rows"].as_array().unwrap();
-    // 22 rows, then the (e) external PD nodes that are built or installed;
-    // each one missing is skipped with its reason.
+    // 23 rows (telemetry off, 100 Hz and every step among them), then the
+    // (e) external PD nodes that are built or installed; each one missing
+    // is skipped with its reason.
     let skipped = r["skipped"].as_array().unwrap();
-    assert_eq!(rows.len() + skipped.len(), 24, "{skipped:?}");
-    assert!(rows[22..].iter().all(|row| row["name"].as_str().unwrap().starts_with("(e) ")), "{rows:?}");
+    assert_eq!(rows.len() + skipped.len(), 25, "{skipped:?}");
+    assert!(rows[23..].iter().all(|row| row["name"].as_str().unwrap().starts_with("(e) ")), "{rows:?}");
     for row in rows {
         let m = row["median_us"].as_f64().unwrap();
         assert!(m.is_finite() && m > 0.0, "{row}");

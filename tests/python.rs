@@ -169,7 +169,8 @@ fn a_python_node_of_another_protocol_version_is_refused() {
         .unwrap();
     assert!(!o.status.success(), "the run succeeded");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 1"), "{err}");
+    let expected = format!("controller node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
+    assert!(err.contains(&expected), "{err}");
     assert!(node_processes(&run_id).is_empty(), "node processes left");
 }
 

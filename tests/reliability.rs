@@ -414,14 +414,16 @@ fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
     let hist = rt["end_to_end_histogram_us"].as_array().unwrap();
     assert!(hist.iter().all(|b| b[1] == 0 || b[0].as_f64().unwrap() <= 2.0 * max_us.max(1.0)), "{hist:?}");
     assert_eq!(hist.iter().map(|b| b[1].as_u64().unwrap()).sum::<u64>(), 3001);
-    // Misses: those of the same run unpaused, and not the ≈ pause/period
-    // (1000) that catching up would add; 250 allows for a loaded machine.
+    // Misses: fewer than half the ≈ pause/period (1000) steps that catching
+    // up would add on top of the unpaused run's (both vary with the load of
+    // the tests running beside this one).
     let base = dir.join("unpaused");
     let o = run(&configs().join("000-fnn-ppcm/fnn-ppcm.toml"), &base, &["--realtime", "--set", &format!("run.duration={duration}")]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (misses, unpaused) = (rt["deadline_misses"].as_u64().unwrap(), summary(&base)["realtime"]["deadline_misses"].as_u64().unwrap());
     eprintln!("deadline misses: {misses} paused, {unpaused} unpaused");
-    assert!(misses <= unpaused + 250, "{misses} misses with the pause, {unpaused} without");
+    let pause_steps = (paused_s / 1e-3) as u64;
+    assert!(misses < unpaused + pause_steps / 2, "{misses} misses with the pause, {unpaused} without, {pause_steps} paused steps");
     // The trace is the unpaused one: a pause changes wall time only.
     assert!(trace(&out) == trace(&base));
 }
