@@ -30,22 +30,7 @@ pub fn markdown(root: &Value) -> String {
     let top = resolve(root, root);
     let mut tables = props(top);
     // In the order of a scenario file (the schema's maps are sorted).
-    let order = [
-        "run",
-        "timing",
-        "robot",
-        "initial",
-        "uncertainty",
-        "friction",
-        "disturbance",
-        "reference",
-        "observer",
-        "controller",
-        "fault",
-        "recording",
-        "metrics",
-        "safety",
-    ];
+    let order = crate::scenario_init::TABLES;
     tables.sort_by_key(|(k, _)| order.iter().position(|o| o == k).unwrap_or(order.len()));
     for (name, prop) in tables {
         let required = is_required(top, name);
