@@ -44,7 +44,7 @@ Model.__doc__ = """The scenario's nominal model at one state: the inertia matrix
 (dof × dof), the Coriolis and centripetal torque C(q, q̇) q̇ and the gravity G(q)."""
 
 # Nodes that have not finished: an uncaught exception is reported through them.
-_live: "weakref.WeakSet[ControllerNode | ObserverNode]" = weakref.WeakSet()
+_live: "weakref.WeakSet[_Joined]" = weakref.WeakSet()
 _previous_hook = sys.excepthook
 
 
@@ -69,7 +69,32 @@ def _excepthook(kind, exc, tb):
 sys.excepthook = _excepthook
 
 
-class ControllerNode(_cosim.Controller):
+class _Joined:
+    """What ControllerNode and ObserverNode share: the parsed scenario, and
+    an escaping exception sent to the supervisor (``with`` and the hook)."""
+
+    def __init__(self, run: str | None = None):
+        """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
+        self._config: dict | None = None
+        _live.add(self)
+
+    @property
+    def scenario(self) -> dict:
+        """The run's resolved scenario (the parsed ``config.toml``)."""
+        if self._config is None:
+            self._config = tomllib.loads(self.scenario_toml)
+        return self._config
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb) -> bool:
+        if exc is not None and not isinstance(exc, NodeError):
+            self.fail(_describe(exc))
+        return False
+
+
+class ControllerNode(_Joined, _cosim.Controller):
     """The controller node of a run, joined from the environment ``cosim run`` sets.
 
     Use it as an iterator, replying once per step::
@@ -90,18 +115,6 @@ class ControllerNode(_cosim.Controller):
     Python layer per step); waiting for a step releases the GIL.
     """
 
-    def __init__(self, run: str | None = None):
-        """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
-        self._config: dict | None = None
-        _live.add(self)
-
-    @property
-    def scenario(self) -> dict:
-        """The run's resolved scenario (the parsed ``config.toml``)."""
-        if self._config is None:
-            self._config = tomllib.loads(self.scenario_toml)
-        return self._config
-
     def model(self, q: Sequence[float], qd: Sequence[float]) -> Model:
         """The scenario's nominal model at (q, qd): ``Model(M, cqd, g)``."""
         return Model._make(self.terms(q, qd))
@@ -121,16 +134,8 @@ class ControllerNode(_cosim.Controller):
             self.fail(_describe(e))
             raise
 
-    def __enter__(self) -> "ControllerNode":
-        return self
 
-    def __exit__(self, kind, exc, tb) -> bool:
-        if exc is not None and not isinstance(exc, NodeError):
-            self.fail(_describe(exc))
-        return False
-
-
-class ObserverNode(_cosim.Observer):
+class ObserverNode(_Joined, _cosim.Observer):
     """The observer node of a run, joined from the environment ``cosim run`` sets.
 
     Use it as an iterator, replying once per step with the estimate::
@@ -147,18 +152,6 @@ class ObserverNode(_cosim.Observer):
     and the step.
     """
 
-    def __init__(self, run: str | None = None):
-        """Joins run ``run`` (default: the ``COSIM_RUN`` environment variable)."""
-        self._config: dict | None = None
-        _live.add(self)
-
-    @property
-    def scenario(self) -> dict:
-        """The run's resolved scenario (the parsed ``config.toml``)."""
-        if self._config is None:
-            self._config = tomllib.loads(self.scenario_toml)
-        return self._config
-
     def run(self, law: Callable[[ObserverStep], Any]) -> None:
         """Answers every step with ``law(step)`` = ``(q_hat, qd_hat)``."""
         try:
@@ -170,14 +163,6 @@ class ObserverNode(_cosim.Observer):
         except BaseException as e:
             self.fail(_describe(e))
             raise
-
-    def __enter__(self) -> "ObserverNode":
-        return self
-
-    def __exit__(self, kind, exc, tb) -> bool:
-        if exc is not None and not isinstance(exc, NodeError):
-            self.fail(_describe(exc))
-        return False
 
 
 def _toml(v: Any) -> str:
