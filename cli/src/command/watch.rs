@@ -172,6 +172,9 @@ pub fn run(a: Args) -> ExitCode {
 fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
     let mut last: Option<Telemetry> = None;
     let mut max_e = 0.0_f64;
+    // A line only for a second that brought telemetry: a finished run's last
+    // message is not printed again.
+    let mut fresh = false;
     let mut next = Instant::now() + Duration::from_secs(1);
     loop {
         loop {
@@ -179,6 +182,7 @@ fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
                 Ok(Some(m)) => {
                     max_e = max_e.max(max_abs_e(&m));
                     last = Some(m);
+                    fresh = true;
                 }
                 Ok(None) => break,
                 Err(e) => return failed(format!("{run}: {e}")),
@@ -189,7 +193,7 @@ fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         }
         if Instant::now() >= next {
             next += Duration::from_secs(1);
-            if let Some(m) = &last {
+            if let Some(m) = last.as_ref().filter(|_| fresh) {
                 println!(
                     "{run} step {} t {:.3} s rate {:.0} steps/s realtime {:.2} max|e| {:.3e} rad faults 0x{:x} safety {}",
                     m.h.step,
@@ -202,6 +206,7 @@ fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
                 );
             }
             max_e = 0.0;
+            fresh = false;
             if !alive(run) {
                 println!("run {run} ended");
                 return ExitCode::SUCCESS;
