@@ -498,14 +498,47 @@ impl<const N: usize> Plan for Typed<N> {
     }
 }
 
+/// The run a user's node joined, as the supervisor sent it: what
+/// [`ControllerNode`] and [`ObserverNode`] both deref to.
+pub struct JoinedRun {
+    loaded: supervisor::scenario::Loaded,
+    toml: String,
+}
+
+impl JoinedRun {
+    /// The scenario of the run (resolved, as the supervisor sent it).
+    pub fn scenario(&self) -> &Scenario {
+        &self.loaded.scenario
+    }
+
+    /// The scenario as resolved TOML text (what `config.toml` holds).
+    pub fn scenario_toml(&self) -> &str {
+        &self.toml
+    }
+
+    /// Joint count of the robot.
+    pub fn dof(&self) -> usize {
+        self.loaded.dof
+    }
+
+    /// Control period (s): the step of every node.
+    pub fn period(&self) -> f64 {
+        self.loaded.scenario.timing.period.0
+    }
+}
+
+/// The run named by `COSIM_RUN` (set by `cosim run`) for a node of `table`.
+fn run_from_env(table: &'static str) -> Result<String, UserNodeError> {
+    std::env::var("COSIM_RUN").map_err(|_| UserNodeError::NoRun { table })
+}
+
 /// A user's node after the handshake: the step channels of its role and
 /// the step it is at (what [`ControllerNode`] and [`ObserverNode`] share).
 struct Member<I: StepMessage, O: StepMessage> {
     shell: Shell,
     input: StepIn<I>,
     output: StepOut<O>,
-    loaded: supervisor::scenario::Loaded,
-    toml: String,
+    run: JoinedRun,
     steps: u64,
     k: u64,
     done: bool,
@@ -534,7 +567,9 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
             Ok((input, output, loaded, toml, steps, x))
         };
         match handshake() {
-            Ok((input, output, loaded, toml, steps, x)) => Ok((Member { shell, input, output, loaded, toml, steps, k: 0, done: false }, x)),
+            Ok((input, output, loaded, toml, steps, x)) => {
+                Ok((Member { shell, input, output, run: JoinedRun { loaded, toml }, steps, k: 0, done: false }, x))
+            }
             Err(e) => {
                 shell.say(status::ERROR, 0, &e.to_string());
                 Err(e)
@@ -588,29 +623,37 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
     }
 }
 
-/// Why a user's controller could not take part in the run.
+/// Why a user's node (controller or observer) could not take part in the run.
 #[derive(Debug, thiserror::Error)]
-pub enum ControllerError {
+pub enum UserNodeError {
     /// The protocol or the scenario failed.
     #[error(transparent)]
     Node(#[from] NodeError),
     /// `COSIM_RUN` is not set: the program was not started by `cosim run`.
-    #[error("COSIM_RUN is not set: start this program through a scenario with [controller] kind = \"external\"")]
-    NoRun,
-    /// A reply had the wrong number of values.
+    #[error("COSIM_RUN is not set: start this program through a scenario with [{table}] kind = \"external\"")]
+    NoRun {
+        /// The scenario table that names the program.
+        table: &'static str,
+    },
+    /// A reply had more values than a message carries.
     #[error("{what} has {got} values, at most {max}")]
     TooLong {
         /// Which argument.
         what: &'static str,
         /// Its length.
         got: usize,
-        /// The most a Command carries.
+        /// The most a message carries.
         max: usize,
     },
     /// `reply` came without a step to answer.
     #[error("reply without a step: call next() first")]
     NoStep,
 }
+
+/// The error of a [`ControllerNode`].
+pub type ControllerError = UserNodeError;
+/// The error of an [`ObserverNode`].
+pub type ObserverError = UserNodeError;
 
 /// A user's controller node (issue 16): joins a run started by `cosim run`
 /// with `[controller] kind = "external"`, then answers each step.
@@ -632,11 +675,17 @@ pub struct ControllerNode {
     pending: Option<Step>,
 }
 
+impl std::ops::Deref for ControllerNode {
+    type Target = JoinedRun;
+    fn deref(&self) -> &JoinedRun {
+        &self.member.run
+    }
+}
+
 impl ControllerNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
     pub fn from_env() -> Result<Self, ControllerError> {
-        let run = std::env::var("COSIM_RUN").map_err(|_| ControllerError::NoRun)?;
-        Self::join(&run)
+        Self::join(&run_from_env("controller")?)
     }
 
     /// Joins run `run_id` as its controller: HELLO, CONFIG, READY, START.
@@ -657,26 +706,6 @@ impl ControllerNode {
         Ok(ControllerNode { member, plan, pending: None })
     }
 
-    /// The scenario of the run (resolved, as the supervisor sent it).
-    pub fn scenario(&self) -> &Scenario {
-        &self.member.loaded.scenario
-    }
-
-    /// The scenario as resolved TOML text (what `config.toml` holds).
-    pub fn scenario_toml(&self) -> &str {
-        &self.member.toml
-    }
-
-    /// Joint count of the robot.
-    pub fn dof(&self) -> usize {
-        self.member.loaded.dof
-    }
-
-    /// Control period (s).
-    pub fn period(&self) -> f64 {
-        self.member.loaded.scenario.timing.period.0
-    }
-
     /// The next step to answer, or `None` once the run is over (the node
     /// has then said BYE). A protocol failure is reported to the
     /// supervisor and returned. (Not an `Iterator`: a step can fail.)
@@ -688,7 +717,7 @@ impl ControllerNode {
             k: self.member.k,
             t,
             t_ns: e.h.t,
-            dof: self.member.loaded.dof,
+            dof: self.member.run.dof(),
             q: e.q,
             qd: e.qd,
             q_ref: [0.0; bus::MAX_DOF],
@@ -777,30 +806,6 @@ impl ObserverStep {
     }
 }
 
-/// Why a user's observer could not take part in the run.
-#[derive(Debug, thiserror::Error)]
-pub enum ObserverError {
-    /// The protocol or the scenario failed.
-    #[error(transparent)]
-    Node(#[from] NodeError),
-    /// `COSIM_RUN` is not set: the program was not started by `cosim run`.
-    #[error("COSIM_RUN is not set: start this program through a scenario with [observer] kind = \"external\"")]
-    NoRun,
-    /// A reply had more values than an Estimate carries.
-    #[error("{what} has {got} values, at most {max}")]
-    TooLong {
-        /// Which argument.
-        what: &'static str,
-        /// Its length.
-        got: usize,
-        /// The most an Estimate carries.
-        max: usize,
-    },
-    /// `reply` came without a step to answer.
-    #[error("reply without a step: call next() first")]
-    NoStep,
-}
-
 /// A user's observer node (issue 16): joins a run started by `cosim run`
 /// with `[observer] kind = "external"`, then answers each step's
 /// measurement with the estimate q̂, q̂̇ that the controller gets.
@@ -820,11 +825,17 @@ pub struct ObserverNode {
     pending: Option<ObserverStep>,
 }
 
+impl std::ops::Deref for ObserverNode {
+    type Target = JoinedRun;
+    fn deref(&self) -> &JoinedRun {
+        &self.member.run
+    }
+}
+
 impl ObserverNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
     pub fn from_env() -> Result<Self, ObserverError> {
-        let run = std::env::var("COSIM_RUN").map_err(|_| ObserverError::NoRun)?;
-        Self::join(&run)
+        Self::join(&run_from_env("observer")?)
     }
 
     /// Joins run `run_id` as its observer: HELLO, CONFIG, READY, START.
@@ -838,26 +849,6 @@ impl ObserverNode {
         Ok(ObserverNode { member, pending: None })
     }
 
-    /// The scenario of the run (resolved, as the supervisor sent it).
-    pub fn scenario(&self) -> &Scenario {
-        &self.member.loaded.scenario
-    }
-
-    /// The scenario as resolved TOML text (what `config.toml` holds).
-    pub fn scenario_toml(&self) -> &str {
-        &self.member.toml
-    }
-
-    /// Joint count of the robot.
-    pub fn dof(&self) -> usize {
-        self.member.loaded.dof
-    }
-
-    /// Control period (s): the observer's step.
-    pub fn period(&self) -> f64 {
-        self.member.loaded.scenario.timing.period.0
-    }
-
     /// The next measurement to answer, or `None` once the run is over (the
     /// node has then said BYE). A protocol failure is reported to the
     /// supervisor and returned.
@@ -868,7 +859,7 @@ impl ObserverNode {
             k: self.member.k,
             t: bus::secs(m.h.t),
             t_ns: m.h.t,
-            dof: self.member.loaded.dof,
+            dof: self.member.run.dof(),
             held: m.held,
             q: m.q,
             qd: m.qd,

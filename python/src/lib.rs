@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use graph::nodes::{ControllerError, ControllerNode, ObserverError, ObserverNode};
+use graph::nodes::{ControllerNode, JoinedRun, ObserverNode, UserNodeError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -18,11 +18,7 @@ use pyo3::types::PyTuple;
 
 pyo3::create_exception!(_cosim, NodeError, PyRuntimeError, "The node protocol failed: the run is over for this node.");
 
-fn node_err(e: ControllerError) -> PyErr {
-    NodeError::new_err(e.to_string())
-}
-
-fn observer_err(e: ObserverError) -> PyErr {
+fn node_err(e: UserNodeError) -> PyErr {
     NodeError::new_err(e.to_string())
 }
 
@@ -70,14 +66,77 @@ impl Step {
     }
 }
 
+/// What a node knows of the run it joined (the base of `Controller` and
+/// `Observer`).
+#[pyclass(unsendable, subclass, module = "cosim._cosim")]
+struct Joined {
+    dof: usize,
+    period: f64,
+    scenario_toml: String,
+    /// The run is over for this node (BYE or ERROR sent).
+    done: bool,
+}
+
+#[pymethods]
+impl Joined {
+    /// Joint count of the robot.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Control period (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// The resolved scenario as TOML text.
+    #[getter]
+    fn scenario_toml(&self) -> &str {
+        &self.scenario_toml
+    }
+
+    /// True once the run is over for this node.
+    #[getter]
+    fn done(&self) -> bool {
+        self.done
+    }
+}
+
+impl Joined {
+    fn of(run: &JoinedRun) -> Self {
+        Joined { dof: run.dof(), period: run.period(), scenario_toml: run.scenario_toml().to_string(), done: false }
+    }
+
+    /// `r`, the node's next step; the run is over for the node unless it is one.
+    fn next<T>(&mut self, r: Result<Option<T>, UserNodeError>) -> PyResult<Option<T>> {
+        self.done |= !matches!(r, Ok(Some(_)));
+        r.map_err(node_err)
+    }
+
+    /// True the first time the node fails (then the failure is to be sent).
+    fn fails(&mut self) -> bool {
+        !std::mem::replace(&mut self.done, true)
+    }
+}
+
+/// Runs `f` with the GIL released, on this thread (node ports are `!Send`).
+fn without_gil<T>(py: Python<'_>, f: impl FnOnce() -> T) -> T {
+    let f = SameThread(f);
+    py.detach(move || {
+        let f = f;
+        SameThread((f.0)())
+    })
+    .0
+}
+
 /// The controller node of a run (`cosim.ControllerNode` subclasses it).
 ///
 /// Not `Send` (iceoryx2 ports): PyO3 keeps it on the thread that made it.
-#[pyclass(unsendable, subclass, module = "cosim._cosim")]
+#[pyclass(unsendable, extends = Joined, subclass, module = "cosim._cosim")]
 struct Controller {
     node: ControllerNode,
-    /// The run is over for this node (BYE or ERROR sent).
-    done: bool,
 }
 
 /// Lets a `!Send` value cross [`Python::detach`], which runs its closure on
@@ -114,38 +173,14 @@ impl Controller {
     /// handshake HELLO, CONFIG, READY, START, without the GIL.
     #[new]
     #[pyo3(signature = (run = None))]
-    fn new(py: Python<'_>, run: Option<String>) -> PyResult<Self> {
-        let node = py
-            .detach(|| match run {
-                Some(r) => ControllerNode::join(&r).map(SameThread),
-                None => ControllerNode::from_env().map(SameThread),
-            })
-            .map_err(node_err)?;
-        Ok(Controller { node: node.0, done: false })
-    }
-
-    /// Joint count of the robot.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.node.dof()
-    }
-
-    /// Control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.node.period()
-    }
-
-    /// The resolved scenario as TOML text.
-    #[getter]
-    fn scenario_toml(&self) -> &str {
-        self.node.scenario_toml()
-    }
-
-    /// True once the run is over for this node.
-    #[getter]
-    fn done(&self) -> bool {
-        self.done
+    fn new(py: Python<'_>, run: Option<String>) -> PyResult<(Self, Joined)> {
+        let node = without_gil(py, || match run {
+            Some(r) => ControllerNode::join(&r),
+            None => ControllerNode::from_env(),
+        })
+        .map_err(node_err)?;
+        let base = Joined::of(&node);
+        Ok((Controller { node }, base))
     }
 
     fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
@@ -154,23 +189,9 @@ impl Controller {
 
     /// The next step (waiting without the GIL); `StopIteration` once the
     /// run is over, `NodeError` when the protocol failed.
-    fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<Step>> {
-        let node = SameThread(&mut self.node);
-        let r = py.detach(move || {
-            let n = node;
-            n.0.next()
-        });
-        let s = match r {
-            Ok(Some(s)) => s,
-            Ok(None) => {
-                self.done = true;
-                return Ok(None);
-            }
-            Err(e) => {
-                self.done = true;
-                return Err(node_err(e));
-            }
-        };
+    fn __next__(mut slf: PyRefMut<'_, Self>, py: Python<'_>) -> PyResult<Option<Step>> {
+        let r = without_gil(py, || slf.node.next());
+        let Some(s) = slf.as_super().next(r)? else { return Ok(None) };
         let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
         Ok(Some(Step { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), q_ref: a(s.q_ref()), qd_ref: a(s.qd_ref()), qdd_ref: a(s.qdd_ref()) }))
     }
@@ -208,12 +229,11 @@ impl Controller {
     /// Reports `why` to the supervisor, which ends the run naming this node
     /// and the current step; returns the text sent ("" when the run was
     /// already over for this node).
-    fn fail(&mut self, why: &str) -> String {
-        if self.done {
+    fn fail(mut slf: PyRefMut<'_, Self>, why: &str) -> String {
+        if !slf.as_super().fails() {
             return String::new();
         }
-        self.done = true;
-        self.node.fail(why).to_string()
+        slf.node.fail(why).to_string()
     }
 }
 
@@ -245,11 +265,9 @@ struct ObserverStep {
 /// The observer node of a run (`cosim.ObserverNode` subclasses it).
 ///
 /// Not `Send` (iceoryx2 ports): PyO3 keeps it on the thread that made it.
-#[pyclass(unsendable, subclass, module = "cosim._cosim")]
+#[pyclass(unsendable, extends = Joined, subclass, module = "cosim._cosim")]
 struct Observer {
     node: ObserverNode,
-    /// The run is over for this node (BYE or ERROR sent).
-    done: bool,
 }
 
 #[pymethods]
@@ -257,38 +275,14 @@ impl Observer {
     /// Joins run `run` (default: `COSIM_RUN`, set by `cosim run`) without the GIL.
     #[new]
     #[pyo3(signature = (run = None))]
-    fn new(py: Python<'_>, run: Option<String>) -> PyResult<Self> {
-        let node = py
-            .detach(|| match run {
-                Some(r) => ObserverNode::join(&r).map(SameThread),
-                None => ObserverNode::from_env().map(SameThread),
-            })
-            .map_err(observer_err)?;
-        Ok(Observer { node: node.0, done: false })
-    }
-
-    /// Joint count of the robot.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.node.dof()
-    }
-
-    /// Control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.node.period()
-    }
-
-    /// The resolved scenario as TOML text.
-    #[getter]
-    fn scenario_toml(&self) -> &str {
-        self.node.scenario_toml()
-    }
-
-    /// True once the run is over for this node.
-    #[getter]
-    fn done(&self) -> bool {
-        self.done
+    fn new(py: Python<'_>, run: Option<String>) -> PyResult<(Self, Joined)> {
+        let node = without_gil(py, || match run {
+            Some(r) => ObserverNode::join(&r),
+            None => ObserverNode::from_env(),
+        })
+        .map_err(node_err)?;
+        let base = Joined::of(&node);
+        Ok((Observer { node }, base))
     }
 
     fn __iter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
@@ -297,23 +291,9 @@ impl Observer {
 
     /// The next measurement (waiting without the GIL); `StopIteration`
     /// once the run is over, `NodeError` when the protocol failed.
-    fn __next__(&mut self, py: Python<'_>) -> PyResult<Option<ObserverStep>> {
-        let node = SameThread(&mut self.node);
-        let r = py.detach(move || {
-            let n = node;
-            n.0.next()
-        });
-        let s = match r {
-            Ok(Some(s)) => s,
-            Ok(None) => {
-                self.done = true;
-                return Ok(None);
-            }
-            Err(e) => {
-                self.done = true;
-                return Err(observer_err(e));
-            }
-        };
+    fn __next__(mut slf: PyRefMut<'_, Self>, py: Python<'_>) -> PyResult<Option<ObserverStep>> {
+        let r = without_gil(py, || slf.node.next());
+        let Some(s) = slf.as_super().next(r)? else { return Ok(None) };
         let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
         Ok(Some(ObserverStep { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), tau: a(s.tau()), held: s.held() }))
     }
@@ -325,18 +305,17 @@ impl Observer {
         let (mut a, mut b) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
         let na = floats(q_hat, "q_hat", &mut a)?;
         let nb = floats(qd_hat, "qd_hat", &mut b)?;
-        self.node.reply(&a[..na], &b[..nb]).map_err(observer_err)
+        self.node.reply(&a[..na], &b[..nb]).map_err(node_err)
     }
 
     /// Reports `why` to the supervisor, which ends the run naming this node
     /// and the current step; returns the text sent ("" when the run was
     /// already over for this node).
-    fn fail(&mut self, why: &str) -> String {
-        if self.done {
+    fn fail(mut slf: PyRefMut<'_, Self>, why: &str) -> String {
+        if !slf.as_super().fails() {
             return String::new();
         }
-        self.done = true;
-        self.node.fail(why).to_string()
+        slf.node.fail(why).to_string()
     }
 }
 
@@ -411,6 +390,7 @@ fn node(py: Python<'_>, role: &str, run: &str) -> PyResult<()> {
 /// The module `cosim._cosim`.
 #[pymodule]
 fn _cosim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Joined>()?;
     m.add_class::<Controller>()?;
     m.add_class::<Step>()?;
     m.add_class::<Observer>()?;
