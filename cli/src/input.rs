@@ -8,6 +8,10 @@ use supervisor::scenario::{DEFAULT_SCENARIO, Loaded, ScenarioError, load};
 /// Exit code for bad input (scenario, arguments).
 pub const BAD_INPUT: u8 = 2;
 
+/// Exit code of a run whose output could not be completely written (a
+/// full disk): its trace ends early or its summary went elsewhere.
+pub const OUTPUT_FAILED: u8 = 3;
+
 /// Loads `path` (the embedded default when `None`) with `sets` applied.
 pub fn read(path: Option<&Path>, sets: &[String]) -> Result<Loaded, ScenarioError> {
     match path {

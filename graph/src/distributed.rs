@@ -8,7 +8,6 @@
 //! the same trace.
 
 use std::fs;
-use std::io::BufWriter;
 use std::path::Path;
 use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicI32, Ordering};
@@ -26,6 +25,7 @@ use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
 use supervisor::realtime::RealtimeReport;
 use supervisor::record::TraceWriter;
+use supervisor::output::{SummarySlot, TraceFile, write_summary};
 use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
 
@@ -472,42 +472,48 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     for (i, f) in s.fault.iter().enumerate() {
         tracing::info!(run = run_id, "fault {} scheduled: {} from t = {} s", i + 1, f.describe(), f.start);
     }
+    let slot = SummarySlot::reserve(dir);
     let trace = dir.join("trace.csv");
-    let file = BufWriter::with_capacity(1 << 16, supervisor::run::replace_file(&trace).map_err(RunError::file(&trace))?);
     let steps = step_count(s);
     // Per-step network timing of a remote graph, allocated before the loop.
     let mut net = Vec::with_capacity(if hub.is_some() { steps as usize + 1 } else { 0 });
-    let finished = supervisor::with_dof!(loaded.dof, N => {
-        // An external controller's commands carry no named diagnostics.
-        let aux = match s.controller.external() {
-            Some(_) => &[],
-            None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
-        };
-        // On one core a writer thread only takes turns with the graph (and
-        // cost more than formatting inline: 110 against 77 µs/step, loaded).
-        let writer = if opts.placement == Placement::OneCore { TraceWriter::Inline } else { s.recording.writer };
-        let mut core = Core::with_writer(s, N, aux, run, file, writer).map_err(RunError::file(&trace))?;
-        send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
-        let t0 = Instant::now();
-        let mut step = Lockstep {
-            p: &ports,
-            hub,
-            net: &mut net,
-            nodes: &mut nodes,
-            s,
-            run,
-            steps,
-            opts,
-            server: &server,
-            live: &mut live,
-            dof: loaded.dof,
-            telemetry: telemetry.as_ref(),
-        };
-        let (outcome, realtime) = step.run(&mut core);
-        let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64()).map_err(RunError::file(&trace))?;
-        finished.realtime = realtime;
-        finished
-    });
+    // Whatever ends the stepping (a full disk included), the nodes are
+    // stopped in order below before this returns.
+    let stepped = (|| -> Result<_, GraphError> {
+        let (file, kept) = TraceFile::create(&trace).map_err(RunError::file(&trace))?;
+        let finished = supervisor::with_dof!(loaded.dof, N => {
+            // An external controller's commands carry no named diagnostics.
+            let aux = match s.controller.external() {
+                Some(_) => &[],
+                None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
+            };
+            // On one core a writer thread only takes turns with the graph (and
+            // cost more than formatting inline: 110 against 77 µs/step, loaded).
+            let writer = if opts.placement == Placement::OneCore { TraceWriter::Inline } else { s.recording.writer };
+            let mut core = Core::with_writer(s, N, aux, run, file, writer).map_err(RunError::file(&trace))?;
+            send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
+            let t0 = Instant::now();
+            let mut step = Lockstep {
+                p: &ports,
+                hub,
+                net: &mut net,
+                nodes: &mut nodes,
+                s,
+                run,
+                steps,
+                opts,
+                server: &server,
+                live: &mut live,
+                dof: loaded.dof,
+                telemetry: telemetry.as_ref(),
+            };
+            let (outcome, realtime) = step.run(&mut core);
+            let mut finished = core.finish(outcome, t0.elapsed().as_secs_f64());
+            finished.realtime = realtime;
+            finished
+        });
+        Ok((finished, kept))
+    })();
     let _ = send_control(&ports, hub, run, control::STOP, "");
     nodes.stop(Duration::from_secs(2));
     if let Some(h) = hub {
@@ -518,6 +524,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     // elsewhere cleans dead nodes too) that is cleaning the same node, so
     // that nothing of the run is left once this process exits.
     let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
+    let (finished, kept) = stepped?;
     let mut summary = Summary::of(run_id, loaded, Engine::Distributed, &finished, started.elapsed().as_secs_f64());
     summary.live_commands = live.events;
     tracing::info!(
@@ -533,7 +540,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
         summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
     }
-    summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
+    write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns())?;
     drop(ports);
     drop(graph);
     Ok(summary)

@@ -148,6 +148,9 @@ pub fn dry_build(s: &Scenario, dof: usize) -> Result<(), crate::scenario::FieldE
     Ok(())
 }
 
+/// How the reason of a run stopped by a failed trace write begins.
+pub const TRACE_FAILED: &str = "writing the trace";
+
 /// Why a step could not complete.
 #[derive(Debug)]
 pub enum Stop {
@@ -171,7 +174,7 @@ impl Stop {
         match self {
             Stop::Diverged(why) => Outcome::stopped(Status::Diverged, why, steps),
             Stop::Aborted(why) => Outcome::stopped(Status::Aborted, why, steps),
-            Stop::Io(e) => Outcome::stopped(Status::Aborted, format!("writing the trace: {e}"), steps),
+            Stop::Io(e) => Outcome::stopped(Status::Aborted, format!("{TRACE_FAILED}: {e}"), steps),
         }
     }
 }
@@ -323,12 +326,18 @@ impl<W: Write + Send + 'static> Core<W> {
     }
 
     /// Flushes the trace and computes the metrics of a run that ended with
-    /// `outcome` after `loop_wall_s` seconds of stepping.
-    pub fn finish(self, outcome: Outcome, loop_wall_s: f64) -> std::io::Result<Finished<W>> {
+    /// `outcome` after `loop_wall_s` seconds of stepping; a run that ended
+    /// ok and whose trace could not be flushed ends aborted.
+    pub fn finish(self, outcome: Outcome, loop_wall_s: f64) -> Finished<W> {
         let (metrics, window) = self.metrics.finish(self.period);
-        Ok(Finished {
+        let (trace, flushed) = self.trace.finish();
+        let outcome = match flushed {
+            Err(e) if outcome.status == Status::Ok => Stop::Io(e).outcome(outcome.steps),
+            _ => outcome,
+        };
+        Finished {
             outcome,
-            trace: self.trace.finish()?,
+            trace,
             metrics,
             window,
             boundary: self.boundary,
@@ -336,7 +345,7 @@ impl<W: Write + Send + 'static> Core<W> {
             loop_wall_s,
             realtime: None,
             extent: self.metrics.extent(),
-        })
+        }
     }
 }
 
@@ -359,26 +368,25 @@ impl<const N: usize> InProcess<N> {
     }
 
     /// Runs steps `0..=steps` through `core`.
-    pub fn run<W: Write + Send + 'static>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
+    pub fn run<W: Write + Send + 'static>(&mut self, core: &mut Core<W>, steps: u64) -> Outcome {
         for k in 0..=steps {
             let s = self.plant.sense(k);
             let m = match core.on_sensors(&s) {
                 Ok(m) => m,
-                Err(stop) => return Ok(stop.outcome(core.steps())),
+                Err(stop) => return stop.outcome(core.steps()),
             };
             let e = self.observer.update(&m);
             let c = self.controller.update(&e);
             let a = match core.on_command(&s, &e, &c) {
                 Ok(a) => a,
-                Err(Stop::Io(e)) => return Err(e),
-                Err(stop) => return Ok(stop.outcome(core.steps())),
+                Err(stop) => return stop.outcome(core.steps()),
             };
             if k < steps {
                 self.plant.push(&a);
                 self.plant.advance_to(a.next_sample);
             }
         }
-        Ok(Outcome::ok(core.steps()))
+        Outcome::ok(core.steps())
     }
 }
 
@@ -402,9 +410,9 @@ pub fn run_in_process<W: Write + Send + 'static>(
             Core::with_trace(s, N, run, Trace::discard(out))
         };
         let t0 = std::time::Instant::now();
-        let outcome = engine.run(&mut core, steps)?;
+        let outcome = engine.run(&mut core, steps);
         let wall = t0.elapsed().as_secs_f64();
-        Ok(core.finish(outcome, wall)?)
+        Ok(core.finish(outcome, wall))
     })
 }
 

@@ -12,6 +12,7 @@ pub mod engine;
 pub mod faults;
 pub mod live;
 pub mod network;
+pub mod output;
 pub mod realtime;
 pub mod record;
 pub mod run;

@@ -95,15 +95,16 @@ impl<W: Write + Send + 'static> Trace<W> {
         }
     }
 
-    /// Writes every queued row, flushes and returns the writer.
-    pub fn finish(self) -> std::io::Result<W> {
+    /// Writes every queued row, flushes and returns the writer, with the
+    /// first error writing it met.
+    pub fn finish(self) -> (W, std::io::Result<()>) {
         match self.out {
             Out::Inline(mut w) => {
-                w.flush()?;
-                Ok(w)
+                let r = w.flush();
+                (w, r)
             }
             Out::Background(b) => b.finish(),
-            Out::Discard(w) => Ok(w),
+            Out::Discard(w) => (w, Ok(())),
         }
     }
 }
@@ -302,12 +303,11 @@ impl<W: Write + Send + 'static> Background<W> {
         Ok(())
     }
 
-    fn finish(mut self) -> std::io::Result<W> {
+    fn finish(mut self) -> (W, std::io::Result<()>) {
         self.queue.closed.store(true, Release);
-        let (mut w, r) = self.thread.take().expect("joined once").join().map_err(|_| std::io::Error::other("the trace writer panicked"))?;
-        r?;
-        w.flush()?;
-        Ok(w)
+        let (mut w, r) = self.thread.take().expect("joined once").join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+        let r = r.and_then(|_| w.flush());
+        (w, r)
     }
 }
 

@@ -1,9 +1,9 @@
 //! A run: its id, its directory (config.toml, trace.csv, summary.json) and
 //! the summary. Files are complete or absent: summary.json is written to a
-//! temporary name and renamed; config.toml likewise.
+//! temporary name and renamed; config.toml likewise; the trace ends on a
+//! complete row ([`crate::output`]).
 
 use std::fs;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -83,6 +83,10 @@ pub struct Summary {
     /// otherwise.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// What of the run's output could not be written (a full disk) and
+    /// what was kept; absent when every file was written.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output: Option<crate::output::OutputReport>,
 }
 
 /// How far above its scale a run's error or command must go to be called
@@ -206,7 +210,7 @@ pub fn prepare_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
 pub const RUN_FILES: [&str; 4] = ["config.toml", "trace.csv", "summary.json", "report.html"];
 
 /// An I/O error's text without the "(os error N)" suffix.
-fn os_text(e: &std::io::Error) -> String {
+pub(crate) fn os_text(e: &std::io::Error) -> String {
     let t = e.to_string();
     t.split(" (os error").next().unwrap_or(&t).to_string()
 }
@@ -227,12 +231,16 @@ pub fn replace_file(path: &Path) -> std::io::Result<fs::File> {
     create_new(path)
 }
 
-/// Writes `bytes` to `path` atomically (temporary file, then rename).
+/// Writes `bytes` to `path` atomically (temporary file, then rename); a
+/// failed write (a full disk) removes the temporary file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!("{}.tmp", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
     // A leftover temporary file (or a link planted there) is replaced, never written through.
-    std::io::Write::write_all(&mut replace_file(&tmp)?, bytes)?;
-    fs::rename(&tmp, path)
+    let written = replace_file(&tmp).and_then(|mut f| std::io::Write::write_all(&mut f, bytes)).and_then(|_| fs::rename(&tmp, path));
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// The resolved scenario as TOML.
@@ -295,13 +303,8 @@ impl Summary {
             network: None,
             timing: crate::timing::TimingReport::of(s, finished.realtime.is_some()),
             warnings: warnings(s, loaded.dof, &outcome.status, &finished.extent),
+            output: None,
         }
-    }
-
-    /// Writes `summary.json` into `dir` (atomically).
-    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
-        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        write_atomic(&dir.join("summary.json"), text.as_bytes())
     }
 
     /// Reads `summary.json` from `dir`.
@@ -340,12 +343,14 @@ impl RunError {
 pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summary, RunError> {
     let config = dir.join("config.toml");
     write_atomic(&config, resolved_toml(&loaded.scenario).as_bytes()).map_err(RunError::file(&config))?;
+    let slot = crate::output::SummarySlot::reserve(dir);
     let trace = dir.join("trace.csv");
-    let file = BufWriter::with_capacity(1 << 16, replace_file(&trace).map_err(RunError::file(&trace))?);
+    let (file, kept) = crate::output::TraceFile::create(&trace).map_err(RunError::file(&trace))?;
     let started = Instant::now();
     let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
-    let summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
-    summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
+    let mut summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
+    let s = &loaded.scenario;
+    crate::output::write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns())?;
     Ok(summary)
 }
 

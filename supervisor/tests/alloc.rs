@@ -80,7 +80,7 @@ fn step_loops_allocate_nothing() {
             let mut core = Core::new(s, N, engine.controller.aux_names(), 1, sink).unwrap();
             COUNT.with(|c| c.set(0));
             ARMED.with(|a| a.set(true));
-            let out = engine.run(&mut core, 10_000).unwrap();
+            let out = engine.run(&mut core, 10_000);
             ARMED.with(|a| a.set(false));
             assert_eq!(out.steps, 10_001);
             COUNT.with(|c| c.get())

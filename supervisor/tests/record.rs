@@ -69,7 +69,9 @@ fn a_full_queue_makes_the_step_wait_and_loses_no_row() {
         let (s, e, c, a) = step(k);
         t.row(&s, &e, &c, &a, 0, 0).unwrap();
     }
-    let out = String::from_utf8(t.finish().unwrap().0).unwrap();
+    let (w, r) = t.finish();
+    r.unwrap();
+    let out = String::from_utf8(w.0).unwrap();
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines.len() as u64, rows + 1);
     for (k, l) in lines[1..].iter().enumerate() {
@@ -91,6 +93,6 @@ fn a_failing_trace_file_is_reported() {
             break;
         }
     }
-    failed |= t.finish().is_err();
+    failed |= t.finish().1.is_err();
     assert!(failed, "writing to /dev/full reported no error");
 }

@@ -13,7 +13,7 @@ use supervisor::engine::Status;
 use supervisor::realtime::Overrun;
 use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_process};
 
-use crate::input::{bad, failed, read_opt};
+use crate::input::{OUTPUT_FAILED, bad, failed, read_opt};
 
 /// `cosim run` arguments.
 #[derive(clap::Args)]
@@ -232,7 +232,10 @@ pub fn run(a: Args) -> ExitCode {
             if created {
                 let _ = std::fs::remove_dir(&dir);
             }
-            failed(format!("{e:#}"))
+            // A disk too full for config.toml or the summary's fallback.
+            let full = e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some_and(|io| supervisor::output::disk_full(io.kind())));
+            let code = failed(format!("{e:#}"));
+            if full { ExitCode::from(OUTPUT_FAILED) } else { code }
         }
     }
 }
@@ -364,6 +367,20 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         }
         println!("  run directory: {}", dir.display());
         println!("next: cosim report {}", shell_word(&dir.display().to_string()));
+    }
+    if let Some(o) = &s.output {
+        let at = o.summary_written_to.clone().unwrap_or_else(|| dir.join("summary.json"));
+        let trace = o.trace_error.clone().unwrap_or_else(|| match o.trace_last_step {
+            Some(l) => format!("the trace is complete (steps 0..={l}, {} rows)", o.trace_rows),
+            None => "the trace is complete".into(),
+        });
+        let what = match &o.summary_error {
+            Some(e) if o.trace_error.is_none() => format!("{e}; {trace}"),
+            Some(e) => format!("{trace}; {e}"),
+            None => trace,
+        };
+        eprintln!("error: {what}; summary written to {}", at.display());
+        return ExitCode::from(OUTPUT_FAILED);
     }
     if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
 }
