@@ -174,7 +174,10 @@ fn a_summary_that_does_not_fit_goes_to_the_fallback_location_and_is_printed() {
         assert!(line.ends_with(&format!("summary written to {}", moved.display())), "{engine}: {line}");
         // The trace is whole; nothing half-written is left of the summary.
         assert_eq!(trace(&out), full, "{engine}: the trace differs from the same run on a normal disk");
-        assert!(!out.join("summary.json").exists() && !out.join("summary.json.tmp").exists(), "{engine}: a summary file in the run directory");
+        assert!(
+            !out.join("summary.json").exists() && !out.join("summary.json.tmp").exists(),
+            "{engine}: a summary file in the run directory"
+        );
         let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&moved).unwrap()).unwrap();
         assert_eq!(s["status"], "ok", "{engine}");
         assert_eq!(s["steps"], rows as u64, "{engine}");

@@ -23,9 +23,9 @@ use crate::remote::Hub;
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
+use supervisor::output::{SummarySlot, TraceFile, write_summary};
 use supervisor::realtime::RealtimeReport;
 use supervisor::record::TraceWriter;
-use supervisor::output::{SummarySlot, TraceFile, write_summary};
 use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
 

@@ -222,11 +222,7 @@ fn note_trace(summary: &mut Summary, kept: &TraceKept, every: u32, period: i64) 
         Some(l) => format!("the trace keeps steps 0..={l} ({rows} rows)"),
         None => "the trace keeps no row".into(),
     };
-    let what = format!(
-        "{}: {text} at step {at} (t = {} s); {keeps}",
-        kept.path().display(),
-        bus::secs_shown(at as i64 * period)
-    );
+    let what = format!("{}: {text} at step {at} (t = {} s); {keeps}", kept.path().display(), bus::secs_shown(at as i64 * period));
     let before = match (&summary.status, &summary.reason) {
         (Status::Ok, _) => None,
         (_, Some(r)) if r.starts_with(crate::engine::TRACE_FAILED) => None,
