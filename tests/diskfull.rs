@@ -189,3 +189,47 @@ fn a_summary_that_does_not_fit_goes_to_the_fallback_location_and_is_printed() {
         std::fs::remove_dir_all(&out).unwrap();
     }
 }
+
+#[test]
+fn a_trace_whose_last_flush_fails_names_the_last_step_and_keeps_whole_rows() {
+    let dir = scratch("diskfull-last-flush");
+    let mnt = dir.join("mnt");
+    let Some(_fs) = mount_or_skip(&mnt, "1m") else { return };
+    let fallback = dir.join("runtime");
+    std::fs::create_dir_all(&fallback).unwrap();
+    for (engine, args) in ENGINES {
+        // A trace shorter than one buffer (written at the end) with a page
+        // too few: the last flush fails after the last step.
+        let reference = dir.join(format!("ref-{engine}"));
+        let o = planar(&reference, "0.05", args, &[]);
+        assert!(o.status.success(), "{engine}: {}", String::from_utf8_lossy(&o.stderr));
+        let full = trace(&reference);
+        let config = std::fs::metadata(reference.join("config.toml")).unwrap().len();
+        let out = mnt.join(engine);
+        std::fs::create_dir_all(&out).unwrap();
+        let _ = std::fs::remove_file(mnt.join("filler"));
+        fill_leaving(&mnt, config.div_ceil(4096) * 4096 + (full.len() as u64).div_ceil(4096) * 4096 - 4096);
+        let run_id = format!("lastflush-{engine}-{}", std::process::id());
+        let o = planar(&out, "0.05", &[args, &["--name", &run_id]].concat(), &[("XDG_RUNTIME_DIR", &fallback)]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(OUTPUT_FAILED), "{engine}: {stderr}");
+        let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("{engine}: no error line in {stderr}"));
+        assert!(
+            line.contains(&format!("{}: No space left on device at step 50 (t = 0.05 s)", out.join("trace.csv").display())),
+            "{engine}: {line}"
+        );
+        let kept = trace(&out);
+        let rows = complete_rows(&kept);
+        assert!(rows < complete_rows(&full) && full.starts_with(&kept), "{engine}: {rows} rows, not a prefix of the full trace");
+        // The summary is where the message says (the cut may free a page for it).
+        let at = PathBuf::from(line.rsplit("summary written to ").next().unwrap());
+        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&at).unwrap()).unwrap();
+        assert_eq!(s["status"], "aborted", "{engine}");
+        assert!(s["reason"].as_str().unwrap().starts_with("disk full: "), "{engine}: {}", s["reason"]);
+        assert_eq!(s["steps"], 51, "{engine}: every step was computed");
+        assert_eq!(s["output"]["trace_rows"], rows as u64, "{engine}");
+        assert!(!out.join("summary.json.tmp").exists(), "{engine}: summary.json.tmp left");
+        assert_nothing_left(&run_id);
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+}

@@ -540,7 +540,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
         summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
     }
-    write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns())?;
+    write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), steps)?;
     drop(ports);
     drop(graph);
     Ok(summary)

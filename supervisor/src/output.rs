@@ -193,13 +193,21 @@ pub fn disk_full(kind: io::ErrorKind) -> bool {
 }
 
 /// Writes the summary of a run whose trace is `kept` (`every`: the
-/// trace's `[recording] every`; `period`: the control period, ns): a
+/// trace's `[recording] every`; `period`: the control period, ns; `last`:
+/// the run's last step, [`crate::engine::step_count`]): a
 /// trace that could not be completely written ends the run `aborted`,
 /// naming the path, the step and the rows kept; the summary goes into the
 /// run directory or, when it does not fit, to [`fallback_dir`]. Where it
 /// was written.
-pub fn write_summary(slot: SummarySlot, summary: &mut Summary, kept: &TraceKept, every: u32, period: i64) -> Result<PathBuf, RunError> {
-    note_trace(summary, kept, every, period);
+pub fn write_summary(
+    slot: SummarySlot,
+    summary: &mut Summary,
+    kept: &TraceKept,
+    every: u32,
+    period: i64,
+    last: u64,
+) -> Result<PathBuf, RunError> {
+    note_trace(summary, kept, every, period, last);
     let (rows, last) = kept_rows(kept, every);
     slot.write(summary, |out| {
         out.trace_rows = rows;
@@ -213,11 +221,11 @@ fn kept_rows(kept: &TraceKept, every: u32) -> (u64, Option<u64>) {
     (rows, rows.checked_sub(1).map(|r| r * every.max(1) as u64))
 }
 
-fn note_trace(summary: &mut Summary, kept: &TraceKept, every: u32, period: i64) {
+fn note_trace(summary: &mut Summary, kept: &TraceKept, every: u32, period: i64, last_step: u64) {
     let Some((kind, text)) = kept.error() else { return };
     let (rows, last) = kept_rows(kept, every);
-    // An ok run lost the rows of its last flush, after its last step.
-    let at = if summary.status == Status::Ok { summary.steps.saturating_sub(1) } else { summary.steps };
+    // The step whose row failed, or, when the last flush did, the last step.
+    let at = summary.steps.min(last_step);
     let keeps = match last {
         Some(l) => format!("the trace keeps steps 0..={l} ({rows} rows)"),
         None => "the trace keeps no row".into(),

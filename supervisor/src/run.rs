@@ -350,7 +350,8 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summa
     let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
     let mut summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
     let s = &loaded.scenario;
-    crate::output::write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns())?;
+    let last = crate::engine::step_count(s);
+    crate::output::write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), last)?;
     Ok(summary)
 }
 
