@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use cosim_tests::*;
 
@@ -14,95 +14,6 @@ fn captures() -> PathBuf {
     let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/tmp");
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-/// tmux, installed from Debian when missing and running as root.
-fn ensure_tmux() {
-    let has = || Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
-    if has() {
-        return;
-    }
-    // SAFETY: geteuid has no preconditions.
-    assert!(unsafe { libc::geteuid() } == 0, "tmux is missing and this test is not root: install it (`apt-get install -y tmux`)");
-    let install = || Command::new("apt-get").args(["install", "-y", "tmux"]).status().is_ok_and(|s| s.success());
-    if !install() {
-        let _ = Command::new("apt-get").arg("update").status();
-        assert!(install(), "`apt-get install -y tmux` failed");
-    }
-    assert!(has(), "tmux still missing after apt-get install");
-}
-
-/// A tmux server of its own (socket `-L`), so the test meets no other session.
-struct Tmux {
-    socket: String,
-    session: String,
-    /// Where the shell writes the command's exit status.
-    status: PathBuf,
-}
-
-impl Tmux {
-    /// Starts `command` in a detached 120×40 session `name` on a server of
-    /// its own; the shell records its exit status in a file (tmux's
-    /// `pane_dead_status` is sometimes left empty, and a dead pane's last
-    /// output sometimes lost).
-    fn start(name: &str, command: &str, dir: &std::path::Path) -> Tmux {
-        let status = dir.join(format!("{name}.status"));
-        let _ = std::fs::remove_file(&status);
-        let t = Tmux { socket: format!("cosim-watch-{}-{name}", std::process::id()), session: name.into(), status };
-        // The shell stays a while so that the screen left behind can be read.
-        let line = format!("{command}; echo $? > {}; sleep 60", t.status.display());
-        t.run(&["new-session", "-d", "-s", name, "-x", "120", "-y", "40", &line]);
-        t
-    }
-
-    /// Waits (bounded) for the pane's process to exit; its exit status.
-    fn wait_exit(&self, what: &str) -> i32 {
-        let start = Instant::now();
-        loop {
-            if let Ok(s) = std::fs::read_to_string(&self.status)
-                && let Ok(code) = s.trim().parse()
-            {
-                return code;
-            }
-            assert!(start.elapsed() < Duration::from_secs(10), "cosim watch did not exit on {what}");
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-
-    fn cmd(&self) -> Command {
-        let mut c = Command::new("tmux");
-        c.args(["-L", &self.socket]);
-        c
-    }
-
-    fn run(&self, args: &[&str]) -> String {
-        let o = self.cmd().args(args).output().unwrap();
-        assert!(o.status.success(), "tmux {args:?}: {}", String::from_utf8_lossy(&o.stderr));
-        String::from_utf8_lossy(&o.stdout).into_owned()
-    }
-
-    fn screen(&self) -> String {
-        self.run(&["capture-pane", "-p", "-t", &self.session])
-    }
-
-    /// Polls the screen until `ok` holds (bounded); returns that screen.
-    fn wait_screen(&self, what: &str, timeout: Duration, ok: impl Fn(&str) -> bool) -> String {
-        let start = Instant::now();
-        loop {
-            let s = self.screen();
-            if ok(&s) {
-                return s;
-            }
-            assert!(start.elapsed() < timeout, "timed out waiting for {what}; the screen:\n{s}");
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-}
-
-impl Drop for Tmux {
-    fn drop(&mut self) {
-        let _ = self.cmd().arg("kill-server").output();
-    }
 }
 
 /// The step shown on the header line `run RUN <state>  step K  t …`.

@@ -331,8 +331,22 @@ fn ring_row(ring: usize, place: usize) -> usize {
     1 + GRAPHS.len() + ring * Place::RINGS.len() + place
 }
 
-/// Runs the bench on `loaded` with `steps` steps per repetition.
-pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::StudyError> {
+/// Where the bench is, for a progress display: before each measurement.
+#[derive(Clone, Copy, Debug)]
+pub struct At<'a> {
+    /// Measurements done so far.
+    pub done: usize,
+    /// Measurements in all (rows × repetitions).
+    pub total: usize,
+    /// The row about to be measured.
+    pub row: &'a str,
+    /// Its repetition, 1-based.
+    pub rep: usize,
+}
+
+/// Runs the bench on `loaded` with `steps` steps per repetition, calling
+/// `at` before each measurement.
+pub fn bench(loaded: &Loaded, steps: u64, reps: usize, at: &dyn Fn(At<'_>)) -> Result<Report, crate::StudyError> {
     let s = loaded.scenario.clone();
     let all = set_affinity(None);
     let one = one_cpu(&all);
@@ -369,12 +383,19 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
+    let mut done = 0;
+    let mut tick = |row: usize, rep: usize| {
+        at(At { done, total: names.len() * reps, row: &names[row], rep: rep + 1 });
+        done += 1;
+    };
     for rep in 0..reps {
         // (a)
-        let t = supervisor::engine::run_in_process(&scn, 1, BufWriter::new(std::io::sink()), true)?.loop_wall_s;
+        tick(0, rep);
+        let t = supervisor::engine::run_in_process(&scn, 1, BufWriter::new(std::io::sink()), true, None)?.loop_wall_s;
         samples[0].push(t * 1e6 / steps as f64);
         // (b)
         for (i, (wake, place)) in GRAPHS.into_iter().enumerate() {
+            tick(1 + i, rep);
             let dir = tmp.join(format!("b{i}-{rep}"));
             std::fs::create_dir_all(&dir)?;
             let id = format!("bench-{}-{i}-{rep}", std::process::id());
@@ -396,6 +417,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         }
         // (b) with telemetry
         for (k, (_, telemetry)) in TELEMETRY.into_iter().enumerate() {
+            tick(telemetry_row + k, rep);
             let dir = tmp.join(format!("bt{k}-{rep}"));
             std::fs::create_dir_all(&dir)?;
             let id = format!("bench-{}-tel{k}-{rep}", std::process::id());
@@ -410,6 +432,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         }
         // (e)
         for (i, (_, l)) in nodes.iter().enumerate() {
+            tick(node_row + i, rep);
             let dir = tmp.join(format!("e{i}-{rep}"));
             std::fs::create_dir_all(&dir)?;
             let id = format!("bench-{}-node{i}-{rep}", std::process::id());
@@ -427,6 +450,7 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
             set_affinity(Some(if place == Place::Free { &all } else { &one }));
             let _policy = Scoped::new(place.policy());
             for (j, (_, event)) in RINGS.into_iter().enumerate() {
+                tick(ring_row(j, k), rep);
                 let us = match event {
                     None => pipe_ring(steps),
                     Some(e) => iceoryx2_ring(e, steps, &format!("{}-{rep}-{k}-{j}", std::process::id())),

@@ -175,8 +175,8 @@ fn run_case(grid: &Grid, sets: &[String], index: usize, keep: Option<&Path>) -> 
         let s = supervisor::run::run_in_process(&loaded, &run_id, &dir).map_err(|e| e.to_string())?;
         return Ok((s.status.as_str().to_string(), s.reason, s.metrics));
     }
-    let run =
-        supervisor::engine::run_in_process(&loaded, bus::names::run_hash(&run_id), std::io::sink(), false).map_err(|e| e.to_string())?;
+    let run = supervisor::engine::run_in_process(&loaded, bus::names::run_hash(&run_id), std::io::sink(), false, None)
+        .map_err(|e| e.to_string())?;
     Ok((run.outcome.status.as_str().to_string(), run.outcome.reason, run.metrics))
 }
 

@@ -28,7 +28,7 @@ fn bench_scenario<const N: usize>(c: &mut Criterion, name: &str, text: &str, set
                 let sink: BufWriter<Sink> = BufWriter::with_capacity(1 << 16, std::io::sink());
                 let mut core = Core::new(&s, N, engine.controller.aux_names(), 1, sink).unwrap();
                 let t0 = std::time::Instant::now();
-                let outcome = engine.run(&mut core, n - 1).unwrap();
+                let outcome = engine.run(&mut core, n - 1, None).unwrap();
                 let _ = core.finish(outcome, 0.0).unwrap();
                 total += t0.elapsed();
                 left -= n;

@@ -2,6 +2,7 @@
 //! core shared by both engines, and the in-process engine.
 
 use std::io::Write;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use bus::{Actuation, Command, Estimate, Measurement, Sensors};
 use controller::Controller;
@@ -358,9 +359,21 @@ impl<const N: usize> InProcess<N> {
         Ok(InProcess { plant: build_plant(s, run)?, observer: build_observer(s)?, controller: build_controller(s, run)? })
     }
 
-    /// Runs steps `0..=steps` through `core`.
-    pub fn run<W: Write + Send + 'static>(&mut self, core: &mut Core<W>, steps: u64) -> std::io::Result<Outcome> {
+    /// Runs steps `0..=steps` through `core`, storing the step reached in
+    /// `progress` every [`PROGRESS_STRIDE`] steps (for a progress bar read
+    /// from another thread; one relaxed store, no allocation).
+    pub fn run<W: Write + Send + 'static>(
+        &mut self,
+        core: &mut Core<W>,
+        steps: u64,
+        progress: Option<&AtomicU64>,
+    ) -> std::io::Result<Outcome> {
         for k in 0..=steps {
+            if k % PROGRESS_STRIDE == 0
+                && let Some(p) = progress
+            {
+                p.store(k, Ordering::Relaxed);
+            }
             let s = self.plant.sense(k);
             let m = match core.on_sensors(&s) {
                 Ok(m) => m,
@@ -382,15 +395,19 @@ impl<const N: usize> InProcess<N> {
     }
 }
 
+/// How often (in steps) [`InProcess::run`] publishes its progress.
+pub const PROGRESS_STRIDE: u64 = 1024;
+
 /// Runs `loaded` in this process from start to end: builds its parts, a
 /// [`Core`] recording into `out` (or only the metrics, when `trace` is
-/// false) and steps it. The one assembly behind `cosim run --in-process`,
-/// sweeps, the bench and the tests.
+/// false) and steps it, publishing the step reached in `progress`. The one
+/// assembly behind `cosim run --in-process`, sweeps, the bench and the tests.
 pub fn run_in_process<W: Write + Send + 'static>(
     loaded: &crate::scenario::Loaded,
     run: u64,
     out: W,
     trace: bool,
+    progress: Option<&AtomicU64>,
 ) -> Result<Finished<W>, BuildError> {
     let s = &loaded.scenario;
     let steps = step_count(s);
@@ -402,7 +419,7 @@ pub fn run_in_process<W: Write + Send + 'static>(
             Core::with_trace(s, N, run, Trace::discard(out))
         };
         let t0 = std::time::Instant::now();
-        let outcome = engine.run(&mut core, steps)?;
+        let outcome = engine.run(&mut core, steps, progress)?;
         let wall = t0.elapsed().as_secs_f64();
         Ok(core.finish(outcome, wall)?)
     })

@@ -17,6 +17,7 @@ pub mod record;
 pub mod run;
 pub mod safety;
 pub mod scenario;
+pub mod suitability;
 pub mod timing;
 pub mod units;
 pub mod validate;

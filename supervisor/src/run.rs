@@ -92,7 +92,10 @@ pub const WARN_FACTOR: f64 = 100.0;
 /// The warnings of a run of `s` over `dof` joints that ended `status`
 /// with extremes `x`: per joint, max |e| over [`WARN_FACTOR`] × the
 /// reference's scale (its range, at least 1), and max |τ_cmd| over
-/// [`WARN_FACTOR`] × the joint's torque limit. None unless `ok`.
+/// [`WARN_FACTOR`] × the joint's torque limit; then those of the scenario
+/// itself ([`crate::suitability`]: a reference through a kinematic
+/// singularity, an observer unsuited to the reference or the period).
+/// None unless `ok`.
 pub fn warnings(s: &Scenario, dof: usize, status: &Status, x: &crate::record::Extent) -> Vec<String> {
     let mut out = Vec::new();
     if *status != Status::Ok {
@@ -118,6 +121,7 @@ pub fn warnings(s: &Scenario, dof: usize, status: &Status, x: &crate::record::Ex
             ));
         }
     }
+    out.extend(crate::suitability::warnings(s, dof));
     out
 }
 
@@ -338,12 +342,23 @@ impl RunError {
 
 /// Runs a loaded scenario in-process into `dir`.
 pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summary, RunError> {
+    run_in_process_counted(loaded, run_id, dir, None)
+}
+
+/// [`run_in_process`], storing the step reached in `progress` as it goes
+/// ([`crate::engine::PROGRESS_STRIDE`]).
+pub fn run_in_process_counted(
+    loaded: &Loaded,
+    run_id: &str,
+    dir: &Path,
+    progress: Option<&std::sync::atomic::AtomicU64>,
+) -> Result<Summary, RunError> {
     let config = dir.join("config.toml");
     write_atomic(&config, resolved_toml(&loaded.scenario).as_bytes()).map_err(RunError::file(&config))?;
     let trace = dir.join("trace.csv");
     let file = BufWriter::with_capacity(1 << 16, replace_file(&trace).map_err(RunError::file(&trace))?);
     let started = Instant::now();
-    let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
+    let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true, progress)?;
     let summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     Ok(summary)
@@ -357,5 +372,5 @@ pub fn default_dir(run_id: &str) -> PathBuf {
 /// Runs a loaded scenario in-process with the trace in memory (for tests,
 /// sweeps and reproduction).
 pub fn run_to_memory(loaded: &Loaded, run_id: &str) -> Result<Finished<Vec<u8>>, BuildError> {
-    crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), Vec::with_capacity(1 << 20), true)
+    crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), Vec::with_capacity(1 << 20), true, None)
 }

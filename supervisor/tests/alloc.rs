@@ -78,11 +78,14 @@ fn step_loops_allocate_nothing() {
             let mut engine = InProcess::<N>::new(s, 1).unwrap();
             let sink = BufWriter::with_capacity(1 << 16, std::io::sink());
             let mut core = Core::new(s, N, engine.controller.aux_names(), 1, sink).unwrap();
+            // With the progress counter `cosim run --in-process` reads.
+            let progress = std::sync::atomic::AtomicU64::new(0);
             COUNT.with(|c| c.set(0));
             ARMED.with(|a| a.set(true));
-            let out = engine.run(&mut core, 10_000).unwrap();
+            let out = engine.run(&mut core, 10_000, Some(&progress)).unwrap();
             ARMED.with(|a| a.set(false));
             assert_eq!(out.steps, 10_001);
+            assert_eq!(progress.into_inner(), 10_000 / supervisor::engine::PROGRESS_STRIDE * supervisor::engine::PROGRESS_STRIDE);
             COUNT.with(|c| c.get())
         });
         assert_eq!(count, 0, "{}: {count} heap allocations in 10,000 steps", f.display());

@@ -27,7 +27,13 @@ pub fn run(a: Args) -> ExitCode {
         Ok(l) => l,
         Err(e) => return bad(e),
     };
-    match analysis::bench::bench(&loaded, a.steps, a.reps as usize) {
+    let bar = crate::progress::Progress::new("bench", 0, "runs");
+    let result = analysis::bench::bench(&loaded, a.steps, a.reps as usize, &|at| {
+        bar.set(at.done as u64, at.total as u64);
+        bar.message(&format!("rep {}/{}: {}", at.rep, a.reps, at.row));
+    });
+    bar.finish();
+    match result {
         Ok(r) => {
             if a.json {
                 println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());

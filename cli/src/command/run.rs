@@ -11,9 +11,10 @@ use graph::sched::Policy;
 use graph::transport::Wake;
 use supervisor::engine::Status;
 use supervisor::realtime::Overrun;
-use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_process};
+use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_process_counted};
 
 use crate::input::{bad, failed, read_opt};
+use crate::progress::Watch;
 
 /// `cosim run` arguments.
 #[derive(clap::Args)]
@@ -171,7 +172,16 @@ pub fn run(a: Args) -> ExitCode {
         return bad(e);
     }
     let result = if a.in_process {
-        run_in_process(&loaded, &run_id, &dir).map_err(anyhow::Error::from)
+        let reached = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+        let steps = supervisor::engine::step_count(&loaded.scenario) + 1;
+        let counter = reached.clone();
+        let bar =
+            (!a.json).then(|| Watch::start("run", "steps", move || Some((counter.load(std::sync::atomic::Ordering::Relaxed) + 1, steps))));
+        let result = run_in_process_counted(&loaded, &run_id, &dir, Some(&reached)).map_err(anyhow::Error::from);
+        if let Some(b) = bar {
+            b.finish();
+        }
+        result
     } else {
         graph::distributed::install_signal_handler();
         let sched = match a.sched {
@@ -216,12 +226,12 @@ pub fn run(a: Args) -> ExitCode {
         } else if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");
         }
-        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-        let bar = (!a.json).then(|| watch_progress(run_id.clone(), done.clone()));
+        // The graph publishes its progress (graph::discovery::progress).
+        let id = run_id.clone();
+        let bar = (!a.json).then(|| Watch::start("run", "steps", move || graph::discovery::progress(&id).map(|p| (p.h.step + 1, p.steps))));
         let result = run_distributed(&loaded, &run_id, &dir, &opts).map_err(anyhow::Error::from);
-        done.store(true, std::sync::atomic::Ordering::Relaxed);
         if let Some(b) = bar {
-            let _ = b.join();
+            b.finish();
         }
         result
     };
@@ -235,24 +245,6 @@ pub fn run(a: Args) -> ExitCode {
             failed(format!("{e:#}"))
         }
     }
-}
-
-/// A progress bar of the graph running `run` (steps, rate, ETA from its
-/// published progress), on a terminal only, until `done`.
-fn watch_progress(run: String, done: std::sync::Arc<std::sync::atomic::AtomicBool>) -> std::thread::JoinHandle<()> {
-    std::thread::spawn(move || {
-        if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-            return;
-        }
-        let bar = crate::progress::Progress::new("run", 0, "steps");
-        while !done.load(std::sync::atomic::Ordering::Relaxed) {
-            if let Some(p) = graph::discovery::progress(&run) {
-                bar.set(p.h.step + 1, p.steps);
-            }
-            std::thread::sleep(Duration::from_millis(250));
-        }
-        bar.finish();
-    })
 }
 
 /// Tells the user how to start the node `--attach` waits for.
