@@ -71,20 +71,8 @@ fn a_node_started_by_hand_from_the_printed_command_runs_the_same_graph() {
     let o = cosim()
         .arg("run")
         .args(short)
-        .args([
-            "--set",
-            "observer.kind=finite_difference",
-            "--set",
-            "controller.kind=pd",
-            "--set",
-            "controller.kp=200",
-            "--set",
-            "controller.kd=30",
-            "--force",
-            "--name",
-            &format!("attach-fd-{id}"),
-            "--out",
-        ])
+        .args(BUILTIN_FD_PD)
+        .args(["--force", "--name", &format!("attach-fd-{id}"), "--out"])
         .arg(&fd)
         .output()
         .unwrap();
@@ -115,11 +103,8 @@ fn a_run_that_nothing_attaches_to_ends_cleanly() {
         .arg(dir.join("run"))
         .output()
         .unwrap();
-    assert!(!o.status.success(), "the run succeeded");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("nothing attached as the controller node within 1s (start it with: "), "{err}");
+    let err = assert_refused(&o, &run_id, "nothing attached as the controller node within 1s (start it with: ");
     assert!(err.contains(&format!("node controller --run {run_id})")), "{err}");
     assert!(!dir.join("run/trace.csv").exists(), "a trace was written");
-    assert!(node_processes(&run_id).is_empty(), "node processes left");
     assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 nodes or services of the run left");
 }

@@ -65,6 +65,49 @@ pub fn trace(dir: &Path) -> Vec<u8> {
     std::fs::read(dir.join("trace.csv")).unwrap()
 }
 
+/// Runs `scenario` for 1 s into `out` as run `run_id` (plus `args`, which
+/// start a node that fails at step `step`) and checks what the supervisor
+/// makes of it: the run fails, `summary.json` says `aborted` with exactly
+/// `reason`, steps 0 to `step` − 1 are in the trace, and no node process of
+/// the run is left. `what` names the case in the messages.
+pub fn assert_aborts(scenario: &Path, out: &Path, run_id: &str, args: &[&str], step: usize, reason: &str, what: &str) {
+    let mut all = vec!["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", run_id];
+    all.extend(args);
+    let o = run(scenario, out, &all);
+    assert!(!o.status.success(), "{what}: the run succeeded");
+    let s = summary(out);
+    assert_eq!(s["status"], "aborted", "{what}");
+    assert_eq!(s["reason"].as_str().unwrap(), reason, "{what}");
+    let rows = String::from_utf8_lossy(&trace(out)).lines().count() - 1;
+    assert_eq!(rows, step, "{what}: trace rows");
+    assert!(node_processes(run_id).is_empty(), "{what}: node processes left");
+}
+
+/// Checks that run `run_id`, whose output is `o`, failed with `expected` on
+/// stderr and left no node process; its stderr.
+pub fn assert_refused(o: &Output, run_id: &str, expected: &str) -> String {
+    assert!(!o.status.success(), "the run succeeded");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(err.contains(expected), "{expected:?} not in {err}");
+    assert!(node_processes(run_id).is_empty(), "node processes left");
+    err
+}
+
+/// `--set`s making the default scenario what configs/examples/custom-fd.toml
+/// runs with an external observer: the built-in `finite_difference`
+/// observer under the examples' PD (kp 200, kd 30).
+pub const BUILTIN_FD_PD: [&str; 8] =
+    ["--set", "observer.kind=finite_difference", "--set", "controller.kind=pd", "--set", "controller.kp=200", "--set", "controller.kd=30"];
+
+/// Checks that run directories `a` and `b` hold the same trace, byte for
+/// byte, of the default 20 s at 1 ms (20,001 rows and the header); `what`
+/// names `b`'s side.
+pub fn assert_same_20s_trace(a: &Path, b: &Path, what: &str) {
+    let (ta, tb) = (trace(a), trace(b));
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
+    assert!(ta == tb, "{what}'s trace differs from the built-in one's");
+}
+
 /// Process ids of `cosim node … --run RUN` processes still alive.
 pub fn node_processes(run: &str) -> Vec<i32> {
     let mut out = Vec::new();

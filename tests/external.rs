@@ -21,10 +21,8 @@ fn a_node_of_another_protocol_version_is_refused() {
         .args(["--name", &run_id])
         .output()
         .unwrap();
-    assert!(!o.status.success(), "the run succeeded");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("controller node speaks node protocol version 99, this supervisor version 2"), "{err}");
-    assert!(node_processes(&run_id).is_empty(), "node processes left");
+    let expected = format!("controller node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
+    assert_refused(&o, &run_id, &expected);
 }
 
 /// `controller.command = [...]` for `--set`.
@@ -57,9 +55,7 @@ fn the_custom_pd_example_reproduces_the_built_in_pd_byte_for_byte() {
     assert!(external.status.success(), "{}", String::from_utf8_lossy(&external.stderr));
     assert_eq!(summary(&b)["controller"], "external");
     assert_eq!(summary(&b)["steps"], summary(&a)["steps"]);
-    let (ta, tb) = (trace(&a), trace(&b));
-    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
-    assert!(ta == tb, "the external PD's trace differs from the built-in PD's");
+    assert_same_20s_trace(&a, &b, "the external PD");
 }
 
 /// An external controller that dies, hangs or replies with the wrong joint
@@ -75,21 +71,11 @@ fn a_failing_external_controller_ends_the_run_naming_node_and_step() {
         ("sleep", "controller node: no Command(300) within the step deadline 1s (hung?)", &["--step-deadline", "1"][..]),
         ("short", "controller node: Command(300) has 2 joint torques, the robot has 3 joints", &[][..]),
     ] {
-        let out = dir.join(mode);
         let run_id = format!("faulty-{mode}-{}", std::process::id());
-        let mut args = vec!["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id];
         let cmd = command(&[bin, mode, "300"]);
-        args.extend(["--set", &cmd]);
+        let mut args = vec!["--set", cmd.as_str()];
         args.extend(extra);
-        let o = run(&f, &out, &args);
-        assert!(!o.status.success(), "{mode}: the run succeeded");
-        let s = summary(&out);
-        assert_eq!(s["status"], "aborted", "{mode}");
-        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
-        // Steps 0–299 were recorded before the failure.
-        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
-        assert_eq!(rows, 300, "{mode}: trace rows");
-        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+        assert_aborts(&f, &dir.join(mode), &run_id, &args, 300, expect, mode);
     }
 }
 
@@ -104,20 +90,8 @@ fn the_custom_fd_example_reproduces_the_built_in_finite_difference_byte_for_byte
     let id = std::process::id();
     let builtin = cosim()
         .arg("run")
-        .args([
-            "--set",
-            "observer.kind=finite_difference",
-            "--set",
-            "controller.kind=pd",
-            "--set",
-            "controller.kp=200",
-            "--set",
-            "controller.kd=30",
-            "--set",
-            "observer.cutoff_hz=50",
-            "--force",
-            "--out",
-        ])
+        .args(BUILTIN_FD_PD)
+        .args(["--set", "observer.cutoff_hz=50", "--force", "--out"])
         .arg(&a)
         .args(["--name", &format!("fd-builtin-{id}")])
         .output()
@@ -129,9 +103,7 @@ fn the_custom_fd_example_reproduces_the_built_in_finite_difference_byte_for_byte
     assert!(external.status.success(), "{}", String::from_utf8_lossy(&external.stderr));
     assert_eq!(summary(&b)["observer"], "external");
     assert_eq!(summary(&a)["observer"], "finite_difference");
-    let (ta, tb) = (trace(&a), trace(&b));
-    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
-    assert!(ta == tb, "the external observer's trace differs from the built-in finite difference's");
+    assert_same_20s_trace(&a, &b, "the external observer");
 }
 
 /// An external observer that dies or replies with the wrong joint count or
@@ -148,18 +120,9 @@ fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
         ("short", "observer node: Estimate(300) has 2 joints, the robot has 3 joints"),
         ("nan", "observer node: Estimate(300) has a non-finite q̂̇ of joint 2: NaN"),
     ] {
-        let out = dir.join(mode);
         let run_id = format!("faulty-obs-{mode}-{}", std::process::id());
         let cmd = node_command("observer", &[bin, mode, "300"]);
-        let o = run(&f, &out, &["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id, "--set", &cmd]);
-        assert!(!o.status.success(), "{mode}: the run succeeded");
-        let s = summary(&out);
-        assert_eq!(s["status"], "aborted", "{mode}");
-        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
-        // Steps 0–299 were recorded before the failure.
-        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
-        assert_eq!(rows, 300, "{mode}: trace rows");
-        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+        assert_aborts(&f, &dir.join(mode), &run_id, &["--set", &cmd], 300, expect, mode);
     }
     let run_id = format!("faulty-obs-version-{}", std::process::id());
     let cmd = node_command("observer", &[bin, "kill", "100000"]);
@@ -171,9 +134,6 @@ fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
         .arg(dir.join("version"))
         .output()
         .unwrap();
-    assert!(!o.status.success(), "version: the run succeeded");
-    let err = String::from_utf8_lossy(&o.stderr);
     let expected = format!("observer node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
-    assert!(err.contains(&expected), "{err}");
-    assert!(node_processes(&run_id).is_empty(), "version: node processes left");
+    assert_refused(&o, &run_id, &expected);
 }

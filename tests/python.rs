@@ -48,9 +48,7 @@ fn the_python_pd_reproduces_the_built_in_pd_byte_for_byte() {
     let o = run(&configs().join("examples/python-pd.toml"), &b, &["--set", &cmd, "--name", &format!("pd-python-{id}")]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(summary(&b)["controller"], "external");
-    let (ta, tb) = (trace(&a), trace(&b));
-    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 20_002, "20 s at 1 ms plus the header");
-    assert!(ta == tb, "the Python PD's trace differs from the built-in PD's");
+    assert_same_20s_trace(&a, &b, "the Python PD");
 }
 
 /// `cosim.run` returns the summary and a structured trace equal to the run
@@ -134,19 +132,11 @@ fn a_failing_python_controller_ends_the_run_naming_node_and_step() {
         ("sleep", "controller node: no Command(300) within the step deadline 1s (hung?)", &["--step-deadline", "1"][..]),
         ("short", "controller node: Command(300) has 2 joint torques, the robot has 3 joints", &[][..]),
     ] {
-        let out = dir.join(mode);
         let run_id = format!("py-faulty-{mode}-{}", std::process::id());
         let cmd = command(&[&text(&py), &script, mode, "300"]);
-        let mut args = vec!["--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &run_id, "--set", &cmd];
+        let mut args = vec!["--set", cmd.as_str()];
         args.extend(extra);
-        let o = run(&f, &out, &args);
-        assert!(!o.status.success(), "{mode}: the run succeeded");
-        let s = summary(&out);
-        assert_eq!(s["status"], "aborted", "{mode}");
-        assert_eq!(s["reason"].as_str().unwrap(), expect, "{mode}");
-        let rows = String::from_utf8_lossy(&trace(&out)).lines().count() - 1;
-        assert_eq!(rows, 300, "{mode}: trace rows");
-        assert!(node_processes(&run_id).is_empty(), "{mode}: node processes left");
+        assert_aborts(&f, &dir.join(mode), &run_id, &args, 300, expect, mode);
     }
 }
 
@@ -167,11 +157,8 @@ fn a_python_node_of_another_protocol_version_is_refused() {
         .args(["--name", &run_id])
         .output()
         .unwrap();
-    assert!(!o.status.success(), "the run succeeded");
-    let err = String::from_utf8_lossy(&o.stderr);
     let expected = format!("controller node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
-    assert!(err.contains(&expected), "{err}");
-    assert!(node_processes(&run_id).is_empty(), "node processes left");
+    assert_refused(&o, &run_id, &expected);
 }
 
 /// examples/python/pass_through.py (cosim.ObserverNode) as the observer

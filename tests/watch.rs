@@ -4,7 +4,7 @@
 //! when stdout is not a terminal, checked against t = k·T.
 
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
 
 use cosim_tests::*;
