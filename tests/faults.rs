@@ -125,3 +125,124 @@ fn live_fault_times_and_latencies_are_bounded_and_non_finite_values_named() {
     let s = summary(&out);
     assert_eq!(s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count(), 1);
 }
+
+/// `faults.csv` as (fault number, step_on, step_off) rows; `None` steps
+/// are empty fields.
+fn fault_rows(dir: &std::path::Path) -> Vec<(usize, Option<u64>, Option<u64>)> {
+    let text = std::fs::read_to_string(dir.join("faults.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("fault,target,joint,kind,step_on,step_off"));
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            assert_eq!(f.len(), 6, "{l}");
+            (f[0].parse().unwrap(), f[4].parse().ok(), f[5].parse().ok())
+        })
+        .collect()
+}
+
+/// Whether fault `n` is active at step `k` by `faults.csv`'s rows.
+fn active_in(rows: &[(usize, Option<u64>, Option<u64>)], n: usize, k: u64) -> bool {
+    rows.iter().any(|&(f, on, off)| f == n && on.is_some_and(|on| on <= k) && off.is_none_or(|off| k < off))
+}
+
+/// A trace's columns `names` of every row.
+fn columns(dir: &std::path::Path, names: &[&str]) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at: Vec<usize> = names.iter().map(|n| cols.iter().position(|c| c == n).unwrap()).collect();
+    lines
+        .map(|row| {
+            let f: Vec<&str> = row.split(',').collect();
+            at.iter().map(|&i| f[i].to_string()).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn seventy_two_faults_are_active_exactly_in_the_steps_of_faults_csv_in_both_engines() {
+    let dir = scratch("faults72");
+    // Faults 1–64 on joint 2 (filling the trace's 64-bit mask); faults
+    // 65–72 on joint 1, overlapping, with biases 0.01·2^m so that the
+    // applied torque's excess over the command tells which of them act.
+    let mut toml = std::fs::read_to_string(configs().join("examples/planar2-ctc.toml")).unwrap();
+    toml = toml.replace("duration = 10.0", "duration = 1.0");
+    for i in 0..64 {
+        let start = 0.0005 + 0.013 * (i % 50) as f64;
+        toml += &format!("\n[[fault]]\ntarget = \"actuator\"\njoint = 2\nbias = 0.001\nstart = {start}\nend = {}\n", start + 0.1);
+    }
+    for m in 0..8 {
+        let start = 0.1005 + 0.09 * m as f64;
+        // The last one acts until the end of the run.
+        let end = if m == 7 { String::new() } else { format!("end = {}\n", start + 0.2) };
+        toml += &format!("\n[[fault]]\ntarget = \"actuator\"\njoint = 1\nbias = {}\nstart = {start}\n{end}", 0.01 * (1 << m) as f64);
+    }
+    let scenario = dir.join("f72.toml");
+    std::fs::write(&scenario, toml).unwrap();
+    let (inproc, dist) = (dir.join("in-process"), dir.join("distributed"));
+    let o = run(&scenario, &inproc, &["--in-process"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&scenario, &dist, &["--name", &format!("f72-{}", std::process::id())]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read(inproc.join("faults.csv")).unwrap();
+    assert_eq!(csv, std::fs::read(dist.join("faults.csv")).unwrap(), "the engines' faults.csv differ");
+    assert_eq!(trace(&inproc), trace(&dist), "the engines' traces differ");
+    let rows = fault_rows(&inproc);
+    assert_eq!(rows.iter().map(|r| r.0).max(), Some(72));
+    let trace = columns(&inproc, &["tau_cmd1", "tau_act1", "fault", "safety", "t_sample", "t_actuate"]);
+    assert_eq!(trace.len(), 1001);
+    let mut seen = [[0u32; 2]; 8];
+    for (k, r) in trace.iter().enumerate() {
+        let k = k as u64;
+        assert_eq!(r[3], "0", "step {k}: the safety policy changed the torque");
+        assert_eq!(r[4], r[5], "step {k}: actuation at the sampling instant (no latency)");
+        let excess = r[1].parse::<f64>().unwrap() - r[0].parse::<f64>().unwrap();
+        let mask = (excess / 0.01).round();
+        assert!((excess - 0.01 * mask).abs() < 1e-9 && (0.0..256.0).contains(&mask), "step {k}: excess {excess}");
+        for m in 0..8 {
+            let by_torque = (mask as u32 >> m) & 1 == 1;
+            assert_eq!(by_torque, active_in(&rows, 65 + m, k), "fault {} at step {k}", 65 + m);
+            seen[m][by_torque as usize] += 1;
+        }
+        // Faults 1–64: the trace's bitmask agrees with faults.csv.
+        let bits: u64 = r[2].parse().unwrap();
+        for n in 1..=64 {
+            assert_eq!(bits >> (n - 1) & 1 == 1, active_in(&rows, n, k), "fault {n} at step {k}");
+        }
+    }
+    for (m, s) in seen.iter().enumerate() {
+        assert!(s[0] > 0 && s[1] > 0, "fault {} was active in {} and inactive in {} steps", 65 + m, s[1], s[0]);
+    }
+}
+
+#[test]
+fn a_live_fault_and_its_clear_are_the_steps_of_faults_csv() {
+    let dir = scratch("live-clear");
+    let run_id = format!("live-clear-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run_of("examples/puma560-ctc.toml", &run_id, &out, &[]);
+    let (ok, ack) = fault(&run_id, &["--joint", "1", "--bias", "0.5"]);
+    assert!(ok, "{ack}");
+    let on = step_of(&ack);
+    std::thread::sleep(Duration::from_millis(200));
+    let (ok, ack) = fault(&run_id, &["--clear"]);
+    assert!(ok && ack.contains("cleared 1 fault"), "{ack}");
+    let off = step_of(&ack);
+    std::thread::sleep(Duration::from_millis(100));
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+    let text = std::fs::read_to_string(out.join("faults.csv")).unwrap();
+    assert_eq!(text, format!("fault,target,joint,kind,step_on,step_off\n1,actuator,1,bias,{on},{off}\n"));
+    // The applied torque carries the bias exactly in those steps.
+    let trace = columns(&out, &["tau_cmd1", "tau_act1", "safety"]);
+    assert!(trace.len() as u64 > off + 10, "the run went on after the clear");
+    for (k, r) in trace.iter().enumerate() {
+        let excess = r[1].parse::<f64>().unwrap() - r[0].parse::<f64>().unwrap();
+        let expect = if (on..off).contains(&(k as u64)) { 0.5 } else { 0.0 };
+        if r[2] == "0" {
+            assert!((excess - expect).abs() < 1e-9, "step {k}: excess {excess}, expected {expect}");
+        }
+    }
+}

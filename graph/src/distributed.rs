@@ -533,6 +533,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
         summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
     }
+    supervisor::run::write_faults(dir, &finished)?;
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     drop(ports);
     drop(graph);

@@ -12,7 +12,9 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::faults::{Composition, FaultSpec, Target};
 
-/// Bits of the trace's `fault` column: bit `i` is fault `i` active.
+/// Bits of the trace's `fault` column: bit `i` is fault `i + 1` active,
+/// for faults 1–64 only (every fault's activity is in `faults.csv`,
+/// [`crate::fault_log`]).
 pub type FaultFlags = u64;
 
 /// Sampling instants `s_k = kT + j_k`, `j_k` uniform in `[0, jitter)` to the
@@ -234,7 +236,14 @@ impl Boundary {
         }
     }
 
-    /// Which faults are active at `t`.
+    /// Whether fault `i` (0-based) acts at `t` on some joint (a link
+    /// fault: on the link): what the trace's `fault` column and
+    /// `faults.csv` record.
+    pub fn active(&self, i: usize, t: f64) -> bool {
+        self.acts(i, None, t)
+    }
+
+    /// Which of faults 1–64 are active at `t`.
     pub fn flags(&self, t: f64) -> FaultFlags {
         let mut bits = 0;
         for i in 0..self.faults.len().min(64) {

@@ -15,6 +15,7 @@ use plant::integrator::{Integrator, Tolerance};
 
 use crate::boundary::FaultFlags;
 use crate::boundary::{Boundary, Sampler};
+use crate::fault_log::FaultLog;
 use crate::record::{JointMetrics, Metrics, Trace, WindowReport};
 use crate::safety::Safety;
 use crate::scenario::Scenario;
@@ -189,6 +190,7 @@ pub struct Core<W: Write + Send + 'static> {
     steps: u64,
     period: f64,
     last_flags: (FaultFlags, u32),
+    fault_log: FaultLog,
 }
 
 /// What a finished run leaves: how it ended, its trace writer, metrics,
@@ -212,6 +214,8 @@ pub struct Finished<W> {
     pub realtime: Option<crate::realtime::RealtimeReport>,
     /// Extremes over the whole run.
     pub extent: crate::record::Extent,
+    /// When each fault was active (`faults.csv`).
+    pub fault_log: FaultLog,
 }
 
 impl<W: Write + Send + 'static> Core<W> {
@@ -252,6 +256,7 @@ impl<W: Write + Send + 'static> Core<W> {
             steps: 0,
             period: s.timing.period.0,
             last_flags: (0, 0),
+            fault_log: FaultLog::new(s.fault.len()),
         }
     }
 
@@ -303,7 +308,7 @@ impl<W: Write + Send + 'static> Core<W> {
             }
             a.switches = n as u32;
         }
-        let flags = self.boundary.flags(bus::secs(s.h.t));
+        let flags = self.fault_log.observe(&self.boundary, s.h.step, bus::secs(s.h.t));
         self.trace.row(s, e, c, &a, flags, bits)?;
         self.last_flags = (flags, bits);
         self.metrics.add(s, c, &a);
@@ -336,6 +341,7 @@ impl<W: Write + Send + 'static> Core<W> {
             loop_wall_s,
             realtime: None,
             extent: self.metrics.extent(),
+            fault_log: self.fault_log,
         })
     }
 }

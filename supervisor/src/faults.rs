@@ -165,6 +165,27 @@ impl FaultSpec {
         t >= self.start && self.end.is_none_or(|e| t < e)
     }
 
+    /// The effects it has, joined by `+` (e.g. `loss`, `bias+bias_amplitude`,
+    /// `latency+jitter`): the `kind` column of `faults.csv`.
+    pub fn kind(&self) -> String {
+        let set = [
+            ("loss", self.loss.is_some()),
+            ("bias", self.bias.is_some()),
+            ("bias_amplitude", self.bias_amplitude.is_some()),
+            ("stuck", self.stuck.is_some()),
+            ("saturation", self.saturation.is_some()),
+            ("total", self.total),
+            ("noise_std", self.noise_std.is_some()),
+            ("dropout", self.dropout.is_some()),
+            ("quantization", self.quantization.is_some()),
+            ("latency", self.latency.is_some()),
+            ("jitter", self.jitter.is_some()),
+            ("drop", self.drop.is_some()),
+        ];
+        let v: Vec<&str> = set.iter().filter(|(_, on)| *on).map(|(k, _)| *k).collect();
+        if v.is_empty() { "none".into() } else { v.join("+") }
+    }
+
     /// A short description for the summary.
     pub fn describe(&self) -> String {
         let mut parts = Vec::new();

@@ -9,6 +9,7 @@
 pub mod affinity;
 pub mod boundary;
 pub mod engine;
+pub mod fault_log;
 pub mod faults;
 pub mod live;
 pub mod network;

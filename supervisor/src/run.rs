@@ -203,7 +203,7 @@ pub fn prepare_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
 }
 
 /// The files a run writes into its directory (`--force` removes them first).
-pub const RUN_FILES: [&str; 4] = ["config.toml", "trace.csv", "summary.json", "report.html"];
+pub const RUN_FILES: [&str; 5] = ["config.toml", "trace.csv", "faults.csv", "summary.json", "report.html"];
 
 /// An I/O error's text without the "(os error N)" suffix.
 fn os_text(e: &std::io::Error) -> String {
@@ -345,8 +345,16 @@ pub fn run_in_process(loaded: &Loaded, run_id: &str, dir: &Path) -> Result<Summa
     let started = Instant::now();
     let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true)?;
     let summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
+    write_faults(dir, &finished)?;
     summary.write(dir).map_err(RunError::file(&dir.join("summary.json")))?;
     Ok(summary)
+}
+
+/// Writes `faults.csv` (crate::fault_log) of `finished` into `dir`
+/// (atomically).
+pub fn write_faults<W>(dir: &Path, finished: &Finished<W>) -> Result<(), RunError> {
+    let path = dir.join("faults.csv");
+    write_atomic(&path, finished.fault_log.csv(&finished.boundary).as_bytes()).map_err(RunError::file(&path))
 }
 
 /// Default run directory: `runs/<run id>`.
