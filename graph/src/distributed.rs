@@ -255,12 +255,21 @@ fn quote(word: &str) -> String {
     if !word.is_empty() && word.chars().all(plain) { word.to_string() } else { format!("'{}'", word.replace('\'', "'\\''")) }
 }
 
+/// The environment variable with the supervisor's pid, set for the nodes
+/// it starts: a node whose supervisor died before the node looked at its
+/// parent still sees it gone.
+pub const SUPERVISOR_PID: &str = "COSIM_SUPERVISOR_PID";
+
 /// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
 /// program (with `COSIM_RUN` and `COSIM_ROLE` in its environment).
 fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) -> std::io::Result<Child> {
     if let Some([prog, args @ ..]) = external {
         let mut cmd = std::process::Command::new(prog);
-        cmd.args(args).env("COSIM_RUN", run_id).env("COSIM_ROLE", role.as_str()).stdin(Stdio::null());
+        cmd.args(args)
+            .env("COSIM_RUN", run_id)
+            .env("COSIM_ROLE", role.as_str())
+            .env(SUPERVISOR_PID, std::process::id().to_string())
+            .stdin(Stdio::null());
         return cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("{prog}: {e}")));
     }
     let mut cmd = match opts.node_program.as_deref() {
@@ -275,7 +284,7 @@ fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) 
             c
         }
     };
-    cmd.args([role.as_str(), "--run", run_id]).stdin(Stdio::null());
+    cmd.args([role.as_str(), "--run", run_id]).env(SUPERVISOR_PID, std::process::id().to_string()).stdin(Stdio::null());
     if let Wake::SpinThenBlock(n) = opts.wake {
         cmd.args(["--spin", &n.to_string()]);
     }
@@ -420,7 +429,16 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let server = LiveServer::new(&graph.node, run_id).map_err(GraphError::Services)?;
     let mut live = Live::default();
     let telemetry = match opts.telemetry.every(s.timing.period.0) {
-        Some(every) => Some(crate::telemetry::TelemetryPublisher::new(run_id, every).map_err(GraphError::Services)?),
+        // Telemetry lives on iceoryx2's shared default root (for outside
+        // readers): where another user owns it (mode 750), the run goes on
+        // without it rather than fail.
+        Some(every) => match crate::telemetry::TelemetryPublisher::new(run_id, every) {
+            Ok(t) => Some(t),
+            Err(e) => {
+                tracing::warn!(run = run_id, "live telemetry off: cannot publish it under iceoryx2's default root: {e}");
+                None
+            }
+        },
         None => None,
     };
     let text = resolved_toml(s);

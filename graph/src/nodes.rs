@@ -86,8 +86,13 @@ impl Shell {
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
         let pid = crate::discovery::list_nodes().into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid);
-        let supervisor = match pid {
-            Some(pid) if pid != parent => Watch::Pid(pid),
+        // Started by a supervisor: its pid is in the environment (the
+        // parent has already changed if it died during our start-up).
+        let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
+        let supervisor = match (started_by, pid) {
+            (Some(s), _) if s == parent => Watch::Parent(parent),
+            (Some(s), _) => Watch::Pid(s),
+            (None, Some(pid)) if pid != parent => Watch::Pid(pid),
             _ => Watch::Parent(parent),
         };
         Ok(Shell { graph, run: run_hash(run_id), link: Link::Local { control, status, supervisor }, waiter, hook: hook(role) })
