@@ -427,3 +427,212 @@ fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
     // The trace is the unpaused one: a pause changes wall time only.
     assert!(trace(&out) == trace(&base));
 }
+
+/// The files under iceoryx2 root `root` (`COSIM_IOX2_ROOT`) and the
+/// shared-memory files of its prefix (crate graph::root), but the
+/// machine-wide management segment, which holds no run data.
+fn root_files(root: &std::path::Path) -> Vec<String> {
+    let prefix = format!("c{:08x}_", bus::names::run_hash(&format!("{}/", root.display())) as u32);
+    let mut out = Vec::new();
+    for sub in ["nodes", "services"] {
+        for e in std::fs::read_dir(root.join(sub)).into_iter().flatten().flatten() {
+            out.push(format!("{sub}/{}", e.file_name().to_string_lossy()));
+        }
+    }
+    for e in std::fs::read_dir("/dev/shm").unwrap().flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if name.starts_with(&prefix) && !name.ends_with("global_mgmt") {
+            out.push(format!("/dev/shm/{name}"));
+        }
+    }
+    out
+}
+
+/// `cosim clean` under `root`: (dead, half-created, services) removed.
+fn clean_under(root: &std::path::Path) -> (usize, usize, usize) {
+    let o = cosim().env("COSIM_IOX2_ROOT", root).arg("clean").output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(o.status.success(), "{text}{}", String::from_utf8_lossy(&o.stderr));
+    let n: Vec<usize> = text.split(|c: char| !c.is_ascii_digit()).filter_map(|w| w.parse().ok()).collect();
+    assert_eq!(n.len(), 4, "{text}");
+    (n[0], n[1], n[2])
+}
+
+#[test]
+fn a_graph_killed_during_start_up_leaves_nothing_after_cosim_clean() {
+    let dir = scratch("startup-kill");
+    // A root of its own: every file in it is this test's.
+    let root = dir.join("root");
+    let run_id = format!("startup-kill-{}", std::process::id());
+    let out = dir.join("run");
+    // The plant node killed at several moments of its start-up, then the
+    // supervisor killed while its nodes join (it waits for --attach).
+    for (victim, delay_ms) in
+        [("plant", 0), ("plant", 2), ("plant", 5), ("plant", 20), ("plant", 60), ("supervisor", 0), ("supervisor", 30)]
+    {
+        let mut sup = cosim()
+            .env("COSIM_IOX2_ROOT", &root)
+            .arg("run")
+            .arg(configs().join("examples/planar2-ctc.toml"))
+            .args(["--attach", "controller", "--name", &run_id, "--force", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        let plant = loop {
+            if let Some(p) = node_pid(&run_id, "plant") {
+                break p;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(10), "no plant node started");
+        };
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let pid = if victim == "plant" { plant } else { sup.id() as i32 };
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+        if victim == "plant" {
+            let st = sup.wait().unwrap();
+            assert!(!st.success(), "{victim} killed after {delay_ms} ms: the run succeeded");
+        } else {
+            let _ = sup.wait();
+        }
+        let t1 = std::time::Instant::now();
+        while !node_processes(&run_id).is_empty() {
+            let left: Vec<String> = node_processes(&run_id)
+                .iter()
+                .map(|p| String::from_utf8_lossy(&std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default()).replace('\0', " "))
+                .collect();
+            assert!(t1.elapsed() < Duration::from_secs(15), "{victim} killed after {delay_ms} ms: nodes still running: {left:?}");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        eprintln!("{victim} killed {delay_ms} ms into its start-up: the nodes exited within {:.2} s", t1.elapsed().as_secs_f64());
+    }
+    let left = root_files(&root);
+    eprintln!("before cosim clean: {} file(s) left under the root", left.len());
+    // Past the grace a node's files may lack their token while it is created.
+    std::thread::sleep(graph::discovery::GRACE + Duration::from_millis(100));
+    let cleaned = clean_under(&root);
+    eprintln!("cosim clean removed (dead, half-created, services) = {cleaned:?}");
+    assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the run");
+    // The next run under the same name works.
+    let o = cosim()
+        .env("COSIM_IOX2_ROOT", &root)
+        .arg("run")
+        .arg(configs().join("examples/planar2-ctc.toml"))
+        .args(["--set", "run.duration=0.2", "--set", "metrics.window_start=0", "--name", &run_id, "--force", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&out)["status"], "ok");
+    assert_eq!(root_files(&root), Vec::<String>::new(), "a finished run left files");
+}
+
+#[test]
+fn bench_rings_live_under_the_per_user_root_and_cosim_clean_removes_a_failed_ring() {
+    let dir = scratch("bench-root");
+    let root = dir.join("root");
+    let o = cosim()
+        .args(["bench", "--steps", "200", "--reps", "1"])
+        .current_dir(&dir)
+        .env("COSIM_IOX2_ROOT", &root)
+        .env("COSIM_TEST_HOOK", "ring:exit:1:futex")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("ring futex") && err.contains("member 1"), "{err}");
+    // Members 0, 2 and 3 of the failed ring had joined it under the root
+    // (member 0 is the bench, which exited; 2 and 3 were killed).
+    let left = root_files(&root);
+    assert!(left.iter().any(|f| f.starts_with("nodes/")), "no ring node under {}: {left:?}", root.display());
+    std::thread::sleep(graph::discovery::GRACE + Duration::from_millis(100));
+    let (dead, broken, _) = clean_under(&root);
+    assert!(dead + broken >= 1, "no ring node cleaned");
+    assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the ring");
+}
+
+#[test]
+fn another_users_graph_runs_beside_ours_under_its_own_root_and_cannot_reach_ours() {
+    use std::os::unix::fs::PermissionsExt;
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 || !std::path::Path::new("/usr/bin/setpriv").exists() {
+        eprintln!("skipped: needs root and setpriv to run a graph as uid 65534");
+        return;
+    }
+    let dir = scratch("second-user");
+    let home = dir.join("home");
+    std::fs::create_dir_all(home.join("tmp")).unwrap();
+    for d in [&dir, &home, &home.join("tmp")] {
+        std::os::unix::fs::chown(d, Some(65534), Some(65534)).unwrap();
+    }
+    let as_other = |args: &[&str]| {
+        let mut c = std::process::Command::new("/usr/bin/setpriv");
+        c.args(["--reuid", "65534", "--regid", "65534", "--clear-groups", "--"])
+            .arg(cosim_bin())
+            .args(args)
+            .env_remove("COSIM_IOX2_ROOT")
+            .env("HOME", &home)
+            .env("TMPDIR", home.join("tmp"))
+            .current_dir(&home);
+        c
+    };
+    let ours = format!("ours-{}", std::process::id());
+    let theirs = format!("theirs-{}", std::process::id());
+    let mut sup = start_long_run(&ours, &dir.join("ours"), &[]);
+    let their_out = dir.join("theirs");
+    let scenario = configs().join("examples/puma560-ctc.toml");
+    let mut other = as_other(&["run", &scenario.display().to_string(), "--set", "run.duration=600", "--name", &theirs, "--out"])
+        .arg(&their_out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_until("their graph to step", Duration::from_secs(20), || {
+        node_processes(&theirs).len() == 3 && their_out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
+    });
+    // Both graphs step at once, each under its own root.
+    assert_eq!(node_processes(&ours).len(), 3);
+    let their_root = std::path::Path::new("/dev/shm/cosim-65534");
+    let md = std::fs::metadata(their_root).unwrap();
+    use std::os::unix::fs::MetadataExt;
+    assert_eq!((md.uid(), md.permissions().mode() & 0o777), (65534, 0o700), "their root");
+    // Each `cosim ps` shows its own graph only.
+    let ps = cosim().arg("ps").output().unwrap();
+    let text = String::from_utf8_lossy(&ps.stdout);
+    assert!(text.contains(&ours) && !text.contains(&theirs), "our ps: {text}");
+    let ps = as_other(&["ps"]).output().unwrap();
+    let text = String::from_utf8_lossy(&ps.stdout);
+    assert!(text.contains(&theirs) && !text.contains(&ours), "their ps: {text}");
+    assert!(String::from_utf8_lossy(&ps.stderr).contains("/dev/shm/cosim-65534"), "their ps names their root");
+    // Their `cosim fault` against our run reaches nothing, and says so.
+    let o = as_other(&["fault", &ours, "--pause"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("no running graph you can reach") && !err.contains("InternalError"), "{err}");
+    // A root that is not theirs, or open to others, is refused with a clear message.
+    let foreign = dir.join("root-owned");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::set_permissions(&foreign, std::fs::Permissions::from_mode(0o777)).unwrap();
+    let loose = dir.join("loose");
+    std::fs::create_dir(&loose).unwrap();
+    std::os::unix::fs::chown(&loose, Some(65534), Some(65534)).unwrap();
+    std::fs::set_permissions(&loose, std::fs::Permissions::from_mode(0o777)).unwrap();
+    for (root, why) in [(&foreign, "owned by uid 0"), (&loose, "mode 777")] {
+        let o = as_other(&["ps"]).env("COSIM_IOX2_ROOT", root).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(why) && err.contains(&root.display().to_string()), "{why}: {err}");
+    }
+    // Both graphs still step; each ends on its own SIGINT.
+    assert_eq!((node_processes(&ours).len(), node_processes(&theirs).len()), (3, 3));
+    for pid in [sup.id(), other.id()] {
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(pid as i32, libc::SIGINT) };
+    }
+    let _ = sup.wait();
+    let st = other.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut other.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(their_out.join("summary.json").exists(), "their run wrote no summary ({st}): {err}");
+}

@@ -78,6 +78,175 @@ pub fn clean_dead() -> usize {
     dead.into_iter().filter(|v| v.clone().try_remove_stale_resources().is_ok()).count()
 }
 
+/// What `cosim clean` removed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cleaned {
+    /// Dead nodes whose resources iceoryx2 removed.
+    pub dead: usize,
+    /// Half-created or half-removed nodes: files under the root's node
+    /// directory that iceoryx2 lists as neither alive nor dead.
+    pub broken: usize,
+    /// Services left without a live node.
+    pub services: usize,
+    /// Shared-memory segments of a private root left without any node or
+    /// service.
+    pub segments: usize,
+}
+
+/// How long a node's files may lack their monitor token before they count
+/// as left over: a node being created writes its details, then its token,
+/// within microseconds.
+pub const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// Removes every leftover of a dead graph under the root: the resources
+/// of dead nodes ([`clean_dead`]), the files of nodes killed while being
+/// created or removed (a node iceoryx2 still lists as dead or undefined
+/// after that, or node files without a monitor token unchanged for
+/// [`GRACE`]), then every `cosim/<run>/` service of
+/// which no node of that run lives, every bench ring service
+/// (`cosim-bench/<pid>-…`) whose bench process is gone, and the segments
+/// of a private root left with nothing ([`clean_segments`]).
+pub fn clean() -> Cleaned {
+    let dead = clean_dead();
+    let Ok(cfg) = crate::root::config() else { return Cleaned { dead, ..Cleaned::default() } };
+    let broken = clean_broken_nodes(cfg);
+    let services = clean_orphan_services(cfg);
+    Cleaned { dead, broken, services, segments: clean_segments(cfg) }
+}
+
+/// Under a root of its own prefix (`COSIM_IOX2_ROOT`, crate::root) with
+/// no node and no service left, removes the shared-memory segments of
+/// that prefix (but the machine-wide management segment): nothing can use
+/// them. The default root's prefix is iceoryx2's own, shared with other
+/// roots, so its segments are left to iceoryx2.
+fn clean_segments(cfg: &iceoryx2::config::Config) -> usize {
+    if std::env::var_os(crate::root::ENV).is_none_or(|p| p.is_empty()) {
+        return 0;
+    }
+    let mut anything = false;
+    let _ = Node::<Svc>::list(cfg, |_| {
+        anything = true;
+        CallbackProgression::Stop
+    });
+    let _ = Svc::list(cfg, |_| {
+        anything = true;
+        CallbackProgression::Stop
+    });
+    if anything {
+        return 0;
+    }
+    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
+    let Ok(entries) = std::fs::read_dir("/dev/shm") else { return 0 };
+    entries
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.starts_with(&prefix) && !name.ends_with("global_mgmt")
+        })
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
+/// An iceoryx2 path as a std one.
+fn std_path(p: &iceoryx2_bb_system_types::path::Path) -> std::path::PathBuf {
+    use std::os::unix::ffi::OsStrExt;
+    std::path::PathBuf::from(std::ffi::OsStr::from_bytes(p.as_bytes()))
+}
+
+/// Whether `path` has not changed for [`GRACE`].
+fn settled(path: &std::path::Path) -> bool {
+    std::fs::symlink_metadata(path).and_then(|m| m.modified()).is_ok_and(|t| t.elapsed().is_ok_and(|d| d >= GRACE))
+}
+
+/// Removes node files that no live or dead node owns; how many nodes.
+fn clean_broken_nodes(cfg: &iceoryx2::config::Config) -> usize {
+    let dir = std_path(&cfg.global.node_dir());
+    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
+    let token = format!(".{}", String::from_utf8_lossy(cfg.global.node.monitor_suffix.as_bytes()).trim_start_matches('.'));
+    // Nodes iceoryx2 lists as alive (or cannot tell) are left alone; a
+    // node still listed dead after clean_dead is one whose details were
+    // never written or already removed (iceoryx2 cannot clean it).
+    let mut known = std::collections::HashSet::new();
+    let mut broken = std::collections::HashSet::new();
+    let _ = Node::<Svc>::list(cfg, |state| {
+        let id = state.node_id().value().to_string();
+        match state {
+            NodeState::Undefined(_) | NodeState::Dead(_) => broken.insert(id),
+            NodeState::Alive(_) | NodeState::Inaccessible(_) => known.insert(id),
+        };
+        CallbackProgression::Continue
+    });
+    let Ok(entries) = std::fs::read_dir(&dir) else { return 0 };
+    let mut ids: std::collections::BTreeMap<String, Vec<std::path::PathBuf>> = Default::default();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        // `<id>/` (details and tags) or `<prefix><id><token suffix>[_context|_owner_lock]`.
+        let id = match name.strip_prefix(&prefix).and_then(|r| r.split_once(&token)) {
+            Some((id, _)) => id.to_string(),
+            None if name.bytes().all(|b| b.is_ascii_digit()) => name.clone(),
+            None => continue,
+        };
+        ids.entry(id).or_default().push(e.path());
+    }
+    let mut n = 0;
+    for (id, paths) in ids {
+        let has_token = paths.iter().any(|p| p.file_name().is_some_and(|f| f.to_string_lossy().ends_with(&token)));
+        // A node iceoryx2 found dead (its owner's lock is free) goes now;
+        // files without a token only once settled.
+        let orphan = broken.contains(&id) || (!has_token && !known.contains(&id) && paths.iter().all(|p| settled(p)));
+        if !orphan {
+            continue;
+        }
+        for p in &paths {
+            let _ = if p.is_dir() { std::fs::remove_dir_all(p) } else { std::fs::remove_file(p) };
+        }
+        tracing::debug!(node = id, "removed the files of a half-created or half-removed node");
+        n += 1;
+    }
+    n
+}
+
+/// Force-removes the services of cosim runs and bench rings that no live
+/// node uses; how many.
+fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
+    let live: std::collections::HashSet<String> = list_nodes().into_iter().filter(|n| n.alive).map(|n| n.run).collect();
+    let mut orphans = Vec::new();
+    let _ = Svc::list(cfg, |s| {
+        let name = s.static_details.name().as_str().to_string();
+        let orphan = match name.split('/').collect::<Vec<_>>()[..] {
+            [PREFIX, run, _, ..] => !live.contains(run),
+            // A ring's tag starts with the bench's pid.
+            ["cosim-bench", tag, ..] => tag.split('-').next().and_then(|p| p.parse().ok()).is_none_or(|pid| !process_alive(pid)),
+            _ => false,
+        };
+        if orphan {
+            let pattern = match s.static_details.messaging_pattern() {
+                iceoryx2::service::static_config::messaging_pattern::MessagingPattern::PublishSubscribe(_) => {
+                    MessagingPattern::PublishSubscribe
+                }
+                iceoryx2::service::static_config::messaging_pattern::MessagingPattern::Event(_) => MessagingPattern::Event,
+                iceoryx2::service::static_config::messaging_pattern::MessagingPattern::RequestResponse(_) => {
+                    MessagingPattern::RequestResponse
+                }
+                iceoryx2::service::static_config::messaging_pattern::MessagingPattern::Blackboard(_) => MessagingPattern::Blackboard,
+                _ => return CallbackProgression::Continue,
+            };
+            orphans.push((s.static_details.name().clone(), pattern));
+        }
+        CallbackProgression::Continue
+    });
+    if orphans.is_empty() {
+        return 0;
+    }
+    let Ok(node) = NodeBuilder::new().config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>() else { return 0 };
+    orphans
+        .into_iter()
+        // SAFETY: no live process uses these services (the run has no live
+        // node; the bench that made a ring service is gone).
+        .filter(|(name, pattern)| unsafe { node.force_remove_service(name, *pattern) }.is_ok_and(|removed| removed))
+        .count()
+}
+
 /// Whether any service of run `run` still exists.
 pub fn run_has_services(run: &str) -> bool {
     let prefix = format!("{PREFIX}/{run}/");

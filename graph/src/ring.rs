@@ -49,10 +49,15 @@ struct RingPorts<S: iceoryx2::service::Service> {
     listener: Listener<S>,
 }
 
-/// A ring member's iceoryx2 node.
+/// A ring member's iceoryx2 node, under the graph's per-user root
+/// (crate::root), so that `cosim clean` finds what a killed member leaves.
 fn ring_node<S: iceoryx2::service::Service>() -> Result<Node<S>, RecvError> {
     quiet_iceoryx();
-    NodeBuilder::new().signal_handling_mode(SignalHandlingMode::Disabled).create::<S>().map_err(transport)
+    NodeBuilder::new()
+        .config(crate::root::config().map_err(RecvError::Transport)?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<S>()
+        .map_err(transport)
 }
 
 /// The name of hop `i`'s data service in ring `tag`.

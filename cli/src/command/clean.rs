@@ -13,7 +13,10 @@ pub fn run(_: Args) -> ExitCode {
         eprintln!("{e}");
         return ExitCode::FAILURE;
     }
-    let n = graph::discovery::clean_dead();
-    println!("removed the resources of {n} dead node(s)");
+    let c = graph::discovery::clean();
+    println!(
+        "removed the resources of {} dead node(s), the files of {} half-created or half-removed node(s), {} service(s) without a live node and {} orphaned segment(s)",
+        c.dead, c.broken, c.services, c.segments
+    );
     ExitCode::SUCCESS
 }
