@@ -231,7 +231,7 @@ fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
                 iceoryx2::service::static_config::messaging_pattern::MessagingPattern::Blackboard(_) => MessagingPattern::Blackboard,
                 _ => return CallbackProgression::Continue,
             };
-            orphans.push((s.static_details.name().clone(), pattern));
+            orphans.push((*s.static_details.name(), pattern));
         }
         CallbackProgression::Continue
     });

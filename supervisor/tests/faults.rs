@@ -356,3 +356,32 @@ fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
     assert_eq!(b.faults()[0].end, Some(1.5));
     assert_eq!(b.flags(1.6), 0);
 }
+
+#[test]
+fn faults_csv_ends_an_all_joints_fault_when_its_last_joint_is_cleared_and_lists_a_removed_one_empty() {
+    use supervisor::boundary::{Boundary, Sampler};
+    use supervisor::fault_log::FaultLog;
+    use supervisor::faults::{FaultSpec, Target};
+    use supervisor::live::{At, Live, LiveCommand, encode};
+    let mut all = FaultSpec::new(Target::Actuator);
+    all.loss = Some(0.5);
+    all.start = 0.0105;
+    let mut future = FaultSpec::new(Target::Actuator);
+    future.joint = Some(1);
+    future.start = 2.0;
+    future.bias = Some(3.0);
+    let mut b = Boundary::new(vec![all, future], 0, Sampler::new(1_000_000, 0, 1), 1, 2, 7);
+    let mut log = FaultLog::new(2);
+    let mut live = Live::default();
+    for k in 0..=2000u64 {
+        if k == 1000 || k == 1500 {
+            let at = At { run: 7, step: k, t: k as i64 * 1_000_000, period: 1_000_000, dof: 2, end: 10_000_000_000 };
+            let joint = if k == 1000 { 1 } else { 2 };
+            assert!(live.handle(at, 7, &encode(&LiveCommand::Clear { target: None, joint: Some(joint) }), &mut b).accepted);
+        }
+        log.observe(&b, k, k as f64 * 1e-3);
+    }
+    // Fault 1 acts from step 11 (t = 0.011 ≥ 0.0105) until its second
+    // joint is cleared at step 1500; fault 2 was removed before it started.
+    assert_eq!(log.csv(&b), "fault,target,joint,kind,step_on,step_off\n1,actuator,all,loss,11,1500\n2,actuator,1,bias,,\n");
+}
