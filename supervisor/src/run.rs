@@ -211,7 +211,7 @@ pub fn prepare_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
 }
 
 /// The files a run writes into its directory (`--force` removes them first).
-pub const RUN_FILES: [&str; 4] = ["config.toml", "trace.csv", "summary.json", "report.html"];
+pub const RUN_FILES: [&str; 5] = ["config.toml", "trace.csv", "faults.csv", "summary.json", "report.html"];
 
 /// An I/O error's text without the "(os error N)" suffix.
 pub(crate) fn os_text(e: &std::io::Error) -> String {
@@ -364,10 +364,27 @@ pub fn run_in_process_counted(
     let started = Instant::now();
     let finished = crate::engine::run_in_process(loaded, bus::names::run_hash(run_id), file, true, progress)?;
     let mut summary = Summary::of(run_id, loaded, Engine::InProcess, &finished, started.elapsed().as_secs_f64());
+    write_faults_or_warn(dir, &finished, &mut summary);
     let s = &loaded.scenario;
     let last = crate::engine::step_count(s);
     crate::output::write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), last)?;
     Ok(summary)
+}
+
+/// Writes `faults.csv` (crate::fault_log) of `finished` into `dir`
+/// (atomically).
+pub fn write_faults<W>(dir: &Path, finished: &Finished<W>) -> Result<(), RunError> {
+    let path = dir.join("faults.csv");
+    write_atomic(&path, finished.fault_log.csv(&finished.boundary).as_bytes()).map_err(RunError::file(&path))
+}
+
+/// [`write_faults`]; a failure (a full disk) becomes a warning of `summary`
+/// and an error on the log, so that the summary is still written.
+pub fn write_faults_or_warn<W>(dir: &Path, finished: &Finished<W>, summary: &mut Summary) {
+    if let Err(e) = write_faults(dir, finished) {
+        tracing::error!("{e:#}");
+        summary.warnings.push(format!("faults.csv not written: {e:#}"));
+    }
 }
 
 /// Default run directory: `runs/<run id>`.
