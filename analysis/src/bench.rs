@@ -63,6 +63,39 @@ pub struct Report {
     pub ratio_python_to_rust_node: Option<f64>,
     /// Rows left out, with why (a node program not built or installed).
     pub skipped: Vec<String>,
+    /// (f) the two-host rows (`cosim bench --two-host`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub two_host: Option<TwoHostReport>,
+}
+
+/// Where `cosim bench --two-host` runs host B's side.
+#[derive(Clone, Debug)]
+pub struct TwoHost {
+    /// The endpoint host A's graph listens on (the ping session uses its port + 1).
+    pub endpoint: String,
+    /// Start host B's side here (`cosim bench --peer`, own iceoryx2 root);
+    /// false: it was started by hand on the other host.
+    pub spawn_peer: bool,
+}
+
+/// (f): the lockstep step split over two hosts against plain Zenoh round
+/// trips of the same payloads between the same two hosts.
+#[derive(Clone, Debug, Serialize)]
+pub struct TwoHostReport {
+    /// The graph's endpoint.
+    pub endpoint: String,
+    /// The ping session's endpoint.
+    pub ping_endpoint: String,
+    /// Bytes of a ping (a Measurement) and of its pong (Estimate + Command).
+    pub ping_bytes: (usize, usize),
+    /// Median µs per split step.
+    pub split_us: f64,
+    /// Median µs per plain Zenoh round trip.
+    pub round_trip_us: f64,
+    /// split / (2 × round trip): the goal is ≤ 1.5.
+    pub ratio_split_to_two_round_trips: f64,
+    /// The split run's trace equals the in-process one.
+    pub traces_equal: bool,
 }
 
 /// Hops of one lockstep step: (from, to) with 0 = supervisor, 1 = plant,
@@ -332,7 +365,7 @@ fn ring_row(ring: usize, place: usize) -> usize {
 }
 
 /// Runs the bench on `loaded` with `steps` steps per repetition.
-pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::StudyError> {
+pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: Option<&TwoHost>) -> Result<Report, crate::StudyError> {
     let s = loaded.scenario.clone();
     let all = set_affinity(None);
     let one = one_cpu(&all);
@@ -366,9 +399,19 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
     let (nodes, skipped) = external_pd_nodes(&scn);
     let node_row = names.len();
     names.extend(nodes.iter().map(|(n, _)| n.clone()));
+    let split_row = names.len();
+    let (ping_tx, ping_rx) = graph::remote::PING_BYTES;
+    if two_host.is_some() {
+        names.push("(f) two hosts: lockstep block, observer + controller over Zenoh".into());
+        names.push(format!("(f) two hosts: plain Zenoh ping-pong, {ping_tx} + {ping_rx} bytes"));
+    }
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
+    let mut split = match two_host {
+        Some(t) => Some(Split::start(t, &scn, &tmp)?),
+        None => None,
+    };
     for rep in 0..reps {
         // (a)
         let t = supervisor::engine::run_in_process(&scn, 1, BufWriter::new(std::io::sink()), true)?.loop_wall_s;
@@ -422,6 +465,12 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
             }
             samples[node_row + i].push(sum.loop_wall_s * 1e6 / steps as f64);
         }
+        // (f)
+        if let Some(sp) = split.as_mut() {
+            let (step_us, rt_us) = sp.rep(steps, rep, &tmp)?;
+            samples[split_row].push(step_us);
+            samples[split_row + 1].push(rt_us);
+        }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {
             set_affinity(Some(if place == Place::Free { &all } else { &one }));
@@ -436,8 +485,10 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         }
         set_affinity(Some(&all));
     }
+    let split_traces_equal = split.as_ref().is_some_and(|sp| sp.traces_equal);
+    let split_endpoints = split.map(Split::finish);
     let _ = std::fs::remove_dir_all(&tmp);
-    let rows: Vec<Row> = names
+    let mut rows: Vec<Row> = names
         .iter()
         .zip(samples)
         .enumerate()
@@ -446,6 +497,19 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
             Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if i == 0 { 0.0 } else { m / 5.0 } }
         })
         .collect();
+    let two_host = split_endpoints.map(|(endpoint, ping_endpoint)| {
+        rows[split_row + 1].per_handoff_us = rows[split_row + 1].median_us / 2.0;
+        let (split_us, round_trip_us) = (rows[split_row].median_us, rows[split_row + 1].median_us);
+        TwoHostReport {
+            endpoint,
+            ping_endpoint,
+            ping_bytes: (ping_tx, ping_rx),
+            split_us,
+            round_trip_us,
+            ratio_split_to_two_round_trips: split_us / (2.0 * round_trip_us),
+            traces_equal: split_traces_equal,
+        }
+    });
     // A ring's floor on one core is the faster of its two policies.
     let pinned = |ring: usize| rows[ring_row(ring, 0)].median_us.min(rows[ring_row(ring, 1)].median_us);
     Ok(Report {
@@ -461,7 +525,137 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize) -> Result<Report, crate::
         rows,
         traces_equal,
         skipped,
+        two_host,
     })
+}
+
+/// (f): host A's side of the two-host rows, open across the repetitions.
+struct Split {
+    endpoint: String,
+    ping_endpoint: String,
+    ping: graph::remote::PingHost,
+    peer: Option<std::process::Child>,
+    scn: Loaded,
+    traces_equal: bool,
+}
+
+fn transport(e: graph::transport::RecvError) -> crate::StudyError {
+    crate::StudyError::Failed(format!("two-host bench: {e}"))
+}
+
+impl Split {
+    /// Starts host B's side here if asked (with its own iceoryx2 root under
+    /// `tmp`) and waits for it on the ping session.
+    fn start(t: &TwoHost, scn: &Loaded, tmp: &std::path::Path) -> Result<Split, crate::StudyError> {
+        let ping_endpoint = graph::remote::ping_endpoint(&t.endpoint).map_err(transport)?;
+        let peer = if t.spawn_peer {
+            let root = tmp.join("iox2-peer");
+            std::fs::create_dir_all(&root)?;
+            // An iceoryx2 root must be the caller's alone.
+            std::fs::set_permissions(&root, std::os::unix::fs::PermissionsExt::from_mode(0o700))?;
+            let child = std::process::Command::new(std::env::current_exe()?)
+                .args(["bench", "--peer", &t.endpoint, "--host", "B"])
+                .env(graph::root::ENV, &root)
+                .stdout(std::process::Stdio::null())
+                .spawn()?;
+            Some(child)
+        } else {
+            None
+        };
+        let ping = graph::remote::PingHost::open(&ping_endpoint, std::time::Duration::from_secs(60)).map_err(transport)?;
+        let mut scn = scn.clone();
+        scn.scenario.placement = supervisor::scenario::PlacementSpec {
+            observer: supervisor::scenario::Host::Remote,
+            controller: supervisor::scenario::Host::Remote,
+        };
+        Ok(Split { endpoint: t.endpoint.clone(), ping_endpoint, ping, peer, scn, traces_equal: true })
+    }
+
+    /// One repetition: µs per split step and per plain round trip.
+    fn rep(&mut self, steps: u64, rep: usize, tmp: &std::path::Path) -> Result<(f64, f64), crate::StudyError> {
+        let rt = self.ping.round_trips(steps).map_err(transport)?;
+        let dir = tmp.join(format!("f-{rep}"));
+        std::fs::create_dir_all(&dir)?;
+        let id = format!("bench-{}-split-{rep}", std::process::id());
+        self.ping.cue_nodes().map_err(transport)?;
+        let opts = Options {
+            listen: Some(self.endpoint.clone()),
+            connect_timeout: std::time::Duration::from_secs(30),
+            telemetry: graph::telemetry::Rate::Off,
+            ..Options::default()
+        };
+        let saved = set_affinity(None);
+        let sum = run_distributed(&self.scn, &id, &dir, &opts)?;
+        set_affinity(Some(&saved));
+        if sum.status != supervisor::engine::Status::Ok {
+            return Err(crate::StudyError::Failed(format!("bench run {id}: {:?}", sum.reason)));
+        }
+        if rep == 0 {
+            self.traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(tmp.join("in-process").join("trace.csv"))?;
+        }
+        Ok((sum.loop_wall_s * 1e6 / steps as f64, rt))
+    }
+
+    /// Ends the ping session (the peer leaves by itself); the endpoints.
+    fn finish(self) -> (String, String) {
+        drop(self.ping);
+        if let Some(mut child) = self.peer {
+            let start = Instant::now();
+            while !matches!(child.try_wait(), Ok(Some(_))) {
+                if start.elapsed() > std::time::Duration::from_secs(10) {
+                    tracing::warn!("the bench peer did not leave within 10 s: killed");
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+        }
+        (self.endpoint, self.ping_endpoint)
+    }
+}
+
+/// Host B's side of `cosim bench --two-host` (`cosim bench --peer`):
+/// answers the bench's pings and, at each cue, starts an observer and a
+/// controller (`cosim node ROLE --connect endpoint --host host`) and
+/// waits for them; returns once the bench on host A has ended.
+pub fn peer(endpoint: &str, host: &str, timeout: std::time::Duration) -> Result<(), crate::StudyError> {
+    let ping = graph::remote::PingPeer::connect(&graph::remote::ping_endpoint(endpoint).map_err(transport)?, timeout).map_err(transport)?;
+    let exe = std::env::current_exe()?;
+    let spawn = |role: &str| {
+        std::process::Command::new(&exe)
+            .args(["node", role, "--connect", endpoint, "--host", host, "--connect-timeout", "30"])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+    };
+    while !ping.host_gone() {
+        if !ping.cued(std::time::Duration::from_millis(50)) {
+            continue;
+        }
+        let mut kids = [("observer", spawn("observer")?), ("controller", spawn("controller")?)];
+        let mut done = [None, None];
+        while done.iter().any(Option::is_none) {
+            if ping.host_gone() {
+                for (_, k) in &mut kids {
+                    let _ = k.kill();
+                    let _ = k.wait();
+                }
+                return Ok(());
+            }
+            for (d, (_, k)) in done.iter_mut().zip(&mut kids) {
+                if d.is_none() {
+                    *d = k.try_wait()?;
+                }
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        for (st, (role, _)) in done.iter().zip(&kids) {
+            if let Some(st) = st.filter(|s| !s.success()) {
+                return Err(crate::StudyError::Failed(format!("the {role} node on host {host} ended with {st}")));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The row names and scenarios of (e): `scn` with the PD gains 200/30 as
@@ -522,6 +716,12 @@ pub fn print(r: &Report) {
     println!("distributed trace == in-process trace: {}", r.traces_equal);
     if let Some(x) = r.ratio_python_to_rust_node {
         println!("(e) Python PD node / Rust PD node: {x:.2}");
+    }
+    if let Some(t) = &r.two_host {
+        println!(
+            "(f) two hosts at {} (pings at {}): split step {:.2} µs / (2 × round trip {:.2} µs) = {:.2}; trace == in-process: {}",
+            t.endpoint, t.ping_endpoint, t.split_us, t.round_trip_us, t.ratio_split_to_two_round_trips, t.traces_equal
+        );
     }
     for why in &r.skipped {
         println!("skipped: {why}");

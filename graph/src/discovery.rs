@@ -5,8 +5,8 @@ use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 
 use crate::transport::Svc;
-use bus::Progress;
 use bus::names::{Channel, PREFIX};
+use bus::{Progress, Role};
 
 /// One cosim node seen in the registry.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -62,6 +62,64 @@ pub fn progress(run: &str) -> Option<Progress> {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     last
+}
+
+/// A publisher on run `run`'s `progress` service from a nameless node
+/// (not a node of the graph): host B's copy of the supervisor's reports.
+pub struct ProgressRelay {
+    publisher: iceoryx2::port::publisher::Publisher<Svc, Progress, ()>,
+    _service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, Progress, ()>,
+    _node: Node<Svc>,
+}
+
+impl ProgressRelay {
+    /// Opens (or creates) the service and a publisher on it.
+    pub fn open(run: &str) -> Result<Self, String> {
+        let node = NodeBuilder::new()
+            .config(crate::root::config()?)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Svc>()
+            .map_err(|e| format!("{e:?}"))?;
+        let service = crate::transport::pubsub_builder::<Progress>(&node, run, Channel::Progress)
+            .map_err(|e| e.to_string())?
+            .open_or_create()
+            .map_err(|e| format!("{e:?}"))?;
+        let publisher = service.publisher_builder().create().map_err(|e| format!("{e:?}"))?;
+        Ok(ProgressRelay { publisher, _service: service, _node: node })
+    }
+
+    /// Publishes one report.
+    pub fn send(&self, p: Progress) {
+        let _ = self.publisher.send_copy(p);
+    }
+}
+
+/// Where each node of a run runs: `(role, host)` pairs, written by the
+/// supervisor once its remote nodes said HELLO and by a remote observer
+/// when it joins (a file per run under the iceoryx2 root).
+fn hosts_file(run: &str) -> std::path::PathBuf {
+    crate::root::path().join("hosts").join(run)
+}
+
+/// Records where each node of `run` runs.
+pub fn write_hosts(run: &str, hosts: &[(Role, String)]) {
+    let f = hosts_file(run);
+    let text: String = hosts.iter().map(|(r, h)| format!("{} {h}\n", r.as_str())).collect();
+    let written = f.parent().map_or(Ok(()), std::fs::create_dir_all).and_then(|_| std::fs::write(&f, text));
+    if let Err(e) = written {
+        tracing::warn!("{}: {e} (cosim ps will not show the hosts)", f.display());
+    }
+}
+
+/// Forgets where the nodes of `run` run.
+pub fn remove_hosts(run: &str) {
+    let _ = std::fs::remove_file(hosts_file(run));
+}
+
+/// Where each node of `run` runs, if recorded on this machine.
+pub fn hosts(run: &str) -> Option<Vec<(String, String)>> {
+    let text = std::fs::read_to_string(hosts_file(run)).ok()?;
+    Some(text.lines().filter_map(|l| l.split_once(' ')).map(|(r, h)| (r.to_string(), h.to_string())).collect())
 }
 
 /// Removes the resources of every dead iceoryx2 node (cosim's and others');

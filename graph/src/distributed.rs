@@ -433,7 +433,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
             return Err(GraphError::NoListen(names.join(" and ")));
         }
-        (Some(ep), false) => Some(Hub::open(ep, run_id, &remote).map_err(GraphError::Listen)?),
+        (Some(ep), false) => Some(Hub::open(ep, run_id, &crate::remote::hostname(), &remote).map_err(GraphError::Listen)?),
     };
     let hub = hub.as_ref();
     let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
@@ -469,6 +469,14 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         return Err(GraphError::NotStarted(why));
     }
     tracing::info!(run = run_id, "nodes ready after {:.3} s", started.elapsed().as_secs_f64());
+    if let Some(h) = hub {
+        let here = crate::remote::hostname();
+        let hosts: Vec<(Role, String)> = [Role::Supervisor, Role::Plant, Role::Observer, Role::Controller]
+            .into_iter()
+            .map(|r| (r, if remote.contains(&r) { h.host_name(r) } else { here.clone() }))
+            .collect();
+        crate::discovery::write_hosts(run_id, &hosts);
+    }
     for (i, f) in s.fault.iter().enumerate() {
         tracing::info!(run = run_id, "fault {} scheduled: {} from t = {} s", i + 1, f.describe(), f.start);
     }
@@ -512,6 +520,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     nodes.stop(Duration::from_secs(2));
     if let Some(h) = hub {
         await_bye(h, run, Duration::from_secs(2));
+        crate::discovery::remove_hosts(run_id);
     }
     // A node that was killed leaves its resources behind: remove them. The
     // blocking form waits for another process (a `cosim run` starting
@@ -638,6 +647,9 @@ impl Lockstep<'_> {
                 }
                 let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name };
                 let _ = p.progress.send(prog, |m| &mut m.h);
+                if let Some(h) = hub {
+                    h.progress(&prog);
+                }
                 std::thread::sleep(Duration::from_millis(5));
             }
             if let (Some(pc), Some(since)) = (pacer.as_mut(), held_since) {
@@ -661,7 +673,7 @@ impl Lockstep<'_> {
                 Ok(stamp) => stamp,
                 Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
             };
-            let (e, cmd, got_cmd) = if let Some(h) = hub {
+            let (e, cmd, got_cmd, network) = if let Some(h) = hub {
                 // Estimate(k) comes with Command(k) from the controller's host.
                 let (e, cmd) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
                     Ok(ec) => ec,
@@ -671,8 +683,9 @@ impl Lockstep<'_> {
                     }
                 };
                 let got = bus::monotonic_ns();
-                net.push(supervisor::network::StepTiming { k, round_trip: got - meas_sent, remote: cmd.h.stamp.saturating_sub(e.h.stamp) });
-                (e, cmd, got)
+                let t = supervisor::network::StepTiming { k, round_trip: got - meas_sent, remote: cmd.h.stamp.saturating_sub(e.h.stamp) };
+                net.push(t);
+                (e, cmd, got, t.network())
             } else {
                 let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
                     Ok(c) => c,
@@ -685,7 +698,7 @@ impl Lockstep<'_> {
                 if !latest(&p.estimate, &mut est, k) {
                     return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
                 }
-                (est.expect("checked"), cmd, got_cmd)
+                (est.expect("checked"), cmd, got_cmd, 0)
             };
             if let Some(why) = bad_estimate(&e, dof, external_observer) {
                 return (abort(core, format!("observer node: Estimate({k}) {why}")), None);
@@ -706,7 +719,7 @@ impl Lockstep<'_> {
             if let Some(pc) = pacer.as_mut() {
                 // The sensor sample of a paced step is the one waiting at its release.
                 let sent = sensors.h.stamp.max(release);
-                pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns());
+                pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns(), network);
             }
             if let Some(tx) = telemetry
                 && tx.due(k)
@@ -717,6 +730,9 @@ impl Lockstep<'_> {
                 let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
                 let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name };
                 let _ = p.progress.send(prog, |m| &mut m.h);
+                if let Some(h) = hub {
+                    h.progress(&prog);
+                }
             }
         }
         (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))

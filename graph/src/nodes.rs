@@ -97,8 +97,15 @@ impl Shell {
     /// comes with the offer; this host's own shared memory carries the
     /// estimate hop.
     fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
-        let (up, run_id) = Uplink::connect(to, role)?;
+        let (mut up, run_id) = Uplink::connect(to, role)?;
         let graph = Graph::join(&run_id, role)?;
+        if role == Role::Observer {
+            // For `cosim ps` on this host: the graph's progress and hosts.
+            up.relay_progress(&run_id);
+            let (a, b) = (up.supervisor_host().to_string(), up.host().to_string());
+            let hosts = [(Role::Supervisor, a.clone()), (Role::Plant, a), (Role::Observer, b.clone()), (Role::Controller, b)];
+            crate::discovery::write_hosts(&run_id, &hosts);
+        }
         let waiter = graph.waiter(wake)?;
         let link = Link::Remote { up: Box::new(up) };
         Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role) })
@@ -270,7 +277,11 @@ pub fn run_remote_node(role: Role, to: &Connect, wake: Wake) -> Result<(), NodeE
     }
     crate::transport::quiet_iceoryx();
     let shell = Shell::join_remote(to, role, wake)?;
-    finish_node(&shell, role, node_body(&shell, role))
+    let result = finish_node(&shell, role, node_body(&shell, role));
+    if role == Role::Observer {
+        crate::discovery::remove_hosts(shell.graph.run());
+    }
+    result
 }
 
 /// Says BYE, or ERROR with the message, and returns `result`.

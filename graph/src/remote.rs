@@ -18,7 +18,7 @@
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
-use bus::{Command, Control, Estimate, Measurement, Role, Status, control, status};
+use bus::{Command, Control, Estimate, Measurement, Progress, Role, Status, control, status};
 use zenoh::Wait;
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::liveliness::LivelinessToken;
@@ -93,6 +93,10 @@ unsafe impl Wire for Control {
     const LEN: usize = size_of::<Control>();
 }
 // SAFETY: as above.
+unsafe impl Wire for Progress {
+    const LEN: usize = size_of::<Progress>();
+}
+// SAFETY: as above.
 unsafe impl Wire for Status {
     const LEN: usize = std::mem::offset_of!(Status, text) + 512;
 }
@@ -126,6 +130,15 @@ fn token_role(s: &Sample) -> Option<Role> {
     Role::NODES.into_iter().find(|r| k.rsplit('/').next() == Some(r.as_str()))
 }
 
+/// This machine's host name (`uname -n`).
+pub fn hostname() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or fails.
+    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
+    let n = buf.iter().position(|b| *b == 0).unwrap_or(0);
+    if ok && n > 0 { String::from_utf8_lossy(&buf[..n]).into_owned() } else { "unknown".into() }
+}
+
 /// The supervisor's side on host A.
 pub struct Hub {
     _session: Session,
@@ -133,6 +146,7 @@ pub struct Hub {
     roles: Vec<Role>,
     measurement: Publisher<'static>,
     control: Publisher<'static>,
+    progress: Publisher<'static>,
     status: Subscriber<FifoChannelHandler<Sample>>,
     reply: Subscriber<FifoChannelHandler<Sample>>,
     alive: Subscriber<FifoChannelHandler<Sample>>,
@@ -145,10 +159,11 @@ pub struct Hub {
 }
 
 impl Hub {
-    /// Listens on `endpoint` for the remote `roles` of run `run_id`.
-    pub fn open(endpoint: &str, run_id: &str, roles: &[Role]) -> Result<Self, RecvError> {
+    /// Listens on `endpoint` for the remote `roles` of run `run_id`; the
+    /// offer names the run and `host`, this host.
+    pub fn open(endpoint: &str, run_id: &str, host: &str, roles: &[Role]) -> Result<Self, RecvError> {
         let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
-        let offer_bytes = run_id.as_bytes().to_vec();
+        let offer_bytes = format!("{run_id}\n{host}").into_bytes();
         let offer = session
             .declare_queryable(OFFER)
             .callback(move |q| {
@@ -163,6 +178,12 @@ impl Hub {
         let hub = Hub {
             measurement: publisher("measurement")?,
             control: publisher("control")?,
+            // Never holds up the step loop: a report that cannot go is dropped.
+            progress: session
+                .declare_publisher(key(run_id, "progress"))
+                .congestion_control(CongestionControl::Drop)
+                .wait()
+                .map_err(zerr)?,
             status: subscriber("status")?,
             reply: subscriber("reply")?,
             alive: session.liveliness().declare_subscriber(key(run_id, "alive/*")).history(true).wait().map_err(zerr)?,
@@ -189,13 +210,23 @@ impl Hub {
 
     /// The host `role` named (or "the remote host" before its HELLO).
     pub fn host(&self, role: Role) -> String {
-        let h = &self.hosts.borrow()[role.index() as usize];
+        let h = self.host_name(role);
         if h.is_empty() { "the remote host".into() } else { format!("host {h}") }
+    }
+
+    /// The host name `role` gave in its HELLO (empty before it).
+    pub fn host_name(&self, role: Role) -> String {
+        self.hosts.borrow()[role.index() as usize].clone()
     }
 
     /// Sends a control message to the remote nodes.
     pub fn control(&self, c: &Control) -> Result<(), RecvError> {
         self.control.put(control_bytes(c)).wait().map_err(zerr)
+    }
+
+    /// Sends a progress report, for `cosim ps` on the remote host.
+    pub fn progress(&self, p: &Progress) {
+        let _ = self.progress.put(bytes(p, Progress::LEN)).wait();
     }
 
     /// The next status from a remote node, if any.
@@ -296,6 +327,9 @@ pub struct Connect {
 pub struct Uplink {
     _session: Session,
     host: String,
+    supervisor_host: String,
+    /// The observer's only, until [`Uplink::relay_progress`] takes it.
+    progress: Option<Subscriber<FifoChannelHandler<Sample>>>,
     status: Publisher<'static>,
     reply: Publisher<'static>,
     control: Subscriber<FifoChannelHandler<Sample>>,
@@ -330,7 +364,9 @@ impl Uplink {
             }
             std::thread::sleep(Duration::from_millis(100));
         };
-        let run_id = String::from_utf8(offer).map_err(|_| RecvError::Transport("the offer's run id is not UTF-8".into()))?;
+        let offer = String::from_utf8(offer).map_err(|_| RecvError::Transport("the offer's run id is not UTF-8".into()))?;
+        let (run_id, supervisor_host) = offer.split_once('\n').unwrap_or((&offer, "A"));
+        let (run_id, supervisor_host) = (run_id.to_string(), supervisor_host.to_string());
         let publisher = |what: &str| {
             session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
         };
@@ -340,6 +376,8 @@ impl Uplink {
             reply: publisher("reply")?,
             control: subscriber("control")?,
             measurement: if role == Role::Observer { Some(subscriber("measurement")?) } else { None },
+            progress: if role == Role::Observer { Some(subscriber("progress")?) } else { None },
+            supervisor_host,
             supervisor: session.liveliness().declare_subscriber(key(&run_id, "alive/supervisor")).history(true).wait().map_err(zerr)?,
             _token: session.liveliness().declare_token(key(&run_id, &format!("alive/{}", role.as_str()))).wait().map_err(zerr)?,
             host: to.host.clone(),
@@ -351,6 +389,33 @@ impl Uplink {
     /// This host's name.
     pub fn host(&self) -> &str {
         &self.host
+    }
+
+    /// The supervisor's host as its offer named it.
+    pub fn supervisor_host(&self) -> &str {
+        &self.supervisor_host
+    }
+
+    /// The observer's: relays the supervisor's progress reports into this
+    /// host's iceoryx2 `progress` service of run `run_id` (on a thread of
+    /// its own, until the session ends), so that `cosim ps` here shows them.
+    pub fn relay_progress(&mut self, run_id: &str) {
+        let Some(sub) = self.progress.take() else { return };
+        let run_id = run_id.to_string();
+        std::thread::spawn(move || {
+            let out = match crate::discovery::ProgressRelay::open(&run_id) {
+                Ok(o) => o,
+                Err(e) => {
+                    tracing::warn!("no progress for cosim ps on this host: {e}");
+                    // Still read: a subscription nobody reads stalls the session.
+                    while sub.recv().is_ok() {}
+                    return;
+                }
+            };
+            while let Ok(s) = sub.recv() {
+                out.send(decode(&payload(&s)));
+            }
+        });
     }
 
     /// Sends a status to the supervisor (HELLO carries this host's name).
@@ -421,5 +486,139 @@ impl Uplink {
         buf[..Estimate::LEN].copy_from_slice(bytes(e, Estimate::LEN));
         buf[Estimate::LEN..].copy_from_slice(bytes(&c, Command::LEN));
         self.reply.put(&buf[..]).wait().map_err(zerr)
+    }
+}
+
+/// Keys of `cosim bench --two-host`'s own session (beside the graph's).
+const BENCH: &str = "cosim/bench";
+
+/// Bytes of one plain ping (a Measurement) and of its answer (an Estimate
+/// and a Command): the payloads of one split step's two crossings.
+pub const PING_BYTES: (usize, usize) = (Measurement::LEN, Estimate::LEN + Command::LEN);
+
+/// The endpoint of the bench's ping session: `endpoint` with its port + 1
+/// (the graph's own session listens on `endpoint`).
+pub fn ping_endpoint(endpoint: &str) -> Result<String, RecvError> {
+    let bad = || RecvError::Transport(format!("{endpoint}: expected tcp/ADDRESS:PORT"));
+    let (addr, port) = endpoint.rsplit_once(':').ok_or_else(bad)?;
+    let port: u16 = port.parse().map_err(|_| bad())?;
+    Ok(format!("{addr}:{}", port.checked_add(1).ok_or_else(bad)?))
+}
+
+/// Host A's side of `cosim bench --two-host`: plain Zenoh ping-pong with
+/// the peer, and the peer's cue to start a pair of remote nodes.
+pub struct PingHost {
+    _session: Session,
+    ping: Publisher<'static>,
+    next: Publisher<'static>,
+    pong: Subscriber<FifoChannelHandler<Sample>>,
+    _token: LivelinessToken,
+}
+
+impl PingHost {
+    /// Listens on `endpoint` and waits up to `timeout` for the peer.
+    pub fn open(endpoint: &str, timeout: Duration) -> Result<Self, RecvError> {
+        let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
+        let publisher = |what: &str| {
+            session.declare_publisher(format!("{BENCH}/{what}")).congestion_control(CongestionControl::Block).express(true).wait()
+        };
+        let peer = session.liveliness().declare_subscriber(format!("{BENCH}/alive/peer")).history(true).wait().map_err(zerr)?;
+        let host = PingHost {
+            ping: publisher("ping").map_err(zerr)?,
+            next: publisher("next").map_err(zerr)?,
+            pong: session.declare_subscriber(format!("{BENCH}/pong")).wait().map_err(zerr)?,
+            _token: session.liveliness().declare_token(format!("{BENCH}/alive/host")).wait().map_err(zerr)?,
+            _session: session,
+        };
+        match peer.recv_timeout(timeout).map_err(zerr)? {
+            Some(s) if s.kind() == SampleKind::Put => Ok(host),
+            _ => Err(zerr(format!("no bench peer (cosim bench --peer) connected to {endpoint} within {timeout:?}"))),
+        }
+    }
+
+    /// Tells the peer to start an observer and a controller for the next run.
+    pub fn cue_nodes(&self) -> Result<(), RecvError> {
+        self.next.put(&b"nodes"[..]).wait().map_err(zerr)
+    }
+
+    /// `cycles` round trips after 100 warm-up ones; µs per round trip.
+    pub fn round_trips(&self, cycles: u64) -> Result<f64, RecvError> {
+        let buf = [0u8; PING_BYTES.0];
+        let mut t0 = Instant::now();
+        for i in 0..cycles + 100 {
+            if i == 100 {
+                t0 = Instant::now();
+            }
+            self.ping.put(&buf[..]).wait().map_err(zerr)?;
+            match self.pong.recv_timeout(Duration::from_secs(5)).map_err(zerr)? {
+                Some(s) if s.payload().len() == PING_BYTES.1 => {}
+                Some(s) => return Err(zerr(format!("a pong of {} bytes, expected {}", s.payload().len(), PING_BYTES.1))),
+                None => return Err(zerr("no pong within 5 s")),
+            }
+        }
+        Ok(t0.elapsed().as_secs_f64() * 1e6 / cycles as f64)
+    }
+}
+
+/// Host B's side of `cosim bench --two-host`: answers every ping with a
+/// pong of the reply's size (on its own thread) while connected.
+pub struct PingPeer {
+    _session: Session,
+    next: Subscriber<FifoChannelHandler<Sample>>,
+    host: Subscriber<FifoChannelHandler<Sample>>,
+    gone: std::cell::Cell<bool>,
+    _token: LivelinessToken,
+    _echo: std::thread::JoinHandle<()>,
+}
+
+impl PingPeer {
+    /// Connects to the bench at `endpoint` (retrying for `timeout`).
+    pub fn connect(endpoint: &str, timeout: Duration) -> Result<Self, RecvError> {
+        let start = Instant::now();
+        let session = loop {
+            match zenoh::open(config(None, Some(endpoint))?).wait() {
+                Ok(s) => break s,
+                Err(e) if start.elapsed() >= timeout => return Err(zerr(format!("no bench at {endpoint} within {timeout:?}: {e}"))),
+                Err(_) => std::thread::sleep(Duration::from_millis(100)),
+            }
+        };
+        let ping = session.declare_subscriber(format!("{BENCH}/ping")).wait().map_err(zerr)?;
+        let pong = session
+            .declare_publisher(format!("{BENCH}/pong"))
+            .congestion_control(CongestionControl::Block)
+            .express(true)
+            .wait()
+            .map_err(zerr)?;
+        let echo = std::thread::spawn(move || {
+            let buf = [0u8; PING_BYTES.1];
+            while let Ok(s) = ping.recv() {
+                if s.payload().len() != PING_BYTES.0 || pong.put(&buf[..]).wait().is_err() {
+                    break;
+                }
+            }
+        });
+        Ok(PingPeer {
+            next: session.declare_subscriber(format!("{BENCH}/next")).wait().map_err(zerr)?,
+            host: session.liveliness().declare_subscriber(format!("{BENCH}/alive/host")).history(true).wait().map_err(zerr)?,
+            _token: session.liveliness().declare_token(format!("{BENCH}/alive/peer")).wait().map_err(zerr)?,
+            gone: std::cell::Cell::new(false),
+            _echo: echo,
+            _session: session,
+        })
+    }
+
+    /// Waits up to `wait` for the cue to start a pair of nodes: true when cued.
+    pub fn cued(&self, wait: Duration) -> bool {
+        self.next.recv_timeout(wait).is_ok_and(|s| s.is_some())
+    }
+
+    /// True once the bench's session has ended.
+    pub fn host_gone(&self) -> bool {
+        while let Ok(Some(s)) = self.host.try_recv() {
+            if s.kind() == SampleKind::Delete {
+                self.gone.set(true);
+            }
+        }
+        self.gone.get()
     }
 }

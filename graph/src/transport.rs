@@ -209,6 +209,11 @@ impl Graph {
         self.role
     }
 
+    /// The run id.
+    pub fn run(&self) -> &str {
+        &self.run
+    }
+
     fn pubsub<T: ZeroCopy>(
         &self,
         ch: Channel,

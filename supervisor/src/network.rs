@@ -56,6 +56,13 @@ pub struct StepTiming {
     pub remote: u64,
 }
 
+impl StepTiming {
+    /// The network part: round trip minus the remote part (ns).
+    pub fn network(&self) -> u64 {
+        self.round_trip.saturating_sub(self.remote)
+    }
+}
+
 impl NetworkReport {
     /// The report of `rows`, written to `dir/network.csv` (`k,round_trip_ns,remote_ns`).
     pub fn write(dir: &std::path::Path, endpoint: &str, host: &str, rows: &[StepTiming]) -> std::io::Result<Self> {
@@ -68,7 +75,7 @@ impl NetworkReport {
         crate::run::write_atomic(&dir.join("network.csv"), text.as_bytes())?;
         let mut rt: Vec<u64> = rows.iter().map(|r| r.round_trip).collect();
         let mut remote: Vec<u64> = rows.iter().map(|r| r.remote).collect();
-        let mut net: Vec<u64> = rows.iter().map(|r| r.round_trip.saturating_sub(r.remote)).collect();
+        let mut net: Vec<u64> = rows.iter().map(StepTiming::network).collect();
         Ok(NetworkReport {
             endpoint: endpoint.into(),
             host: host.into(),

@@ -32,6 +32,8 @@ pub struct Pacer {
     cap: usize,
     /// Steps whose actuation left after the end of their period.
     pub misses: u64,
+    /// Of those, the steps whose network part alone exceeded the period.
+    pub misses_network: u64,
     skipped: u64,
     paused_ns: u64,
     pauses: u64,
@@ -60,6 +62,7 @@ impl Pacer {
             samples: std::array::from_fn(|_| Vec::with_capacity(cap)),
             cap,
             misses: 0,
+            misses_network: 0,
             skipped: 0,
             paused_ns: 0,
             pauses: 0,
@@ -93,11 +96,27 @@ impl Pacer {
 
     /// Records one step: the stamps (ns) of Sensors (sent), its receipt,
     /// Measurement (sent), Estimate (sent), Command (sent), its receipt and
-    /// Actuation (sent); `release` from [`Pacer::release`].
+    /// Actuation (sent); `release` from [`Pacer::release`]; `network`: the
+    /// time the step spent crossing to another host and back (0 on one host).
     #[allow(clippy::too_many_arguments)]
-    pub fn record(&mut self, release: u64, sensors: u64, got_sensors: u64, meas: u64, est: u64, cmd: u64, got_cmd: u64, act: u64) {
+    pub fn record(
+        &mut self,
+        release: u64,
+        sensors: u64,
+        got_sensors: u64,
+        meas: u64,
+        est: u64,
+        cmd: u64,
+        got_cmd: u64,
+        act: u64,
+        network: u64,
+    ) {
         if act > release + self.period_ns {
             self.misses += 1;
+            // The network alone took the whole budget: the step could not make it.
+            if network > self.period_ns {
+                self.misses_network += 1;
+            }
         }
         if self.samples[0].len() >= self.cap {
             return;
@@ -147,6 +166,8 @@ impl Pacer {
             paused_s,
             pauses: self.pauses,
             deadline_misses: self.misses,
+            misses_network: self.misses_network,
+            misses_other: self.misses - self.misses_network,
             skipped_releases: self.skipped,
             overrun: self.policy,
             latency: stats,
@@ -190,6 +211,14 @@ pub struct RealtimeReport {
     pub pauses: u64,
     /// Steps whose actuation left after the end of their period.
     pub deadline_misses: u64,
+    /// Of those, the steps whose network time (round trip to the remote
+    /// observer and controller minus their own part) exceeded the period:
+    /// misses caused by the network (0 on one host).
+    #[serde(default)]
+    pub misses_network: u64,
+    /// The other misses (`deadline_misses − misses_network`).
+    #[serde(default)]
+    pub misses_other: u64,
     /// Release instants dropped by the `skip` policy.
     pub skipped_releases: u64,
     /// Overrun policy.

@@ -55,7 +55,7 @@ pub fn run(a: Args) -> ExitCode {
             if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
                 return crate::input::bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
             }
-            let host = a.host.clone().unwrap_or_else(hostname);
+            let host = a.host.clone().unwrap_or_else(graph::remote::hostname);
             let to =
                 graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
             graph::nodes::run_remote_node(role, &to, wake)
@@ -70,13 +70,4 @@ pub fn run(a: Args) -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-/// This machine's host name (`uname -n`).
-fn hostname() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates within it or fails.
-    let ok = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) } == 0;
-    let n = buf.iter().position(|b| *b == 0).unwrap_or(0);
-    if ok && n > 0 { String::from_utf8_lossy(&buf[..n]).into_owned() } else { "unknown".into() }
 }

@@ -1,10 +1,11 @@
 //! `cosim ps`: the graphs running on this machine (the caller's own unless
-//! `--all`).
+//! `--all`), and for a graph split over two hosts where each node runs
+//! (on either host).
 
 use std::os::unix::fs::MetadataExt;
 use std::process::ExitCode;
 
-use graph::discovery::{NodeInfo, list_nodes, progress};
+use graph::discovery::{NodeInfo, hosts, list_nodes, progress};
 use serde::Serialize;
 
 /// `cosim ps` arguments.
@@ -26,6 +27,17 @@ struct NodeRow {
     role: String,
     pid: i32,
     alive: bool,
+    /// The host it runs on, for a graph split over two hosts.
+    host: Option<String>,
+}
+
+/// Where one node of a graph split over two hosts runs.
+#[derive(Serialize)]
+struct Placed {
+    role: String,
+    host: String,
+    /// On this machine (in its node registry).
+    here: bool,
 }
 
 /// One graph.
@@ -48,6 +60,8 @@ struct Row {
     percent: Option<f64>,
     /// Wall time left at the current rate (s); none while paused.
     eta_s: Option<f64>,
+    /// Every node's host, for a graph split over two hosts (empty otherwise).
+    hosts: Vec<Placed>,
 }
 
 /// The user id owning process `pid`, if it lives.
@@ -84,11 +98,17 @@ fn rows(all: bool) -> (Vec<Row>, usize) {
             }
             let p = progress(&run);
             let paused = p.map(|p| p.paused != 0);
+            let placed = hosts(&run).unwrap_or_default();
+            let host_of = |role: &str| placed.iter().find(|(r, _)| r == role).map(|(_, h)| h.clone());
             Some(Row {
                 scenario: p.map(|p| String::from_utf8_lossy(&p.scenario).trim_end_matches('\0').to_string()),
                 uid,
                 nodes_alive: mine.iter().filter(|n| n.alive).count(),
-                nodes: mine.iter().map(|n| NodeRow { role: n.role.clone(), pid: n.pid, alive: n.alive }).collect(),
+                nodes: mine.iter().map(|n| NodeRow { role: n.role.clone(), pid: n.pid, alive: n.alive, host: host_of(&n.role) }).collect(),
+                hosts: placed
+                    .iter()
+                    .map(|(role, host)| Placed { role: role.clone(), host: host.clone(), here: mine.iter().any(|n| &n.role == role) })
+                    .collect(),
                 step: p.map(|p| p.h.step),
                 steps: p.map(|p| p.steps),
                 sim_time_s: p.map(|p| bus::secs_shown(p.h.t)),
@@ -151,6 +171,11 @@ pub fn run(a: Args) -> ExitCode {
             r.steps_per_s.map_or_else(dash, |v| format!("{v:.0}")),
             r.eta_s.map_or_else(dash, duration),
         );
+        if !r.hosts.is_empty() {
+            let each: Vec<String> =
+                r.hosts.iter().map(|p| format!("{} on {}{}", p.role, p.host, if p.here { " (here)" } else { "" })).collect();
+            println!("  hosts: {}", each.join(", "));
+        }
     }
     if hidden > 0 {
         println!("({hidden} graph(s) of other users or without a live process not shown: cosim ps --all)");

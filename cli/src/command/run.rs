@@ -343,6 +343,12 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
                 "  real time: {} steps at {} s, {} deadline misses ({:?} policy), wall {:.3} s ({:.3} s paused)",
                 rt.steps, rt.period_s, rt.deadline_misses, rt.overrun, rt.wall_s, rt.paused_s
             );
+            if s.network.is_some() {
+                println!(
+                    "    of the misses: {} by the network (its part alone over the period), {} others",
+                    rt.misses_network, rt.misses_other
+                );
+            }
             for h in &rt.latency {
                 println!(
                     "    {:<36} p50 {:>6} µs  p99 {:>6} µs  p99.9 {:>6} µs  max {:>6} µs",
