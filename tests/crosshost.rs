@@ -52,8 +52,10 @@ impl Hosts {
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
         eprintln!("crosshost: network namespaces are not permitted here; both hosts on loopback with separate iceoryx2 roots");
-        // One port per test of this process (tests run in parallel).
-        let port = 20_000 + (id % 4_000) * 8 + name.bytes().map(u32::from).sum::<u32>() % 8;
+        // Two ports per test of this process (tests run in parallel; the
+        // bench's ping session takes the second).
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let port = 20_000 + (id % 2_000) * 20 + NEXT.fetch_add(2, std::sync::atomic::Ordering::Relaxed) % 20;
         Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{port}"), dir }
     }
 
@@ -111,6 +113,20 @@ impl Hosts {
             None => cosim(),
         };
         c.args(args).env("COSIM_IOX2_ROOT", self.dir.join("iox2-a")).output().unwrap()
+    }
+
+    /// `cosim ARGS` run later on host B, beside its nodes started by `b`
+    /// ([`Hosts::start_b`]): in their network and mount namespaces with B's root.
+    fn cosim_on_b(&self, b: &Child, args: &[&str]) -> std::process::Output {
+        let mut c = match &self.netns {
+            Some(_) => {
+                let mut c = Command::new("nsenter");
+                c.args(["-t", &b.id().to_string(), "-m", "-n", "--"]).arg(cosim_bin());
+                c
+            }
+            None => cosim(),
+        };
+        c.args(args).env("COSIM_IOX2_ROOT", self.dir.join("iox2-b")).output().unwrap()
     }
 
     fn pid(&self, file: &str) -> i32 {
@@ -335,4 +351,140 @@ fn host_a_says_what_it_waits_for_and_gives_up_after_the_connect_timeout() {
     assert!(!o.status.success(), "{said}");
     assert!(said.contains(&format!("waiting up to 1 s at {} for the observer and controller", h.endpoint)), "{said}");
     assert!(said.contains("observer (remote, expected at") && said.contains("not connected within"), "{said}");
+}
+
+/// This machine's host name, as host A's supervisor names itself (the
+/// namespaces share it).
+fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap().trim().to_string()
+}
+
+/// `cosim ps --json`'s row of run `id`.
+fn ps_row(o: &std::process::Output, id: &str) -> serde_json::Value {
+    assert!(o.status.success(), "{}", text(o));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    rows.as_array().unwrap().iter().find(|r| r["run"] == id).cloned().unwrap_or_else(|| panic!("{id} not listed: {rows}"))
+}
+
+#[test]
+fn cosim_ps_on_host_b_shows_the_graph_and_where_each_node_runs() {
+    let h = Hosts::new("psb");
+    let run_id = format!("xhps-{}", std::process::id());
+    let (a, mut b, out) = long_run(&h, &run_id);
+    let (here, there) = (hostname(), "B");
+    let expected = |local: [&str; 2]| {
+        [("supervisor", here.as_str()), ("plant", here.as_str()), ("observer", there), ("controller", there)]
+            .map(|(role, host)| serde_json::json!({"role": role, "host": host, "here": local.contains(&role)}))
+            .to_vec()
+    };
+    let on_a = ps_row(&h.cosim_on_a(&a, &["ps", "--json"]), &run_id);
+    let on_b = ps_row(&h.cosim_on_b(&b, &["ps", "--json"]), &run_id);
+    // Host B's own registry holds its two nodes; the file of hosts says where the rest run.
+    let roles = |r: &serde_json::Value| {
+        let mut v: Vec<(String, String)> = r["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| (n["role"].as_str().unwrap().to_string(), n["host"].as_str().unwrap_or("?").to_string()))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(roles(&on_b), [("controller".to_string(), "B".to_string()), ("observer".into(), "B".into())], "{on_b}");
+    assert_eq!(roles(&on_a), [("plant".to_string(), here.clone()), ("supervisor".into(), here.clone())], "{on_a}");
+    assert_eq!(on_b["hosts"].as_array().unwrap(), &expected(["observer", "controller"]), "{on_b}");
+    assert_eq!(on_a["hosts"].as_array().unwrap(), &expected(["supervisor", "plant"]), "{on_a}");
+    // Host B shows the supervisor's progress: the same scenario and run
+    // length, a step no earlier than host A showed before and within the run.
+    assert_eq!(on_b["scenario"], on_a["scenario"]);
+    assert!(on_b["scenario"].as_str().is_some_and(|s| !s.is_empty()), "{on_b}");
+    assert_eq!(on_b["steps"], on_a["steps"]);
+    let step = on_b["step"].as_u64().unwrap_or_else(|| panic!("no progress on host B: {on_b}"));
+    assert!(step >= on_a["step"].as_u64().unwrap(), "host B at step {step}, host A showed {}", on_a["step"]);
+    let table = h.cosim_on_b(&b, &["ps"]);
+    assert!(
+        text(&table).contains(&format!("supervisor on {here}, plant on {here}, observer on B (here), controller on B (here)")),
+        "{}",
+        text(&table)
+    );
+    // SAFETY: kill has no memory preconditions; host A's `cosim run`.
+    unsafe { libc::kill(a.id() as i32, libc::SIGINT) };
+    a.wait_with_output().unwrap();
+    assert!(step <= summary(&out)["steps"].as_u64().unwrap(), "host B showed step {step}, beyond the run");
+    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+}
+
+#[test]
+fn realtime_deadline_misses_caused_by_the_network_are_counted_apart() {
+    let h = Hosts::new("rtn");
+    let Some((ns_a, _, va)) = &h.netns else {
+        eprintln!("crosshost: no network namespaces, so no tc netem delay on a link: the network-miss count is not checked here");
+        return;
+    };
+    // Host A → B shaped to 2 Mbit/s (tc tbf; this kernel has no netem):
+    // a Measurement waits for its tokens, so that most steps' network part
+    // alone exceeds the 1 ms period, and some do not.
+    let tbf = ["qdisc", "add", "dev", va, "root", "tbf", "rate", "2mbit", "burst", "1600", "latency", "100ms"];
+    let st = Command::new("ip").args(["netns", "exec", ns_a, "tc"]).args(tbf).status();
+    if !st.is_ok_and(|s| s.success()) {
+        eprintln!("crosshost: tc cannot shape the veth here: the network-miss count is not checked");
+        return;
+    }
+    let out = h.dir.join("rt");
+    let (a, mut b) = h.run(&out, "--realtime --set run.duration=3");
+    assert!(a.status.success(), "host A: {}", text(&a));
+    assert!(exits_within(&mut b, Duration::from_secs(30)).is_some(), "host B's nodes did not end");
+    let s = summary(&out);
+    let rt = &s["realtime"];
+    let period_ns = (rt["period_s"].as_f64().unwrap() * 1e9).round() as u64;
+    // Recount from network.csv: a step whose network part exceeds the
+    // period cannot meet its deadline, so each such row is a network miss.
+    let csv = std::fs::read_to_string(out.join("network.csv")).unwrap();
+    let over = csv
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            let f: Vec<u64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            f[1].saturating_sub(f[2]) > period_ns
+        })
+        .count() as u64;
+    let (all, net, other) =
+        (rt["deadline_misses"].as_u64().unwrap(), rt["misses_network"].as_u64().unwrap(), rt["misses_other"].as_u64().unwrap());
+    assert!(over > 10, "the delay pushed only {over} steps' network part over the period: {rt}");
+    assert_eq!(net, over, "{rt}");
+    assert_eq!(net + other, all, "{rt}");
+}
+
+#[test]
+fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips() {
+    let h = Hosts::new("bch");
+    let ep = &h.endpoint;
+    let mut b =
+        h.on("b", &format!("exec \"$COSIM\" bench --peer {ep} --host B")).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let o = h.on("a", &format!("exec \"$COSIM\" bench --steps 300 --reps 2 --json --two-host {ep} --remote-peer")).output().unwrap();
+    assert!(o.status.success(), "host A's bench: {}", text(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = &r["two_host"];
+    let row = |prefix: &str| {
+        r["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|row| row["name"].as_str().unwrap().starts_with(prefix))
+            .cloned()
+            .unwrap_or_else(|| panic!("no row {prefix}"))
+    };
+    let (split, ping) = (row("(f) two hosts: lockstep"), row("(f) two hosts: plain Zenoh"));
+    let (split_us, rt_us) = (split["median_us"].as_f64().unwrap(), ping["median_us"].as_f64().unwrap());
+    assert!(split_us > 0.0 && rt_us > 0.0, "{t}");
+    assert_eq!(t["split_us"].as_f64(), Some(split_us));
+    assert_eq!(t["round_trip_us"].as_f64(), Some(rt_us));
+    assert!((t["ratio_split_to_two_round_trips"].as_f64().unwrap() - split_us / (2.0 * rt_us)).abs() < 1e-9, "{t}");
+    // The ping carries a step's two crossings: a Measurement out, an Estimate and a Command back.
+    let sizes = (size_of::<bus::Measurement>(), size_of::<bus::Estimate>() + size_of::<bus::Command>());
+    assert_eq!((t["ping_bytes"][0].as_u64(), t["ping_bytes"][1].as_u64()), (Some(sizes.0 as u64), Some(sizes.1 as u64)));
+    assert_eq!(t["traces_equal"], true, "the split bench run's trace differs from the in-process one");
+    assert_eq!(t["endpoint"].as_str(), Some(ep.as_str()));
+    // Host B's side leaves by itself once the bench has ended.
+    assert!(exits_within(&mut b, Duration::from_secs(15)).is_some_and(|s| s.success()), "the bench peer did not end");
 }

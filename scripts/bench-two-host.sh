@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The two-host rows of `cosim bench` across two network namespaces joined by
+# a veth pair, as tests/crosshost.rs builds them: host A (supervisor, plant,
+# the bench) in one, host B (`cosim bench --peer`: observer, controller and
+# the ping answerer) in the other, each with its own /dev/shm and iceoryx2
+# root, so nothing passes through shared memory. Needs root (ip netns).
+#   scripts/bench-two-host.sh [--steps 3000 --reps 3 ...]   (bench arguments)
+# With RUN=1 it also times the 20 s default scenario split the same way
+# (`cosim run` on A, `cosim node` on B) and prints its wall time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cosim=$(realpath "${COSIM:-target/release/cosim}")
+tag=$$
+a=cbha$tag b=cbhb$tag va=vbha$tag vb=vbhb$tag
+net=10.252.$((tag % 250 + 1))
+ep=tcp/$net.1:7447
+tmp=$(mktemp -d)
+cleanup() { ip netns del "$a" 2>/dev/null || true; ip netns del "$b" 2>/dev/null || true; rm -rf "$tmp"; }
+trap cleanup EXIT
+ip netns add "$a"
+ip netns add "$b"
+ip link add "$va" type veth peer name "$vb"
+ip link set "$va" netns "$a"
+ip link set "$vb" netns "$b"
+ip -n "$a" addr add "$net.1/30" dev "$va"
+ip -n "$b" addr add "$net.2/30" dev "$vb"
+for n in "$a" "$b"; do ip -n "$n" link set lo up; done
+ip -n "$a" link set "$va" up
+ip -n "$b" link set "$vb" up
+mkdir -m 700 "$tmp/iox2-a" "$tmp/iox2-b"
+# On host $1: $2… in its namespace with a private /dev/shm and its own root.
+on() {
+  local ns=$1 root=$2
+  shift 2
+  ip netns exec "$ns" env COSIM_IOX2_ROOT="$root" sh -c 'mount -t tmpfs tmpfs /dev/shm && exec "$@"' sh "$@"
+}
+on "$b" "$tmp/iox2-b" "$cosim" bench --peer "$ep" --host B &
+peer=$!
+on "$a" "$tmp/iox2-a" "$cosim" bench --two-host "$ep" --remote-peer "$@"
+wait "$peer"
+if [ "${RUN:-0}" = 1 ]; then
+  on "$b" "$tmp/iox2-b" sh -c "\"$cosim\" node observer --connect $ep --host B & \"$cosim\" node controller --connect $ep --host B; wait" &
+  nodes=$!
+  on "$a" "$tmp/iox2-a" "$cosim" run --place observer=remote --place controller=remote --listen "$ep" --out "$tmp/run" --force
+  wait "$nodes"
+  grep -E '"(wall_time_s|steps)"' "$tmp/run/summary.json"
+fi
