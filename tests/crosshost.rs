@@ -474,12 +474,19 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
             .cloned()
             .unwrap_or_else(|| panic!("no row {prefix}"))
     };
-    let (split, ping) = (row("(f) two hosts: lockstep"), row("(f) two hosts: plain Zenoh"));
+    let (split, ping, free) = (
+        row("(f) two hosts: lockstep block, A on one core"),
+        row("(f) two hosts: plain Zenoh"),
+        row("(f) two hosts: lockstep block, A free"),
+    );
     let (split_us, rt_us) = (split["median_us"].as_f64().unwrap(), ping["median_us"].as_f64().unwrap());
     assert!(split_us > 0.0 && rt_us > 0.0, "{t}");
     assert_eq!(t["split_us"].as_f64(), Some(split_us));
     assert_eq!(t["round_trip_us"].as_f64(), Some(rt_us));
     assert!((t["ratio_split_to_two_round_trips"].as_f64().unwrap() - split_us / (2.0 * rt_us)).abs() < 1e-9, "{t}");
+    let free_us = free["median_us"].as_f64().unwrap();
+    assert_eq!(t["split_free_us"].as_f64(), Some(free_us));
+    assert!((t["ratio_free_to_two_round_trips"].as_f64().unwrap() - free_us / (2.0 * rt_us)).abs() < 1e-9, "{t}");
     // The ping carries a step's two crossings: a Measurement out, an Estimate and a Command back.
     let sizes = (size_of::<bus::Measurement>(), size_of::<bus::Estimate>() + size_of::<bus::Command>());
     assert_eq!((t["ping_bytes"][0].as_u64(), t["ping_bytes"][1].as_u64()), (Some(sizes.0 as u64), Some(sizes.1 as u64)));

@@ -88,12 +88,16 @@ pub struct TwoHostReport {
     pub ping_endpoint: String,
     /// Bytes of a ping (a Measurement) and of its pong (Estimate + Command).
     pub ping_bytes: (usize, usize),
-    /// Median µs per split step.
+    /// Median µs per split step, host A on one core (`cosim run`'s default).
     pub split_us: f64,
     /// Median µs per plain Zenoh round trip.
     pub round_trip_us: f64,
     /// split / (2 × round trip): the goal is ≤ 1.5.
     pub ratio_split_to_two_round_trips: f64,
+    /// Median µs per split step, host A free (`cosim run --cpus free`).
+    pub split_free_us: f64,
+    /// split_free / (2 × round trip).
+    pub ratio_free_to_two_round_trips: f64,
     /// The split run's trace equals the in-process one.
     pub traces_equal: bool,
 }
@@ -402,8 +406,9 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: Option<&TwoHost
     let split_row = names.len();
     let (ping_tx, ping_rx) = graph::remote::PING_BYTES;
     if two_host.is_some() {
-        names.push("(f) two hosts: lockstep block, observer + controller over Zenoh".into());
-        names.push(format!("(f) two hosts: plain Zenoh ping-pong, {ping_tx} + {ping_rx} bytes"));
+        names.push("(f) two hosts: lockstep block, A on one core, batch".into());
+        names.push(format!("(f) two hosts: plain Zenoh ping-pong, {ping_tx} + {ping_rx} B"));
+        names.push("(f) two hosts: lockstep block, A free, batch".into());
     }
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
@@ -467,9 +472,10 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: Option<&TwoHost
         }
         // (f)
         if let Some(sp) = split.as_mut() {
-            let (step_us, rt_us) = sp.rep(steps, rep, &tmp)?;
+            let (step_us, rt_us, free_us) = sp.rep(steps, rep, &tmp)?;
             samples[split_row].push(step_us);
             samples[split_row + 1].push(rt_us);
+            samples[split_row + 2].push(free_us);
         }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {
@@ -499,7 +505,8 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: Option<&TwoHost
         .collect();
     let two_host = split_endpoints.map(|(endpoint, ping_endpoint)| {
         rows[split_row + 1].per_handoff_us = rows[split_row + 1].median_us / 2.0;
-        let (split_us, round_trip_us) = (rows[split_row].median_us, rows[split_row + 1].median_us);
+        let (split_us, round_trip_us, split_free_us) =
+            (rows[split_row].median_us, rows[split_row + 1].median_us, rows[split_row + 2].median_us);
         TwoHostReport {
             endpoint,
             ping_endpoint,
@@ -507,6 +514,8 @@ pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: Option<&TwoHost
             split_us,
             round_trip_us,
             ratio_split_to_two_round_trips: split_us / (2.0 * round_trip_us),
+            split_free_us,
+            ratio_free_to_two_round_trips: split_free_us / (2.0 * round_trip_us),
             traces_equal: split_traces_equal,
         }
     });
@@ -571,17 +580,27 @@ impl Split {
         Ok(Split { endpoint: t.endpoint.clone(), ping_endpoint, ping, peer, scn, traces_equal: true })
     }
 
-    /// One repetition: µs per split step and per plain round trip.
-    fn rep(&mut self, steps: u64, rep: usize, tmp: &std::path::Path) -> Result<(f64, f64), crate::StudyError> {
+    /// One repetition: µs per split step (host A on one core), per plain
+    /// round trip and per split step (host A free).
+    fn rep(&mut self, steps: u64, rep: usize, tmp: &std::path::Path) -> Result<(f64, f64, f64), crate::StudyError> {
+        let one = self.split(steps, rep, tmp, Placement::OneCore)?;
         let rt = self.ping.round_trips(steps).map_err(transport)?;
-        let dir = tmp.join(format!("f-{rep}"));
+        let free = self.split(steps, rep, tmp, Placement::Free)?;
+        Ok((one, rt, free))
+    }
+
+    /// One split run with host A's processes placed by `placement`: µs per step.
+    fn split(&mut self, steps: u64, rep: usize, tmp: &std::path::Path, placement: Placement) -> Result<f64, crate::StudyError> {
+        let which = if placement == Placement::Free { "free" } else { "one" };
+        let dir = tmp.join(format!("f-{which}-{rep}"));
         std::fs::create_dir_all(&dir)?;
-        let id = format!("bench-{}-split-{rep}", std::process::id());
+        let id = format!("bench-{}-split-{which}-{rep}", std::process::id());
         self.ping.cue_nodes().map_err(transport)?;
         let opts = Options {
             listen: Some(self.endpoint.clone()),
             connect_timeout: std::time::Duration::from_secs(30),
             telemetry: graph::telemetry::Rate::Off,
+            placement,
             ..Options::default()
         };
         let saved = set_affinity(None);
@@ -590,10 +609,10 @@ impl Split {
         if sum.status != supervisor::engine::Status::Ok {
             return Err(crate::StudyError::Failed(format!("bench run {id}: {:?}", sum.reason)));
         }
-        if rep == 0 {
+        if rep == 0 && placement == Placement::OneCore {
             self.traces_equal = std::fs::read(dir.join("trace.csv"))? == std::fs::read(tmp.join("in-process").join("trace.csv"))?;
         }
-        Ok((sum.loop_wall_s * 1e6 / steps as f64, rt))
+        Ok(sum.loop_wall_s * 1e6 / steps as f64)
     }
 
     /// Ends the ping session (the peer leaves by itself); the endpoints.
@@ -719,8 +738,14 @@ pub fn print(r: &Report) {
     }
     if let Some(t) = &r.two_host {
         println!(
-            "(f) two hosts at {} (pings at {}): split step {:.2} µs / (2 × round trip {:.2} µs) = {:.2}; trace == in-process: {}",
-            t.endpoint, t.ping_endpoint, t.split_us, t.round_trip_us, t.ratio_split_to_two_round_trips, t.traces_equal
+            "(f) two hosts at {} (pings at {}): split step {:.2} µs / (2 × round trip {:.2} µs) = {:.2} (host A free: {:.2}); trace == in-process: {}",
+            t.endpoint,
+            t.ping_endpoint,
+            t.split_us,
+            t.round_trip_us,
+            t.ratio_split_to_two_round_trips,
+            t.ratio_free_to_two_round_trips,
+            t.traces_equal
         );
     }
     for why in &r.skipped {

@@ -6,10 +6,15 @@
 //! observer) and Reply(k) = Estimate(k) + Command(k) (controller →
 //! supervisor; the controller read the estimate from host B's shared
 //! memory, where the estimate hop stays). A remote node first queries the
-//! offer, which names the run; CONFIG, START, STOP, HELLO, READY, ERROR and
-//! BYE are then ordinary samples, in the order of the single-host handshake. Liveness is Zenoh's own:
+//! offer, which names the run and host A; CONFIG, START, STOP, HELLO, READY, ERROR and
+//! BYE are then ordinary samples, in the order of the single-host handshake;
+//! so is the progress report (every 256 steps, for `cosim ps` on host B).
+//! Liveness is Zenoh's own:
 //! each side declares a liveliness token, and a token disappears when its
 //! session ends (process gone) or its link lease expires (link cut).
+//!
+//! [`PingHost`] and [`PingPeer`] are `cosim bench --two-host`'s plain
+//! ping-pong between the same two hosts, on a session of their own.
 //!
 //! Every session: multicast and gossip scouting off, explicit endpoints
 //! only; the supervisor listens only on the endpoint it is given and remote
@@ -34,7 +39,7 @@ use crate::transport::{RecvError, StopReason};
 /// (keep-alives go out four times per lease).
 pub const LEASE: Duration = Duration::from_millis(1000);
 
-/// The key a remote node queries first: the offer, the run id.
+/// The key a remote node queries first: the offer, `run-id\nhost A`.
 const OFFER: &str = "cosim/offer";
 
 fn key(run: &str, what: &str) -> String {

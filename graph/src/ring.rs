@@ -92,8 +92,21 @@ fn ring_ports<S: iceoryx2::service::Service>(
 ) -> Result<RingPorts<S>, RecvError> {
     // The graph's own setting (one event id) only with the graph's own event.
     let event = |who: usize| wake_event(node, tag, who, event == RingEvent::Futex);
+    // Another member may be creating the same service: its open then sees
+    // it half-made (DoesNotExist) for a moment, longer on a loaded machine.
     let topic = |i: usize| -> Result<_, RecvError> {
-        node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create().map_err(transport)
+        use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError as E};
+        let start = Instant::now();
+        loop {
+            match node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create() {
+                Err(E::PublishSubscribeOpenError(PublishSubscribeOpenError::DoesNotExist) | E::SystemInFlux)
+                    if start.elapsed() < Duration::from_secs(5) =>
+                {
+                    std::thread::sleep(Duration::from_millis(1))
+                }
+                r => return r.map_err(transport),
+            }
+        }
     };
     let mut out = Vec::new();
     let mut inp = Vec::new();

@@ -228,3 +228,23 @@ pub struct RealtimeReport {
     /// End-to-end latency histogram: (bucket upper bound µs, count), log2 buckets.
     pub end_to_end_histogram_us: Vec<(u32, u64)>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_miss_is_the_networks_only_when_the_network_alone_took_more_than_the_period() {
+        let mut p = Pacer::new(1_000_000, 8, Overrun::CatchUp);
+        let r = 10_000_000;
+        // (actuation after release, network part) in ns.
+        let steps = [(900_000, 600_000), (1_200_000, 1_100_000), (1_200_000, 300_000), (2_500_000, 1_000_000), (1_000_000, 0)];
+        for (act, net) in steps {
+            p.record(r, r, r, r, r, r, r, r + act, net);
+        }
+        // Misses: 1.2 ms (network 1.1 ms), 1.2 ms (0.3 ms), 2.5 ms (exactly the period: not over it).
+        assert_eq!((p.misses, p.misses_network), (3, 1));
+        let rep = p.finish();
+        assert_eq!((rep.deadline_misses, rep.misses_network, rep.misses_other), (3, 1, 2));
+    }
+}
