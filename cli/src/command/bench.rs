@@ -42,6 +42,11 @@ pub struct Args {
 
 /// Runs `cosim bench`.
 pub fn run(a: Args) -> ExitCode {
+    for (flag, ep) in [("--two-host", &a.two_host), ("--peer", &a.peer)] {
+        if let Some(ep) = ep.as_deref().filter(|ep| graph::remote::ping_endpoint(ep).is_err()) {
+            return bad(format!("{flag} {ep}: expected tcp/ADDRESS:PORT (a port below 65535: the pings use the next one)"));
+        }
+    }
     if let Some(ep) = &a.peer {
         return match analysis::bench::peer(ep, &a.host, Duration::from_secs(60)) {
             Ok(()) => ExitCode::SUCCESS,
