@@ -377,12 +377,7 @@ impl<const N: usize> InProcess<N> {
     /// Runs steps `0..=steps` through `core`, storing the step reached in
     /// `progress` every [`PROGRESS_STRIDE`] steps (for a progress bar read
     /// from another thread; one relaxed store, no allocation).
-    pub fn run<W: Write + Send + 'static>(
-        &mut self,
-        core: &mut Core<W>,
-        steps: u64,
-        progress: Option<&AtomicU64>,
-    ) -> Outcome {
+    pub fn run<W: Write + Send + 'static>(&mut self, core: &mut Core<W>, steps: u64, progress: Option<&AtomicU64>) -> Outcome {
         for k in 0..=steps {
             if k % PROGRESS_STRIDE == 0
                 && let Some(p) = progress
