@@ -636,3 +636,64 @@ fn another_users_graph_runs_beside_ours_under_its_own_root_and_cannot_reach_ours
     std::io::Read::read_to_string(&mut other.stderr.take().unwrap(), &mut err).unwrap();
     assert!(their_out.join("summary.json").exists(), "their run wrote no summary ({st}): {err}");
 }
+
+#[test]
+fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_clean() {
+    let dir = scratch("stillborn");
+    let root = dir.join("root");
+    let run_id = format!("stillborn-{}", std::process::id());
+    // A graph waiting for its controller has created its services; the
+    // supervisor and its nodes are killed there at once.
+    let mut sup = cosim()
+        .env("COSIM_IOX2_ROOT", &root)
+        .arg("run")
+        .arg(configs().join("examples/planar2-ctc.toml"))
+        .args(["--attach", "controller", "--name", &run_id, "--out"])
+        .arg(dir.join("run"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    let dynamic = |root: &std::path::Path| -> Vec<String> {
+        root_files(root).into_iter().filter(|f| f.starts_with("/dev/shm/") && f.ends_with(".dynamic")).collect()
+    };
+    while node_pid(&run_id, "observer").is_none() || dynamic(&root).is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(10), "the graph did not start");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    for pid in node_processes(&run_id).into_iter().chain([sup.id() as i32]) {
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(pid, libc::SIGKILL) };
+    }
+    let _ = sup.wait();
+    while !node_processes(&run_id).is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(20), "nodes still running");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // What a creator killed between creating a segment and sizing it
+    // leaves: an empty, write-only segment (iceoryx2 0.10's open waits on
+    // it for ever). Made from one of the run's real service segments.
+    let victim = dynamic(&root).into_iter().next().expect("a service segment");
+    let f = std::fs::OpenOptions::new().write(true).open(&victim).unwrap();
+    f.set_len(0).unwrap();
+    f.set_modified(std::time::SystemTime::now() - Duration::from_secs(10)).unwrap();
+    drop(f);
+    std::fs::set_permissions(&victim, std::os::unix::fs::PermissionsExt::from_mode(0o200)).unwrap();
+    // `cosim clean` finishes (bounded here: the bug was a hang) and leaves nothing.
+    let mut clean = cosim().env("COSIM_IOX2_ROOT", &root).arg("clean").stdout(std::process::Stdio::null()).spawn().unwrap();
+    let t1 = std::time::Instant::now();
+    let status = loop {
+        if let Some(st) = clean.try_wait().unwrap() {
+            break st;
+        }
+        if t1.elapsed() > Duration::from_secs(30) {
+            let _ = clean.kill();
+            panic!("cosim clean hung on the empty segment {victim}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success());
+    assert!(!std::path::Path::new(&victim).exists(), "the empty segment {victim} is left");
+    assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the run");
+}

@@ -127,6 +127,8 @@ pub fn hosts(run: &str) -> Option<Vec<(String, String)>> {
 pub fn clean_dead() -> usize {
     let mut dead = Vec::new();
     let Ok(cfg) = crate::root::config() else { return 0 };
+    // Removing a dead node's resources opens its services' segments.
+    remove_stillborn_segments(cfg);
     let _ = Node::<Svc>::list(cfg, |state| {
         if let NodeState::Dead(v) = state {
             dead.push(v);
@@ -186,7 +188,7 @@ fn clean_segments(cfg: &iceoryx2::config::Config) -> usize {
         anything = true;
         CallbackProgression::Stop
     });
-    let _ = Svc::list(cfg, |_| {
+    list_services(cfg, |_| {
         anything = true;
         CallbackProgression::Stop
     });
@@ -269,7 +271,7 @@ fn clean_broken_nodes(cfg: &iceoryx2::config::Config) -> usize {
 fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
     let live: std::collections::HashSet<String> = list_nodes().into_iter().filter(|n| n.alive).map(|n| n.run).collect();
     let mut orphans = Vec::new();
-    let _ = Svc::list(cfg, |s| {
+    list_services(cfg, |s| {
         let name = s.static_details.name().as_str().to_string();
         let orphan = match name.split('/').collect::<Vec<_>>()[..] {
             [PREFIX, run, _, ..] => !live.contains(run),
@@ -305,12 +307,45 @@ fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
         .count()
 }
 
+/// Removes the shared-memory segments of services whose creator died
+/// between creating the segment and sizing it: an empty, write-only
+/// `*.dynamic` file of ours under the root's prefix, unchanged for
+/// [`GRACE`]. iceoryx2 0.10 waits on such a segment for ever (its open
+/// retries a zero-sized mapping without a timeout), so every listing of
+/// services here goes through [`list_services`], which removes them first,
+/// and so does [`clean_dead`].
+fn remove_stillborn_segments(cfg: &iceoryx2::config::Config) -> usize {
+    use std::os::unix::fs::MetadataExt;
+    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
+    // SAFETY: geteuid has no preconditions.
+    let uid = unsafe { libc::geteuid() };
+    let Ok(entries) = std::fs::read_dir("/dev/shm") else { return 0 };
+    entries
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.starts_with(&prefix)
+                && name.ends_with(".dynamic")
+                && e.metadata().is_ok_and(|m| m.len() == 0 && m.uid() == uid && m.mode() & 0o444 == 0)
+                && settled(&e.path())
+        })
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .inspect(|e| tracing::debug!("removed the stillborn segment {}", e.path().display()))
+        .count()
+}
+
+/// `Service::list` after [`remove_stillborn_segments`].
+fn list_services(cfg: &iceoryx2::config::Config, f: impl FnMut(iceoryx2::service::ServiceDetails<Svc>) -> CallbackProgression) {
+    remove_stillborn_segments(cfg);
+    let _ = Svc::list(cfg, f);
+}
+
 /// Whether any service of run `run` still exists.
 pub fn run_has_services(run: &str) -> bool {
     let prefix = format!("{PREFIX}/{run}/");
     let mut found = false;
     let Ok(cfg) = crate::root::config() else { return false };
-    let _ = Svc::list(cfg, |s| {
+    list_services(cfg, |s| {
         if s.static_details.name().as_str().starts_with(&prefix) {
             found = true;
         }
