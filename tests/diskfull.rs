@@ -118,7 +118,11 @@ fn a_trace_that_fills_the_disk_ends_on_a_complete_row_with_a_summary_saying_what
         assert!(s["reason"].as_str().unwrap().starts_with("disk full: "), "{engine}: {}", s["reason"]);
         assert_eq!(s["output"]["trace_rows"], rows as u64, "{engine}");
         assert_eq!(s["output"]["trace_last_step"], rows as u64 - 1, "{engine}");
-        assert_eq!(s["steps"], at, "{engine}: the summary's steps");
+        // The step that failed stopped the run, or, when the in-process
+        // writer thread lagged behind the whole run, the last flush failed
+        // after the last step (2000), which the message names.
+        let steps = s["steps"].as_u64().unwrap();
+        assert!(steps == at || (at == 2000 && steps == 2001), "{engine}: the summary's steps {steps}, failed at step {at}");
         assert!(!out.join("summary.json.tmp").exists(), "{engine}: summary.json.tmp left");
         assert_nothing_left(&run_id);
         eprintln!("{engine}: disk full at step {at}, {rows} rows kept of {}", complete_rows(&full));
