@@ -697,3 +697,29 @@ fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_cle
     assert!(!std::path::Path::new(&victim).exists(), "the empty segment {victim} is left");
     assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the run");
 }
+
+#[test]
+fn sigterm_and_sighup_end_a_run_like_sigint_each_named_truthfully() {
+    let dir = scratch("signals");
+    for (sig, name) in [(libc::SIGTERM, "SIGTERM"), (libc::SIGHUP, "SIGHUP")] {
+        let run_id = format!("sig-{}-{name}", std::process::id());
+        let out = dir.join(name);
+        let mut sup = start_long_run(&run_id, &out, &[]);
+        // SAFETY: kill with a valid pid and signal.
+        unsafe { libc::kill(sup.id() as i32, sig) };
+        let st = sup.wait().unwrap();
+        // Handled (an exit code, not death by the signal): aborted is 1.
+        assert_eq!(st.code(), Some(1), "{name}: {st:?}");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{name}");
+        let reason = s["reason"].as_str().unwrap();
+        let others: Vec<&str> = ["SIGINT", "SIGTERM", "SIGHUP"].into_iter().filter(|n| *n != name).collect();
+        assert!(reason.contains(name) && others.iter().all(|o| !reason.contains(o)), "{name}: reason {reason:?}");
+        // The trace ends on a whole row and holds the steps the summary counts.
+        let text = String::from_utf8(trace(&out)).unwrap();
+        let cols = text.lines().next().unwrap().split(',').count();
+        assert!(text.ends_with('\n') && text.lines().all(|l| l.split(',').count() == cols), "{name}: a cut row");
+        assert_eq!((text.lines().count() - 1) as u64, s["steps"].as_u64().unwrap(), "{name}: rows against steps");
+        wait_until("the nodes to exit", Duration::from_secs(5), || node_processes(&run_id).is_empty());
+    }
+}

@@ -17,8 +17,7 @@ pub fn read(path: Option<&Path>, sets: &[String]) -> Result<Loaded, ScenarioErro
     match path {
         None => load("<embedded default>", DEFAULT_SCENARIO, sets),
         Some(p) => {
-            let text =
-                std::fs::read_to_string(p).map_err(|e| ScenarioError::whole(&p.display().to_string(), format!("cannot read: {e}")))?;
+            let text = read_scenario_file(p).map_err(|e| ScenarioError::whole(&p.display().to_string(), e))?;
             load(&p.display().to_string(), &text, sets)
         }
     }

@@ -422,3 +422,37 @@ fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
     let t = s["sim_time_s"].as_f64().unwrap();
     assert!((199.0..200.5).contains(&t), "stopped at t = {t}");
 }
+
+#[test]
+fn scenario_files_must_be_regular_files_of_at_most_16_mib() {
+    let d = tmp("scenario-size");
+    // /dev/zero would be read for ever; a FIFO would block.
+    let o = cosim().args(["check", "/dev/zero"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("/dev/zero") && err.contains("not a regular file"), "{err}");
+    let big = d.join("big.toml");
+    std::fs::File::create(&big).unwrap().set_len((16 << 20) + 1).unwrap();
+    let o = cosim().arg("check").arg(&big).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("big.toml") && err.contains("larger than the 16 MiB"), "{err}");
+    // `run` refuses them the same way, before writing anything.
+    let out = d.join("run");
+    let o = cosim().args(["run", "/dev/zero", "--out"]).arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.exists(), "run wrote {}", out.display());
+}
+
+#[test]
+fn step_deadline_out_of_range_is_refused_naming_the_flag_before_writing() {
+    let d = tmp("step-deadline");
+    for v in ["inf", "1e30", "0", "NaN", "1e-9", "-1", "86401"] {
+        let out = d.join(format!("run-{v}"));
+        let o = cosim().arg("run").arg(format!("--step-deadline={v}")).arg("--out").arg(&out).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--step-deadline {v}: {err}");
+        assert!(err.contains("--step-deadline") && err.contains("0.001 to 86400"), "--step-deadline {v}: {err}");
+        assert!(!out.exists(), "--step-deadline {v} wrote {}", out.display());
+    }
+}

@@ -98,17 +98,20 @@ fn ring_ports<S: iceoryx2::service::Service>(
     // The graph's own setting (one event id) only with the graph's own event.
     let event = |who: usize| wake_event(node, tag, who, event == RingEvent::Futex);
     // Another member may be creating the same service: its open then sees
-    // it half-made (DoesNotExist) for a moment, longer on a loaded machine.
+    // it half-made (DoesNotExist, or ServiceInCorruptedState while the
+    // static config is being written) for a moment, longer on a loaded
+    // machine.
     let topic = |i: usize| -> Result<_, RecvError> {
         use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError as E};
         let start = Instant::now();
         loop {
             match node.service_builder(&hop_name(tag, i)?).publish_subscribe::<RingToken>().open_or_create() {
-                Err(E::PublishSubscribeOpenError(PublishSubscribeOpenError::DoesNotExist) | E::SystemInFlux)
-                    if start.elapsed() < Duration::from_secs(5) =>
-                {
-                    std::thread::sleep(Duration::from_millis(1))
-                }
+                Err(
+                    E::PublishSubscribeOpenError(
+                        PublishSubscribeOpenError::DoesNotExist | PublishSubscribeOpenError::ServiceInCorruptedState,
+                    )
+                    | E::SystemInFlux,
+                ) if start.elapsed() < Duration::from_secs(5) => std::thread::sleep(Duration::from_millis(1)),
                 r => return r.map_err(transport),
             }
         }
@@ -219,7 +222,9 @@ fn board_ports(node: &Node<FutexIpc>, tag: &str, me: usize, hops: &[(usize, usiz
         if *to == me {
             let board = loop {
                 match node.service_builder(&name(i)?).blackboard_opener::<u64>().open() {
-                    Err(BlackboardOpenError::DoesNotExist) if start.elapsed() < Duration::from_secs(5) => {
+                    Err(BlackboardOpenError::DoesNotExist | BlackboardOpenError::ServiceInCorruptedState)
+                        if start.elapsed() < Duration::from_secs(5) =>
+                    {
                         std::thread::sleep(Duration::from_millis(1))
                     }
                     r => break r.map_err(transport)?,
