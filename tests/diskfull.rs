@@ -146,6 +146,36 @@ fn fill_leaving(dir: &Path, bytes: u64) {
     f.set_len(len - free).unwrap();
 }
 
+/// A 0.05 s run on `engine` into `mnt/<engine>` with the tmpfs filled so
+/// that `room(config.toml's length, the trace's length)` bytes are left
+/// (the summary falls back to `fallback`): the run's output, its trace on
+/// a normal disk, its directory and its run id, and the first `error:`
+/// line it printed.
+fn run_on_filled(
+    dir: &Path,
+    mnt: &Path,
+    fallback: &Path,
+    (engine, args): (&str, &[&str]),
+    tag: &str,
+    room: impl Fn(u64, u64) -> u64,
+) -> (Vec<u8>, PathBuf, String, String) {
+    let reference = dir.join(format!("ref-{engine}"));
+    let o = planar(&reference, "0.05", args, &[]);
+    assert!(o.status.success(), "{engine}: {}", String::from_utf8_lossy(&o.stderr));
+    let full = trace(&reference);
+    let config = std::fs::metadata(reference.join("config.toml")).unwrap().len();
+    let out = mnt.join(engine);
+    std::fs::create_dir_all(&out).unwrap();
+    let _ = std::fs::remove_file(mnt.join("filler"));
+    fill_leaving(mnt, room(config, full.len() as u64));
+    let run_id = format!("{tag}-{engine}-{}", std::process::id());
+    let o = planar(&out, "0.05", &[args, &["--name", &run_id]].concat(), &[("XDG_RUNTIME_DIR", fallback)]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(OUTPUT_FAILED), "{engine}: {stderr}");
+    let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("{engine}: no error line in {stderr}"));
+    (full, out, run_id, line.to_string())
+}
+
 #[test]
 fn a_summary_that_does_not_fit_goes_to_the_fallback_location_and_is_printed() {
     let dir = scratch("diskfull-summary");
@@ -157,21 +187,9 @@ fn a_summary_that_does_not_fit_goes_to_the_fallback_location_and_is_printed() {
         // A trace smaller than the summary's reservation, with room for it
         // and config.toml only: the reservation fails, the trace fits, the
         // summary does not.
-        let reference = dir.join(format!("ref-{engine}"));
-        let o = planar(&reference, "0.05", args, &[]);
-        assert!(o.status.success(), "{engine}: {}", String::from_utf8_lossy(&o.stderr));
-        let full = trace(&reference);
-        let config = std::fs::metadata(reference.join("config.toml")).unwrap().len();
-        let out = mnt.join(engine);
-        std::fs::create_dir_all(&out).unwrap();
-        let _ = std::fs::remove_file(mnt.join("filler"));
-        fill_leaving(&mnt, config.div_ceil(4096) * 4096 + full.len() as u64);
-        let run_id = format!("summaryfull-{engine}-{}", std::process::id());
-        let o = planar(&out, "0.05", &[args, &["--name", &run_id]].concat(), &[("XDG_RUNTIME_DIR", &fallback)]);
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(OUTPUT_FAILED), "{engine}: {stderr}");
+        let (full, out, run_id, line) =
+            run_on_filled(&dir, &mnt, &fallback, (engine, args), "summaryfull", |config, trace| config.div_ceil(4096) * 4096 + trace);
         let moved = fallback.join(format!("cosim-{run_id}-summary.json"));
-        let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("{engine}: no error line in {stderr}"));
         let rows = complete_rows(&full);
         assert!(line.contains(&format!("{}: No space left on device", out.join("summary.json").display())), "{engine}: {line}");
         assert!(line.contains(&format!("the trace is complete (steps 0..={}, {rows} rows)", rows - 1)), "{engine}: {line}");
@@ -204,20 +222,9 @@ fn a_trace_whose_last_flush_fails_names_the_last_step_and_keeps_whole_rows() {
     for (engine, args) in ENGINES {
         // A trace shorter than one buffer (written at the end) with a page
         // too few: the last flush fails after the last step.
-        let reference = dir.join(format!("ref-{engine}"));
-        let o = planar(&reference, "0.05", args, &[]);
-        assert!(o.status.success(), "{engine}: {}", String::from_utf8_lossy(&o.stderr));
-        let full = trace(&reference);
-        let config = std::fs::metadata(reference.join("config.toml")).unwrap().len();
-        let out = mnt.join(engine);
-        std::fs::create_dir_all(&out).unwrap();
-        let _ = std::fs::remove_file(mnt.join("filler"));
-        fill_leaving(&mnt, config.div_ceil(4096) * 4096 + (full.len() as u64).div_ceil(4096) * 4096 - 4096);
-        let run_id = format!("lastflush-{engine}-{}", std::process::id());
-        let o = planar(&out, "0.05", &[args, &["--name", &run_id]].concat(), &[("XDG_RUNTIME_DIR", &fallback)]);
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(OUTPUT_FAILED), "{engine}: {stderr}");
-        let line = stderr.lines().find(|l| l.starts_with("error:")).unwrap_or_else(|| panic!("{engine}: no error line in {stderr}"));
+        let (full, out, run_id, line) = run_on_filled(&dir, &mnt, &fallback, (engine, args), "lastflush", |config, trace| {
+            config.div_ceil(4096) * 4096 + trace.div_ceil(4096) * 4096 - 4096
+        });
         assert!(
             line.contains(&format!("{}: No space left on device at step 50 (t = 0.05 s)", out.join("trace.csv").display())),
             "{engine}: {line}"
