@@ -32,7 +32,10 @@ fn a_node_killed_with_sigkill_aborts_the_run_cleanly() {
         // The trace holds every completed step, the summary agrees.
         assert_eq!(last_trace_step(&out) as u64, s["steps"].as_u64().unwrap(), "{role}");
         assert!(node_processes(&run_id).is_empty(), "{role}: nodes left");
-        assert_eq!(run_leftovers(&run_id), (false, false), "{role}: iceoryx2 resources left");
+        // Another test's `cosim run` starting meanwhile may be cleaning the
+        // killed node's resources too (iceoryx2 lets one process at a time
+        // clean a dead node): they are gone once it has finished.
+        wait_until("the run's iceoryx2 resources to be gone", Duration::from_secs(5), || run_leftovers(&run_id) == (false, false));
     }
     // The next run starts cleanly without manual cleanup.
     let dir = scratch("after-kill");
@@ -550,6 +553,15 @@ fn bench_rings_live_under_the_per_user_root_and_cosim_clean_removes_a_failed_rin
     std::thread::sleep(graph::discovery::GRACE + Duration::from_millis(100));
     let (dead, broken, _) = clean_under(&root);
     assert!(dead + broken >= 1, "no ring node cleaned");
+    // A service the first clean saw still in use by a member being killed
+    // goes with the next one (bounded: three more, a grace apart).
+    for _ in 0..3 {
+        if root_files(&root).is_empty() {
+            break;
+        }
+        std::thread::sleep(graph::discovery::GRACE);
+        clean_under(&root);
+    }
     assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the ring");
 }
 
@@ -680,6 +692,8 @@ fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_cle
     f.set_modified(std::time::SystemTime::now() - Duration::from_secs(10)).unwrap();
     drop(f);
     std::fs::set_permissions(&victim, std::os::unix::fs::PermissionsExt::from_mode(0o200)).unwrap();
+    // Past the grace a node's files may lack their token while it is created.
+    std::thread::sleep(graph::discovery::GRACE + Duration::from_millis(100));
     // `cosim clean` finishes (bounded here: the bug was a hang) and leaves nothing.
     let mut clean = cosim().env("COSIM_IOX2_ROOT", &root).arg("clean").stdout(std::process::Stdio::null()).spawn().unwrap();
     let t1 = std::time::Instant::now();
