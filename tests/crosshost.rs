@@ -23,10 +23,25 @@ struct Hosts {
     netns: Option<(String, String, String)>,
     endpoint: String,
     dir: PathBuf,
+    /// The nodes on host B (`--place NODE=remote`).
+    remote: &'static [&'static str],
+}
+
+/// Both nodes on host B, the natural split.
+const BOTH: &[&str] = &["observer", "controller"];
+
+/// The file stem of node `role`'s pid and exit code on host B.
+fn tag(role: &str) -> &'static str {
+    if role == "observer" { "obs" } else { "ctl" }
 }
 
 impl Hosts {
     fn new(name: &str) -> Hosts {
+        Hosts::with(name, BOTH)
+    }
+
+    /// Hosts with only `remote` on host B.
+    fn with(name: &str, remote: &'static [&'static str]) -> Hosts {
         let dir = scratch(&format!("xh-{name}"));
         let id = std::process::id() % 100_000;
         let tag = format!("{}{id}", &name[..name.len().min(3)]);
@@ -47,7 +62,7 @@ impl Hosts {
             && ok(&["-n", &a, "link", "set", "lo", "up"])
             && ok(&["-n", &b, "link", "set", "lo", "up"]);
         if made {
-            return Hosts { netns: Some((a, b, va)), endpoint: format!("tcp/{ia}:7447"), dir };
+            return Hosts { netns: Some((a, b, va)), endpoint: format!("tcp/{ia}:7447"), dir, remote };
         }
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
@@ -56,7 +71,7 @@ impl Hosts {
         // bench's ping session takes the second).
         static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
         let port = 20_000 + (id % 2_000) * 20 + NEXT.fetch_add(2, std::sync::atomic::Ordering::Relaxed) % 20;
-        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{port}"), dir }
+        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{port}"), dir, remote }
     }
 
     /// `script` run on host `h` ("a" or "b"): in its namespace with a
@@ -80,24 +95,23 @@ impl Hosts {
         c
     }
 
-    /// Starts host B's observer and controller (their pids and exit codes in `dir`).
+    /// Starts host B's nodes (their pids and exit codes in `dir`).
     fn start_b(&self) -> Child {
         let ep = &self.endpoint;
-        let script = format!(
-            "\"$COSIM\" node observer --connect {ep} --host B --connect-timeout 60 & o=$!; echo $o > obs.pid; \
-             \"$COSIM\" node controller --connect {ep} --host B --connect-timeout 60 & c=$!; echo $c > ctl.pid; \
-             wait $o; echo $? > obs.rc; wait $c; echo $? > ctl.rc"
-        );
-        self.on("b", &script).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
+        let start: String = self
+            .remote
+            .iter()
+            .map(|r| format!("\"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 & echo $! > {}.pid; ", tag(r)))
+            .collect();
+        let wait: Vec<String> = self.remote.iter().map(|r| format!("wait $(cat {0}.pid); echo $? > {0}.rc", tag(r))).collect();
+        self.on("b", &format!("{start}{}", wait.join("; "))).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
     }
 
     /// Starts `cosim run ARGS --place … --listen` on host A into `out`.
     fn start_a(&self, out: &Path, args: &str) -> Child {
-        let script = format!(
-            "exec \"$COSIM\" run {args} --place observer=remote --place controller=remote --listen {} --connect-timeout 60 --out {} --force",
-            self.endpoint,
-            out.display()
-        );
+        let place: String = self.remote.iter().map(|r| format!("--place {r}=remote ")).collect();
+        let script =
+            format!("exec \"$COSIM\" run {args} {place}--listen {} --connect-timeout 60 --out {} --force", self.endpoint, out.display());
         self.on("a", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
     }
 
@@ -171,8 +185,7 @@ fn text(o: &std::process::Output) -> String {
 }
 
 /// The trace of the two-host run of `scenario` equals its single-host one.
-fn same_trace(name: &str, scenario: Option<&Path>) {
-    let h = Hosts::new(name);
+fn same_trace(h: &Hosts, scenario: Option<&Path>) {
     let file = scenario.map_or(String::new(), |p| p.display().to_string());
     let reference = h.dir.join("single");
     let o = cosim().arg("run").args(scenario).args(["--in-process", "--out"]).arg(&reference).output().unwrap();
@@ -181,8 +194,8 @@ fn same_trace(name: &str, scenario: Option<&Path>) {
     let (a, mut b) = h.run(&out, &file);
     assert!(a.status.success(), "host A: {}", text(&a));
     assert!(exits_within(&mut b, Duration::from_secs(30)).is_some_and(|s| s.success()), "host B's nodes did not end");
-    for rc in ["obs.rc", "ctl.rc"] {
-        assert_eq!(std::fs::read_to_string(h.dir.join(rc)).unwrap().trim(), "0", "{rc}");
+    for r in h.remote {
+        assert_eq!(std::fs::read_to_string(h.dir.join(format!("{}.rc", tag(r)))).unwrap().trim(), "0", "{r}");
     }
     assert!(trace(&out) == trace(&reference), "the two-host trace differs from the single-host one");
     let s = summary(&out);
@@ -199,17 +212,34 @@ fn same_trace(name: &str, scenario: Option<&Path>) {
     let p50 = rt[(rt.len() - 1) / 2] as f64 * 1e-3;
     assert!((net["round_trip"]["p50_us"].as_f64().unwrap() - p50).abs() <= 1e-3 * p50.max(1.0) + 1.0, "{net}");
     assert!(rt[0] > 0, "a round trip over the network takes time");
+    // Host B's part (its node's work) is within each round trip.
+    assert!(csv.lines().skip(1).all(|l| {
+        let f: Vec<u64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+        f[2] < f[1]
+    }));
 }
 
 #[test]
 fn the_default_scenario_split_over_two_hosts_writes_the_single_host_trace() {
-    same_trace("def", None);
+    same_trace(&Hosts::new("def"), None);
+}
+
+#[test]
+fn with_only_the_controller_on_host_b_the_trace_is_the_single_host_one() {
+    let h = Hosts::with("oct", &["controller"]);
+    same_trace(&h, None);
+}
+
+#[test]
+fn with_only_the_observer_on_host_b_a_fault_scenario_writes_the_single_host_trace() {
+    let h = Hosts::with("oob", &["observer"]);
+    same_trace(&h, Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
 }
 
 #[test]
 fn a_spec003_fault_scenario_split_over_two_hosts_writes_the_single_host_trace() {
     // Scenario 2: actuator faults on joints 1, 2 and 3 from t = 10 s and 15 s.
-    same_trace("flt", Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
+    same_trace(&Hosts::new("flt"), Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
 }
 
 /// A long two-host run named `name` that has begun stepping: host A, host
@@ -248,6 +278,42 @@ fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
     assert!(reason.contains("controller") && reason.contains("host B") && reason.contains("at step"), "{reason}");
     // The observer on host B ends by itself.
     assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's observer did not exit");
+}
+
+/// A long run with only `role` on host B: `cosim ps` there says where each
+/// node runs, the other node cannot join from host B, and killing `role`
+/// ends the run naming it, host B and the step.
+fn alone_on_host_b(role: &'static str, remote: &'static [&'static str]) {
+    let h = Hosts::with(&format!("al{}", tag(role)), remote);
+    let run_id = format!("xhal{}-{}", tag(role), std::process::id());
+    let (a, mut b, out) = long_run(&h, &run_id);
+    let here = hostname();
+    let on_b = ps_row(&h.cosim_on_b(&b, &["ps", "--json"]), &run_id);
+    let hosts = ["supervisor", "plant", "observer", "controller"]
+        .map(|r| serde_json::json!({"role": r, "host": if r == role { "B" } else { here.as_str() }, "here": r == role}));
+    assert_eq!(on_b["hosts"].as_array().unwrap(), &hosts.to_vec(), "{on_b}");
+    let other = if role == "observer" { "controller" } else { "observer" };
+    let o = h.cosim_on_b(&b, &["node", other, "--connect", &h.endpoint, "--host", "B", "--connect-timeout", "20"]);
+    let said = text(&o);
+    assert!(!o.status.success() && said.contains(&format!("runs its {other} on host")) && said.contains("[placement]"), "{said}");
+    let pid = h.pid(&format!("{}.pid", tag(role)));
+    let t = Instant::now();
+    // SAFETY: kill has no memory preconditions; the pid is host B's node.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGKILL) }, 0);
+    let reason = aborted(a, &out);
+    assert!(t.elapsed() < Duration::from_secs(5), "detected after {:?} (the step deadline is 5 s)", t.elapsed());
+    assert!(reason.contains(role) && reason.contains("host B") && reason.contains("at step"), "{reason}");
+    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's shell did not end");
+}
+
+#[test]
+fn a_killed_controller_alone_on_host_b_ends_the_run_naming_it() {
+    alone_on_host_b("controller", &["controller"]);
+}
+
+#[test]
+fn a_killed_observer_alone_on_host_b_ends_the_run_naming_it() {
+    alone_on_host_b("observer", &["observer"]);
 }
 
 #[test]

@@ -19,7 +19,7 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::live::LiveServer;
-use crate::remote::Hub;
+use crate::remote::{Hub, Split};
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
@@ -134,6 +134,9 @@ struct Ports {
     measurement: StepOut<Measurement>,
     estimate: StepIn<Estimate>,
     command: StepIn<Command>,
+    /// Host A's estimate channel, written by the supervisor for its
+    /// controller when the observer runs on host B.
+    relay: Option<StepOut<Estimate>>,
     actuation: StepOut<Actuation>,
     progress: Outbox<Progress>,
     waiter: Waiter,
@@ -214,9 +217,11 @@ fn describe_exit(st: std::process::ExitStatus) -> String {
     }
 }
 
-fn open_ports(g: &Graph, wake: Wake) -> Result<Ports, RecvError> {
+fn open_ports(g: &Graph, wake: Wake, placement: &supervisor::scenario::PlacementSpec) -> Result<Ports, RecvError> {
+    let relay = placement.remote(Role::Observer) && !placement.remote(Role::Controller);
     // Every service exists before a node starts; nodes open them.
     Ok(Ports {
+        relay: if relay { Some(g.step_out(Channel::Estimate, &[Role::Controller])?) } else { None },
         control: g.outbox(Channel::Control, &Role::NODES)?,
         status: g.inbox(Channel::Status)?,
         sensors: g.step_in(Channel::Sensors)?,
@@ -425,7 +430,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     // Inherited by the nodes spawned below and by the trace writer thread.
     let _sched = crate::sched::Scoped::new(opts.sched);
     let graph = Graph::join(run_id, Role::Supervisor).map_err(GraphError::Join)?;
-    let ports = open_ports(&graph, opts.wake).map_err(GraphError::Services)?;
+    let ports = open_ports(&graph, opts.wake, &s.placement).map_err(GraphError::Services)?;
     let server = LiveServer::new(&graph.node, run_id).map_err(GraphError::Services)?;
     let mut live = Live::default();
     let telemetry = match opts.telemetry.every(s.timing.period.0) {
@@ -451,7 +456,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
             return Err(GraphError::NoListen(names.join(" and ")));
         }
-        (Some(ep), false) => Some(Hub::open(ep, run_id, &crate::remote::hostname(), &remote).map_err(GraphError::Listen)?),
+        (Some(ep), false) => {
+            let split = crate::remote::Split::of(&remote).expect("validated: only the observer and the controller are remote");
+            Some(Hub::open(ep, run_id, &crate::remote::hostname(), split).map_err(GraphError::Listen)?)
+        }
     };
     let hub = hub.as_ref();
     let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
@@ -488,11 +496,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     }
     tracing::info!(run = run_id, "nodes ready after {:.3} s", started.elapsed().as_secs_f64());
     if let Some(h) = hub {
-        let here = crate::remote::hostname();
-        let hosts: Vec<(Role, String)> = [Role::Supervisor, Role::Plant, Role::Observer, Role::Controller]
-            .into_iter()
-            .map(|r| (r, if remote.contains(&r) { h.host_name(r) } else { here.clone() }))
-            .collect();
+        let hosts = h.split().hosts(&crate::remote::hostname(), &h.host_name(h.split().relay()));
         crate::discovery::write_hosts(run_id, &hosts);
     }
     for (i, f) in s.fault.iter().enumerate() {
@@ -691,40 +695,80 @@ impl Lockstep<'_> {
                 Err(stop) => return (stop.outcome(core.steps()), None),
             };
             let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            let sent = match hub {
-                Some(h) => h.send_measurement(m),
-                None => p.measurement.send(m),
+            let split = hub.map(|h| (h, h.split()));
+            let sent = match split {
+                Some((h, Split::Both | Split::Observer)) => h.send_measurement(m),
+                _ => p.measurement.send(m),
             };
             let meas_sent = match sent {
                 Ok(stamp) => stamp,
                 Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
             };
-            let (e, cmd, got_cmd, network) = if let Some(h) = hub {
-                // Estimate(k) comes with Command(k) from the controller's host.
-                let (e, cmd) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
-                    Ok(ec) => ec,
-                    Err(e) => {
-                        let who = format!("observer or controller (on {})", h.host(Role::Controller));
-                        return (abort(core, fail(&who, "Command", k, e)), None);
+            let on_b = |h: &Hub, role: Role| format!("{role} (on {})", h.host(role));
+            // The estimate and command of step k, when the command came, and
+            // the step's network time (its round trip less host B's part).
+            let (e, cmd, got_cmd, network) = match split {
+                None => {
+                    let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(c) => c,
+                        Err(e) => {
+                            let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
+                            return (abort(core, fail(stuck, "Command", k, e)), None);
+                        }
+                    };
+                    let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
+                    if !latest(&p.estimate, &mut est, k) {
+                        return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
                     }
-                };
-                let got = bus::monotonic_ns();
-                let t = supervisor::network::StepTiming { k, round_trip: got - meas_sent, remote: cmd.h.stamp.saturating_sub(e.h.stamp) };
-                net.push(t);
-                (e, cmd, got, t.network())
-            } else {
-                let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-                    Ok(c) => c,
-                    Err(e) => {
-                        let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
-                        return (abort(core, fail(stuck, "Command", k, e)), None);
-                    }
-                };
-                let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-                if !latest(&p.estimate, &mut est, k) {
-                    return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
+                    (est.expect("checked"), cmd, got_cmd, 0)
                 }
-                (est.expect("checked"), cmd, got_cmd, 0)
+                Some((h, Split::Both)) => {
+                    // Estimate(k) comes with Command(k) from the controller's host.
+                    let (e, cmd, held) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(r) => r,
+                        Err(e) => {
+                            let who = format!("observer or controller (on {})", h.host(Role::Controller));
+                            return (abort(core, fail(&who, "Command", k, e)), None);
+                        }
+                    };
+                    let got = bus::monotonic_ns();
+                    (e, cmd, got, timed(net, k, got - meas_sent, held))
+                }
+                Some((h, Split::Controller)) => {
+                    // This host's observer, then its estimate across to the controller.
+                    let e = match p.waiter.recv(&p.estimate, run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(e) => e,
+                        Err(e) => return (abort(core, fail("observer", "Estimate", k, e)), None),
+                    };
+                    let out = match h.send_estimate(&e) {
+                        Ok(stamp) => stamp,
+                        Err(e) => return (abort(core, format!("sending Estimate({k}): {e}")), None),
+                    };
+                    let (_, cmd, held) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(r) => r,
+                        Err(err) => return (abort(core, fail(&on_b(h, Role::Controller), "Command", k, err)), None),
+                    };
+                    let got = bus::monotonic_ns();
+                    (e, cmd, got, timed(net, k, got - out, held))
+                }
+                Some((h, Split::Observer)) => {
+                    // The remote observer's estimate, into this host's channel for the controller.
+                    let (e, held) = match h.recv_estimate(run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(r) => r,
+                        Err(err) => return (abort(core, fail(&on_b(h, Role::Observer), "Estimate", k, err)), None),
+                    };
+                    let back = bus::monotonic_ns();
+                    let network = timed(net, k, back - meas_sent, held);
+                    let relay = p.relay.as_ref().expect("opened for a remote observer");
+                    if let Err(err) = relay.send(e) {
+                        return (abort(core, format!("relaying Estimate({k}) to the controller: {err}")), None);
+                    }
+                    let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
+                        Ok(c) => c,
+                        Err(err) => return (abort(core, fail("controller", "Command", k, err)), None),
+                    };
+                    (e, cmd, bus::monotonic_ns(), network)
+                }
             };
             if let Some(why) = bad_estimate(&e, dof, external_observer) {
                 return (abort(core, format!("observer node: Estimate({k}) {why}")), None);
@@ -763,6 +807,14 @@ impl Lockstep<'_> {
         }
         (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))
     }
+}
+
+/// Records step `k`'s timing across the network (ns: the round trip seen
+/// here and the part host B held it); its network part.
+fn timed(net: &mut Vec<supervisor::network::StepTiming>, k: u64, round_trip: u64, remote: u64) -> u64 {
+    let t = supervisor::network::StepTiming { k, round_trip, remote };
+    net.push(t);
+    t.network()
 }
 
 /// Waits up to `grace` for the BYE of every remote node (or its session's end).

@@ -104,12 +104,10 @@ impl Shell {
     fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
         let (mut up, run_id) = Uplink::connect(to, role)?;
         let graph = Graph::join(&run_id, role)?;
-        if role == Role::Observer {
+        if role == up.split().relay() {
             // For `cosim ps` on this host: the graph's progress and hosts.
             up.relay_progress(&run_id);
-            let (a, b) = (up.supervisor_host().to_string(), up.host().to_string());
-            let hosts = [(Role::Supervisor, a.clone()), (Role::Plant, a), (Role::Observer, b.clone()), (Role::Controller, b)];
-            crate::discovery::write_hosts(&run_id, &hosts);
+            crate::discovery::write_hosts(&run_id, &up.split().hosts(up.supervisor_host(), up.host()));
         }
         let waiter = graph.waiter(wake)?;
         let link = Link::Remote { up: Box::new(up) };
@@ -283,7 +281,7 @@ pub fn run_remote_node(role: Role, to: &Connect, wake: Wake) -> Result<(), NodeE
     crate::transport::quiet_iceoryx();
     let shell = Shell::join_remote(to, role, wake)?;
     let result = finish_node(&shell, role, node_body(&shell, role));
-    if role == Role::Observer {
+    if shell.remote().is_some_and(|up| up.split().relay() == role) {
         crate::discovery::remove_hosts(shell.graph.run());
     }
     result
@@ -302,32 +300,46 @@ fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Resu
 }
 
 fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
-    // Ports first, then hello: once the supervisor hears hello, every port exists.
-    let ports = Ports::open(&shell.graph, role, shell.remote().is_some())?;
     shell.say(status::HELLO, 0, "");
     let loaded = shell.config()?;
+    // Ports after the scenario: its [placement] says which hops stay on
+    // this host. The supervisor starts the run only once every node is READY.
+    let ports = Ports::open(&shell.graph, role, &loaded.scenario.placement)?;
     supervisor::with_dof!(loaded.dof, N => node_loop::<N>(shell, &loaded.scenario, ports))
 }
 
-/// A node's step channels. `None`: the hop to or from the supervisor
-/// crosses to another host over Zenoh (the node's [`Link::Remote`]).
+/// A node's step channels. `None`: that hop crosses to the other host over
+/// Zenoh (the node's [`Link::Remote`]).
 enum Ports {
     Plant(StepIn<Actuation>, StepOut<Sensors>),
-    Observer(Option<StepIn<Measurement>>, StepOut<Estimate>),
-    Controller(StepIn<Estimate>, Option<StepOut<Command>>),
+    Observer(Option<StepIn<Measurement>>, Option<StepOut<Estimate>>),
+    Controller(Option<StepIn<Estimate>>, Option<StepOut<Command>>),
 }
 
 impl Ports {
-    fn open(g: &Graph, role: Role, remote: bool) -> Result<Self, RecvError> {
+    /// The channels of `role` on its host under `placement` (the plant and
+    /// the supervisor are always on host A).
+    fn open(g: &Graph, role: Role, placement: &supervisor::scenario::PlacementSpec) -> Result<Self, RecvError> {
+        let remote = |r| placement.remote(r);
         Ok(match role {
             Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
             Role::Observer => {
-                let input = if remote { None } else { Some(g.step_in(Channel::Measurement)?) };
-                Ports::Observer(input, g.step_out(Channel::Estimate, &[Role::Controller])?)
+                let input = if remote(Role::Observer) { None } else { Some(g.step_in(Channel::Measurement)?) };
+                // The estimate wakes the controller beside it; on host A
+                // without it, the supervisor, which relays it.
+                let output = match (remote(Role::Observer), remote(Role::Controller)) {
+                    (o, c) if o == c => Some(g.step_out(Channel::Estimate, &[Role::Controller])?),
+                    (false, true) => Some(g.step_out(Channel::Estimate, &[Role::Supervisor])?),
+                    _ => None,
+                };
+                Ports::Observer(input, output)
             }
             Role::Controller => {
-                let output = if remote { None } else { Some(g.step_out(Channel::Command, &[Role::Supervisor])?) };
-                Ports::Controller(g.step_in(Channel::Estimate)?, output)
+                // On host A the estimate is here (the supervisor relays a remote observer's).
+                let beside = !remote(Role::Controller) || remote(Role::Observer);
+                let input = if beside { Some(g.step_in(Channel::Estimate)?) } else { None };
+                let output = if remote(Role::Controller) { None } else { Some(g.step_out(Channel::Command, &[Role::Supervisor])?) };
+                Ports::Controller(input, output)
             }
             Role::Supervisor => unreachable!("the supervisor is not a node"),
         })
@@ -344,14 +356,19 @@ fn next<T: StepMessage>(shell: &Shell, inbox: &StepIn<T>, what: &'static str, fr
     }
 }
 
-/// Receives Measurement(k) from the supervisor on another host, or `None`
-/// when told to stop.
-fn next_remote(shell: &Shell, k: u64) -> Result<Option<Measurement>, NodeError> {
-    let up = shell.remote().expect("a remote observer has an uplink");
-    match up.recv_measurement(shell.run, k, SLICE) {
+/// Receives step `k` of the input `what` that crosses from the supervisor
+/// on another host (`recv` on the uplink), or `None` when told to stop.
+fn next_remote<T>(
+    shell: &Shell,
+    k: u64,
+    what: &'static str,
+    recv: impl Fn(&Uplink, u64, u64, Duration) -> Result<T, RecvError>,
+) -> Result<Option<T>, NodeError> {
+    let up = shell.remote().expect("an input crosses only to a remote node");
+    match recv(up, shell.run, k, SLICE) {
         Ok(m) => Ok(Some(m)),
         Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
-        Err(source) => Err(NodeError::Receive { what: "Measurement", step: k, from: "supervisor", source }),
+        Err(source) => Err(NodeError::Receive { what, step: k, from: "supervisor", source }),
     }
 }
 
@@ -363,6 +380,21 @@ fn publish_command(shell: &Shell, out: Option<&StepOut<Command>>, e: &Estimate, 
     up.send_reply(e, cmd)?;
     if shell.repeats(k) {
         up.send_reply(e, cmd)?;
+    }
+    Ok(())
+}
+
+/// Sends Estimate(k): over the local channel, or to the supervisor on
+/// another host (an observer whose controller is there).
+fn publish_estimate(shell: &Shell, out: Option<&StepOut<Estimate>>, mut e: Estimate, k: u64) -> Result<(), NodeError> {
+    if let Some(out) = out {
+        return publish(shell, out, e, k);
+    }
+    let up = shell.remote().expect("an observer without a local estimate channel is remote");
+    e.h.step = shell.stamp(k);
+    up.send_estimate(e)?;
+    if shell.repeats(k) {
+        up.send_estimate(e)?;
     }
     Ok(())
 }
@@ -400,10 +432,10 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             for k in 0..=steps {
                 let m = match &input {
                     Some(input) => next(shell, input, "Measurement", "supervisor", k)?,
-                    None => next_remote(shell, k)?,
+                    None => next_remote(shell, k, "Measurement", Uplink::recv_measurement)?,
                 };
                 let Some(m) = m else { return Ok(()) };
-                publish(shell, &output, obs.update(&m), k)?;
+                publish_estimate(shell, output.as_ref(), obs.update(&m), k)?;
             }
         }
         Ports::Controller(input, output) => {
@@ -411,7 +443,11 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
-                let Some(e) = next(shell, &input, "Estimate", "observer", k)? else { return Ok(()) };
+                let e = match &input {
+                    Some(input) => next(shell, input, "Estimate", "observer", k)?,
+                    None => next_remote(shell, k, "Estimate", Uplink::recv_estimate)?,
+                };
+                let Some(e) = e else { return Ok(()) };
                 publish_command(shell, output.as_ref(), &e, ctl.update(&e), k)?;
             }
         }
@@ -573,9 +609,9 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
         crate::transport::quiet_iceoryx();
         let shell = Shell::join(run_id, role, Wake::Block)?;
         let handshake = || -> Result<_, NodeError> {
-            let (input, output) = ports(Ports::open(&shell.graph, role, false)?);
             shell.say(status::HELLO, 0, "");
             let loaded = shell.config()?;
+            let (input, output) = ports(Ports::open(&shell.graph, role, &loaded.scenario.placement)?);
             let x = prepare(&loaded)?;
             let (toml, steps) = (supervisor::run::resolved_toml(&loaded.scenario), step_count(&loaded.scenario));
             shell.say(status::READY, 0, "");
@@ -708,7 +744,7 @@ impl ControllerNode {
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ControllerError> {
         let take = |p: Ports| match p {
-            Ports::Controller(i, Some(o)) => (i, o),
+            Ports::Controller(Some(i), Some(o)) => (i, o),
             _ => unreachable!("a controller's ports"),
         };
         let (member, plan) = Member::join(run_id, Role::Controller, take, |loaded| {
@@ -858,7 +894,7 @@ impl ObserverNode {
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ObserverError> {
         let take = |p: Ports| match p {
-            Ports::Observer(Some(i), o) => (i, o),
+            Ports::Observer(Some(i), Some(o)) => (i, o),
             _ => unreachable!("a local observer's ports"),
         };
         let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(()))?;

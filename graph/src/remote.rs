@@ -2,11 +2,21 @@
 //! the lockstep that cross from the supervisor's host A to the observer and
 //! controller on host B, and the control messages with them.
 //!
-//! Per step one message goes each way: Measurement(k) (supervisor →
-//! observer) and Reply(k) = Estimate(k) + Command(k) (controller →
-//! supervisor; the controller read the estimate from host B's shared
-//! memory, where the estimate hop stays). A remote node first queries the
-//! offer, which names the run and host A; CONFIG, START, STOP, HELLO, READY, ERROR and
+//! Which hops cross depends on the [`Split`], which of the observer and
+//! the controller run on host B. Per step one message goes each way:
+//! - both: Measurement(k) out (supervisor → observer), Reply(k) =
+//!   Estimate(k) + Command(k) back (the controller read the estimate from
+//!   host B's shared memory, where the estimate hop stays);
+//! - the observer only: Measurement(k) out, Estimate(k) back (the
+//!   supervisor writes it into host A's estimate channel for its controller);
+//! - the controller only: Estimate(k) out (the supervisor relays it from
+//!   host A's observer), Reply(k) back.
+//!
+//! What comes back also says how long the step spent on host B, from its
+//! input's arrival to the reply, on B's own clock.
+//!
+//! A remote node first queries the offer, which names the run, host A and
+//! the remote roles; CONFIG, START, STOP, HELLO, READY, ERROR and
 //! BYE are then ordinary samples, in the order of the single-host handshake;
 //! so is the progress report (every 256 steps, for `cosim ps` on host B).
 //! Liveness is Zenoh's own:
@@ -23,7 +33,7 @@
 use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
-use bus::{Command, Control, Estimate, Measurement, Progress, Role, Status, control, status};
+use bus::{Command, Control, Estimate, Measurement, Progress, Role, Status, StepMessage, control, status};
 use zenoh::Wait;
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::liveliness::LivelinessToken;
@@ -144,16 +154,90 @@ pub fn hostname() -> String {
     if ok && n > 0 { String::from_utf8_lossy(&buf[..n]).into_owned() } else { "unknown".into() }
 }
 
+/// Which of the observer and the controller run on host B (the plant
+/// always runs beside the supervisor on host A).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    /// Both on host B: the estimate hop stays in B's shared memory.
+    Both,
+    /// The observer on host B, the controller on host A.
+    Observer,
+    /// The controller on host B, the observer on host A.
+    Controller,
+}
+
+impl Split {
+    /// The split that puts exactly `remote` on host B (`None`: nothing
+    /// remote, or a role that cannot be).
+    pub fn of(remote: &[Role]) -> Option<Split> {
+        let has = |r| remote.contains(&r);
+        if remote.iter().any(|r| !matches!(r, Role::Observer | Role::Controller)) {
+            return None;
+        }
+        match (has(Role::Observer), has(Role::Controller)) {
+            (true, true) => Some(Split::Both),
+            (true, false) => Some(Split::Observer),
+            (false, true) => Some(Split::Controller),
+            (false, false) => None,
+        }
+    }
+
+    /// True when `role` runs on host B.
+    pub fn remote(self, role: Role) -> bool {
+        match role {
+            Role::Observer => self != Split::Controller,
+            Role::Controller => self != Split::Observer,
+            Role::Plant | Role::Supervisor => false,
+        }
+    }
+
+    /// The roles on host B.
+    pub fn roles(self) -> Vec<Role> {
+        Role::NODES.into_iter().filter(|r| self.remote(*r)).collect()
+    }
+
+    /// The remote node that relays progress and writes host B's hosts file
+    /// (for `cosim ps` there): the observer when it is remote.
+    pub fn relay(self) -> Role {
+        if self.remote(Role::Observer) { Role::Observer } else { Role::Controller }
+    }
+
+    /// The remote node whose step ends host B's part: the one that replies.
+    pub fn replier(self) -> Role {
+        if self == Split::Observer { Role::Observer } else { Role::Controller }
+    }
+
+    /// The host of each role: `a` for host A's, `b` for host B's.
+    pub fn hosts(self, a: &str, b: &str) -> [(Role, String); 4] {
+        [Role::Supervisor, Role::Plant, Role::Observer, Role::Controller].map(|r| (r, if self.remote(r) { b } else { a }.to_string()))
+    }
+
+    fn words(self) -> String {
+        self.roles().iter().map(|r| r.as_str()).collect::<Vec<_>>().join(" ")
+    }
+
+    fn parse(words: &str) -> Option<Split> {
+        let roles: Option<Vec<Role>> = words.split_whitespace().map(|w| Role::NODES.into_iter().find(|r| r.as_str() == w)).collect();
+        Split::of(&roles?)
+    }
+}
+
 /// The supervisor's side on host A.
 pub struct Hub {
     _session: Session,
     endpoint: String,
-    roles: Vec<Role>,
-    measurement: Publisher<'static>,
+    split: Split,
+    /// To a remote observer.
+    measurement: Option<Publisher<'static>>,
+    /// To a remote controller whose observer is here.
+    estimate: Option<Publisher<'static>>,
     control: Publisher<'static>,
     progress: Publisher<'static>,
     status: Subscriber<FifoChannelHandler<Sample>>,
-    reply: Subscriber<FifoChannelHandler<Sample>>,
+    /// From a remote controller: the estimate it used and its command.
+    reply: Option<Subscriber<FifoChannelHandler<Sample>>>,
+    /// From a remote observer whose controller is here.
+    observed: Option<Subscriber<FifoChannelHandler<Sample>>>,
     alive: Subscriber<FifoChannelHandler<Sample>>,
     _token: LivelinessToken,
     _offer: Queryable<()>,
@@ -164,11 +248,11 @@ pub struct Hub {
 }
 
 impl Hub {
-    /// Listens on `endpoint` for the remote `roles` of run `run_id`; the
-    /// offer names the run and `host`, this host.
-    pub fn open(endpoint: &str, run_id: &str, host: &str, roles: &[Role]) -> Result<Self, RecvError> {
+    /// Listens on `endpoint` for the nodes `split` puts on host B, of run
+    /// `run_id`; the offer names the run, `host` (this host) and the split.
+    pub fn open(endpoint: &str, run_id: &str, host: &str, split: Split) -> Result<Self, RecvError> {
         let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
-        let offer_bytes = format!("{run_id}\n{host}").into_bytes();
+        let offer_bytes = format!("{run_id}\n{host}\n{}", split.words()).into_bytes();
         let offer = session
             .declare_queryable(OFFER)
             .callback(move |q| {
@@ -180,8 +264,11 @@ impl Hub {
             session.declare_publisher(key(run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
         };
         let subscriber = |what: &str| session.declare_subscriber(key(run_id, what)).wait().map_err(zerr);
+        let observer_here = !split.remote(Role::Observer);
+        let controller_here = !split.remote(Role::Controller);
         let hub = Hub {
-            measurement: publisher("measurement")?,
+            measurement: if observer_here { None } else { Some(publisher("measurement")?) },
+            estimate: if observer_here { Some(publisher("estimate")?) } else { None },
             control: publisher("control")?,
             // Never holds up the step loop: a report that cannot go is dropped.
             progress: session
@@ -190,12 +277,13 @@ impl Hub {
                 .wait()
                 .map_err(zerr)?,
             status: subscriber("status")?,
-            reply: subscriber("reply")?,
+            reply: if controller_here { None } else { Some(subscriber("reply")?) },
+            observed: if controller_here { Some(subscriber("observed")?) } else { None },
             alive: session.liveliness().declare_subscriber(key(run_id, "alive/*")).history(true).wait().map_err(zerr)?,
             _token: session.liveliness().declare_token(key(run_id, "alive/supervisor")).wait().map_err(zerr)?,
             _offer: offer,
             endpoint: endpoint.into(),
-            roles: roles.to_vec(),
+            split,
             hosts: RefCell::new(Default::default()),
             joined: RefCell::new([false; 4]),
             _session: session,
@@ -208,9 +296,14 @@ impl Hub {
         &self.endpoint
     }
 
+    /// Which nodes run on host B.
+    pub fn split(&self) -> Split {
+        self.split
+    }
+
     /// The remote roles.
-    pub fn roles(&self) -> &[Role] {
-        &self.roles
+    pub fn roles(&self) -> Vec<Role> {
+        self.split.roles()
     }
 
     /// The host `role` named (or "the remote host" before its HELLO).
@@ -266,54 +359,105 @@ impl Hub {
         None
     }
 
-    /// Sends Measurement(k), stamped now; returns the stamp.
+    /// Sends Measurement(k) to the remote observer, stamped now; returns the stamp.
     pub fn send_measurement(&self, mut m: Measurement) -> Result<u64, RecvError> {
+        let out = self.measurement.as_ref().ok_or_else(|| RecvError::Transport("the observer runs on this host".into()))?;
         let stamp = bus::monotonic_ns();
         m.h.stamp = stamp;
-        self.measurement.put(bytes(&m, Measurement::LEN)).wait().map_err(zerr)?;
+        out.put(bytes(&m, Measurement::LEN)).wait().map_err(zerr)?;
         Ok(stamp)
     }
 
-    /// Waits up to `wait` for the next Reply: the estimate and the command.
-    pub fn reply(&self, wait: Duration) -> Result<Option<(Estimate, Command)>, RecvError> {
-        let Some(s) = self.reply.recv_timeout(wait).map_err(zerr)? else { return Ok(None) };
-        let b = payload(&s);
-        if b.len() != Estimate::LEN + Command::LEN {
-            return Err(RecvError::Transport(format!("a reply of {} bytes, expected {}", b.len(), Estimate::LEN + Command::LEN)));
-        }
-        Ok(Some((decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]))))
+    /// Sends Estimate(k), made by this host's observer, to the remote
+    /// controller; returns the time it went.
+    pub fn send_estimate(&self, e: &Estimate) -> Result<u64, RecvError> {
+        let out = self.estimate.as_ref().ok_or_else(|| RecvError::Transport("the observer runs on the remote host".into()))?;
+        let stamp = bus::monotonic_ns();
+        out.put(bytes(e, Estimate::LEN)).wait().map_err(zerr)?;
+        Ok(stamp)
     }
 
-    /// Waits for Reply(k) of run `run` for at most `deadline`, asking
-    /// `alive()` after each empty `slice` (as [`crate::transport::Waiter::recv`]).
+    /// Waits for Reply(k) of run `run` from the remote controller for at
+    /// most `deadline`, asking `alive()` after each empty `slice` (as
+    /// [`crate::transport::Waiter::recv`]): the estimate the command was
+    /// computed from, the command, and the time host B held the step (ns,
+    /// from the estimate to the command on its clock).
     pub fn recv_reply(
         &self,
         run: u64,
         k: u64,
         deadline: Duration,
         slice: Duration,
-        mut alive: impl FnMut() -> Result<(), RecvError>,
-    ) -> Result<(Estimate, Command), RecvError> {
-        let mut start: Option<Instant> = None;
-        loop {
-            let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));
-            if left.is_zero() {
-                return Err(RecvError::Timeout(deadline));
-            }
-            if let Some((e, c)) = self.reply(left.min(slice))? {
-                for h in [&e.h, &c.h] {
-                    if h.run != run {
-                        return Err(RecvError::Run(h.run));
-                    }
-                    if h.step != k {
-                        return Err(RecvError::Step { expected: k, got: h.step });
-                    }
-                }
-                return Ok((e, c));
-            }
-            start.get_or_insert_with(Instant::now);
-            alive()?;
+        alive: impl FnMut() -> Result<(), RecvError>,
+    ) -> Result<(Estimate, Command, u64), RecvError> {
+        let sub = self.reply.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on this host".into()))?;
+        const LEN: usize = Estimate::LEN + Command::LEN;
+        let (e, c) = await_step(sub, run, k, deadline, slice, alive, "a reply", LEN, |b| {
+            let (e, c): (Estimate, Command) = (decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]));
+            ((e, c), [e.h, c.h])
+        })?;
+        Ok((e, c, c.h.stamp.saturating_sub(e.h.stamp)))
+    }
+
+    /// Waits for Estimate(k) of run `run` from the remote observer (as
+    /// [`Hub::recv_reply`]): the estimate and the time host B held the step
+    /// (ns, from the measurement's arrival to the estimate on its clock).
+    pub fn recv_estimate(
+        &self,
+        run: u64,
+        k: u64,
+        deadline: Duration,
+        slice: Duration,
+        alive: impl FnMut() -> Result<(), RecvError>,
+    ) -> Result<(Estimate, u64), RecvError> {
+        let sub = self.observed.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on the remote host".into()))?;
+        await_step(sub, run, k, deadline, slice, alive, "an estimate", Estimate::LEN + 8, |b| {
+            let e: Estimate = decode(&b[..Estimate::LEN]);
+            let held = u64::from_ne_bytes(b[Estimate::LEN..].try_into().expect("8 bytes"));
+            ((e, held), [e.h, e.h])
+        })
+    }
+}
+
+/// Waits on `sub` for step `k` of run `run` for at most `deadline`, asking
+/// `alive()` after each empty `slice`: a message of `len` bytes that
+/// `parse` turns into a value and the headers it carries.
+#[allow(clippy::too_many_arguments)]
+fn await_step<T>(
+    sub: &Subscriber<FifoChannelHandler<Sample>>,
+    run: u64,
+    k: u64,
+    deadline: Duration,
+    slice: Duration,
+    mut alive: impl FnMut() -> Result<(), RecvError>,
+    what: &str,
+    len: usize,
+    parse: impl Fn(&[u8]) -> (T, [bus::Header; 2]),
+) -> Result<T, RecvError> {
+    let mut start: Option<Instant> = None;
+    loop {
+        let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));
+        if left.is_zero() {
+            return Err(RecvError::Timeout(deadline));
         }
+        if let Some(s) = sub.recv_timeout(left.min(slice)).map_err(zerr)? {
+            let b = payload(&s);
+            if b.len() != len {
+                return Err(RecvError::Transport(format!("{what} of {} bytes, expected {len}", b.len())));
+            }
+            let (v, headers) = parse(&b);
+            for h in headers {
+                if h.run != run {
+                    return Err(RecvError::Run(h.run));
+                }
+                if h.step != k {
+                    return Err(RecvError::Step { expected: k, got: h.step });
+                }
+            }
+            return Ok(v);
+        }
+        start.get_or_insert_with(Instant::now);
+        alive()?;
     }
 }
 
@@ -333,21 +477,30 @@ pub struct Uplink {
     _session: Session,
     host: String,
     supervisor_host: String,
-    /// The observer's only, until [`Uplink::relay_progress`] takes it.
+    split: Split,
+    /// The relaying node's only, until [`Uplink::relay_progress`] takes it.
     progress: Option<Subscriber<FifoChannelHandler<Sample>>>,
     status: Publisher<'static>,
+    /// The node that answers the supervisor: the controller's reply, or the
+    /// estimate of an observer whose controller is on host A.
     reply: Publisher<'static>,
     control: Subscriber<FifoChannelHandler<Sample>>,
-    /// The observer's only: a subscription nobody reads fills its bounded
-    /// channel and then blocks the session's receive path (STOP, liveliness).
-    measurement: Option<Subscriber<FifoChannelHandler<Sample>>>,
+    /// The step input that crosses: Measurement(k) for the observer,
+    /// Estimate(k) for a controller whose observer is on host A; `None`
+    /// for a controller beside its observer. A subscription nobody reads
+    /// fills its bounded channel and then blocks the session's receive
+    /// path (STOP, liveliness), so there is none.
+    input: Option<Subscriber<FifoChannelHandler<Sample>>>,
+    /// When the last step input arrived (this host's clock).
+    arrived: std::cell::Cell<u64>,
     supervisor: Subscriber<FifoChannelHandler<Sample>>,
     _token: LivelinessToken,
 }
 
 impl Uplink {
     /// Connects to the supervisor at `to.endpoint` as `role` (retrying for
-    /// `to.timeout`); returns the link and the run id.
+    /// `to.timeout`); returns the link and the run id. Fails when the graph
+    /// offered runs `role` on its own host.
     pub fn connect(to: &Connect, role: Role) -> Result<(Uplink, String), RecvError> {
         let start = Instant::now();
         let session = loop {
@@ -370,25 +523,46 @@ impl Uplink {
             std::thread::sleep(Duration::from_millis(100));
         };
         let offer = String::from_utf8(offer).map_err(|_| RecvError::Transport("the offer's run id is not UTF-8".into()))?;
-        let (run_id, supervisor_host) = offer.split_once('\n').unwrap_or((&offer, "A"));
-        let (run_id, supervisor_host) = (run_id.to_string(), supervisor_host.to_string());
+        let mut lines = offer.lines();
+        let (run_id, supervisor_host) = (lines.next().unwrap_or_default().to_string(), lines.next().unwrap_or("A").to_string());
+        let split = Split::parse(lines.next().unwrap_or_default())
+            .ok_or_else(|| RecvError::Transport(format!("the offer of {} names no remote nodes", to.endpoint)))?;
+        if !split.remote(role) {
+            return Err(RecvError::Transport(format!(
+                "run {run_id} at {} runs its {role} on host {supervisor_host} ([placement] {role} = \"local\"): it remotes only the {}",
+                to.endpoint,
+                split.words().replace(' ', " and ")
+            )));
+        }
         let publisher = |what: &str| {
             session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
         };
         let subscriber = |what: &str| session.declare_subscriber(key(&run_id, what)).wait().map_err(zerr);
+        let input = match role {
+            Role::Observer => Some(subscriber("measurement")?),
+            Role::Controller if split == Split::Controller => Some(subscriber("estimate")?),
+            _ => None,
+        };
         let link = Uplink {
             status: publisher("status")?,
-            reply: publisher("reply")?,
+            reply: publisher(if role == Role::Observer { "observed" } else { "reply" })?,
             control: subscriber("control")?,
-            measurement: if role == Role::Observer { Some(subscriber("measurement")?) } else { None },
-            progress: if role == Role::Observer { Some(subscriber("progress")?) } else { None },
+            input,
+            arrived: std::cell::Cell::new(0),
+            progress: if role == split.relay() { Some(subscriber("progress")?) } else { None },
             supervisor_host,
+            split,
             supervisor: session.liveliness().declare_subscriber(key(&run_id, "alive/supervisor")).history(true).wait().map_err(zerr)?,
             _token: session.liveliness().declare_token(key(&run_id, &format!("alive/{}", role.as_str()))).wait().map_err(zerr)?,
             host: to.host.clone(),
             _session: session,
         };
         Ok((link, run_id))
+    }
+
+    /// Which nodes run on this host (as the supervisor's offer said).
+    pub fn split(&self) -> Split {
+        self.split
     }
 
     /// This host's name.
@@ -401,7 +575,7 @@ impl Uplink {
         &self.supervisor_host
     }
 
-    /// The observer's: relays the supervisor's progress reports into this
+    /// The relaying node's ([`Split::relay`]): relays the supervisor's progress reports into this
     /// host's iceoryx2 `progress` service of run `run_id` (on a thread of
     /// its own, until the session ends), so that `cosim ps` here shows them.
     pub fn relay_progress(&mut self, run_id: &str) {
@@ -465,17 +639,19 @@ impl Uplink {
         Ok(())
     }
 
-    /// Waits for Measurement(k) of run `run` (`alive()` after each empty `slice`).
-    pub fn recv_measurement(&self, run: u64, k: u64, slice: Duration) -> Result<Measurement, RecvError> {
+    /// Waits for step `k` of run `run` of the input that crosses to this
+    /// node, `T` (`alive()` after each empty `slice`).
+    fn recv_input<T: Wire + StepMessage>(&self, run: u64, k: u64, slice: Duration) -> Result<T, RecvError> {
+        let sub = self.input.as_ref().ok_or_else(|| RecvError::Transport("this node's input does not cross the network".into()))?;
         loop {
-            let sub = self.measurement.as_ref().ok_or_else(|| RecvError::Transport("only the observer receives measurements".into()))?;
             if let Some(s) = sub.recv_timeout(slice).map_err(zerr)? {
-                let m: Measurement = decode(&payload(&s));
-                if m.h.run != run {
-                    return Err(RecvError::Run(m.h.run));
+                self.arrived.set(bus::monotonic_ns());
+                let m: T = decode(&payload(&s));
+                if m.header().run != run {
+                    return Err(RecvError::Run(m.header().run));
                 }
-                if m.h.step != k {
-                    return Err(RecvError::Step { expected: k, got: m.h.step });
+                if m.header().step != k {
+                    return Err(RecvError::Step { expected: k, got: m.header().step });
                 }
                 return Ok(m);
             }
@@ -483,8 +659,33 @@ impl Uplink {
         }
     }
 
-    /// Sends Reply(k): the estimate the command was computed from and the
-    /// command, stamped now.
+    /// The observer's: waits for Measurement(k) of run `run`.
+    pub fn recv_measurement(&self, run: u64, k: u64, slice: Duration) -> Result<Measurement, RecvError> {
+        self.recv_input(run, k, slice)
+    }
+
+    /// The controller's, when its observer is on host A: waits for
+    /// Estimate(k) of run `run`, stamped with its arrival here.
+    pub fn recv_estimate(&self, run: u64, k: u64, slice: Duration) -> Result<Estimate, RecvError> {
+        let mut e: Estimate = self.recv_input(run, k, slice)?;
+        e.h.stamp = self.arrived.get();
+        Ok(e)
+    }
+
+    /// The observer's, when its controller is on host A: sends Estimate(k)
+    /// and how long it was held here since its measurement arrived.
+    pub fn send_estimate(&self, mut e: Estimate) -> Result<(), RecvError> {
+        e.h.stamp = bus::monotonic_ns();
+        let held = e.h.stamp.saturating_sub(self.arrived.get());
+        let mut buf = [0u8; Estimate::LEN + 8];
+        buf[..Estimate::LEN].copy_from_slice(bytes(&e, Estimate::LEN));
+        buf[Estimate::LEN..].copy_from_slice(&held.to_ne_bytes());
+        self.reply.put(&buf[..]).wait().map_err(zerr)
+    }
+
+    /// The controller's: sends Reply(k), the estimate the command was
+    /// computed from (stamped when it was there for the controller on this
+    /// host) and the command, stamped now.
     pub fn send_reply(&self, e: &Estimate, mut c: Command) -> Result<(), RecvError> {
         c.h.stamp = bus::monotonic_ns();
         let mut buf = [0u8; Estimate::LEN + Command::LEN];

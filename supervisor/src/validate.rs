@@ -145,17 +145,11 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         bad("metrics.settling_band", "must be > 0")?;
     }
     let pl = &s.placement;
-    if pl.observer != pl.controller {
-        // The estimate hop stays in one host's shared memory.
-        let (field, other) = if pl.observer == crate::scenario::Host::Remote {
-            ("placement.observer", "placement.controller")
-        } else {
-            ("placement.controller", "placement.observer")
-        };
-        bad(field, format!("observer and controller run on the same host: set {other} to the same value"))?;
-    }
     if pl.controller == crate::scenario::Host::Remote && s.controller.external().is_some() {
         bad("placement.controller", "an external controller is started by cosim run on this host: it cannot be remote")?;
+    }
+    if pl.observer == crate::scenario::Host::Remote && s.observer.external().is_some() {
+        bad("placement.observer", "an external observer is started by cosim run on this host: it cannot be remote")?;
     }
     Ok(dof)
 }

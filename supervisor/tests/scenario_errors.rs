@@ -44,7 +44,7 @@ fn an_error_in_a_set_names_the_set() {
 }
 
 #[test]
-fn a_placement_splits_observer_and_controller_together_or_not_at_all() {
+fn a_placement_puts_the_observer_and_the_controller_on_either_host_and_never_the_plant() {
     let both = load("s.toml", GOOD, &["placement.observer=remote".into(), "placement.controller=remote".into()]).unwrap();
     assert!(both.scenario.placement.remote(bus::Role::Controller) && both.scenario.placement.remote(bus::Role::Observer));
     // The resolved text keeps the placement; a local one writes nothing.
@@ -52,10 +52,20 @@ fn a_placement_splits_observer_and_controller_together_or_not_at_all() {
     assert!(text.contains("[placement]") && text.contains("controller = \"remote\""), "{text}");
     let local = load("s.toml", GOOD, &[]).unwrap();
     assert!(!supervisor::run::resolved_toml(&local.scenario).contains("placement"));
-    let e = load("s.toml", GOOD, &["placement.controller=remote".into()]).unwrap_err().to_string();
-    assert!(e.contains("placement.controller") && e.contains("placement.observer"), "{e}");
-    let e = load("s.toml", GOOD, &["placement.observer=remote".into()]).unwrap_err().to_string();
-    assert!(e.contains("placement.observer") && e.contains("same host"), "{e}");
+    // Each node on its own.
+    for (node, other) in [("controller", bus::Role::Observer), ("observer", bus::Role::Controller)] {
+        let one = load("s.toml", GOOD, &[format!("placement.{node}=remote")]).unwrap();
+        assert!(!one.scenario.placement.remote(other) && !one.scenario.placement.remote(bus::Role::Plant), "{node}");
+        let text = supervisor::run::resolved_toml(&one.scenario);
+        assert!(text.contains(&format!("{node} = \"remote\"")), "{text}");
+    }
+    // A program cosim run starts stays on its host.
+    let sets =
+        |node: &str| vec![format!("{node}.kind=external"), format!("{node}.command=[\"./law\"]"), format!("placement.{node}=remote")];
+    for node in ["controller", "observer"] {
+        let e = load("s.toml", GOOD, &sets(node)).unwrap_err().to_string();
+        assert!(e.contains(&format!("placement.{node}")) && e.contains("external"), "{e}");
+    }
     let e = load("s.toml", GOOD, &["placement.plant=remote".into()]).unwrap_err().to_string();
     assert!(e.contains("plant"), "{e}");
 }

@@ -218,7 +218,7 @@ pub fn run(a: Args) -> ExitCode {
             eprintln!(
                 "run {run_id}: starting the {} here; waiting up to {} s at {ep} for the {} from another host \
                  (there: {})",
-                if remote.len() == 2 { "plant node" } else { "plant and local nodes" },
+                local_nodes(&placement),
                 a.connect_timeout,
                 remote.join(" and "),
                 remote.iter().map(|r| format!("cosim node {r} --connect {ep}")).collect::<Vec<_>>().join(" & ")
@@ -381,4 +381,10 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         return ExitCode::from(OUTPUT_FAILED);
     }
     if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+}
+
+/// The nodes `cosim run` starts on this host under `placement`, in words.
+fn local_nodes(placement: &supervisor::scenario::PlacementSpec) -> String {
+    let here: Vec<&str> = Role::NODES.into_iter().filter(|r| !placement.remote(*r)).map(|r| r.as_str()).collect();
+    format!("{} node{}", here.join(" and "), if here.len() == 1 { "" } else { "s" })
 }
