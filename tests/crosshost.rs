@@ -1,5 +1,6 @@
 //! Two hosts (docs/ARCHITECTURE.md, "Two hosts"): the supervisor and plant
-//! in one network namespace, the observer and controller in another,
+//! in one network namespace, the observer and controller (or one of them
+//! alone) in another,
 //! joined by a veth pair, each with its own iceoryx2 root and its own
 //! /dev/shm (a tmpfs in the mount namespace `ip netns exec` gives), so
 //! nothing can pass through shared memory. The traces must be the
