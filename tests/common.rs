@@ -65,6 +65,30 @@ pub fn trace(dir: &Path) -> Vec<u8> {
     std::fs::read(dir.join("trace.csv")).unwrap()
 }
 
+/// Checks the trace of the run in `dir` against a live actuator loss on
+/// joint 2 that took effect at step `from` with applied = 0.6 × commanded:
+/// before it, applied = commanded and no fault bit; from it on, the loss
+/// and the bit. Returns the number of steps from `from` on.
+pub fn assert_joint2_loss_from(dir: &Path, from: u64) -> usize {
+    let csv = String::from_utf8(trace(dir)).unwrap();
+    let mut lines = csv.lines();
+    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
+    let (cmd, act, flag) = (at("tau_cmd2"), at("tau_act2"), at("fault"));
+    let mut after = 0;
+    for (k, row) in lines.enumerate() {
+        let f: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
+        if (k as u64) < from {
+            assert!(f[act] == f[cmd] && f[flag] == 0.0, "step {k}: changed before the fault");
+        } else {
+            assert!((f[act] - 0.6 * f[cmd]).abs() <= 1e-12 * f[cmd].abs().max(1.0), "step {k}: {} vs 0.6 × {}", f[act], f[cmd]);
+            assert_eq!(f[flag], 1.0, "step {k}: the fault bit");
+            after += 1;
+        }
+    }
+    after
+}
+
 /// Runs `scenario` for 1 s into `out` as run `run_id` (plus `args`, which
 /// start a node that fails at step `step`) and checks what the supervisor
 /// makes of it: the run fails, `summary.json` says `aborted` with exactly

@@ -381,22 +381,7 @@ fn a_live_fault_from_host_a_takes_effect_at_the_acknowledged_step() {
     assert_eq!(s["faults"].as_array().map(Vec::len), Some(1), "{}", text(&o));
     assert_eq!(s["faults"][0]["source"], "live");
     // Joint 2's applied torque is 0.6 × commanded from the paused step on, and only then.
-    let csv = String::from_utf8(trace(&out)).unwrap();
-    let mut lines = csv.lines();
-    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
-    let (cmd, act, flag) = (at("tau_cmd2"), at("tau_act2"), at("fault"));
-    let mut after = 0;
-    for (k, row) in lines.enumerate() {
-        let f: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
-        if (k as u64) < paused {
-            assert!(f[act] == f[cmd] && f[flag] == 0.0, "step {k}: changed before the fault");
-        } else {
-            assert!((f[act] - 0.6 * f[cmd]).abs() <= 1e-12 * f[cmd].abs().max(1.0), "step {k}: {} vs 0.6 × {}", f[act], f[cmd]);
-            assert_eq!(f[flag], 1.0);
-            after += 1;
-        }
-    }
+    let after = assert_joint2_loss_from(&out, paused);
     assert!(after > 500, "the run went on after the fault ({after} steps)");
     // Host B's nodes leave by themselves once host A's supervisor is gone.
     assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");

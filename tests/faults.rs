@@ -55,23 +55,7 @@ fn a_live_fault_at_a_paused_step_takes_effect_at_that_step() {
     let live = s["live_commands"].as_array().unwrap();
     assert_eq!(live.iter().filter(|c| c["accepted"] == false).count(), 4);
     // The trace: joint 2's applied torque is 0.6 × commanded from the paused step on.
-    let text = std::fs::read_to_string(out.join("trace.csv")).unwrap();
-    let mut lines = text.lines();
-    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
-    let (cmd, act, flag) = (at("tau_cmd2"), at("tau_act2"), at("fault"));
-    let mut after = 0;
-    for (k, row) in lines.enumerate() {
-        let f: Vec<f64> = row.split(',').map(|v| v.parse().unwrap()).collect();
-        if (k as u64) < paused {
-            assert_eq!(f[act], f[cmd], "step {k}: changed before the fault");
-            assert_eq!(f[flag], 0.0);
-        } else {
-            assert!((f[act] - 0.6 * f[cmd]).abs() <= 1e-12 * f[cmd].abs().max(1.0), "step {k}: {} vs 0.6 × {}", f[act], f[cmd]);
-            assert_eq!(f[flag], 1.0);
-            after += 1;
-        }
-    }
+    let after = assert_joint2_loss_from(&out, paused);
     assert!(after > 100, "the run went on after the fault ({after} steps)");
 }
 
