@@ -553,15 +553,8 @@ fn bench_rings_live_under_the_per_user_root_and_cosim_clean_removes_a_failed_rin
     std::thread::sleep(graph::discovery::GRACE + Duration::from_millis(100));
     let (dead, broken, _) = clean_under(&root);
     assert!(dead + broken >= 1, "no ring node cleaned");
-    // A service the first clean saw still in use by a member being killed
-    // goes with the next one (bounded: three more, a grace apart).
-    for _ in 0..3 {
-        if root_files(&root).is_empty() {
-            break;
-        }
-        std::thread::sleep(graph::discovery::GRACE);
-        clean_under(&root);
-    }
+    // One clean is enough: a member killed while opening a ring service
+    // leaves that service's static file empty, which goes too.
     assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the ring");
 }
 

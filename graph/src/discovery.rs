@@ -127,8 +127,10 @@ pub fn hosts(run: &str) -> Option<Vec<(String, String)>> {
 pub fn clean_dead() -> usize {
     let mut dead = Vec::new();
     let Ok(cfg) = crate::root::config() else { return 0 };
-    // Removing a dead node's resources opens its services' segments.
+    // Removing a dead node's resources opens its services' segments and
+    // static files.
     remove_stillborn_segments(cfg);
+    remove_stillborn_services(cfg);
     let _ = Node::<Svc>::list(cfg, |state| {
         if let NodeState::Dead(v) = state {
             dead.push(v);
@@ -164,13 +166,14 @@ pub const GRACE: std::time::Duration = std::time::Duration::from_secs(1);
 /// after that, or node files without a monitor token unchanged for
 /// [`GRACE`]), then every `cosim/<run>/` service of
 /// which no node of that run lives, every bench ring service
-/// (`cosim-bench/<pid>-…`) whose bench process is gone, and the segments
+/// (`cosim-bench/<pid>-…`) whose bench process is gone, the empty static
+/// files of services whose creator died ([`remove_stillborn_services`]), and the segments
 /// of a private root left with nothing ([`clean_segments`]).
 pub fn clean() -> Cleaned {
     let dead = clean_dead();
     let Ok(cfg) = crate::root::config() else { return Cleaned { dead, ..Cleaned::default() } };
     let broken = clean_broken_nodes(cfg);
-    let services = clean_orphan_services(cfg);
+    let services = clean_orphan_services(cfg) + remove_stillborn_services(cfg);
     Cleaned { dead, broken, services, segments: clean_segments(cfg) }
 }
 
@@ -213,6 +216,13 @@ fn std_path(p: &iceoryx2_bb_system_types::path::Path) -> std::path::PathBuf {
     std::path::PathBuf::from(std::ffi::OsStr::from_bytes(p.as_bytes()))
 }
 
+/// Whether `path` belongs to this user.
+fn owned(path: &std::path::Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    // SAFETY: geteuid has no preconditions.
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.uid() == unsafe { libc::geteuid() })
+}
+
 /// Whether `path` has not changed for [`GRACE`].
 fn settled(path: &std::path::Path) -> bool {
     std::fs::symlink_metadata(path).and_then(|m| m.modified()).is_ok_and(|t| t.elapsed().is_ok_and(|d| d >= GRACE))
@@ -250,10 +260,17 @@ fn clean_broken_nodes(cfg: &iceoryx2::config::Config) -> usize {
     }
     let mut n = 0;
     for (id, paths) in ids {
-        let has_token = paths.iter().any(|p| p.file_name().is_some_and(|f| f.to_string_lossy().ends_with(&token)));
+        // A token still write-only was never finished: its creator died
+        // (iceoryx2 gives it read permission once it holds the lock).
+        let finished = |p: &std::path::PathBuf| {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::symlink_metadata(p).is_ok_and(|m| m.permissions().mode() & 0o444 != 0)
+        };
+        let has_token = paths.iter().any(|p| p.file_name().is_some_and(|f| f.to_string_lossy().ends_with(&token)) && finished(p));
         // A node iceoryx2 found dead (its owner's lock is free) goes now;
-        // files without a token only once settled.
-        let orphan = broken.contains(&id) || (!has_token && !known.contains(&id) && paths.iter().all(|p| settled(p)));
+        // files without a finished token only once settled.
+        let unfinished = !has_token && (!known.contains(&id) || paths.iter().all(|p| owned(p)));
+        let orphan = broken.contains(&id) || (unfinished && paths.iter().all(|p| settled(p)));
         if !orphan {
             continue;
         }
@@ -331,6 +348,33 @@ fn remove_stillborn_segments(cfg: &iceoryx2::config::Config) -> usize {
         })
         .filter(|e| std::fs::remove_file(e.path()).is_ok())
         .inspect(|e| tracing::debug!("removed the stillborn segment {}", e.path().display()))
+        .count()
+}
+
+/// Removes the static configuration files of services whose creator died
+/// before finishing them: a `*.service` file of ours under the root's
+/// service directory still writable (iceoryx2 makes it read-only once
+/// written), unchanged for [`GRACE`]. iceoryx2 lists no service for such a
+/// file and never removes it (a bench ring member killed while opening its
+/// ring leaves one).
+fn remove_stillborn_services(cfg: &iceoryx2::config::Config) -> usize {
+    use std::os::unix::fs::MetadataExt;
+    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
+    let suffix = String::from_utf8_lossy(cfg.global.service.static_config_storage_suffix.as_bytes()).to_string();
+    // SAFETY: geteuid has no preconditions.
+    let uid = unsafe { libc::geteuid() };
+    let Ok(entries) = std::fs::read_dir(std_path(&cfg.global.service_dir())) else { return 0 };
+    entries
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.starts_with(&prefix)
+                && name.ends_with(&suffix)
+                && e.metadata().is_ok_and(|m| m.is_file() && m.mode() & 0o200 != 0 && m.uid() == uid)
+                && settled(&e.path())
+        })
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .inspect(|e| tracing::debug!("removed the stillborn service file {}", e.path().display()))
         .count()
 }
 
