@@ -61,9 +61,9 @@ enum Cmd {
     /// (Re)build report.html of a run directory; with several, an overlay
     /// comparison written to --out.
     Report(command::report::Args),
-    /// Write a run directory as an MCAP recording (Foxglove) with one
-    /// channel per signal group, the faults and live commands as events
-    /// and the scenario as metadata.
+    /// Write a run directory, or a sweep directory with its kept traces,
+    /// as an MCAP recording (Foxglove) with one channel per signal group,
+    /// the faults and live commands as events and the scenario as metadata.
     Export(command::export::Args),
     /// Run a paper's experiments (000 … 004, or all), compare with the
     /// paper and check its claims.

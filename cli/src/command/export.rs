@@ -1,4 +1,4 @@
-//! `cosim export`: a run directory in a format robotics tools open.
+//! `cosim export`: a run or sweep directory in a format robotics tools open.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -17,29 +17,55 @@ enum Format {
 /// `cosim export` arguments.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Run directory (trace.csv, summary.json, config.toml).
+    /// Run directory (trace.csv, summary.json, config.toml), or sweep
+    /// directory (results.csv and the case-NNNN/ run directories that
+    /// `cosim sweep --keep-traces` keeps): one file with each case's topics
+    /// under /case-NNNN/, the cases' parameters, status and metrics on
+    /// /cases and as metadata; a case without a trace is skipped with a
+    /// warning.
     dir: PathBuf,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Mcap)]
     format: Format,
-    /// Output file [default: RUN_DIR/run.mcap].
+    /// Output file [default: DIR/run.mcap, or DIR/sweep.mcap for a sweep].
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
 /// Runs `cosim export`.
 pub fn run(a: Args) -> ExitCode {
-    if !a.dir.join("trace.csv").is_file() {
-        return bad(format!("{}: not a run directory (no trace.csv)", a.dir.display()));
+    let d = a.dir.display();
+    if !a.dir.is_dir() {
+        return bad(format!("{d}: no such directory (expected a run or sweep directory)"));
+    }
+    let sweep = !a.dir.join("trace.csv").is_file();
+    if sweep && !a.dir.join("results.csv").is_file() {
+        return bad(format!(
+            "{d}: neither a run directory (no trace.csv, as `cosim run` writes) nor a sweep directory (no results.csv, as `cosim sweep` writes)"
+        ));
     }
     let Format::Mcap = a.format;
-    let out = a.out.unwrap_or_else(|| a.dir.join("run.mcap"));
-    match analysis::export::mcap(&a.dir, &out) {
+    let out = a.out.unwrap_or_else(|| a.dir.join(if sweep { "sweep.mcap" } else { "run.mcap" }));
+    let done = if sweep { analysis::export::sweep_mcap(&a.dir, &out) } else { analysis::export::mcap(&a.dir, &out) };
+    match done {
         Ok(ex) => {
+            for s in &ex.skipped {
+                eprintln!("warning: {s}");
+            }
             let total: u64 = ex.messages.values().sum();
-            println!("{}: {total} messages on {} channels", out.display(), ex.messages.len());
+            let cases = if sweep {
+                format!(
+                    " from {} case(s){}",
+                    ex.cases,
+                    if ex.skipped.is_empty() { String::new() } else { format!(", {} skipped", ex.skipped.len()) }
+                )
+            } else {
+                String::new()
+            };
+            println!("{}: {total} messages on {} channels{cases}", out.display(), ex.messages.len());
             ExitCode::SUCCESS
         }
+        Err(e) if e.is_bad_input() => bad(e),
         Err(e) => failed(e),
     }
 }
