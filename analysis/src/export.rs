@@ -386,10 +386,11 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
     let mut cases = Vec::new();
     for (n, row) in rows.iter().enumerate() {
         let index: usize = row[0].parse().map_err(|_| bad(n + 2, format!("column case: {:?} is not a case index", row[0])))?;
-        let trace = crate::sweep::case_dir(dir, index).join("trace.csv");
-        cases.push((index, row, trace.is_file()));
+        let case = crate::sweep::case_dir(dir, index);
+        let kept = case.join("trace.csv").is_file();
+        cases.push((index, row, case, kept));
     }
-    if !cases.iter().any(|c| c.2) {
+    if !cases.iter().any(|c| c.3) {
         return Err(ExportError::NoTraces { dir: dir.to_path_buf(), cases: cases.len() });
     }
     let mut rec = Recording::create(out)?;
@@ -406,8 +407,8 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
         }),
     )?;
     let cell = |row: &[String], i: usize| row.get(i).cloned().unwrap_or_default();
-    for (index, row, kept) in &cases {
-        let name = crate::sweep::case_dir(Path::new(""), *index).display().to_string();
+    for (index, row, case, kept) in &cases {
+        let name = case.file_name().unwrap_or_default().to_string_lossy();
         let parameters: Vec<(String, String)> = (1..status_col).map(|i| (head[i].clone(), cell(row, i))).collect();
         let (status, reason) = (cell(row, status_col), reason_col.map_or_else(String::new, |i| cell(row, i)));
         let metrics: serde_json::Map<String, Value> = (status_col + 1..reason_col.unwrap_or(head.len()))
@@ -420,17 +421,13 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
         let columns = head.iter().enumerate().map(|(i, h)| (h.clone(), cell(row, i))).collect();
         rec.metadata(format!("{name}/results"), columns)?;
         if !kept {
-            let trace = crate::sweep::case_dir(dir, *index).join("trace.csv");
-            rec.exported.skipped.push(Skipped { case: *index, parameters, status, reason, trace });
+            rec.exported.skipped.push(Skipped { case: *index, parameters, status, reason, trace: case.join("trace.csv") });
         }
     }
-    rec.metadata("sweep".into(), BTreeMap::from([("results.csv".into(), table.clone())]))?;
-    for (index, _, kept) in &cases {
-        if *kept {
-            let case = crate::sweep::case_dir(dir, *index);
-            write_run(&mut rec, &case, &format!("/{}", case.file_name().unwrap_or_default().to_string_lossy()))?;
-            rec.exported.cases += 1;
-        }
+    rec.metadata("sweep".into(), BTreeMap::from([("results.csv".into(), table)]))?;
+    for (_, _, case, _) in cases.iter().filter(|c| c.3) {
+        write_run(&mut rec, case, &format!("/{}", case.file_name().unwrap_or_default().to_string_lossy()))?;
+        rec.exported.cases += 1;
     }
     rec.finish()
 }
