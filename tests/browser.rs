@@ -138,6 +138,27 @@ fn every_report_renders_in_chromium_without_errors_and_with_drawn_figures() {
         pages.push(report(&[&runs.join(name)], None));
     }
     assert_eq!(summary(&runs.join("diverged"))["status"], "diverged");
+    // A run split over two "hosts" on loopback (host B's nodes under their
+    // own iceoryx2 root): its report adds the network table and figure.
+    let ep = format!("tcp/127.0.0.1:{}", 30_000 + std::process::id() % 20_000);
+    let mut b: Vec<std::process::Child> = ["observer", "controller"]
+        .iter()
+        .map(|r| {
+            cosim()
+                .args(["node", r, "--connect", &ep, "--host", "B", "--connect-timeout", "60"])
+                .env("COSIM_IOX2_ROOT", dir.join("iox2-b"))
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let split = ["--set", "run.duration=3", "--place", "observer=remote", "--place", "controller=remote", "--listen", &ep];
+    let o = run(&planar, &runs.join("split"), &split);
+    assert!(o.status.success(), "split: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(b.iter_mut().all(|c| c.wait().unwrap().success()), "host B's nodes failed");
+    let split_report = report(&[&runs.join("split")], None);
+    assert!(std::fs::read_to_string(&split_report).unwrap().contains("Network time per step"));
+    pages.push(split_report);
     pages.push(report(&[&runs.join("fault"), &runs.join("plain"), &runs.join("blowup")], Some(&dir.join("comparison.html"))));
 
     let mut failures = Vec::new();

@@ -218,6 +218,14 @@ fn same_trace(h: &Hosts, scenario: Option<&Path>) {
         let f: Vec<u64> = l.split(',').map(|v| v.parse().unwrap()).collect();
         f[2] < f[1]
     }));
+    // The report shows the percentiles: its round-trip median is network.csv's.
+    let o = cosim().arg("report").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let row = html.split("<tr><td>round trip (host A's clock)</td><td>").nth(1).expect("a network table in report.html");
+    let shown: f64 = row.split('<').next().unwrap().parse().unwrap();
+    assert!((shown - p50).abs() <= 1e-3 * p50 + 0.05, "report p50 {shown} µs, network.csv {p50} µs");
+    assert!(html.contains("Network time per step (to host B)"), "no network figure");
 }
 
 #[test]

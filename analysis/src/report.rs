@@ -20,6 +20,9 @@ pub struct RunData {
     pub cols: Vec<String>,
     /// Trace columns' values (column-major).
     pub data: Vec<Vec<f64>>,
+    /// `network.csv` of a run split over two hosts: per step k, the round
+    /// trip and host B's part (µs). Empty for a single-host run.
+    pub network: Vec<(f64, f64, f64)>,
 }
 
 impl RunData {
@@ -28,7 +31,14 @@ impl RunData {
         let summary = Summary::read(dir)?;
         let trace = dir.join("trace.csv");
         let text = std::fs::read_to_string(&trace).map_err(|e| format!("{}: {e}", trace.display()))?;
-        Ok(Self::parse(dir.file_name().map_or("run".into(), |n| n.to_string_lossy().into_owned()), summary, &text))
+        let mut run = Self::parse(dir.file_name().map_or("run".into(), |n| n.to_string_lossy().into_owned()), summary, &text);
+        if run.summary.network.is_some() {
+            let file = dir.join("network.csv");
+            let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+            run.network =
+                network_rows(&text).map_err(|line| format!("{} line {line}: expected k,round_trip_ns,remote_ns", file.display()))?;
+        }
+        Ok(run)
     }
 
     /// From a summary and trace text.
@@ -41,7 +51,7 @@ impl RunData {
                 data[i].push(v.parse().unwrap_or(f64::NAN));
             }
         }
-        RunData { name, summary, cols, data }
+        RunData { name, summary, cols, data, network: Vec::new() }
     }
 
     /// A column by name.
@@ -586,6 +596,68 @@ pub fn page(title: &str, body: &str, doc: Option<&Doc>) -> String {
     h + "</body></html>"
 }
 
+/// The rows of `network.csv` (`k,round_trip_ns,remote_ns`) as (k, round
+/// trip µs, host B's part µs); the 1-based line of a malformed row.
+fn network_rows(text: &str) -> Result<Vec<(f64, f64, f64)>, usize> {
+    text.lines()
+        .enumerate()
+        .skip(1)
+        .map(|(i, l)| {
+            let f: Vec<u64> = l.split(',').map(str::parse).collect::<Result<_, _>>().map_err(|_| i + 1)?;
+            match f[..] {
+                [k, rt, remote] => Ok((k as f64, rt as f64 * 1e-3, remote as f64 * 1e-3)),
+                _ => Err(i + 1),
+            }
+        })
+        .collect()
+}
+
+/// A split run's network timing: the percentiles of `summary.json`.
+fn network_table(r: &RunData) -> String {
+    let Some(n) = &r.summary.network else { return String::new() };
+    let mut h = format!(
+        "<h2>Network</h2><p>{} steps across the network to {} (endpoint {}); per step in <code>{}</code>.</p>\
+         <table><tr><th>µs</th><th>p50</th><th>p90</th><th>p99</th><th>max</th></tr>",
+        n.steps,
+        esc(&n.host),
+        esc(&n.endpoint),
+        esc(&n.file)
+    );
+    for (what, p) in [("round trip (host A's clock)", &n.round_trip), ("host B's part (its clock)", &n.remote), ("network", &n.network)] {
+        let _ = write!(
+            h,
+            "<tr><td>{what}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            num(p.p50_us),
+            num(p.p90_us),
+            num(p.p99_us),
+            num(p.max_us)
+        );
+    }
+    h + "</table>"
+}
+
+/// A split run's round trip and network part per step, from `network.csv`.
+fn network_fig(doc: &mut Doc, r: &RunData) {
+    if let (Some(n), false) = (&r.summary.network, r.network.is_empty()) {
+        // t = kT, with T from the run's simulated time (steps 0..n−1).
+        let period = r.summary.sim_time_s / (r.summary.steps.max(2) - 1) as f64;
+        let x = r.network.iter().map(|v| v.0 * period).collect();
+        let rt = r.network.iter().map(|v| v.1).collect();
+        let net = r.network.iter().map(|v| v.1 - v.2).collect();
+        doc.tables.push(Table { x, cols: vec![("round trip".into(), rt), ("network".into(), net)] });
+        let line =
+            |col: &str, colour| Line { table: doc.tables.len() - 1, col: col.into(), label: col.into(), colour, dash: false, neg: false };
+        doc.figs.push(Figure {
+            title: format!("Network time per step (to {})", n.host),
+            x_label: "t (s)".into(),
+            y_label: "µs".into(),
+            lines: vec![line("round trip", PALETTE[0]), line("network", PALETTE[1])],
+            log_y: true,
+            ..Default::default()
+        });
+    }
+}
+
 /// The end-to-end latency histogram of a real-time run: log2 buckets on a
 /// log2 axis, counts on a log axis.
 fn latency_fig(doc: &mut Doc, rt: &supervisor::realtime::RealtimeReport) {
@@ -649,6 +721,7 @@ pub fn single(r: &RunData) -> String {
         }
         body += "</ul>";
     }
+    body += &network_table(r);
     body += "<h2>Figures</h2>";
     let mut doc = Doc::default();
     if let Some(rt) = &s.realtime {
@@ -662,6 +735,7 @@ pub fn single(r: &RunData) -> String {
         f.lines.iter_mut().for_each(|l| l.table += base);
         f
     }));
+    network_fig(&mut doc, r);
     page(&format!("cosim run {}", r.name), &body, Some(&doc))
 }
 

@@ -1,4 +1,4 @@
-//! Network timing of a graph whose observer and controller run on another
+//! Network timing of a graph whose observer or controller (or both) run on another
 //! host: each step's round trip, measured on the supervisor's clock, and
 //! the part of it spent on the remote host, measured on that host's clock.
 
@@ -35,9 +35,11 @@ pub struct NetworkReport {
     pub host: String,
     /// Steps measured.
     pub steps: u64,
-    /// Measurement sent → command back, on host A's clock.
+    /// The step's crossing out → its answer back, on host A's clock.
     pub round_trip: Percentiles,
-    /// Estimate sent → command sent, on the remote host's clock (its nodes' work).
+    /// The part host B held the step, on its clock (its nodes' work): from
+    /// the estimate being there for its controller to the command, or for
+    /// a lone remote observer from the measurement's arrival to the estimate.
     pub remote: Percentiles,
     /// `round_trip − remote`: both network hops with Zenoh on each side.
     pub network: Percentiles,
@@ -50,9 +52,9 @@ pub struct NetworkReport {
 pub struct StepTiming {
     /// Step k.
     pub k: u64,
-    /// Measurement sent → command received, host A's clock.
+    /// Crossing out → answer received, host A's clock.
     pub round_trip: u64,
-    /// Estimate sent → command sent, host B's clock.
+    /// Host B's part, its clock ([`NetworkReport::remote`]).
     pub remote: u64,
 }
 
