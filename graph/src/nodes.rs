@@ -796,11 +796,18 @@ impl ControllerNode {
                 return Err(ControllerError::TooLong { what, got: v.len(), max: bus::MAX_DOF });
             }
         }
+        self.answer(tau, s, &[])
+    }
+
+    /// [`ControllerNode::reply_with`] with the law's diagnostics `aux`
+    /// (at most [`bus::AUX`]); the lengths are checked by the caller.
+    fn answer(&mut self, tau: &[f64], s: &[f64], aux: &[f64]) -> Result<(), ControllerError> {
         let step = self.pending.take().ok_or(ControllerError::NoStep)?;
         let run = self.member.shell.run;
         let mut c = Command { h: bus::Header::new(run, step.k, step.t_ns), dof: tau.len() as u32, _pad: 0, ..Command::default() };
         c.tau[..tau.len()].copy_from_slice(tau);
         c.s[..s.len()].copy_from_slice(s);
+        c.aux[..aux.len()].copy_from_slice(aux);
         c.qref = step.q_ref;
         c.qdref = step.qd_ref;
         Ok(self.member.send(c, step.k)?)
@@ -856,6 +863,63 @@ impl ObserverStep {
     pub fn held(&self) -> u32 {
         self.held
     }
+}
+
+pub use controller::law::{Law, Output};
+pub use controller::reference::RefPoint;
+pub use plant::Vector;
+
+/// Builds a user's [`Law`] for the joint count of the run it joined
+/// (what [`run_law`] runs as the controller node).
+pub trait LawBuilder {
+    /// The law on `N` joints for `run` (its scenario, period); an error
+    /// ends the run naming this node.
+    fn build<const N: usize>(&self, run: &JoinedRun) -> Result<Box<dyn Law<N>>, String>;
+}
+
+/// Runs a user's [`Law`] as the controller node of the run named by
+/// `COSIM_RUN`: joins it, builds the law for the robot's joint count, and
+/// answers each step with the law's torque, sliding variable and
+/// diagnostics, as the built-in controller node does for a built-in law.
+///
+/// ```no_run
+/// use graph::nodes::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
+///
+/// struct Pd<const N: usize> { kp: f64, kd: f64 }
+///
+/// impl<const N: usize> Law<N> for Pd<N> {
+///     fn update(&mut self, _t: f64, q: &Vector<N>, qd: &Vector<N>, r: &RefPoint<N>) -> Output<N> {
+///         Output::torque(-self.kp * (q - r.q) - self.kd * (qd - r.qd))
+///     }
+/// }
+///
+/// struct Gains;
+/// impl LawBuilder for Gains {
+///     fn build<const N: usize>(&self, _run: &JoinedRun) -> Result<Box<dyn Law<N>>, String> {
+///         Ok(Box::new(Pd::<N> { kp: 200.0, kd: 30.0 }))
+///     }
+/// }
+///
+/// run_law(&Gains)?;
+/// # Ok::<(), graph::nodes::ControllerError>(())
+/// ```
+pub fn run_law(builder: &impl LawBuilder) -> Result<(), ControllerError> {
+    let mut node = ControllerNode::from_env()?;
+    supervisor::with_dof!(node.dof(), N => run_law_on::<N>(&mut node, builder))
+}
+
+fn run_law_on<const N: usize>(node: &mut ControllerNode, builder: &impl LawBuilder) -> Result<(), ControllerError> {
+    let mut law = match builder.build::<N>(node) {
+        Ok(l) => l,
+        Err(why) => return Err(node.fail(why)),
+    };
+    while let Some(step) = node.next()? {
+        let v = |x: &[f64]| Vector::<N>::from_column_slice(x);
+        let r = RefPoint { q: v(step.q_ref()), qd: v(step.qd_ref()), qdd: v(step.qdd_ref()) };
+        let out = law.update(step.t, &v(step.q()), &v(step.qd()), &r);
+        node.answer(out.tau.as_slice(), out.s.as_slice(), &out.aux)?;
+    }
+    Ok(())
 }
 
 /// A user's observer node (issue 16): joins a run started by `cosim run`

@@ -1,27 +1,56 @@
 //! `custom-pd --kp KP --kd KD`: a user's own PD law, `τ = −Kp e − Kd ė`
-//! with `e = q̂ − q_ref`, as an external cosim controller. cosim starts it
-//! for a scenario with `[controller] kind = "external"` (see
-//! configs/examples/custom-pd.toml); it joins the run named by `COSIM_RUN`
-//! and answers every step. `KP` and `KD` are one value for every joint or a
-//! comma-separated list, one per joint.
+//! with `e = q̂ − q_ref`, as an external cosim controller. The law is a
+//! plain struct implementing [`Law`], the trait every built-in law of the
+//! `controller` crate implements, for any joint count; [`run_law`] runs it
+//! as the graph's controller node. cosim starts it for a scenario with
+//! `[controller] kind = "external"` (see configs/examples/custom-pd.toml);
+//! it joins the run named by `COSIM_RUN` and answers every step. `KP` and
+//! `KD` are one value for every joint or a comma-separated list, one per
+//! joint.
 //!
 //! With the gains of a built-in `kind = "pd"` it writes the same trace,
 //! byte for byte (tests/external.rs).
 
 use std::process::ExitCode;
 
-use graph::nodes::ControllerNode;
+use graph::nodes::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
 
-/// Gains of one joint count: one value for all, or one per joint.
-fn gains(list: &str, dof: usize, name: &str) -> Result<Vec<f64>, String> {
+/// The PD law on `N` joints.
+struct Pd<const N: usize> {
+    kp: Vector<N>,
+    kd: Vector<N>,
+}
+
+impl<const N: usize> Law<N> for Pd<N> {
+    fn update(&mut self, _t: f64, q: &Vector<N>, qd: &Vector<N>, r: &RefPoint<N>) -> Output<N> {
+        let (e, ed) = (q - r.q, qd - r.qd);
+        let tau = -self.kp.component_mul(&e) - self.kd.component_mul(&ed);
+        Output { s: ed + e, ..Output::torque(tau) }
+    }
+}
+
+/// The gains as given on the command line, resolved once the joint count is known.
+struct Gains {
+    kp: String,
+    kd: String,
+}
+
+/// One value for all `n` joints, or one per joint.
+fn per_joint<const N: usize>(list: &str, name: &str) -> Result<Vector<N>, String> {
     let v: Vec<f64> = list
         .split(',')
         .map(|x| x.trim().parse::<f64>().map_err(|_| format!("{name} {list:?}: not a number list")))
         .collect::<Result<_, _>>()?;
     match v.len() {
-        1 => Ok(vec![v[0]; dof]),
-        n if n == dof => Ok(v),
-        n => Err(format!("{name} has {n} values, the robot has {dof} joints")),
+        1 => Ok(Vector::repeat(v[0])),
+        n if n == N => Ok(Vector::from_column_slice(&v)),
+        n => Err(format!("{name} has {n} values, the robot has {N} joints")),
+    }
+}
+
+impl LawBuilder for Gains {
+    fn build<const N: usize>(&self, _run: &JoinedRun) -> Result<Box<dyn Law<N>>, String> {
+        Ok(Box::new(Pd::<N> { kp: per_joint(&self.kp, "--kp")?, kd: per_joint(&self.kd, "--kd")? }))
     }
 }
 
@@ -35,50 +64,18 @@ fn arg(args: &[String], name: &str) -> Result<String, String> {
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (kp, kd) = match (arg(&args, "--kp"), arg(&args, "--kd")) {
-        (Ok(p), Ok(d)) => (p, d),
+    let gains = match (arg(&args, "--kp"), arg(&args, "--kd")) {
+        (Ok(kp), Ok(kd)) => Gains { kp, kd },
         (Err(e), _) | (_, Err(e)) => {
             eprintln!("custom-pd: {e}");
             return ExitCode::from(2);
         }
     };
-    let mut node = match ControllerNode::from_env() {
-        Ok(n) => n,
+    match run_law(&gains) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("custom-pd: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let n = node.dof();
-    let (kp, kd) = match (gains(&kp, n, "--kp"), gains(&kd, n, "--kd")) {
-        (Ok(p), Ok(d)) => (p, d),
-        (Err(e), _) | (_, Err(e)) => {
-            let e = node.fail(e);
-            eprintln!("custom-pd: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    // Fixed-size buffers: no allocation per step.
-    let (mut tau, mut s) = ([0.0; 7], [0.0; 7]);
-    loop {
-        let step = match node.next() {
-            Ok(Some(step)) => step,
-            Ok(None) => return ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("custom-pd: {e}");
-                return ExitCode::FAILURE;
-            }
-        };
-        let (q, qd, qr, qdr) = (step.q(), step.qd(), step.q_ref(), step.qd_ref());
-        for i in 0..n {
-            let e = q[i] - qr[i];
-            let ed = qd[i] - qdr[i];
-            tau[i] = -kp[i] * e - kd[i] * ed;
-            s[i] = ed + e;
-        }
-        if let Err(e) = node.reply_with(&tau[..n], &s[..n]) {
-            eprintln!("custom-pd: {e}");
-            return ExitCode::FAILURE;
+            ExitCode::FAILURE
         }
     }
 }
