@@ -19,7 +19,7 @@ use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
 use crate::live::LiveServer;
-use crate::remote::{Hub, Split};
+use crate::remote::{Hub, Split, StepWait};
 use supervisor::engine::BuildError;
 use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
 use supervisor::live::{At, Live};
@@ -705,6 +705,7 @@ impl Lockstep<'_> {
                 Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
             };
             let on_b = |h: &Hub, role: Role| format!("{role} (on {})", h.host(role));
+            let wait = StepWait { run, k, deadline: opts.step_deadline, slice: SLICE };
             // The estimate and command of step k, when the command came, and
             // the step's network time (its round trip less host B's part).
             let (e, cmd, got_cmd, network) = match split {
@@ -724,7 +725,7 @@ impl Lockstep<'_> {
                 }
                 Some((h, Split::Both)) => {
                     // Estimate(k) comes with Command(k) from the controller's host.
-                    let (e, cmd, held) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                    let (e, cmd, held) = match h.recv_reply(wait, &mut alive) {
                         Ok(r) => r,
                         Err(e) => {
                             let who = format!("observer or controller (on {})", h.host(Role::Controller));
@@ -744,7 +745,7 @@ impl Lockstep<'_> {
                         Ok(stamp) => stamp,
                         Err(e) => return (abort(core, format!("sending Estimate({k}): {e}")), None),
                     };
-                    let (_, cmd, held) = match h.recv_reply(run, k, opts.step_deadline, SLICE, &mut alive) {
+                    let (_, cmd, held) = match h.recv_reply(wait, &mut alive) {
                         Ok(r) => r,
                         Err(err) => return (abort(core, fail(&on_b(h, Role::Controller), "Command", k, err)), None),
                     };
@@ -753,7 +754,7 @@ impl Lockstep<'_> {
                 }
                 Some((h, Split::Observer)) => {
                     // The remote observer's estimate, into this host's channel for the controller.
-                    let (e, held) = match h.recv_estimate(run, k, opts.step_deadline, SLICE, &mut alive) {
+                    let (e, held) = match h.recv_estimate(wait, &mut alive) {
                         Ok(r) => r,
                         Err(err) => return (abort(core, fail(&on_b(h, Role::Observer), "Estimate", k, err)), None),
                     };

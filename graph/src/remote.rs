@@ -377,41 +377,25 @@ impl Hub {
         Ok(stamp)
     }
 
-    /// Waits for Reply(k) of run `run` from the remote controller for at
-    /// most `deadline`, asking `alive()` after each empty `slice` (as
-    /// [`crate::transport::Waiter::recv`]): the estimate the command was
-    /// computed from, the command, and the time host B held the step (ns,
-    /// from the estimate to the command on its clock).
-    pub fn recv_reply(
-        &self,
-        run: u64,
-        k: u64,
-        deadline: Duration,
-        slice: Duration,
-        alive: impl FnMut() -> Result<(), RecvError>,
-    ) -> Result<(Estimate, Command, u64), RecvError> {
+    /// Waits for Reply(k) from the remote controller (as [`StepWait`] says):
+    /// the estimate the command was computed from, the command, and the
+    /// time host B held the step (ns, from the estimate to the command on
+    /// its clock).
+    pub fn recv_reply(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, Command, u64), RecvError> {
         let sub = self.reply.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on this host".into()))?;
-        const LEN: usize = Estimate::LEN + Command::LEN;
-        let (e, c) = await_step(sub, run, k, deadline, slice, alive, "a reply", LEN, |b| {
+        let (e, c) = w.wait(sub, alive, "a reply", Estimate::LEN + Command::LEN, |b| {
             let (e, c): (Estimate, Command) = (decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]));
             ((e, c), [e.h, c.h])
         })?;
         Ok((e, c, c.h.stamp.saturating_sub(e.h.stamp)))
     }
 
-    /// Waits for Estimate(k) of run `run` from the remote observer (as
-    /// [`Hub::recv_reply`]): the estimate and the time host B held the step
-    /// (ns, from the measurement's arrival to the estimate on its clock).
-    pub fn recv_estimate(
-        &self,
-        run: u64,
-        k: u64,
-        deadline: Duration,
-        slice: Duration,
-        alive: impl FnMut() -> Result<(), RecvError>,
-    ) -> Result<(Estimate, u64), RecvError> {
+    /// Waits for Estimate(k) from the remote observer (as [`StepWait`]
+    /// says): the estimate and the time host B held the step (ns, from the
+    /// measurement's arrival to the estimate on its clock).
+    pub fn recv_estimate(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, u64), RecvError> {
         let sub = self.observed.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on the remote host".into()))?;
-        await_step(sub, run, k, deadline, slice, alive, "an estimate", Estimate::LEN + 8, |b| {
+        w.wait(sub, alive, "an estimate", Estimate::LEN + 8, |b| {
             let e: Estimate = decode(&b[..Estimate::LEN]);
             let held = u64::from_ne_bytes(b[Estimate::LEN..].try_into().expect("8 bytes"));
             ((e, held), [e.h, e.h])
@@ -419,45 +403,57 @@ impl Hub {
     }
 }
 
-/// Waits on `sub` for step `k` of run `run` for at most `deadline`, asking
-/// `alive()` after each empty `slice`: a message of `len` bytes that
-/// `parse` turns into a value and the headers it carries.
-#[allow(clippy::too_many_arguments)]
-fn await_step<T>(
-    sub: &Subscriber<FifoChannelHandler<Sample>>,
-    run: u64,
-    k: u64,
-    deadline: Duration,
-    slice: Duration,
-    mut alive: impl FnMut() -> Result<(), RecvError>,
-    what: &str,
-    len: usize,
-    parse: impl Fn(&[u8]) -> (T, [bus::Header; 2]),
-) -> Result<T, RecvError> {
-    let mut start: Option<Instant> = None;
-    loop {
-        let left = start.map_or(deadline, |s| deadline.saturating_sub(s.elapsed()));
-        if left.is_zero() {
-            return Err(RecvError::Timeout(deadline));
-        }
-        if let Some(s) = sub.recv_timeout(left.min(slice)).map_err(zerr)? {
-            let b = payload(&s);
-            if b.len() != len {
-                return Err(RecvError::Transport(format!("{what} of {} bytes, expected {len}", b.len())));
+/// A wait of the supervisor for step `k` of run `run` from host B: at most
+/// `deadline`, asking `alive()` after each empty `slice` (as
+/// [`crate::transport::Waiter::recv`]).
+#[derive(Clone, Copy, Debug)]
+pub struct StepWait {
+    /// The run's hash.
+    pub run: u64,
+    /// The step.
+    pub k: u64,
+    /// The step deadline.
+    pub deadline: Duration,
+    /// The wait between liveness checks.
+    pub slice: Duration,
+}
+
+impl StepWait {
+    /// Waits on `sub` for a message of `len` bytes that `parse` turns into
+    /// a value and the headers it carries, all of step `k` of run `run`.
+    fn wait<T>(
+        self,
+        sub: &Subscriber<FifoChannelHandler<Sample>>,
+        mut alive: impl FnMut() -> Result<(), RecvError>,
+        what: &str,
+        len: usize,
+        parse: impl Fn(&[u8]) -> (T, [bus::Header; 2]),
+    ) -> Result<T, RecvError> {
+        let mut start: Option<Instant> = None;
+        loop {
+            let left = start.map_or(self.deadline, |s| self.deadline.saturating_sub(s.elapsed()));
+            if left.is_zero() {
+                return Err(RecvError::Timeout(self.deadline));
             }
-            let (v, headers) = parse(&b);
-            for h in headers {
-                if h.run != run {
-                    return Err(RecvError::Run(h.run));
+            if let Some(s) = sub.recv_timeout(left.min(self.slice)).map_err(zerr)? {
+                let b = payload(&s);
+                if b.len() != len {
+                    return Err(RecvError::Transport(format!("{what} of {} bytes, expected {len}", b.len())));
                 }
-                if h.step != k {
-                    return Err(RecvError::Step { expected: k, got: h.step });
+                let (v, headers) = parse(&b);
+                for h in headers {
+                    if h.run != self.run {
+                        return Err(RecvError::Run(h.run));
+                    }
+                    if h.step != self.k {
+                        return Err(RecvError::Step { expected: self.k, got: h.step });
+                    }
                 }
+                return Ok(v);
             }
-            return Ok(v);
+            start.get_or_insert_with(Instant::now);
+            alive()?;
         }
-        start.get_or_insert_with(Instant::now);
-        alive()?;
     }
 }
 
