@@ -108,3 +108,21 @@ fn a_run_that_nothing_attaches_to_ends_cleanly() {
     assert!(!dir.join("run/trace.csv").exists(), "a trace was written");
     assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 nodes or services of the run left");
 }
+
+/// A node placed on another host cannot also be attached here: refused
+/// before anything starts, naming the placement.
+#[test]
+fn attaching_a_node_placed_on_another_host_is_refused_before_anything_starts() {
+    let dir = scratch("attach-remote");
+    let run_id = format!("attach-remote-{}", std::process::id());
+    let o = cosim()
+        .arg("run")
+        .args(["--attach", "controller", "--place", "controller=remote", "--listen", "tcp/127.0.0.1:1", "--name", &run_id, "--out"])
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_refused(&o, &run_id, "--attach controller: the scenario's [placement] puts the controller on another host");
+    assert!(!dir.join("run").exists(), "a run directory was made");
+    assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 nodes or services of the run left");
+}

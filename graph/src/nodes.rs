@@ -289,6 +289,11 @@ pub fn run_remote_node(role: Role, to: &Connect, wake: Wake) -> Result<(), NodeE
 
 /// Says BYE, or ERROR with the message, and returns `result`.
 fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Result<(), NodeError> {
+    // Told to stop before the run began (a start-up that failed elsewhere): not this node's error.
+    let result = match result {
+        Err(NodeError::Transport(RecvError::Stopped(StopReason::Requested))) => Ok(()),
+        r => r,
+    };
     match &result {
         Ok(()) => shell.say(status::BYE, 0, ""),
         Err(e) => {

@@ -163,6 +163,15 @@ pub fn run(a: Args) -> ExitCode {
     if !remote.is_empty() && a.in_process {
         return bad("--in-process runs every node here: the scenario's [placement] puts nodes on another host");
     }
+    if let Some(role) = a.attach.map(|r| match r {
+        AttachRole::Observer => Role::Observer,
+        AttachRole::Controller => Role::Controller,
+    }) && placement.remote(role)
+    {
+        return bad(format!(
+            "--attach {role}: the scenario's [placement] puts the {role} on another host, where it joins with `cosim node {role} --connect`; attach a node of this host"
+        ));
+    }
     if !remote.is_empty() && a.listen.is_none() {
         return bad(format!("the {} run on another host: give --listen tcp/ADDRESS:PORT", remote.join(" and ")));
     }
