@@ -6,7 +6,11 @@
 # root, so nothing passes through shared memory. Needs root (ip netns).
 #   scripts/bench-two-host.sh [--steps 3000 --reps 3 ...]   (bench arguments)
 # With RUN=1 it also times the 20 s default scenario split the same way
-# (`cosim run` on A, `cosim node` on B) and prints its wall time.
+# (`cosim run` on A, `cosim node` on B) and prints its wall time and network
+# percentiles, once per split of SPLITS (space-separated; each a comma list
+# of the nodes on B; default "observer,controller"), e.g.
+#   RUN=1 BENCH=0 SPLITS="observer,controller controller observer" scripts/bench-two-host.sh
+# (BENCH=0 skips the bench rows.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cosim=$(realpath "${COSIM:-target/release/cosim}")
@@ -34,14 +38,29 @@ on() {
   shift 2
   ip netns exec "$ns" env COSIM_IOX2_ROOT="$root" sh -c 'mount -t tmpfs tmpfs /dev/shm && exec "$@"' sh "$@"
 }
-on "$b" "$tmp/iox2-b" "$cosim" bench --peer "$ep" --host B &
-peer=$!
-on "$a" "$tmp/iox2-a" "$cosim" bench --two-host "$ep" --remote-peer "$@"
-wait "$peer"
+if [ "${BENCH:-1}" != 0 ]; then
+  on "$b" "$tmp/iox2-b" "$cosim" bench --peer "$ep" --host B &
+  peer=$!
+  on "$a" "$tmp/iox2-a" "$cosim" bench --two-host "$ep" --remote-peer "$@"
+  wait "$peer"
+fi
 if [ "${RUN:-0}" = 1 ]; then
-  on "$b" "$tmp/iox2-b" sh -c "\"$cosim\" node observer --connect $ep --host B & \"$cosim\" node controller --connect $ep --host B; wait" &
-  nodes=$!
-  on "$a" "$tmp/iox2-a" "$cosim" run --place observer=remote --place controller=remote --listen "$ep" --out "$tmp/run" --force
-  wait "$nodes"
-  grep -E '"(wall_time_s|steps)"' "$tmp/run/summary.json"
+  for split in ${SPLITS:-observer,controller}; do
+    nodes="" place=""
+    for r in ${split//,/ }; do
+      nodes="$nodes \"$cosim\" node $r --connect $ep --host B &"
+      place="$place --place $r=remote"
+    done
+    on "$b" "$tmp/iox2-b" sh -c "$nodes wait" &
+    b_pid=$!
+    # shellcheck disable=SC2086
+    on "$a" "$tmp/iox2-a" "$cosim" run $place --listen "$ep" --out "$tmp/run" --force >/dev/null
+    wait "$b_pid"
+    python3 - "$tmp/run/summary.json" "$split" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+n = s["network"]
+print(f"on host B: {sys.argv[2]}: {s['steps']} steps, wall {s['wall_time_s']:.2f} s, round trip p50 {n['round_trip']['p50_us']:.1f} µs p99 {n['round_trip']['p99_us']:.1f} µs, host B p50 {n['remote']['p50_us']:.1f} µs, network p50 {n['network']['p50_us']:.1f} µs")
+PY
+  done
 fi
