@@ -1,8 +1,9 @@
 //! The Python package (issue 16) with real processes: `pip install ./python`
 //! into the tests' venv, then a Python PD that writes the built-in PD's trace
 //! byte for byte, `cosim.run` with both engines, the NN example's
-//! convergence, and a Python node that dies, raises, hangs, replies wrongly
-//! or speaks another protocol version.
+//! convergence, computed-torque control on `node.model()` against the
+//! built-in `ctc`, and a Python node that dies, raises, hangs, replies
+//! wrongly or speaks another protocol version.
 
 use std::path::{Path, PathBuf};
 
@@ -194,4 +195,83 @@ fn the_python_pass_through_observer_reproduces_the_built_in_one() {
     let (ta, tb) = (trace(&a), trace(&b));
     assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 5_002, "5 s at 1 ms plus the header");
     assert!(ta == tb, "the Python observer's trace differs from the built-in pass_through's");
+}
+
+/// Columns `names` of a trace, one row per step.
+fn columns(dir: &Path, names: &[String]) -> Vec<Vec<f64>> {
+    let csv = String::from_utf8(trace(dir)).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at: Vec<usize> = names.iter().map(|n| header.iter().position(|h| h == n).unwrap_or_else(|| panic!("no column {n}"))).collect();
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            at.iter().map(|&i| v[i]).collect()
+        })
+        .collect()
+}
+
+/// tests/python/ctc_model.py, computed-torque control in NumPy on
+/// `node.model()` with the built-in `ctc`'s gains (Kp 150, Kd 20), follows
+/// the built-in `ctc` over 3 s of the default scenario (elbow3 with a 20 %
+/// model error, friction and disturbance), distributed: q within 1e-12 rad
+/// and τ_cmd within 1e-10 N·m at every step (|τ| up to 370 N·m). Not byte
+/// for byte: NumPy's `M @ v` (BLAS, possibly fused multiply-adds) sums in
+/// another order than nalgebra's column-by-column product, a few ulp of τ
+/// (measured: 6.8e-13 N·m and 2.2e-16 rad over the 3 s); the margin, over
+/// 100 ×, is for another machine's BLAS kernel. The script also checks every step's model against elbow3's closed
+/// form, written out in NumPy from docs/papers/000.md §2.4: M symmetric
+/// positive definite, and M, C q̇, G the nominal ones (not the true plant's
+/// 1.2 ×) to 1e-12.
+#[test]
+fn a_python_ctc_on_node_model_follows_the_built_in_ctc() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-ctc");
+    let (a, b, report) = (dir.join("builtin"), dir.join("python"), dir.join("model.json"));
+    let id = std::process::id();
+    let common = ["--set", "run.duration=3", "--set", "metrics.window_start=1", "--force"];
+    let o = cosim()
+        .arg("run")
+        .args(common)
+        .args(["--set", "controller.kind=ctc", "--out"])
+        .arg(&a)
+        .args(["--name", &format!("ctc-builtin-py-{id}")])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cmd = command(&[&text(&py), &text(&pyenv::script("ctc_model.py")), &text(&report), "--kp", "150", "--kd", "20"]);
+    let o = cosim()
+        .arg("run")
+        .args(common)
+        .args(["--set", "controller.kind=external", "--set", &cmd, "--out"])
+        .arg(&b)
+        .args(["--name", &format!("ctc-python-{id}")])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&b)["controller"], "external");
+
+    let names: Vec<String> = ["q", "tau_cmd"].iter().flat_map(|c| (1..=3).map(move |j| format!("{c}{j}"))).collect();
+    let (ca, cb) = (columns(&a, &names), columns(&b, &names));
+    assert_eq!(ca.len(), 3_001, "3 s at 1 ms");
+    assert_eq!(cb.len(), ca.len());
+    let (mut dq, mut dtau) = (0.0f64, 0.0f64);
+    for (k, (ra, rb)) in ca.iter().zip(&cb).enumerate() {
+        for j in 0..3 {
+            dq = dq.max((ra[j] - rb[j]).abs());
+            dtau = dtau.max((ra[3 + j] - rb[3 + j]).abs());
+        }
+        assert!(dq <= 1e-12 && dtau <= 1e-10, "step {k}: |Δq| {dq:e} rad, |Δτ| {dtau:e} N·m");
+    }
+    eprintln!("Python CTC vs built-in ctc over 3 s: max |Δq| {dq:e} rad, max |Δτ_cmd| {dtau:e} N·m");
+
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let f = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("{k} in {m}"));
+    assert_eq!(m["steps"], 3_001, "{m}");
+    assert_eq!(f("nominal_link_scale"), 1.0, "{m}");
+    assert!(f("asymmetry") == 0.0, "M not symmetric: {m}");
+    assert!(f("min_eigenvalue") > 0.1, "M not positive definite: {m}");
+    for k in ["m", "cqd", "g"] {
+        assert!(f(k) <= 1e-12, "{k} differs from the closed form: {m}");
+    }
 }
