@@ -45,8 +45,46 @@ fn check(dir: &Path, urdf: &str, toml: &str) -> (Option<i32>, String) {
 fn check_refuses_malformed_urdfs_naming_file_element_and_attribute_with_exit_2() {
     let dir = tmp("bad");
     let file = std::fs::canonicalize(&dir).unwrap().join("arm.urdf").display().to_string();
+    // Two more moving joints below `fore`, each to its own leaf.
+    let branch = |name: &str, child: &str| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="fore"/><child link="{child}"/>
+               <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+               <link name="{child}"><inertial><mass value="0.1"/>
+               <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>"#
+        )
+    };
+    let fore = &ARM[ARM.find(r#"<link name="fore">"#).unwrap()..ARM.rfind("</robot>").unwrap()];
     // (case, URDF, extra [robot.urdf] keys, field, what the message says)
     let cases: Vec<(&str, String, &str, &str, &str)> = vec![
+        (
+            "singular M: no mass or inertia beyond the elbow",
+            edit(fore.trim_end(), r#"<link name="fore"/>"#),
+            "",
+            "robot.urdf",
+            "joint `elbow`: the mass matrix is singular",
+        ),
+        (
+            "inertia violating the triangle inequality",
+            edit(r#"izz="0.02""#, r#"izz="0.05""#),
+            "",
+            "robot.urdf",
+            "link `upper`: <inertial> inertia: principal moments",
+        ),
+        (
+            "several leaves and no tip_link",
+            edit("</robot>", &(branch("wrist_a", "a") + &branch("wrist_b", "b") + "\n</robot>")),
+            "",
+            "robot.urdf.tip_link",
+            "the tree below `base` branches into more than one moving chain; its leaf links are a, b: give tip_link",
+        ),
+        (
+            "an unknown joint type",
+            edit(r#"name="elbow" type="revolute""#, r#"name="elbow" type="hinge""#),
+            "",
+            "robot.urdf",
+            "joint `elbow`: type `hinge` is not a URDF joint type",
+        ),
         (
             "negative mass",
             edit(r#"value="1.0""#, r#"value="-1.0""#),
