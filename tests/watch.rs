@@ -1,7 +1,8 @@
 //! `cosim watch` on a real graph: the full-screen view in a detached tmux
 //! session (the screen read back with `tmux capture-pane`), a live fault
-//! seen on it, `q` leaving the graph running; and the plain lines it prints
-//! when stdout is not a terminal, checked against t = k·T.
+//! seen on it, `c` clearing it, `p` pausing and resuming the graph (its
+//! step read with `cosim ps`), `q` leaving the graph running; and the plain
+//! lines it prints when stdout is not a terminal, checked against t = k·T.
 
 use std::path::PathBuf;
 use std::process::Stdio;
@@ -21,6 +22,20 @@ fn shown_step(screen: &str, run: &str) -> Option<u64> {
     let line = screen.lines().find(|l| l.contains(&format!("run {run} ")))?;
     let rest = &line[line.find("  step ")? + 7..];
     rest.split_whitespace().next()?.parse().ok()
+}
+
+/// Run `run`'s row of `cosim ps --json`.
+fn ps_row(run: &str) -> serde_json::Value {
+    let o = cosim().args(["ps", "--json"]).output().unwrap();
+    assert!(o.status.success(), "cosim ps: {}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    rows.as_array().unwrap().iter().find(|r| r["run"] == run).cloned().unwrap_or_else(|| panic!("{run} not listed: {rows}"))
+}
+
+/// The step `cosim ps --json` reports for run `run`.
+fn ps_step(run: &str) -> u64 {
+    let r = ps_row(run);
+    r["step"].as_u64().unwrap_or_else(|| panic!("no step: {r}"))
 }
 
 #[test]
@@ -67,6 +82,28 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
         s.contains("mask 0x0") && s.contains("cleared 1 fault(s)") && s.contains("fault list: no active fault")
     });
     std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
+
+    // `p` pauses the graph: the header says so, `cosim ps` too, and its step
+    // stays put (the run is paced at 1 kHz, so 300 ms would be ~300 steps);
+    // `p` again resumes it.
+    tmux.run(&["send-keys", "-t", &tmux.session, "p"]);
+    let paused = tmux.wait_screen("`paused` after p", Duration::from_secs(10), |s| s.contains(&format!("run {run_id}  paused  ")));
+    std::fs::write(captures().join("watch-paused.txt"), &paused).unwrap();
+    wait_until("cosim ps to say paused", Duration::from_secs(10), || ps_row(&run_id)["paused"] == true);
+    let held = ps_step(&run_id);
+    let start = std::time::Instant::now();
+    while start.elapsed() < Duration::from_millis(300) {
+        assert_eq!(ps_step(&run_id), held, "the step advanced while paused");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let shown = shown_step(&tmux.screen(), &run_id).unwrap();
+    assert!(shown <= held, "the screen shows step {shown}, past the held {held}");
+    tmux.run(&["send-keys", "-t", &tmux.session, "p"]);
+    tmux.wait_screen("`running` after p again", Duration::from_secs(10), |s| {
+        s.contains(&format!("run {run_id}  running  ")) && shown_step(s, &run_id).is_some_and(|k| k > held)
+    });
+    wait_until("the step to advance after resuming", Duration::from_secs(10), || ps_step(&run_id) > held + 100);
+    assert_eq!(ps_row(&run_id)["paused"], false);
 
     tmux.run(&["send-keys", "-t", &tmux.session, "q"]);
     assert_eq!(tmux.wait_exit("q"), 0, "cosim watch exits with status 0 on q");
