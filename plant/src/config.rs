@@ -361,10 +361,7 @@ impl RobotSpec {
             _ => {
                 let mut c = self.chain_spec();
                 c.link.get_mut(link.wrapping_sub(1)).ok_or_else(bad)?.mass = mass;
-                r.chain = Some(c);
-                if r.model != ModelName::Chain {
-                    r.form = Form::Chain;
-                }
+                r = self.with_chain(c);
             }
         }
         Ok(r)
@@ -399,12 +396,20 @@ impl RobotSpec {
         if self.model == ModelName::Urdf {
             return self.build_urdf::<N>(k, &[]);
         }
-        let mut r = self.clone();
-        r.chain = Some(self.chain_spec().scale_links(k));
-        if r.model != ModelName::Chain {
-            r.form = Form::Chain;
+        self.with_chain(self.chain_spec().scale_links(k)).build()
+    }
+
+    /// The same robot computed by the generic chain from table `c`. The
+    /// models whose `[robot]` cannot carry a table (planar2, elbow3, exo3)
+    /// become `model = "chain"`.
+    fn with_chain(&self, c: ChainSpec) -> RobotSpec {
+        match self.model {
+            ModelName::Chain | ModelName::Srs4 | ModelName::Puma560 => {
+                let form = if self.model == ModelName::Chain { self.form } else { Form::Chain };
+                RobotSpec { chain: Some(c), form, ..self.clone() }
+            }
+            _ => RobotSpec { chain: Some(c), ..RobotSpec::named(ModelName::Chain) },
         }
-        r.build()
     }
 }
 

@@ -242,3 +242,30 @@ fn elbow3_block_mass_solve_equals_cholesky_to_the_bit() {
     let b = Vector::<3>::new(1.0, 2.0, 3.0);
     assert_eq!(model.solve_mass(&full, &b).unwrap(), full.cholesky().unwrap().solve(&b));
 }
+
+/// `[uncertainty] nominal_link_scale` on a model with a closed form (which
+/// cannot carry a `[robot.chain]` table) builds its chain scaled: equal to
+/// the closed form with every mass and inertia scaled; a payload on the
+/// chain form of one equals the closed form with that mass.
+#[test]
+fn scaled_links_and_payloads_of_closed_form_models_build_as_chains() {
+    use plant::config::{Form, ModelName, RobotSpec, UncertaintySpec};
+    let u = UncertaintySpec { nominal_link_scale: 0.85, ..Default::default() };
+    let k = 0.85;
+    let e = elbow3::Elbow3Params::default();
+    let scaled = elbow3::Elbow3Params {
+        m: e.m.map(|m| k * m),
+        i1: e.i1.map(|i| k * i),
+        i2: e.i2.map(|i| k * i),
+        i3: e.i3.map(|i| k * i),
+        ..e.clone()
+    };
+    agree(&elbow3::Elbow3 { p: scaled }, &*u.nominal_model::<3>(&RobotSpec::named(ModelName::Elbow3)).unwrap(), 1e-9, 5);
+    let p = planar2::Planar2Params::default();
+    let scaled = planar2::Planar2Params { m1: k * p.m1, m2: k * p.m2, ..p };
+    agree(&planar2::Planar2 { p: scaled }, &*u.nominal_model::<2>(&RobotSpec::named(ModelName::Planar2)).unwrap(), 1e-9, 6);
+
+    let chain = RobotSpec { form: Form::Chain, ..RobotSpec::named(ModelName::Elbow3) };
+    let heavy = elbow3::Elbow3Params { m: [e.m[0], e.m[1], 3.0], ..e };
+    agree(&elbow3::Elbow3 { p: heavy }, &*chain.with_link_mass(3, 3.0).unwrap().build::<3>().unwrap(), 1e-9, 7);
+}
