@@ -213,23 +213,25 @@ fn columns(dir: &Path, names: &[String]) -> Vec<Vec<f64>> {
 
 /// tests/python/ctc_model.py, computed-torque control in NumPy on
 /// `node.model()` with the built-in `ctc`'s gains (Kp 150, Kd 20), follows
-/// the built-in `ctc` over 3 s of the default scenario (elbow3 with a 20 %
-/// model error, friction and disturbance), distributed: q within 1e-12 rad
-/// and τ_cmd within 1e-10 N·m at every step (|τ| up to 370 N·m). Not byte
-/// for byte: NumPy's `M @ v` (BLAS, possibly fused multiply-adds) sums in
-/// another order than nalgebra's column-by-column product, a few ulp of τ
-/// (measured: 6.8e-13 N·m and 2.2e-16 rad over the 3 s); the margin, over
-/// 100 ×, is for another machine's BLAS kernel. The script also checks every step's model against elbow3's closed
-/// form, written out in NumPy from docs/papers/000.md §2.4: M symmetric
-/// positive definite, and M, C q̇, G the nominal ones (not the true plant's
-/// 1.2 ×) to 1e-12.
+/// the built-in `ctc` over 3 s of the default scenario (elbow3, the true
+/// plant 1.2 × nominal, friction, disturbance) with the nominal links
+/// scaled by 0.85, distributed: q within 1e-12 rad and τ_cmd within
+/// 1e-10 N·m at every step (|τ| up to 370 N·m). Not byte for byte: NumPy's
+/// `M @ v` (BLAS, possibly fused multiply-adds) sums in another order than
+/// nalgebra's column-by-column product, a few ulp of τ (measured 1.1e-13
+/// N·m, q equal); the margin, over 100 ×, is for another BLAS kernel. The
+/// script also checks every step's model against elbow3's closed form,
+/// written out in NumPy from docs/papers/000.md §2.4 with masses and
+/// inertias × 0.85 (the scaled nominal is computed by the DH chain, RNEA
+/// and CRBA): M symmetric positive definite, M, C q̇ and G within 1e-12
+/// (measured 1e-15).
 #[test]
 fn a_python_ctc_on_node_model_follows_the_built_in_ctc() {
     let py = pyenv::cosim_python();
     let dir = scratch("python-ctc");
     let (a, b, report) = (dir.join("builtin"), dir.join("python"), dir.join("model.json"));
     let id = std::process::id();
-    let common = ["--set", "run.duration=3", "--set", "metrics.window_start=1", "--force"];
+    let common = ["--set", "run.duration=3", "--set", "metrics.window_start=1", "--set", "uncertainty.nominal_link_scale=0.85", "--force"];
     let o = cosim()
         .arg("run")
         .args(common)
@@ -268,7 +270,7 @@ fn a_python_ctc_on_node_model_follows_the_built_in_ctc() {
     let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let f = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("{k} in {m}"));
     assert_eq!(m["steps"], 3_001, "{m}");
-    assert_eq!(f("nominal_link_scale"), 1.0, "{m}");
+    assert_eq!(f("nominal_link_scale"), 0.85, "{m}");
     assert!(f("asymmetry") == 0.0, "M not symmetric: {m}");
     assert!(f("min_eigenvalue") > 0.1, "M not positive definite: {m}");
     for k in ["m", "cqd", "g"] {
