@@ -45,14 +45,9 @@ fn check(dir: &Path, urdf: &str, toml: &str) -> (Option<i32>, String) {
 fn check_refuses_malformed_urdfs_naming_file_element_and_attribute_with_exit_2() {
     let dir = tmp("bad");
     let file = std::fs::canonicalize(&dir).unwrap().join("arm.urdf").display().to_string();
-    // Two more moving joints below `fore`, each to its own leaf.
+    // A moving joint below `fore` to its own leaf (plant/tests/urdf.rs uses the same).
     let branch = |name: &str, child: &str| {
-        format!(
-            r#"<joint name="{name}" type="revolute"><parent link="fore"/><child link="{child}"/>
-               <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-               <link name="{child}"><inertial><mass value="0.1"/>
-               <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>"#
-        )
+        include_str!("../../plant/tests/fixtures/leaf-branch.urdf.part").trim_end().replace("NAME", name).replace("CHILD", child)
     };
     let fore = &ARM[ARM.find(r#"<link name="fore">"#).unwrap()..ARM.rfind("</robot>").unwrap()];
     // (case, URDF, extra [robot.urdf] keys, field, what the message says)

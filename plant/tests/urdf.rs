@@ -379,14 +379,9 @@ fn malformed_urdfs_give_one_error_naming_the_element() {
         f(&mut s);
         s
     };
-    let branch = |name: &str, child: &str| {
-        format!(
-            r#"<joint name="{name}" type="revolute"><parent link="fore"/><child link="{child}"/>
-               <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
-               <link name="{child}"><inertial><mass value="0.1"/>
-               <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>"#
-        )
-    };
+    // A moving joint below `fore` to its own leaf (shared with the other URDF test set).
+    let branch =
+        |name: &str, child: &str| include_str!("fixtures/leaf-branch.urdf.part").trim_end().replace("NAME", name).replace("CHILD", child);
     let broken = arm("</link>\n</robot>", "\n</robot>");
     let urdf_rs_says = urdf_rs::read_from_string(&broken).unwrap_err().to_string();
     let cases: Vec<(&str, UrdfSpec, String, String)> = vec![
