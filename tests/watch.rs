@@ -24,6 +24,21 @@ fn shown_step(screen: &str, run: &str) -> Option<u64> {
     rest.split_whitespace().next()?.parse().ok()
 }
 
+/// The live (not zombie) `cosim watch RUN` processes of run `run`.
+fn watch_pids(run: &str) -> Vec<i32> {
+    let Ok(dir) = std::fs::read_dir("/proc") else { return vec![] };
+    dir.flatten()
+        .filter_map(|e| e.file_name().to_str().and_then(|n| n.parse::<i32>().ok()))
+        .filter(|pid| {
+            let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+            let args: Vec<&[u8]> = cmd.split(|b| *b == 0).collect();
+            let state = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap_or_default();
+            let zombie = state.rsplit_once(')').is_some_and(|(_, rest)| rest.trim_start().starts_with('Z'));
+            args.len() >= 3 && args[1] == b"watch" && args[2] == run.as_bytes() && !zombie
+        })
+        .collect()
+}
+
 /// Run `run`'s row of `cosim ps --json`.
 fn ps_row(run: &str) -> serde_json::Value {
     let o = cosim().args(["ps", "--json"]).output().unwrap();
@@ -122,6 +137,16 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     assert_eq!(ctrl_c.wait_exit("Ctrl-C"), 0, "cosim watch exits with status 0 on Ctrl-C");
     assert!(!ctrl_c.screen().contains("cosim watch ─"), "the alternate screen is left on Ctrl-C");
     assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the second watcher");
+
+    // A view whose terminal goes away (a killed tmux, a closed SSH session)
+    // exits: the terminal library alone would spin in its read for ever.
+    let gone = Tmux::start("hangup", &watch, &dir);
+    gone.wait_screen("the view to hang up", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    let pids = watch_pids(&run_id);
+    assert_eq!(pids.len(), 1, "one cosim watch of the run: {pids:?}");
+    gone.run(&["kill-server"]);
+    wait_until("cosim watch to exit after its terminal hung up", Duration::from_secs(5), || watch_pids(&run_id).is_empty());
+    assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the hung-up watcher");
 
     // A view open when the graph ends says so and exits.
     let end = Tmux::start("end", &watch, &dir);

@@ -63,6 +63,54 @@ fn catch_signals() {
     }
 }
 
+/// The terminal keys come from: standard input when it is one, else
+/// /dev/tty (as crossterm reads it).
+enum Tty {
+    Stdin,
+    Dev(std::fs::File),
+}
+
+impl Tty {
+    fn open() -> Option<Tty> {
+        // SAFETY: isatty has no memory preconditions.
+        if unsafe { libc::isatty(0) } == 1 {
+            return Some(Tty::Stdin);
+        }
+        std::fs::File::open("/dev/tty").ok().map(Tty::Dev)
+    }
+
+    fn fd(&self) -> std::os::fd::RawFd {
+        match self {
+            Tty::Stdin => 0,
+            Tty::Dev(f) => std::os::fd::AsRawFd::as_raw_fd(f),
+        }
+    }
+
+    /// Waits up to `wait` for a key: true when one can be read; `Err` once
+    /// the terminal has hung up.
+    fn ready(&self, wait: Duration) -> Result<bool, ()> {
+        let mut p = libc::pollfd { fd: self.fd(), events: libc::POLLIN, revents: 0 };
+        // SAFETY: one valid pollfd for the call's duration.
+        let n = unsafe { libc::poll(&mut p, 1, wait.as_millis() as libc::c_int) };
+        if n > 0 && p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+            return Err(());
+        }
+        Ok(n > 0 && p.revents & libc::POLLIN != 0)
+    }
+}
+
+/// Once a signal asked to stop, the process ends within a second even if
+/// the loop is held up inside the terminal library.
+fn leave_when_stopped() {
+    std::thread::spawn(|| {
+        while !STOP.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        std::thread::sleep(Duration::from_secs(1));
+        std::process::exit(0);
+    });
+}
+
 /// Whether any node of run `run` is alive in iceoryx2's registry.
 fn alive(run: &str) -> bool {
     graph::discovery::list_nodes().iter().any(|n| n.run == run && n.alive)
@@ -227,6 +275,8 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         faults_of: None,
         ended: false,
     };
+    let Some(tty) = Tty::open() else { return failed("no terminal to read keys from (/dev/tty)") };
+    leave_when_stopped();
     // ratatui::init restores the terminal on a panic too.
     let mut term = ratatui::init();
     let mut checked = Instant::now();
@@ -255,7 +305,14 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         if STOP.load(Ordering::Relaxed) {
             break Ok(false);
         }
-        match event::poll(FRAME) {
+        // Our own wait on the terminal: crossterm's poll spins for ever in
+        // its read once the terminal has hung up (a closed SSH session, a
+        // killed tmux), where this sees the hang-up and leaves.
+        let ready = match tty.ready(FRAME) {
+            Ok(r) => r,
+            Err(()) => break Ok(false),
+        };
+        match if ready { event::poll(Duration::ZERO) } else { Ok(false) } {
             Ok(true) => match event::read() {
                 Ok(Event::Key(k)) if k.kind == KeyEventKind::Press => match k.code {
                     KeyCode::Char('q') | KeyCode::Esc => break Ok(false),
