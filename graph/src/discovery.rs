@@ -333,22 +333,7 @@ fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
 /// and so does [`clean_dead`].
 fn remove_stillborn_segments(cfg: &iceoryx2::config::Config) -> usize {
     use std::os::unix::fs::MetadataExt;
-    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
-    // SAFETY: geteuid has no preconditions.
-    let uid = unsafe { libc::geteuid() };
-    let Ok(entries) = std::fs::read_dir("/dev/shm") else { return 0 };
-    entries
-        .flatten()
-        .filter(|e| {
-            let name = e.file_name().to_string_lossy().to_string();
-            name.starts_with(&prefix)
-                && name.ends_with(".dynamic")
-                && e.metadata().is_ok_and(|m| m.len() == 0 && m.uid() == uid && m.mode() & 0o444 == 0)
-                && settled(&e.path())
-        })
-        .filter(|e| std::fs::remove_file(e.path()).is_ok())
-        .inspect(|e| tracing::debug!("removed the stillborn segment {}", e.path().display()))
-        .count()
+    remove_stillborn(std::path::Path::new("/dev/shm"), cfg, ".dynamic", "segment", |m| m.len() == 0 && m.mode() & 0o444 == 0)
 }
 
 /// Removes the static configuration files of services whose creator died
@@ -359,22 +344,35 @@ fn remove_stillborn_segments(cfg: &iceoryx2::config::Config) -> usize {
 /// ring leaves one).
 fn remove_stillborn_services(cfg: &iceoryx2::config::Config) -> usize {
     use std::os::unix::fs::MetadataExt;
-    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
     let suffix = String::from_utf8_lossy(cfg.global.service.static_config_storage_suffix.as_bytes()).to_string();
+    remove_stillborn(&std_path(&cfg.global.service_dir()), cfg, &suffix, "service file", |m| m.is_file() && m.mode() & 0o200 != 0)
+}
+
+/// Removes the files in `dir` named `<root prefix>…<suffix>`, owned by this
+/// user, unchanged for [`GRACE`] and `unfinished` by their metadata; how many.
+fn remove_stillborn(
+    dir: &std::path::Path,
+    cfg: &iceoryx2::config::Config,
+    suffix: &str,
+    what: &str,
+    unfinished: impl Fn(&std::fs::Metadata) -> bool,
+) -> usize {
+    use std::os::unix::fs::MetadataExt;
+    let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
     // SAFETY: geteuid has no preconditions.
     let uid = unsafe { libc::geteuid() };
-    let Ok(entries) = std::fs::read_dir(std_path(&cfg.global.service_dir())) else { return 0 };
+    let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
     entries
         .flatten()
         .filter(|e| {
             let name = e.file_name().to_string_lossy().to_string();
             name.starts_with(&prefix)
-                && name.ends_with(&suffix)
-                && e.metadata().is_ok_and(|m| m.is_file() && m.mode() & 0o200 != 0 && m.uid() == uid)
+                && name.ends_with(suffix)
+                && e.metadata().is_ok_and(|m| m.uid() == uid && unfinished(&m))
                 && settled(&e.path())
         })
         .filter(|e| std::fs::remove_file(e.path()).is_ok())
-        .inspect(|e| tracing::debug!("removed the stillborn service file {}", e.path().display()))
+        .inspect(|e| tracing::debug!("removed the stillborn {what} {}", e.path().display()))
         .count()
 }
 
