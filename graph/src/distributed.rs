@@ -217,11 +217,10 @@ fn describe_exit(st: std::process::ExitStatus) -> String {
     }
 }
 
-fn open_ports(g: &Graph, wake: Wake, placement: &supervisor::scenario::PlacementSpec) -> Result<Ports, RecvError> {
-    let relay = placement.remote(Role::Observer) && !placement.remote(Role::Controller);
+fn open_ports(g: &Graph, wake: Wake, split: Option<Split>) -> Result<Ports, RecvError> {
     // Every service exists before a node starts; nodes open them.
     Ok(Ports {
-        relay: if relay { Some(g.step_out(Channel::Estimate, &[Role::Controller])?) } else { None },
+        relay: if split == Some(Split::Observer) { Some(g.step_out(Channel::Estimate, &[Role::Controller])?) } else { None },
         control: g.outbox(Channel::Control, &Role::NODES)?,
         status: g.inbox(Channel::Status)?,
         sensors: g.step_in(Channel::Sensors)?,
@@ -430,7 +429,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     // Inherited by the nodes spawned below and by the trace writer thread.
     let _sched = crate::sched::Scoped::new(opts.sched);
     let graph = Graph::join(run_id, Role::Supervisor).map_err(GraphError::Join)?;
-    let ports = open_ports(&graph, opts.wake, &s.placement).map_err(GraphError::Services)?;
+    let remote: Vec<Role> = Role::NODES.into_iter().filter(|r| s.placement.remote(*r)).collect();
+    // Validated: only the observer and the controller can be remote.
+    let split = Split::of(&remote);
+    let ports = open_ports(&graph, opts.wake, split).map_err(GraphError::Services)?;
     let server = LiveServer::new(&graph.node, run_id).map_err(GraphError::Services)?;
     let mut live = Live::default();
     let telemetry = match opts.telemetry.every(s.timing.period.0) {
@@ -449,17 +451,13 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let text = resolved_toml(s);
     let config = dir.join("config.toml");
     write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
-    let remote: Vec<Role> = Role::NODES.into_iter().filter(|r| s.placement.remote(*r)).collect();
-    let hub = match (&opts.listen, remote.is_empty()) {
-        (_, true) => None,
-        (None, false) => {
+    let hub = match (&opts.listen, split) {
+        (_, None) => None,
+        (None, Some(_)) => {
             let names: Vec<&str> = remote.iter().map(|r| r.as_str()).collect();
             return Err(GraphError::NoListen(names.join(" and ")));
         }
-        (Some(ep), false) => {
-            let split = crate::remote::Split::of(&remote).expect("validated: only the observer and the controller are remote");
-            Some(Hub::open(ep, run_id, &crate::remote::hostname(), split).map_err(GraphError::Listen)?)
-        }
+        (Some(ep), Some(split)) => Some(Hub::open(ep, run_id, &crate::remote::hostname(), split).map_err(GraphError::Listen)?),
     };
     let hub = hub.as_ref();
     let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
