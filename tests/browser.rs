@@ -39,16 +39,10 @@ addEventListener('load',()=>setTimeout(()=>{
 },500));
 </script>"#;
 
-/// Debian's Chromium, installed with apt-get on first use where it is
-/// missing (a fresh machine: the test installs what it needs).
+/// Debian's Chromium (`scripts/test` installs it where it is missing).
 fn chromium() -> PathBuf {
     let p = PathBuf::from("/usr/bin/chromium");
-    if !p.exists() {
-        let apt =
-            |args: &[&str]| Command::new("apt-get").args(args).env("DEBIAN_FRONTEND", "noninteractive").status().is_ok_and(|s| s.success());
-        let installed = apt(&["update", "-q"]) && apt(&["install", "-y", "-q", "chromium"]);
-        assert!(installed && p.exists(), "Chromium is needed and `apt-get install -y chromium` failed (run it as root)");
-    }
+    assert!(p.exists(), "{} is missing: run scripts/test, which installs Debian's chromium", p.display());
     p
 }
 

@@ -218,20 +218,10 @@ pub fn node_command(role: &str, args: &[&str]) -> String {
     format!("{role}.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
 }
 
-/// tmux, installed from Debian when missing and running as root.
+/// tmux is there (`scripts/test` installs it where it is missing).
 pub fn ensure_tmux() {
-    let has = || Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
-    if has() {
-        return;
-    }
-    // SAFETY: geteuid has no preconditions.
-    assert!(unsafe { libc::geteuid() } == 0, "tmux is missing and this test is not root: install it (`apt-get install -y tmux`)");
-    let install = || Command::new("apt-get").args(["install", "-y", "tmux"]).status().is_ok_and(|s| s.success());
-    if !install() {
-        let _ = Command::new("apt-get").arg("update").status();
-        assert!(install(), "`apt-get install -y tmux` failed");
-    }
-    assert!(has(), "tmux still missing after apt-get install");
+    let has = Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
+    assert!(has, "tmux is missing: run scripts/test, which installs Debian's tmux");
 }
 
 /// A tmux server of its own (socket `-L`), so the test meets no other session.

@@ -1,45 +1,36 @@
-//! A Python virtual environment under the target directory with the PyPI
-//! packages the whole-graph tests subscribe and read with (iceoryx2,
-//! flatbuffers, mcap), created and filled by the tests themselves; with
-//! [`cosim_python`] also maturin, numpy and this checkout's package `cosim`.
+//! The Python virtual environment of the whole-graph tests: the PyPI
+//! packages they subscribe and read with (iceoryx2, flatbuffers, mcap,
+//! maturin, numpy), pinned with hashes in `tests/python/requirements.lock`
+//! and installed by `scripts/test` into `target/pyenv` (no test installs
+//! anything or reaches the network); with [`cosim_python`] also this
+//! checkout's package `cosim`, built from the workspace.
 
 use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
 
-/// The pinned packages.
-const PACKAGES: &[&str] = &["iceoryx2==0.10.0", "flatbuffers", "mcap", "zstandard"];
+/// What every test script imports.
+const MODULES: &str = "iceoryx2, flatbuffers, mcap, zstandard, numpy, maturin";
 
-/// The environment's python, created and filled on first use; panics with
-/// what failed (a missing python3, a pip that cannot reach PyPI).
+/// The environment's python: `$COSIM_TEST_PYTHON` (set by `scripts/test`),
+/// else `target/pyenv/bin/python`; panics naming `scripts/test` when it is
+/// missing or cannot import the locked packages.
 pub fn python() -> PathBuf {
     static PY: OnceLock<PathBuf> = OnceLock::new();
     PY.get_or_init(|| {
-        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pyenv");
-        let py = dir.join("bin/python");
-        let ready =
-            || Command::new(&py).args(["-c", "import iceoryx2, flatbuffers, mcap, zstandard"]).output().is_ok_and(|o| o.status.success());
-        if ready() {
-            return py;
+        let py = std::env::var_os("COSIM_TEST_PYTHON").map(PathBuf::from).unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().join("pyenv/bin/python")
+        });
+        let o = Command::new(&py).args(["-c", &format!("import {MODULES}")]).output();
+        match o {
+            Ok(o) if o.status.success() => py,
+            Ok(o) => panic!(
+                "{} cannot import the tests' packages ({}): run scripts/test, which installs tests/python/requirements.lock",
+                py.display(),
+                String::from_utf8_lossy(&o.stderr).trim()
+            ),
+            Err(e) => panic!("{}: {e}: run scripts/test, which creates the tests' venv", py.display()),
         }
-        if !py.exists() {
-            let o = Command::new("python3").arg("-m").arg("venv").arg(&dir).output();
-            match o {
-                Ok(o) if o.status.success() => {}
-                Ok(o) => panic!("python3 -m venv {}: {}", dir.display(), String::from_utf8_lossy(&o.stderr)),
-                Err(e) => panic!("this test needs python3 (for a venv with {PACKAGES:?}): {e}"),
-            }
-        }
-        let o = Command::new(&py).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"]).args(PACKAGES).output().unwrap();
-        assert!(
-            o.status.success(),
-            "pip install {PACKAGES:?} into {} failed (PyPI unreachable?):\n{}{}",
-            dir.display(),
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        );
-        assert!(ready(), "the venv {} still cannot import {PACKAGES:?}", dir.display());
-        py
     })
     .clone()
 }
@@ -59,13 +50,6 @@ pub fn cosim_python() -> PathBuf {
     PY.get_or_init(|| {
         let py = python();
         let has = |m: &str| Command::new(&py).args(["-c", &format!("import {m}")]).output().is_ok_and(|o| o.status.success());
-        if !(has("maturin") && has("numpy")) {
-            let o = Command::new(&py)
-                .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "maturin>=1.7,<2", "numpy"])
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "pip install maturin numpy failed (PyPI unreachable?):\n{}", String::from_utf8_lossy(&o.stderr));
-        }
         let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().to_path_buf();
         let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("python");
         let o = Command::new(&py)
@@ -75,6 +59,7 @@ pub fn cosim_python() -> PathBuf {
                 "install",
                 "--quiet",
                 "--disable-pip-version-check",
+                "--no-index",
                 "--no-build-isolation",
                 "--no-deps",
                 "--force-reinstall",

@@ -1,6 +1,7 @@
-//! docs/scenario.md is what `cosim schema --markdown` prints today (real
-//! binary), so the checked-in reference cannot go stale; and the JSON Schema
-//! it comes from parses and names every required table.
+//! docs/scenario.md is what `cosim schema --markdown` prints today and
+//! REPRODUCTION.md what `cosim reproduce all --update REPRODUCTION.md`
+//! writes today (real binary), so neither checked-in document can go stale;
+//! and the JSON Schema parses and names every required table.
 
 use std::process::Command;
 
@@ -38,4 +39,27 @@ fn json_schema_parses_and_requires_the_five_tables() {
     assert_eq!(v["$schema"], "http://json-schema.org/draft-07/schema#");
     assert_eq!(v["required"].as_array().unwrap().len(), 5);
     assert_eq!(v["additionalProperties"], false);
+}
+
+#[test]
+fn checked_in_reproduction_is_current() {
+    // The repository's command, from a directory of its own: the figures go
+    // to runs/reproduce/ beside the regenerated REPRODUCTION.md.
+    let cwd = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("reproduction-doc");
+    let _ = std::fs::remove_dir_all(&cwd);
+    std::fs::create_dir_all(&cwd).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .current_dir(&cwd)
+        .args(["reproduce", "all", "--update", "REPRODUCTION.md"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "cosim reproduce all: {}", String::from_utf8_lossy(&out.stderr));
+    let generated = std::fs::read_to_string(cwd.join("REPRODUCTION.md")).unwrap();
+    let checked_in = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../REPRODUCTION.md")).unwrap_or_default();
+    if generated != checked_in {
+        let line = generated.lines().zip(checked_in.lines()).position(|(a, b)| a != b).map_or(0, |i| i + 1);
+        panic!(
+            "REPRODUCTION.md is stale (first differing line {line}): regenerate it with\n    cargo run --release -- reproduce all --update REPRODUCTION.md"
+        );
+    }
 }
