@@ -124,7 +124,7 @@ pub struct CaseResult {
     pub index: usize,
     /// The axis values.
     pub values: Vec<String>,
-    /// ok | aborted | diverged | error.
+    /// ok | aborted | diverged | unstable | error.
     pub status: String,
     /// Why the case is not ok.
     pub reason: Option<String>,

@@ -293,6 +293,9 @@ pub struct Progress {
     pub paused: u32,
     /// Scenario name (UTF-8, zero-padded).
     pub scenario: [u8; 64],
+    /// 1 + the first step at which a joint's command or error blew up
+    /// (the run will end `unstable`); 0 while none has.
+    pub unstable_since: u64,
 }
 
 #[cfg(test)]

@@ -423,6 +423,69 @@ fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
     assert!((199.0..200.5).contains(&t), "stopped at t = {t}");
 }
 
+/// A column of a trace.csv.
+fn trace_column(path: &std::path::Path, name: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let i = lines.next().unwrap().split(',').position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    lines.map(|l| l.split(',').nth(i).unwrap().parse().unwrap()).collect()
+}
+
+/// The README's latency case: FNN-PPCM at 3 ms input–output latency
+/// drives its command past 1e32 N·m with the drive clipped, every number
+/// finite. Its row is `unstable` with the reason, the 0 ms row `ok`, and the
+/// sweep counts it.
+#[test]
+fn a_sweep_case_whose_command_blows_up_is_unstable_with_its_reason() {
+    let dir = tmp("sweep-unstable");
+    let f = dir.join("fnn.toml");
+    std::fs::write(&f, FNN).unwrap();
+    let out = dir.join("s");
+    let o = cosim()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--vary", "timing.latency=0ms,3ms", "--set", "timing.substep=0.1ms", "--keep-traces", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("2 case(s)") && stdout.contains("1 not ok (case 1)"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!((rows[0][col("status")], rows[0][col("reason")]), ("ok", ""));
+    assert_eq!(rows[1][col("status")], "unstable", "{csv}");
+    // Recomputed from the kept trace: the first joint and step whose
+    // command is over 100 × the torque limit its config.toml records.
+    let config: toml::Value = toml::from_str(&std::fs::read_to_string(out.join("case-0001/config.toml")).unwrap()).unwrap();
+    let limit = config["safety"]["torque_limit"].as_float().expect("one torque limit for every joint");
+    let column = |case: &str, name: &str| trace_column(&out.join(case).join("trace.csv"), name);
+    let cmd: Vec<Vec<f64>> = (1..=3).map(|j| column("case-0001", &format!("tau_cmd{j}"))).collect();
+    let first = (0..cmd[0].len())
+        .find_map(|k| (0..3).find(|&j| cmd[j][k].abs() > 100.0 * limit).map(|j| (j + 1, k)))
+        .expect("the 3 ms command blows up");
+    let reason = rows[1][col("reason")];
+    assert!(reason.starts_with(&format!("joint {}: max |tau_cmd|", first.0)) && reason.contains(&format!("(step {})", first.1)), "{reason}");
+    assert!(rows[1][col("rmse1")].is_empty(), "no metric of an unstable case: {csv}");
+    let console = String::from_utf8_lossy(&o.stderr).to_string() + &stdout;
+    assert!(console.contains("case 1 (timing.latency=3ms): unstable: joint"), "{console}");
+    // elbow3's default limit is a drive sized for the task: above the
+    // nominal run's peak command (its t = 0 spike, never clipped) and less
+    // than twice it; the blown-up command is clipped there and counted.
+    let max_abs = |case: &str, name: &str| column(case, name).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let peak = (1..=3).map(|j| max_abs("case-0000", &format!("tau_cmd{j}"))).fold(0.0, f64::max);
+    assert!(peak < limit && limit < 2.0 * peak, "nominal peak {peak} N·m, limit {limit} N·m");
+    let summary = |case: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(case).join("summary.json")).unwrap()).unwrap()
+    };
+    assert_eq!(summary("case-0000")["safety"]["events"], 0);
+    assert!(summary("case-0001")["safety"]["events"].as_u64().unwrap() > 0);
+    assert_eq!((1..=3).map(|j| max_abs("case-0001", &format!("tau_act{j}"))).fold(0.0, f64::max), limit);
+}
+
 #[test]
 fn scenario_files_must_be_regular_files_of_at_most_16_mib() {
     let d = tmp("scenario-size");

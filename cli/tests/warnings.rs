@@ -7,6 +7,13 @@ use std::process::{Command, Output};
 const PUMA: &str = include_str!("../../configs/examples/puma560-ctc.toml");
 
 fn run(name: &str, text: &str, sets: &[&str]) -> (PathBuf, Output) {
+    let (out, o) = run_any(name, text, sets);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    (out, o)
+}
+
+/// [`run`] of any exit code.
+fn run_any(name: &str, text: &str, sets: &[&str]) -> (PathBuf, Output) {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("warn-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
@@ -18,9 +25,7 @@ fn run(name: &str, text: &str, sets: &[&str]) -> (PathBuf, Output) {
     for s in sets {
         c.args(["--set", s]);
     }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    (out, o)
+    (out, c.output().unwrap())
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
@@ -49,33 +54,67 @@ fn a_healthy_run_has_no_warning_and_the_model_default_torque_limit() {
     assert_eq!(config["safety"]["torque_limit"].as_float(), Some(1e5));
 }
 
+/// The first row (t, index) of a column with |x| > `limit`.
+fn first_over(t: &[f64], x: &[f64], limit: impl Fn(usize) -> f64) -> Option<(f64, usize)> {
+    (0..x.len()).find(|&k| x[k].abs() > limit(k)).map(|k| (t[k], k))
+}
+
 #[test]
-fn a_run_that_ends_ok_but_tracks_nothing_is_warned_about() {
+fn a_run_that_tracks_nothing_with_a_blown_up_command_ends_unstable_exit_4() {
     // A 500 rad sensor bias on joint 1 against a 50 N·m drive: the law
     // chases the bias with a saturated drive, the base joint spins away,
     // and nothing becomes non-finite.
     let text = format!("{PUMA}\n[[fault]]\ntarget = \"sensor\"\njoint = 1\nstart = 0.5\nbias = 500.0\n");
-    let (dir, o) = run("broken", &text, &["run.duration=8", "safety.torque_limit=50"]);
-    assert_eq!(summary(&dir)["status"], "ok");
+    let (dir, o) = run_any("broken", &text, &["run.duration=8", "safety.torque_limit=50"]);
+    assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    let sum = summary(&dir);
+    assert_eq!(sum["status"], "unstable");
+    assert_eq!(sum["steps"], 8001, "an unstable run runs to its end");
     let w = warnings(&dir);
     let stderr = String::from_utf8_lossy(&o.stderr);
     for line in &w {
         assert!(stderr.contains(&format!("warning: {line}")), "{line} not on stderr: {stderr}");
     }
-    // Recomputed from the trace: joint 1's error is over 100 × its
-    // reference's scale, joint 2's is not; every commanded torque is over
-    // 100 × the 50 N·m limit.
-    let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    // Recomputed from the trace: per joint, the first row whose |e| is over
+    // 100 × the reference's range so far (at least 1), and the first whose
+    // command is over 100 × the 50 N·m limit.
+    let t = column(&dir, "t");
+    let mut first: Option<(f64, usize, String)> = None;
     for j in 1..=3 {
-        let e = max_abs(&column(&dir, &format!("e{j}")));
+        let e = column(&dir, &format!("e{j}"));
         let r = column(&dir, &format!("qref{j}"));
-        let range = r.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - r.iter().cloned().fold(f64::INFINITY, f64::min);
-        let tracks = e <= 100.0 * range.max(1.0);
-        assert_eq!(tracks, !w.iter().any(|l| l.starts_with(&format!("joint {j}: max |e|"))), "joint {j}: e {e}, range {range}: {w:?}");
-        let tau = max_abs(&column(&dir, &format!("tau_cmd{j}")));
-        assert_eq!(tau > 100.0 * 50.0, w.iter().any(|l| l.starts_with(&format!("joint {j}: max |tau_cmd|"))), "joint {j}: {tau}: {w:?}");
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let range: Vec<f64> = r
+            .iter()
+            .map(|&x| {
+                (lo, hi) = (lo.min(x), hi.max(x));
+                (hi - lo).max(1.0)
+            })
+            .collect();
+        let e_over = first_over(&t, &e, |k| 100.0 * range[k]);
+        let e_line = w.iter().find(|l| l.starts_with(&format!("joint {j}: max |e|")));
+        assert_eq!(e_over.is_some(), e_line.is_some(), "joint {j}: {e_over:?}: {w:?}");
+        let tau_over = first_over(&t, &column(&dir, &format!("tau_cmd{j}")), |_| 100.0 * 50.0);
+        let tau_line = w.iter().find(|l| l.starts_with(&format!("joint {j}: max |tau_cmd|")));
+        assert_eq!(tau_over.is_some(), tau_line.is_some(), "joint {j}: {tau_over:?}: {w:?}");
+        for (over, line, what) in [(e_over, e_line, "e"), (tau_over, tau_line, "tau_cmd")] {
+            if let (Some((at, k)), Some(line)) = (over, line) {
+                assert!(line.contains(&format!(" s (step {k})")), "joint {j} {what}: crosses at row {k}: {line}");
+                assert!((number_after(line, "from t = ") - at).abs() < 1e-9, "joint {j} {what}: crosses at {at} s: {line}");
+                if first.as_ref().is_none_or(|f| k < f.1) {
+                    first = Some((at, k, format!("joint {j}: max |{what}|")));
+                }
+            }
+        }
     }
     assert!(w.iter().any(|l| l.starts_with("joint 1: max |e|")), "{w:?}");
+    // The reason is the earliest crossing, with the others counted.
+    let (at, k, lead) = first.expect("something crossed");
+    let reason = sum["reason"].as_str().expect("an unstable run has a reason");
+    assert!(reason.starts_with(&lead) && reason.contains(&format!(" s (step {k})")), "{reason}");
+    assert!((number_after(reason, "from t = ") - at).abs() < 1e-9, "{reason}: first crossing at {at} s");
+    assert!(reason.ends_with(&format!("({} more in the warnings)", w.iter().filter(|l| l.starts_with("joint")).count() - 1)), "{reason}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("unstable: 8001 steps")), "{}", String::from_utf8_lossy(&o.stdout));
 }
 
 const ELBOW3: &str = include_str!("../../configs/examples/elbow3-ctc.toml");

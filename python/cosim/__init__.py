@@ -233,7 +233,9 @@ def run(
     ``out`` is the run directory (default ``runs/<run id>``, overwritten).
     A bad scenario raises ValueError naming the field; a run that fails
     after it started returns with ``summary["status"] == "aborted"`` and
-    the ``reason``."""
+    the ``reason``; one that ran to its end but whose command or error blew
+    up (past 100 × its scale) with ``"unstable"`` and the ``reason`` naming
+    the joint and the instant, as ``cosim run`` (exit code 4)."""
     if set is None:
         sets = []
     elif isinstance(set, Mapping):

@@ -323,8 +323,9 @@ impl Observer {
 /// applied into `out` with engine `engine` ("in-process" or
 /// "distributed"); returns the summary as JSON text. A scenario error is a
 /// `ValueError` naming the field; a run that fails after it started
-/// returns its summary (status `aborted`, `reason`). Returns the summary
-/// as JSON and the run directory (`out`, default `runs/<run id>`).
+/// returns its summary (status `aborted`, `reason`; `unstable` and its
+/// `reason` for a blow-up). Returns the summary as JSON and the run
+/// directory (`out`, default `runs/<run id>`).
 #[pyfunction]
 #[pyo3(signature = (path, sets, engine, out, name, node_program, step_deadline))]
 #[allow(clippy::too_many_arguments)]

@@ -14,6 +14,7 @@ use plant::disturbance::Disturbance;
 use plant::friction::Friction;
 use plant::integrator::{Integrator, Tolerance};
 
+use crate::blowup::Blowup;
 use crate::boundary::FaultFlags;
 use crate::boundary::{Boundary, Sampler};
 use crate::fault_log::FaultLog;
@@ -32,6 +33,11 @@ pub enum Status {
     Aborted,
     /// The plant state stopped being finite.
     Diverged,
+    /// Ran to the end, but a joint's commanded torque or tracking error
+    /// went past 100 × its scale (its torque limit; the reference's range,
+    /// at least 1 rad) with every number finite: `reason` names the first
+    /// joint and instant ([`crate::blowup`]).
+    Unstable,
 }
 
 impl Status {
@@ -41,6 +47,7 @@ impl Status {
             Status::Ok => "ok",
             Status::Aborted => "aborted",
             Status::Diverged => "diverged",
+            Status::Unstable => "unstable",
         }
     }
 }
@@ -191,6 +198,7 @@ pub struct Core<W: Write + Send + 'static> {
     trace: Trace<W>,
     /// The metrics.
     pub metrics: Metrics,
+    blowup: Blowup,
     steps: u64,
     period: f64,
     last_flags: (FaultFlags, u32),
@@ -216,8 +224,8 @@ pub struct Finished<W> {
     pub loop_wall_s: f64,
     /// Latency statistics of a paced run.
     pub realtime: Option<crate::realtime::RealtimeReport>,
-    /// Extremes over the whole run.
-    pub extent: crate::record::Extent,
+    /// Extremes and blow-ups over the whole run.
+    pub blowup: Blowup,
     /// When each fault was active (`faults.csv`).
     pub fault_log: FaultLog,
 }
@@ -257,6 +265,7 @@ impl<W: Write + Send + 'static> Core<W> {
             safety: Safety::new(&s.safety, dof),
             trace,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),
+            blowup: Blowup::new(s, dof),
             steps: 0,
             period: s.timing.period.0,
             last_flags: (0, 0),
@@ -316,6 +325,7 @@ impl<W: Write + Send + 'static> Core<W> {
         self.trace.row(s, e, c, &a, flags, bits)?;
         self.last_flags = (flags, bits);
         self.metrics.add(s, c, &a);
+        self.blowup.add(s, c);
         self.steps += 1;
         Ok(a)
     }
@@ -326,6 +336,12 @@ impl<W: Write + Send + 'static> Core<W> {
         self.last_flags
     }
 
+    /// 1 + the first step at which a joint's command or error blew up
+    /// ([`Blowup::first_step`]), 0 while none has (`Progress::unstable_since`).
+    pub fn unstable_since(&self) -> u64 {
+        self.blowup.first_step().map_or(0, |k| k + 1)
+    }
+
     /// Steps recorded.
     pub fn steps(&self) -> u64 {
         self.steps
@@ -333,12 +349,14 @@ impl<W: Write + Send + 'static> Core<W> {
 
     /// Flushes the trace and computes the metrics of a run that ended with
     /// `outcome` after `loop_wall_s` seconds of stepping; a run that ended
-    /// ok and whose trace could not be flushed ends aborted.
+    /// ok and whose trace could not be flushed ends aborted, one whose
+    /// command or error blew up ends unstable.
     pub fn finish(self, outcome: Outcome, loop_wall_s: f64) -> Finished<W> {
         let (metrics, window) = self.metrics.finish(self.period);
         let (trace, flushed) = self.trace.finish();
-        let outcome = match flushed {
-            Err(e) if outcome.status == Status::Ok => Stop::Io(e).outcome(outcome.steps),
+        let outcome = match (flushed, self.blowup.reason()) {
+            (Err(e), _) if outcome.status == Status::Ok => Stop::Io(e).outcome(outcome.steps),
+            (_, Some(why)) if outcome.status == Status::Ok => Outcome { status: Status::Unstable, reason: Some(why), ..outcome },
             _ => outcome,
         };
         Finished {
@@ -350,7 +368,7 @@ impl<W: Write + Send + 'static> Core<W> {
             safety: self.safety,
             loop_wall_s,
             realtime: None,
-            extent: self.metrics.extent(),
+            blowup: self.blowup,
             fault_log: self.fault_log,
         }
     }

@@ -7,6 +7,7 @@
 //! as the clock master of a process graph over iceoryx2.
 
 pub mod affinity;
+pub mod blowup;
 pub mod boundary;
 pub mod engine;
 pub mod fault_log;

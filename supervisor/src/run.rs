@@ -34,7 +34,8 @@ pub struct Summary {
     pub engine: Engine,
     /// Status.
     pub status: Status,
-    /// Why the run is not ok.
+    /// Why the run is not ok (for `unstable`: the first joint whose
+    /// command or error blew up, and when).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
     /// Control steps recorded.
@@ -79,7 +80,8 @@ pub struct Summary {
     /// and what was not ([`crate::timing::notes`]).
     #[serde(default)]
     pub timing: crate::timing::TimingReport,
-    /// Why a run that ended `ok` is clearly broken ([`warnings`]); empty
+    /// What looks wrong in a run that ran to its end ([`warnings`]): every
+    /// blow-up of an `unstable` run, a scenario's unsuitable parts; empty
     /// otherwise.
     #[serde(default)]
     pub warnings: Vec<String>,
@@ -89,42 +91,17 @@ pub struct Summary {
     pub output: Option<crate::output::OutputReport>,
 }
 
-/// How far above its scale a run's error or command must go to be called
-/// broken.
-pub const WARN_FACTOR: f64 = 100.0;
-
 /// The warnings of a run of `s` over `dof` joints that ended `status`
-/// with extremes `x`: per joint, max |e| over [`WARN_FACTOR`] × the
-/// reference's scale (its range, at least 1), and max |τ_cmd| over
-/// [`WARN_FACTOR`] × the joint's torque limit; then those of the scenario
-/// itself ([`crate::suitability`]: a reference through a kinematic
-/// singularity, an observer unsuited to the reference or the period).
-/// None unless `ok`.
-pub fn warnings(s: &Scenario, dof: usize, status: &Status, x: &crate::record::Extent) -> Vec<String> {
-    let mut out = Vec::new();
-    if *status != Status::Ok {
-        return out;
+/// with blow-up record `b`: each joint whose error or command went past
+/// [`crate::blowup::WARN_FACTOR`] × its scale ([`crate::blowup`]), then
+/// those of the scenario itself ([`crate::suitability`]: a reference
+/// through a kinematic singularity, an observer unsuited to the reference
+/// or the period). None unless the run ran to its end (`ok` or `unstable`).
+pub fn warnings(s: &Scenario, dof: usize, status: &Status, b: &crate::blowup::Blowup) -> Vec<String> {
+    if !matches!(status, Status::Ok | Status::Unstable) {
+        return Vec::new();
     }
-    for j in 0..dof {
-        let scale = (x.ref_max[j] - x.ref_min[j]).max(1.0);
-        if x.max_abs_error[j] > WARN_FACTOR * scale {
-            out.push(format!(
-                "joint {}: max |e| = {:.3e}, over {WARN_FACTOR} × the reference's scale ({scale:.3}, its range or 1): it does not track",
-                j + 1,
-                x.max_abs_error[j]
-            ));
-        }
-        let limit = s.safety.torque_limit.get(j).filter(|l| l.is_finite());
-        if let Some(l) = limit.or_else(|| crate::safety::default_torque_limit(s.robot.model))
-            && x.max_abs_torque_cmd[j] > WARN_FACTOR * l
-        {
-            out.push(format!(
-                "joint {}: max |tau_cmd| = {:.3e}, over {WARN_FACTOR} × its torque scale ({l}, the torque limit): the command blew up",
-                j + 1,
-                x.max_abs_torque_cmd[j]
-            ));
-        }
-    }
+    let mut out = b.warnings();
     out.extend(crate::suitability::warnings(s, dof));
     out
 }
@@ -306,7 +283,7 @@ impl Summary {
             realtime: finished.realtime.clone(),
             network: None,
             timing: crate::timing::TimingReport::of(s, finished.realtime.is_some()),
-            warnings: warnings(s, loaded.dof, &outcome.status, &finished.extent),
+            warnings: warnings(s, loaded.dof, &outcome.status, &finished.blowup),
             output: None,
         }
     }

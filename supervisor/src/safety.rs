@@ -37,10 +37,11 @@ pub struct SafetySpec {
     /// Left out, it is filled in when the scenario is loaded (so
     /// `config.toml` shows it): for a `robot.urdf` robot the URDF's
     /// `<limit effort>` per joint, else the model's default on every joint
-    /// (planar2 1000, elbow3 50000, puma560 100000, srs4 1000, exo3 5000,
-    /// chain 10000), at least ten times the largest torque any shipped
-    /// scenario commands on that robot, so that only a blown-up command is
-    /// clipped (and counted as a safety event).
+    /// (planar2 1000, elbow3 5000, puma560 100000, srs4 1000, exo3 5000,
+    /// chain 10000), above the largest torque any shipped scenario commands
+    /// on that robot (ten times it, but for elbow3: 1.25 times FNN-PPCM's
+    /// 4.0e3 N·m at t = 0), so that only a blown-up command is clipped (and
+    /// counted as a safety event).
     pub torque_limit: plant::PerJoint,
     /// Position range `[lower, upper]` per joint (rad or m); none if
     /// empty, `[-inf, inf]` for no limit on a joint. Left out for a
@@ -60,14 +61,17 @@ pub struct SafetySpec {
 
 /// The torque limit (N·m, every joint) of a scenario that sets none, by
 /// model: at least ten times the largest torque a shipped scenario
-/// commands on it (elbow3 4.0e3, the t = 0 spike of 000 FNN-PPCM; puma560
-/// 8.5e3, 003 s3-ic3; exo3 332; planar2 100; srs4 54; the chain rotor
-/// 9.6). `None` for a URDF robot, whose limits are its `<limit effort>`.
+/// commands on it (puma560 8.5e3, 003 s3-ic3; exo3 332; planar2 100; srs4
+/// 54; the chain rotor 9.6), but for elbow3: 5e3, a drive sized for 000
+/// FNN-PPCM's 4.0e3 N·m spike at t = 0 (no lower: that spike would be
+/// clipped and the paper's run changed), so that a blown-up command is
+/// clipped where such a drive saturates (the others peak at 1.7e3).
+/// `None` for a URDF robot, whose limits are its `<limit effort>`.
 pub fn default_torque_limit(model: plant::config::ModelName) -> Option<f64> {
     use plant::config::ModelName as M;
     match model {
         M::Planar2 | M::Srs4 => Some(1e3),
-        M::Elbow3 => Some(5e4),
+        M::Elbow3 => Some(5e3),
         M::Puma560 => Some(1e5),
         M::Exo3 => Some(5e3),
         M::Chain => Some(1e4),

@@ -56,6 +56,9 @@ struct Row {
     steps_per_s: Option<f64>,
     /// Stopped at a step boundary (`cosim fault RUN --pause`).
     paused: Option<bool>,
+    /// The first step at which a joint's command or error blew up: the
+    /// run will end `unstable` (STATE `unstable`); none while none has.
+    unstable_since_step: Option<u64>,
     /// The step's share of the run's last step (%).
     percent: Option<f64>,
     /// Wall time left at the current rate (s); none while paused.
@@ -114,6 +117,7 @@ fn rows(all: bool) -> (Vec<Row>, usize) {
                 sim_time_s: p.map(|p| bus::secs_shown(p.h.t)),
                 steps_per_s: p.map(|p| p.rate),
                 paused,
+                unstable_since_step: p.and_then(|p| p.unstable_since.checked_sub(1)),
                 percent: p.filter(|p| p.steps > 1).map(|p| 100.0 * p.h.step.min(p.steps - 1) as f64 / (p.steps - 1) as f64),
                 eta_s: p.filter(|p| p.paused == 0 && p.rate > 0.0).map(|p| (p.steps - 1).saturating_sub(p.h.step) as f64 / p.rate),
                 run,
@@ -148,19 +152,20 @@ pub fn run(a: Args) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     println!(
-        "{:<32} {:<24} {:>5} {:<7} {:>10} {:>6} {:>11} {:>9} {:>7}",
+        "{:<32} {:<24} {:>5} {:<8} {:>10} {:>6} {:>11} {:>9} {:>7}",
         "RUN", "SCENARIO", "NODES", "STATE", "STEP", "DONE", "SIM_TIME", "STEPS/S", "ETA"
     );
     let dash = || "-".to_string();
     for r in rows {
         let state = match (r.paused, r.nodes_alive) {
             (_, 0) => "stale",
+            _ if r.unstable_since_step.is_some() => "unstable",
             (Some(true), _) => "paused",
             (Some(false), _) => "running",
             (None, _) => "-",
         };
         println!(
-            "{:<32} {:<24} {:>5} {:<7} {:>10} {:>6} {:>11} {:>9} {:>7}",
+            "{:<32} {:<24} {:>5} {:<8} {:>10} {:>6} {:>11} {:>9} {:>7}",
             r.run,
             r.scenario.as_deref().unwrap_or("-"),
             format!("{}/4", r.nodes_alive),

@@ -16,8 +16,19 @@ use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_proc
 use crate::input::{OUTPUT_FAILED, bad, failed, read_opt};
 use crate::progress::Watch;
 
+/// Exit code of a run that ran to its end `unstable`: its command or
+/// error blew up ([`Status::Unstable`]).
+pub const UNSTABLE: u8 = 4;
+
+/// The exit codes, for `--help`.
+const EXIT_CODES: &str = "Exit codes: 0 the run ended ok; 1 aborted or diverged, or the graph did not start; \
+2 bad input (nothing started, nothing written); 3 the output could not be completely written (a full disk); \
+4 unstable: the run ran to its end but a joint's command or error went past 100 × its scale \
+(summary.json's reason names the joint and the instant).";
+
 /// `cosim run` arguments.
 #[derive(clap::Args)]
+#[command(after_help = EXIT_CODES)]
 pub struct Args {
     /// Scenario file (TOML) [default: the embedded default].
     scenario: Option<PathBuf>,
@@ -389,7 +400,11 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         eprintln!("error: {what}; summary written to {}", at.display());
         return ExitCode::from(OUTPUT_FAILED);
     }
-    if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+    match s.status {
+        Status::Ok => ExitCode::SUCCESS,
+        Status::Unstable => ExitCode::from(UNSTABLE),
+        Status::Aborted | Status::Diverged => ExitCode::FAILURE,
+    }
 }
 
 /// The nodes `cosim run` starts on this host under `placement`, in words.
