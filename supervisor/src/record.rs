@@ -351,19 +351,21 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
     }
 }
 
-/// A joint's settling time, each case with its own representation in
-/// `summary.json`: `{"settled": t}`, `"never"`, `"not_computable"`,
+/// A joint's settling time, searched over every step from the run's start
+/// to the window's end (the time of the last exit from the band, not
+/// clipped to the window's start), each case with its own representation
+/// in `summary.json`: `{"settled": t}`, `"never"`, `"not_computable"`,
 /// `"empty_window"`.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
 pub enum Settling {
-    /// |e| stays within the band from the window sample at `t` (s) to the
-    /// window's end: `t` is the first window sample after the last one
-    /// outside the band (the window's first sample if none is outside).
+    /// |e| stays within the band from the sample at `t` (s) to the
+    /// window's end: `t` is the first sample after the last one outside the
+    /// band (the run's first sample, 0, if none is outside).
     Settled(f64),
-    /// The window's last sample is outside the band.
+    /// The last sample up to the window's end is outside the band.
     Never,
-    /// The window holds a NaN error sample.
+    /// An error sample from the run's start to the window's end is NaN.
     NotComputable,
     /// No sample fell in the window.
     EmptyWindow,
@@ -401,7 +403,8 @@ pub struct JointMetrics {
     /// max |e| over the window (rad).
     #[serde(deserialize_with = "f64_or_nan")]
     pub max_abs_error: f64,
-    /// Settling time within the window.
+    /// Settling time: the last exit from the band from the run's start to
+    /// the window's end ([`Settling`]).
     pub settling_time: Settling,
     /// RMS of the commanded torque `tau_cmd` over the window (N·m).
     #[serde(deserialize_with = "f64_or_nan")]
@@ -507,25 +510,6 @@ impl Acc {
     }
 }
 
-/// Extremes over the whole run (every step, in the window or not), what
-/// the warnings of a run that ended ok are judged on.
-#[derive(Clone, Copy, Debug)]
-pub struct Extent {
-    /// max |e| per joint.
-    pub max_abs_error: [f64; J],
-    /// Least reference position per joint.
-    pub ref_min: [f64; J],
-    /// Greatest reference position per joint.
-    pub ref_max: [f64; J],
-    /// max |τ_cmd| per joint.
-    pub max_abs_torque_cmd: [f64; J],
-}
-
-impl Extent {
-    const EMPTY: Extent =
-        Extent { max_abs_error: [0.0; J], ref_min: [f64::INFINITY; J], ref_max: [f64::NEG_INFINITY; J], max_abs_torque_cmd: [0.0; J] };
-}
-
 /// Online accumulators over the window (fixed size, no allocation).
 #[derive(Clone, Debug)]
 pub struct Metrics {
@@ -537,9 +521,11 @@ pub struct Metrics {
     err: Acc,
     cmd: Acc,
     act: Acc,
-    /// Candidate settling time: the first window sample after the last
-    /// one outside the band (None while the last one is outside).
+    /// Candidate settling time: the first sample after the last one
+    /// outside the band, from the run's start (None while the last one is
+    /// outside).
     settle: [Option<f64>; J],
+    /// A NaN error from the run's start to the window's end.
     nan_e: [bool; J],
     nan_samples: u64,
     first_nan: Option<u64>,
@@ -547,7 +533,6 @@ pub struct Metrics {
     last_t: f64,
     /// Time of the last step seen, in the window or not.
     seen: Option<f64>,
-    extent: Extent,
 }
 
 impl Metrics {
@@ -569,7 +554,6 @@ impl Metrics {
             first_t: None,
             last_t: 0.0,
             seen: None,
-            extent: Extent::EMPTY,
         }
     }
 
@@ -577,15 +561,21 @@ impl Metrics {
     pub fn add(&mut self, s: &Sensors, c: &Command, a: &Actuation) {
         let t = secs(s.h.t);
         self.seen = Some(t);
-        let x = &mut self.extent;
-        for i in 0..self.dof {
-            x.max_abs_error[i] = x.max_abs_error[i].max((s.q[i] - c.qref[i]).abs());
-            x.ref_min[i] = x.ref_min[i].min(c.qref[i]);
-            x.ref_max[i] = x.ref_max[i].max(c.qref[i]);
-            x.max_abs_torque_cmd[i] = x.max_abs_torque_cmd[i].max(c.tau[i].abs());
-        }
         let eps = 1e-9;
-        if t + eps < self.start || t > self.end + eps {
+        if t > self.end + eps {
+            return;
+        }
+        // Settling is searched from the run's start to the window's end.
+        for i in 0..self.dof {
+            let e = s.q[i] - c.qref[i];
+            self.nan_e[i] |= e.is_nan();
+            if e.abs() <= self.band {
+                self.settle[i].get_or_insert(t);
+            } else {
+                self.settle[i] = None;
+            }
+        }
+        if t + eps < self.start {
             return;
         }
         self.first_t.get_or_insert(t);
@@ -596,12 +586,6 @@ impl Metrics {
         for i in 0..self.dof {
             e[i] = s.q[i] - c.qref[i];
             nan |= e[i].is_nan() || c.tau[i].is_nan() || a.tau[i].is_nan();
-            self.nan_e[i] |= e[i].is_nan();
-            if e[i].abs() <= self.band {
-                self.settle[i].get_or_insert(t);
-            } else {
-                self.settle[i] = None;
-            }
         }
         if nan {
             self.nan_samples += 1;
@@ -610,11 +594,6 @@ impl Metrics {
         self.err.add(&e, self.dof);
         self.cmd.add(&c.tau, self.dof);
         self.act.add(&a.tau, self.dof);
-    }
-
-    /// The extremes over every step so far.
-    pub fn extent(&self) -> Extent {
-        self.extent
     }
 
     /// The metrics of every joint and what the window held; `period` is the

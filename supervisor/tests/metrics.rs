@@ -30,12 +30,7 @@ fn recompute(tr: &Trace, j: usize, a: f64, b: f64, band: f64) -> JointMetrics {
     let max = |x: &[f64]| w.iter().map(|&k| x[k].abs()).fold(0.0, f64::max);
     let span = (t[*w.last().unwrap()] - t[w[0]]).max(1e-3);
     let chat = |x: &[f64]| w.windows(2).map(|p| (x[p[1]] - x[p[0]]).abs()).sum::<f64>() / span;
-    let last_out = w.iter().rposition(|&k| !(e[k].abs() <= band));
-    let settling = match last_out {
-        None => Settling::Settled(t[w[0]]),
-        Some(i) if i + 1 < w.len() => Settling::Settled(t[w[i + 1]]),
-        Some(_) => Settling::Never,
-    };
+    let settling = last_exit(&t, &e, b, band);
     JointMetrics {
         rmse: rms(&e),
         max_abs_error: max(&e),
@@ -46,6 +41,18 @@ fn recompute(tr: &Trace, j: usize, a: f64, b: f64, band: f64) -> JointMetrics {
         rms_torque_act: rms(&act),
         max_abs_torque_act: max(&act),
         chattering_act: chat(&act),
+    }
+}
+
+/// The settling time recomputed from trace columns `t`, `e`: the sample
+/// after the last one with |e| > `band` among every sample up to `end`
+/// (the run's first if none), `Never` if that last one is the last.
+fn last_exit(t: &[f64], e: &[f64], end: f64, band: f64) -> Settling {
+    let upto: Vec<usize> = (0..t.len()).filter(|&k| t[k] <= end + 1e-9).collect();
+    match upto.iter().rposition(|&k| !(e[k].abs() <= band)) {
+        None => Settling::Settled(t[upto[0]]),
+        Some(i) if i + 1 < upto.len() => Settling::Settled(t[upto[i + 1]]),
+        Some(_) => Settling::Never,
     }
 }
 
@@ -82,6 +89,31 @@ fn settling_is_defined_within_a_short_window() {
     for j in 1..=3 {
         let want = recompute(&tr, j, 0.0, 2.0, band);
         assert_eq!(f.metrics[j - 1].settling_time, want.settling_time, "joint {j} under jitter");
+    }
+}
+
+/// The default run (window from 2 s): each joint's error last leaves the
+/// 0.01 rad band at about 0.21, 0.16 and 0.19 s, which is its settling
+/// time, not the window's start.
+#[test]
+fn settling_is_the_last_exit_from_the_band_since_the_runs_start_not_the_window_start() {
+    let text = supervisor::scenario::DEFAULT_SCENARIO;
+    let (f, tr) = run_any("<embedded default>", text, &[]);
+    let s = supervisor::scenario::load("<embedded default>", text, &[]).unwrap().scenario;
+    assert_eq!(s.metrics.window_start, 2.0);
+    let t = tr.col("t_sample");
+    let end = *t.last().unwrap();
+    for (j, about) in [0.21, 0.16, 0.19].into_iter().enumerate() {
+        let want = last_exit(&t, &tr.col(&format!("e{}", j + 1)), end, s.metrics.settling_band);
+        assert_eq!(f.metrics[j].settling_time, want, "joint {}", j + 1);
+        assert!((want.time() - about).abs() < 0.01, "joint {}: settles at {want:?}, the trace says about {about} s", j + 1);
+    }
+    // A window ending before the last exit: the run has not settled by then.
+    let (f, tr) = run_any("<embedded default>", text, &sets(&["run.duration=3", "metrics.window_start=0.1", "metrics.window_end=0.15"]));
+    let t = tr.col("t_sample");
+    for j in 0..3 {
+        let want = last_exit(&t, &tr.col(&format!("e{}", j + 1)), 0.15, s.metrics.settling_band);
+        assert_eq!(f.metrics[j].settling_time, want, "joint {} over [0.1, 0.15] s", j + 1);
     }
 }
 
