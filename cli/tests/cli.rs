@@ -468,7 +468,10 @@ fn a_sweep_case_whose_command_blows_up_is_unstable_with_its_reason() {
         .find_map(|k| (0..3).find(|&j| cmd[j][k].abs() > 100.0 * limit).map(|j| (j + 1, k)))
         .expect("the 3 ms command blows up");
     let reason = rows[1][col("reason")];
-    assert!(reason.starts_with(&format!("joint {}: max |tau_cmd|", first.0)) && reason.contains(&format!("(step {})", first.1)), "{reason}");
+    assert!(
+        reason.starts_with(&format!("joint {}: max |tau_cmd|", first.0)) && reason.contains(&format!("(step {})", first.1)),
+        "{reason}"
+    );
     assert!(rows[1][col("rmse1")].is_empty(), "no metric of an unstable case: {csv}");
     let console = String::from_utf8_lossy(&o.stderr).to_string() + &stdout;
     assert!(console.contains("case 1 (timing.latency=3ms): unstable: joint"), "{console}");

@@ -673,7 +673,15 @@ impl Lockstep<'_> {
                 if let Err(why) = alive() {
                     return (abort(core, format!("{why} while paused at step {k}")), None);
                 }
-                let prog = Progress { h: Header::new(run, k, t), steps: steps + 1, rate: 0.0, alive: 3, paused: 1, scenario: name, unstable_since: core.unstable_since() };
+                let prog = Progress {
+                    h: Header::new(run, k, t),
+                    steps: steps + 1,
+                    rate: 0.0,
+                    alive: 3,
+                    paused: 1,
+                    scenario: name,
+                    unstable_since: core.unstable_since(),
+                };
                 let _ = p.progress.send(prog, |m| &mut m.h);
                 if let Some(h) = hub {
                     h.progress(&prog);
@@ -797,7 +805,15 @@ impl Lockstep<'_> {
             }
             if k % 256 == 0 || k == steps {
                 let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                let prog = Progress { h: Header::new(run, k, sensors.h.t), steps: steps + 1, rate, alive: 3, paused: 0, scenario: name, unstable_since: core.unstable_since() };
+                let prog = Progress {
+                    h: Header::new(run, k, sensors.h.t),
+                    steps: steps + 1,
+                    rate,
+                    alive: 3,
+                    paused: 0,
+                    scenario: name,
+                    unstable_since: core.unstable_since(),
+                };
                 let _ = p.progress.send(prog, |m| &mut m.h);
                 if let Some(h) = hub {
                     h.progress(&prog);
