@@ -522,3 +522,44 @@ fn step_deadline_out_of_range_is_refused_naming_the_flag_before_writing() {
         assert!(!out.exists(), "--step-deadline {v} wrote {}", out.display());
     }
 }
+
+/// `cosim ps` says a graph is unstable from the progress report after its
+/// first blow-up on (FNN-PPCM at 3 ms latency, paced), at the step the
+/// summary's reason names; the run then exits 4.
+#[test]
+fn ps_shows_a_blown_up_graph_as_unstable_and_the_run_exits_4() {
+    let dir = tmp("ps-unstable");
+    let f = dir.join("fnn.toml");
+    std::fs::write(&f, FNN).unwrap();
+    let run_id = format!("ps-unstable-{}", std::process::id());
+    let sets = ["timing.latency=3ms", "timing.substep=0.1ms", "run.duration=4"];
+    let mut child = cosim()
+        .arg("run")
+        .arg(&f)
+        .args(sets.iter().flat_map(|s| ["--set", s]))
+        .args(["--realtime", "--name", &run_id, "--out"])
+        .arg(dir.join("run"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the event: ps's row for the run says unstable (a run that
+    // ends without it fails here, not by a timeout).
+    let row = loop {
+        let json: serde_json::Value = serde_json::from_slice(&cosim().args(["ps", "--json"]).output().unwrap().stdout).unwrap();
+        let me = json.as_array().unwrap().iter().find(|r| r["run"] == run_id.as_str()).cloned();
+        if let Some(me) = me.filter(|r| !r["unstable_since_step"].is_null()) {
+            break me;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before ps showed it unstable");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let table = String::from_utf8_lossy(&cosim().arg("ps").output().unwrap().stdout).to_string();
+    let line = table.lines().find(|l| l.starts_with(&run_id));
+    assert!(line.is_none_or(|l| l.contains(" unstable ")), "{table}");
+    assert_eq!(child.wait().unwrap().code(), Some(4));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "unstable");
+    let step = row["unstable_since_step"].as_u64().unwrap();
+    assert!(s["reason"].as_str().unwrap().contains(&format!("(step {step})")), "ps: step {step}; {}", s["reason"]);
+}

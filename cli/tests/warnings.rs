@@ -114,7 +114,7 @@ fn a_run_that_tracks_nothing_with_a_blown_up_command_ends_unstable_exit_4() {
     assert!(reason.starts_with(&lead) && reason.contains(&format!(" s (step {k})")), "{reason}");
     assert!((number_after(reason, "from t = ") - at).abs() < 1e-9, "{reason}: first crossing at {at} s");
     assert!(reason.ends_with(&format!("({} more in the warnings)", w.iter().filter(|l| l.starts_with("joint")).count() - 1)), "{reason}");
-    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("unstable: 8001 steps")), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("unstable: 8001 steps"), "{}", String::from_utf8_lossy(&o.stdout));
 }
 
 const ELBOW3: &str = include_str!("../../configs/examples/elbow3-ctc.toml");
