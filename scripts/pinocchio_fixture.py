@@ -29,6 +29,13 @@ States: q uniform within each joint's position limits (±π for a continuous
 joint, whose Pinocchio configuration is (cos q, sin q); the fixture stores
 q), q̇ uniform within ± its velocity limit (2 where the URDF gives none);
 numpy default_rng, seed 17.
+
+It also writes plant/tests/fixtures/pinocchio_fk.json, the tip positions
+of plant/src/tip.rs's test: per robot the frame FK_TIP names (UR5's tool0
+and Oblique's tool, fixed links beyond the last moving joint, and Panda's
+hand) at 50 configurations drawn as above (numpy default_rng, seed 23),
+each with p = data.oMf[frame].translation after
+pin.framesForwardKinematics, in the base frame (m).
 """
 
 import hashlib
@@ -42,8 +49,12 @@ import pinocchio as pin
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "plant/tests/fixtures/pinocchio.json"
+OUT_FK = ROOT / "plant/tests/fixtures/pinocchio_fk.json"
 SEED = 17
+SEED_FK = 23
 STATES = 100
+STATES_FK = 50
+FK_TIP = {"ur5": "tool0", "panda": "panda_hand", "oblique": "tool"}
 
 ROBOTS = [
     {"name": "ur5", "urdf": "robots/ur5/ur5_robot.urdf", "base_link": None, "tip_link": None, "locked": {}},
@@ -112,6 +123,31 @@ def states(model: pin.Model, rng: np.random.Generator) -> list:
     return out
 
 
+def tips(robot: dict, model: pin.Model, rng: np.random.Generator) -> list:
+    """The tip frame's base-frame position at STATES_FK configurations."""
+    data = model.createData()
+    frame = model.getFrameId(FK_TIP[robot["name"]])
+    assert frame < len(model.frames), f"{FK_TIP[robot['name']]}: no such frame"
+    out = []
+    for _ in range(STATES_FK):
+        theta, _, q = sample(model, rng)
+        pin.framesForwardKinematics(model, data, q)
+        out.append({"q": theta.tolist(), "p": data.oMf[frame].translation.tolist()})
+    return out
+
+
+def write(path: pathlib.Path, doc: dict, key: str) -> None:
+    """JSON with one state per line: diffable, and exact (json writes
+    shortest round-trip floats)."""
+    text = json.dumps(doc, indent=1)
+    for r in doc["robots"]:
+        for s in r[key]:
+            text = text.replace(json.dumps(s, indent=1).replace("\n", "\n" + " " * 4), json.dumps(s), 1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text + "\n")
+    print(f"wrote {path.relative_to(ROOT)} (Pinocchio {pin.__version__})")
+
+
 def main() -> int:
     rng = np.random.default_rng(SEED)
     robots = []
@@ -136,14 +172,14 @@ def main() -> int:
         "seed": SEED,
         "robots": robots,
     }
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    # One state per line: diffable, and exact (json writes shortest round-trip floats).
-    text = json.dumps(doc, indent=1)
-    for r in robots:
-        for s in r["states"]:
-            text = text.replace(json.dumps(s, indent=1).replace("\n", "\n" + " " * 4), json.dumps(s), 1)
-    OUT.write_text(text + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)} (Pinocchio {pin.__version__})")
+    write(OUT, doc, "states")
+    rng = np.random.default_rng(SEED_FK)
+    fk = [
+        {**{k: r[k] for k in ("name", "urdf", "base_link", "locked", "urdf_sha256")}, "tip_link": FK_TIP[r["name"]],
+         "tips": tips(r, model_of(r), rng)}
+        for r in robots
+    ]
+    write(OUT_FK, {**{k: v for k, v in doc.items() if k != "robots"}, "seed": SEED_FK, "robots": fk}, "tips")
     return 0
 
 

@@ -18,6 +18,7 @@ pub mod math;
 pub mod models;
 pub mod per_joint;
 pub mod plant;
+pub mod tip;
 pub mod urdf;
 
 pub use dynamics::{Dynamics, Terms};

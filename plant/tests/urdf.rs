@@ -1,6 +1,7 @@
 //! URDF chains (`plant::urdf`) against independent references: Pinocchio's
 //! M, Cq̇ and G for UR5, Panda and a synthetic oblique-axis robot (the
-//! fixture of scripts/pinocchio_fixture.py), cosim's closed forms for the
+//! fixture of scripts/pinocchio_fixture.py) and their tip positions,
+//! cosim's closed forms for the
 //! elbow3 and puma560 URDFs, the structure of M and C, energy under RK4,
 //! locking, chain selection, and malformed URDFs.
 
@@ -150,6 +151,44 @@ fn panda_equals_pinocchio() {
 #[test]
 fn oblique_axes_prismatic_and_locked_joints_equal_pinocchio() {
     against_pinocchio::<4>("oblique");
+}
+
+/// The tip position of `tip_link` (plant::tip) at the fixture's 50
+/// configurations equals Pinocchio's frame placement to 1e-12 m; the
+/// Jacobian and J̇q̇ equal central differences of it.
+fn tip_against_pinocchio<const N: usize>(name: &str) {
+    let doc: Value = serde_json::from_str(include_str!("fixtures/pinocchio_fk.json")).expect("fixture JSON");
+    let robot = doc["robots"].as_array().unwrap().iter().find(|r| r["name"] == name).unwrap();
+    let tip = plant::tip::TipKinematics::<N>::from_urdf(&spec_of(robot).chain().unwrap()).unwrap();
+    let tips = robot["tips"].as_array().unwrap();
+    assert_eq!(tips.len(), 50);
+    let mut worst: f64 = 0.0;
+    for s in tips {
+        let q = vector::<N>(&s["q"]);
+        worst = worst.max((tip.position(&q) - vector::<3>(&s["p"])).amax());
+        let (qd, h) = (Vector::<N>::from_fn(|i, _| (1.0 + i as f64).sin()), 1e-6);
+        let (_, j, jdqd) = tip.jacobian_dot(&q, &qd);
+        let fd = |f: &dyn Fn(f64) -> plant::Vec3| (f(h) - f(-h)) / (2.0 * h);
+        assert!((j * qd - fd(&|e| tip.position(&(q + qd * e)))).amax() < 1e-8, "{name}: J q̇");
+        assert!((jdqd - fd(&|e| tip.jacobian(&(q + qd * e)).1 * qd)).amax() < 1e-7, "{name}: J̇ q̇");
+    }
+    eprintln!("{name} tip vs Pinocchio: worst {worst:.1e} m");
+    assert!(worst < 1e-12, "{name}: tip differs from Pinocchio by {worst:e} m");
+}
+
+#[test]
+fn ur5_tip_equals_pinocchio() {
+    tip_against_pinocchio::<6>("ur5");
+}
+
+#[test]
+fn panda_tip_equals_pinocchio() {
+    tip_against_pinocchio::<7>("panda");
+}
+
+#[test]
+fn oblique_tip_equals_pinocchio() {
+    tip_against_pinocchio::<4>("oblique");
 }
 
 // ---------------------------------------------------------- closed forms

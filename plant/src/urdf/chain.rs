@@ -70,6 +70,9 @@ pub struct UrdfChain {
     pub tip_link: String,
     /// The moving joints from the base outwards.
     pub joints: Vec<ChainJoint>,
+    /// The tip link's frame in the last moving joint's child link frame
+    /// (fixed joints in between composed; the identity without `tip_link`).
+    pub tip_placement: Transform,
     /// Links rigidly attached to the base (they never move).
     pub base_links: Vec<String>,
     /// Moving joints hanging off the base body, not on the chain: they do
@@ -452,6 +455,7 @@ pub fn select(
         base_link: sel.name(base),
         tip_link: sel.name(tip),
         joints,
+        tip_placement: bodies.frame[tip],
         base_links: subtree.iter().filter(|&&l| bodies.body_of[l] == 0).map(|&l| sel.name(l)).collect(),
         ignored_joints: bodies.ignored,
         locked: bodies.used_locks,
