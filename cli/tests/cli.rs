@@ -403,7 +403,7 @@ fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_t
 }
 
 #[test]
-fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
+fn a_cartesian_path_that_leaves_the_reach_is_refused_before_the_run() {
     let dir = tmp("nan-ref");
     let out = dir.join("run");
     let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/examples/elbow3-ctc.toml");
@@ -413,14 +413,14 @@ fn a_reference_that_becomes_non_finite_ends_the_run_diverged_naming_it() {
         .arg(scenario)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["status"], "diverged");
-    let why = s["reason"].as_str().unwrap();
-    assert!(why.contains("reference not finite") && why.contains("qref"), "{why}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("reference") && err.contains("leaves the robot's workspace"), "{err}");
+    assert!(!out.exists(), "run wrote {}", out.display());
     // The Cartesian path leaves the arm's reach at t ≈ 199.7 s (issue 15).
-    let t = s["sim_time_s"].as_f64().unwrap();
-    assert!((199.0..200.5).contains(&t), "stopped at t = {t}");
+    let rest = &err[err.find("at t = ").unwrap() + 7..];
+    let t: f64 = rest[..rest.find(' ').unwrap()].parse().unwrap();
+    assert!((199.0..200.5).contains(&t), "refused at t = {t}");
 }
 
 #[test]

@@ -15,7 +15,7 @@ use plant::config::{ModelName, RobotSpec};
 fn bench<const N: usize>(c: &mut Criterion, name: &str, spec: ControllerSpec, model: ModelName, reference: ReferenceSpec) {
     let robot = RobotSpec::named(model);
     let mut law: Box<dyn Law<N>> = spec.build(Context { nominal: robot.build::<N>().unwrap(), dt: 1e-3, seed: 1 });
-    let r = Reference::<N>::new(&reference, None);
+    let r = Reference::<N>::new(&reference, &robot, None).unwrap();
     let mut t = 1.0;
     c.bench_function(&format!("law_update/{name}"), |b| {
         b.iter(|| {

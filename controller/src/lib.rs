@@ -6,6 +6,7 @@ pub mod aftsmc_wnn;
 pub mod anftsmc;
 pub mod baseline;
 pub mod cafntsm_ftc;
+pub mod cartesian;
 pub mod dintsm;
 pub mod dintsmc;
 pub mod fat;

@@ -1,12 +1,16 @@
 //! Reference trajectories `(q_d, q̇_d, q̈_d)(t)`: sinusoids, the exponential
-//! reference of docs/papers/004.md, docs/papers/000.md's Cartesian path through elbow3's inverse
-//! kinematics, polynomials and set-points.
+//! reference of docs/papers/004.md, docs/papers/000.md's Cartesian path
+//! through the robot's inverse kinematics (elbow3's closed form, any other
+//! chain's tip by [`crate::cartesian`]), polynomials and set-points.
 
 use serde::{Deserialize, Serialize};
 
-use plant::models::elbow3::{Elbow3, Elbow3Params, ElbowBranch};
-use plant::{Vec3, Vector};
+use plant::Vector;
+use plant::config::{ModelName, RobotSpec};
+use plant::models::elbow3::{Elbow3, ElbowBranch};
+use plant::tip::TipKinematics;
 
+use crate::cartesian::{ChainPath, Helix};
 use crate::gains::PerJoint;
 use plant::FieldError;
 
@@ -19,6 +23,13 @@ pub struct RefPoint<const N: usize> {
     pub qd: Vector<N>,
     /// Acceleration (rad/s²).
     pub qdd: Vector<N>,
+}
+
+impl<const N: usize> RefPoint<N> {
+    /// NaN everywhere: a Cartesian path out of the robot's reach.
+    pub fn undefined() -> Self {
+        RefPoint { q: Vector::repeat(f64::NAN), qd: Vector::repeat(f64::NAN), qdd: Vector::repeat(f64::NAN) }
+    }
 }
 
 /// `[reference]` of a scenario.
@@ -49,7 +60,10 @@ pub enum ReferenceSpec {
         coef: Vec<PerJoint>,
     },
     /// docs/papers/000.md Eq. 44: `X = x0 + vx t, Y = y0 + ay sin(ω t), Z = z0 + az cos(ω t)`
-    /// mapped through elbow3's inverse kinematics on the branch `elbow`.
+    /// for the robot's tip (elbow3's end effector, the end of a DH table,
+    /// a URDF's `tip_link`) in the base frame, mapped through the robot's
+    /// inverse kinematics: elbow3's closed form on the branch `elbow`, any
+    /// other robot's by Newton from `seed` ([`crate::cartesian`]).
     CartesianHelix {
         /// X at t = 0 (m).
         #[serde(default = "x0")]
@@ -72,10 +86,15 @@ pub enum ReferenceSpec {
         /// Angular frequency (rad/s).
         #[serde(default = "w05")]
         omega: f64,
-        /// Inverse-kinematics branch: `"up"` (q3 = −acos D, the default) or
+        /// elbow3's inverse-kinematics branch: `"up"` (q3 = −acos D, the default) or
         /// `"down"` (q3 = +acos D), docs/papers/000.md §2.4.
         #[serde(default)]
         elbow: ElbowBranch,
+        /// Other robots: the configuration (rad) the inverse kinematics
+        /// starts from at t = 0, which picks the branch kept along the path;
+        /// default `initial.q` when given, else zero.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        seed: Option<PerJoint>,
     },
     /// `q_d = Σ_i c_i t^i` per joint, `coef[i]` per joint.
     Polynomial {
@@ -123,10 +142,20 @@ impl ReferenceSpec {
 
     /// docs/papers/000.md's Cartesian path.
     pub fn spec000() -> Self {
-        ReferenceSpec::CartesianHelix { x0: x0(), vx: vx(), y0: y0(), ay: a02(), z0: z0(), az: a02(), omega: w05(), elbow: ElbowBranch::Up }
+        ReferenceSpec::CartesianHelix {
+            x0: x0(),
+            vx: vx(),
+            y0: y0(),
+            ay: a02(),
+            z0: z0(),
+            az: a02(),
+            omega: w05(),
+            elbow: ElbowBranch::Up,
+            seed: None,
+        }
     }
 
-    /// Checks lengths against `dof` (and that a Cartesian path has 3 joints).
+    /// Checks lengths against `dof` (and that a Cartesian path has at least 3 joints).
     pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
         let any = |_| true;
         match self {
@@ -145,9 +174,20 @@ impl ReferenceSpec {
                     c.check("reference.coef", dof, any, "")?;
                 }
             }
-            ReferenceSpec::CartesianHelix { .. } => {
-                if dof != 3 {
-                    return Err(FieldError::new("reference.kind", "cartesian_helix needs the 3-joint elbow3 robot"));
+            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega, seed, .. } => {
+                if dof < 3 {
+                    return Err(FieldError::new(
+                        "reference.kind",
+                        format!("cartesian_helix positions the tip in 3-D: it needs 3 or more joints, the robot has {dof}"),
+                    ));
+                }
+                for (name, v) in [("x0", x0), ("vx", vx), ("y0", y0), ("ay", ay), ("z0", z0), ("az", az), ("omega", omega)] {
+                    if !v.is_finite() {
+                        return Err(FieldError::new(format!("reference.{name}"), format!("must be finite, got {v}")));
+                    }
+                }
+                if let Some(seed) = seed {
+                    seed.check("reference.seed", dof, f64::is_finite, "finite")?;
                 }
             }
             ReferenceSpec::Polynomial { coef } => {
@@ -173,10 +213,11 @@ pub enum Reference<const N: usize> {
     /// `offset + Σ_i coef_i exp(−rates_i t)` over the first `n` terms.
     #[allow(missing_docs)]
     Exponential { offset: Vector<N>, rates: [f64; 4], coef: [Vector<N>; 4], n: usize },
-    /// The helix `x = x0 + vx t`, `y = y0 + ay sin ωt`, `z = z0 + az cos ωt`
-    /// through `arm`'s inverse kinematics.
+    /// The helix through elbow3's closed-form inverse kinematics.
     #[allow(missing_docs)]
-    Cartesian { arm: Elbow3, x0: f64, vx: f64, y0: f64, ay: f64, z0: f64, az: f64, omega: f64, elbow: ElbowBranch },
+    Cartesian { arm: Elbow3, helix: Helix, elbow: ElbowBranch },
+    /// The helix through any chain's inverse kinematics.
+    CartesianChain(Box<ChainPath<N>>),
     /// `Σ_i coef_i tⁱ` over the first `n` coefficients.
     #[allow(missing_docs)]
     Polynomial { coef: [Vector<N>; 8], n: usize },
@@ -188,10 +229,12 @@ pub enum Reference<const N: usize> {
 }
 
 impl<const N: usize> Reference<N> {
-    /// Builds the evaluator; `arm` gives elbow3's kinematics for the
-    /// Cartesian path (the robot's own parameters).
-    pub fn new(spec: &ReferenceSpec, arm: Option<&Elbow3Params>) -> Self {
-        match spec {
+    /// Builds the evaluator for `robot`, whose kinematics a Cartesian path
+    /// follows; `seed` is the configuration its inverse kinematics starts
+    /// from when the spec gives none (`initial.q`). A Cartesian path whose
+    /// start is out of reach or singular is an error on `reference`.
+    pub fn new(spec: &ReferenceSpec, robot: &RobotSpec, seed: Option<Vector<N>>) -> Result<Self, FieldError> {
+        Ok(match spec {
             ReferenceSpec::Sine { offset, amplitude, omega, phase } => {
                 Reference::Sine { offset: offset.vec(), amplitude: amplitude.vec(), omega: omega.vec(), phase: phase.vec() }
             }
@@ -204,17 +247,17 @@ impl<const N: usize> Reference<N> {
                 }
                 Reference::Exponential { offset: offset.vec(), rates: r, coef: c, n: rates.len() }
             }
-            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega, elbow } => Reference::Cartesian {
-                arm: Elbow3 { p: arm.cloned().unwrap_or_default() },
-                x0: *x0,
-                vx: *vx,
-                y0: *y0,
-                ay: *ay,
-                z0: *z0,
-                az: *az,
-                omega: *omega,
-                elbow: *elbow,
-            },
+            ReferenceSpec::CartesianHelix { x0, vx, y0, ay, z0, az, omega, elbow, seed: own } => {
+                let helix = Helix { x0: *x0, vx: *vx, y0: *y0, ay: *ay, z0: *z0, az: *az, omega: *omega };
+                if robot.model == ModelName::Elbow3 {
+                    Reference::Cartesian { arm: Elbow3 { p: robot.elbow3.clone().unwrap_or_default() }, helix, elbow: *elbow }
+                } else {
+                    let tip = TipKinematics::<N>::of_robot(robot).map_err(|e| FieldError::new("robot", e.to_string()))?;
+                    let seed = own.as_ref().map(PerJoint::vec).or(seed).unwrap_or_else(Vector::zeros);
+                    let path = ChainPath::new(tip, helix, &seed).map_err(|e| FieldError::new("reference", e.to_string()))?;
+                    Reference::CartesianChain(Box::new(path))
+                }
+            }
             ReferenceSpec::Polynomial { coef } => {
                 let mut c = [Vector::<N>::zeros(); 8];
                 for (i, co) in coef.iter().enumerate() {
@@ -223,7 +266,7 @@ impl<const N: usize> Reference<N> {
                 Reference::Polynomial { coef: c, n: coef.len() }
             }
             ReferenceSpec::Constant { q } => Reference::Constant { q: q.vec() },
-        }
+        })
     }
 
     /// The reference at time `t` (s).
@@ -249,20 +292,21 @@ impl<const N: usize> Reference<N> {
                 }
                 p
             }
-            Reference::Cartesian { arm, x0, vx, y0, ay, z0, az, omega, elbow } => {
-                let (s, c) = (omega * t).sin_cos();
-                let x = Vec3::new(x0 + vx * t, y0 + ay * s, z0 + az * c);
-                let xd = Vec3::new(*vx, ay * omega * c, -az * omega * s);
-                let xdd = Vec3::new(0.0, -ay * omega * omega * s, -az * omega * omega * c);
+            Reference::Cartesian { arm, helix, elbow } => {
+                let (x, xd, xdd) = helix.at(t);
                 match arm.joint_path_branch(&x, &xd, &xdd, *elbow) {
                     Some((q, qd, qdd)) => RefPoint {
                         q: Vector::<N>::from_fn(|i, _| q[i]),
                         qd: Vector::<N>::from_fn(|i, _| qd[i]),
                         qdd: Vector::<N>::from_fn(|i, _| qdd[i]),
                     },
-                    None => RefPoint { q: Vector::repeat(f64::NAN), qd: Vector::repeat(f64::NAN), qdd: Vector::repeat(f64::NAN) },
+                    None => RefPoint::undefined(),
                 }
             }
+            Reference::CartesianChain(path) => match path.at(t) {
+                Some((q, qd, qdd)) => RefPoint { q, qd, qdd },
+                None => RefPoint::undefined(),
+            },
             Reference::Polynomial { coef, n } => {
                 let mut p = RefPoint { q: Vector::zeros(), qd: Vector::zeros(), qdd: Vector::zeros() };
                 let mut tp = 1.0; // t^i
@@ -279,6 +323,24 @@ impl<const N: usize> Reference<N> {
                 p
             }
             Reference::Constant { q } => RefPoint { q: *q, qd: Vector::zeros(), qdd: Vector::zeros() },
+        }
+    }
+}
+
+impl<const N: usize> Reference<N> {
+    /// The first time on the grid `0, step, 2·step, … ≤ end` (s) at which a
+    /// Cartesian path is out of the robot's reach, with the point `x_d`
+    /// there; `None` for a joint-space reference or a path in reach.
+    pub fn leaves_workspace(&self, step: f64, end: f64) -> Option<(f64, plant::Vec3)> {
+        let n = (end / step).floor() as usize;
+        let times = (0..=n).map(|k| k as f64 * step);
+        match self {
+            Reference::Cartesian { arm, helix, elbow } => times
+                .map(|t| (t, helix.at(t)))
+                .find(|(_, (x, xd, xdd))| arm.joint_path_branch(x, xd, xdd, *elbow).is_none())
+                .map(|(t, (x, _, _))| (t, x)),
+            Reference::CartesianChain(path) => path.leaves(times),
+            _ => None,
         }
     }
 }

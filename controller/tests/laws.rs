@@ -3,6 +3,7 @@
 
 use controller::law::Law;
 use controller::reference::{RefPoint, Reference, ReferenceSpec};
+use plant::config::{ModelName, RobotSpec};
 use plant::models::exo3::{Exo3, Exo3Params};
 use plant::{Dynamics, Vector};
 use rand::{Rng, SeedableRng};
@@ -146,8 +147,10 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
             omega: 1.0.into(),
             phase: [0.0, std::f64::consts::FRAC_PI_2].into(),
         },
+        &elbow3(),
         None,
-    );
+    )
+    .unwrap();
     let mut law = AftsmcWnn::<2>::new(&AftsmcWnnGains::default(), 1e-3, 1);
     let out = law.update(0.0, &Vector::<2>::new(0.5, 0.5), &Vector::<2>::zeros(), &r.at(0.0));
     close("κ1(0)", out.s[0], -2.71901, 1e-5);
@@ -159,7 +162,7 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
 }
 
 fn spec004_reference() -> RefPoint<3> {
-    Reference::<3>::new(&ReferenceSpec::spec004(), None).at(0.0)
+    Reference::<3>::new(&ReferenceSpec::spec004(), &elbow3(), None).unwrap().at(0.0)
 }
 
 #[test]
@@ -209,7 +212,7 @@ fn reference_derivatives_match_finite_differences() {
         ReferenceSpec::Polynomial { coef: vec![0.1.into(), 0.2.into(), (-0.3).into(), 0.05.into()] },
     ];
     for spec in specs {
-        let r = Reference::<3>::new(&spec, None);
+        let r = Reference::<3>::new(&spec, &elbow3(), None).unwrap();
         for t in [0.3, 1.7, 6.1, 13.9] {
             let p = r.at(t);
             let h = 1e-5;
@@ -226,7 +229,7 @@ fn levant_differentiator_converges_on_a_smooth_signal() {
     use observer::{GainForm, Levant};
     // The docs/papers/004.md reference itself, sampled at 0.1 ms: after the first
     // second |q⃛_d| < ι = 4.2 and the estimate must settle.
-    let r = Reference::<3>::new(&ReferenceSpec::spec004(), None);
+    let r = Reference::<3>::new(&ReferenceSpec::spec004(), &elbow3(), None).unwrap();
     for form in [GainForm::Printed, GainForm::Standard] {
         let mut l = Levant::<3>::new(4.2, form, 1e-4, 1);
         let mut worst_after_2s: f64 = 0.0;
@@ -240,4 +243,9 @@ fn levant_differentiator_converges_on_a_smooth_signal() {
         }
         assert!(worst_after_2s < 5e-3, "{form:?}: velocity error after 2 s is {worst_after_2s}");
     }
+}
+
+/// The robot of the references' own paper (docs/papers/000.md's Cartesian path is elbow3's).
+fn elbow3() -> RobotSpec {
+    RobotSpec::named(ModelName::Elbow3)
 }

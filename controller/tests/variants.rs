@@ -90,7 +90,8 @@ fn elbow_down_is_the_mirror_solution_on_the_same_path() {
     let up: ReferenceSpec = toml::from_str("kind = \"cartesian_helix\"\n").unwrap();
     let down: ReferenceSpec = toml::from_str("kind = \"cartesian_helix\"\nelbow = \"down\"\n").unwrap();
     assert_eq!(up, ReferenceSpec::spec000());
-    let (ru, rd) = (Reference::<3>::new(&up, None), Reference::<3>::new(&down, None));
+    let elbow3 = plant::config::RobotSpec::named(plant::config::ModelName::Elbow3);
+    let (ru, rd) = (Reference::<3>::new(&up, &elbow3, None).unwrap(), Reference::<3>::new(&down, &elbow3, None).unwrap());
     for k in 0..=200 {
         let t = 0.1 * k as f64;
         let (s, c) = (0.5 * t).sin_cos();

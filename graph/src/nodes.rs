@@ -755,7 +755,7 @@ impl ControllerNode {
         let (member, plan) = Member::join(run_id, Role::Controller, take, |loaded| {
             let s = &loaded.scenario;
             let plan: Box<dyn Plan> = supervisor::with_dof!(loaded.dof, N => Box::new(Typed::<N> {
-                reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
+                reference: supervisor::engine::build_reference::<N>(s).map_err(supervisor::engine::BuildError::from)?,
                 nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
             }));
             Ok(plan)

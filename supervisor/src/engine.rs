@@ -124,7 +124,14 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
     }
     let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
     let law = s.controller.build(Context { nominal, dt: s.timing.period.0, seed: s.run.seed });
-    Ok(Controller::new(Reference::new(&s.reference, s.robot.elbow3.as_ref()), law, run))
+    Ok(Controller::new(build_reference::<N>(s)?, law, run))
+}
+
+/// The reference of a scenario on its robot; a Cartesian path's inverse
+/// kinematics starts from `initial.q` when the reference gives no seed.
+pub fn build_reference<const N: usize>(s: &Scenario) -> Result<Reference<N>, crate::scenario::FieldError> {
+    let seed = s.initial.q.as_ref().filter(|q| !q.is_empty()).map(|q| q.vec::<N>());
+    Reference::new(&s.reference, &s.robot, seed)
 }
 
 /// Builds the plant and the controller of a scenario of `dof` joints and

@@ -5,9 +5,10 @@
 //!
 //! Criteria (README "Warnings"):
 //!
-//! - **Singularity** (a Cartesian reference, elbow3's `cartesian_helix`,
-//!   the one reference mapped through inverse kinematics): the Jacobian
-//!   `J(q_d)` of [`plant::models::elbow3::Elbow3::jacobian`] along the
+//! - **Singularity** (a Cartesian reference, `cartesian_helix`, the one
+//!   reference mapped through inverse kinematics): the Jacobian `J(q_d)`
+//!   of the tip (elbow3's [`plant::models::elbow3::Elbow3::jacobian`],
+//!   any other robot's [`plant::tip::TipKinematics::jacobian`]) along the
 //!   path, warned when `σmin/σmax <` [`SINGULAR_RATIO`] at its worst sample:
 //!   there `q̇_d = J⁻¹ẋ_d` amplifies the Cartesian rate by up to `1/σmin`
 //!   (exactly singular: elbow straight or folded, `sin q3 = 0`, or the
@@ -63,7 +64,8 @@ pub fn warnings(s: &Scenario, dof: usize) -> Vec<String> {
 }
 
 fn check<const N: usize>(s: &Scenario) -> Vec<String> {
-    let reference = Reference::<N>::new(&s.reference, s.robot.elbow3.as_ref());
+    // A reference that cannot be built was refused by validation.
+    let Ok(reference) = crate::engine::build_reference::<N>(s) else { return Vec::new() };
     let steps = crate::engine::step_count(s);
     let stride = steps.div_ceil(SAMPLES).max(1);
     let period = s.timing.period.ns();
@@ -86,17 +88,26 @@ fn list(v: impl Iterator<Item = f64>) -> String {
 }
 
 fn singularity<const N: usize>(r: &Reference<N>, points: &[(Time, RefPoint<N>)]) -> Option<String> {
-    let Reference::Cartesian { arm, .. } = r else { return None };
+    let (robot, sigmas): (&str, Box<dyn Fn(&Vector<N>) -> (f64, f64)>) = match r {
+        Reference::Cartesian { arm, .. } => (
+            "elbow3",
+            Box::new(|q: &Vector<N>| {
+                let sv = arm.jacobian(&Vec3::from_fn(|i, _| q[i])).singular_values();
+                (sv.min(), sv.max())
+            }),
+        ),
+        Reference::CartesianChain(path) => ("the robot's tip", Box::new(|q: &Vector<N>| path.singular_values(q))),
+        _ => return None,
+    };
     let ratio = |p: &RefPoint<N>| {
-        let q = Vec3::from_fn(|i, _| p.q[i]);
-        let sv = arm.jacobian(&q).singular_values();
-        (sv.min() / sv.max(), sv.min())
+        let (smin, smax) = sigmas(&p.q);
+        (smin / smax, smin)
     };
     let (t, p, (w, smin)) =
         points.iter().map(|(t, p)| (*t, p, ratio(p))).filter(|(_, _, (w, _))| w.is_finite()).min_by(|a, b| a.2.0.total_cmp(&b.2.0))?;
     (w < SINGULAR_RATIO).then(|| {
         format!(
-            "reference: the Cartesian path passes a kinematic singularity of elbow3 at t = {} s, q = {} rad \
+            "reference: the Cartesian path passes a kinematic singularity of {robot} at t = {} s, q = {} rad \
              (σmin/σmax of the Jacobian {w:.2e} < {SINGULAR_RATIO}): the inverse kinematics multiplies \
              Cartesian rates by up to 1/σmin = {:.3e} rad/m there",
             bus::secs_shown(t),

@@ -96,8 +96,9 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     plant::disturbance::Disturbance::<7>::new(&s.disturbance, 0).map_err(|e| FieldError::new("disturbance", e.0))?;
     s.reference.validate(dof)?;
     let q0 = initial_state(s, dof)?;
+    reference_reach(s, dof)?;
     s.observer.validate()?;
-    let e0 = q0.0.iter().zip(reference_q0(s, dof)).map(|(a, b)| a - b).collect::<Vec<_>>();
+    let e0 = q0.0.iter().zip(reference_q0(s, dof)?).map(|(a, b)| a - b).collect::<Vec<_>>();
     s.controller.validate(dof, &e0)?;
     for (i, f) in s.fault.iter().enumerate() {
         f.validate(dof).map_err(|e| e.under(&format!("fault.{}", i + 1)))?;
@@ -189,9 +190,30 @@ pub fn robot_err(e: plant::config::RobotError) -> FieldError {
     }
 }
 
-fn reference_q0(s: &Scenario, dof: usize) -> Vec<f64> {
-    let arm = s.robot.elbow3.as_ref();
-    crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => Reference::<N>::new(&s.reference, arm).at(0.0).q.iter().copied().collect())
+fn reference_q0(s: &Scenario, dof: usize) -> Result<Vec<f64>, FieldError> {
+    crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => Ok(crate::engine::build_reference::<N>(s)?.at(0.0).q.iter().copied().collect()))
+}
+
+/// A Cartesian path must stay in the robot's reach: sampled every control
+/// period over the run.
+fn reference_reach(s: &Scenario, dof: usize) -> Check {
+    let end = s.run.duration.0;
+    let left =
+        crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => crate::engine::build_reference::<N>(s)?.leaves_workspace(s.timing.period.0, end));
+    if let Some((t, x)) = left {
+        bad(
+            "reference",
+            format!(
+                "the Cartesian path leaves the robot's workspace at t = {} s: x_d = [{:.4}, {:.4}, {:.4}] m is out of reach \
+                 (the run lasts {end} s); move or shrink the path (x0, y0, z0, ay, az, vx)",
+                bus::secs_shown(bus::from_secs(t)),
+                x.x,
+                x.y,
+                x.z
+            ),
+        )?;
+    }
+    Ok(())
 }
 
 /// The initial state `(q0, q̇0)` of the scenario.
@@ -200,7 +222,7 @@ pub fn initial_state(s: &Scenario, dof: usize) -> Result<(Vec<f64>, Vec<f64>), F
     if i.q.is_some() && i.q_offset.is_some() {
         bad("initial.q_offset", "give initial.q or initial.q_offset, not both")?;
     }
-    let r0 = reference_q0(s, dof);
+    let r0 = reference_q0(s, dof)?;
     if r0.iter().any(|v| !v.is_finite()) {
         bad("reference", "the reference is not defined at t = 0 (out of the robot's reach?)")?;
     }
