@@ -1,6 +1,5 @@
 //! Every semantic check of a scenario, each naming its field.
 
-use controller::reference::Reference;
 use plant::{FieldError, PerJoint, Vector};
 
 use crate::faults::contradiction;
