@@ -29,6 +29,17 @@ States: q uniform within each joint's position limits (±π for a continuous
 joint, whose Pinocchio configuration is (cos q, sin q); the fixture stores
 q), q̇ uniform within ± its velocity limit (2 where the URDF gives none);
 numpy default_rng, seed 17.
+
+It also writes plant/tests/fixtures/pinocchio_friction.json: forward
+dynamics with each joint's `<dynamics damping friction>` as Pinocchio reads
+them (model.damping d, model.friction f), q̈ = pin.aba(q, q̇, τ) with
+τ = −d·q̇ − f·sign(q̇) (sign(0) = 0), for the torso fixture
+(plant/tests/fixtures/torso.urdf: a TIAGo-like prismatic lift and a
+two-joint arm; its wheel, a moving joint off the base that plant::urdf
+leaves out, is locked in Pinocchio) and the Panda (damping 0.003). Per
+robot: 100 states (seed 23) with `qdd`, and 0.5 s of free motion (τ = the
+friction alone) by classic RK4 at h = 1 ms from a fixed state, every 10th
+step, with the friction and without it (`free`, `free_frictionless`).
 """
 
 import hashlib
@@ -42,6 +53,7 @@ import pinocchio as pin
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OUT = ROOT / "plant/tests/fixtures/pinocchio.json"
+OUT_FRICTION = ROOT / "plant/tests/fixtures/pinocchio_friction.json"
 SEED = 17
 STATES = 100
 
@@ -64,18 +76,48 @@ ROBOTS = [
 ]
 
 
+FRICTION_ROBOTS = [
+    {
+        "name": "torso",
+        "urdf": "plant/tests/fixtures/torso.urdf",
+        "base_link": None,
+        "tip_link": "forearm",
+        "locked": {},
+        "left_out": ["wheel_joint"],
+        "q0": [0.2, 0.3, -0.4],
+        "qd0": [-0.05, 0.5, -0.8],
+    },
+    {
+        "name": "panda",
+        "urdf": "robots/panda/panda.urdf",
+        "base_link": None,
+        "tip_link": "panda_hand",
+        "locked": {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02},
+        "left_out": [],
+        "q0": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+        "qd0": [0.3, -0.2, 0.4, 0.1, -0.5, 0.2, 0.6],
+    },
+]
+FRICTION_SEED = 23
+FREE_H = 1e-3
+FREE_STEPS = 500
+FREE_EVERY = 10
+
+
 def model_of(robot: dict) -> pin.Model:
-    """The fixed-base Pinocchio model of the robot's chain (locked joints removed)."""
+    """The fixed-base Pinocchio model of the robot's chain (locked joints,
+    and the moving joints plant::urdf leaves out, removed)."""
     full = pin.buildModelFromUrdf(str(ROOT / robot["urdf"]))
-    if not robot["locked"]:
+    held = {**robot["locked"], **{name: 0.0 for name in robot.get("left_out", [])}}
+    if not held:
         return full
     q_ref = pin.neutral(full)
     ids = []
-    for name, value in robot["locked"].items():
+    for name, value in held.items():
         jid = full.getJointId(name)
         assert jid < full.njoints, f"{name}: no such joint"
-        assert full.joints[jid].nq == 1
-        q_ref[full.joints[jid].idx_q] = value
+        j = full.joints[jid]
+        q_ref[j.idx_q : j.idx_q + j.nq] = [np.cos(value), np.sin(value)] if j.nq == 2 else [value]
         ids.append(jid)
     return pin.buildReducedModel(full, ids, q_ref)
 
@@ -112,6 +154,76 @@ def states(model: pin.Model, rng: np.random.Generator) -> list:
     return out
 
 
+def friction_torque(model: pin.Model, qd: np.ndarray) -> np.ndarray:
+    """τ = −d·q̇ − f·sign(q̇) with Pinocchio's own reading of <dynamics>."""
+    return -model.damping * qd - model.friction * np.sign(qd)
+
+
+def free_motion(model: pin.Model, q0: list, qd0: list, friction: bool) -> list:
+    """Classic RK4 of q̈ = aba(q, q̇, τ_friction) (τ = 0 without friction),
+    [t, q, q̇] every FREE_EVERY steps from t = 0."""
+    data = model.createData()
+
+    def acc(q, qd):
+        tau = friction_torque(model, qd) if friction else np.zeros(model.nv)
+        return pin.aba(model, data, q, qd, tau).copy()
+
+    q, v = np.array(q0, dtype=float), np.array(qd0, dtype=float)
+    out = [{"t": 0.0, "q": q.tolist(), "qd": v.tolist()}]
+    h, h2 = FREE_H, FREE_H * 0.5
+    for k in range(1, FREE_STEPS + 1):
+        k1q, k1v = v, acc(q, v)
+        q2, v2 = q + k1q * h2, v + k1v * h2
+        k2q, k2v = v2, acc(q2, v2)
+        q3, v3 = q + k2q * h2, v + k2v * h2
+        k3q, k3v = v3, acc(q3, v3)
+        q4, v4 = q + k3q * h, v + k3v * h
+        k4q, k4v = v4, acc(q4, v4)
+        s = h / 6.0
+        q, v = q + (k1q + (k2q + k3q) * 2.0 + k4q) * s, v + (k1v + (k2v + k3v) * 2.0 + k4v) * s
+        if k % FREE_EVERY == 0:
+            out.append({"t": k * h, "q": q.tolist(), "qd": v.tolist()})
+    return out
+
+
+def friction_fixture() -> dict:
+    rng = np.random.default_rng(FRICTION_SEED)
+    robots = []
+    for robot in FRICTION_ROBOTS:
+        model = model_of(robot)
+        data = model.createData()
+        states = []
+        for _ in range(STATES):
+            theta, qd, q = sample(model, rng)
+            qdd = pin.aba(model, data, q, qd, friction_torque(model, qd)).copy()
+            states.append({"q": theta.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist()})
+        robots.append(
+            {
+                **robot,
+                "urdf_sha256": hashlib.sha256((ROOT / robot["urdf"]).read_bytes()).hexdigest(),
+                "joints": list(model.names)[1:],
+                "damping": model.damping.tolist(),
+                "friction": model.friction.tolist(),
+                "states": states,
+                "free": free_motion(model, robot["q0"], robot["qd0"], True),
+                "free_frictionless": free_motion(model, robot["q0"], robot["qd0"], False),
+            }
+        )
+        print(f"{robot['name']}: damping {model.damping.tolist()}, friction {model.friction.tolist()}")
+    return {"robots": robots}
+
+
+def write(path: pathlib.Path, doc: dict, rows: list) -> None:
+    """`doc` as JSON with each dict of `rows` on one line: diffable, and
+    exact (json writes shortest round-trip floats)."""
+    text = json.dumps(doc, indent=1)
+    for row in rows:
+        text = text.replace(json.dumps(row, indent=1).replace("\n", "\n" + " " * 4), json.dumps(row), 1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text + "\n")
+    print(f"wrote {path.relative_to(ROOT)} (Pinocchio {pin.__version__})")
+
+
 def main() -> int:
     rng = np.random.default_rng(SEED)
     robots = []
@@ -128,22 +240,16 @@ def main() -> int:
             }
         )
         print(f"{robot['name']}: {model.nv} joints {list(model.names)[1:]}")
-    doc = {
+    versions = {
         "generator": "scripts/pinocchio_fixture.py",
         "pinocchio_version": pin.__version__,
         "numpy_version": np.__version__,
         "python_version": platform.python_version(),
-        "seed": SEED,
-        "robots": robots,
     }
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    # One state per line: diffable, and exact (json writes shortest round-trip floats).
-    text = json.dumps(doc, indent=1)
-    for r in robots:
-        for s in r["states"]:
-            text = text.replace(json.dumps(s, indent=1).replace("\n", "\n" + " " * 4), json.dumps(s), 1)
-    OUT.write_text(text + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)} (Pinocchio {pin.__version__})")
+    write(OUT, {**versions, "seed": SEED, "robots": robots}, [s for r in robots for s in r["states"]])
+    doc = {**versions, "seed": FRICTION_SEED, "h": FREE_H, **friction_fixture()}
+    rows = [s for r in doc["robots"] for key in ("states", "free", "free_frictionless") for s in r[key]]
+    write(OUT_FRICTION, doc, rows)
     return 0
 
 

@@ -79,8 +79,9 @@ pub enum ControllerSpec {
 #[serde(deny_unknown_fields)]
 pub struct ExternalSpec {
     /// The program and its arguments. A program name without `/` is looked
-    /// up on `PATH`; a relative path is taken from the working directory of
-    /// `cosim run`.
+    /// up on `PATH`; a relative program path, and each argument that names
+    /// an existing file or directory there, are taken from the scenario
+    /// file's directory.
     pub command: Vec<String>,
 }
 

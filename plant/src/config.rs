@@ -7,12 +7,13 @@ use serde::{Deserialize, Serialize};
 use crate::Dynamics;
 use crate::chain::{ChainError, ChainSpec, SerialChain};
 use crate::dynamics::Scaled;
+use crate::friction::FrictionSpec;
 use crate::models::elbow3::{Elbow3, Elbow3Params};
 use crate::models::exo3::{Exo3, Exo3Params};
 use crate::models::planar2::{Planar2, Planar2Params};
 use crate::models::puma560::{Puma560, Puma560Variant};
 use crate::models::srs4;
-use crate::urdf::{UrdfChain, UrdfError, UrdfSpec};
+use crate::urdf::{ChainReport, UrdfChain, UrdfError, UrdfSpec};
 
 /// The named models.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -34,6 +35,25 @@ pub enum ModelName {
     Urdf,
 }
 
+impl ModelName {
+    /// True when `[robot]` key `key` (`planar2`, `elbow3`, `exo3`,
+    /// `variant`, `chain`, `urdf`, `form`) applies to this model; the
+    /// others are refused. `model` and keys of every model are true.
+    pub fn takes(self, key: &str) -> bool {
+        use ModelName::*;
+        match key {
+            "planar2" => self == Planar2,
+            "elbow3" => self == Elbow3,
+            "exo3" => self == Exo3,
+            "variant" => self == Puma560,
+            "chain" => matches!(self, Chain | Srs4 | Puma560),
+            "urdf" => self == Urdf,
+            "form" => self != Urdf,
+            _ => true,
+        }
+    }
+}
+
 fn urdf_model() -> ModelName {
     ModelName::Urdf
 }
@@ -49,16 +69,24 @@ pub enum Form {
     Chain,
 }
 
+impl Form {
+    /// The default, [`Form::Closed`].
+    pub fn is_closed(&self) -> bool {
+        *self == Form::Closed
+    }
+}
+
 /// `[robot]`: which robot, in which form, with which parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
-    /// Named model; may be left out when [`Self::urdf`] is given (it is
+    /// Named model; may be left out when `robot.urdf` is given (it is
     /// then `urdf`).
     #[serde(default = "urdf_model")]
     pub model: ModelName,
-    /// Closed form or chain.
-    #[serde(default)]
+    /// Closed form or chain (a URDF robot has one form, RNEA/CRBA). The
+    /// resolved scenario writes it only when `chain`.
+    #[serde(default, skip_serializing_if = "Form::is_closed")]
     pub form: Form,
     /// PUMA560 parameter set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -77,9 +105,10 @@ pub struct RobotSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chain: Option<ChainSpec>,
     /// A robot from a URDF file: `urdf = "path"` or a `[robot.urdf]` table
-    /// (`path`, `base_link`, `tip_link`, `locked`, `gravity`, `armature`;
-    /// [`UrdfSpec`]). A relative path is resolved against the scenario
-    /// file's directory when the scenario is loaded.
+    /// (`path`, `base_link`, `tip_link`, `locked`, `gravity`, `armature`,
+    /// `joint_dynamics`); `--set robot.urdf.KEY=…` works on either form. A
+    /// relative path is resolved against the scenario file's directory
+    /// when the scenario is loaded.
     #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "urdf_path_or_table")]
     pub urdf: Option<UrdfSpec>,
 }
@@ -218,9 +247,41 @@ impl RobotSpec {
     /// works from anywhere.
     pub fn resolve_paths(&mut self, dir: &std::path::Path) {
         if let Some(u) = &mut self.urdf {
-            let p = dir.join(&u.path);
-            u.path = std::fs::canonicalize(&p).or_else(|_| std::path::absolute(&p)).unwrap_or(p);
+            u.path = absolute_in(dir, &u.path);
         }
+    }
+
+    /// For a URDF robot, fills each key of `friction` (the scenario's
+    /// `[friction]`) that the scenario left empty with the joints'
+    /// `<dynamics>` ([`UrdfSpec::friction`]: `viscous` from `damping`,
+    /// `coulomb` from `friction`); a key given in the scenario replaces
+    /// the URDF's. Returns what the chain became and what was applied;
+    /// `None` for the other models.
+    pub fn apply_joint_dynamics(&self, friction: &mut FrictionSpec) -> Result<Option<ChainReport>, RobotError> {
+        let (Some(u), Some(chain)) = (&self.urdf, self.urdf_chain()?) else { return Ok(None) };
+        let applied = match u.friction(&chain) {
+            None if !u.joint_dynamics => "none: <dynamics> ignored (robot.urdf.joint_dynamics = false)".to_string(),
+            None => "none: no moving joint has a non-zero <dynamics damping friction>".to_string(),
+            Some(urdf) => {
+                let mut said = Vec::new();
+                for (key, tag, ours, theirs) in [
+                    ("viscous", "damping", &mut friction.viscous, urdf.viscous),
+                    ("coulomb", "friction", &mut friction.coulomb, urdf.coulomb),
+                ] {
+                    if theirs.values().iter().all(|v| *v == 0.0) {
+                        continue;
+                    }
+                    if ours.is_empty() || ours.expand(chain.dof()) == theirs.values() {
+                        said.push(format!("friction.{key} = <dynamics {tag}> {:?}", theirs.values()));
+                        *ours = theirs;
+                    } else {
+                        said.push(format!("friction.{key} of the scenario replaces <dynamics {tag}> {:?}", theirs.values()));
+                    }
+                }
+                said.join("; ")
+            }
+        };
+        Ok(Some(ChainReport::new(&u.path.display().to_string(), &chain, applied)))
     }
 
     /// Symmetric torque limits from the URDF's `<limit effort>` (N·m or
@@ -264,18 +325,22 @@ impl RobotSpec {
 
     /// Checks that override tables match the model.
     pub fn validate(&self) -> Result<(), RobotError> {
-        let wrong = |name: &str, given: bool, ok: bool| {
-            if given && !ok { Err(field(&format!("robot.{name}"), format!("given, but robot.model is {:?}", self.model))) } else { Ok(()) }
+        let wrong = |name: &str, given: bool| {
+            if given && !self.model.takes(name) {
+                Err(field(&format!("robot.{name}"), format!("given, but robot.model is {:?}", self.model)))
+            } else {
+                Ok(())
+            }
         };
         if let Some(c) = &self.chain {
             c.check_physical()?;
         }
-        wrong("planar2", self.planar2.is_some(), self.model == ModelName::Planar2)?;
-        wrong("elbow3", self.elbow3.is_some(), self.model == ModelName::Elbow3)?;
-        wrong("exo3", self.exo3.is_some(), self.model == ModelName::Exo3)?;
-        wrong("variant", self.variant.is_some(), self.model == ModelName::Puma560)?;
-        wrong("chain", self.chain.is_some(), matches!(self.model, ModelName::Chain | ModelName::Srs4 | ModelName::Puma560))?;
-        wrong("urdf", self.urdf.is_some(), self.model == ModelName::Urdf)?;
+        wrong("planar2", self.planar2.is_some())?;
+        wrong("elbow3", self.elbow3.is_some())?;
+        wrong("exo3", self.exo3.is_some())?;
+        wrong("variant", self.variant.is_some())?;
+        wrong("chain", self.chain.is_some())?;
+        wrong("urdf", self.urdf.is_some())?;
         if self.model == ModelName::Urdf && self.form != Form::Closed {
             return Err(field("robot.form", "a URDF robot has one form (RNEA/CRBA); leave robot.form out"));
         }
@@ -411,6 +476,13 @@ impl RobotSpec {
             _ => RobotSpec { chain: Some(c), ..RobotSpec::named(ModelName::Chain) },
         }
     }
+}
+
+/// `path` resolved against `dir` (unchanged when absolute), made absolute:
+/// canonical when it exists.
+pub fn absolute_in(dir: &std::path::Path, path: &std::path::Path) -> std::path::PathBuf {
+    let p = dir.join(path);
+    std::fs::canonicalize(&p).or_else(|_| std::path::absolute(&p)).unwrap_or(p)
 }
 
 /// Boxes a model of fixed joint count `M` as a model of the engine's `N`.

@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use common::{agree, energy_drift, max_rel_mat, max_rel_vec, properties, random_state};
 use plant::disturbance::Disturbance;
 use plant::friction::Friction;
-use plant::integrator::Method;
+use plant::integrator::{Integrator, Method, Tolerance};
 use plant::models::{elbow3, puma560};
 use plant::urdf::{JointLimits, UrdfDynamics, UrdfError, UrdfSpec};
-use plant::{Dynamics, Matrix, Vector};
+use plant::{Dynamics, Matrix, Plant, Vector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
@@ -150,6 +150,99 @@ fn panda_equals_pinocchio() {
 #[test]
 fn oblique_axes_prismatic_and_locked_joints_equal_pinocchio() {
     against_pinocchio::<4>("oblique");
+}
+
+// ------------------------------------- joint friction against Pinocchio
+
+/// Acceleration and free motion with each joint's `<dynamics damping
+/// friction>` applied (`UrdfSpec::friction`), against Pinocchio's ABA with
+/// τ = −d·q̇ − f·sign(q̇) (plant/tests/fixtures/pinocchio_friction.json):
+/// q̈ at 100 states to 1e-9 relative, and 0.5 s of free motion (τ = 0)
+/// in the plant (RK4, 1 ms substep), with the friction and with
+/// `joint_dynamics = false`, to 1e-9 in q and q̇ every 10 ms.
+fn friction_against_pinocchio<const N: usize>(name: &str) -> (Vector<N>, Vector<N>) {
+    let doc: Value = serde_json::from_str(include_str!("fixtures/pinocchio_friction.json")).expect("fixture JSON");
+    let robot = doc["robots"].as_array().unwrap().iter().find(|r| r["name"] == name).unwrap();
+    let spec = spec_of(robot);
+    let chain = spec.chain().unwrap();
+    let joints: Vec<&str> = robot["joints"].as_array().unwrap().iter().map(|j| j.as_str().unwrap()).collect();
+    assert_eq!(chain.joint_names(), joints, "{name}: not the chain Pinocchio has");
+    assert_eq!(chain.ignored_joints, robot["left_out"].as_array().unwrap().iter().map(|j| j.as_str().unwrap()).collect::<Vec<_>>());
+    let friction = spec.friction(&chain).expect("the URDF has <dynamics>");
+    let numbers = |k: &str| robot[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect::<Vec<_>>();
+    assert_eq!((friction.viscous.values(), friction.coulomb.values()), (&numbers("damping")[..], &numbers("friction")[..]));
+    let model = spec.dynamics::<N>(&chain).unwrap();
+    let (with, none, calm) = (Friction::<N>::new(&friction), Friction::<N>::none(), Disturbance::<N>::none());
+    let zero = Vector::<N>::zeros();
+    let mut worst: f64 = 0.0;
+    for s in robot["states"].as_array().unwrap() {
+        let (q, qd) = (vector::<N>(&s["q"]), vector::<N>(&s["qd"]));
+        let qdd = plant::plant::forward_dynamics(&model, &with, &calm, 0.0, &q, &qd, &zero);
+        worst = worst.max(max_rel_vec(&vector::<N>(&s["qdd"]), &qdd));
+    }
+    assert!(worst < 1e-9, "{name}: q̈ differs from Pinocchio's ABA by {worst:e} (relative)");
+    let free = |key: &str, friction: Friction<N>| {
+        let samples = robot[key].as_array().unwrap();
+        let (q0, qd0) = (vector::<N>(&samples[0]["q"]), vector::<N>(&samples[0]["qd"]));
+        let integ = Integrator::new(Method::Rk4, Tolerance::default());
+        let mut p = Plant::new(Box::new(model.clone()), friction, Disturbance::none(), integ, 1_000_000, q0, qd0);
+        let mut gap: f64 = 0.0;
+        for s in samples {
+            p.advance_to(bus::from_secs(s["t"].as_f64().unwrap()));
+            let (q, qd) = p.state();
+            gap = gap.max((q - vector::<N>(&s["q"])).abs().max()).max((qd - vector::<N>(&s["qd"])).abs().max());
+        }
+        assert!(gap < 1e-9, "{name} {key}: the plant's free motion is {gap:e} from Pinocchio's");
+        p.state().0 - q0
+    };
+    let off = UrdfSpec { joint_dynamics: false, ..spec.clone() };
+    assert!(off.friction(&chain).is_none());
+    eprintln!("{name} vs Pinocchio ABA with <dynamics>: q̈ {worst:.1e}");
+    (free("free", with), free("free_frictionless", none))
+}
+
+/// The TIAGo-like torso falls 0.22 m in 0.5 s on its lift's damping and
+/// friction, against 1.25 m without them (about g·t²/2 = 1.23 m: the arm
+/// swings as it falls).
+#[test]
+fn joint_damping_and_friction_equal_pinocchio_aba_torso() {
+    let (with, without) = friction_against_pinocchio::<3>("torso");
+    eprintln!("torso lift after 0.5 s: {:.3} m with <dynamics>, {:.3} m without", with[0], without[0]);
+    assert!(with[0] > -0.25 && with[0] < -0.2, "{}", with[0]);
+    assert!(without[0] < -1.2, "{}", without[0]);
+}
+
+#[test]
+fn joint_damping_equals_pinocchio_aba_panda() {
+    friction_against_pinocchio::<7>("panda");
+}
+
+#[test]
+fn negative_joint_damping_is_refused_naming_the_joint() {
+    let xml =
+        std::fs::read_to_string(repo().join("plant/tests/fixtures/torso.urdf")).unwrap().replace("damping=\"0.8\"", "damping=\"-0.8\"");
+    let s = UrdfSpec { tip_link: Some("forearm".into()), ..Default::default() };
+    assert_eq!(s.parse(&xml).unwrap_err().to_string(), "joint `shoulder_joint` <dynamics damping>: -0.8 is not finite and ≥ 0");
+}
+
+/// What the chain became, for `cosim check` and summary.json: q1 … qN,
+/// merged links, the left-out wheel.
+#[test]
+fn the_chain_report_names_the_state_joints_merged_links_and_left_out_branches() {
+    let s = UrdfSpec { tip_link: Some("forearm".into()), ..spec("plant/tests/fixtures/torso.urdf") };
+    let chain = s.chain().unwrap();
+    let r = plant::urdf::ChainReport::new("torso.urdf", &chain, "applied".into());
+    assert_eq!(
+        r.lines(),
+        [
+            "URDF torso.urdf: chain base → forearm",
+            "  q1 = torso_lift_joint (prismatic, moves torso, merged: head)",
+            "  q2 = shoulder_joint (revolute, moves upper_arm)",
+            "  q3 = elbow_joint (revolute, moves forearm, merged: tool)",
+            "  left out (moving joints off the base, with everything below them): wheel_joint",
+            "  joint friction: applied",
+        ]
+    );
 }
 
 // ---------------------------------------------------------- closed forms

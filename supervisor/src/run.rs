@@ -49,6 +49,11 @@ pub struct Summary {
     pub observer: String,
     /// Joint count.
     pub dof: usize,
+    /// A URDF robot's chain: which URDF joint is q1 … qN, the links merged
+    /// into each body, the moving joints left out, the locked ones, and
+    /// the friction taken from `<dynamics>`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<plant::urdf::ChainReport>,
     /// Metrics window [start, end] (s) actually simulated: the configured
     /// window, ended at the last step of a run that stopped early.
     pub window: [f64; 2],
@@ -275,6 +280,7 @@ impl Summary {
             controller: s.controller.kind().to_string(),
             observer: s.observer.kind().to_string(),
             dof: loaded.dof,
+            urdf: loaded.urdf.clone(),
             window: [start, end],
             metrics: finished.metrics.clone(),
             metrics_window: finished.window.clone(),

@@ -315,14 +315,19 @@ pub struct Loaded {
     pub scenario: Scenario,
     /// Joint count.
     pub dof: usize,
+    /// A URDF robot's chain: which joint is q1 … qN, what was merged, left
+    /// out and locked, and the friction its `<dynamics>` gave.
+    pub urdf: Option<plant::urdf::ChainReport>,
 }
 
 /// Parses `text` (named `source` in errors), applies `--set KEY=VALUE`
 /// overrides, and validates.
 ///
-/// A relative `robot.urdf` path is resolved against the directory of
-/// `source` when `source` names a file, else against the current
-/// directory, and stored absolute. A URDF robot without
+/// Relative paths are resolved against the directory of `source` when
+/// `source` names a file, else against the current directory, and stored
+/// absolute ([`resolve_paths`]). A URDF robot's `<dynamics damping
+/// friction>` fill the `[friction]` keys the scenario leaves out
+/// ([`RobotSpec::apply_joint_dynamics`]). A URDF robot without
 /// `safety.torque_limit` gets its `<limit effort>` values as the limits
 /// (infinite for a joint without one), and likewise `safety.position_limit`
 /// its `<limit lower upper>` and `safety.velocity_limit` its `<limit
@@ -373,12 +378,7 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         err(line, field, msg)
     })?;
     let mut scenario = scenario;
-    let file = std::path::Path::new(source);
-    let dir = match file.parent() {
-        Some(d) if file.is_file() => d.to_path_buf(),
-        _ => std::env::current_dir().unwrap_or_default(),
-    };
-    scenario.robot.resolve_paths(&dir);
+    resolve_paths(&mut scenario, source);
     let located = |e: FieldError| {
         if let Some(set) = set_of(sets, &e.path) {
             let message = format!("--set {set}: {}", e.message);
@@ -409,8 +409,44 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
     {
         scenario.safety.velocity_limit = limits;
     }
+    let urdf = scenario.robot.apply_joint_dynamics(&mut scenario.friction).map_err(robot)?;
     crate::engine::dry_build(&scenario, dof).map_err(located)?;
-    Ok(Loaded { scenario, dof })
+    Ok(Loaded { scenario, dof, urdf })
+}
+
+/// Resolves the relative paths of a scenario read from `source` against
+/// the directory of that file (the current directory when `source` is not
+/// a file) and makes them absolute, so that the resolved scenario runs
+/// from anywhere: `robot.urdf`'s path, and the `command` of an external
+/// controller or observer: its program when it contains a `/` (a bare name
+/// is looked up on `PATH`), and each argument that names an existing file
+/// or directory there (`examples/python/pd.py`, not `--kp` or `200`).
+pub fn resolve_paths(s: &mut Scenario, source: &str) {
+    let file = std::path::Path::new(source);
+    let dir = match file.parent() {
+        Some(d) if file.is_file() => d.to_path_buf(),
+        _ => std::env::current_dir().unwrap_or_default(),
+    };
+    s.robot.resolve_paths(&dir);
+    let commands = [
+        match &mut s.controller {
+            ControllerSpec::External(e) => Some(&mut e.command),
+            _ => None,
+        },
+        match &mut s.observer {
+            ObserverSpec::External(e) => Some(&mut e.command),
+            _ => None,
+        },
+    ];
+    for command in commands.into_iter().flatten() {
+        for (i, word) in command.iter_mut().enumerate() {
+            let path = std::path::Path::new(word.as_str());
+            let is_path = if i == 0 { word.contains('/') } else { !matches!(word.as_str(), "." | "..") && dir.join(path).exists() };
+            if is_path && path.is_relative() {
+                *word = plant::config::absolute_in(&dir, path).display().to_string();
+            }
+        }
+    }
 }
 
 /// The `--set` an error at `field` comes from: one that sets the field, a
@@ -472,6 +508,14 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
             table.insert(p, toml_edit::table());
         }
         let item = table.get_mut(p).expect("just inserted");
+        if is_path_shorthand(&parts[..=i])
+            && let Some(path) = item.as_str()
+        {
+            // `urdf = "file"` becomes `urdf = { path = "file" }` to take the key.
+            let mut t = toml_edit::InlineTable::new();
+            t.insert("path", path.into());
+            *item = toml_edit::value(t);
+        }
         table = match item {
             toml_edit::Item::Table(t) => t,
             toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => t,
@@ -497,8 +541,23 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
         };
         i += 1;
     }
-    table.insert(parts[parts.len() - 1], toml_edit::value(v));
+    let last = parts[parts.len() - 1];
+    if is_path_shorthand(&parts)
+        && v.is_str()
+        && let Some(t) = table.get_mut(last).and_then(toml_edit::Item::as_table_like_mut)
+    {
+        // `--set robot.urdf=file` on a `[robot.urdf]` table sets its path.
+        t.insert("path", toml_edit::value(v));
+        return Ok(());
+    }
+    table.insert(last, toml_edit::value(v));
     Ok(())
+}
+
+/// True for a key whose string value is short for a table with only
+/// `path`: `robot.urdf = "file"` is `[robot.urdf] path = "file"`.
+fn is_path_shorthand(key: &[&str]) -> bool {
+    key == ["robot", "urdf"]
 }
 
 /// The dotted path of the deepest key whose entry contains byte `at`.

@@ -27,6 +27,9 @@ pub fn run(a: Args) -> ExitCode {
                 l.scenario.observer.kind(),
                 supervisor::engine::step_count(&l.scenario) + 1
             );
+            for line in l.urdf.iter().flat_map(|u| u.lines()) {
+                println!("  {line}");
+            }
             for note in supervisor::timing::notes(&l.scenario, false) {
                 println!("  timing not exact: {note}");
             }

@@ -47,10 +47,12 @@ pub struct ChainJoint {
     pub axis: Vec3,
     /// Position, velocity and effort limits.
     pub limits: JointLimits,
-    /// `<dynamics damping>` (N·m·s/rad or N·s/m; 0 when absent). Not part
-    /// of the rigid-body model: friction is the plant's separate model.
+    /// `<dynamics damping>` (N·m·s/rad or N·s/m; 0 when absent, ≥ 0). Not
+    /// part of the rigid-body model: the plant applies it as viscous
+    /// friction ([`super::UrdfSpec::friction`]).
     pub damping: f64,
-    /// `<dynamics friction>` (N·m or N; 0 when absent). Likewise.
+    /// `<dynamics friction>` (N·m or N; 0 when absent, ≥ 0): Coulomb
+    /// friction, likewise.
     pub friction: f64,
     /// Mass properties of the body the joint moves (its child link and
     /// everything rigidly attached to it) in the child link frame.
@@ -407,6 +409,15 @@ impl<'a> Selection<'a> {
         }
         debug_assert_eq!(links.first(), Some(&joint.child.link));
         let dynamics = joint.dynamics.clone().unwrap_or_default();
+        for (what, v) in [("damping", dynamics.damping), ("friction", dynamics.friction)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(UrdfError::BadValue {
+                    what: format!("joint `{}` <dynamics {what}>", joint.name),
+                    value: v,
+                    expected: "finite and ≥ 0",
+                });
+            }
+        }
         Ok(ChainJoint {
             name: joint.name.clone(),
             kind,

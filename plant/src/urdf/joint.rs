@@ -27,6 +27,15 @@ impl JointKind {
         }
     }
 
+    /// Its URDF name: `revolute`, `continuous` or `prismatic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+
     /// True for revolute and continuous joints.
     pub fn rotates(self) -> bool {
         !matches!(self, JointKind::Prismatic)

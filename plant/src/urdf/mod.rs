@@ -23,7 +23,9 @@
 //! origins as full `xyz`/`rpy` transforms; arbitrary (normalised) axes; link
 //! inertia with its own `<origin xyz rpy>`; links without `<inertial>`
 //! (massless). Fixed and locked joints merge their child's mass properties
-//! into the parent body. Refused, naming the joint: `mimic` joints that
+//! into the parent body. Each moving joint's `<dynamics damping friction>`
+//! becomes the plant's viscous and Coulomb friction ([`UrdfSpec::friction`];
+//! off with [`UrdfSpec::joint_dynamics`]). Refused, naming the joint: `mimic` joints that
 //! move, and floating, planar and spherical joints in the chain. URDF
 //! carries no rotor inertia; give it as [`UrdfSpec::armature`].
 //!
@@ -38,6 +40,7 @@ pub mod error;
 pub mod inertia;
 pub mod joint;
 pub mod read;
+pub mod report;
 pub mod transform;
 
 use std::collections::BTreeMap;
@@ -50,13 +53,15 @@ pub use dynamics::{DEFAULT_GRAVITY, UrdfDynamics};
 pub use error::UrdfError;
 pub use inertia::BodyInertia;
 pub use joint::{JointKind, JointLimits};
+pub use report::ChainReport;
 pub use transform::Transform;
 
-use crate::Dynamics;
+use crate::friction::FrictionSpec;
+use crate::{Dynamics, PerJoint};
 
-/// A robot from a URDF file: which chain, which joints locked, gravity and
-/// armature.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+/// A robot from a URDF file: which chain, which joints locked, gravity,
+/// armature and whether the joints' `<dynamics>` are applied.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct UrdfSpec {
     /// The URDF file.
@@ -80,6 +85,36 @@ pub struct UrdfSpec {
     /// name (kg·m² or kg); URDF has no such element.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub armature: BTreeMap<String, f64>,
+    /// Apply each moving joint's `<dynamics damping friction>` as the true
+    /// plant's viscous (N·m·s/rad or N·s/m) and Coulomb (N·m or N) joint
+    /// friction, default true; false ignores them. A `[friction]` key given
+    /// in the scenario replaces the URDF's values of that key on every
+    /// joint: `viscous` replaces `damping`, `coulomb` replaces `friction`
+    /// (`friction.tanh_width` smooths the Coulomb part as for any joint).
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub joint_dynamics: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_yes(b: &bool) -> bool {
+    *b
+}
+
+impl Default for UrdfSpec {
+    fn default() -> Self {
+        UrdfSpec {
+            path: PathBuf::new(),
+            base_link: None,
+            tip_link: None,
+            locked: BTreeMap::new(),
+            gravity: None,
+            armature: BTreeMap::new(),
+            joint_dynamics: true,
+        }
+    }
 }
 
 impl UrdfSpec {
@@ -108,6 +143,19 @@ impl UrdfSpec {
             }
         }
         UrdfDynamics::new(chain, self.gravity.unwrap_or(DEFAULT_GRAVITY), armature)
+    }
+
+    /// The joint friction of `chain` from its `<dynamics>`: viscous from
+    /// `damping`, Coulomb (`sign(q̇)`) from `friction`, per moving joint;
+    /// `None` when [`Self::joint_dynamics`] is off or every value is 0.
+    pub fn friction(&self, chain: &UrdfChain) -> Option<FrictionSpec> {
+        let (damping, friction): (Vec<f64>, Vec<f64>) = chain.joints.iter().map(|j| (j.damping, j.friction)).unzip();
+        let any = damping.iter().chain(&friction).any(|v| *v != 0.0);
+        (self.joint_dynamics && any).then(|| FrictionSpec {
+            viscous: PerJoint::Each(damping),
+            coulomb: PerJoint::Each(friction),
+            tanh_width: 0.0,
+        })
     }
 
     /// Reads the file and builds the model with `N` moving joints.
