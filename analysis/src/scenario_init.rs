@@ -29,6 +29,7 @@ pub const TABLES: [&str; 14] = [
 /// The commented scenario text of `scenario` under the schema `root`,
 /// opened by the comment lines `header`.
 pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header: &[String]) -> String {
+    let model = scenario.robot.model;
     let scenario = toml::Value::try_from(scenario).unwrap_or_else(|_| toml::Value::Table(toml::Table::new()));
     let mut out = String::new();
     for h in header {
@@ -37,7 +38,7 @@ pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header:
     let top = resolve(root, root);
     for name in TABLES {
         let Some(prop) = top["properties"].get(name) else { continue };
-        let w = Writer { root, commented: false };
+        let w = Writer { root, model, commented: false };
         w.section(&mut out, name, prop, scenario.get(name), prop.get("default"));
     }
     out
@@ -45,6 +46,8 @@ pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header:
 
 struct Writer<'a> {
     root: &'a Value,
+    /// The robot's model: `[robot]` keys of other models are left out.
+    model: plant::config::ModelName,
     commented: bool,
 }
 
@@ -63,7 +66,7 @@ impl Writer<'_> {
         if let Some(items) = table_items(root, prop) {
             let target = resolve(root, items);
             let entries = val.and_then(toml::Value::as_array).map(Vec::as_slice).unwrap_or_default();
-            let w = Writer { root, commented: self.commented || entries.is_empty() };
+            let w = Writer { commented: self.commented || entries.is_empty(), ..*self };
             out.push('\n');
             comment(out, description(prop, target));
             if entries.is_empty() {
@@ -79,7 +82,7 @@ impl Writer<'_> {
         }
         let target = resolve(root, prop);
         let present = val.is_some_and(toml::Value::is_table);
-        let w = Writer { root, commented: self.commented || !present };
+        let w = Writer { commented: self.commented || !present, ..*self };
         out.push('\n');
         comment(out, description(prop, target));
         w.line(out, &format!("[{path}]"));
@@ -107,7 +110,7 @@ impl Writer<'_> {
     /// The plain keys of object schema `s`, then its sub-tables.
     fn keys(&self, out: &mut String, path: &str, s: &Value, val: Option<&toml::Value>, defaults: Option<&Value>) {
         let root = self.root;
-        let ps: Vec<_> = props(s).into_iter().filter(|(k, _)| *k != "kind").collect();
+        let ps: Vec<_> = props(s).into_iter().filter(|(k, _)| *k != "kind" && (path != "robot" || self.model.takes(k))).collect();
         let (subs, plain): (Vec<_>, Vec<_>) = ps.into_iter().partition(|(k, p)| {
             let as_value = val.and_then(|v| v.get(*k)).is_some_and(|v| !v.is_table() && !is_array_of_tables(v));
             // A map (e.g. joint name → value) is written inline.

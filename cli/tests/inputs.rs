@@ -72,6 +72,88 @@ fn init_writes_a_valid_scenario_for_every_robot_and_law() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `text` with every commented-out key line (`# key = value`) and table
+/// header (`# [table]`, `# [[table]]`) uncommented; description comments
+/// stay.
+fn uncomment(text: &str) -> String {
+    let is_key =
+        |l: &str| l.split_once(" = ").is_some_and(|(k, _)| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
+    let lines = text.lines().map(|l| match l.strip_prefix("# ") {
+        Some(rest) if is_key(rest) || (rest.starts_with('[') && rest.ends_with(']')) => rest,
+        _ => l,
+    });
+    lines.collect::<Vec<_>>().join("\n") + "\n"
+}
+
+/// `cosim init`'s commented defaults are valid values: uncommenting every
+/// commented key and table of its output gives a scenario `cosim check`
+/// accepts, for every robot (and a URDF given by --urdf) under a few laws.
+/// A URDF robot's output has no other model's tables, and no output has
+/// rustdoc link syntax.
+#[test]
+fn init_commented_defaults_check_when_uncommented_and_urdf_output_has_only_its_tables() {
+    let dir = tmp("init-uncommented");
+    let mut failures = Vec::new();
+    let mut cases: Vec<(Vec<String>, String)> = Vec::new();
+    for r in possible("robot") {
+        for c in ["ctc", "fnn_ppcm", "cafntsm_ftc", "pd"] {
+            cases.push((vec!["--robot".into(), r.clone(), "--controller".into(), c.into()], format!("{r}-{c}")));
+        }
+    }
+    let ur5 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/ur5/ur5_robot.urdf");
+    cases.push((vec!["--urdf".into(), ur5.display().to_string(), "--controller".into(), "ctc".into()], "urdf-ur5-ctc".into()));
+    for (args, name) in cases {
+        let o = cosim().arg("init").args(&args).output().unwrap();
+        if !o.status.success() {
+            failures.push(format!("init {args:?}: {}", String::from_utf8_lossy(&o.stderr)));
+            continue;
+        }
+        let text = String::from_utf8(o.stdout).unwrap();
+        if text.contains("[`") || text.contains("`]") {
+            failures.push(format!("init {args:?}: rustdoc link syntax in\n{text}"));
+        }
+        let urdf = args.contains(&"--urdf".to_string()) || ["ur5", "panda", "elbow3-urdf", "puma560-urdf"].contains(&args[1].as_str());
+        if urdf {
+            for table in ["[robot.elbow3]", "[robot.exo3]", "[robot.planar2]", "[robot.chain]", "variant = ", "form = "] {
+                if text.contains(table) {
+                    failures.push(format!("init {args:?}: {table} for a URDF robot"));
+                }
+            }
+        }
+        let f = dir.join(format!("{name}.toml"));
+        std::fs::write(&f, uncomment(&text)).unwrap();
+        let o = cosim().arg("check").arg(&f).output().unwrap();
+        if !o.status.success() {
+            failures.push(format!("check {name} uncommented: {}", String::from_utf8_lossy(&o.stderr)));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `cosim init --urdf FILE` writes a scenario on that file that checks and
+/// runs; a branching URDF is refused with exit 2 naming its leaves.
+#[test]
+fn init_urdf_writes_a_scenario_on_any_urdf_file() {
+    let dir = tmp("init-urdf");
+    let arm = Path::new(env!("CARGO_MANIFEST_DIR")).join("../plant/tests/fixtures/two-joint-arm.urdf");
+    let f = dir.join("arm.toml");
+    let o = cosim().args(["init", "--controller", "ctc", "--urdf"]).arg(&arm).arg("--out").arg(&f).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&f).unwrap();
+    let abs = std::fs::canonicalize(&arm).unwrap();
+    assert!(text.contains(&format!("urdf = \"{}\"", abs.display())) || text.contains(&format!("path = \"{}\"", abs.display())), "{text}");
+    let out = dir.join("run");
+    let o = cosim().args(["run", "--in-process", "--json", "--set", "run.duration=1", "--out"]).arg(&out).arg(&f).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let panda = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/panda/panda.urdf");
+    let o = cosim().args(["init", "--controller", "ctc", "--urdf"]).arg(&panda).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("give tip_link") && err.contains("panda_hand_tcp"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_few_init_scenarios_run_and_track() {
     let dir = tmp("init-run");
@@ -220,4 +302,33 @@ fn bench_two_host_endpoints_are_checked_before_anything_runs() {
         assert!(err.contains(&format!("{flag} {ep}: expected tcp/ADDRESS:PORT")), "{err}");
         assert!(o.stdout.is_empty(), "{flag} {ep}: the bench started");
     }
+}
+
+/// The repository's external-controller example runs from any directory:
+/// its command, like a URDF path, is resolved beside the scenario file, and
+/// config.toml records it absolute.
+#[test]
+fn the_external_controller_example_runs_from_another_directory() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").canonicalize().unwrap();
+    let bin = Path::new(env!("CARGO_BIN_EXE_cosim")).with_file_name("custom-pd");
+    if !bin.exists() {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        assert!(Command::new(cargo).args(["build", "--release", "-p", "custom-controller"]).status().unwrap().success());
+    }
+    let named = repo.join("target/release/custom-pd");
+    assert_eq!(named.canonicalize().unwrap(), bin.canonicalize().unwrap(), "the example names {}", named.display());
+    let out = tmp("example-elsewhere");
+    let o = cosim()
+        .current_dir("/")
+        .arg("run")
+        .arg(repo.join("configs/examples/custom-pd.toml"))
+        .args(["--set", "run.duration=0.2", "--set", "metrics.window_start=0", "--force", "--name"])
+        .arg(format!("custom-pd-elsewhere-{}", std::process::id()))
+        .arg("--out")
+        .arg(out.join("run"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let config = std::fs::read_to_string(out.join("run/config.toml")).unwrap();
+    assert!(config.contains(&format!("command = [\"{}\", \"--kp\"", named.display())), "{config}");
 }

@@ -10,8 +10,14 @@ use crate::input::{bad, failed};
 #[derive(clap::Args)]
 pub struct Args {
     /// Robot: a built-in model or a URDF robot of robots/ (see --help).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(ROBOTS.map(|r| r.name)))]
-    robot: String,
+    #[arg(long, required_unless_present = "urdf", conflicts_with = "urdf", value_parser = clap::builder::PossibleValuesParser::new(ROBOTS.map(|r| r.name)))]
+    robot: Option<String>,
+    /// Robot: any URDF file (its single moving chain from the root; a
+    /// branching tree needs `robot.urdf.tip_link`, named in the error),
+    /// tracking a sine of 0.2 rad (or m) about the middle of each joint's
+    /// limits (0 where it has none).
+    #[arg(long, value_name = "FILE")]
+    urdf: Option<PathBuf>,
     /// Control law (`kind` of `[controller]`), with its spec's default gains.
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(leaked(kinds("controller"))))]
     controller: String,
@@ -112,21 +118,37 @@ fn robots_dir() -> PathBuf {
     dir.canonicalize().unwrap_or(dir)
 }
 
-/// The minimal scenario of a robot, law and observer; the rest is defaults.
-/// A law with a prescribed-performance bound on e(0) starts off the
-/// reference (`initial.q_offset = 0.1` on every joint).
-fn minimal(r: &Robot, controller: &str, observer: &str) -> String {
-    let robot = r.robot.replace("{robots}", &robots_dir().display().to_string());
+/// The `[robot]` keys and motion of any URDF file: its path, made
+/// absolute, and a sine of amplitude 0.2 (rad or m, at most a quarter of
+/// the joint's range) about the middle of each joint's position limits (0
+/// where it has none) at 1 rad/s.
+fn urdf_robot(file: &Path) -> Result<(String, String), String> {
+    let path = plant::config::absolute_in(&std::env::current_dir().unwrap_or_default(), file);
+    let spec = plant::urdf::UrdfSpec { path: path.clone(), ..Default::default() };
+    let chain = spec.chain().map_err(|e| format!("--urdf {}: {e}", file.display()))?;
+    let (offset, amplitude): (Vec<f64>, Vec<f64>) =
+        chain.limits().iter().map(|l| l.position.map_or((0.0, 0.2), |(lo, hi)| ((lo + hi) / 2.0, (0.25 * (hi - lo)).min(0.2)))).unzip();
+    let robot = format!("urdf = {:?}", path.display().to_string());
+    let motion = format!("[reference]\nkind = \"sine\"\noffset = {offset:?}\namplitude = {amplitude:?}\nomega = 1.0");
+    Ok((robot, motion))
+}
+
+/// The minimal scenario of a robot (`[robot]` keys, `[initial]` and
+/// `[reference]` tables), law and observer; the rest is defaults. A law
+/// with a prescribed-performance bound on e(0) starts off the reference
+/// (`initial.q_offset = 0.1` on every joint).
+fn minimal(name: &str, robot: &str, motion: &str, controller: &str, observer: &str) -> String {
+    let robot = robot.replace("{robots}", &robots_dir().display().to_string());
     let robot = if robot.starts_with('[') { robot } else { format!("[robot]\n{robot}") };
     let command = if controller == "external" { "\ncommand = [\"target/release/custom-pd\"]" } else { "" };
     let observer_command = if observer == "external" { "\ncommand = [\"target/release/custom-fd\"]" } else { "" };
-    let motion = match r.motion.split_once("[reference]") {
+    let motion = match motion.split_once("[reference]") {
         Some((_, reference)) if controller == "fnn_ppcm" => format!("[initial]\nq_offset = 0.1\n\n[reference]{reference}"),
-        _ => r.motion.to_string(),
+        _ => motion.to_string(),
     };
     format!(
-        "[run]\nname = \"{}-{controller}\"\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"{observer_command}\n\n[controller]\nkind = \"{controller}\"{command}\n",
-        r.name
+        "[run]\nname = {:?}\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"{observer_command}\n\n[controller]\nkind = \"{controller}\"{command}\n",
+        format!("{name}-{controller}")
     )
 }
 
@@ -161,11 +183,29 @@ fn load_fitted(mut text: String, kind: &str, notes: &mut Vec<String>) -> Result<
     }
 }
 
+/// Which robot `cosim init` writes.
+pub enum RobotChoice<'a> {
+    /// A robot of [`ROBOTS`], by name.
+    Named(&'a str),
+    /// A URDF file.
+    Urdf(&'a Path),
+}
+
 /// The commented scenario `cosim init` writes.
-pub fn scenario_text(robot: &str, controller: &str, observer: &str) -> Result<String, String> {
-    let r = ROBOTS.iter().find(|r| r.name == robot).ok_or_else(|| format!("--robot {robot}: unknown"))?;
+pub fn scenario_text(robot: RobotChoice, controller: &str, observer: &str) -> Result<String, String> {
+    let (robot, keys, motion) = match robot {
+        RobotChoice::Named(name) => {
+            let r = ROBOTS.iter().find(|r| r.name == name).ok_or_else(|| format!("--robot {name}: unknown"))?;
+            (name.to_string(), r.robot.to_string(), r.motion.to_string())
+        }
+        RobotChoice::Urdf(file) => {
+            let (keys, motion) = urdf_robot(file)?;
+            let stem = file.file_stem().map_or("urdf".into(), |s| s.to_string_lossy().into_owned());
+            (stem, keys, motion)
+        }
+    };
     let mut notes = Vec::new();
-    let loaded = load_fitted(minimal(r, controller, observer), controller, &mut notes)?;
+    let loaded = load_fitted(minimal(&robot, &keys, &motion, controller, observer), controller, &mut notes)?;
     let mut header = vec![
         format!("A {robot} robot under {controller} with the {observer} observer: written by `cosim init`."),
         "Every key is set (to its default unless chosen above) or commented out with".into(),
@@ -179,8 +219,15 @@ pub fn scenario_text(robot: &str, controller: &str, observer: &str) -> Result<St
 /// Runs `cosim init`.
 pub fn run(a: Args) -> ExitCode {
     let observer = a.observer.as_deref().unwrap_or("pass_through");
-    let text = match scenario_text(&a.robot, &a.controller, observer) {
+    let robot = match (&a.robot, &a.urdf) {
+        (_, Some(file)) => RobotChoice::Urdf(file),
+        (Some(name), None) => RobotChoice::Named(name),
+        (None, None) => unreachable!("clap requires --robot or --urdf"),
+    };
+    let text = match scenario_text(robot, &a.controller, observer) {
         Ok(t) => t,
+        // A user's URDF is input; a built-in robot that does not load is cosim's fault.
+        Err(e) if a.urdf.is_some() => return bad(format!("cannot write the scenario: {e}")),
         Err(e) => return failed(format!("cannot write the scenario: {e}")),
     };
     match &a.out {
