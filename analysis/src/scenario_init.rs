@@ -26,9 +26,16 @@ pub const TABLES: [&str; 14] = [
     "safety",
 ];
 
+/// What a key the scenario leaves out amounts to, by dotted path, where
+/// the schema has no default: `Some(value)` is written commented out (so
+/// that uncommenting it changes nothing), `None` leaves the key out (an
+/// alternative to a key that is written).
+pub type Absent = std::collections::BTreeMap<String, Option<toml::Value>>;
+
 /// The commented scenario text of `scenario` under the schema `root`,
-/// opened by the comment lines `header`.
-pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header: &[String]) -> String {
+/// opened by the comment lines `header`; `absent` gives the effective
+/// values of keys without a schema default.
+pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, absent: &Absent, header: &[String]) -> String {
     let model = scenario.robot.model;
     let scenario = toml::Value::try_from(scenario).unwrap_or_else(|_| toml::Value::Table(toml::Table::new()));
     let mut out = String::new();
@@ -38,7 +45,7 @@ pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header:
     let top = resolve(root, root);
     for name in TABLES {
         let Some(prop) = top["properties"].get(name) else { continue };
-        let w = Writer { root, model, commented: false };
+        let w = Writer { root, model, absent, commented: false };
         w.section(&mut out, name, prop, scenario.get(name), prop.get("default"));
     }
     out
@@ -48,6 +55,7 @@ struct Writer<'a> {
     root: &'a Value,
     /// The robot's model: `[robot]` keys of other models are left out.
     model: plant::config::ModelName,
+    absent: &'a Absent,
     commented: bool,
 }
 
@@ -128,9 +136,11 @@ impl Writer<'_> {
                     self.line(out, &format!("{k} = {}", inline(v)));
                 }
                 None => {
-                    let (text, note) = match default {
-                        Some(v) => (toml_like(v), ""),
-                        None => (placeholder(root, p), " (absent by default)"),
+                    let (text, note) = match (default, self.absent.get(&format!("{path}.{k}"))) {
+                        (_, Some(None)) => continue,
+                        (_, Some(Some(v))) => (inline(v), ""),
+                        (Some(v), None) => (toml_like(v), ""),
+                        (None, None) => (placeholder(root, p), " (absent by default)"),
                     };
                     comment(out, &format!("{d}{note}"));
                     out.push_str(&format!("# {k} = {text}\n"));
@@ -183,9 +193,11 @@ fn placeholder(root: &Value, p: &Value) -> String {
     }
 }
 
-/// `d` as comment lines (its first paragraph).
+/// `d` as comment lines (its first paragraph), rustdoc links
+/// (`` [`Name`] ``) written as plain code.
 fn comment(out: &mut String, d: &str) {
-    let first = d.split("\n\n").next().unwrap_or(d).trim();
+    let d = d.replace("[`", "`").replace("`]", "`");
+    let first = d.split("\n\n").next().unwrap_or(&d).trim();
     if first.is_empty() {
         return;
     }

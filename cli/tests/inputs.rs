@@ -73,14 +73,21 @@ fn init_writes_a_valid_scenario_for_every_robot_and_law() {
 }
 
 /// `text` with every commented-out key line (`# key = value`) and table
-/// header (`# [table]`, `# [[table]]`) uncommented; description comments
-/// stay.
+/// header (`# [table]`) uncommented; description comments stay, and so
+/// does the commented `# [[fault]]` entry, which lists every field a fault
+/// may have (alternatives, not defaults: a fault is a loss or stuck or …).
 fn uncomment(text: &str) -> String {
     let is_key =
         |l: &str| l.split_once(" = ").is_some_and(|(k, _)| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
-    let lines = text.lines().map(|l| match l.strip_prefix("# ") {
-        Some(rest) if is_key(rest) || (rest.starts_with('[') && rest.ends_with(']')) => rest,
-        _ => l,
+    let mut in_fault = false;
+    let lines = text.lines().map(|l| {
+        if l.starts_with("# [") || l.starts_with('[') {
+            in_fault = l == "# [[fault]]";
+        }
+        match l.strip_prefix("# ") {
+            Some(rest) if !in_fault && (is_key(rest) || (rest.starts_with('[') && rest.ends_with(']'))) => rest,
+            _ => l,
+        }
     });
     lines.collect::<Vec<_>>().join("\n") + "\n"
 }

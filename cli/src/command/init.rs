@@ -146,9 +146,9 @@ fn minimal(name: &str, robot: &str, motion: &str, controller: &str, observer: &s
         Some((_, reference)) if controller == "fnn_ppcm" => format!("[initial]\nq_offset = 0.1\n\n[reference]{reference}"),
         _ => motion.to_string(),
     };
+    let run_name = format!("{name}-{controller}");
     format!(
-        "[run]\nname = {:?}\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"{observer_command}\n\n[controller]\nkind = \"{controller}\"{command}\n",
-        format!("{name}-{controller}")
+        "[run]\nname = {run_name:?}\nduration = 10.0\n\n[timing]\nperiod = \"1ms\"\n\n{robot}\n\n{motion}\n\n[observer]\nkind = \"{observer}\"{observer_command}\n\n[controller]\nkind = \"{controller}\"{command}\n"
     )
 }
 
@@ -213,7 +213,39 @@ pub fn scenario_text(robot: RobotChoice, controller: &str, observer: &str) -> Re
         "Check it with `cosim check FILE`, run it with `cosim run FILE`.".into(),
     ];
     header.extend(notes);
-    Ok(analysis::scenario_init::template(&supervisor::scenario::json_schema(), &loaded.scenario, &header))
+    Ok(analysis::scenario_init::template(&supervisor::scenario::json_schema(), &loaded.scenario, &absent(&loaded), &header))
+}
+
+fn toml_of<T: serde::Serialize + ?Sized>(v: &T) -> Option<toml::Value> {
+    toml::Value::try_from(v).ok()
+}
+
+/// The effective values of the keys without a schema default that the
+/// scenario leaves out, so that their commented lines are valid when
+/// uncommented: the substep is the period, the metrics window ends with
+/// the run, q(0) is the reference's (`q_offset`, its alternative, is left
+/// out, or `q` when `q_offset` is set), a URDF chain's base, tip and
+/// gravity are the ones in use, and a DH link's `locked` is left out.
+fn absent(loaded: &supervisor::scenario::Loaded) -> analysis::scenario_init::Absent {
+    let s = &loaded.scenario;
+    let mut a = analysis::scenario_init::Absent::new();
+    a.insert("timing.substep".into(), toml_of(&s.timing.period));
+    a.insert("metrics.window_end".into(), Some(toml::Value::Float(s.run.duration.0)));
+    // Locking a link of a DH table removes its joint: an option, not a default.
+    a.insert("robot.chain.link.locked".into(), None);
+    if s.initial.q_offset.is_some() {
+        a.insert("initial.q".into(), None);
+    } else {
+        a.insert("initial.q_offset".into(), None);
+        let q0 = supervisor::validate::initial_state(s, loaded.dof).map(|(q, _)| q).unwrap_or_default();
+        a.insert("initial.q".into(), toml_of(&q0));
+    }
+    if let Some(u) = &loaded.urdf {
+        a.insert("robot.urdf.base_link".into(), Some(u.base_link.clone().into()));
+        a.insert("robot.urdf.tip_link".into(), Some(u.tip_link.clone().into()));
+        a.insert("robot.urdf.gravity".into(), toml_of(&plant::urdf::DEFAULT_GRAVITY));
+    }
+    a
 }
 
 /// Runs `cosim init`.

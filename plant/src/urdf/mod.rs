@@ -91,16 +91,12 @@ pub struct UrdfSpec {
     /// in the scenario replaces the URDF's values of that key on every
     /// joint: `viscous` replaces `damping`, `coulomb` replaces `friction`
     /// (`friction.tanh_width` smooths the Coulomb part as for any joint).
-    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    #[serde(default = "yes")]
     pub joint_dynamics: bool,
 }
 
 fn yes() -> bool {
     true
-}
-
-fn is_yes(b: &bool) -> bool {
-    *b
 }
 
 impl Default for UrdfSpec {
