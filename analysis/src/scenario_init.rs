@@ -149,6 +149,9 @@ impl Writer<'_> {
         }
         for (k, p) in subs {
             let sub_val = val.and_then(|v| v.get(k));
+            if sub_val.is_none() && matches!(self.absent.get(&format!("{path}.{k}")), Some(None)) {
+                continue;
+            }
             let sub_defaults = p.get("default").or_else(|| defaults?.get(k));
             self.section(out, &format!("{path}.{k}"), p, sub_val, sub_defaults);
         }

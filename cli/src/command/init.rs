@@ -225,14 +225,17 @@ fn toml_of<T: serde::Serialize + ?Sized>(v: &T) -> Option<toml::Value> {
 /// uncommented: the substep is the period, the metrics window ends with
 /// the run, q(0) is the reference's (`q_offset`, its alternative, is left
 /// out, or `q` when `q_offset` is set), a URDF chain's base, tip and
-/// gravity are the ones in use, and a DH link's `locked` is left out.
+/// gravity are the ones in use, and a DH link's `locked` and a DH table
+/// the model does not need are left out.
 fn absent(loaded: &supervisor::scenario::Loaded) -> analysis::scenario_init::Absent {
     let s = &loaded.scenario;
     let mut a = analysis::scenario_init::Absent::new();
     a.insert("timing.substep".into(), toml_of(&s.timing.period));
     a.insert("metrics.window_end".into(), Some(toml::Value::Float(s.run.duration.0)));
-    // Locking a link of a DH table removes its joint: an option, not a default.
+    // Locking a link of a DH table removes its joint: an option, not a default;
+    // so is a DH table replacing a closed form's (puma560, srs4).
     a.insert("robot.chain.link.locked".into(), None);
+    a.insert("robot.chain".into(), None);
     if s.initial.q_offset.is_some() {
         a.insert("initial.q".into(), None);
     } else {
