@@ -339,3 +339,25 @@ fn the_external_controller_example_runs_from_another_directory() {
     let config = std::fs::read_to_string(out.join("run/config.toml")).unwrap();
     assert!(config.contains(&format!("command = [\"{}\", \"--kp\"", named.display())), "{config}");
 }
+
+/// Keys that would change nothing or mean something undocumented are
+/// refused, exit 2, naming the field and why: `robot.exo3.l3`, and a
+/// non-integer `p`, `q`, `a` or `b` of `cafntsm_ftc`; integers still pass.
+#[test]
+fn exo3_l3_and_non_integer_cafntsm_exponents_are_refused() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let exo3 = root.join("configs/examples/exo3-ctc.toml");
+    let s1 = root.join("configs/003-cafntsm-ftc/s1-cafntsm-ftc.toml");
+    for (file, set, says) in [
+        (&exo3, "robot.exo3.l3=0.4", "robot.exo3.l3: --set robot.exo3.l3=0.4: 0.4 changes nothing"),
+        (&s1, "controller.p=5.5", "controller.p: --set controller.p=5.5: 5.5 is not an integer"),
+        (&s1, "controller.b=4.5", "controller.b: --set controller.b=4.5: 4.5 is not an integer"),
+    ] {
+        let o = cosim().arg("check").arg(file).args(["--set", set]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(says), "{set}: {err}");
+    }
+    let o = cosim().arg("check").arg(&s1).args(["--set", "controller.p=7"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
