@@ -26,9 +26,17 @@ pub const TABLES: [&str; 14] = [
     "safety",
 ];
 
+/// What a key the scenario leaves out amounts to, by dotted path, where
+/// the schema has no default: `Some(value)` is written commented out (so
+/// that uncommenting it changes nothing), `None` leaves the key out (an
+/// alternative to a key that is written).
+pub type Absent = std::collections::BTreeMap<String, Option<toml::Value>>;
+
 /// The commented scenario text of `scenario` under the schema `root`,
-/// opened by the comment lines `header`.
-pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header: &[String]) -> String {
+/// opened by the comment lines `header`; `absent` gives the effective
+/// values of keys without a schema default.
+pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, absent: &Absent, header: &[String]) -> String {
+    let model = scenario.robot.model;
     let scenario = toml::Value::try_from(scenario).unwrap_or_else(|_| toml::Value::Table(toml::Table::new()));
     let mut out = String::new();
     for h in header {
@@ -37,7 +45,7 @@ pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header:
     let top = resolve(root, root);
     for name in TABLES {
         let Some(prop) = top["properties"].get(name) else { continue };
-        let w = Writer { root, commented: false };
+        let w = Writer { root, model, absent, commented: false };
         w.section(&mut out, name, prop, scenario.get(name), prop.get("default"));
     }
     out
@@ -45,6 +53,9 @@ pub fn template(root: &Value, scenario: &supervisor::scenario::Scenario, header:
 
 struct Writer<'a> {
     root: &'a Value,
+    /// The robot's model: `[robot]` keys of other models are left out.
+    model: plant::config::ModelName,
+    absent: &'a Absent,
     commented: bool,
 }
 
@@ -63,7 +74,7 @@ impl Writer<'_> {
         if let Some(items) = table_items(root, prop) {
             let target = resolve(root, items);
             let entries = val.and_then(toml::Value::as_array).map(Vec::as_slice).unwrap_or_default();
-            let w = Writer { root, commented: self.commented || entries.is_empty() };
+            let w = Writer { commented: self.commented || entries.is_empty(), ..*self };
             out.push('\n');
             comment(out, description(prop, target));
             if entries.is_empty() {
@@ -79,7 +90,7 @@ impl Writer<'_> {
         }
         let target = resolve(root, prop);
         let present = val.is_some_and(toml::Value::is_table);
-        let w = Writer { root, commented: self.commented || !present };
+        let w = Writer { commented: self.commented || !present, ..*self };
         out.push('\n');
         comment(out, description(prop, target));
         w.line(out, &format!("[{path}]"));
@@ -107,7 +118,7 @@ impl Writer<'_> {
     /// The plain keys of object schema `s`, then its sub-tables.
     fn keys(&self, out: &mut String, path: &str, s: &Value, val: Option<&toml::Value>, defaults: Option<&Value>) {
         let root = self.root;
-        let ps: Vec<_> = props(s).into_iter().filter(|(k, _)| *k != "kind").collect();
+        let ps: Vec<_> = props(s).into_iter().filter(|(k, _)| *k != "kind" && (path != "robot" || self.model.takes(k))).collect();
         let (subs, plain): (Vec<_>, Vec<_>) = ps.into_iter().partition(|(k, p)| {
             let as_value = val.and_then(|v| v.get(*k)).is_some_and(|v| !v.is_table() && !is_array_of_tables(v));
             // A map (e.g. joint name → value) is written inline.
@@ -125,9 +136,11 @@ impl Writer<'_> {
                     self.line(out, &format!("{k} = {}", inline(v)));
                 }
                 None => {
-                    let (text, note) = match default {
-                        Some(v) => (toml_like(v), ""),
-                        None => (placeholder(root, p), " (absent by default)"),
+                    let (text, note) = match (default, self.absent.get(&format!("{path}.{k}"))) {
+                        (_, Some(None)) => continue,
+                        (_, Some(Some(v))) => (inline(v), ""),
+                        (Some(v), None) => (toml_like(v), ""),
+                        (None, None) => (placeholder(root, p), " (absent by default)"),
                     };
                     comment(out, &format!("{d}{note}"));
                     out.push_str(&format!("# {k} = {text}\n"));
@@ -136,6 +149,9 @@ impl Writer<'_> {
         }
         for (k, p) in subs {
             let sub_val = val.and_then(|v| v.get(k));
+            if sub_val.is_none() && matches!(self.absent.get(&format!("{path}.{k}")), Some(None)) {
+                continue;
+            }
             let sub_defaults = p.get("default").or_else(|| defaults?.get(k));
             self.section(out, &format!("{path}.{k}"), p, sub_val, sub_defaults);
         }
@@ -180,9 +196,11 @@ fn placeholder(root: &Value, p: &Value) -> String {
     }
 }
 
-/// `d` as comment lines (its first paragraph).
+/// `d` as comment lines (its first paragraph), rustdoc links
+/// (`` [`Name`] ``) written as plain code.
 fn comment(out: &mut String, d: &str) {
-    let first = d.split("\n\n").next().unwrap_or(d).trim();
+    let d = d.replace("[`", "`").replace("`]", "`");
+    let first = d.split("\n\n").next().unwrap_or(&d).trim();
     if first.is_empty() {
         return;
     }
