@@ -340,16 +340,13 @@ fn the_external_controller_example_runs_from_another_directory() {
     assert!(config.contains(&format!("command = [\"{}\", \"--kp\"", named.display())), "{config}");
 }
 
-/// Keys that would change nothing or mean something undocumented are
-/// refused, exit 2, naming the field and why: `robot.exo3.l3`, and a
-/// non-integer `p`, `q`, `a` or `b` of `cafntsm_ftc`; integers still pass.
+/// A non-integer `p`, `q`, `a` or `b` of `cafntsm_ftc` (documented as
+/// integers) is refused, exit 2, naming the field and why; integers pass.
 #[test]
-fn exo3_l3_and_non_integer_cafntsm_exponents_are_refused() {
+fn non_integer_cafntsm_exponents_are_refused() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let exo3 = root.join("configs/examples/exo3-ctc.toml");
     let s1 = root.join("configs/003-cafntsm-ftc/s1-cafntsm-ftc.toml");
     for (file, set, says) in [
-        (&exo3, "robot.exo3.l3=0.4", "robot.exo3.l3: --set robot.exo3.l3=0.4: 0.4 changes nothing"),
         (&s1, "controller.p=5.5", "controller.p: --set controller.p=5.5: 5.5 is not an integer"),
         (&s1, "controller.b=4.5", "controller.b: --set controller.b=4.5: 4.5 is not an integer"),
     ] {

@@ -76,7 +76,6 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         bad("run.duration", "more than 10⁹ control steps")?;
     }
     s.robot.validate().map_err(robot_err)?;
-    inert_keys(s)?;
     let dof = s.robot.dof().map_err(robot_err)?;
     s.uncertainty.validate(&s.robot).map_err(robot_err)?;
     len("friction.viscous", &s.friction.viscous, dof)?;
@@ -154,26 +153,6 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         bad("placement.observer", "an external observer is started by cosim run on this host: it cannot be remote")?;
     }
     Ok(dof)
-}
-
-/// Keys that would change nothing are refused rather than ignored:
-/// `robot.exo3.l3` (exo3's dynamics see link 3 only through `m3`, `lc3`,
-/// its centre of mass from joint 3, and `i3`; nothing uses its tip).
-fn inert_keys(s: &Scenario) -> Check {
-    let default = plant::models::exo3::Exo3Params::default();
-    if let Some(p) = &s.robot.exo3
-        && p.l3 != default.l3
-    {
-        bad(
-            "robot.exo3.l3",
-            format!(
-                "{} changes nothing: exo3's dynamics depend on link 3 only through m3, lc3 (its centre of mass from joint 3) and i3, \
-                 and no part of cosim uses the tip; set lc3 and i3 instead (for a slender rod of length l: lc3 = l/2, i3 = m3·l²/12)",
-                p.l3
-            ),
-        )?;
-    }
-    Ok(())
 }
 
 /// CAFNTSMFTC's exponents p/q and a/b are ratios of integers

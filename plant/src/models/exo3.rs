@@ -23,7 +23,8 @@ pub struct Exo3Params {
     pub i2: f64,
     /// Mass of link 3 (kg).
     pub m3: f64,
-    /// Length of link 3 (m).
+    /// Length of link 3 (m): where the tip is, which a Cartesian reference
+    /// tracks (the dynamics see link 3 through `m3`, `lc3` and `i3`).
     pub l3: f64,
     /// Centre of mass of link 3 from joint 3 (m).
     pub lc3: f64,
