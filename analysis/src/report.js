@@ -1,7 +1,8 @@
 // cosim report figures: draws the figures of the JSON in #cosim-data with
 // uPlot. Zoom: drag (time) or wheel (time; Alt: y); pan: Shift+drag or the
 // middle button; double-click: the whole run. Time figures zoom together
-// while #cosim-link is checked. `#t=a,b` in the address opens at [a, b] s.
+// while #cosim-link is checked (not those with a range of their own, the
+// transients). `#t=a,b` in the address opens the linked ones at [a, b] s.
 (function () {
   "use strict";
   const D = JSON.parse(document.getElementById("cosim-data").textContent);
@@ -47,6 +48,9 @@
   }
 
   function isTime(f) { return !f.log2_x && !f.bars; }
+  // A figure with a range of its own (the transient 0–2 s) zooms alone:
+  // it neither follows nor drives the others, so its title stays true.
+  function isLinked(f) { return isTime(f) && !f.x_range; }
 
   function make(el, f) {
     const { data, lines } = figData(f);
@@ -95,9 +99,12 @@
           c.restore();
         }],
         setScale: [(u, key) => {
-          if (key !== "x" || syncing || !linked() || !isTime(f)) return;
+          if (key !== "x" || syncing || !linked() || !isLinked(f)) return;
+          const { min, max } = u.scales.x;
           syncing = true;
-          for (const p of plots) if (p.u !== u && isTime(p.f)) p.u.setScale("x", { min: u.scales.x.min, max: u.scales.x.max });
+          for (const p of plots) {
+            if (p.u !== u && isLinked(p.f) && (p.u.scales.x.min !== min || p.u.scales.x.max !== max)) p.u.setScale("x", { min, max });
+          }
           syncing = false;
         }],
         ready: [(u) => interact(u, f, full)],
@@ -162,7 +169,7 @@
   const m = /#t=([-0-9.e]+),([-0-9.e]+)/.exec(location.hash);
   if (m) {
     const a = +m[1], b = +m[2];
-    if (b > a) for (const p of plots) if (isTime(p.f)) p.u.setScale("x", { min: a, max: b });
+    if (b > a) for (const p of plots) if (isLinked(p.f)) p.u.setScale("x", { min: a, max: b });
   }
 
   let w = 0;

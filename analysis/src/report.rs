@@ -8,6 +8,7 @@
 use std::fmt::Write;
 use std::path::Path;
 
+use supervisor::engine::Status;
 use supervisor::run::Summary;
 
 /// A run directory read back.
@@ -540,6 +541,43 @@ fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
+/// A run's status with its reason, and its warnings (summary.json
+/// `status`, `reason`, `warnings`), whatever the status's name; `named`
+/// prefixes the run's name (a comparison).
+fn outcome_html(r: &RunData, named: bool) -> String {
+    let s = &r.summary;
+    let status = s.status.as_str();
+    let class = if s.status == Status::Ok { "status" } else { "status warn" };
+    let who = if named { format!("{}: ", esc(&r.name)) } else { String::new() };
+    let mut h = format!("<p class=\"{class}\" data-status=\"{}\">{who}status <b>{}</b>", esc(status), esc(status));
+    if let Some(why) = &s.reason {
+        let _ = write!(h, ": <span class=\"reason\">{}</span>", esc(why));
+    }
+    h += "</p>";
+    if s.safety.events > 0 {
+        let policy = serde_json::to_value(s.safety.policy).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default();
+        let _ = write!(
+            h,
+            "<p class=\"warn\">{who}{} steps with a safety event (a torque clipped or switched off, a non-finite command, a state limit: the trace's <code>safety</code> column), the first at step {}, policy {policy}.</p>",
+            s.safety.events,
+            s.safety.first_step.map_or("?".into(), |k| k.to_string())
+        );
+    }
+    if !s.warnings.is_empty() {
+        let _ = write!(
+            h,
+            "<div class=\"warnings warn\">{who}{} warning{}:<ul>",
+            s.warnings.len(),
+            if s.warnings.len() == 1 { "" } else { "s" }
+        );
+        for w in &s.warnings {
+            let _ = write!(h, "<li>{}</li>", esc(w));
+        }
+        h += "</ul></div>";
+    }
+    h
+}
+
 fn metrics_table(runs: &[&RunData]) -> String {
     let mut h = String::from(
         "<table><tr><th>run</th><th>controller</th><th>status</th><th>joint</th><th>RMSE (rad)</th><th>max |e| (rad)</th><th>settling (s)</th><th>RMS τ cmd (N·m)</th><th>max |τ| cmd (N·m)</th><th>chattering cmd (N·m/s)</th><th>max |τ| applied (N·m)</th></tr>",
@@ -550,9 +588,9 @@ fn metrics_table(runs: &[&RunData]) -> String {
             let _ = write!(
                 h,
                 "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-                r.name,
-                r.controller(),
-                r.summary.status.as_str(),
+                esc(&r.name),
+                esc(&r.controller()),
+                esc(r.summary.status.as_str()),
                 j + 1,
                 f("rmse"),
                 f("max_abs_error"),
@@ -690,7 +728,7 @@ fn latency_fig(doc: &mut Doc, rt: &supervisor::realtime::RealtimeReport) {
 pub fn single(r: &RunData) -> String {
     let s = &r.summary;
     let mut body = format!(
-        "<p>scenario <b>{}</b>, controller <b>{}</b>, observer <b>{}</b>, engine {}, status <b>{}</b>{}, {} steps, {:.3} s wall.</p>",
+        "<p>scenario <b>{}</b>, controller <b>{}</b>, observer <b>{}</b>, engine {}, {} steps, {:.3} s wall.</p>",
         esc(&s.scenario),
         esc(&r.controller()),
         esc(&s.observer),
@@ -698,11 +736,10 @@ pub fn single(r: &RunData) -> String {
             supervisor::run::Engine::InProcess => "in-process",
             supervisor::run::Engine::Distributed => "distributed",
         },
-        s.status.as_str(),
-        s.reason.as_ref().map_or(String::new(), |w| format!(" ({})", esc(w))),
         s.steps,
         s.wall_time_s
     );
+    body += &outcome_html(r, false);
     body += &metrics_table(&[r]);
     if !s.faults.is_empty() {
         body += "<h2>Faults</h2><ul>";
@@ -737,6 +774,23 @@ pub fn single(r: &RunData) -> String {
     }));
     network_fig(&mut doc, r);
     page(&format!("cosim run {}", r.name), &body, Some(&doc))
+}
+
+/// Writes `dir/report.html` at the end of `cosim run`, after the trace and
+/// the summary, which it only reads: atomically (a temporary file renamed),
+/// so a failure leaves no partial page, and a failure is a warning, never a
+/// failed run. Nothing when the run could not write its own files
+/// (`summary.output`: a full disk), whose error says what was kept.
+pub fn write_after_run(dir: &Path, summary: &Summary) {
+    if summary.output.is_some() {
+        return;
+    }
+    let path = dir.join("report.html");
+    let written = RunData::read(dir)
+        .and_then(|r| supervisor::run::write_atomic(&path, single(&r).as_bytes()).map_err(|e| format!("{}: {e}", path.display())));
+    if let Err(e) = written {
+        tracing::warn!("report.html not written ({e}); the run's files are complete: `cosim report {}` retries", dir.display());
+    }
 }
 
 /// The legend label of each run of a comparison: the run's name, with its
@@ -810,7 +864,9 @@ pub fn comparison(title: &str, runs: &[&RunData], intro: &str) -> String {
             "N·m",
         );
     }
-    let body = format!("{intro}<h2>Metrics</h2>{}<h2>Figures</h2>", metrics_table(runs));
+    let outcomes: String =
+        runs.iter().filter(|r| r.summary.status != Status::Ok || !r.summary.warnings.is_empty()).map(|r| outcome_html(r, true)).collect();
+    let body = format!("{intro}{outcomes}<h2>Metrics</h2>{}<h2>Figures</h2>", metrics_table(runs));
     page(title, &body, Some(&doc))
 }
 

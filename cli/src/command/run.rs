@@ -245,7 +245,10 @@ pub fn run(a: Args) -> ExitCode {
         result
     };
     match result {
-        Ok(summary) => report(&summary, &dir, a.json),
+        Ok(summary) => {
+            analysis::report::write_after_run(&dir, &summary);
+            report(&summary, &dir, a.json)
+        }
         Err(e) => {
             // A directory this run created and left empty (a graph that did not start) goes.
             if created {
@@ -290,15 +293,6 @@ const TABLE_HEAD: [(&str, usize); 8] = [
     ("chatter (N·m/s)", 15),
     ("max|tau_act| (N·m)", 18),
 ];
-
-/// `w` quoted for a POSIX shell when it needs it.
-fn shell_word(w: &str) -> String {
-    if !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=+,:@%".contains(c)) {
-        w.to_string()
-    } else {
-        format!("'{}'", w.replace('\'', "'\\''"))
-    }
-}
 
 fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
     for w in &s.warnings {
@@ -373,7 +367,9 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
             println!("  timing not exact: {note}");
         }
         println!("  run directory: {}", dir.display());
-        println!("next: cosim report {}", shell_word(&dir.display().to_string()));
+        if dir.join("report.html").is_file() {
+            println!("  report: {}", dir.join("report.html").display());
+        }
     }
     if let Some(o) = &s.output {
         let at = o.summary_written_to.clone().unwrap_or_else(|| dir.join("summary.json"));
