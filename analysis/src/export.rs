@@ -376,8 +376,8 @@ fn write_run(rec: &mut Recording, dir: &Path, prefix: &str) -> Result<(), Export
 pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
     let path = dir.join("results.csv");
     let table = fs::read_to_string(&path).map_err(|source| ExportError::Io { what: "reading", path: path.clone(), source })?;
-    let (head, rows) = crate::sweep::parse_csv(&table);
     let bad = |line: usize, message: String| ExportError::Results { path: path.clone(), line: Some(line), message };
+    let crate::sweep::Table { head, rows, .. } = crate::sweep::Table::parse(&table).map_err(|e| bad(e.line, e.message))?;
     let status_col = head.iter().position(|h| h == "status").filter(|_| head[0] == "case");
     let Some(status_col) = status_col else {
         return Err(bad(1, "expected the header of a `cosim sweep` results.csv (case, the varied keys, status, …)".into()));

@@ -186,55 +186,110 @@ fn metric(m: &JointMetrics, k: &str) -> f64 {
     m.get(k).unwrap_or(f64::NAN)
 }
 
-/// The results table: one row per case, `dof` joint columns per metric.
-/// A metric that is not a number, and every metric of a case that is not
-/// `ok`, is an empty cell (NaN), never 0; `reason` says why a case is not ok.
-pub fn csv(axes: &[Axis], dof: usize, rows: &[CaseResult]) -> String {
-    let mut head: Vec<String> = vec!["case".into()];
-    head.extend(axes.iter().map(|a| a.key.clone()));
-    head.push("status".into());
-    for m in METRICS {
-        head.extend((1..=dof).map(|j| format!("{m}{j}")));
-    }
-    head.push("reason".into());
-    let mut out = head.join(",") + "\n";
-    for r in rows {
-        let mut f: Vec<String> = vec![r.index.to_string()];
-        f.extend(r.values.iter().cloned());
-        f.push(r.status.clone());
-        let ok = r.status == "ok";
-        for m in METRICS {
-            f.extend((0..dof).map(|j| match r.metrics.get(j).map(|x| metric(x, m)) {
-                Some(v) if ok && !v.is_nan() => format!("{v}"),
-                _ => String::new(),
-            }));
-        }
-        f.push(
-            r.reason
-                .as_deref()
-                .unwrap_or("")
-                .chars()
-                .map(|c| {
-                    if c == ',' {
-                        ';'
-                    } else if c.is_control() {
-                        ' '
-                    } else {
-                        c
-                    }
-                })
-                .collect(),
-        );
-        out += &(f.join(",") + "\n");
-    }
-    out
+/// A results table as written and read back: its header and rows, each
+/// row as long as the header.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    /// Column names: `case`, the varied keys, `status`, the metric columns, `reason`.
+    pub head: Vec<String>,
+    /// One row per case.
+    pub rows: Vec<Vec<String>>,
+    /// The line of the file each row starts on (1-based; for messages).
+    pub lines: Vec<usize>,
 }
 
-/// Parses a results table back (for `--merge`).
-pub fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut l = text.lines();
-    let head = l.next().unwrap_or("").split(',').map(String::from).collect();
-    (head, l.map(|r| r.split(',').map(String::from).collect()).collect())
+/// A malformed results table: where and what.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub struct TableError {
+    /// The line of the file (1-based).
+    pub line: usize,
+    /// What is wrong there.
+    pub message: String,
+}
+
+impl Table {
+    /// The table of `rows`: `dof` joint columns per metric. A metric that
+    /// is not a number, and every metric of a case that is not `ok`, is an
+    /// empty cell (NaN), never 0; `reason` says why a case is not ok.
+    pub fn of(axes: &[Axis], dof: usize, rows: &[CaseResult]) -> Table {
+        let mut head: Vec<String> = vec!["case".into()];
+        head.extend(axes.iter().map(|a| a.key.clone()));
+        head.push("status".into());
+        for m in METRICS {
+            head.extend((1..=dof).map(|j| format!("{m}{j}")));
+        }
+        head.push("reason".into());
+        let cells = |r: &CaseResult| {
+            let mut f: Vec<String> = vec![r.index.to_string()];
+            f.extend(r.values.iter().cloned());
+            f.push(r.status.clone());
+            let ok = r.status == "ok";
+            for m in METRICS {
+                f.extend((0..dof).map(|j| match r.metrics.get(j).map(|x| metric(x, m)) {
+                    Some(v) if ok && !v.is_nan() => format!("{v}"),
+                    _ => String::new(),
+                }));
+            }
+            // Commas and quotes are quoted by the writer; a line break would
+            // split the row for line-oriented tools.
+            f.push(r.reason.as_deref().unwrap_or("").chars().map(|c| if c.is_control() { ' ' } else { c }).collect());
+            f
+        };
+        let rows: Vec<Vec<String>> = rows.iter().map(cells).collect();
+        let lines = (2..rows.len() + 2).collect();
+        Table { head, rows, lines }
+    }
+
+    /// Reads a results table: every row as long as the header, `case` an
+    /// index. A field with a comma, a quote or a line break is quoted
+    /// (RFC 4180).
+    pub fn parse(text: &str) -> Result<Table, TableError> {
+        let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+        let mut table = Table::default();
+        for record in reader.records() {
+            let record = record.map_err(|e| TableError { line: e.position().map_or(0, |p| p.line() as usize), message: e.to_string() })?;
+            let line = record.position().map_or(0, |p| p.line() as usize);
+            let cells: Vec<String> = record.iter().map(String::from).collect();
+            if table.head.is_empty() {
+                if cells.first().map(String::as_str) != Some("case") || !cells.iter().any(|c| c == "status") {
+                    return Err(TableError {
+                        line,
+                        message: "expected the header of a `cosim sweep` results.csv (case, the varied keys, status, …)".into(),
+                    });
+                }
+                table.head = cells;
+                continue;
+            }
+            if cells.len() != table.head.len() {
+                return Err(TableError { line, message: format!("{} field(s), the header has {}", cells.len(), table.head.len()) });
+            }
+            if cells[0].parse::<usize>().is_err() {
+                return Err(TableError { line, message: format!("case {:?} is not a case index (0, 1, 2, …)", cells[0]) });
+            }
+            table.rows.push(cells);
+            table.lines.push(line);
+        }
+        if table.head.is_empty() {
+            return Err(TableError { line: 1, message: "empty: no header".into() });
+        }
+        Ok(table)
+    }
+
+    /// The table as CSV text (fields quoted only where they need it).
+    pub fn to_csv(&self) -> String {
+        let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+        for r in std::iter::once(&self.head).chain(&self.rows) {
+            // Writing to memory cannot fail.
+            w.write_record(r).expect("CSV into memory");
+        }
+        String::from_utf8(w.into_inner().map_err(|e| e.into_error()).expect("CSV into memory")).expect("CSV of UTF-8 fields")
+    }
+
+    /// The number of varied keys (the columns between `case` and `status`).
+    pub fn n_axes(&self) -> usize {
+        self.head.iter().position(|h| h == "status").map_or(0, |s| s - 1)
+    }
 }
 
 /// One figure per metric: mean over joints against the first numeric axis,
@@ -289,36 +344,101 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
 }
 
 /// Writes results.csv and the figures into `dir`.
-pub fn write(dir: &Path, table: &str, n_axes: usize) -> std::io::Result<()> {
+pub fn write(dir: &Path, table: &Table) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
-    supervisor::run::write_atomic(&dir.join("results.csv"), table.as_bytes())?;
-    let (head, rows) = parse_csv(table);
-    for (name, svg) in figures(&head, &rows, n_axes) {
+    supervisor::run::write_atomic(&dir.join("results.csv"), table.to_csv().as_bytes())?;
+    for (name, svg) in figures(&table.head, &table.rows, table.n_axes()) {
         std::fs::write(dir.join(name), svg)?;
     }
     Ok(())
 }
 
-/// Merges shard tables (same header) into one, in case order.
-pub fn merge(tables: &[String]) -> Result<(String, usize), String> {
-    let mut head = None;
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    for t in tables {
-        let (h, r) = parse_csv(t);
-        match &head {
-            None => head = Some(h),
-            Some(x) if *x != h => return Err("shard tables have different columns".into()),
-            _ => {}
+/// Merges shard or case tables (same header; `(source, text)`, the source
+/// naming the file in messages) into one, in case order; a case in more
+/// than one table is kept once.
+pub fn merge(tables: &[(String, String)]) -> Result<Table, String> {
+    let mut out: Option<Table> = None;
+    for (source, text) in tables {
+        let t = Table::parse(text).map_err(|e| format!("{source} {e}"))?;
+        match &mut out {
+            None => out = Some(t),
+            Some(m) if m.head != t.head => {
+                return Err(format!("{source}: its columns differ from those of {} (another grid?)", tables[0].0));
+            }
+            Some(m) => {
+                m.rows.extend(t.rows);
+                m.lines.extend(t.lines);
+            }
         }
-        rows.extend(r);
     }
-    let head = head.ok_or("no shard tables")?;
-    rows.sort_by_key(|r| r[0].parse::<usize>().unwrap_or(usize::MAX));
-    rows.dedup_by(|a, b| a[0] == b[0]);
-    let n_axes = head.iter().position(|h| h == "status").unwrap_or(1) - 1;
-    let mut out = head.join(",") + "\n";
-    for r in rows {
-        out += &(r.join(",") + "\n");
+    let mut m = out.ok_or("no tables to merge")?;
+    let case = |r: &Vec<String>| r[0].parse::<usize>().unwrap_or(usize::MAX);
+    let mut rows: Vec<(Vec<String>, usize)> = m.rows.into_iter().zip(m.lines).collect();
+    rows.sort_by_key(|(r, _)| case(r));
+    rows.dedup_by(|a, b| case(&a.0) == case(&b.0));
+    (m.rows, m.lines) = rows.into_iter().unzip();
+    Ok(m)
+}
+
+/// The case indices below the largest one that `table` lacks (a case of an
+/// array job that did not finish).
+pub fn missing_cases(table: &Table) -> Vec<usize> {
+    let have: std::collections::BTreeSet<usize> = table.rows.iter().filter_map(|r| r[0].parse().ok()).collect();
+    let last = have.last().copied().unwrap_or(0);
+    (0..last).filter(|i| !have.contains(i)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_range_in_scientific_notation() {
+        let a = parse_axis("controller.kp=1e2..1e3:5").unwrap();
+        assert_eq!(a.numbers, Some(vec![100.0, 325.0, 550.0, 775.0, 1000.0]));
+        let b = parse_axis("timing.latency=1e-3s,5e-4").unwrap();
+        assert_eq!(b.numbers, Some(vec![1e-3, 5e-4]));
     }
-    Ok((out, n_axes))
+
+    fn row(index: usize, status: &str, reason: Option<&str>) -> CaseResult {
+        CaseResult { index, values: vec!["a,b".into()], status: status.into(), reason: reason.map(String::from), metrics: Vec::new() }
+    }
+
+    #[test]
+    fn a_reason_with_commas_and_quotes_survives_a_round_trip() {
+        let axes = [Axis { key: "controller.kind".into(), values: vec!["a,b".into()], numbers: None }];
+        let why = r#"timing.period = -1: must be > 0, got "-1", see docs"#;
+        let t = Table::of(&axes, 1, &[row(0, "ok", None), row(1, "error", Some(why))]);
+        let text = t.to_csv();
+        // Quoted as RFC 4180 has it: the field in quotes, inner quotes doubled.
+        assert!(text.contains(r#","timing.period = -1: must be > 0, got ""-1"", see docs""#), "{text}");
+        let back = Table::parse(&text).unwrap();
+        assert_eq!(back.rows, t.rows);
+        assert_eq!(back.rows[1].last().map(String::as_str), Some(why));
+        assert_eq!(back.rows[1][1], "a,b");
+        assert_eq!(back.lines, [2, 3]);
+        // Merged, the row is the same.
+        let m = merge(&[("x/results.csv".into(), text.clone())]).unwrap();
+        assert_eq!(m.to_csv(), text);
+    }
+
+    #[test]
+    fn a_short_or_edited_table_is_refused_naming_the_line() {
+        let good = "case,k,status,rmse1,reason\n0,1,ok,0.5,\n1,2,ok,0.25,\n";
+        assert_eq!(Table::parse(good).unwrap().rows.len(), 2);
+        let short = "case,k,status,rmse1,reason\n0,1,ok,0.5,\n1,2\n";
+        assert_eq!(Table::parse(short).unwrap_err(), TableError { line: 3, message: "2 field(s), the header has 5".into() });
+        let edited = "case,k,status,rmse1,reason\nzero,1,ok,0.5,\n";
+        assert_eq!(Table::parse(edited).unwrap_err().line, 2);
+        let blank = "";
+        assert_eq!(Table::parse(blank).unwrap_err().line, 1);
+        let e = merge(&[("a/results.csv".into(), good.into()), ("b/results.csv".into(), short.into())]).unwrap_err();
+        assert_eq!(e, "b/results.csv line 3: 2 field(s), the header has 5");
+    }
+
+    #[test]
+    fn missing_cases_are_the_gaps() {
+        let t = Table::parse("case,k,status,reason\n0,1,ok,\n3,2,ok,\n1,2,ok,\n").unwrap();
+        assert_eq!(missing_cases(&t), [2]);
+    }
 }

@@ -77,22 +77,71 @@ fn check_out(dir: &Path, force: bool, allowed: &[PathBuf]) -> Result<(), String>
     }
 }
 
+/// The results.csv files of a `--merge DIR`: its own (a sweep or a
+/// `--shard`), else that of each `case-NNNN/` under it (the `--index` cases
+/// of an array job, all into one `--out`). A case directory without one is
+/// reported in `missing`.
+fn tables_of(dir: &Path, missing: &mut Vec<String>) -> Result<Vec<PathBuf>, String> {
+    let own = dir.join("results.csv");
+    if own.is_file() {
+        return Ok(vec![own]);
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("--merge {}: {e}", dir.display()))?;
+    let mut cases: Vec<PathBuf> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| {
+            p.is_dir()
+                && p.file_name().and_then(|n| n.to_str()).and_then(|n| n.strip_prefix("case-")).is_some_and(|i| i.parse::<usize>().is_ok())
+        })
+        .collect();
+    if cases.is_empty() {
+        return Err(format!(
+            "--merge {}: holds neither results.csv (of a sweep or a --shard) nor case-NNNN/ directories (of --index)",
+            dir.display()
+        ));
+    }
+    cases.sort();
+    let (found, lacking): (Vec<PathBuf>, Vec<PathBuf>) = cases.into_iter().map(|c| c.join("results.csv")).partition(|f| f.is_file());
+    missing.extend(lacking.iter().map(|f| format!("{} (the case did not finish?)", f.display())));
+    Ok(found)
+}
+
 fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> ExitCode {
-    if let Err(e) = check_out(out, force, dirs) {
+    let mut missing = Vec::new();
+    let files: Result<Vec<Vec<PathBuf>>, String> = dirs.iter().map(|d| tables_of(d, &mut missing)).collect();
+    let files: Vec<PathBuf> = match files {
+        Ok(f) => f.into_iter().flatten().collect(),
+        Err(e) => return bad(e),
+    };
+    // Merging into a directory being merged is fine: what it holds is read first.
+    let merged: Vec<PathBuf> = dirs.iter().cloned().chain(files.iter().filter_map(|f| f.parent().map(Path::to_path_buf))).collect();
+    if let Err(e) = check_out(out, force, &merged) {
         return bad(e);
     }
-    let tables: Result<Vec<String>, String> =
-        dirs.iter().map(|d| std::fs::read_to_string(d.join("results.csv")).map_err(|e| format!("{}: {e}", d.display()))).collect();
-    match tables.and_then(|t| sweep::merge(&t)) {
-        Ok((table, n)) => match sweep::write(out, &table, n) {
-            Ok(()) => {
-                let cases = table.lines().count() - 1;
-                println!("merged {cases} case(s) from {} director(ies) into {}", dirs.len(), out.join("results.csv").display());
-                ExitCode::SUCCESS
-            }
-            Err(e) => failed(format!("{}: {e}", out.display())),
-        },
-        Err(e) => bad(e),
+    let tables: Result<Vec<(String, String)>, String> = files
+        .iter()
+        .map(|f| std::fs::read_to_string(f).map(|t| (f.display().to_string(), t)).map_err(|e| format!("{}: {e}", f.display())))
+        .collect();
+    let table = match tables.and_then(|t| sweep::merge(&t)) {
+        Ok(t) => t,
+        Err(e) => return bad(e),
+    };
+    let gaps = sweep::missing_cases(&table);
+    if !gaps.is_empty() {
+        let list: Vec<String> = gaps.iter().map(usize::to_string).collect();
+        missing.push(format!("case(s) {} (no row in any merged table)", list.join(", ")));
+    }
+    for m in &missing {
+        eprintln!("warning: missing: {m}");
+    }
+    match sweep::write(out, &table) {
+        Ok(()) => {
+            let note = if missing.is_empty() { String::new() } else { format!(" ({} missing, see the warnings)", missing.len()) };
+            println!("merged {} case(s) from {} file(s) into {}{note}", table.rows.len(), files.len(), out.join("results.csv").display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => failed(format!("{}: {e}", out.display())),
     }
 }
 
@@ -164,8 +213,8 @@ pub fn run(a: Args) -> ExitCode {
         progress.inc(1);
     });
     progress.finish();
-    let table = sweep::csv(&axes, dof, &rows);
-    if let Err(e) = sweep::write(&out, &table, axes.len()) {
+    let table = sweep::Table::of(&axes, dof, &rows);
+    if let Err(e) = sweep::write(&out, &table) {
         return failed(format!("{}: {e}", out.display()));
     }
     let not_ok: Vec<String> = rows.iter().filter(|r| r.status != "ok").map(|r| r.index.to_string()).collect();
