@@ -373,6 +373,8 @@ fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_t
     std::os::unix::fs::symlink(&victim, out.join("trace.csv")).unwrap();
     std::os::unix::fs::symlink(&victim, out.join("summary.json.tmp")).unwrap();
     std::fs::write(out.join("report.html"), "<html>an older run</html>").unwrap();
+    // The side file of an earlier two-host run, which this one does not write.
+    std::fs::write(out.join("network.csv"), "k,round_trip_ns,remote_ns\n0,1,1\n").unwrap();
     let o = cosim()
         .args(["run", "--in-process", "--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--out"])
         .arg(&out)
@@ -386,6 +388,7 @@ fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_t
     assert!(md.file_type().is_file(), "trace.csv is a regular file now");
     assert_eq!(std::fs::read_to_string(out.join("trace.csv")).unwrap().lines().count(), 502);
     assert!(!out.join("report.html").exists(), "the stale report.html of the earlier run is gone");
+    assert!(!out.join("network.csv").exists(), "the stale network.csv of the earlier run is gone");
     // --out errors name the path and the reason.
     let file = dir.join("plain-file");
     std::fs::write(&file, "x").unwrap();

@@ -210,8 +210,10 @@ pub fn prepare_dir(dir: &Path, force: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The files a run writes into its directory (`--force` removes them first).
-pub const RUN_FILES: [&str; 5] = ["config.toml", "trace.csv", "faults.csv", "summary.json", "report.html"];
+/// The files a run writes into its directory (`--force` removes them first,
+/// so that none is left from an earlier run: `network.csv` of a two-host run
+/// before an in-process one, for one).
+pub const RUN_FILES: [&str; 6] = ["config.toml", "trace.csv", "faults.csv", "summary.json", "report.html", "network.csv"];
 
 /// An I/O error's text without the "(os error N)" suffix.
 pub(crate) fn os_text(e: &std::io::Error) -> String {
