@@ -1,7 +1,8 @@
 //! `cosim watch` on a real graph: the full-screen view in a detached tmux
 //! session (the screen read back with `tmux capture-pane`), a live fault
 //! seen on it, `c` clearing it, `p` pausing and resuming the graph (its
-//! step read with `cosim ps`), `q` leaving the graph running; and the plain
+//! step read with `cosim ps`), `q` leaving the graph running, the last
+//! frame kept when the run ends; and the plain
 //! lines it prints when stdout is not a terminal, checked against t = k·T.
 
 use std::path::PathBuf;
@@ -157,10 +158,17 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     assert_eq!(end.wait_exit("the end of the run"), 0, "cosim watch exits with status 0 when the run ends");
     let ended = end.screen();
     std::fs::write(captures().join("watch-ended.txt"), &ended).unwrap();
-    assert!(ended.contains(&format!("run {run_id} ended")) && !ended.contains("cosim watch ─"), "{ended}");
+    assert!(ended.contains(&format!("run {run_id} ended")), "{ended}");
+    // The last frame stays on the screen, in state `ended`, at the last
+    // step the telemetry showed: within one sample of the run's last step.
+    assert!(ended.contains("cosim watch ─") && ended.contains(&format!("run {run_id}  ended  step ")), "{ended}");
+    assert!(ended.contains("joint 1 tracking error") && ended.contains("joint 2 torque"), "the plots stay too:\n{ended}");
+    let last = shown_step(&ended, &run_id).unwrap();
+    let every: u64 = ended.split("(a sample every ").nth(1).and_then(|r| r.split_whitespace().next()).and_then(|n| n.parse().ok()).unwrap();
     let s = summary(&out);
+    let steps = s["steps"].as_u64().unwrap();
+    assert!(last > k0 && last <= steps && steps - last <= every, "shown step {last}, run of {steps} steps, a sample every {every}");
     assert!(s["status"] == "aborted" || s["status"] == "ok", "status {}", s["status"]);
-    assert!(s["steps"].as_u64().unwrap() > k0, "the summary counts the steps seen on screen");
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains(&run_id) && text.contains("metrics over"), "the run prints its summary:\n{text}");
     let faults = s["faults"].as_array().unwrap();

@@ -7,7 +7,8 @@
 //! the last [`WINDOW`] seconds of simulated time, the step, time, rates,
 //! fault mask and safety flags, and takes the keys `p` (pause / resume),
 //! `c` (clear every fault) and `q` (quit). When stdout is not a terminal it
-//! prints one plain line per second instead.
+//! prints one plain line per second instead. When the run ends, its last
+//! frame (state `ended`) stays on the terminal, above `run RUN ended`.
 
 use std::collections::VecDeque;
 use std::io::IsTerminal;
@@ -17,12 +18,12 @@ use std::time::{Duration, Instant};
 
 use crossterm::event::{self, Event, KeyCode, KeyEventKind, KeyModifiers};
 use graph::telemetry::{Telemetry, TelemetrySubscriber};
-use ratatui::Frame;
+use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::Line;
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget};
 use supervisor::live::LiveCommand;
 
 use crate::input::{bad, failed};
@@ -295,11 +296,15 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         if checked.elapsed() >= ALIVE_EVERY {
             checked = Instant::now();
             if !alive(run) {
+                // What the run sent before it ended.
+                while let Ok(Some(m)) = sub.try_recv() {
+                    view.push(m);
+                }
                 view.ended = true;
                 break Ok(true);
             }
         }
-        if let Err(e) = term.draw(|f| draw(f, &view)) {
+        if let Err(e) = term.draw(|f| draw(f.area(), f.buffer_mut(), &view)) {
             break Err(format!("drawing: {e}"));
         }
         if STOP.load(Ordering::Relaxed) {
@@ -331,9 +336,20 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
             Err(e) => break Err(format!("reading the terminal: {e}")),
         }
     };
+    // The last frame, drawn for the main screen: it stays when the
+    // alternate screen goes (two lines short, so that it and the line
+    // below fit without scrolling its head away).
+    let last = matches!(outcome, Ok(true)).then(|| term.size().ok()).flatten().map(|size| {
+        let mut buf = Buffer::empty(Rect::new(0, 0, size.width, size.height.saturating_sub(2)));
+        draw(buf.area, &mut buf, &view);
+        buf
+    });
     ratatui::restore();
     match outcome {
         Ok(true) => {
+            if let Some(buf) = last {
+                print!("{}", plain_text(&buf));
+            }
             println!("run {run} ended");
             ExitCode::SUCCESS
         }
@@ -342,10 +358,22 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
     }
 }
 
-fn draw(f: &mut Frame, v: &View) {
+/// The rows of `buf` as text (without colours), trailing blanks trimmed.
+fn plain_text(buf: &Buffer) -> String {
+    let area = buf.area;
+    let mut out = String::new();
+    for y in area.top()..area.bottom() {
+        let row: String = (area.left()..area.right()).map(|x| buf[(x, y)].symbol()).collect();
+        out += row.trim_end();
+        out.push('\n');
+    }
+    out
+}
+
+fn draw(area: Rect, buf: &mut Buffer, v: &View) {
     let last = v.samples.back();
     let dof = last.map_or(0, |m| (m.dof as usize).min(bus::MAX_DOF));
-    let [head, body] = Layout::vertical([Constraint::Length(7), Constraint::Min(0)]).areas(f.area());
+    let [head, body] = Layout::vertical([Constraint::Length(7), Constraint::Min(0)]).areas(area);
     let state = if v.ended {
         "ended"
     } else {
@@ -381,16 +409,16 @@ fn draw(f: &mut Frame, v: &View) {
             Line::from("keys: p pause/resume   c clear all faults   q quit"),
         ],
     };
-    f.render_widget(Paragraph::new(lines).block(Block::bordered().title(" cosim watch ")), head);
+    Paragraph::new(lines).block(Block::bordered().title(" cosim watch ")).render(head, buf);
     if dof == 0 {
         return;
     }
     let rows = Layout::vertical(vec![Constraint::Ratio(1, dof as u32); dof]).split(body);
     for j in 0..dof {
         let [left, right] = Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(rows[j]);
-        chart(f, left, v, &format!(" joint {} tracking error e (rad) ", j + 1), &[("e", Color::Cyan, &|m| m.e[j])]);
+        chart(buf, left, v, &format!(" joint {} tracking error e (rad) ", j + 1), &[("e", Color::Cyan, &|m| m.e[j])]);
         chart(
-            f,
+            buf,
             right,
             v,
             &format!(" joint {} torque (N·m): τ_cmd, τ_act ", j + 1),
@@ -403,7 +431,7 @@ fn draw(f: &mut Frame, v: &View) {
 type Series<'a> = (&'a str, Color, &'a dyn Fn(&Telemetry) -> f64);
 
 /// A time plot of `series` over the samples of the last window.
-fn chart(f: &mut Frame, area: Rect, v: &View, title: &str, series: &[Series]) {
+fn chart(buf: &mut Buffer, area: Rect, v: &View, title: &str, series: &[Series]) {
     let Some(last) = v.samples.back() else { return };
     let t1 = last.t.max(WINDOW);
     let t0 = t1 - WINDOW;
@@ -430,5 +458,5 @@ fn chart(f: &mut Frame, area: Rect, v: &View, title: &str, series: &[Series]) {
         .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)))
         .x_axis(Axis::default().bounds([t0, t1]).labels([format!("{t0:.0} s"), format!("{t1:.0} s")]))
         .y_axis(Axis::default().bounds([lo, hi]).labels([format!("{lo:.2e}"), format!("{hi:.2e}")]));
-    f.render_widget(c, area);
+    c.render(area, buf);
 }
