@@ -52,14 +52,14 @@ pub struct Args {
     /// Link: drop probability.
     #[arg(long)]
     drop: Option<f64>,
-    /// Onset time (s) (TOML `start`); `now` (the default) is the next step.
+    /// Onset time (s, or e.g. 5s, 1500ms) (TOML `start`); `now` (the default) is the next step.
     #[arg(long = "start", alias = "at", value_name = "T|now")]
     start: Option<String>,
     /// Exponential onset rate κ: β = 1 − exp(−κ(t − T0)).
     #[arg(long)]
     ramp: Option<f64>,
-    /// End time (s) (TOML `end`); never if omitted.
-    #[arg(long = "end", alias = "until", value_name = "T")]
+    /// End time (s, or e.g. 8s) (TOML `end`); never if omitted.
+    #[arg(long = "end", alias = "until", value_name = "T", value_parser = supervisor::units::parse_secs)]
     end: Option<f64>,
     /// End the matching faults (target and joint, if given) now.
     #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise_std", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
@@ -122,7 +122,7 @@ fn command(a: &Args) -> Result<LiveCommand, String> {
     let target = a.target.unwrap_or(Target::Actuator).code();
     let at = match a.start.as_deref() {
         None | Some("now") => None,
-        Some(v) => Some(v.parse::<f64>().map_err(|_| format!("--start {v:?}: a time in seconds or `now`"))?),
+        Some(v) => Some(supervisor::units::parse_secs(v).map_err(|e| format!("--start: {e}; or `now`"))?),
     };
     let f = LiveFault {
         target,
@@ -162,5 +162,35 @@ pub fn run(a: Args) -> ExitCode {
         }
         Ok(ack) => bad(format!("{}: refused: {}", a.run, ack.text())),
         Err(e) => bad(format!("{}: {e}", a.run)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn inject(argv: &[&str]) -> Result<LiveFault, String> {
+        let a = Cli::try_parse_from(std::iter::once("fault").chain(argv.iter().copied())).map_err(|e| e.to_string())?.args;
+        match command(&a)? {
+            LiveCommand::Inject(f) => Ok(f),
+            other => Err(format!("not an injection: {other:?}")),
+        }
+    }
+
+    #[test]
+    fn start_and_end_take_a_unit_as_latency_does() {
+        let f = inject(&["run-x", "--bias", "1", "--start", "5s", "--end", "5500ms", "--latency", "2ms"]).unwrap();
+        assert_eq!((f.at, f.until, f.latency), (Some(5.0), Some(5.5), Some(2e-3)));
+        assert_eq!(inject(&["run-x", "--bias", "1", "--start", "1e-1"]).unwrap().at, Some(0.1));
+        assert_eq!(inject(&["run-x", "--bias", "1", "--start", "now"]).unwrap().at, None);
+        let e = inject(&["run-x", "--bias", "1", "--start", "5h"]).unwrap_err();
+        assert!(e.contains("--start") && e.contains("min") && e.contains("now"), "{e}");
     }
 }
