@@ -150,7 +150,7 @@ pub fn node_processes(run: &str) -> Vec<i32> {
 /// Whether iceoryx2 still knows a node or a service of run `run`.
 pub fn run_leftovers(run: &str) -> (bool, bool) {
     graph::transport::quiet_iceoryx();
-    let nodes = graph::discovery::list_nodes().iter().any(|n| n.run == run);
+    let nodes = graph::discovery::list_nodes().unwrap().iter().any(|n| n.run == run);
     (nodes, graph::discovery::run_has_services(run))
 }
 

@@ -21,11 +21,13 @@ pub struct NodeInfo {
     pub pid: i32,
 }
 
-/// Every cosim node registered on this machine (alive or dead).
-pub fn list_nodes() -> Vec<NodeInfo> {
+/// Every cosim node registered on this machine (alive or dead); an error
+/// when the registry cannot be read (a refused root, crate::root), never an
+/// empty list that would pass for "nothing runs".
+pub fn list_nodes() -> Result<Vec<NodeInfo>, String> {
     let mut out = Vec::new();
-    let Ok(cfg) = crate::root::config() else { return out };
-    let _ = Node::<Svc>::list(cfg, |state| {
+    let cfg = crate::root::config()?;
+    Node::<Svc>::list(cfg, |state| {
         let (alive, details) = match &state {
             NodeState::Alive(v) => (true, v.details().clone()),
             NodeState::Dead(v) => (false, v.details().clone()),
@@ -39,9 +41,10 @@ pub fn list_nodes() -> Vec<NodeInfo> {
             }
         }
         CallbackProgression::Continue
-    });
+    })
+    .map_err(|e| format!("listing the iceoryx2 nodes under {}: {e:?}", crate::root::path().display()))?;
     out.sort_by(|a, b| (&a.run, &a.role).cmp(&(&b.run, &b.role)));
-    out
+    Ok(out)
 }
 
 /// The latest progress report of run `run`, if its supervisor publishes one.
@@ -286,7 +289,15 @@ fn clean_broken_nodes(cfg: &iceoryx2::config::Config) -> usize {
 /// Force-removes the services of cosim runs and bench rings that no live
 /// node uses; how many.
 fn clean_orphan_services(cfg: &iceoryx2::config::Config) -> usize {
-    let live: std::collections::HashSet<String> = list_nodes().into_iter().filter(|n| n.alive).map(|n| n.run).collect();
+    // Without the node list every run would look dead: remove nothing.
+    let nodes = match list_nodes() {
+        Ok(n) => n,
+        Err(e) => {
+            tracing::warn!("{e}; no service removed");
+            return 0;
+        }
+    };
+    let live: std::collections::HashSet<String> = nodes.into_iter().filter(|n| n.alive).map(|n| n.run).collect();
     let mut orphans = Vec::new();
     list_services(cfg, |s| {
         let name = s.static_details.name().as_str().to_string();

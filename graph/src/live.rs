@@ -82,16 +82,26 @@ impl LiveServer {
         Ok(LiveServer { server: create(node, run)?.server_builder().create().map_err(transport)? })
     }
 
-    /// Answers every pending request with `handle(request)`.
+    /// Answers every pending request with `handle(request)`. A command
+    /// whose answer cannot be sent has still taken effect: that is logged,
+    /// naming the command's answer, as its client waits in vain.
     pub fn serve(&self, mut handle: impl FnMut(&Request) -> Ack) -> Result<usize, RecvError> {
         let mut n = 0;
         while let Some(active) = self.server.receive().map_err(transport)? {
             let ack = handle(active.payload());
-            let _ = active.send_copy(ack);
+            if let Err(e) = active.send_copy(ack) {
+                tracing::warn!("{}", unacknowledged(&ack, &e));
+            }
             n += 1;
         }
         Ok(n)
     }
+}
+
+/// The message of a live command whose acknowledgement `ack` was not sent.
+fn unacknowledged(ack: &Ack, e: &dyn std::fmt::Debug) -> String {
+    let done = if ack.accepted != 0 { "applied" } else { "refused" };
+    format!("a live command was {done} ({}) but its acknowledgement could not be sent ({e:?}): the client will time out", ack.text())
 }
 
 /// Sends `bytes` to the supervisor of run `run` and waits for its answer.
@@ -146,5 +156,22 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
             return Err(RecvError::Timeout(timeout));
         }
         std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An injected send failure (a real one cannot be provoked on demand):
+    /// the message says the command took effect, what it answered, and why
+    /// the client hears nothing.
+    #[test]
+    fn an_unsent_acknowledgement_says_what_was_applied() {
+        let ack = Ack::new(true, false, 42, 42_000_000, "injected fault 2 on joint 1");
+        let m = unacknowledged(&ack, &iceoryx2::port::SendError::ConnectionCorrupted);
+        assert!(m.contains("applied (injected fault 2 on joint 1)") && m.contains("ConnectionCorrupted") && m.contains("time out"), "{m}");
+        let refused = Ack::new(false, false, 42, 42_000_000, "no such joint");
+        assert!(unacknowledged(&refused, &"x").contains("refused (no such joint)"));
     }
 }

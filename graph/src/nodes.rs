@@ -85,7 +85,11 @@ impl Shell {
         let waiter = graph.waiter(wake)?;
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
-        let pid = crate::discovery::list_nodes().into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid);
+        let pid = crate::discovery::list_nodes()
+            .map_err(RecvError::Transport)?
+            .into_iter()
+            .find(|n| n.alive && n.run == run_id && n.role == "supervisor")
+            .map(|n| n.pid);
         // Started by a supervisor: its pid is in the environment (the
         // parent has already changed if it died during our start-up).
         let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
@@ -126,11 +130,12 @@ impl Shell {
         if let Hook::Version(v) = self.hook {
             st.version = v;
         }
-        match &self.link {
-            Link::Local { status, .. } => {
-                let _ = status.send(st, |m| &mut m.h);
-            }
+        let sent = match &self.link {
+            Link::Local { status, .. } => status.send(st, |m| &mut m.h).map(|_| ()),
             Link::Remote { up, .. } => up.say(st),
+        };
+        if let Err(e) = sent {
+            tracing::warn!("{}: status {kind} at step {step} not sent to the supervisor: {e}", self.graph.role());
         }
     }
 

@@ -130,6 +130,35 @@ fn decode<T: Wire>(b: &[u8]) -> T {
     m
 }
 
+/// A message with a text (`Status`, `Control`) as the peer sent it: its
+/// `fixed` fields and the `len` bytes of text they announce. A shorter
+/// payload (a peer of another build, a cut message) is an error naming the
+/// message, never zero-padded into one.
+fn decode_texted<T: Wire>(b: &[u8], what: &str, fixed: usize, len: impl Fn(&T) -> u32) -> Result<T, RecvError> {
+    let short = |need: usize| {
+        zerr(format!("a {what} message of {} bytes, shorter than the {need} it needs (a peer of another cosim build?)", b.len()))
+    };
+    if b.len() < fixed {
+        return Err(short(fixed));
+    }
+    let m: T = decode(b);
+    let need = fixed.saturating_add(len(&m) as usize);
+    if b.len() < need {
+        return Err(short(need));
+    }
+    Ok(m)
+}
+
+/// A `Status` payload ([`decode_texted`]).
+fn decode_status(b: &[u8]) -> Result<Status, RecvError> {
+    decode_texted(b, "status", std::mem::offset_of!(Status, text), |s: &Status| s.len)
+}
+
+/// A `Control` payload ([`decode_texted`]).
+fn decode_control(b: &[u8]) -> Result<Control, RecvError> {
+    decode_texted(b, "control", std::mem::offset_of!(Control, bytes), |c: &Control| c.len)
+}
+
 /// A control message's bytes: its header fields and `len` bytes of text.
 fn control_bytes(c: &Control) -> &[u8] {
     bytes(c, std::mem::offset_of!(Control, bytes) + c.len as usize)
@@ -330,7 +359,7 @@ impl Hub {
     /// The next status from a remote node, if any.
     pub fn status(&self) -> Result<Option<Status>, RecvError> {
         let Some(s) = self.status.try_recv().map_err(zerr)? else { return Ok(None) };
-        let st: Status = decode(&payload(&s));
+        let st = decode_status(&payload(&s))?;
         if st.kind == status::HELLO
             && let Some(role) = Role::from_index(st.role)
         {
@@ -594,22 +623,22 @@ impl Uplink {
     }
 
     /// Sends a status to the supervisor (HELLO carries this host's name).
-    pub fn say(&self, mut st: Status) {
+    pub fn say(&self, mut st: Status) -> Result<(), RecvError> {
         if st.kind == status::HELLO {
             let named = Status::new(st.h.run, st.h.step, st.kind, st.role, &self.host);
             (st.text, st.len) = (named.text, named.len);
         }
-        let _ = self.status.put(bytes(&st, Status::LEN)).wait();
+        self.status.put(bytes(&st, Status::LEN)).wait().map_err(zerr)
     }
 
     /// The next control message, if any.
     pub fn control(&self) -> Result<Option<Control>, RecvError> {
-        Ok(self.control.try_recv().map_err(zerr)?.map(|s| decode(&payload(&s))))
+        self.control.try_recv().map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()
     }
 
     /// Waits up to `wait` for a control message.
     pub fn wait_control(&self, wait: Duration) -> Result<Option<Control>, RecvError> {
-        Ok(self.control.recv_timeout(wait).map_err(zerr)?.map(|s| decode(&payload(&s))))
+        self.control.recv_timeout(wait).map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()
     }
 
     /// True once the supervisor's session has ended (or its link lease expired).
@@ -822,5 +851,29 @@ impl PingPeer {
             }
         }
         self.gone.get()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_short_status_or_control_payload_is_refused_naming_it() {
+        let st = Status::new(7, 3, status::READY, 1, "ready on host b");
+        let full = bytes(&st, Status::LEN);
+        let back = decode_status(full).unwrap();
+        assert_eq!((back.h.run, back.kind, back.text()), (7, status::READY, "ready on host b".to_string()));
+        // Cut inside the fixed fields, and inside the announced text.
+        for cut in [8, std::mem::offset_of!(Status, text) + 4] {
+            let e = decode_status(&full[..cut]).unwrap_err().to_string();
+            assert!(e.contains(&format!("a status message of {cut} bytes")), "{e}");
+        }
+        let mut c = Control { h: bus::Header::new(7, 0, 0), kind: 1, len: 5, version: 1, _pad: 0, bytes: [0; bus::CONFIG_MAX] };
+        c.bytes[..5].copy_from_slice(b"a = 1");
+        let sent = control_bytes(&c);
+        assert_eq!(decode_control(sent).unwrap().bytes[..5], *b"a = 1");
+        let e = decode_control(&sent[..sent.len() - 1]).unwrap_err().to_string();
+        assert!(e.contains("a control message of") && e.contains("shorter"), "{e}");
     }
 }

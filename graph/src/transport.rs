@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 
 use std::cell::Cell;
 
-use iceoryx2::port::listener::Listener;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::reader::EntryHandle;
@@ -189,6 +189,41 @@ pub struct Waiter {
     look_first: Cell<bool>,
     /// A wait saw [`LIVE_REQUEST`].
     live: Cell<bool>,
+    /// Failed waits in a row.
+    failures: Failures,
+}
+
+/// Failed waits in a row after which the listener counts as broken (a
+/// failing wait returns at once: going on would spin until a deadline and
+/// then blame the peer).
+pub const LISTENER_FAILURES: u32 = 3;
+
+/// The count of a listener's failed waits in a row.
+#[derive(Debug, Default)]
+struct Failures(Cell<u32>);
+
+impl Failures {
+    /// Takes the result of one wait: a signal (EINTR) is a spurious
+    /// wake-up, any other failure counts, [`LISTENER_FAILURES`] in a row are
+    /// an error naming it; a wait that worked resets the count.
+    fn note(&self, r: Result<u64, ListenerWaitError>) -> Result<(), RecvError> {
+        match r {
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => {
+                self.0.set(0);
+                Ok(())
+            }
+            Err(e) => {
+                let n = self.0.get() + 1;
+                self.0.set(n);
+                if n >= LISTENER_FAILURES {
+                    Err(RecvError::Transport(format!("the wake-up listener failed {n} times in a row ({e})")))
+                } else {
+                    tracing::debug!("the wake-up listener failed ({e}); waiting again");
+                    Ok(())
+                }
+            }
+        }
+    }
 }
 
 impl Graph {
@@ -285,7 +320,7 @@ impl Graph {
     /// The wake event of this process's role.
     pub fn waiter(&self, wake: Wake) -> Result<Waiter, RecvError> {
         let listener = self.event(self.role)?.listener_builder().create().map_err(transport)?;
-        Ok(Waiter { listener, wake, look_first: Cell::new(true), live: Cell::new(false) })
+        Ok(Waiter { listener, wake, look_first: Cell::new(true), live: Cell::new(false), failures: Failures::default() })
     }
 }
 
@@ -423,10 +458,9 @@ impl Waiter {
     /// Waits up to `slice` for a wake-up (spinning first if so configured
     /// and `ready` says nothing is there yet).
     pub fn wait(&self, slice: Duration) -> Result<(), RecvError> {
-        // EINTR and friends are spurious wake-ups for every caller here.
-        let _ = self.listener.timed_wait(|a| self.saw(a.id), slice);
+        let waited = self.listener.timed_wait(|a| self.saw(a.id), slice);
         self.look_first.set(true);
-        Ok(())
+        self.failures.note(waited)
     }
 
     /// Waits for the next message of `inbox`, which must be step `step` of
@@ -481,12 +515,35 @@ impl Waiter {
             }
             // A wait interrupted by a signal (EINTR) is a spurious wake-up:
             // the liveness check below says what happened.
-            let _ = self.listener.timed_wait(|a| self.saw(a.id), left.min(slice));
+            self.failures.note(self.listener.timed_wait(|a| self.saw(a.id), left.min(slice)))?;
             if let Some(m) = inbox.try_recv()? {
                 return check(m);
             }
             start.get_or_insert_with(Instant::now);
             alive()?;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Injected failures (a real listener cannot be made to fail on
+    /// demand): a signal is never one, a failure is tolerated once or twice,
+    /// and the third in a row is an error naming it.
+    #[test]
+    fn a_listener_that_keeps_failing_is_an_error() {
+        let f = Failures::default();
+        for _ in 0..10 {
+            assert_eq!(f.note(Err(ListenerWaitError::InterruptSignal)), Ok(()));
+        }
+        assert_eq!(f.note(Err(ListenerWaitError::InternalFailure)), Ok(()));
+        assert_eq!(f.note(Ok(1)), Ok(()), "a wait that works resets the count");
+        for _ in 1..LISTENER_FAILURES {
+            assert_eq!(f.note(Err(ListenerWaitError::InternalFailure)), Ok(()));
+        }
+        let e = f.note(Err(ListenerWaitError::InternalFailure)).unwrap_err().to_string();
+        assert!(e.contains("listener failed 3 times in a row") && e.contains("InternalFailure"), "{e}");
     }
 }

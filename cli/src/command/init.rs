@@ -185,8 +185,12 @@ pub fn run(a: Args) -> ExitCode {
     };
     match &a.out {
         None => {
-            let _ = std::io::stdout().write_all(text.as_bytes());
-            ExitCode::SUCCESS
+            // A full disk or a closed pipe is an error, not a scenario lost in silence.
+            let mut out = std::io::stdout().lock();
+            match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => failed(format!("cannot write the scenario to standard output: {e}")),
+            }
         }
         Some(p) if p.exists() && !a.force => bad(format!("{} exists (use --force to overwrite)", p.display())),
         Some(p) => match std::fs::write(p, text) {

@@ -80,10 +80,10 @@ fn visible(uid: Option<u32>, me: u32, all: bool) -> bool {
     all || uid == Some(me)
 }
 
-fn rows(all: bool) -> (Vec<Row>, usize) {
+fn rows(all: bool) -> Result<(Vec<Row>, usize), String> {
     // SAFETY: getuid has no preconditions.
     let me = unsafe { libc::getuid() };
-    let nodes = list_nodes();
+    let nodes = list_nodes()?;
     let mut runs: Vec<String> = nodes.iter().map(|n| n.run.clone()).collect();
     runs.dedup();
     let mut hidden = 0;
@@ -120,7 +120,7 @@ fn rows(all: bool) -> (Vec<Row>, usize) {
             })
         })
         .collect();
-    (rows, hidden)
+    Ok((rows, hidden))
 }
 
 /// `1h02m`, `3m05s`, `12s`.
@@ -142,7 +142,10 @@ pub fn run(a: Args) -> ExitCode {
         return ExitCode::FAILURE;
     }
     eprintln!("graphs under the iceoryx2 root {} (yours; {} sets another)", graph::root::path().display(), graph::root::ENV);
-    let (rows, hidden) = rows(a.all);
+    let (rows, hidden) = match rows(a.all) {
+        Ok(r) => r,
+        Err(e) => return crate::input::failed(e),
+    };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows).unwrap_or_default());
         return ExitCode::SUCCESS;

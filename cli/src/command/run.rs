@@ -148,8 +148,12 @@ pub fn run(a: Args) -> ExitCode {
     if !(a.connect_timeout.is_finite() && (0.001..=86_400.0).contains(&a.connect_timeout)) {
         return bad(format!("--connect-timeout {}: a number of seconds from 0.001 to 86400", a.connect_timeout));
     }
-    if let Some(pid) = running_pid(&run_id) {
-        return bad(format!("a graph named {run_id} is already running (pid {pid})"));
+    match running_pid(&run_id) {
+        Ok(Some(pid)) => return bad(format!("a graph named {run_id} is already running (pid {pid})")),
+        Ok(None) => {}
+        // An in-process run needs no registry; a graph does.
+        Err(e) if a.in_process => tracing::warn!("cannot check for a graph named {run_id}: {e}"),
+        Err(e) => return bad(format!("cannot check for a graph named {run_id}: {e}")),
     }
     // An external node has no in-process engine: refuse before writing anything.
     if a.in_process
@@ -265,10 +269,10 @@ fn announce(role: Role, command: &str, timeout: Duration) {
 }
 
 /// The pid of a live node of run `run_id` (its supervisor's when it has one).
-fn running_pid(run_id: &str) -> Option<i32> {
+fn running_pid(run_id: &str) -> Result<Option<i32>, String> {
     graph::transport::quiet_iceoryx();
-    let live: Vec<_> = graph::discovery::list_nodes().into_iter().filter(|n| n.alive && n.run == run_id).collect();
-    live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid)
+    let live: Vec<_> = graph::discovery::list_nodes()?.into_iter().filter(|n| n.alive && n.run == run_id).collect();
+    Ok(live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid))
 }
 
 fn parse_wake(s: &str) -> Result<Wake, String> {

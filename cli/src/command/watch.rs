@@ -113,8 +113,8 @@ fn leave_when_stopped() {
 }
 
 /// Whether any node of run `run` is alive in iceoryx2's registry.
-fn alive(run: &str) -> bool {
-    graph::discovery::list_nodes().iter().any(|n| n.run == run && n.alive)
+fn alive(run: &str) -> Result<bool, String> {
+    Ok(graph::discovery::list_nodes()?.iter().any(|n| n.run == run && n.alive))
 }
 
 /// The safety flags in words.
@@ -256,9 +256,13 @@ fn plain(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
             }
             max_e = 0.0;
             fresh = false;
-            if !alive(run) {
-                println!("run {run} ended");
-                return ExitCode::SUCCESS;
+            match alive(run) {
+                Ok(true) => {}
+                Ok(false) => {
+                    println!("run {run} ended");
+                    return ExitCode::SUCCESS;
+                }
+                Err(e) => return failed(format!("{run}: {e}")),
             }
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -295,7 +299,11 @@ fn terminal(run: &str, sub: &TelemetrySubscriber) -> ExitCode {
         view.status();
         if checked.elapsed() >= ALIVE_EVERY {
             checked = Instant::now();
-            if !alive(run) {
+            let live = match alive(run) {
+                Ok(l) => l,
+                Err(e) => break Err(format!("{run}: {e}")),
+            };
+            if !live {
                 // What the run sent before it ended.
                 while let Ok(Some(m)) = sub.try_recv() {
                     view.push(m);
