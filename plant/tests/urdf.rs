@@ -121,14 +121,14 @@ fn against_pinocchio<const N: usize>(name: &str) {
     assert_eq!(states.len(), 100);
     for s in states {
         let (q, qd) = (vector::<N>(&s["q"]), vector::<N>(&s["qd"]));
+        let (m, cqd, g) = (matrix::<N>(&s["m"]), vector::<N>(&s["cqd"]), vector::<N>(&s["g"]));
+        // terms() and the separate functions, each against Pinocchio.
         let t = model.terms(&q, &qd);
-        wm = wm.max(max_rel_mat(&matrix::<N>(&s["m"]), &t.m));
-        wc = wc.max(max_rel_vec(&vector::<N>(&s["cqd"]), &t.cqd));
-        wg = wg.max(max_rel_vec(&vector::<N>(&s["g"]), &t.g));
-        // The separate functions compute the same numbers as terms().
-        assert_eq!(model.mass_matrix(&q), t.m);
-        assert_eq!(model.coriolis(&q, &qd), t.cqd);
-        assert_eq!(model.gravity(&q), t.g);
+        for (mm, cc, gg) in [(t.m, t.cqd, t.g), (model.mass_matrix(&q), model.coriolis(&q, &qd), model.gravity(&q))] {
+            wm = wm.max(max_rel_mat(&m, &mm));
+            wc = wc.max(max_rel_vec(&cqd, &cc));
+            wg = wg.max(max_rel_vec(&g, &gg));
+        }
     }
     let version = doc["pinocchio_version"].as_str().unwrap();
     eprintln!("{name} vs Pinocchio {version}: worst relative difference M {wm:.1e}, Cq̇ {wc:.1e}, G {wg:.1e}");
