@@ -88,7 +88,17 @@ fn spec001_sliding_variable_derivative_is_h() {
 fn spec003_surface_rate_gamma_matches_finite_differences() {
     use controller::cafntsm_ftc::{CafntsmFtcGains, surface};
     let g = CafntsmFtcGains::default();
-    close("j1", (2.0 - 0.6) * 0.01f64.powf(-0.4), 8.833402822722705, 1e-12);
+    // Inside |e| ≤ ε, β = j1 e + j2 sig²(e) is the C¹ patch of sig^{a/b}:
+    // s and Γ are continuous across ε, and at ε they are the closed form
+    // ė + K1 ε^{p/q} + K2 ε^{a/b} (with ė = 0).
+    let (pq, ab) = (g.p / g.q, g.a / g.b);
+    for side in [1.0, -1.0] {
+        let (inner, outer) = (surface(&g, side * g.eps * (1.0 - 1e-12), 0.7), surface(&g, side * g.eps * (1.0 + 1e-12), 0.7));
+        close("s across ε", inner.0, outer.0, 1e-9);
+        close("Γ across ε", inner.1, outer.1, 1e-9);
+        let at = surface(&g, side * g.eps * (1.0 - 1e-15), 0.0).0;
+        close("s at ε", at, side * (g.k1 * g.eps.powf(pq) + g.k2 * g.eps.powf(ab)), 1e-12);
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     for k in 0..300 {
         let e0: f64 = if k % 2 == 0 { rng.random_range(-0.009..0.009) } else { rng.random_range(-1.0..1.0) };
@@ -154,8 +164,6 @@ fn spec002_wavelet_sensitivities_and_unit_values() {
     close("κ2(0)", out.s[1], 3.71901, 1e-5);
     close("μ1(0)", out.tau[0], -63.294, 1e-3);
     close("μ2(0)", out.tau[1], 78.660, 1e-3);
-    // The spec prints 0.609510; the exact value is 0.6095068 (a rounding slip).
-    close("0.5^(5/7)", 0.5f64.powf(5.0 / 7.0), 0.609510, 5e-6);
 }
 
 fn spec004_reference() -> RefPoint<3> {
@@ -192,8 +200,15 @@ fn spec004_t0_torques() {
     let m = Exo3 { p: Exo3Params::default() };
     let mut d = controller::dintsmc::Dintsmc::<3>::new(&Default::default(), Box::new(m.clone()), 1e-4);
     let out = d.update(0.0, &q, &qd, &r);
-    let alpha = Vector::<3>::new(1.04, 3.90, -0.26);
-    let zeta = Vector::<3>::new(9.965247584249853, -2.9689110867544656, 7.617376207875073);
+    // docs/papers/004.md §5 (S-REC, q̇ = 0, I = 0): α = λq̇_d − λ1 e and
+    // ζ = λq̈_d − λ1 ė − λ2 sig^β(e), with λ = 2, λ1 = 5.2, λ2 = 3.5, β = 1/2;
+    // the paper prints α(0) = [1.04, 3.90, −0.26], ζ(0) = [9.9652, −2.9689, 7.6174].
+    let e = q - r.q;
+    let (alpha, zeta) = (2.0 * r.qd - 5.2 * e, 2.0 * r.qdd + 5.2 * r.qd - 3.5 * e.map(|x| plant::sig(x, 0.5)));
+    for (i, (a, z)) in [(1.04, 9.9652), (3.90, -2.9689), (-0.26, 7.6174)].into_iter().enumerate() {
+        close("α(0)", alpha[i], a, 1e-12);
+        close("ζ(0)", zeta[i], z, 5e-5);
+    }
     let want = Vector::<3>::new(30.0, 80.0, -30.0) + m.gravity(&q) + (m.mass_matrix(&q) * zeta + m.coriolis_matrix(&q, &qd) * alpha) / 2.0;
     for i in 0..3 {
         close("DINTSMC τ(0)", out.tau[i], want[i], 1e-9);
