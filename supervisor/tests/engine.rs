@@ -19,43 +19,78 @@ fn ctc_on_puma560_tracks_to_1e_3_with_an_exact_model() {
     }
 }
 
-/// Final joint state (from the last trace row) of a smooth closed loop:
-/// planar2 under CTC, no friction, 10 ms control period, substep `h`.
-fn final_state(method: &str, h: &str) -> Vec<f64> {
-    let text = include_str!("../../configs/examples/planar2-ctc.toml");
-    let (_, _, trace) = run(
-        text,
-        &[
-            &format!("timing.integrator={method}"),
-            "timing.period=0.01",
-            &format!("timing.substep={h}"),
-            "run.duration=2.0",
-            "friction.viscous=[0.0, 0.0]",
-            "friction.coulomb=[0.0, 0.0]",
-        ],
-    );
-    let text = String::from_utf8(trace).unwrap();
-    let last = text.lines().last().unwrap();
-    last.split(',').skip(1).take(4).map(|v| v.parse().unwrap()).collect()
-}
+/// A rotor (one link about the vertical axis through its centre of mass:
+/// inertia J = izz, no gravity torque) with viscous friction b only, under
+/// PD at a 10 ms period: a linear plant ẋ = A x + B τ, A = [0 1; 0 −b/J],
+/// B = [0; 1/J], with τ held over each period.
+const ROTOR: &str = r#"
+[run]
+name = "rotor-viscous"
+duration = 1.0
+[timing]
+period = "10ms"
+[robot]
+model = "chain"
+[robot.chain]
+link = [{ a = 0.5, mass = 2.0, com = [-0.5, 0.0, 0.0], inertia = [0.15, 0.15, 0.25, 0.0, 0.0, 0.0] }]
+[friction]
+viscous = [10.0]
+[initial]
+q = [0.3]
+[reference]
+kind = "sine"
+amplitude = 0.2
+omega = 3.0
+[controller]
+kind = "pd"
+kp = 40.0
+kd = 4.0
+"#;
 
-fn err(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+/// The worst one-period error of `method` at substep `h` against the
+/// closed form of the rotor: from each traced state (q, q̇) at t_k under
+/// the torque applied at t_k, the matrix exponential's
+/// q̇(T) = τ/b + (q̇ − τ/b) e^{−λT}, q(T) = q + τT/b + (q̇ − τ/b)(1 − e^{−λT})/λ,
+/// λ = b/J, against the traced state at t_k+1.
+fn one_period_error(method: &str, h: &str) -> f64 {
+    let (j, b, period): (f64, f64, f64) = (0.25, 10.0, 0.01);
+    let lambda = b / j;
+    let (_, _, trace) = run(ROTOR, &[&format!("timing.integrator={method}"), &format!("timing.substep={h}")]);
+    let text = String::from_utf8(trace).unwrap();
+    let mut lines = text.lines();
+    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| cols.iter().position(|c| *c == n).unwrap();
+    let (q, qd, tau, t, t_act) = (at("q1"), at("qd1"), at("tau_act1"), at("t"), at("t_actuate"));
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 101);
+    let decay = (-lambda * period).exp();
+    let mut worst: f64 = 0.0;
+    for w in rows.windows(2) {
+        let (x, next) = (&w[0], &w[1]);
+        assert_eq!(x[t_act], x[t], "the torque acts from its sample instant");
+        let v = x[tau] / b;
+        let qd_t = v + (x[qd] - v) * decay;
+        let q_t = x[q] + v * period + (x[qd] - v) * (1.0 - decay) / lambda;
+        worst = worst.max((next[q] - q_t).abs()).max((next[qd] - qd_t).abs());
+    }
+    worst
 }
 
 #[test]
 fn rk4_is_fourth_order_and_euler_first_order() {
-    let exact = final_state("dopri5", "0.00125");
     let order = |method: &str, hs: [&str; 3]| {
-        let e: Vec<f64> = hs.iter().map(|h| err(&final_state(method, h), &exact)).collect();
+        let e: Vec<f64> = hs.iter().map(|h| one_period_error(method, h)).collect();
         ((e[0] / e[1]).log2(), (e[1] / e[2]).log2(), e)
     };
-    let (a, b, e) = order("rk4", ["0.01", "0.005", "0.0025"]);
+    let (a, b, e) = order("rk4", ["0.005", "0.0025", "0.00125"]);
     eprintln!("RK4 orders {a:.3} {b:.3}, errors {e:?}");
-    assert!((3.5..4.5).contains(&a) && (3.5..4.5).contains(&b), "RK4 observed orders {a:.2}, {b:.2} (errors {e:?})");
+    assert!((3.7..4.3).contains(&a) && (3.7..4.3).contains(&b), "RK4 observed orders {a:.2}, {b:.2} (errors {e:?})");
     let (a, b, e) = order("euler", ["0.0025", "0.00125", "0.000625"]);
     eprintln!("Euler orders {a:.3} {b:.3}, errors {e:?}");
-    assert!((0.8..1.2).contains(&a) && (0.8..1.2).contains(&b), "Euler observed orders {a:.2}, {b:.2} (errors {e:?})");
+    assert!((0.85..1.15).contains(&a) && (0.85..1.15).contains(&b), "Euler observed orders {a:.2}, {b:.2} (errors {e:?})");
+    // dopri5 (adaptive, tolerance-controlled) is far closer than either.
+    let d = one_period_error("dopri5", "0.01");
+    assert!(d < e[2] * 1e-3, "dopri5's one-period error {d:e}");
 }
 
 #[test]
