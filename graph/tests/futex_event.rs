@@ -66,33 +66,77 @@ fn a_blocked_listener_is_woken_from_another_thread() {
     assert_eq!(n, 1);
 }
 
+/// A clock in ticks as this process's threads get them: a thread that,
+/// at `from`, runs `first` and then sleeps
+/// [`TICK`](graph::futex_event::TICK) at a time and counts. A wake-up that
+/// the scheduler delays delays this count alike, so a bound in these ticks
+/// holds on a busy machine, where one in milliseconds does not.
+struct TickClock {
+    count: std::sync::Arc<std::sync::atomic::AtomicU32>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl TickClock {
+    fn from(from: Instant, first: impl FnOnce() + Send + 'static) -> TickClock {
+        use std::sync::atomic::Ordering::SeqCst;
+        let (count, stop) = (std::sync::Arc::new(Default::default()), std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)));
+        let (c, s) = (std::sync::Arc::clone(&count), std::sync::Arc::clone(&stop));
+        std::thread::spawn(move || {
+            std::thread::sleep(from.saturating_duration_since(Instant::now()));
+            first();
+            while !s.load(SeqCst) {
+                std::thread::sleep(graph::futex_event::TICK);
+                c.fetch_add(1, SeqCst);
+            }
+        });
+        TickClock { count, stop }
+    }
+
+    /// Ticks counted so far.
+    fn ticks(&self) -> u32 {
+        self.count.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
+impl Drop for TickClock {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
 #[test]
 fn a_long_timed_wait_ends_by_the_ticker_within_two_ticks() {
-    use graph::futex_event::{TICK, TICKED_FROM};
+    use graph::futex_event::TICKED_FROM;
     let (_node, ev) = event("ticked");
     let listener = ev.listener_builder().create().unwrap();
     let timeout = TICKED_FROM + Duration::from_millis(30);
     let t0 = Instant::now();
+    let clock = TickClock::from(t0 + timeout, || ());
     let mut n = 0;
     listener.timed_wait(|_| n += 1, timeout).unwrap();
-    let took = t0.elapsed();
+    let (took, late) = (t0.elapsed(), clock.ticks());
     assert_eq!(n, 0);
     assert!(took >= timeout, "returned early, after {took:?}");
-    // Two ticks late at most, plus scheduling slack on a shared machine.
-    assert!(took < timeout + 2 * TICK + Duration::from_millis(500), "returned after {took:?}");
+    // Two ticks after the timeout at most, plus one for the race of this
+    // thread's wake-up with the clock's.
+    assert!(late <= 3, "returned {late} ticks after the timeout ({took:?} in all)");
 }
 
 #[test]
 fn a_notification_ends_a_long_timed_wait_at_once() {
     let (_node, ev) = event("ticked-wake");
     let listener = ev.listener_builder().create().unwrap();
-    let t = notify_later(&ev, Duration::from_millis(20));
-    let t0 = Instant::now();
+    // The clock's thread notifies 20 ms into the wait, then counts.
+    let name = *ev.name();
+    let clock = TickClock::from(Instant::now() + Duration::from_millis(20), move || {
+        let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
+        node.service_builder(&name).event().open().unwrap().notifier_builder().create().unwrap().notify().unwrap();
+    });
+    // One wait of 60 s: it ends by the notification (n = 1), not by its
+    // timeout, and within a tick of it (the 60 s are a hang guard).
     let mut n = 0;
-    while n == 0 && t0.elapsed() < Duration::from_secs(30) {
-        listener.timed_wait(|_| n += 1, Duration::from_secs(30)).unwrap();
-    }
-    t.join().unwrap();
-    assert_eq!(n, 1);
-    assert!(t0.elapsed() < Duration::from_secs(10), "woken after {:?}", t0.elapsed());
+    listener.timed_wait(|_| n += 1, Duration::from_secs(60)).unwrap();
+    let late = clock.ticks();
+    assert_eq!(n, 1, "the wait ended without the notification");
+    assert!(late <= 1, "woken {late} ticks after the notification");
 }
