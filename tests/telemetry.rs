@@ -55,9 +55,16 @@ fn a_python_subscriber_reads_the_telemetry_of_a_running_graph() {
     let col = |name: &str| cols.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
     let got: Vec<serde_json::Value> =
         std::fs::read_to_string(&samples).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    // The subscriber connected before the first steps and lost nothing.
-    assert!(got.len() >= 290, "only {} of 301 samples arrived", got.len());
+    // Telemetry is lossy by design (docs/protocol.md, "Delivery"): the
+    // samples published before the subscriber connected are gone (history
+    // 0), how many depends on how busy the machine is, and are only
+    // counted. From its first sample on, it gets every one in order: the
+    // run's 301 samples fit its 512-sample buffer, so none can overflow.
+    assert!(!got.is_empty(), "no sample arrived");
+    let first = got[0]["step"].as_u64().unwrap();
+    eprintln!("{} of 301 samples received: the first {} were published before the subscriber connected", got.len(), first / 10);
     assert_eq!(got.last().unwrap()["step"], 3000, "the last step is published");
+    assert_eq!(got.len() as u64, (3000 - first) / 10 + 1, "samples lost after the first one, at step {first}");
     let mut prev: Option<u64> = None;
     for m in &got {
         let k = m["step"].as_u64().unwrap();
