@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+mod skip;
+pub use skip::{skip, skips_file};
+
 /// The `cosim` binary built with this test (same profile).
 pub fn cosim_bin() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
@@ -170,6 +173,19 @@ pub fn wait_until(what: &str, timeout: std::time::Duration, mut f: impl FnMut() 
     }
 }
 
+/// The step run `run` is at, from `cosim ps --json`; None while it is not listed.
+pub fn ps_step(run: &str) -> Option<u64> {
+    let o = cosim().args(["ps", "--json"]).output().unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).ok()?;
+    json.as_array()?.iter().find(|r| r["run"] == run)?["step"].as_u64()
+}
+
+/// Waits until run `run` has stepped past `step` (an event, not a sleep;
+/// 60 s is only a hang guard).
+pub fn wait_past_step(run: &str, step: u64) {
+    wait_until(&format!("run {run} to pass step {step}"), Duration::from_secs(60), || ps_step(run).is_some_and(|k| k > step));
+}
+
 /// Starts a long distributed run `run_id` (puma560 CTC, 600 s) into `out`.
 pub fn start_long_run(run_id: &str, out: &Path, extra: &[&str]) -> std::process::Child {
     // puma560 CTC stays bounded for 600 s (the docs/papers/000.md path reaches its IK
@@ -191,7 +207,8 @@ pub fn start_long_run_of(scenario: &str, run_id: &str, out: &Path, extra: &[&str
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    wait_until("the graph to step", std::time::Duration::from_secs(10), || {
+    // 60 s: a hang guard for a loaded machine, not a start-up bound.
+    wait_until("the graph to step", std::time::Duration::from_secs(60), || {
         node_processes(run_id).len() == 3 && out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
     });
     child

@@ -67,7 +67,7 @@ impl Hosts {
         }
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
-        eprintln!("crosshost: network namespaces are not permitted here; both hosts on loopback with separate iceoryx2 roots");
+        skip("network namespaces are not permitted here (needs root): both hosts on loopback with separate iceoryx2 roots, the link-down and shaped-link parts not checked");
         // Two ports per test of this process (tests run in parallel; the
         // bench's ping session takes the second).
         static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
@@ -478,7 +478,7 @@ fn cosim_ps_on_host_b_shows_the_graph_and_where_each_node_runs() {
 fn realtime_deadline_misses_caused_by_the_network_are_counted_apart() {
     let h = Hosts::new("rtn");
     let Some((ns_a, _, va)) = &h.netns else {
-        eprintln!("crosshost: no network namespaces, so no tc netem delay on a link: the network-miss count is not checked here");
+        skip("no network namespaces (needs root), so no shaped link: the network-miss count is not checked");
         return;
     };
     // Host A → B shaped to 2 Mbit/s (tc tbf; this kernel has no netem):
@@ -487,7 +487,7 @@ fn realtime_deadline_misses_caused_by_the_network_are_counted_apart() {
     let tbf = ["qdisc", "add", "dev", va, "root", "tbf", "rate", "2mbit", "burst", "1600", "latency", "100ms"];
     let st = Command::new("ip").args(["netns", "exec", ns_a, "tc"]).args(tbf).status();
     if !st.is_ok_and(|s| s.success()) {
-        eprintln!("crosshost: tc cannot shape the veth here: the network-miss count is not checked");
+        skip("tc cannot shape the veth here: the network-miss count is not checked");
         return;
     }
     let out = h.dir.join("rt");

@@ -43,7 +43,7 @@ fn mount_or_skip(dir: &Path, size: &str) -> Option<Tmpfs> {
     match Tmpfs::mount(dir, size) {
         Ok(t) => Some(t),
         Err(why) => {
-            eprintln!("skipped: {why}");
+            skip(&why);
             None
         }
     }

@@ -56,7 +56,8 @@ fn an_exported_run_reads_back_as_mcap_with_the_traces_values() {
     wait_until("the graph to step", Duration::from_secs(10), || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000));
     let o = cosim().args(["fault", &run_id, "--joint", "1", "--bias", "5"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    std::thread::sleep(Duration::from_millis(200));
+    // The live fault acts from the step it was served at (≤ now) on.
+    wait_past_step(&run_id, ps_step(&run_id).expect("the run in cosim ps") + 100);
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();

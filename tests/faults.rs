@@ -43,8 +43,8 @@ fn a_live_fault_at_a_paused_step_takes_effect_at_that_step() {
     assert_eq!(step_of(&ack), paused, "the fault must take effect at the paused step: {ack}");
     let (ok, ack) = fault(&run_id, &["--resume"]);
     assert!(ok, "{ack}");
-    // Let it run on, then stop it.
-    std::thread::sleep(Duration::from_millis(300));
+    // Let it run on past the steps checked below, then stop it.
+    wait_past_step(&run_id, paused + 200);
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();
@@ -209,11 +209,11 @@ fn a_live_fault_and_its_clear_are_the_steps_of_faults_csv() {
     let (ok, ack) = fault(&run_id, &["--joint", "1", "--bias", "0.5"]);
     assert!(ok, "{ack}");
     let on = step_of(&ack);
-    std::thread::sleep(Duration::from_millis(200));
+    wait_past_step(&run_id, on + 20);
     let (ok, ack) = fault(&run_id, &["--clear"]);
     assert!(ok && ack.contains("cleared 1 fault"), "{ack}");
     let off = step_of(&ack);
-    std::thread::sleep(Duration::from_millis(100));
+    wait_past_step(&run_id, off + 20);
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();

@@ -166,7 +166,18 @@ fn a_normal_run_leaves_no_process_and_no_resource() {
 
 #[test]
 fn bench_smoke_runs_and_traces_still_agree() {
-    let o = cosim().args(["bench", "--steps", "300", "--reps", "1", "--json"]).output().unwrap();
+    // The external rows: the examples' Rust PD node (built here when
+    // missing) and the Python one (`$COSIM_PYTHON`, else the tests' venv
+    // when it has the package); each one that cannot run is a shown skip.
+    example_bin("custom-pd", "custom-controller");
+    let mut bench = cosim();
+    bench.args(["bench", "--steps", "300", "--reps", "1", "--json"]);
+    let venv = skips_file().with_file_name("pyenv/bin/python");
+    let has_cosim = |py: &std::path::Path| std::process::Command::new(py).args(["-c", "import cosim"]).output().is_ok_and(|o| o.status.success());
+    if std::env::var_os("COSIM_PYTHON").is_none() && has_cosim(&venv) {
+        bench.env("COSIM_PYTHON", &venv);
+    }
+    let o = bench.output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["traces_equal"], true);
@@ -176,7 +187,12 @@ fn bench_smoke_runs_and_traces_still_agree() {
     // is skipped with its reason.
     let skipped = r["skipped"].as_array().unwrap();
     assert_eq!(rows.len() + skipped.len(), 25, "{skipped:?}");
-    assert!(rows[23..].iter().all(|row| row["name"].as_str().unwrap().starts_with("(e) ")), "{rows:?}");
+    let external: Vec<&str> = rows[23..].iter().map(|row| row["name"].as_str().unwrap()).collect();
+    assert!(external.iter().all(|n| n.starts_with("(e) ")), "{rows:?}");
+    assert!(external.iter().any(|n| n.ends_with("Rust PD node")), "the built Rust PD node has no row: {skipped:?}");
+    for why in skipped {
+        skip(&format!("bench row {}", why.as_str().unwrap()));
+    }
     for row in rows {
         let m = row["median_us"].as_f64().unwrap();
         assert!(m.is_finite() && m > 0.0, "{row}");
@@ -195,15 +211,24 @@ fn a_realtime_run_is_paced_reports_latencies_and_keeps_the_trace() {
     let s = summary(&dir.join("rt"));
     let rt = &s["realtime"];
     assert_eq!(rt["steps"], 2501);
-    assert!(rt["deadline_misses"].as_u64().unwrap() <= 2501);
     let hops = rt["latency"].as_array().unwrap();
     assert_eq!(hops.len(), 5);
     for h in hops {
         let q: Vec<u64> = ["p50_us", "p90_us", "p99_us", "p999_us", "max_us"].iter().map(|k| h[*k].as_u64().unwrap()).collect();
         assert!(q.windows(2).all(|w| w[0] <= w[1]), "{h}");
     }
-    let hist: u64 = rt["end_to_end_histogram_us"].as_array().unwrap().iter().map(|b| b[1].as_u64().unwrap()).sum();
-    assert_eq!(hist, 2501);
+    let hist: Vec<(u64, u64)> =
+        rt["end_to_end_histogram_us"].as_array().unwrap().iter().map(|b| (b[0].as_u64().unwrap(), b[1].as_u64().unwrap())).collect();
+    assert_eq!(hist.iter().map(|b| b.1).sum::<u64>(), 2501);
+    // A miss is a step whose release → actuation took more than the 1 ms
+    // period. The log2 buckets bound their count independently: every
+    // step of a bucket above [512, 1024) µs missed; of that bucket at most
+    // its whole count did.
+    let from = |lower: u64| hist.iter().filter(|(upper, _)| *upper > lower).map(|b| b.1).sum::<u64>();
+    let misses = rt["deadline_misses"].as_u64().unwrap();
+    assert!((from(1024)..=from(512)).contains(&misses), "{misses} misses against the histogram {hist:?}");
+    assert_eq!(rt["misses_network"], 0, "one host: no miss is the network's");
+    assert_eq!(rt["misses_other"].as_u64(), Some(misses));
     // Pacing changes wall time only: the trace is the in-process one.
     assert!(run(&f, &dir.join("ip"), &["--in-process", "--set", "run.duration=2.5"]).status.success());
     assert!(trace(&dir.join("rt")) == trace(&dir.join("ip")));
@@ -217,4 +242,68 @@ fn a_realtime_run_is_paced_reports_latencies_and_keeps_the_trace() {
 fn allowed_cpus(pid: i32) -> String {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
     status.lines().find_map(|l| l.strip_prefix("Cpus_allowed_list:")).unwrap().trim().to_string()
+}
+
+#[test]
+fn wake_spin_and_free_cpus_keep_the_default_trace() {
+    // How the nodes wait (spin first, then block) and where they run are
+    // transport choices: the trace is the default run's, byte for byte.
+    let dir = scratch("wake-cpus");
+    let f = configs().join("003-cafntsm-ftc/s2-cafntsm-ftc.toml");
+    let short = ["--set", "run.duration=1.5"];
+    assert!(run(&f, &dir.join("default"), &short).status.success());
+    let base = trace(&dir.join("default"));
+    assert!(base.len() > 100_000, "a trace of {} bytes", base.len());
+    for (name, extra) in [("spin", &["--wake", "spin:200"][..]), ("spin0", &["--wake", "spin:0"]), ("free", &["--cpus", "free"])] {
+        let out = dir.join(name);
+        let o = run(&f, &out, &[&short[..], extra].concat());
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(summary(&out)["engine"], "distributed", "{extra:?}");
+        assert!(trace(&out) == base, "{extra:?}: the trace differs from the default run's");
+    }
+}
+
+#[test]
+fn overrun_skip_drops_the_releases_a_stalled_step_missed() {
+    // A paced 3 s run whose controller the test stops for 300 ms about a
+    // third in: under `--overrun skip` the releases that fell in the stall
+    // are dropped (counted), the loop resumes at the next period boundary,
+    // so the paced wall time is the steps plus the skipped releases; the
+    // trace is the unpaced one.
+    let dir = scratch("overrun-skip");
+    let run_id = format!("overrun-skip-{}", std::process::id());
+    let out = dir.join("run");
+    let f = configs().join("000-fnn-ppcm/fnn-ppcm.toml");
+    let mut sup = cosim()
+        .arg("run")
+        .arg(&f)
+        .args(["--realtime", "--overrun", "skip", "--set", "run.duration=3", "--name", &run_id, "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_past_step(&run_id, 1000);
+    let pid = node_pid(&run_id, "controller").expect("controller alive");
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    let stopped = Instant::now();
+    std::thread::sleep(Duration::from_millis(300));
+    let stalled = stopped.elapsed();
+    // SAFETY: as above.
+    unsafe { libc::kill(pid, libc::SIGCONT) };
+    assert!(sup.wait().unwrap().success(), "the paced run failed");
+    let rt = &summary(&out)["realtime"];
+    assert_eq!(rt["overrun"], "skip");
+    assert_eq!(rt["steps"], 3001);
+    // At least the whole periods of the stall the test measured were skipped.
+    let skipped = rt["skipped_releases"].as_u64().unwrap();
+    let whole = (stalled.as_secs_f64() / 1e-3) as u64;
+    assert!(skipped + 2 >= whole, "{skipped} releases skipped in a stall of {stalled:?}");
+    // Step k is released at t0 + (k + skipped before it) T: the loop lasts
+    // at least (3000 + skipped) periods.
+    let wall = rt["wall_s"].as_f64().unwrap();
+    assert!(wall >= (3000 + skipped) as f64 * 1e-3, "paced loop {wall} s with {skipped} skipped releases");
+    assert!(run(&f, &dir.join("ip"), &["--in-process", "--set", "run.duration=3"]).status.success());
+    assert!(trace(&out) == trace(&dir.join("ip")), "pacing changed the trace");
 }

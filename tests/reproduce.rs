@@ -12,18 +12,61 @@ fn every_paper_is_reproduced_and_its_claims_evaluated() {
     let papers = r.as_array().unwrap();
     assert_eq!(papers.len(), 5);
     // Claims that hold for this reconstruction (in the full and the quick
-    // runs): a regression here is a real change of behaviour.
-    let must_hold: [(&str, &[usize]); 5] =
-        [("000", &[0, 1, 2, 4, 5]), ("001", &[0, 1, 2, 3, 4]), ("002", &[0, 1, 2, 3, 4]), ("003", &[0, 1, 2, 3]), ("004", &[4, 5])];
-    for (p, (id, idx)) in papers.iter().zip(must_hold) {
+    // runs), by the start of their text: a regression here is a real change
+    // of behaviour, and reordering or rewording the claims cannot move it.
+    let must_hold: [(&str, &[&str]); 5] = [
+        (
+            "000",
+            &[
+                "FNN-PPCM keeps every joint error inside its prescribed bounds",
+                "FNN-PPCM has a lower RMSE than SMC on every joint",
+                "TSMC and FTSMC have a lower RMSE than SMC on every joint",
+                "For FNN-PPCM, E2 < E1 < E3",
+                "FNN-PPCM significantly reduces chattering",
+            ],
+        ),
+        (
+            "001",
+            &[
+                "Group 1 converges within its predefined time",
+                "Group 2 converges within 6 s",
+                "A shorter predefined time gives faster convergence",
+                "Steady accuracy of Group 1 at the mrad level",
+                "Group 1 is more accurate than Group 4",
+            ],
+        ),
+        (
+            "002",
+            &[
+                "All closed-loop signals stay bounded",
+                "The tracking error converges",
+                "The WNN learns the dynamics",
+                "No prior bound is needed",
+                "Robust to an unknown payload change",
+            ],
+        ),
+        (
+            "003",
+            &[
+                "S1: CAFNTSMFTC outperforms ANFTSMC",
+                "S2: with actuator faults CAFNTSMFTC has the smallest overall tracking error",
+                "S2: ranking CTC > ANFTSMC > Li > CAFNTSMFTC",
+                "S3: the convergence time is the same for the three initial states",
+            ],
+        ),
+        ("004", &["Joint 2 carries the largest torque", "The observer's velocity estimate matches the true velocity"]),
+    ];
+    for (p, (id, names)) in papers.iter().zip(must_hold) {
         assert_eq!(p["id"], id);
         let claims = p["claims"].as_array().unwrap();
         assert!(claims.len() >= 5, "paper {id}: {} claims", claims.len());
         for c in claims {
             assert!(!c["measured"].as_str().unwrap().is_empty(), "paper {id}: a claim without its number");
         }
-        for &i in idx {
-            assert_eq!(claims[i]["pass"], true, "paper {id}: {} — {}", claims[i]["text"], claims[i]["measured"]);
+        for name in names {
+            let found: Vec<_> = claims.iter().filter(|c| c["text"].as_str().unwrap().starts_with(name)).collect();
+            assert_eq!(found.len(), 1, "paper {id}: claim {name:?} found {} times", found.len());
+            assert_eq!(found[0]["pass"], true, "paper {id}: {} — {}", found[0]["text"], found[0]["measured"]);
         }
         assert!(!p["table"].as_str().unwrap().is_empty());
         assert!(!p["deviations"].as_array().unwrap().is_empty());

@@ -10,6 +10,9 @@ use supervisor::record::{Trace, TraceWriter};
 use supervisor::run::run_to_memory;
 use supervisor::scenario::load;
 
+#[path = "../../tests/skip.rs"]
+mod skip;
+
 fn trace_with(path: &str, sets: &[&str]) -> Vec<u8> {
     let text = std::fs::read_to_string(path).unwrap();
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -82,7 +85,10 @@ fn a_full_queue_makes_the_step_wait_and_loses_no_row() {
 
 #[test]
 fn a_failing_trace_file_is_reported() {
-    let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") else { return };
+    let full = match std::fs::OpenOptions::new().write(true).open("/dev/full") {
+        Ok(f) => f,
+        Err(e) => return skip::skip(&format!("cannot open /dev/full: {e}")),
+    };
     // The header fits the BufWriter's buffer; a row or the final flush fails.
     let mut t = Trace::new(std::io::BufWriter::new(full), 2, &[], 1, TraceWriter::Background).unwrap();
     let mut failed = false;
