@@ -67,7 +67,9 @@ impl Hosts {
         }
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
-        skip("network namespaces are not permitted here (needs root): both hosts on loopback with separate iceoryx2 roots, the link-down and shaped-link parts not checked");
+        skip(
+            "network namespaces are not permitted here (needs root): both hosts on loopback with separate iceoryx2 roots, the link-down and shaped-link parts not checked",
+        );
         // Two ports per test of this process (tests run in parallel; the
         // bench's ping session takes the second).
         static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);

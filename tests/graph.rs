@@ -173,7 +173,8 @@ fn bench_smoke_runs_and_traces_still_agree() {
     let mut bench = cosim();
     bench.args(["bench", "--steps", "300", "--reps", "1", "--json"]);
     let venv = skips_file().with_file_name("pyenv/bin/python");
-    let has_cosim = |py: &std::path::Path| std::process::Command::new(py).args(["-c", "import cosim"]).output().is_ok_and(|o| o.status.success());
+    let has_cosim =
+        |py: &std::path::Path| std::process::Command::new(py).args(["-c", "import cosim"]).output().is_ok_and(|o| o.status.success());
     if std::env::var_os("COSIM_PYTHON").is_none() && has_cosim(&venv) {
         bench.env("COSIM_PYTHON", &venv);
     }

@@ -416,7 +416,10 @@ fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
     // less than the duration plus two pauses (a pause counted twice); the
     // half pause between is the slack of late steps on a loaded machine.
     let rt_wall = rt["wall_s"].as_f64().unwrap();
-    assert!(rt_wall - paused_s >= duration && rt_wall - paused_s < duration + 0.5 * paused_s, "paced loop {rt_wall} s, paused {paused_s} s");
+    assert!(
+        rt_wall - paused_s >= duration && rt_wall - paused_s < duration + 0.5 * paused_s,
+        "paced loop {rt_wall} s, paused {paused_s} s"
+    );
     assert!(wall >= duration + paused_s, "the whole run took {wall} s");
     // No latency holds the pause: every release-to-actuation sample and
     // histogram bucket is below a quarter of it (a counted pause puts the

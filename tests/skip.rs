@@ -25,7 +25,8 @@ pub fn skip(reason: &str) {
     let file = skips_file();
     let _ = std::fs::create_dir_all(file.parent().unwrap());
     // One write per line: lines of parallel tests do not interleave (O_APPEND).
-    let appended = std::fs::OpenOptions::new().create(true).append(true).open(&file).and_then(|mut f| f.write_all(format!("{line}\n").as_bytes()));
+    let appended =
+        std::fs::OpenOptions::new().create(true).append(true).open(&file).and_then(|mut f| f.write_all(format!("{line}\n").as_bytes()));
     if let Err(e) = appended {
         eprintln!("cannot append to {}: {e}", file.display());
     }
