@@ -1,7 +1,6 @@
 //! Live faults into a running distributed graph, driven by `cosim fault`
 //! as a separate process; the docs/papers/003.md fault scenario run distributed.
 
-
 use cosim_tests::*;
 
 fn fault(run: &str, args: &[&str]) -> (bool, String) {
