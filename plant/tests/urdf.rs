@@ -189,6 +189,8 @@ fn panda_tip_equals_pinocchio() {
 #[test]
 fn oblique_tip_equals_pinocchio() {
     tip_against_pinocchio::<4>("oblique");
+}
+
 // ------------------------------------- joint friction against Pinocchio
 
 /// Acceleration and free motion with each joint's `<dynamics damping
