@@ -19,8 +19,7 @@ fn features(selection: &[&str]) -> BTreeMap<String, Vec<String>> {
     assert!(o.status.success(), "cargo tree {selection:?}: {}", String::from_utf8_lossy(&o.stderr));
     let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
     for line in String::from_utf8(o.stdout).unwrap().lines() {
-        let Some((package, feats)) = line.replace(" (*)", "").split_once('|').map(|(p, f)| (p.trim().to_string(), f.to_string()))
-        else {
+        let Some((package, feats)) = line.replace(" (*)", "").split_once('|').map(|(p, f)| (p.trim().to_string(), f.to_string())) else {
             continue;
         };
         let set = out.entry(package).or_default();
@@ -45,6 +44,10 @@ fn the_binary_the_tests_and_the_python_extension_share_one_feature_set() {
         let part = features(&["-p", package, "-e", "normal,build"]);
         assert!(part.len() > 100, "{package}: only {} packages in its tree", part.len());
         let d = differing(&part, &whole);
-        assert!(d.is_empty(), "{package} would compile these again in the test build; add their features to hack/Cargo.toml:\n{}", d.join("\n"));
+        assert!(
+            d.is_empty(),
+            "{package} would compile these again in the test build; add their features to hack/Cargo.toml:\n{}",
+            d.join("\n")
+        );
     }
 }

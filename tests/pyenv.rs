@@ -18,9 +18,9 @@ const MODULES: &str = "iceoryx2, flatbuffers, mcap, zstandard, numpy, maturin";
 pub fn python() -> PathBuf {
     static PY: OnceLock<PathBuf> = OnceLock::new();
     PY.get_or_init(|| {
-        let py = std::env::var_os("COSIM_TEST_PYTHON").map(PathBuf::from).unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().join("pyenv/bin/python")
-        });
+        let py = std::env::var_os("COSIM_TEST_PYTHON")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().join("pyenv/bin/python"));
         let o = Command::new(&py).args(["-c", &format!("import {MODULES}")]).output();
         match o {
             Ok(o) if o.status.success() => py,
@@ -50,6 +50,12 @@ pub fn cosim_python() -> PathBuf {
     PY.get_or_init(|| {
         let py = python();
         let has = |m: &str| Command::new(&py).args(["-c", &format!("import {m}")]).output().is_ok_and(|o| o.status.success());
+        // scripts/test built it for the whole run: reinstalling it here would
+        // replace it under a test that is running it.
+        if std::env::var_os("COSIM_TEST_COSIM_INSTALLED").is_some() {
+            assert!(has("cosim"), "COSIM_TEST_COSIM_INSTALLED is set but {} cannot import cosim", py.display());
+            return py;
+        }
         let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().to_path_buf();
         let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("python");
         let o = Command::new(&py)

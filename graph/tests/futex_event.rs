@@ -79,7 +79,8 @@ struct TickClock {
 impl TickClock {
     fn from(from: Instant, first: impl FnOnce() + Send + 'static) -> TickClock {
         use std::sync::atomic::Ordering::SeqCst;
-        let (count, stop) = (std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0)), std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)));
+        let (count, stop) =
+            (std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0)), std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)));
         let (c, s) = (std::sync::Arc::clone(&count), std::sync::Arc::clone(&stop));
         std::thread::spawn(move || {
             std::thread::sleep(from.saturating_duration_since(Instant::now()));
