@@ -122,12 +122,12 @@ fn every_report_renders_in_chromium_without_errors_and_with_drawn_figures() {
     let runs = dir.join("runs");
     let planar = configs().join("examples/planar2-ctc.toml");
     // A fault run (actuator loss from 3 s on joint 1), a plain one, and two that blow up:
-    // one the supervisor stops as diverged, one that runs to 1e29 rad with status ok.
+    // one the supervisor stops as diverged, one whose command blows up (status unstable, exit 4).
     let cases: [(&str, &[&str], bool); 4] = [
         ("fault", &["--set", "run.duration=6", "--set", "fault=[{target=\"actuator\", joint=1, loss=0.9, start=3}]"], true),
         ("plain", &["--set", "run.duration=6"], true),
         ("diverged", &["--set", "disturbance.step=[{value=[1e308, 1e308], at=0.5}]", "--set", "run.duration=2"], false),
-        ("blowup", &["--set", "controller.kp=[3e6,3e6]", "--set", "timing.integrator=\"euler\"", "--set", "run.duration=1"], true),
+        ("blowup", &["--set", "controller.kp=[3e6,3e6]", "--set", "timing.integrator=\"euler\"", "--set", "run.duration=1"], false),
     ];
     for (name, args, ok) in cases {
         let o = run(&planar, &runs.join(name), args);

@@ -90,13 +90,15 @@ fn live_fault_times_and_latencies_are_bounded_and_non_finite_values_named() {
         (&["--at", "600.5", "--joint", "1", "--loss", "0.2"], "after the run's end (600 s)"),
         (&["--target", "link", "--latency", "1000000"], "latency: must be in [0, 10] s"),
         (&["--target", "link", "--jitter", "11"], "jitter: must be in [0, 10] s"),
-        (&["--joint", "1", "--loss", "0.2", "--until", "NaN"], "end: must be a finite number"),
         (&["--joint", "1", "--bias", "inf"], "bias: must be a finite number"),
     ] {
         let (ok, text) = fault(&run_id, args);
         assert!(!ok, "{args:?} was accepted: {text}");
         assert!(text.contains("refused") && text.contains(field), "{args:?}: {text}");
     }
+    // A time that is not a duration is refused by `cosim fault` itself.
+    let (ok, text) = fault(&run_id, &["--joint", "1", "--loss", "0.2", "--until", "NaN"]);
+    assert!(!ok && text.contains("'--end <T>'") && text.contains("is not a duration"), "{text}");
     // Within the bounds (and the plant's 62-period actuation queue), accepted.
     let (ok, text) = fault(&run_id, &["--target", "link", "--latency", "0.01"]);
     assert!(ok, "{text}");

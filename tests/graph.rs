@@ -251,7 +251,7 @@ fn wake_spin_and_free_cpus_keep_the_default_trace() {
     // transport choices: the trace is the default run's, byte for byte.
     let dir = scratch("wake-cpus");
     let f = configs().join("003-cafntsm-ftc/s2-cafntsm-ftc.toml");
-    let short = ["--set", "run.duration=1.5"];
+    let short = ["--set", "run.duration=1.5", "--set", "metrics.window_start=0"];
     assert!(run(&f, &dir.join("default"), &short).status.success());
     let base = trace(&dir.join("default"));
     assert!(base.len() > 100_000, "a trace of {} bytes", base.len());

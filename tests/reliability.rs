@@ -136,9 +136,11 @@ fn non_finite_commands_follow_the_safety_policy() {
     assert!(s["reason"].as_str().unwrap().contains("non-finite"), "{}", s["reason"]);
     assert_eq!(s["safety"]["first_step"], 0);
 
+    // Torque off keeps the plant safe, but the command it refused was
+    // infinite: the run is unstable (exit 4), not ok.
     let (o, s, t) = pd_blowup("safe_torque_off", &[]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(s["status"], "ok");
+    assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(s["status"], "unstable");
     assert!(s["safety"]["events"].as_u64().unwrap() >= 1);
     let cols: Vec<&str> = t.lines().next().unwrap().split(',').collect();
     let (act, flag) = (cols.iter().position(|c| *c == "tau_act1").unwrap(), cols.iter().position(|c| *c == "safety").unwrap());
@@ -149,8 +151,8 @@ fn non_finite_commands_follow_the_safety_policy() {
     }
 
     let (o, s, t) = pd_blowup("saturate", &["--set", "safety.torque_limit=[50, 50, 50]"]);
-    assert!(o.status.success());
-    assert_eq!(s["status"], "ok");
+    assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(s["status"], "unstable");
     let cols: Vec<&str> = t.lines().next().unwrap().split(',').collect();
     let act = cols.iter().position(|c| *c == "tau_act2").unwrap();
     for row in t.lines().skip(1) {

@@ -387,7 +387,8 @@ fn force_replaces_a_linked_trace_and_clears_a_stale_report_and_out_errors_name_t
     let md = std::fs::symlink_metadata(out.join("trace.csv")).unwrap();
     assert!(md.file_type().is_file(), "trace.csv is a regular file now");
     assert_eq!(std::fs::read_to_string(out.join("trace.csv")).unwrap().lines().count(), 502);
-    assert!(!out.join("report.html").exists(), "the stale report.html of the earlier run is gone");
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(!report.contains("an older run"), "the stale report.html of the earlier run is replaced by this run's");
     assert!(!out.join("network.csv").exists(), "the stale network.csv of the earlier run is gone");
     // --out errors name the path and the reason.
     let file = dir.join("plain-file");

@@ -1,7 +1,7 @@
 //! Reference trajectories `(q_d, q̇_d, q̈_d)(t)`: sinusoids, the exponential
 //! reference of docs/papers/004.md, docs/papers/000.md's Cartesian path
 //! through the robot's inverse kinematics (elbow3's closed form, any other
-//! chain's tip by [`crate::cartesian`]), polynomials and set-points.
+//! chain's tip by `crate::cartesian`), polynomials and set-points.
 
 use serde::{Deserialize, Serialize};
 
@@ -63,7 +63,7 @@ pub enum ReferenceSpec {
     /// for the robot's tip (elbow3's end effector, the end of a DH table,
     /// a URDF's `tip_link`) in the base frame, mapped through the robot's
     /// inverse kinematics: elbow3's closed form on the branch `elbow`, any
-    /// other robot's by Newton from `seed` ([`crate::cartesian`]).
+    /// other robot's by Newton from `seed` (controller/src/cartesian.rs).
     CartesianHelix {
         /// X at t = 0 (m).
         #[serde(default = "x0")]

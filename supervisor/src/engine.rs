@@ -137,8 +137,11 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
 /// The reference of a scenario on its robot; a Cartesian path's inverse
 /// kinematics starts from `initial.q` when the reference gives no seed.
 pub fn build_reference<const N: usize>(s: &Scenario) -> Result<Reference<N>, crate::scenario::FieldError> {
-    let seed = s.initial.q.as_ref().filter(|q| !q.is_empty()).map(|q| q.vec::<N>());
-    Reference::new(&s.reference, &s.robot, seed)
+    let q0 = s.initial.q.as_ref().filter(|q| !q.is_empty());
+    if let Some(q) = q0 {
+        q.check("initial.q", N, f64::is_finite, "finite")?;
+    }
+    Reference::new(&s.reference, &s.robot, q0.map(|q| q.vec::<N>()))
 }
 
 /// Builds the plant and the controller of a scenario of `dof` joints and

@@ -87,6 +87,7 @@ fn list(v: impl Iterator<Item = f64>) -> String {
     format!("[{}]", v.map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", "))
 }
 
+#[allow(clippy::type_complexity)] // one closure per robot kind, named where it is built
 fn singularity<const N: usize>(r: &Reference<N>, points: &[(Time, RefPoint<N>)]) -> Option<String> {
     let (robot, sigmas): (&str, Box<dyn Fn(&Vector<N>) -> (f64, f64)>) = match r {
         Reference::Cartesian { arm, .. } => (

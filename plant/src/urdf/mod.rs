@@ -147,7 +147,7 @@ impl UrdfSpec {
     pub fn friction(&self, chain: &UrdfChain) -> Option<FrictionSpec> {
         let (damping, friction): (Vec<f64>, Vec<f64>) = chain.joints.iter().map(|j| (j.damping, j.friction)).unzip();
         let any = damping.iter().chain(&friction).any(|v| *v != 0.0);
-        (self.joint_dynamics && any).then(|| FrictionSpec {
+        (self.joint_dynamics && any).then_some(FrictionSpec {
             viscous: PerJoint::Each(damping),
             coulomb: PerJoint::Each(friction),
             tanh_width: 0.0,
