@@ -101,7 +101,7 @@ fn the_error_lists_every_unit() {
     let e2 = parse_secs("fast").unwrap_err();
     for u in ["s", "ms", "us", "µs", "ns", "min"] {
         for msg in [&e, &e2] {
-            assert!(msg.split(|c: char| c == ',' || c == '(' || c == ')' || c == ' ').any(|w| w == u), "no unit {u} in {msg}");
+            assert!(msg.split([',', '(', ')', ' ']).any(|w| w == u), "no unit {u} in {msg}");
         }
     }
 }
