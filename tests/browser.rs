@@ -85,6 +85,29 @@ fn check(html: &Path, scratch: &Path) -> serde_json::Value {
     serde_json::from_str(&json).unwrap_or_else(|e| panic!("{}: {e}: {json}", html.display()))
 }
 
+/// [`check`] of every page, four Chromiums at a time (each waits on its
+/// virtual time more than it computes), in the order of `pages`.
+fn check_all(pages: &[PathBuf], scratch: &Path) -> Vec<serde_json::Value> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut out: Vec<Option<serde_json::Value>> = vec![None; pages.len()];
+    let done = std::sync::Mutex::new(&mut out);
+    std::thread::scope(|s| {
+        for w in 0..4 {
+            let (next, done, dir) = (&next, &done, scratch.join(format!("chromium-{w}")));
+            s.spawn(move || {
+                std::fs::create_dir_all(&dir).unwrap();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(page) = pages.get(i) else { break };
+                    let v = check(page, &dir);
+                    done.lock().unwrap()[i] = Some(v);
+                }
+            });
+        }
+    });
+    out.into_iter().map(|v| v.expect("every page checked")).collect()
+}
+
 fn htmls(d: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(d).unwrap() {
         let p = e.unwrap().path();
@@ -158,7 +181,7 @@ fn every_report_renders_in_chromium_without_errors_and_with_drawn_figures() {
     pages.push(split_report);
     pages.push(report(&[&runs.join("fault"), &runs.join("plain"), &runs.join("blowup")], Some(&dir.join("comparison.html"))));
 
-    let failures: Vec<String> = pages.iter().flat_map(|p| page_failures(p, &check(p, &dir))).collect();
+    let failures: Vec<String> = check_all(&pages, &dir).iter().zip(&pages).flat_map(|(v, p)| page_failures(p, v)).collect();
     assert!(failures.is_empty(), "{} failures in {} pages:\n{}", failures.len(), pages.len(), failures.join("\n"));
 }
 

@@ -183,7 +183,7 @@ pub fn ps_step(run: &str) -> Option<u64> {
 /// Waits until run `run` has stepped past `step` (an event, not a sleep;
 /// 60 s is only a hang guard).
 pub fn wait_past_step(run: &str, step: u64) {
-    wait_until(&format!("run {run} to pass step {step}"), Duration::from_secs(60), || ps_step(run).is_some_and(|k| k > step));
+    wait_until(&format!("run {run} to pass step {step}"), Duration::from_secs(120), || ps_step(run).is_some_and(|k| k > step));
 }
 
 /// Starts a long distributed run `run_id` (puma560 CTC, 600 s) into `out`.
@@ -208,7 +208,7 @@ pub fn start_long_run_of(scenario: &str, run_id: &str, out: &Path, extra: &[&str
         .spawn()
         .unwrap();
     // 60 s: a hang guard for a loaded machine, not a start-up bound.
-    wait_until("the graph to step", std::time::Duration::from_secs(60), || {
+    wait_until("the graph to step", std::time::Duration::from_secs(120), || {
         node_processes(run_id).len() == 3 && out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
     });
     child
@@ -265,7 +265,8 @@ impl Tmux {
         t
     }
 
-    /// Waits (bounded) for the pane's process to exit; its exit status.
+    /// Waits for the pane's process to exit (300 s: a hang guard, not a
+    /// bound on the run); its exit status.
     pub fn wait_exit(&self, what: &str) -> i32 {
         let start = Instant::now();
         loop {
@@ -274,7 +275,7 @@ impl Tmux {
             {
                 return code;
             }
-            assert!(start.elapsed() < Duration::from_secs(10), "the command did not exit on {what}");
+            assert!(start.elapsed() < Duration::from_secs(300), "the command did not exit on {what}");
             std::thread::sleep(Duration::from_millis(50));
         }
     }

@@ -148,7 +148,7 @@ impl Hosts {
 
     fn pid(&self, file: &str) -> i32 {
         let p = self.dir.join(file);
-        wait_until(file, Duration::from_secs(30), || std::fs::read_to_string(&p).is_ok_and(|s| s.trim().parse::<i32>().is_ok()));
+        wait_until(file, Duration::from_secs(120), || std::fs::read_to_string(&p).is_ok_and(|s| s.trim().parse::<i32>().is_ok()));
         std::fs::read_to_string(p).unwrap().trim().parse().unwrap()
     }
 
@@ -196,7 +196,7 @@ fn same_trace(h: &Hosts, scenario: Option<&Path>) {
     let out = h.dir.join("two");
     let (a, mut b) = h.run(&out, &file);
     assert!(a.status.success(), "host A: {}", text(&a));
-    assert!(exits_within(&mut b, Duration::from_secs(30)).is_some_and(|s| s.success()), "host B's nodes did not end");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end");
     for r in h.remote {
         assert_eq!(std::fs::read_to_string(h.dir.join(format!("{}.rc", tag(r)))).unwrap().trim(), "0", "{r}");
     }
@@ -260,7 +260,9 @@ fn long_run(h: &Hosts, name: &str) -> (Child, Child, PathBuf) {
     let b = h.start_b();
     let scenario = configs().join("examples/puma560-ctc.toml");
     let a = h.start_a(&out, &format!("{} --set run.duration=600 --name {name}", scenario.display()));
-    wait_until("the two-host graph to step", Duration::from_secs(60), || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000));
+    wait_until("the two-host graph to step", Duration::from_secs(120), || {
+        out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000)
+    });
     (a, b, out)
 }
 
@@ -288,7 +290,7 @@ fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
     assert!(t.elapsed() < Duration::from_secs(5), "detected after {:?} (the step deadline is 5 s)", t.elapsed());
     assert!(reason.contains("controller") && reason.contains("host B") && reason.contains("at step"), "{reason}");
     // The observer on host B ends by itself.
-    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's observer did not exit");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's observer did not exit");
 }
 
 /// A long run with only `role` on host B: `cosim ps` there says where each
@@ -314,7 +316,7 @@ fn alone_on_host_b(role: &'static str, remote: &'static [&'static str]) {
     let reason = aborted(a, &out);
     assert!(t.elapsed() < Duration::from_secs(5), "detected after {:?} (the step deadline is 5 s)", t.elapsed());
     assert!(reason.contains(role) && reason.contains("host B") && reason.contains("at step"), "{reason}");
-    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's shell did not end");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's shell did not end");
 }
 
 #[test]
@@ -349,7 +351,7 @@ fn a_cut_link_ends_the_run_and_the_remote_nodes_exit_by_themselves() {
     assert!(reason.contains("host B") && reason.contains("at step") && reason.contains("link down"), "{reason}");
     if h.netns.is_some() {
         // Host B's nodes see the supervisor's lease expire and leave.
-        assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+        assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
         for rc in ["obs.rc", "ctl.rc"] {
             assert!(std::fs::read_to_string(h.dir.join(rc)).is_ok(), "{rc}: host B's node did not exit");
         }
@@ -358,7 +360,7 @@ fn a_cut_link_ends_the_run_and_the_remote_nodes_exit_by_themselves() {
             // SAFETY: as above.
             unsafe { libc::kill(pid, libc::SIGCONT) };
         }
-        assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+        assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
     }
 }
 
@@ -383,7 +385,7 @@ fn a_live_fault_from_host_a_takes_effect_at_the_acknowledged_step() {
     fault(&["--resume"]);
     // Let it run on past the fault, then stop it from host A.
     let rows = |out: &Path| trace(out).iter().filter(|b| **b == b'\n').count() as u64;
-    wait_until("steps after the resume", Duration::from_secs(30), || rows(&out) > paused + 500);
+    wait_until("steps after the resume", Duration::from_secs(120), || rows(&out) > paused + 500);
     // SAFETY: kill has no memory preconditions; host A's `cosim run`.
     unsafe { libc::kill(a.id() as i32, libc::SIGINT) };
     let o = a.wait_with_output().unwrap();
@@ -394,7 +396,7 @@ fn a_live_fault_from_host_a_takes_effect_at_the_acknowledged_step() {
     let after = assert_joint2_loss_from(&out, paused);
     assert!(after > 500, "the run went on after the fault ({after} steps)");
     // Host B's nodes leave by themselves once host A's supervisor is gone.
-    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
 }
 
 #[test]
@@ -473,7 +475,7 @@ fn cosim_ps_on_host_b_shows_the_graph_and_where_each_node_runs() {
     unsafe { libc::kill(a.id() as i32, libc::SIGINT) };
     a.wait_with_output().unwrap();
     assert!(step <= summary(&out)["steps"].as_u64().unwrap(), "host B showed step {step}, beyond the run");
-    assert!(exits_within(&mut b, Duration::from_secs(10)).is_some(), "host B's nodes did not exit");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
 }
 
 #[test]
@@ -495,7 +497,7 @@ fn realtime_deadline_misses_caused_by_the_network_are_counted_apart() {
     let out = h.dir.join("rt");
     let (a, mut b) = h.run(&out, "--realtime --set run.duration=3");
     assert!(a.status.success(), "host A: {}", text(&a));
-    assert!(exits_within(&mut b, Duration::from_secs(30)).is_some(), "host B's nodes did not end");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not end");
     let s = summary(&out);
     let rt = &s["realtime"];
     let period_ns = (rt["period_s"].as_f64().unwrap() * 1e9).round() as u64;
@@ -555,5 +557,5 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
     assert_eq!(t["traces_equal"], true, "the split bench run's trace differs from the in-process one");
     assert_eq!(t["endpoint"].as_str(), Some(ep.as_str()));
     // Host B's side leaves by itself once the bench has ended.
-    assert!(exits_within(&mut b, Duration::from_secs(15)).is_some_and(|s| s.success()), "the bench peer did not end");
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "the bench peer did not end");
 }

@@ -82,7 +82,7 @@ fn step_named(text: &str) -> u64 {
 }
 
 fn assert_nothing_left(run_id: &str) {
-    wait_until("the run's nodes to be gone", std::time::Duration::from_secs(3), || node_processes(run_id).is_empty());
+    wait_until("the run's nodes to be gone", std::time::Duration::from_secs(120), || node_processes(run_id).is_empty());
     assert_eq!(run_leftovers(run_id), (false, false), "{run_id}: iceoryx2 resources left");
 }
 

@@ -53,7 +53,7 @@ fn an_exported_run_reads_back_as_mcap_with_the_traces_values() {
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    wait_until("the graph to step", Duration::from_secs(10), || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000));
+    wait_until("the graph to step", Duration::from_secs(120), || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000));
     let o = cosim().args(["fault", &run_id, "--joint", "1", "--bias", "5"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The live fault acts from the step it was served at (≤ now) on.

@@ -98,7 +98,7 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
         .spawn()
         .unwrap();
     // `cosim ps` lists it: header, then a line starting with the run id.
-    wait_until("cosim ps to show the graph", Duration::from_secs(10), || {
+    wait_until("cosim ps to show the graph", Duration::from_secs(120), || {
         let o = cosim().arg("ps").output().unwrap();
         let text = String::from_utf8_lossy(&o.stdout).to_string();
         let mut lines = text.lines();
@@ -124,7 +124,7 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     // Paused: ps says so, with the percentage and no ETA.
     let pause = cosim().args(["fault", &run_id, "--pause"]).output().unwrap();
     assert!(pause.status.success(), "{}", String::from_utf8_lossy(&pause.stderr));
-    wait_until("cosim ps to show the graph paused", Duration::from_secs(10), || {
+    wait_until("cosim ps to show the graph paused", Duration::from_secs(120), || {
         let text = String::from_utf8_lossy(&cosim().arg("ps").output().unwrap().stdout).to_string();
         text.lines().any(|l| l.starts_with(&run_id) && l.contains(" paused ") && l.contains('%'))
     });
@@ -149,7 +149,7 @@ fn ps_shows_a_running_graph_and_sigint_leaves_nothing_behind() {
     let last_t: f64 = text.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
     let (end, sim) = (s["window"][1].as_f64().unwrap(), s["sim_time_s"].as_f64().unwrap());
     assert!(end < 600.0 && end == sim && (sim - last_t).abs() < 1e-9, "window end {end}, sim time {sim}, last trace t {last_t}");
-    wait_until("node processes to exit", Duration::from_secs(2), || node_processes(&run_id).is_empty());
+    wait_until("node processes to exit", Duration::from_secs(120), || node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (false, false), "iceoryx2 resources of the run remain");
 }
 

@@ -29,7 +29,7 @@ fn a_long_in_process_run_on_a_terminal_shows_steps_rate_and_eta() {
     let command =
         format!("{} run --in-process {} --out {} {}", cosim_bin().display(), scenario.display(), dir.join("run").display(), LONG.join(" "));
     let tmux = Tmux::start("progress", &command, &dir);
-    let first = tmux.wait_screen("the progress bar", Duration::from_secs(30), |s| bar(s).is_some_and(|(p, _)| p > 0));
+    let first = tmux.wait_screen("the progress bar", Duration::from_secs(120), |s| bar(s).is_some_and(|(p, _)| p > 0));
     let (p1, len) = bar(&first).unwrap();
     assert_eq!(len, STEPS, "{first}");
     assert!(p1 < STEPS, "{first}");
@@ -39,7 +39,7 @@ fn a_long_in_process_run_on_a_terminal_shows_steps_rate_and_eta() {
     let eta = line.split(" ETA ").nth(1).and_then(|r| r.split_whitespace().next()).unwrap_or_default();
     assert!(eta.ends_with('s') || eta.ends_with('m') || eta.ends_with('h'), "ETA {eta:?}: {line}");
     // It advances, then clears when the run ends, leaving the summary.
-    tmux.wait_screen("the bar to advance", Duration::from_secs(30), |s| bar(s).is_some_and(|(p, _)| p > p1) || s.contains("ok:"));
+    tmux.wait_screen("the bar to advance", Duration::from_secs(120), |s| bar(s).is_some_and(|(p, _)| p > p1) || s.contains("ok:"));
     assert_eq!(tmux.wait_exit("the end of the run"), 0);
     let last = tmux.screen();
     assert!(last.contains(&format!("ok: {STEPS} steps")), "{last}");

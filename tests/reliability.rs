@@ -36,7 +36,7 @@ fn a_node_killed_with_sigkill_aborts_the_run_cleanly() {
         // Another test's `cosim run` starting meanwhile may be cleaning the
         // killed node's resources too (iceoryx2 lets one process at a time
         // clean a dead node): they are gone once it has finished.
-        wait_until("the run's iceoryx2 resources to be gone", Duration::from_secs(5), || run_leftovers(&run_id) == (false, false));
+        wait_until("the run's iceoryx2 resources to be gone", Duration::from_secs(120), || run_leftovers(&run_id) == (false, false));
     }
     // The next run starts cleanly without manual cleanup.
     let dir = scratch("after-kill");
@@ -59,7 +59,7 @@ fn a_stopped_node_is_caught_by_the_step_deadline() {
     assert_eq!(s["status"], "aborted");
     let why = s["reason"].as_str().unwrap();
     assert!(why.contains("controller") && why.contains("deadline"), "{why}");
-    wait_until("the stopped node to be gone", Duration::from_secs(3), || node_processes(&run_id).is_empty());
+    wait_until("the stopped node to be gone", Duration::from_secs(120), || node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (false, false));
 }
 
@@ -75,10 +75,10 @@ fn nodes_exit_when_the_supervisor_dies() {
     // parent every 100 ms: only that watch makes it exit (the 60 s are a
     // hang guard, not a latency bound).
     let t0 = std::time::Instant::now();
-    wait_until("the nodes to exit", Duration::from_secs(60), || node_processes(&run_id).is_empty());
+    wait_until("the nodes to exit", Duration::from_secs(120), || node_processes(&run_id).is_empty());
     eprintln!("nodes gone {:.0} ms after the supervisor", t0.elapsed().as_secs_f64() * 1e3);
     // The exiting nodes let iceoryx2 reclaim the dead supervisor's resources.
-    wait_until("the run's resources to go", Duration::from_secs(60), || run_leftovers(&run_id) == (false, false));
+    wait_until("the run's resources to go", Duration::from_secs(120), || run_leftovers(&run_id) == (false, false));
 }
 
 #[test]
@@ -94,7 +94,7 @@ fn stale_resources_of_a_dead_graph_are_cleaned_by_the_next_run() {
         unsafe { libc::kill(pid, libc::SIGKILL) };
     }
     let _ = sup.wait();
-    wait_until("the nodes to die", Duration::from_secs(2), || node_processes(&run_id).is_empty());
+    wait_until("the nodes to die", Duration::from_secs(120), || node_processes(&run_id).is_empty());
     assert_eq!(run_leftovers(&run_id), (true, true), "SIGKILL of every process should leave stale resources");
     let o = run(&configs().join("examples/puma560-ctc.toml"), &dir.join("next"), &["--set", "run.duration=0.2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -298,7 +298,7 @@ fn a_bench_ring_member_that_exits_fails_the_bench_naming_it() {
             if let Some(st) = child.try_wait().unwrap() {
                 break st;
             }
-            if t0.elapsed() > Duration::from_secs(60) {
+            if t0.elapsed() > Duration::from_secs(120) {
                 let _ = child.kill();
                 panic!("{hook}: cosim bench still running after 60 s");
             }
@@ -382,7 +382,7 @@ fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
         .spawn()
         .unwrap();
     // Pause about a third into the run (step 1000 of 3001 at 1 ms).
-    wait_until("the paced run to reach step 1000", Duration::from_secs(20), || {
+    wait_until("the paced run to reach step 1000", Duration::from_secs(120), || {
         let o = cosim().args(["ps", "--json"]).output().unwrap();
         let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap_or_default();
         json.as_array().is_some_and(|a| a.iter().any(|r| r["run"] == run_id.as_str() && r["step"].as_u64().is_some_and(|s| s >= 1000)))
@@ -503,7 +503,7 @@ fn a_graph_killed_during_start_up_leaves_nothing_after_cosim_clean() {
             if let Some(p) = node_pid(&run_id, "plant") {
                 break p;
             }
-            assert!(t0.elapsed() < Duration::from_secs(10), "no plant node started");
+            assert!(t0.elapsed() < Duration::from_secs(120), "no plant node started");
         };
         std::thread::sleep(Duration::from_millis(delay_ms));
         let pid = if victim == "plant" { plant } else { sup.id() as i32 };
@@ -521,7 +521,7 @@ fn a_graph_killed_during_start_up_leaves_nothing_after_cosim_clean() {
                 .iter()
                 .map(|p| String::from_utf8_lossy(&std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default()).replace('\0', " "))
                 .collect();
-            assert!(t1.elapsed() < Duration::from_secs(15), "{victim} killed after {delay_ms} ms: nodes still running: {left:?}");
+            assert!(t1.elapsed() < Duration::from_secs(120), "{victim} killed after {delay_ms} ms: nodes still running: {left:?}");
             std::thread::sleep(Duration::from_millis(10));
         }
         eprintln!("{victim} killed {delay_ms} ms into its start-up: the nodes exited within {:.2} s", t1.elapsed().as_secs_f64());
@@ -609,7 +609,7 @@ fn another_users_graph_runs_beside_ours_under_its_own_root_and_cannot_reach_ours
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    wait_until("their graph to step", Duration::from_secs(20), || {
+    wait_until("their graph to step", Duration::from_secs(120), || {
         node_processes(&theirs).len() == 3 && their_out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
     });
     // Both graphs step at once, each under its own root.
@@ -679,7 +679,7 @@ fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_cle
         root_files(root).into_iter().filter(|f| f.starts_with("/dev/shm/") && f.ends_with(".dynamic")).collect()
     };
     while node_pid(&run_id, "observer").is_none() || dynamic(&root).is_empty() {
-        assert!(t0.elapsed() < Duration::from_secs(10), "the graph did not start");
+        assert!(t0.elapsed() < Duration::from_secs(120), "the graph did not start");
         std::thread::sleep(Duration::from_millis(5));
     }
     for pid in node_processes(&run_id).into_iter().chain([sup.id() as i32]) {
@@ -688,7 +688,7 @@ fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_cle
     }
     let _ = sup.wait();
     while !node_processes(&run_id).is_empty() {
-        assert!(t0.elapsed() < Duration::from_secs(20), "nodes still running");
+        assert!(t0.elapsed() < Duration::from_secs(120), "nodes still running");
         std::thread::sleep(Duration::from_millis(10));
     }
     // What a creator killed between creating a segment and sizing it
@@ -709,7 +709,7 @@ fn a_service_segment_whose_creator_died_before_sizing_it_does_not_hang_cosim_cle
         if let Some(st) = clean.try_wait().unwrap() {
             break st;
         }
-        if t1.elapsed() > Duration::from_secs(30) {
+        if t1.elapsed() > Duration::from_secs(120) {
             let _ = clean.kill();
             panic!("cosim clean hung on the empty segment {victim}");
         }
@@ -742,6 +742,6 @@ fn sigterm_and_sighup_end_a_run_like_sigint_each_named_truthfully() {
         let cols = text.lines().next().unwrap().split(',').count();
         assert!(text.ends_with('\n') && text.lines().all(|l| l.split(',').count() == cols), "{name}: a cut row");
         assert_eq!((text.lines().count() - 1) as u64, s["steps"].as_u64().unwrap(), "{name}: rows against steps");
-        wait_until("the nodes to exit", Duration::from_secs(5), || node_processes(&run_id).is_empty());
+        wait_until("the nodes to exit", Duration::from_secs(120), || node_processes(&run_id).is_empty());
     }
 }

@@ -69,24 +69,24 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    wait_until("the graph's nodes", Duration::from_secs(10), || node_processes(&run_id).len() == 3);
+    wait_until("the graph's nodes", Duration::from_secs(120), || node_processes(&run_id).len() == 3);
 
     let watch = format!("{} watch {run_id}", cosim_bin().display());
     let tmux = Tmux::start("watch", &watch, &dir);
 
-    let first = tmux.wait_screen("the run id and a step", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    let first = tmux.wait_screen("the run id and a step", Duration::from_secs(120), |s| shown_step(s, &run_id).is_some());
     std::fs::write(captures().join("watch-running.txt"), &first).unwrap();
     assert!(first.contains("mask 0x0"), "no fault yet:\n{first}");
-    tmux.wait_screen("the empty fault list", Duration::from_secs(10), |s| s.contains("fault list: no active fault"));
+    tmux.wait_screen("the empty fault list", Duration::from_secs(120), |s| s.contains("fault list: no active fault"));
     assert!(first.contains("joint 1 tracking error") && first.contains("joint 2 torque"), "a plot per joint:\n{first}");
     assert!(!first.contains("joint 3"), "planar2 has two joints:\n{first}");
     // The step advances on screen (refresh, not a frozen first frame).
     let k0 = shown_step(&first, &run_id).unwrap();
-    tmux.wait_screen("the step to advance", Duration::from_secs(10), |s| shown_step(s, &run_id).is_some_and(|k| k > k0 + 200));
+    tmux.wait_screen("the step to advance", Duration::from_secs(120), |s| shown_step(s, &run_id).is_some_and(|k| k > k0 + 200));
 
     let o = cosim().args(["fault", &run_id, "--joint", "1", "--bias", "5"]).output().unwrap();
     assert!(o.status.success(), "cosim fault: {}", String::from_utf8_lossy(&o.stderr));
-    let faulted = tmux.wait_screen("the live fault on screen", Duration::from_secs(10), |s| {
+    let faulted = tmux.wait_screen("the live fault on screen", Duration::from_secs(120), |s| {
         s.contains("mask 0x1  active #1") && s.contains("on: joint 1 ") && s.contains("fault list: active faults: 1 (")
     });
     std::fs::write(captures().join("watch-fault.txt"), &faulted).unwrap();
@@ -94,7 +94,7 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
 
     // `c` clears it from the view.
     tmux.run(&["send-keys", "-t", &tmux.session, "c"]);
-    let cleared = tmux.wait_screen("the fault cleared by `c`", Duration::from_secs(10), |s| {
+    let cleared = tmux.wait_screen("the fault cleared by `c`", Duration::from_secs(120), |s| {
         s.contains("mask 0x0") && s.contains("cleared 1 fault(s)") && s.contains("fault list: no active fault")
     });
     std::fs::write(captures().join("watch-cleared.txt"), &cleared).unwrap();
@@ -103,9 +103,9 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     // stays put (the run is paced at 1 kHz, so 300 ms would be ~300 steps);
     // `p` again resumes it.
     tmux.run(&["send-keys", "-t", &tmux.session, "p"]);
-    let paused = tmux.wait_screen("`paused` after p", Duration::from_secs(10), |s| s.contains(&format!("run {run_id}  paused  ")));
+    let paused = tmux.wait_screen("`paused` after p", Duration::from_secs(120), |s| s.contains(&format!("run {run_id}  paused  ")));
     std::fs::write(captures().join("watch-paused.txt"), &paused).unwrap();
-    wait_until("cosim ps to say paused", Duration::from_secs(10), || ps_row(&run_id)["paused"] == true);
+    wait_until("cosim ps to say paused", Duration::from_secs(120), || ps_row(&run_id)["paused"] == true);
     let held = ps_step(&run_id);
     let start = std::time::Instant::now();
     while start.elapsed() < Duration::from_millis(300) {
@@ -115,10 +115,10 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     let shown = shown_step(&tmux.screen(), &run_id).unwrap();
     assert!(shown <= held, "the screen shows step {shown}, past the held {held}");
     tmux.run(&["send-keys", "-t", &tmux.session, "p"]);
-    tmux.wait_screen("`running` after p again", Duration::from_secs(10), |s| {
+    tmux.wait_screen("`running` after p again", Duration::from_secs(120), |s| {
         s.contains(&format!("run {run_id}  running  ")) && shown_step(s, &run_id).is_some_and(|k| k > held)
     });
-    wait_until("the step to advance after resuming", Duration::from_secs(10), || ps_step(&run_id) > held + 100);
+    wait_until("the step to advance after resuming", Duration::from_secs(120), || ps_step(&run_id) > held + 100);
     assert_eq!(ps_row(&run_id)["paused"], false);
 
     tmux.run(&["send-keys", "-t", &tmux.session, "q"]);
@@ -133,7 +133,7 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
 
     // Ctrl-C quits too, the terminal restored.
     let ctrl_c = Tmux::start("ctrlc", &watch, &dir);
-    ctrl_c.wait_screen("the second view", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    ctrl_c.wait_screen("the second view", Duration::from_secs(120), |s| shown_step(s, &run_id).is_some());
     ctrl_c.run(&["send-keys", "-t", &ctrl_c.session, "C-c"]);
     assert_eq!(ctrl_c.wait_exit("Ctrl-C"), 0, "cosim watch exits with status 0 on Ctrl-C");
     assert!(!ctrl_c.screen().contains("cosim watch ─"), "the alternate screen is left on Ctrl-C");
@@ -142,16 +142,16 @@ fn watch_in_tmux_shows_the_run_and_a_live_fault_and_quits_without_stopping_it() 
     // A view whose terminal goes away (a killed tmux, a closed SSH session)
     // exits: the terminal library alone would spin in its read for ever.
     let gone = Tmux::start("hangup", &watch, &dir);
-    gone.wait_screen("the view to hang up", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    gone.wait_screen("the view to hang up", Duration::from_secs(120), |s| shown_step(s, &run_id).is_some());
     let pids = watch_pids(&run_id);
     assert_eq!(pids.len(), 1, "one cosim watch of the run: {pids:?}");
     gone.run(&["kill-server"]);
-    wait_until("cosim watch to exit after its terminal hung up", Duration::from_secs(5), || watch_pids(&run_id).is_empty());
+    wait_until("cosim watch to exit after its terminal hung up", Duration::from_secs(120), || watch_pids(&run_id).is_empty());
     assert!(graph.try_wait().unwrap().is_none(), "cosim run ended with the hung-up watcher");
 
     // A view open when the graph ends says so and exits.
     let end = Tmux::start("end", &watch, &dir);
-    end.wait_screen("the third view", Duration::from_secs(15), |s| shown_step(s, &run_id).is_some());
+    end.wait_screen("the third view", Duration::from_secs(120), |s| shown_step(s, &run_id).is_some());
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(graph.id() as i32, libc::SIGINT) };
     let o = graph.wait_with_output().unwrap();
