@@ -16,6 +16,24 @@ pub mod telemetry;
 pub use messages::*;
 pub use role::Role;
 
+/// `text` received from another process (a node's error, a host name, an
+/// acknowledgement), safe to print on a terminal: control characters (ESC
+/// and so every ANSI escape sequence, carriage return, backspace, the C1
+/// controls) and the Unicode bidirectional overrides become visible
+/// escapes such as `\u{1b}`; newlines and tabs stay.
+pub fn printable(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        let bidi = matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{200e}' | '\u{200f}' | '\u{61c}');
+        if (c.is_control() && c != '\n' && c != '\t') || bidi {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// Virtual time in integer nanoseconds.
 pub type Time = i64;
 
@@ -49,4 +67,17 @@ pub fn monotonic_ns() -> u64 {
     // SAFETY: clock_gettime writes into the valid timespec we pass.
     unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn printable_escapes_terminal_controls_and_keeps_text() {
+        assert_eq!(
+            super::printable("plant node: step 3 failed\n\tq1 = 0.5 rad, ünïcode"),
+            "plant node: step 3 failed\n\tq1 = 0.5 rad, ünïcode"
+        );
+        assert_eq!(super::printable("\x1b[2J\x1b]0;pwned\x07host"), "\\u{1b}[2J\\u{1b}]0;pwned\\u{7}host");
+        assert_eq!(super::printable("a\rb\x08c\u{9b}d\u{202e}e"), "a\\u{d}b\\u{8}c\\u{9b}d\\u{202e}e");
+    }
 }

@@ -50,8 +50,10 @@ impl Ack {
         Ack { accepted: accepted as u32, paused: paused as u32, step, t, len: n as u32, text: b }
     }
 
-    /// The text.
+    /// The text, safe to print: another process wrote it ([`crate::printable`];
+    /// a `len` past the buffer, as a peer may send, is cut to it).
     pub fn text(&self) -> String {
-        String::from_utf8_lossy(&self.text[..self.len as usize]).into_owned()
+        let n = (self.len as usize).min(self.text.len());
+        crate::printable(&String::from_utf8_lossy(&self.text[..n]))
     }
 }

@@ -270,9 +270,11 @@ impl Status {
         Status { h: Header::new(run, step, 0), kind, role, pid: std::process::id(), len: n as u32, version: PROTOCOL_VERSION, text: t }
     }
 
-    /// The text.
+    /// The text, safe to print: another process wrote it ([`crate::printable`];
+    /// a `len` past the buffer, as a peer may send, is cut to it).
     pub fn text(&self) -> String {
-        String::from_utf8_lossy(&self.text[..self.len as usize]).into_owned()
+        let n = (self.len as usize).min(self.text.len());
+        crate::printable(&String::from_utf8_lossy(&self.text[..n]))
     }
 }
 
@@ -302,6 +304,18 @@ pub struct Progress {
 mod tests {
     use super::*;
     use std::mem::{offset_of, size_of};
+
+    /// The supervisor prints a node's ERROR text and HELLO host name as
+    /// `Status::text` gives them: escaped, whatever the peer sent.
+    #[test]
+    fn a_status_text_reads_escaped_and_a_bad_len_is_cut() {
+        let mut st = Status::new(1, 2, status::ERROR, 1, "boom \x1b[31mred\x1b[0m\r");
+        assert_eq!(st.text(), "boom \\u{1b}[31mred\\u{1b}[0m\\u{d}");
+        st.len = u32::MAX;
+        assert!(st.text().starts_with("boom \\u{1b}[31m") && st.text().ends_with("\\u{0}"), "{}", st.text());
+        let ack = crate::live::Ack::new(true, false, 0, 0, "ok\x1b]52;c;AAAA\x07");
+        assert_eq!(ack.text(), "ok\\u{1b}]52;c;AAAA\\u{7}");
+    }
 
     /// The layout docs/protocol.md documents (a change is a protocol change).
     #[test]
