@@ -27,20 +27,10 @@ pub fn read(path: Option<&Path>, sets: &[String]) -> Result<Loaded, ScenarioErro
 pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
 
 /// The text of a scenario file: a regular file of at most
-/// [`MAX_SCENARIO_BYTES`] (so `/dev/zero` or a FIFO is refused, not read).
+/// [`MAX_SCENARIO_BYTES`] (so `/dev/zero` or a FIFO is refused, not read),
+/// read by the same code as a URDF file ([`plant::bounded::read_regular`]).
 pub fn read_scenario_file(p: &Path) -> Result<String, String> {
-    use std::io::Read;
-    let meta = std::fs::metadata(p).map_err(|e| format!("cannot read: {e}"))?;
-    if !meta.is_file() {
-        return Err("not a regular file".into());
-    }
-    let mut text = String::new();
-    let file = std::fs::File::open(p).map_err(|e| format!("cannot read: {e}"))?;
-    file.take(MAX_SCENARIO_BYTES + 1).read_to_string(&mut text).map_err(|e| format!("cannot read: {e}"))?;
-    if text.len() as u64 > MAX_SCENARIO_BYTES {
-        return Err(format!("larger than the {} MiB a scenario may have", MAX_SCENARIO_BYTES >> 20));
-    }
-    Ok(text)
+    plant::bounded::read_regular(p, MAX_SCENARIO_BYTES, "a scenario")
 }
 
 /// Loads an optional path given on the command line.

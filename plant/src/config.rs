@@ -141,12 +141,13 @@ fn urdf_err(spec: &UrdfSpec, e: UrdfError) -> RobotError {
         UrdfError::NotBelow { .. } | UrdfError::SeveralLeaves { .. } | UrdfError::NoMovingJoint { .. } => "tip_link",
         UrdfError::UnknownJoint { .. } | UrdfError::CannotLock { .. } => "locked",
         UrdfError::NotInChain(_) => "armature",
+        UrdfError::Changed { .. } => "sha256",
         UrdfError::BadValue { what, .. } => ["locked", "armature", "gravity"].into_iter().find(|k| what.starts_with(k)).unwrap_or(""),
         _ => "",
     };
     let path = if key.is_empty() { "robot.urdf".to_string() } else { format!("robot.urdf.{key}") };
     let msg = match e {
-        UrdfError::Io { .. } => e.to_string(),
+        UrdfError::Io { .. } | UrdfError::Changed { .. } => e.to_string(),
         _ => format!("{}: {e}", spec.path.display()),
     };
     field(&path, msg)
@@ -239,6 +240,16 @@ impl RobotSpec {
             (ModelName::Urdf, Some(u)) => u.chain().map(Some).map_err(|e| urdf_err(u, e)),
             (ModelName::Urdf, None) => Err(missing_model()),
             _ => Ok(None),
+        }
+    }
+
+    /// Reads a `urdf` robot's file once ([`UrdfSpec::read`]): later chains
+    /// come from that text, and [`UrdfSpec::sha256`] records it (a hash
+    /// given and not matched is refused, naming `robot.urdf.sha256`).
+    pub fn read_urdf(&mut self) -> Result<(), RobotError> {
+        match (self.model, &mut self.urdf) {
+            (ModelName::Urdf, Some(u)) => u.read().map_err(|e| urdf_err(u, e)),
+            _ => Ok(()),
         }
     }
 

@@ -7,6 +7,7 @@
 //! [`models`] add the closed forms of the specs, which the tests check against
 //! the chain.
 
+pub mod bounded;
 pub mod chain;
 pub mod config;
 pub mod disturbance;

@@ -387,6 +387,9 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         let line = find_line(&merged, &e.path);
         ScenarioError { source: source.to_string(), error: e.at_line(line) }
     };
+    // The URDF file is read here, once (bounded, its hash recorded): every
+    // check below and the run use that text.
+    scenario.robot.read_urdf().map_err(|e| located(crate::validate::robot_err(e)))?;
     let dof = crate::validate::validate(&scenario).map_err(located)?;
     scenario.controller.fit(dof);
     let robot = |e| located(crate::validate::robot_err(e));

@@ -428,7 +428,7 @@ impl<'a> Selection<'a> {
             child_link: joint.child.link.clone(),
             placement: bodies.placement[k],
             axis: self.axis(j)?,
-            limits: JointLimits::from_urdf(kind, &joint.limit),
+            limits: JointLimits::from_urdf(&joint.name, kind, &joint.limit)?,
             damping: dynamics.damping,
             friction: dynamics.friction,
             body,

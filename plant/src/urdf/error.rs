@@ -14,6 +14,36 @@ pub enum UrdfError {
         /// The operating system's message.
         message: String,
     },
+    /// The file's content is not the one whose hash the scenario gives.
+    #[error("{path} changed: its SHA-256 is {found}, not {expected}")]
+    Changed {
+        /// The path as given.
+        path: String,
+        /// The hash the scenario gives.
+        expected: String,
+        /// The hash of the file now.
+        found: String,
+    },
+    /// Elements nested deeper than [`super::read::MAX_DEPTH`] (refused
+    /// before parsing).
+    #[error("invalid URDF: elements nested more than {max} deep (line {line})")]
+    TooDeep {
+        /// The line of the first element too deep.
+        line: usize,
+        /// The deepest nesting read.
+        max: usize,
+    },
+    /// A joint's `<limit>` value that is no limit: NaN, a negative effort
+    /// or velocity, a lower position above the upper.
+    #[error("joint `{joint}`: <limit {attribute}>: {problem}")]
+    BadLimit {
+        /// The joint.
+        joint: String,
+        /// The attribute(s) at fault (`effort`, `lower upper`).
+        attribute: &'static str,
+        /// What is wrong.
+        problem: String,
+    },
     /// urdf-rs refused the document (broken XML, a missing element, a value
     /// that is not a number, …), with its message.
     #[error("invalid URDF: {message}")]

@@ -78,15 +78,27 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
-    /// The limits of a joint of `kind` from its `<limit>`.
-    pub fn from_urdf(kind: JointKind, l: &urdf_rs::JointLimit) -> Self {
-        let given = |v: f64| (v.is_finite() && v != 0.0).then_some(v.abs());
+    /// The limits of joint `name` of `kind` from its `<limit>`. Refused,
+    /// naming the joint and attribute: a NaN value, a negative effort or
+    /// velocity (it used to become its absolute value, and NaN no limit),
+    /// and a lower position above the upper.
+    pub fn from_urdf(name: &str, kind: JointKind, l: &urdf_rs::JointLimit) -> Result<Self, super::UrdfError> {
+        let bad = |attribute: &'static str, problem: String| super::UrdfError::BadLimit { joint: name.to_string(), attribute, problem };
+        for (attribute, v) in [("effort", l.effort), ("velocity", l.velocity)] {
+            if !(v >= 0.0) {
+                return Err(bad(attribute, format!("{v} is not ≥ 0 (leave the attribute out for no limit)")));
+            }
+        }
+        let given = |v: f64| (v.is_finite() && v != 0.0).then_some(v);
         let position = match kind {
             JointKind::Continuous => None,
+            _ if l.lower.is_nan() => return Err(bad("lower", "NaN is not a position".into())),
+            _ if l.upper.is_nan() => return Err(bad("upper", "NaN is not a position".into())),
+            _ if l.lower > l.upper => return Err(bad("lower upper", format!("lower {} is above upper {}", l.lower, l.upper))),
             _ if l.lower == 0.0 && l.upper == 0.0 => None,
             _ if l.lower.is_finite() || l.upper.is_finite() => Some((l.lower, l.upper)),
             _ => None,
         };
-        JointLimits { position, velocity: given(l.velocity), effort: given(l.effort) }
+        Ok(JointLimits { position, velocity: given(l.velocity), effort: given(l.effort) })
     }
 }

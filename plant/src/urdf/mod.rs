@@ -45,6 +45,7 @@ pub mod transform;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -93,6 +94,14 @@ pub struct UrdfSpec {
     /// (`friction.tanh_width` smooths the Coulomb part as for any joint).
     #[serde(default = "yes")]
     pub joint_dynamics: bool,
+    /// SHA-256 of the file's content (64 hex digits). `cosim run` records
+    /// the file it read in the run's resolved config.toml; when given, a
+    /// file whose content has another hash is refused (it changed since).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
+    /// The file's text as [`Self::read`] read it (not part of the scenario).
+    #[serde(skip)]
+    pub text: Option<Arc<str>>,
 }
 
 fn yes() -> bool {
@@ -109,14 +118,47 @@ impl Default for UrdfSpec {
             gravity: None,
             armature: BTreeMap::new(),
             joint_dynamics: true,
+            sha256: None,
+            text: None,
         }
     }
 }
 
 impl UrdfSpec {
-    /// Reads [`Self::path`] and selects the chain.
+    /// Reads [`Self::path`] once ([`read::read_text`]: a regular file of at
+    /// most [`read::MAX_URDF_BYTES`]), keeps its text for [`Self::chain`]
+    /// and records its SHA-256 in [`Self::sha256`]; refuses a file whose
+    /// hash is not the [`Self::sha256`] given ([`UrdfError::Changed`]).
+    pub fn read(&mut self) -> Result<(), UrdfError> {
+        let text = self.verified_text()?;
+        self.sha256 = Some(read::sha256_hex(&text));
+        self.text = Some(text.into());
+        Ok(())
+    }
+
+    /// The file's text: the one [`Self::read`] kept, else read now (and
+    /// checked against [`Self::sha256`] when given).
+    fn source(&self) -> Result<Arc<str>, UrdfError> {
+        match &self.text {
+            Some(t) => Ok(t.clone()),
+            None => Ok(self.verified_text()?.into()),
+        }
+    }
+
+    fn verified_text(&self) -> Result<String, UrdfError> {
+        let text = read::read_text(&self.path)?;
+        if let Some(want) = &self.sha256 {
+            let found = read::sha256_hex(&text);
+            if !found.eq_ignore_ascii_case(want.trim()) {
+                return Err(UrdfError::Changed { path: self.path.display().to_string(), expected: want.clone(), found });
+            }
+        }
+        Ok(text)
+    }
+
+    /// Reads [`Self::path`] (or the text [`Self::read`] kept) and selects the chain.
     pub fn chain(&self) -> Result<UrdfChain, UrdfError> {
-        self.select(&read::read_file(&self.path)?)
+        self.select(&read::read_str(&self.source()?)?)
     }
 
     /// Selects the chain from the URDF text `xml` ([`Self::path`] unused).

@@ -9,17 +9,92 @@
 
 use std::path::Path;
 
+use sha2::Digest;
+
 use super::error::UrdfError;
 
-/// Parses a URDF document.
+/// Largest URDF file read: 16 MiB, as for a scenario. A URDF's meshes are
+/// separate files; the largest URDF of robots/ is under 40 KiB, and ROS's
+/// biggest published robots stay under 2 MiB.
+pub const MAX_URDF_BYTES: u64 = 16 << 20;
+
+/// Deepest nesting of elements read. URDF itself nests 5 deep
+/// (`robot/link/visual/geometry/mesh`), `<gazebo>` extensions a few more;
+/// urdf-rs's parser recurses once per level, so a document nested 100,000
+/// deep overflowed the stack.
+pub const MAX_DEPTH: usize = 100;
+
+/// Parses a URDF document (refused without parsing when its elements nest
+/// deeper than [`MAX_DEPTH`]).
 pub fn read_str(xml: &str) -> Result<urdf_rs::Robot, UrdfError> {
+    if let Some(line) = too_deep(xml, MAX_DEPTH) {
+        return Err(UrdfError::TooDeep { line, max: MAX_DEPTH });
+    }
     urdf_rs::read_from_string(xml).map_err(|e| diagnose(xml).unwrap_or(UrdfError::Xml { message: e.to_string() }))
+}
+
+/// The text of a URDF file: a regular file (not a device, FIFO or
+/// directory) of at most [`MAX_URDF_BYTES`] ([`crate::bounded`]).
+pub fn read_text(path: &Path) -> Result<String, UrdfError> {
+    crate::bounded::read_regular(path, MAX_URDF_BYTES, "a URDF")
+        .map_err(|message| UrdfError::Io { path: path.display().to_string(), message })
 }
 
 /// Reads and parses a URDF file.
 pub fn read_file(path: &Path) -> Result<urdf_rs::Robot, UrdfError> {
-    let xml = std::fs::read_to_string(path).map_err(|e| UrdfError::Io { path: path.display().to_string(), message: e.to_string() })?;
-    read_str(&xml)
+    read_str(&read_text(path)?)
+}
+
+/// The SHA-256 of `text`, in lower-case hex.
+pub fn sha256_hex(text: &str) -> String {
+    sha2::Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The 1-based line of the first start tag that nests deeper than `max`,
+/// if one does: a scan of the tags (comments, CDATA sections, declarations
+/// and processing instructions skipped; a `>` inside a quoted attribute
+/// value does not end its tag), done before urdf-rs recurses into them.
+fn too_deep(xml: &str, max: usize) -> Option<usize> {
+    let b = xml.as_bytes();
+    let find = |from: usize, pat: &[u8]| b[from.min(b.len())..].windows(pat.len()).position(|w| w == pat).map(|p| from + p);
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(open) = b[i..].iter().position(|&c| c == b'<').map(|p| i + p) {
+        let rest = &b[open..];
+        let skip_to = |pat: &[u8]| find(open, pat).map_or(b.len(), |p| p + pat.len());
+        if rest.starts_with(b"<!--") {
+            i = skip_to(b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_to(b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_to(b"?>");
+        } else if rest.starts_with(b"<!") {
+            i = skip_to(b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(b">");
+        } else {
+            let mut j = open + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (Some(q), c) if c == q => quote = None,
+                    (None, c @ (b'"' | b'\'')) => quote = Some(c),
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if b.get(j.wrapping_sub(1)) != Some(&b'/') {
+                depth += 1;
+                if depth > max {
+                    return Some(1 + b[..open].iter().filter(|&&c| c == b'\n').count());
+                }
+            }
+            i = (j + 1).min(b.len());
+        }
+    }
+    None
 }
 
 const JOINT_TYPES: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
@@ -136,6 +211,23 @@ mod tests {
         let tags = start_tags("<!-- <joint name=\"x\" type=\"bad\"> --><robot name='r'><joint name = \"j\" type='fixed'/></robot>");
         assert_eq!(tags.len(), 2);
         assert_eq!(tags[1], ("joint", vec![("name", "j"), ("type", "fixed")]));
+    }
+
+    #[test]
+    fn nesting_is_counted_with_comments_empty_elements_and_quoted_brackets() {
+        let nested = |n: usize| format!("<robot name=\"r\">{}{}</robot>", "<a x='>'>".repeat(n), "</a>".repeat(n));
+        assert_eq!(too_deep(&nested(9), 10), None);
+        assert_eq!(too_deep(&nested(10), 10), Some(1), "robot and 10 a's are 11 levels");
+        let flat = format!("<robot>\n{}<!-- <a><a><a> --><![CDATA[<a><a>]]><?pi <a>?></robot>", "<a/><b></b>".repeat(50));
+        assert_eq!(too_deep(&flat, 2), None);
+        assert_eq!(too_deep("<r>\n<a>\n<b>", 2), Some(3));
+        // 100,000 levels are refused at once, not parsed (a stack overflow).
+        let e = read_str(&nested(100_000)).unwrap_err();
+        assert_eq!(e, UrdfError::TooDeep { line: 1, max: MAX_DEPTH });
+        // The deepest document read parses on a thread with a 2 MiB stack
+        // (a sweep's workers), past the first error it meets.
+        let ok = std::thread::Builder::new().stack_size(2 << 20).spawn(move || read_str(&nested(MAX_DEPTH - 1)).map(|_| ())).unwrap();
+        assert!(!matches!(ok.join().unwrap(), Err(UrdfError::TooDeep { .. })));
     }
 
     #[test]
