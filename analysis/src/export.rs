@@ -76,6 +76,14 @@ pub enum ExportError {
         /// Its cases (rows of results.csv).
         cases: usize,
     },
+    /// The output is one of the files the export reads.
+    #[error("--out {}: that is {}, an input of the export; write the export elsewhere", out.display(), input.display())]
+    IsInput {
+        /// The output file.
+        out: PathBuf,
+        /// The input it is (the same file, maybe through a link).
+        input: PathBuf,
+    },
     /// The MCAP writer failed.
     #[error("writing {}: {source}", path.display())]
     Mcap {
@@ -90,7 +98,7 @@ impl ExportError {
     /// The input is not what `cosim export` reads (exit code 2), as opposed
     /// to a file that could not be read or written.
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, ExportError::Results { .. } | ExportError::NoTraces { .. })
+        matches!(self, ExportError::Results { .. } | ExportError::NoTraces { .. } | ExportError::IsInput { .. })
     }
 }
 
@@ -177,8 +185,12 @@ struct Recording<'a> {
 }
 
 impl<'a> Recording<'a> {
-    fn create(path: &'a Path) -> Result<Self, ExportError> {
-        let file = fs::File::create(path).map_err(|source| ExportError::Io { what: "creating", path: path.to_path_buf(), source })?;
+    /// A recording written to `file` (a temporary file) for `path`, the
+    /// output its errors name.
+    fn create(file: &Path, path: &'a Path) -> Result<Self, ExportError> {
+        // A leftover temporary file (or a link planted there) is replaced, never written through.
+        let file =
+            supervisor::run::replace_file(file).map_err(|source| ExportError::Io { what: "creating", path: file.to_path_buf(), source })?;
         let w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
@@ -225,11 +237,47 @@ fn nanos(t: f64) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
 }
 
-/// Writes run directory `dir` as MCAP to `out`.
+/// The files of run directory `dir` that an export reads.
+fn run_inputs(dir: &Path) -> [PathBuf; 3] {
+    ["trace.csv", "summary.json", "config.toml"].map(|f| dir.join(f))
+}
+
+/// Refuses an `out` that is one of `inputs`: the same file (device and
+/// inode), whatever path or link leads to it.
+fn check_not_input(out: &Path, inputs: &[PathBuf]) -> Result<(), ExportError> {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(o) = fs::metadata(out) else { return Ok(()) };
+    match inputs.iter().find(|i| fs::metadata(i).is_ok_and(|m| (m.dev(), m.ino()) == (o.dev(), o.ino()))) {
+        Some(input) => Err(ExportError::IsInput { out: out.to_path_buf(), input: input.clone() }),
+        None => Ok(()),
+    }
+}
+
+/// Writes a recording to `out` through a temporary file beside it, renamed
+/// over `out` once complete: a failed export leaves nothing under `out`'s
+/// name (an earlier file there stays as it was) and no temporary file.
+fn write_atomically(out: &Path, write: impl FnOnce(&mut Recording) -> Result<(), ExportError>) -> Result<Exported, ExportError> {
+    let name = out.file_name().map_or_else(|| "export".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = out.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let written = Recording::create(&tmp, out).and_then(|mut rec| {
+        write(&mut rec)?;
+        rec.finish()
+    });
+    let renamed = written.and_then(|ex| {
+        fs::rename(&tmp, out).map_err(|source| ExportError::Io { what: "renaming the export to", path: out.to_path_buf(), source })?;
+        Ok(ex)
+    });
+    if renamed.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    renamed
+}
+
+/// Writes run directory `dir` as MCAP to `out` (atomically; an `out` that
+/// is one of the run's files is refused).
 pub fn mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
-    let mut rec = Recording::create(out)?;
-    write_run(&mut rec, dir, "")?;
-    rec.finish()
+    check_not_input(out, &run_inputs(dir))?;
+    write_atomically(out, |rec| write_run(rec, dir, ""))
 }
 
 /// Writes run directory `dir` into `rec`: its topics under `prefix` (`""`
@@ -393,7 +441,24 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
     if !cases.iter().any(|c| c.3) {
         return Err(ExportError::NoTraces { dir: dir.to_path_buf(), cases: cases.len() });
     }
-    let mut rec = Recording::create(out)?;
+    let inputs: Vec<PathBuf> = std::iter::once(path.clone()).chain(cases.iter().flat_map(|c| run_inputs(&c.2))).collect();
+    check_not_input(out, &inputs)?;
+    write_atomically(out, |rec| write_sweep(rec, &table, &head, &cases, status_col, reason_col))
+}
+
+/// The cases of a sweep: index, row of results.csv, directory, whether it
+/// kept its trace.
+type Cases<'r> = [(usize, &'r Vec<String>, PathBuf, bool)];
+
+/// Writes the sweep's `/cases`, metadata and kept runs into `rec`.
+fn write_sweep(
+    rec: &mut Recording,
+    table: &str,
+    head: &[String],
+    cases: &Cases,
+    status_col: usize,
+    reason_col: Option<usize>,
+) -> Result<(), ExportError> {
     let cases_id = rec.channel(
         "/cases",
         "cosim.case",
@@ -407,7 +472,7 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
         }),
     )?;
     let cell = |row: &[String], i: usize| row.get(i).cloned().unwrap_or_default();
-    for (index, row, case, kept) in &cases {
+    for (index, row, case, kept) in cases {
         let name = case.file_name().unwrap_or_default().to_string_lossy();
         let parameters: Vec<(String, String)> = (1..status_col).map(|i| (head[i].clone(), cell(row, i))).collect();
         let (status, reason) = (cell(row, status_col), reason_col.map_or_else(String::new, |i| cell(row, i)));
@@ -424,10 +489,10 @@ pub fn sweep_mcap(dir: &Path, out: &Path) -> Result<Exported, ExportError> {
             rec.exported.skipped.push(Skipped { case: *index, parameters, status, reason, trace: case.join("trace.csv") });
         }
     }
-    rec.metadata("sweep".into(), BTreeMap::from([("results.csv".into(), table)]))?;
+    rec.metadata("sweep".into(), BTreeMap::from([("results.csv".into(), table.to_string())]))?;
     for (_, _, case, _) in cases.iter().filter(|c| c.3) {
-        write_run(&mut rec, case, &format!("/{}", case.file_name().unwrap_or_default().to_string_lossy()))?;
+        write_run(rec, case, &format!("/{}", case.file_name().unwrap_or_default().to_string_lossy()))?;
         rec.exported.cases += 1;
     }
-    rec.finish()
+    Ok(())
 }

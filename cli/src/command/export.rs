@@ -27,9 +27,15 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Mcap)]
     format: Format,
-    /// Output file [default: DIR/run.mcap, or DIR/sweep.mcap for a sweep].
+    /// Output file [default: DIR/run.mcap, or DIR/sweep.mcap for a sweep];
+    /// written to a temporary file beside it and renamed once complete, so
+    /// a failed export leaves nothing under this name. One of the files
+    /// the export reads is refused.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Replace an existing output file.
+    #[arg(long)]
+    force: bool,
 }
 
 /// Runs `cosim export`.
@@ -46,6 +52,15 @@ pub fn run(a: Args) -> ExitCode {
     }
     let Format::Mcap = a.format;
     let out = a.out.unwrap_or_else(|| a.dir.join(if sweep { "sweep.mcap" } else { "run.mcap" }));
+    // symlink_metadata: a link there (even a dangling one) is an existing output.
+    if let Ok(m) = std::fs::symlink_metadata(&out) {
+        if std::fs::metadata(&out).is_ok_and(|m| m.is_dir()) {
+            return bad(format!("--out {}: a directory; name the output file", out.display()));
+        }
+        if !a.force && !m.is_dir() {
+            return bad(format!("--out {}: the file exists; give --force to replace it", out.display()));
+        }
+    }
     let done = if sweep { analysis::export::sweep_mcap(&a.dir, &out) } else { analysis::export::mcap(&a.dir, &out) };
     match done {
         Ok(ex) => {
