@@ -22,7 +22,26 @@ pub struct Axis {
     pub numbers: Option<Vec<f64>>,
 }
 
-/// Parses `KEY=a,b,c` or `KEY=lo..hi:n` (ends may carry a time unit).
+/// Most cases a sweep runs (its grid is listed in memory): a million, a
+/// week of 0.6 s cases on one core.
+pub const MAX_CASES: usize = 1_000_000;
+
+/// The number of cases of a grid of `axes` (the product of their lengths),
+/// refused above [`MAX_CASES`] before anything is allocated for them.
+pub fn grid_size(axes: &[Axis]) -> Result<usize, String> {
+    match axes.iter().try_fold(1usize, |n, a| n.checked_mul(a.values.len())) {
+        Some(n) if n <= MAX_CASES => Ok(n),
+        _ => {
+            let lens: Vec<String> = axes.iter().map(|a| a.values.len().to_string()).collect();
+            let n = axes.iter().fold(1u128, |n, a| n.saturating_mul(a.values.len() as u128));
+            Err(format!("the grid has {} = {n} cases; a sweep runs at most {MAX_CASES} cases", lens.join(" × ")))
+        }
+    }
+}
+
+/// Parses `KEY=a,b,c` or `KEY=lo..hi:n` (ends may carry a time unit); a
+/// range of more than [`MAX_CASES`] points is refused before its values
+/// are made.
 pub fn parse_axis(s: &str) -> Result<Axis, String> {
     let (key, vals) = s.split_once('=').ok_or_else(|| format!("--vary {s:?}: expected KEY=VALUES"))?;
     let key = key.trim().to_string();
@@ -31,6 +50,9 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
         let n: usize = n.trim().parse().map_err(|_| format!("--vary {key}: {n:?} is not a count"))?;
         if n < 2 {
             return Err(format!("--vary {key}: a range needs at least 2 points"));
+        }
+        if n > MAX_CASES {
+            return Err(format!("--vary {key}: {n} points make {n} cases; a sweep runs at most {MAX_CASES} cases"));
         }
         let lo = supervisor::units::parse_secs(lo).map_err(|e| format!("--vary {key}: {e}"))?;
         let hi = supervisor::units::parse_secs(hi).map_err(|e| format!("--vary {key}: {e}"))?;
@@ -46,7 +68,8 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
     Ok(Axis { key, values, numbers })
 }
 
-/// The grid's cases in a fixed order: each case is one value index per axis.
+/// The grid's cases in a fixed order: each case is one value index per
+/// axis (a grid checked by [`grid_size`]).
 pub fn cases(axes: &[Axis]) -> Vec<Vec<usize>> {
     let mut out = vec![Vec::new()];
     for a in axes {

@@ -173,6 +173,9 @@ pub fn run(a: Args) -> ExitCode {
         Ok(_) => return bad("give at least one --vary KEY=VALUES"),
         Err(e) => return bad(e),
     };
+    if let Err(e) = sweep::grid_size(&axes) {
+        return bad(e);
+    }
     let text = match crate::input::read_scenario_file(path) {
         Ok(t) => t,
         Err(e) => return bad(format!("{}: {e}", path.display())),

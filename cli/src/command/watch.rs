@@ -206,8 +206,9 @@ impl View {
 /// Runs `cosim watch`.
 pub fn run(a: Args) -> ExitCode {
     graph::transport::quiet_iceoryx();
-    if !(a.wait >= 0.0) || !a.wait.is_finite() {
-        return bad(format!("--wait {}: a number of seconds ≥ 0", a.wait));
+    // Duration::from_secs_f64 panics on a wait it cannot hold (1e300).
+    if !(0.0..=86_400.0).contains(&a.wait) {
+        return bad(format!("--wait {}: a number of seconds from 0 to 86400", a.wait));
     }
     let sub = match TelemetrySubscriber::open(&a.run, Duration::from_secs_f64(a.wait)) {
         Ok(s) => s,
