@@ -399,6 +399,9 @@ pub enum GraphError {
     /// The scenario places nodes on another host and no endpoint was given.
     #[error("the scenario places the {0} on another host: give the endpoint to listen on (cosim run --listen tcp/ADDRESS:PORT)")]
     NoListen(String),
+    /// The resolved scenario does not fit the configuration message.
+    #[error("{0}")]
+    TooLarge(String),
     /// The Zenoh endpoint could not be opened.
     #[error("cannot open the link to the remote nodes: {0}")]
     Listen(RecvError),
@@ -416,6 +419,11 @@ impl From<BuildError> for GraphError {
 /// Runs a loaded scenario on the process graph into `dir`.
 pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options) -> Result<Summary, GraphError> {
     let s = &loaded.scenario;
+    // Refused before anything starts (it would fail once the nodes are up).
+    supervisor::run::check_config_size(s).map_err(GraphError::TooLarge)?;
+    if let Some(ep) = &opts.listen {
+        crate::remote::check_endpoint(ep).map_err(|e| GraphError::Listen(RecvError::Link(format!("{ep}: {e}"))))?;
+    }
     let run = run_hash(run_id);
     crate::transport::quiet_iceoryx();
     // Resources left by dead processes of earlier runs go first.
@@ -448,9 +456,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         },
         None => None,
     };
-    let text = resolved_toml(s);
-    let config = dir.join("config.toml");
-    write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
+    // The link opens before config.toml is written: a run that cannot
+    // listen leaves no run directory behind.
     let hub = match (&opts.listen, split) {
         (_, None) => None,
         (None, Some(_)) => {
@@ -459,6 +466,9 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         }
         (Some(ep), Some(split)) => Some(Hub::open(ep, run_id, &crate::remote::hostname(), split).map_err(GraphError::Listen)?),
     };
+    let text = resolved_toml(s);
+    let config = dir.join("config.toml");
+    write_atomic(&config, text.as_bytes()).map_err(RunError::file(&config))?;
     let hub = hub.as_ref();
     let attached = opts.attach.map(|a| Attached { role: a.role, command: attach_command(s, a.role, run_id, opts.wake), pid: None });
     if let (Some(a), Some(at)) = (&attached, &opts.attach) {
@@ -902,6 +912,7 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
         RecvError::Stopped(why) => format!("{why} at step {k}"),
         RecvError::TooLarge { .. } | RecvError::Busy(_) => format!("{e} at step {k}"),
         RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
+        RecvError::Link(t) => format!("{node} node: network link error at step {k}: {t}"),
     }
 }
 

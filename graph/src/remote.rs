@@ -57,7 +57,64 @@ fn key(run: &str, what: &str) -> String {
 }
 
 fn zerr(e: impl std::fmt::Display) -> RecvError {
-    RecvError::Transport(format!("zenoh: {e}"))
+    RecvError::Link(clean(&e.to_string()))
+}
+
+/// A zenoh error's text without the source locations zenoh puts in it
+/// (` at /build/…/zenoh-link-tcp-1.10.2/src/unicast.rs:123.`: paths of the
+/// machine that built cosim) and with its causes joined by `: `.
+pub fn clean(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(i) = rest.find(" at ") {
+        let after = &rest[i + 4..];
+        let end = after.find(char::is_whitespace).unwrap_or(after.len());
+        // `…/tcp.rs:61.` or, inside zenoh's own brackets, `…/tcp.rs:61.]`.
+        let word = after[..end].trim_end_matches(['.', ']', ')']);
+        let location = word
+            .rsplit_once(':')
+            .is_some_and(|(file, line)| file.ends_with(".rs") && !line.is_empty() && line.bytes().all(|b| b.is_ascii_digit()));
+        if location {
+            out.push_str(&rest[..i]);
+            out.extend(after[word.len()..end].chars().filter(|c| *c != '.'));
+            rest = &after[end..];
+        } else {
+            out.push_str(&rest[..i + 4]);
+            rest = after;
+        }
+    }
+    out.push_str(rest);
+    out.replace(" - Caused by ", ": ").trim_end().to_string()
+}
+
+/// Checks an endpoint as `cosim run --listen` and `cosim node --connect`
+/// take it, before anything starts: `tcp/ADDRESS:PORT` (cosim's Zenoh link
+/// speaks TCP only), ADDRESS an IPv4 address, an IPv6 address in brackets
+/// or a host name, PORT from 1 to 65535.
+pub fn check_endpoint(ep: &str) -> Result<(), String> {
+    let example = "expected tcp/ADDRESS:PORT, e.g. tcp/10.0.0.1:7447";
+    let Some(addr) = ep.strip_prefix("tcp/") else {
+        return Err(format!("{example} (the link speaks TCP only)"));
+    };
+    let Some((host, port)) = addr.rsplit_once(':') else { return Err(format!("no port: {example}")) };
+    if !port.parse::<u16>().is_ok_and(|p| p > 0) {
+        return Err(format!("port {port:?} is not a number from 1 to 65535"));
+    }
+    if let Some(v6) = host.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
+        return v6.parse::<std::net::Ipv6Addr>().map(drop).map_err(|_| format!("{v6:?} is not an IPv6 address"));
+    }
+    if host.is_empty() {
+        return Err(format!("no address: {example}"));
+    }
+    if host.bytes().all(|b| b.is_ascii_digit() || b == b'.') {
+        return host.parse::<std::net::Ipv4Addr>().map(drop).map_err(|_| format!("{host:?} is not an IPv4 address"));
+    }
+    let label =
+        |l: &str| !l.is_empty() && l.len() <= 63 && !l.starts_with('-') && l.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-');
+    if host.len() > 253 || !host.split('.').all(label) {
+        return Err(format!("{host:?} is not an IP address or a host name"));
+    }
+    Ok(())
 }
 
 /// A session config: scouting off, only the given endpoints.
@@ -75,7 +132,7 @@ fn config(listen: Option<&str>, connect: Option<&str>) -> Result<zenoh::Config, 
         ("transport/link/tx/lease", LEASE.as_millis().to_string()),
         ("transport/link/tx/keep_alive", "4".into()),
     ] {
-        c.insert_json5(k, &v).map_err(|e| RecvError::Transport(format!("zenoh config {k} = {v}: {e}")))?;
+        c.insert_json5(k, &v).map_err(|e| RecvError::Link(format!("zenoh config {k} = {v}: {}", clean(&e.to_string()))))?;
     }
     Ok(c)
 }
@@ -390,7 +447,7 @@ impl Hub {
 
     /// Sends Measurement(k) to the remote observer, stamped now; returns the stamp.
     pub fn send_measurement(&self, mut m: Measurement) -> Result<u64, RecvError> {
-        let out = self.measurement.as_ref().ok_or_else(|| RecvError::Transport("the observer runs on this host".into()))?;
+        let out = self.measurement.as_ref().ok_or_else(|| RecvError::Link("the observer runs on this host".into()))?;
         let stamp = bus::monotonic_ns();
         m.h.stamp = stamp;
         out.put(bytes(&m, Measurement::LEN)).wait().map_err(zerr)?;
@@ -400,7 +457,7 @@ impl Hub {
     /// Sends Estimate(k), made by this host's observer, to the remote
     /// controller; returns the time it went.
     pub fn send_estimate(&self, e: &Estimate) -> Result<u64, RecvError> {
-        let out = self.estimate.as_ref().ok_or_else(|| RecvError::Transport("the observer runs on the remote host".into()))?;
+        let out = self.estimate.as_ref().ok_or_else(|| RecvError::Link("the observer runs on the remote host".into()))?;
         let stamp = bus::monotonic_ns();
         out.put(bytes(e, Estimate::LEN)).wait().map_err(zerr)?;
         Ok(stamp)
@@ -411,7 +468,7 @@ impl Hub {
     /// time host B held the step (ns, from the estimate to the command on
     /// its clock).
     pub fn recv_reply(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, Command, u64), RecvError> {
-        let sub = self.reply.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on this host".into()))?;
+        let sub = self.reply.as_ref().ok_or_else(|| RecvError::Link("the controller runs on this host".into()))?;
         let (e, c) = w.wait(sub, alive, "a reply", Estimate::LEN + Command::LEN, |b| {
             let (e, c): (Estimate, Command) = (decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]));
             ((e, c), [e.h, c.h])
@@ -423,7 +480,7 @@ impl Hub {
     /// says): the estimate and the time host B held the step (ns, from the
     /// measurement's arrival to the estimate on its clock).
     pub fn recv_estimate(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, u64), RecvError> {
-        let sub = self.observed.as_ref().ok_or_else(|| RecvError::Transport("the controller runs on the remote host".into()))?;
+        let sub = self.observed.as_ref().ok_or_else(|| RecvError::Link("the controller runs on the remote host".into()))?;
         w.wait(sub, alive, "an estimate", Estimate::LEN + 8, |b| {
             let e: Estimate = decode(&b[..Estimate::LEN]);
             let held = u64::from_ne_bytes(b[Estimate::LEN..].try_into().expect("8 bytes"));
@@ -467,7 +524,7 @@ impl StepWait {
             if let Some(s) = sub.recv_timeout(left.min(self.slice)).map_err(zerr)? {
                 let b = payload(&s);
                 if b.len() != len {
-                    return Err(RecvError::Transport(format!("{what} of {} bytes, expected {len}", b.len())));
+                    return Err(RecvError::Link(format!("{what} of {} bytes, expected {len}", b.len())));
                 }
                 let (v, headers) = parse(&b);
                 for h in headers {
@@ -547,13 +604,15 @@ impl Uplink {
             }
             std::thread::sleep(Duration::from_millis(100));
         };
-        let offer = String::from_utf8(offer).map_err(|_| RecvError::Transport("the offer's run id is not UTF-8".into()))?;
+        let offer = String::from_utf8(offer).map_err(|_| RecvError::Link("the offer's run id is not UTF-8".into()))?;
+        // Printed below and in errors: the other host wrote it.
+        let offer = bus::printable(&offer);
         let mut lines = offer.lines();
         let (run_id, supervisor_host) = (lines.next().unwrap_or_default().to_string(), lines.next().unwrap_or("A").to_string());
         let split = Split::parse(lines.next().unwrap_or_default())
-            .ok_or_else(|| RecvError::Transport(format!("the offer of {} names no remote nodes", to.endpoint)))?;
+            .ok_or_else(|| RecvError::Link(format!("the offer of {} names no remote nodes", to.endpoint)))?;
         if !split.remote(role) {
-            return Err(RecvError::Transport(format!(
+            return Err(RecvError::Link(format!(
                 "run {run_id} at {} runs its {role} on host {supervisor_host} ([placement] {role} = \"local\"): it remotes only the {}",
                 to.endpoint,
                 split.words().replace(' ', " and ")
@@ -667,7 +726,7 @@ impl Uplink {
     /// Waits for step `k` of run `run` of the input that crosses to this
     /// node, `T` (`alive()` after each empty `slice`).
     fn recv_input<T: Wire + StepMessage>(&self, run: u64, k: u64, slice: Duration) -> Result<T, RecvError> {
-        let sub = self.input.as_ref().ok_or_else(|| RecvError::Transport("this node's input does not cross the network".into()))?;
+        let sub = self.input.as_ref().ok_or_else(|| RecvError::Link("this node's input does not cross the network".into()))?;
         loop {
             if let Some(s) = sub.recv_timeout(slice).map_err(zerr)? {
                 self.arrived.set(bus::monotonic_ns());
@@ -730,7 +789,7 @@ pub const PING_BYTES: (usize, usize) = (Measurement::LEN, Estimate::LEN + Comman
 /// The endpoint of the bench's ping session: `endpoint` with its port + 1
 /// (the graph's own session listens on `endpoint`).
 pub fn ping_endpoint(endpoint: &str) -> Result<String, RecvError> {
-    let bad = || RecvError::Transport(format!("{endpoint}: expected tcp/ADDRESS:PORT"));
+    let bad = || RecvError::Link(format!("{endpoint}: expected tcp/ADDRESS:PORT"));
     let (addr, port) = endpoint.rsplit_once(':').ok_or_else(bad)?;
     let port: u16 = port.parse().map_err(|_| bad())?;
     Ok(format!("{addr}:{}", port.checked_add(1).ok_or_else(bad)?))
@@ -857,6 +916,34 @@ impl PingPeer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn endpoints_are_checked_and_zenoh_errors_lose_their_source_locations() {
+        for ok in ["tcp/10.0.0.1:7447", "tcp/[::1]:7447", "tcp/host-b.lan:7447", "tcp/localhost:1"] {
+            assert_eq!(check_endpoint(ok), Ok(()), "{ok}");
+        }
+        for bad in [
+            "tcp/999.1.1.1:7447",
+            "garbage",
+            "tcp/10.0.0.1",
+            "tcp/10.0.0.1:99999",
+            "tcp/10.0.0.1:0",
+            "udp/10.0.0.1:7447",
+            "tcp/:7447",
+            "tcp/[zz]:1",
+            "tcp/a b:1",
+        ] {
+            assert!(check_endpoint(bad).is_err(), "{bad}");
+        }
+        let z = "Can not create a new TCP listener bound to tcp/192.0.2.1:7447 at /home/ci/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/zenoh-link-tcp-1.10.2/src/unicast.rs:389. - Caused by Cannot assign requested address (os error 99) at /x/zenoh-1.10.2/src/net/runtime/orchestrator.rs:12.";
+        assert_eq!(
+            clean(z),
+            "Can not create a new TCP listener bound to tcp/192.0.2.1:7447: Cannot assign requested address (os error 99)"
+        );
+        assert_eq!(clean("look at me: fine"), "look at me: fine");
+        let bracketed = "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99) at /r/zenoh-link-commons-1.10.2/src/tcp.rs:61.]";
+        assert_eq!(clean(bracketed), "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99)]");
+    }
 
     #[test]
     fn a_short_status_or_control_payload_is_refused_naming_it() {

@@ -79,6 +79,10 @@ pub enum RecvError {
     /// The transport failed.
     #[error("iceoryx2: {0}")]
     Transport(String),
+    /// The Zenoh link to the other host failed (the text says how, without
+    /// zenoh's source locations: [`crate::remote::clean`]).
+    #[error("{0}")]
+    Link(String),
     /// The wait was given up before the message came.
     #[error("{0}")]
     Stopped(StopReason),

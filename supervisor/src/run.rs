@@ -236,6 +236,24 @@ pub fn resolved_toml(s: &Scenario) -> String {
     toml::to_string(s).unwrap_or_else(|e| format!("# could not serialise the scenario: {e}\n"))
 }
 
+/// Refuses a scenario whose resolved TOML does not fit the distributed
+/// engine's configuration message ([`bus::CONFIG_MAX`], 64 KiB), in which
+/// the supervisor sends it to the nodes: a run of it would fail after its
+/// nodes started. About 600 `[[fault]]` entries fill it.
+pub fn check_config_size(s: &Scenario) -> Result<(), String> {
+    let bytes = resolved_toml(s).len();
+    if bytes <= bus::CONFIG_MAX {
+        return Ok(());
+    }
+    let faults = if s.fault.is_empty() { String::new() } else { format!(", {} of them [[fault]] entries", s.fault.len()) };
+    Err(format!(
+        "the resolved scenario is {bytes} bytes{faults}, more than the {} KiB ({} bytes) of the configuration message that sends it \
+         to the nodes of a distributed run: give fewer entries, or run it --in-process",
+        bus::CONFIG_MAX >> 10,
+        bus::CONFIG_MAX
+    ))
+}
+
 impl Summary {
     /// The summary of `finished`, a run of `loaded` with id `run_id` on
     /// `engine` that took `wall` seconds from start-up to shut-down.

@@ -19,6 +19,10 @@ pub struct Args {
 pub fn run(a: Args) -> ExitCode {
     match read(Some(&a.scenario), &a.sets) {
         Ok(l) => {
+            // `cosim run` runs it distributed unless --in-process.
+            if let Err(e) = supervisor::run::check_config_size(&l.scenario) {
+                return bad(format!("{}: {e}", a.scenario.display()));
+            }
             println!(
                 "{}: ok ({} joints, {} with {}, {} steps)",
                 a.scenario.display(),

@@ -55,6 +55,9 @@ pub fn run(a: Args) -> ExitCode {
             if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
                 return crate::input::bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
             }
+            if let Err(e) = graph::remote::check_endpoint(endpoint) {
+                return crate::input::bad(format!("--connect {endpoint:?}: {e}"));
+            }
             let host = a.host.clone().unwrap_or_else(graph::remote::hostname);
             let to =
                 graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };

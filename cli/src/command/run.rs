@@ -142,10 +142,20 @@ pub fn run(a: Args) -> ExitCode {
     if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
         return bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
     }
+    if let Some(ep) = &a.listen
+        && let Err(e) = graph::remote::check_endpoint(ep)
+    {
+        return bad(format!("--listen {ep:?}: {e}"));
+    }
     let loaded = match read_opt(a.scenario.as_ref(), &sets) {
         Ok(l) => l,
         Err(e) => return bad(e),
     };
+    if !a.in_process
+        && let Err(e) = supervisor::run::check_config_size(&loaded.scenario)
+    {
+        return bad(e);
+    }
     let run_id = match a.name {
         Some(n) if bus::names::valid_run_id(&n) => n,
         Some(n) => return bad(format!("--name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ .")),
