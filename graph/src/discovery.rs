@@ -47,10 +47,12 @@ pub fn list_nodes() -> Result<Vec<NodeInfo>, String> {
     Ok(out)
 }
 
-/// The latest progress report of run `run`, if its supervisor publishes one.
+/// The latest progress report of run `run`, if its supervisor publishes
+/// one. Only looks: the node it reads with removes no dead node's
+/// resources ([`crate::root::observer_config`]).
 pub fn progress(run: &str) -> Option<Progress> {
-    let node =
-        NodeBuilder::new().config(crate::root::config().ok()?).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
+    let cfg = crate::root::observer_config().ok()?;
+    let node = NodeBuilder::new().config(cfg).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>().ok()?;
     let svc = crate::transport::pubsub_builder::<Progress>(&node, run, Channel::Progress).ok()?.open().ok()?;
     let sub = svc.subscriber_builder().buffer_size(8).create().ok()?;
     // The publisher hands its history to a new subscriber at its next send

@@ -89,3 +89,22 @@ pub fn config() -> Result<&'static Config, String> {
         .as_ref()
         .map_err(Clone::clone)
 }
+
+/// [`config`] for a process that only looks (`cosim ps`, progress bars):
+/// its nodes and service opens leave dead nodes' resources alone, which
+/// iceoryx2 otherwise removes whenever a node is created or dropped or a
+/// service opened. Listing stale graphs must not remove them; only `cosim
+/// clean` (and a new run) does.
+pub fn observer_config() -> Result<&'static Config, String> {
+    static OBSERVER: OnceLock<Result<Config, String>> = OnceLock::new();
+    OBSERVER
+        .get_or_init(|| {
+            let mut c = config()?.clone();
+            c.global.node.cleanup_dead_nodes_on_creation = false;
+            c.global.node.cleanup_dead_nodes_on_destruction = false;
+            c.global.service.cleanup_dead_nodes_on_open = false;
+            Ok(c)
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}

@@ -99,12 +99,13 @@ fn rows(all: bool) -> Result<(Vec<Row>, usize), String> {
                 hidden += 1;
                 return None;
             }
-            let p = progress(&run);
+            // A graph with no live process publishes nothing (and is only listed).
+            let p = mine.iter().any(|n| n.alive).then(|| progress(&run)).flatten();
             let paused = p.map(|p| p.paused != 0);
             let placed = hosts(&run).unwrap_or_default();
             let host_of = |role: &str| placed.iter().find(|(r, _)| r == role).map(|(_, h)| h.clone());
             Some(Row {
-                scenario: p.map(|p| String::from_utf8_lossy(&p.scenario).trim_end_matches('\0').to_string()),
+                scenario: p.map(|p| bus::printable(String::from_utf8_lossy(&p.scenario).trim_end_matches('\0'))),
                 uid,
                 nodes_alive: mine.iter().filter(|n| n.alive).count(),
                 nodes: mine.iter().map(|n| NodeRow { role: n.role.clone(), pid: n.pid, alive: n.alive, host: host_of(&n.role) }).collect(),
