@@ -35,7 +35,10 @@ pub enum LiveCommand {
     Status,
 }
 
-/// A fault as sent on the wire (the scenario's [`FaultSpec`] with flat fields).
+/// A fault as sent on the wire: every field of the scenario's [`FaultSpec`]
+/// (`at` for its `start`, `until` for its `end`; [`LiveFault::from_spec`]
+/// and [`LiveFault::to_spec`] name every field, so a new one cannot be
+/// left out).
 #[derive(Clone, Debug, PartialEq, Default, Encode, Decode, Serialize, Deserialize)]
 pub struct LiveFault {
     /// 0 actuator, 1 sensor, 2 link.
@@ -59,6 +62,12 @@ pub struct LiveFault {
     /// Bias.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias: Option<f64>,
+    /// Amplitude of a sinusoidal actuator bias (N·m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias_amplitude: Option<f64>,
+    /// Angular frequency of that bias (rad/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias_omega: Option<f64>,
     /// Stuck-at torque.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stuck: Option<f64>,
@@ -154,23 +163,78 @@ fn target(code: u8) -> Result<Target, String> {
 impl LiveFault {
     /// The scenario fault starting at `start`.
     pub fn to_spec(&self, start: f64) -> Result<FaultSpec, String> {
-        let mut f = FaultSpec::new(target(self.target)?);
-        f.joint = self.joint.map(|j| j as usize);
-        f.start = start;
-        f.end = self.until;
-        f.ramp = self.ramp;
-        f.loss = self.loss;
-        f.bias = self.bias;
-        f.stuck = self.stuck;
-        f.saturation = self.saturation;
-        f.total = self.total;
-        f.noise_std = self.noise_std;
-        f.dropout = self.dropout;
-        f.quantization = self.quantization;
-        f.latency = self.latency.map(Secs);
-        f.jitter = self.jitter.map(Secs);
-        f.drop = self.drop;
-        Ok(f)
+        let joint = match self.joint {
+            Some(j) => Some(usize::try_from(j).map_err(|_| format!("joint {j} does not exist"))?),
+            None => None,
+        };
+        Ok(FaultSpec {
+            target: target(self.target)?,
+            joint,
+            start,
+            end: self.until,
+            ramp: self.ramp,
+            loss: self.loss,
+            bias: self.bias,
+            bias_amplitude: self.bias_amplitude,
+            bias_omega: self.bias_omega,
+            stuck: self.stuck,
+            saturation: self.saturation,
+            total: self.total,
+            noise_std: self.noise_std,
+            dropout: self.dropout,
+            quantization: self.quantization,
+            latency: self.latency.map(Secs),
+            jitter: self.jitter.map(Secs),
+            drop: self.drop,
+        })
+    }
+
+    /// The live form of scenario fault `f`, starting at its `start`.
+    pub fn from_spec(f: &FaultSpec) -> Self {
+        let FaultSpec {
+            target,
+            joint,
+            start,
+            end,
+            ramp,
+            loss,
+            bias,
+            bias_amplitude,
+            bias_omega,
+            stuck,
+            saturation,
+            total,
+            noise_std,
+            dropout,
+            quantization,
+            latency,
+            jitter,
+            drop,
+        } = f.clone();
+        LiveFault {
+            target: match target {
+                Target::Actuator => 0,
+                Target::Sensor => 1,
+                Target::Link => 2,
+            },
+            joint: joint.map(|j| u32::try_from(j).unwrap_or(u32::MAX)),
+            at: Some(start),
+            until: end,
+            ramp,
+            loss,
+            bias,
+            bias_amplitude,
+            bias_omega,
+            stuck,
+            saturation,
+            total,
+            noise_std,
+            dropout,
+            quantization,
+            latency: latency.map(|l| l.0),
+            jitter: jitter.map(|j| j.0),
+            drop,
+        }
     }
 }
 
@@ -197,7 +261,9 @@ pub struct LiveEvent {
 pub struct Live {
     /// Paused at a step boundary.
     pub paused: bool,
-    /// Every command received.
+    /// Every command received that acts on the run: a status query
+    /// (`cosim fault --status`, `cosim watch`'s polls) changes nothing and
+    /// is answered without a record.
     pub events: Vec<LiveEvent>,
 }
 
@@ -247,6 +313,9 @@ impl Live {
                 }
             }
         };
+        if cmd == Some(LiveCommand::Status) {
+            return ans;
+        }
         self.events.push(LiveEvent {
             command: cmd,
             requested_step: k,
@@ -275,7 +344,11 @@ impl Live {
             LiveCommand::Status => {
                 let active: Vec<String> = (0..b.faults().len())
                     .filter(|&i| !b.removed(i) && b.faults()[i].active(now))
-                    .map(|i| format!("{} ({})", i + 1, b.faults()[i].describe()))
+                    .map(|i| {
+                        let f = &b.faults()[i];
+                        let until = f.end.map_or("no end".into(), |e| format!("until {e} s"));
+                        format!("{} ({}, from {} s, {until})", i + 1, f.describe(), f.start)
+                    })
                     .collect();
                 let faults = if active.is_empty() { "no active fault".into() } else { format!("active faults: {}", active.join("; ")) };
                 ok(k, t, format!("{} at step {k} (t = {now} s); {faults}", if self.paused { "paused" } else { "running" }))

@@ -30,12 +30,14 @@ fn live_fault() -> impl Strategy<Value = LiveFault> {
         (0u8..4, prop::option::of(0u32..6), value(), value(), value()),
         (value(), value(), value(), value(), any::<bool>()),
         (value(), value(), value(), value(), value(), value()),
+        (value(), value()),
     )
         .prop_map(
             |(
                 (target, joint, at, until, ramp),
                 (loss, bias, stuck, saturation, total),
                 (noise_std, dropout, quantization, latency, jitter, drop),
+                (bias_amplitude, bias_omega),
             )| {
                 LiveFault {
                     target,
@@ -45,6 +47,8 @@ fn live_fault() -> impl Strategy<Value = LiveFault> {
                     ramp,
                     loss,
                     bias,
+                    bias_amplitude,
+                    bias_omega,
                     stuck,
                     saturation,
                     total,

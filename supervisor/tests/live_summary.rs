@@ -37,3 +37,39 @@ fn live_commands_are_json_objects_and_times_read_as_the_step_grid() {
     assert_eq!(back[1].command, Some(LiveCommand::Inject(fault)));
     assert_eq!(back[2].command, Some(LiveCommand::Clear { target: Some(2), joint: None }));
 }
+
+/// A status query (`cosim fault --status`, `cosim watch`'s polls) is
+/// answered but not recorded: summary.json and the MCAP `/events` hold
+/// only the commands that act on the run.
+#[test]
+fn a_status_query_is_answered_and_not_recorded() {
+    let mut b = Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN);
+    let mut live = Live::default();
+    for k in [10, 20, 30] {
+        let ans = live.handle(at(k), RUN, &encode(&LiveCommand::Status), &mut b);
+        assert!(ans.accepted && ans.text.starts_with(&format!("running at step {k}")), "{}", ans.text);
+    }
+    assert!(live.events.is_empty(), "status polls recorded: {:?}", live.events);
+    live.handle(at(40), RUN, &encode(&LiveCommand::Pause), &mut b);
+    live.handle(at(40), RUN, &encode(&LiveCommand::Status), &mut b);
+    assert_eq!(live.events.len(), 1);
+    assert_eq!(live.events[0].command, Some(LiveCommand::Pause));
+}
+
+/// The status names each active fault's start and end (or that it has none).
+#[test]
+fn the_status_gives_each_active_faults_start_and_end() {
+    let mut b = Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN);
+    let mut live = Live::default();
+    let ending = LiveFault { target: 0, joint: Some(2), loss: Some(0.4), at: Some(0.5), until: Some(2.25), ..LiveFault::default() };
+    let lasting = LiveFault { target: 0, joint: Some(1), bias: Some(3.0), ..LiveFault::default() };
+    for f in [ending, lasting] {
+        assert!(live.handle(at(500), RUN, &encode(&LiveCommand::Inject(f)), &mut b).accepted);
+    }
+    let ans = live.handle(at(1000), RUN, &encode(&LiveCommand::Status), &mut b);
+    assert_eq!(
+        ans.text,
+        "running at step 1000 (t = 1 s); active faults: 1 (actuator joint 2 loss=0.4, from 0.5 s, until 2.25 s); \
+         2 (actuator joint 1 bias=3, from 0.5 s, no end)"
+    );
+}

@@ -25,6 +25,12 @@ pub struct Args {
     /// Actuator (N·m) or sensor (rad): additive bias.
     #[arg(long)]
     bias: Option<f64>,
+    /// Actuator: amplitude of a sinusoidal bias, f = bias + A·sin(ω t) (N·m).
+    #[arg(long = "bias-amplitude")]
+    bias_amplitude: Option<f64>,
+    /// Actuator: angular frequency ω of that bias (rad/s).
+    #[arg(long = "bias-omega")]
+    bias_omega: Option<f64>,
     /// Actuator: torque stuck at this value (N·m).
     #[arg(long)]
     stuck: Option<f64>,
@@ -62,7 +68,7 @@ pub struct Args {
     #[arg(long = "end", alias = "until", value_name = "T")]
     end: Option<f64>,
     /// End the matching faults (target and joint, if given) now.
-    #[arg(long, conflicts_with_all = ["loss", "bias", "stuck", "saturation", "total", "noise_std", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
+    #[arg(long, conflicts_with_all = ["loss", "bias", "bias_amplitude", "bias_omega", "stuck", "saturation", "total", "noise_std", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
     clear: bool,
     /// Pause the run at the next step boundary.
     #[arg(long, conflicts_with = "resume")]
@@ -132,6 +138,8 @@ fn command(a: &Args) -> Result<LiveCommand, String> {
         ramp: a.ramp,
         loss: a.loss,
         bias: a.bias,
+        bias_amplitude: a.bias_amplitude,
+        bias_omega: a.bias_omega,
         stuck: a.stuck,
         saturation: a.saturation,
         total: a.total,
@@ -143,7 +151,7 @@ fn command(a: &Args) -> Result<LiveCommand, String> {
         drop: a.drop,
     };
     if f == (LiveFault { target, joint: a.joint, at, until: a.end, ramp: a.ramp, ..LiveFault::default() }) {
-        return Err("give a fault (--loss, --bias, --stuck, --saturation, --total, --noise-std, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
+        return Err("give a fault (--loss, --bias, --bias-amplitude with --bias-omega, --stuck, --saturation, --total, --noise-std, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
     }
     Ok(LiveCommand::Inject(f))
 }
