@@ -65,6 +65,14 @@ pub fn trace(dir: &Path) -> Vec<u8> {
     std::fs::read(dir.join("trace.csv")).unwrap()
 }
 
+/// The trace of a run directory as its column names and rows of numbers.
+pub fn trace_table(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let mut lines = text.lines();
+    let names = lines.next().unwrap().split(',').map(String::from).collect();
+    (names, lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect())
+}
+
 /// Checks the trace of the run in `dir` against a live actuator loss on
 /// joint 2 that took effect at step `from` with applied = 0.6 × commanded:
 /// before it, applied = commanded and no fault bit; from it on, the loss

@@ -555,3 +555,39 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
     // Host B's side leaves by itself once the bench has ended.
     assert!(exits_within(&mut b, Duration::from_secs(15)).is_some_and(|s| s.success()), "the bench peer did not end");
 }
+
+/// Host B started on host A's machine in the same iceoryx2 root (no
+/// `COSIM_IOX2_ROOT` of its own): its node refuses to join, saying what to
+/// do instead of iceoryx2's `ExceedsMaxSupportedPublishers`, and host A's
+/// run does not start, with the same words.
+#[test]
+fn a_second_host_in_the_same_iceoryx2_root_is_refused_saying_what_to_do() {
+    let dir = scratch("xh-same-root");
+    let root = dir.join("iox2");
+    let ep = format!("tcp/127.0.0.1:{}", 24_000 + std::process::id() % 4_000);
+    let id = format!("xh-same-{}", std::process::id());
+    let a = cosim()
+        .env("COSIM_IOX2_ROOT", &root)
+        .args(["run", "--place", "observer=remote", "--place", "controller=remote", "--listen", &ep, "--connect-timeout", "60"])
+        .args(["--force", "--name", &id, "--out"])
+        .arg(dir.join("run"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Host B's node retries until host A listens.
+    let b = cosim()
+        .env("COSIM_IOX2_ROOT", &root)
+        .args(["node", "observer", "--connect", &ep, "--host", "B", "--connect-timeout", "60"])
+        .output()
+        .unwrap();
+    let a = a.wait_with_output().unwrap();
+    let (said_a, said_b) = (text(&a), text(&b));
+    let what = format!("run {id} already has its graph in this iceoryx2 root ({}", root.display());
+    let todo = "start this host's nodes with COSIM_IOX2_ROOT set to another absolute directory";
+    assert!(!b.status.success(), "host B's node joined: {said_b}");
+    assert!(said_b.contains(&what) && said_b.contains(todo), "{said_b}");
+    assert!(!said_b.contains("ExceedsMaxSupportedPublishers"), "{said_b}");
+    assert!(!a.status.success(), "host A's run started: {said_a}");
+    assert!(said_a.contains("observer node failed") && said_a.contains(&what) && said_a.contains(todo), "{said_a}");
+}

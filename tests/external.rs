@@ -137,3 +137,33 @@ fn a_failing_external_observer_ends_the_run_naming_node_and_step() {
     let expected = format!("observer node speaks node protocol version 99, this supervisor version {}", bus::PROTOCOL_VERSION);
     assert_refused(&o, &run_id, &expected);
 }
+
+/// A user's law reports diagnostics through `run_law` (its `aux_names`):
+/// the READY names them, `Command.aux` carries them and the trace records
+/// them under those names, with the values t² and q̂ − q_ref recomputed
+/// here from the trace's own `t`, `qhat*` and `qref*` columns.
+#[test]
+fn an_external_laws_diagnostics_are_recorded_under_their_names() {
+    let dir = scratch("aux-law").join("run");
+    let cmd = command(&[env!("CARGO_BIN_EXE_aux-law")]);
+    let o = run(
+        &configs().join("examples/custom-pd.toml"),
+        &dir,
+        &["--set", &cmd, "--set", "run.duration=1", "--name", &format!("aux-law-{}", std::process::id())],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (names, rows) = trace_table(&dir);
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap_or_else(|| panic!("no column {n} in {names:?}"));
+    let aux = ["t_sq", "ehat_1", "ehat_2", "ehat_3"];
+    // The diagnostics sit after the joint columns and before `fault`, as a built-in law's.
+    assert_eq!(names[col("s3") + 1..col("fault")], aux);
+    assert_eq!(rows.len(), 1001);
+    for r in &rows {
+        assert_eq!(r[col("t_sq")].to_bits(), (r[col("t")] * r[col("t")]).to_bits(), "t = {}", r[0]);
+        for j in 1..=3 {
+            let e = r[col(&format!("qhat{j}"))] - r[col(&format!("qref{j}"))];
+            assert_eq!(r[col(&format!("ehat_{j}"))].to_bits(), e.to_bits(), "joint {j} at t = {}", r[0]);
+        }
+    }
+    assert!(rows.iter().any(|r| r[col("ehat_1")] != 0.0), "the error columns are all zero");
+}

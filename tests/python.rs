@@ -6,6 +6,7 @@
 //! wrongly or speaks another protocol version.
 
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use cosim_tests::*;
 
@@ -276,4 +277,104 @@ fn a_python_ctc_on_node_model_follows_the_built_in_ctc() {
     for k in ["m", "cqd", "g"] {
         assert!(f(k) <= 1e-12, "{k} differs from the closed form: {m}");
     }
+}
+
+/// A Python law names its diagnostics when it joins
+/// (`ControllerNode(aux_names=…)`) and sends them with each reply: the trace
+/// records them under those names, with the values t² and q̂ − q_ref
+/// recomputed here from the trace's own `t`, `qhat*` and `qref*` columns.
+#[test]
+fn a_python_laws_diagnostics_are_recorded_under_their_names() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-aux").join("run");
+    let cmd = command(&[&text(&py), &text(&pyenv::script("aux_law.py"))]);
+    let o = run(
+        &configs().join("examples/python-pd.toml"),
+        &dir,
+        &["--set", &cmd, "--set", "run.duration=1", "--name", &format!("py-aux-{}", std::process::id())],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (names, rows) = trace_table(&dir);
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap_or_else(|| panic!("no column {n} in {names:?}"));
+    assert_eq!(names[col("s3") + 1..col("fault")], ["t_sq", "ehat_1", "ehat_2", "ehat_3"]);
+    assert_eq!(rows.len(), 1001);
+    for r in &rows {
+        assert_eq!(r[col("t_sq")].to_bits(), (r[col("t")] * r[col("t")]).to_bits(), "t = {}", r[0]);
+        for j in 1..=3 {
+            let e = r[col(&format!("qhat{j}"))] - r[col(&format!("qref{j}"))];
+            assert_eq!(r[col(&format!("ehat_{j}"))].to_bits(), e.to_bits(), "joint {j} at t = {}", r[0]);
+        }
+    }
+    assert!(rows.iter().any(|r| r[col("ehat_1")] != 0.0), "the error columns are all zero");
+}
+
+/// `cosim.run` checks its input as `cosim run` does, with the same code: it
+/// keeps an existing run directory unless `force=True`, reads the scenario
+/// through the bounded reader (`/dev/zero` and a FIFO are refused, not
+/// read), and refuses a bad name, a bad step deadline and an external node
+/// in-process with `cosim run`'s own words (the argument's Python name).
+#[test]
+fn cosim_run_checks_its_input_as_cosim_run_does() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-checks");
+    let fifo = dir.join("fifo");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a valid C string; mkfifo has no other preconditions.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0, "mkfifo");
+    let external = configs().join("examples/custom-pd.toml");
+    let mut child = std::process::Command::new(&py)
+        .arg(pyenv::script("run_checks.py"))
+        .args([&dir, &fifo, &external])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Reading the FIFO would block for ever: a guard against a hang, not a speed bound.
+    wait_until("run_checks.py to finish", Duration::from_secs(600), || child.try_wait().unwrap().is_some());
+    let o = child.wait_with_output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", String::from_utf8_lossy(&o.stderr));
+    let said: std::collections::HashMap<String, String> = out
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .map(|v| (v["case"].as_str().unwrap().to_string(), v["text"].as_str().unwrap().to_string()))
+        .collect();
+    for case in ["first", "forced"] {
+        assert_eq!(said[case], "ok", "{case}");
+    }
+    // What cosim run says for the same input (its argument names are flags).
+    let cli = |args: &[&std::ffi::OsStr]| {
+        let o = cosim().arg("run").args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "cosim run {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).trim().strip_prefix("error: ").unwrap().to_string()
+    };
+    let os = |s: &str| std::ffi::OsString::from(s);
+    let kept = dir.join("kept");
+    let ip = os("--in-process");
+    let out_of = |p: &Path| [os("--out"), p.as_os_str().to_owned()];
+    let cases: [(&str, Vec<std::ffi::OsString>, &str, &str); 6] = [
+        ("again", [vec![ip.clone()], out_of(&kept).to_vec()].concat(), "", ""),
+        ("zero", [vec![os("/dev/zero"), ip.clone()], out_of(&dir.join("zero")).to_vec()].concat(), "", ""),
+        ("fifo", [vec![fifo.clone().into_os_string(), ip.clone()], out_of(&dir.join("fifo-run")).to_vec()].concat(), "", ""),
+        ("name", [vec![ip.clone(), os("--name"), os("a b")], out_of(&dir.join("name")).to_vec()].concat(), "--name", "name"),
+        (
+            "deadline",
+            [vec![os("--step-deadline"), os("0")], out_of(&dir.join("deadline")).to_vec()].concat(),
+            "--step-deadline",
+            "step_deadline",
+        ),
+        ("external", [vec![external.clone().into_os_string(), ip.clone()], out_of(&dir.join("external")).to_vec()].concat(), "", ""),
+    ];
+    for (case, args, flag, arg) in cases {
+        let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+        let mut want = cli(&args);
+        if !flag.is_empty() {
+            want = want.replacen(flag, arg, 1);
+        }
+        if case == "again" {
+            want += " (in Python: force=True)";
+        }
+        assert_eq!(said[case], want, "{case}");
+    }
+    assert!(said["zero"].contains("not a regular file") && said["fifo"].contains("not a regular file"), "{said:?}");
 }

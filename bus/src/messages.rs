@@ -119,6 +119,56 @@ pub struct Estimate {
 /// two per joint and two more (CAFNTSM-FTC's θ̂1, θ̂2 per joint and κ_h).
 pub const AUX: usize = 2 * MAX_DOF + 2;
 
+/// The trace's per-joint columns: `q1` … `qN`, then `qd1` …, in this order.
+pub const JOINT_COLUMNS: [&str; 10] = ["q", "qd", "qref", "qdref", "e", "qhat", "qdhat", "tau_cmd", "tau_act", "s"];
+
+/// The trace's columns after the law's diagnostics.
+pub const STEP_COLUMNS: [&str; 6] = ["fault", "safety", "dropped", "latency", "t_sample", "t_actuate"];
+
+/// Longest name of a law diagnostic (bytes): [`AUX`] names of this length,
+/// one per line, fill a [`Status`] text.
+pub const AUX_NAME_MAX: usize = STATUS_TEXT / AUX - 1;
+
+/// Checks the names of a law's diagnostics, the trace's columns for
+/// `Command::aux`: at most [`AUX`], each 1 to [`AUX_NAME_MAX`] ASCII
+/// letters, digits and `_` starting with a letter or `_`, all distinct,
+/// and none a column the trace has anyway (`t`, `q1`, `fault`, …).
+pub fn check_aux_names<S: AsRef<str>>(names: &[S]) -> Result<(), String> {
+    if names.len() > AUX {
+        return Err(format!("{} diagnostic names, at most {AUX}", names.len()));
+    }
+    for (i, name) in names.iter().map(AsRef::as_ref).enumerate() {
+        let word = name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_');
+        if name.is_empty() || name.len() > AUX_NAME_MAX || !word || name.as_bytes()[0].is_ascii_digit() {
+            return Err(format!(
+                "diagnostic name {name:?}: use 1 to {AUX_NAME_MAX} letters, digits and _ (not starting with a digit)"
+            ));
+        }
+        let joint = |p: &&str| name.strip_prefix(*p).is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()));
+        if name == "t" || STEP_COLUMNS.contains(&name) || JOINT_COLUMNS.iter().any(joint) {
+            return Err(format!("diagnostic name {name:?} is a trace column of its own: choose another"));
+        }
+        if names[..i].iter().any(|n| n.as_ref() == name) {
+            return Err(format!("diagnostic name {name:?} appears twice"));
+        }
+    }
+    Ok(())
+}
+
+/// The text of a controller's READY: the names of its law's diagnostics
+/// (checked by [`check_aux_names`]), one per line.
+pub fn aux_names_text<S: AsRef<str>>(names: &[S]) -> Result<String, String> {
+    check_aux_names(names)?;
+    Ok(names.iter().map(AsRef::as_ref).collect::<Vec<_>>().join("\n"))
+}
+
+/// The diagnostic names a controller's READY `text` carries, checked.
+pub fn aux_names_of(text: &str) -> Result<Vec<String>, String> {
+    let names: Vec<String> = if text.is_empty() { Vec::new() } else { text.split('\n').map(String::from).collect() };
+    check_aux_names(&names)?;
+    Ok(names)
+}
+
 /// Controller → supervisor: the commanded torque and what it tracked.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
@@ -193,7 +243,7 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
 /// node announces it in its HELLO, the supervisor in its CONFIG, and each
 /// side refuses a peer of another version. Bumped on any change of a
 /// message layout, a type name or the handshake.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Bytes of scenario text a [`Control`] message carries.
 pub const CONFIG_MAX: usize = 64 * 1024;
@@ -227,11 +277,15 @@ pub struct Control {
     pub bytes: [u8; CONFIG_MAX],
 }
 
+/// Bytes of text a [`Status`] message carries.
+pub const STATUS_TEXT: usize = 512;
+
 /// What a [`Status`] message says.
 pub mod status {
     /// The node has joined and opened its ports.
     pub const HELLO: u32 = 1;
-    /// The node built its part from the scenario.
+    /// The node built its part from the scenario; a controller's `text`
+    /// names its law's diagnostics ([`super::aux_names_text`]).
     pub const READY: u32 = 2;
     /// The node failed; `text` says why.
     pub const ERROR: u32 = 3;
@@ -257,15 +311,15 @@ pub struct Status {
     /// The node's [`PROTOCOL_VERSION`] (what a HELLO announces).
     pub version: u32,
     /// A message (UTF-8).
-    pub text: [u8; 512],
+    pub text: [u8; STATUS_TEXT],
 }
 
 impl Status {
     /// A status message with `text` (truncated to 512 bytes).
     pub fn new(run: u64, step: u64, kind: u32, role: u32, text: &str) -> Self {
-        let mut t = [0u8; 512];
+        let mut t = [0u8; STATUS_TEXT];
         let b = text.as_bytes();
-        let n = b.len().min(512);
+        let n = b.len().min(STATUS_TEXT);
         t[..n].copy_from_slice(&b[..n]);
         Status { h: Header::new(run, step, 0), kind, role, pid: std::process::id(), len: n as u32, version: PROTOCOL_VERSION, text: t }
     }
@@ -347,5 +401,36 @@ mod tests {
             (40, 44, 48, 52, 56, 60)
         );
         assert_eq!(size_of::<Status>(), 576);
+    }
+
+    /// The longest list of the longest names fits a READY, and reads back.
+    #[test]
+    fn aux_names_fill_a_ready_and_read_back() {
+        let names: Vec<String> = (0..AUX).map(|i| format!("{}{i:02}", "x".repeat(AUX_NAME_MAX - 2))).collect();
+        let text = aux_names_text(&names).unwrap();
+        assert_eq!(text.len(), STATUS_TEXT - 1);
+        assert_eq!(aux_names_of(&Status::new(0, 0, status::READY, 3, &text).text()).unwrap(), names);
+        assert_eq!(aux_names_of("").unwrap(), Vec::<String>::new());
+    }
+
+    /// Names that would make a confusing or broken trace header are refused.
+    #[test]
+    fn bad_aux_names_are_refused_with_the_name() {
+        for (names, why) in [
+            (&["ok", "ok"][..], "\"ok\" appears twice"),
+            (&["q1"][..], "\"q1\" is a trace column"),
+            (&["tau_act12"][..], "\"tau_act12\" is a trace column"),
+            (&["t"][..], "\"t\" is a trace column"),
+            (&["fault"][..], "\"fault\" is a trace column"),
+            (&["a,b"][..], "\"a,b\": use 1 to 31"),
+            (&[""][..], "\"\": use"),
+            (&["1x"][..], "\"1x\": use"),
+        ] {
+            let e = check_aux_names(names).unwrap_err();
+            assert!(e.contains(why), "{names:?}: {e}");
+        }
+        assert!(check_aux_names(&["q", "qd1x", "s_1", "phi_hat1", "P1"]).is_ok());
+        let many: Vec<String> = (0..=AUX).map(|i| format!("a{i}")).collect();
+        assert!(check_aux_names(&many).unwrap_err().contains("at most 16"));
     }
 }

@@ -1,9 +1,9 @@
 //! What every verb shares: reading a scenario and the exit codes.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use supervisor::scenario::{DEFAULT_SCENARIO, Loaded, ScenarioError, load};
+use supervisor::scenario::{Loaded, ScenarioError};
 
 /// Exit code for bad input (scenario, arguments).
 pub const BAD_INPUT: u8 = 2;
@@ -12,36 +12,8 @@ pub const BAD_INPUT: u8 = 2;
 /// full disk): its trace ends early or its summary went elsewhere.
 pub const OUTPUT_FAILED: u8 = 3;
 
-/// Loads `path` (the embedded default when `None`) with `sets` applied.
-pub fn read(path: Option<&Path>, sets: &[String]) -> Result<Loaded, ScenarioError> {
-    match path {
-        None => load("<embedded default>", DEFAULT_SCENARIO, sets),
-        Some(p) => {
-            let text = read_scenario_file(p).map_err(|e| ScenarioError::whole(&p.display().to_string(), e))?;
-            load(&p.display().to_string(), &text, sets)
-        }
-    }
-}
-
-/// Largest scenario file read.
-pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
-
-/// The text of a scenario file: a regular file of at most
-/// [`MAX_SCENARIO_BYTES`] (so `/dev/zero` or a FIFO is refused, not read).
-pub fn read_scenario_file(p: &Path) -> Result<String, String> {
-    use std::io::Read;
-    let meta = std::fs::metadata(p).map_err(|e| format!("cannot read: {e}"))?;
-    if !meta.is_file() {
-        return Err("not a regular file".into());
-    }
-    let mut text = String::new();
-    let file = std::fs::File::open(p).map_err(|e| format!("cannot read: {e}"))?;
-    file.take(MAX_SCENARIO_BYTES + 1).read_to_string(&mut text).map_err(|e| format!("cannot read: {e}"))?;
-    if text.len() as u64 > MAX_SCENARIO_BYTES {
-        return Err(format!("larger than the {} MiB a scenario may have", MAX_SCENARIO_BYTES >> 20));
-    }
-    Ok(text)
-}
+/// The bounded scenario reader, shared with Python's `cosim.run`.
+pub use supervisor::source::{read, read_scenario_file};
 
 /// Loads an optional path given on the command line.
 pub fn read_opt(path: Option<&PathBuf>, sets: &[String]) -> Result<Loaded, ScenarioError> {

@@ -310,8 +310,10 @@ fn send_control(p: &Ports, hub: Option<&Hub>, run: u64, kind: u32, text: &str) -
 }
 
 /// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
-fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<(), String> {
+/// Returns the texts of those messages by role index.
+fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<[String; 4], String> {
     let mut seen = [false; 4];
+    let mut texts: [String; 4] = Default::default();
     let start = Instant::now();
     loop {
         loop {
@@ -341,12 +343,15 @@ fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, 
                     bus::PROTOCOL_VERSION
                 ));
             }
-            if st.kind == kind {
-                seen[st.role as usize] = true;
+            if st.kind == kind
+                && let Some(r) = Role::from_index(st.role)
+            {
+                seen[r.index() as usize] = true;
+                texts[r.index() as usize] = st.text();
             }
         }
         if Role::NODES.iter().all(|r| seen[r.index() as usize]) {
-            return Ok(());
+            return Ok(texts);
         }
         if let Some((role, how)) = nodes.dead().or_else(|| hub.and_then(|h| h.lost())) {
             return Err(format!("{} node {how} before it was {what}", role.as_str()));
@@ -483,15 +488,20 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let started = Instant::now();
     let setup = gather(&ports, hub, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
         .and_then(|_| send_control(&ports, hub, run, control::CONFIG, &text).map_err(|e| e.to_string()))
-        .and_then(|_| gather(&ports, hub, &mut nodes, run, status::READY, opts.connect_timeout, "ready"));
-    if let Err(why) = setup {
+        .and_then(|_| gather(&ports, hub, &mut nodes, run, status::READY, opts.connect_timeout, "ready"))
+        // The controller's READY names its law's diagnostics: the trace's aux columns.
+        .and_then(|ready| bus::aux_names_of(&ready[Role::Controller.index() as usize]).map_err(|e| format!("controller node: {e}")));
+    let aux_names = match setup {
+        Ok(names) => names,
+        Err(why) => {
         let _ = send_control(&ports, hub, run, control::STOP, "");
         nodes.stop(Duration::from_millis(500));
         let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
         // A run that never started leaves nothing: its config.toml goes too.
         let _ = fs::remove_file(&config);
         return Err(GraphError::NotStarted(why));
-    }
+        }
+    };
     tracing::info!(run = run_id, "nodes ready after {:.3} s", started.elapsed().as_secs_f64());
     if let Some(h) = hub {
         let hosts = h.split().hosts(&crate::remote::hostname(), &h.host_name(h.split().relay()));
@@ -510,15 +520,11 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let stepped = (|| -> Result<_, GraphError> {
         let (file, kept) = TraceFile::create(&trace).map_err(RunError::file(&trace))?;
         let finished = supervisor::with_dof!(loaded.dof, N => {
-            // An external controller's commands carry no named diagnostics.
-            let aux = match s.controller.external() {
-                Some(_) => &[],
-                None => supervisor::engine::build_controller::<N>(s, run)?.aux_names(),
-            };
+            let aux: Vec<&str> = aux_names.iter().map(String::as_str).collect();
             // On one core a writer thread only takes turns with the graph (and
             // cost more than formatting inline: 110 against 77 µs/step, loaded).
             let writer = if opts.placement == Placement::OneCore { TraceWriter::Inline } else { s.recording.writer };
-            let mut core = Core::with_writer(s, N, aux, run, file, writer).map_err(RunError::file(&trace))?;
+            let mut core = Core::with_writer(s, N, &aux, run, file, writer).map_err(RunError::file(&trace))?;
             send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
             let t0 = Instant::now();
             let mut step = Lockstep {

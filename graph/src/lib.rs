@@ -9,6 +9,7 @@
 pub mod discovery;
 pub mod distributed;
 pub mod futex_event;
+pub mod launch;
 pub mod live;
 pub mod nodes;
 pub mod remote;

@@ -101,8 +101,15 @@ impl Shell {
     /// Joins the graph offered at `to.endpoint` from another host: the run id
     /// comes with the offer; this host's own shared memory carries the
     /// estimate hop.
-    fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, RecvError> {
+    fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, NodeError> {
         let (mut up, run_id) = Uplink::connect(to, role)?;
+        // Host A on this machine in this iceoryx2 root: the run's services
+        // are here already, and this host's would collide with them.
+        if let Some(pid) = crate::launch::running_pid(&run_id) {
+            let e = NodeError::SameRoot { run: run_id.clone(), pid, root: crate::root::path().display().to_string() };
+            up.say(Status::new(run_hash(&run_id), 0, status::ERROR, role.index(), &e.to_string()));
+            return Err(e);
+        }
         let graph = Graph::join(&run_id, role)?;
         if role == up.split().relay() {
             // For `cosim ps` on this host: the graph's progress and hosts.
@@ -251,6 +258,19 @@ pub enum NodeError {
     /// A user's node gave up ([`ControllerNode::fail`], [`ObserverNode::fail`]).
     #[error("{0}")]
     User(String),
+    /// Host A of the run is on this machine in the same iceoryx2 root.
+    #[error(
+        "run {run} already has its graph in this iceoryx2 root ({root}, pid {pid}): a second host on the same machine needs a root \
+         of its own; start this host's nodes with COSIM_IOX2_ROOT set to another absolute directory (and give `cosim ps` here the same)"
+    )]
+    SameRoot {
+        /// The run id.
+        run: String,
+        /// The pid of host A's supervisor (or node) found here.
+        pid: i32,
+        /// The shared root.
+        root: String,
+    },
     /// Only the observer and the controller run on another host.
     #[error("the {0} runs beside the supervisor: only the observer and the controller can join from another host")]
     NotRemote(Role),
@@ -445,7 +465,8 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
         }
         Ports::Controller(input, output) => {
             let mut ctl = build_controller::<N>(s, run)?;
-            shell.say(status::READY, 0, "");
+            // The law's diagnostic names: the trace's columns for Command.aux.
+            shell.say(status::READY, 0, &bus::aux_names_text(ctl.aux_names()).map_err(NodeError::User)?);
             shell.wait_control(control::START)?;
             for k in 0..=steps {
                 let e = match &input {
@@ -603,13 +624,13 @@ struct Member<I: StepMessage, O: StepMessage> {
 
 impl<I: StepMessage, O: StepMessage> Member<I, O> {
     /// Joins run `run_id` as `role`: HELLO, CONFIG, `prepare` (what the
-    /// node needs of the scenario), READY, START. A failure is reported to
-    /// the supervisor and returned.
+    /// node needs of the scenario, and the text of its READY), READY,
+    /// START. A failure is reported to the supervisor and returned.
     fn join<X>(
         run_id: &str,
         role: Role,
         ports: fn(Ports) -> (StepIn<I>, StepOut<O>),
-        prepare: impl FnOnce(&supervisor::scenario::Loaded) -> Result<X, NodeError>,
+        prepare: impl FnOnce(&JoinedRun) -> Result<(X, String), NodeError>,
     ) -> Result<(Self, X), NodeError> {
         crate::transport::quiet_iceoryx();
         let shell = Shell::join(run_id, role, Wake::Block)?;
@@ -617,16 +638,15 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
             shell.say(status::HELLO, 0, "");
             let loaded = shell.config()?;
             let (input, output) = ports(Ports::open(&shell.graph, role, &loaded.scenario.placement)?);
-            let x = prepare(&loaded)?;
-            let (toml, steps) = (supervisor::run::resolved_toml(&loaded.scenario), step_count(&loaded.scenario));
-            shell.say(status::READY, 0, "");
+            let run = JoinedRun { toml: supervisor::run::resolved_toml(&loaded.scenario), loaded };
+            let (x, ready) = prepare(&run)?;
+            let steps = step_count(&run.loaded.scenario);
+            shell.say(status::READY, 0, &ready);
             shell.wait_control(control::START)?;
-            Ok((input, output, loaded, toml, steps, x))
+            Ok((input, output, run, steps, x))
         };
         match handshake() {
-            Ok((input, output, loaded, toml, steps, x)) => {
-                Ok((Member { shell, input, output, run: JoinedRun { loaded, toml }, steps, k: 0, done: false }, x))
-            }
+            Ok((input, output, run, steps, x)) => Ok((Member { shell, input, output, run, steps, k: 0, done: false }, x)),
             Err(e) => {
                 shell.say(status::ERROR, 0, &e.to_string());
                 Err(e)
@@ -730,6 +750,8 @@ pub struct ControllerNode {
     member: Member<Estimate, Command>,
     plan: Box<dyn Plan>,
     pending: Option<Step>,
+    /// How many diagnostics the READY named (the most a reply may carry).
+    aux: usize,
 }
 
 impl std::ops::Deref for ControllerNode {
@@ -742,25 +764,51 @@ impl std::ops::Deref for ControllerNode {
 impl ControllerNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
     pub fn from_env() -> Result<Self, ControllerError> {
-        Self::join(&run_from_env("controller")?)
+        Self::from_env_with_aux(&[])
+    }
+
+    /// [`ControllerNode::from_env`] for a law that reports diagnostics
+    /// named `aux_names` ([`ControllerNode::join_with_aux`]).
+    pub fn from_env_with_aux(aux_names: &[&str]) -> Result<Self, ControllerError> {
+        Self::join_with_aux(&run_from_env("controller")?, aux_names)
     }
 
     /// Joins run `run_id` as its controller: HELLO, CONFIG, READY, START.
     /// Returns once the first step may be asked for.
     pub fn join(run_id: &str) -> Result<Self, ControllerError> {
+        Self::join_with_aux(run_id, &[])
+    }
+
+    /// [`ControllerNode::join`] for a law whose replies
+    /// ([`ControllerNode::reply_with_aux`]) carry diagnostics named
+    /// `aux_names`: the READY names them and the trace records them as
+    /// columns of those names (the rules: [`bus::check_aux_names`]).
+    pub fn join_with_aux(run_id: &str, aux_names: &[&str]) -> Result<Self, ControllerError> {
+        // Bad names end the run from the handshake, reported to the supervisor.
+        Ok(Self::join_preparing(run_id, |_| Ok(((), bus::aux_names_text(aux_names).map_err(NodeError::User)?)))?.0)
+    }
+
+    /// Joins run `run_id`, with `prepare` giving what the node needs of the
+    /// run and its diagnostic names before READY.
+    fn join_preparing<X>(
+        run_id: &str,
+        prepare: impl FnOnce(&JoinedRun) -> Result<(X, String), NodeError>,
+    ) -> Result<(Self, X), ControllerError> {
         let take = |p: Ports| match p {
             Ports::Controller(Some(i), Some(o)) => (i, o),
             _ => unreachable!("a controller's ports"),
         };
-        let (member, plan) = Member::join(run_id, Role::Controller, take, |loaded| {
-            let s = &loaded.scenario;
-            let plan: Box<dyn Plan> = supervisor::with_dof!(loaded.dof, N => Box::new(Typed::<N> {
+        let (member, (plan, x, aux)) = Member::join(run_id, Role::Controller, take, |run| {
+            let (s, dof) = (run.scenario(), run.dof());
+            let plan: Box<dyn Plan> = supervisor::with_dof!(dof, N => Box::new(Typed::<N> {
                 reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
                 nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
             }));
-            Ok(plan)
+            let (x, ready) = prepare(run)?;
+            let aux = bus::aux_names_of(&ready).map_err(NodeError::User)?.len();
+            Ok(((plan, x, aux), ready))
         })?;
-        Ok(ControllerNode { member, plan, pending: None })
+        Ok((ControllerNode { member, plan, pending: None, aux }, x))
     }
 
     /// The next step to answer, or `None` once the run is over (the node
@@ -796,16 +844,22 @@ impl ControllerNode {
     /// (zero where `s` is shorter). A `tau` of another length than the
     /// robot's is sent as it is: the supervisor ends the run naming the step.
     pub fn reply_with(&mut self, tau: &[f64], s: &[f64]) -> Result<(), ControllerError> {
-        for (what, v) in [("tau", tau), ("s", s)] {
-            if v.len() > bus::MAX_DOF {
-                return Err(ControllerError::TooLong { what, got: v.len(), max: bus::MAX_DOF });
-            }
-        }
-        self.answer(tau, s, &[])
+        self.reply_with_aux(tau, s, &[])
     }
 
-    /// [`ControllerNode::reply_with`] with the law's diagnostics `aux`
-    /// (at most [`bus::AUX`]); the lengths are checked by the caller.
+    /// [`ControllerNode::reply_with`] with the law's diagnostics `aux`, one
+    /// value per name given to [`ControllerNode::join_with_aux`] (zero
+    /// where `aux` is shorter), recorded in the trace's columns of those names.
+    pub fn reply_with_aux(&mut self, tau: &[f64], s: &[f64], aux: &[f64]) -> Result<(), ControllerError> {
+        for (what, v, max) in [("tau", tau, bus::MAX_DOF), ("s", s, bus::MAX_DOF), ("aux", aux, self.aux)] {
+            if v.len() > max {
+                return Err(ControllerError::TooLong { what, got: v.len(), max });
+            }
+        }
+        self.answer(tau, s, aux)
+    }
+
+    /// Writes Command(k) for the pending step; the lengths are checked by the caller.
     fn answer(&mut self, tau: &[f64], s: &[f64], aux: &[f64]) -> Result<(), ControllerError> {
         let step = self.pending.take().ok_or(ControllerError::NoStep)?;
         let run = self.member.shell.run;
@@ -908,23 +962,42 @@ pub trait LawBuilder {
 /// run_law(&Gains)?;
 /// # Ok::<(), graph::nodes::ControllerError>(())
 /// ```
+///
+/// The law is built before READY, so that the READY names its
+/// diagnostics ([`Law::aux_names`]): the trace records them as columns.
 pub fn run_law(builder: &impl LawBuilder) -> Result<(), ControllerError> {
-    let mut node = ControllerNode::from_env()?;
-    supervisor::with_dof!(node.dof(), N => run_law_on::<N>(&mut node, builder))
-}
-
-fn run_law_on<const N: usize>(node: &mut ControllerNode, builder: &impl LawBuilder) -> Result<(), ControllerError> {
-    let mut law = match builder.build::<N>(node) {
-        Ok(l) => l,
-        Err(why) => return Err(node.fail(why)),
-    };
+    let id = run_from_env("controller")?;
+    let (mut node, mut law) = ControllerNode::join_preparing(&id, |run| {
+        let law: Box<dyn AnyLaw> = supervisor::with_dof!(run.dof(), N => Box::new(LawOf::<N>(builder.build::<N>(run).map_err(NodeError::User)?)));
+        let names = bus::aux_names_text(law.aux_names()).map_err(NodeError::User)?;
+        Ok((law, names))
+    })?;
     while let Some(step) = node.next()? {
-        let v = |x: &[f64]| Vector::<N>::from_column_slice(x);
-        let r = RefPoint { q: v(step.q_ref()), qd: v(step.qd_ref()), qdd: v(step.qdd_ref()) };
-        let out = law.update(step.t, &v(step.q()), &v(step.qd()), &r);
-        node.answer(out.tau.as_slice(), out.s.as_slice(), &out.aux)?;
+        law.answer(&mut node, &step)?;
     }
     Ok(())
+}
+
+/// A user's [`Law`] for the run's joint count, behind one type.
+trait AnyLaw {
+    fn aux_names(&self) -> &'static [&'static str];
+    /// Answers `step` with the law's output.
+    fn answer(&mut self, node: &mut ControllerNode, step: &Step) -> Result<(), ControllerError>;
+}
+
+struct LawOf<const N: usize>(Box<dyn Law<N>>);
+
+impl<const N: usize> AnyLaw for LawOf<N> {
+    fn aux_names(&self) -> &'static [&'static str] {
+        self.0.aux_names()
+    }
+
+    fn answer(&mut self, node: &mut ControllerNode, step: &Step) -> Result<(), ControllerError> {
+        let v = |x: &[f64]| Vector::<N>::from_column_slice(x);
+        let r = RefPoint { q: v(step.q_ref()), qd: v(step.qd_ref()), qdd: v(step.qdd_ref()) };
+        let out = self.0.update(step.t, &v(step.q()), &v(step.qd()), &r);
+        node.answer(out.tau.as_slice(), out.s.as_slice(), &out.aux[..self.aux_names().len().min(bus::AUX)])
+    }
 }
 
 /// A user's observer node (issue 16): joins a run started by `cosim run`
@@ -966,7 +1039,7 @@ impl ObserverNode {
             Ports::Observer(Some(i), Some(o)) => (i, o),
             _ => unreachable!("a local observer's ports"),
         };
-        let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(()))?;
+        let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(((), String::new())))?;
         Ok(ObserverNode { member, pending: None })
     }
 

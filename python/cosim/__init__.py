@@ -105,7 +105,10 @@ class ControllerNode(_Joined, _cosim.Controller):
             node.reply(-200.0 * e - 30.0 * ed, s=ed + e)
 
     or hand it a law with ``node.run(law)``, where ``law(step)`` returns the
-    torque or ``(tau, s)``. Each ``step`` (a ``cosim.Step``) has ``k``,
+    torque, ``(tau, s)`` or ``(tau, s, aux)``. A law with diagnostics names
+    them when it joins, ``cosim.ControllerNode(aux_names=["w_norm"])``, and
+    sends one value per name, ``node.reply(tau, s, aux=[w])``: the trace
+    records them as columns of those names. Each ``step`` (a ``cosim.Step``) has ``k``,
     ``t`` and the float64 arrays ``q``, ``qd`` (the observer's estimate),
     ``q_ref``, ``qd_ref``, ``qdd_ref``. An exception that escapes the loop
     (or the law) is sent to the supervisor, which ends the run naming this
@@ -115,17 +118,22 @@ class ControllerNode(_Joined, _cosim.Controller):
     Python layer per step); waiting for a step releases the GIL.
     """
 
+    def __init__(self, run: str | None = None, aux_names: Sequence[str] = ()):
+        """Joins run ``run`` (default: ``COSIM_RUN``); ``aux_names`` names the
+        diagnostics each reply's ``aux`` carries (at most 16)."""
+        super().__init__(run)
+
     def model(self, q: Sequence[float], qd: Sequence[float]) -> Model:
         """The scenario's nominal model at (q, qd): ``Model(M, cqd, g)``."""
         return Model._make(self.terms(q, qd))
 
     def run(self, law: Callable[[Step], Any]) -> None:
-        """Answers every step with ``law(step)``: the torque, or ``(tau, s)``."""
+        """Answers every step with ``law(step)``: the torque, ``(tau, s)`` or ``(tau, s, aux)``."""
         try:
             for step in self:
                 out = law(step)
                 if isinstance(out, tuple):
-                    self.reply(out[0], out[1])
+                    self.reply(*out)
                 else:
                     self.reply(out)
         except NodeError:
@@ -225,13 +233,17 @@ def run(
     out: str | os.PathLike | None = None,
     name: str | None = None,
     step_deadline: float = 5.0,
+    force: bool = False,
 ) -> Run:
     """Runs ``scenario`` (a TOML file; None: the embedded default) like
     ``cosim run``: ``set`` overrides keys ({"controller.kind": "pd"} or
     ["controller.kind=pd"]), ``engine`` is "distributed" (the process graph;
     cosim's own nodes run as ``python -m cosim node``) or "in-process";
-    ``out`` is the run directory (default ``runs/<run id>``, overwritten).
-    A bad scenario raises ValueError naming the field; a run that fails
+    ``out`` is the run directory (default ``runs/<run id>``), which must
+    not hold files yet unless ``force`` (then the run's files are replaced,
+    as ``cosim run --force``). The scenario is read and checked by the same
+    code as ``cosim run`` (``cosim.run("/dev/zero")`` fails at once). Bad
+    input raises ValueError naming the field; a run that fails
     after it started returns with ``summary["status"] == "aborted"`` and
     the ``reason``."""
     if set is None:
@@ -249,6 +261,7 @@ def run(
         name,
         program,
         float(step_deadline),
+        bool(force),
     )
     dir = pathlib.Path(dir)
     return Run(json.loads(text), read_trace(dir / "trace.csv"), dir)

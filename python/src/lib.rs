@@ -8,7 +8,6 @@
 //! own nodes. python/cosim/__init__.py is the documented interface.
 
 use std::path::PathBuf;
-use std::time::Duration;
 
 use graph::nodes::{ControllerNode, JoinedRun, ObserverNode, UserNodeError};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -149,7 +148,7 @@ unsafe impl<T> Send for SameThread<T> {}
 unsafe impl<T> Sync for SameThread<T> {}
 
 /// A vector argument: a float64 array (read without a copy) or any sequence of floats.
-fn floats<'py>(v: &Bound<'py, PyAny>, what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usize> {
+fn floats<'py, const M: usize>(v: &Bound<'py, PyAny>, what: &str, buf: &mut [f64; M]) -> PyResult<usize> {
     if let Ok(a) = v.cast::<PyArray1<f64>>() {
         let a = a.readonly();
         let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{what}: a contiguous float64 array")))?;
@@ -159,9 +158,9 @@ fn floats<'py>(v: &Bound<'py, PyAny>, what: &str, buf: &mut [f64; bus::MAX_DOF])
     copy_in(&s, what, buf)
 }
 
-fn copy_in(s: &[f64], what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usize> {
-    if s.len() > bus::MAX_DOF {
-        return Err(PyValueError::new_err(format!("{what} has {} values, at most {}", s.len(), bus::MAX_DOF)));
+fn copy_in<const M: usize>(s: &[f64], what: &str, buf: &mut [f64; M]) -> PyResult<usize> {
+    if s.len() > M {
+        return Err(PyValueError::new_err(format!("{what} has {} values, at most {M}", s.len())));
     }
     buf[..s.len()].copy_from_slice(s);
     Ok(s.len())
@@ -170,13 +169,16 @@ fn copy_in(s: &[f64], what: &str, buf: &mut [f64; bus::MAX_DOF]) -> PyResult<usi
 #[pymethods]
 impl Controller {
     /// Joins run `run` (default: `COSIM_RUN`, set by `cosim run`): the
-    /// handshake HELLO, CONFIG, READY, START, without the GIL.
+    /// handshake HELLO, CONFIG, READY, START, without the GIL. `aux_names`
+    /// names the law's diagnostics that `reply(..., aux=...)` sends: the
+    /// trace records them as columns of those names.
     #[new]
-    #[pyo3(signature = (run = None))]
-    fn new(py: Python<'_>, run: Option<String>) -> PyResult<(Self, Joined)> {
+    #[pyo3(signature = (run = None, aux_names = Vec::new()))]
+    fn new(py: Python<'_>, run: Option<String>, aux_names: Vec<String>) -> PyResult<(Self, Joined)> {
+        let names: Vec<&str> = aux_names.iter().map(String::as_str).collect();
         let node = without_gil(py, || match run {
-            Some(r) => ControllerNode::join(&r),
-            None => ControllerNode::from_env(),
+            Some(r) => ControllerNode::join_with_aux(&r, &names),
+            None => ControllerNode::from_env_with_aux(&names),
         })
         .map_err(node_err)?;
         let base = Joined::of(&node);
@@ -197,18 +199,26 @@ impl Controller {
     }
 
     /// Answers the current step with torque `tau` (N·m, one per joint) and,
-    /// optionally, the sliding variable `s` (the trace's `s*`). A `tau` of
-    /// another length than the robot's is sent: the supervisor ends the
-    /// run naming the step.
-    #[pyo3(signature = (tau, s = None))]
-    fn reply(&mut self, tau: &Bound<'_, PyAny>, s: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let (mut t, mut sv) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF]);
+    /// optionally, the sliding variable `s` (the trace's `s*`) and the
+    /// diagnostics `aux` (one per name of `aux_names`). A `tau` of another
+    /// length than the robot's is sent: the supervisor ends the run naming
+    /// the step.
+    #[pyo3(signature = (tau, s = None, aux = None))]
+    fn reply(&mut self, tau: &Bound<'_, PyAny>, s: Option<&Bound<'_, PyAny>>, aux: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let (mut t, mut sv, mut av) = ([0.0; bus::MAX_DOF], [0.0; bus::MAX_DOF], [0.0; bus::AUX]);
         let nt = floats(tau, "tau", &mut t)?;
         let ns = match s {
             Some(s) => floats(s, "s", &mut sv)?,
             None => 0,
         };
-        self.node.reply_with(&t[..nt], &sv[..ns]).map_err(node_err)
+        let na = match aux {
+            Some(a) => floats(a, "aux", &mut av)?,
+            None => 0,
+        };
+        self.node.reply_with_aux(&t[..nt], &sv[..ns], &av[..na]).map_err(|e| match e {
+            UserNodeError::TooLong { .. } => PyValueError::new_err(e.to_string()),
+            e => node_err(e),
+        })
     }
 
     /// The nominal model at (q, qd): `(M, C(q, qd) qd, G)`.
@@ -321,12 +331,14 @@ impl Observer {
 
 /// Runs scenario `path` (the embedded default when `None`) with `sets`
 /// applied into `out` with engine `engine` ("in-process" or
-/// "distributed"); returns the summary as JSON text. A scenario error is a
-/// `ValueError` naming the field; a run that fails after it started
-/// returns its summary (status `aborted`, `reason`). Returns the summary
-/// as JSON and the run directory (`out`, default `runs/<run id>`).
+/// "distributed"), as `cosim run` does: the same bounded reader, the same
+/// checks before anything is written (`graph::launch`), an existing run
+/// directory kept unless `force`. Bad input is a `ValueError` naming the
+/// field; a run that fails after it started returns its summary (status
+/// `aborted`, `reason`). Returns the summary as JSON and the run directory
+/// (`out`, default `runs/<run id>`).
 #[pyfunction]
-#[pyo3(signature = (path, sets, engine, out, name, node_program, step_deadline))]
+#[pyo3(signature = (path, sets, engine, out, name, node_program, step_deadline, force))]
 #[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
@@ -337,39 +349,25 @@ fn run(
     name: Option<String>,
     node_program: Vec<String>,
     step_deadline: f64,
+    force: bool,
 ) -> PyResult<(String, PathBuf)> {
-    let loaded = match &path {
-        None => supervisor::scenario::load("<embedded default>", supervisor::scenario::DEFAULT_SCENARIO, &sets),
-        Some(p) => match std::fs::read_to_string(p) {
-            Ok(text) => supervisor::scenario::load(&p.display().to_string(), &text, &sets),
-            Err(e) => Err(supervisor::scenario::ScenarioError::whole(&p.display().to_string(), format!("cannot read: {e}"))),
-        },
-    }
-    .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let run_id = match name {
-        Some(n) if bus::names::valid_run_id(&n) => n,
-        Some(n) => return Err(PyValueError::new_err(format!("name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ ."))),
-        None => supervisor::run::new_run_id(&loaded.scenario.run.name),
+    let bad = |e: String| PyValueError::new_err(e);
+    let in_process = match engine {
+        "in-process" => true,
+        "distributed" => false,
+        e => return Err(bad(format!("engine {e:?}: use \"in-process\" or \"distributed\""))),
     };
-    if !(step_deadline.is_finite() && (0.001..=86_400.0).contains(&step_deadline)) {
-        return Err(PyValueError::new_err(format!("step_deadline {step_deadline}: a number of seconds from 0.001 to 86400")));
-    }
+    let loaded = supervisor::source::read(path.as_deref(), &sets).map_err(|e| bad(e.to_string()))?;
+    let run_id = graph::launch::run_id(name, "name", &loaded).map_err(bad)?;
+    let step_deadline = graph::launch::seconds("step_deadline", step_deadline, 0.001).map_err(bad)?;
+    graph::launch::check_engine(&loaded, &run_id, in_process).map_err(bad)?;
     let out = out.unwrap_or_else(|| supervisor::run::default_dir(&run_id));
-    supervisor::run::prepare_dir(&out, true).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
-    let summary = match engine {
-        "in-process" => {
-            py.detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
-        }
-        "distributed" => {
-            let opts = graph::distributed::Options {
-                node_program: Some(node_program),
-                step_deadline: Duration::from_secs_f64(step_deadline),
-                ..Default::default()
-            };
-            py.detach(|| graph::distributed::run_distributed(&loaded, &run_id, &out, &opts))
-                .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
-        }
-        e => return Err(PyValueError::new_err(format!("engine {e:?}: use \"in-process\" or \"distributed\""))),
+    supervisor::run::prepare_dir(&out, force).map_err(|e| bad(format!("{e:#} (in Python: force=True)")))?;
+    let summary = if in_process {
+        py.detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
+    } else {
+        let opts = graph::distributed::Options { node_program: Some(node_program), step_deadline, ..Default::default() };
+        py.detach(|| graph::distributed::run_distributed(&loaded, &run_id, &out, &opts)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
     };
     let json = serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok((json, out))

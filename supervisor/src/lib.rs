@@ -19,6 +19,7 @@ pub mod record;
 pub mod run;
 pub mod safety;
 pub mod scenario;
+pub mod source;
 pub mod suitability;
 pub mod timing;
 pub mod units;

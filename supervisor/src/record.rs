@@ -48,11 +48,11 @@ impl<W: Write + Send + 'static> Trace<W> {
     /// every `every`-th step, formatted where `writer` says.
     pub fn new(mut out: W, dof: usize, aux: &[&str], every: u32, writer: TraceWriter) -> std::io::Result<Self> {
         let mut cols = vec!["t".to_string()];
-        for name in ["q", "qd", "qref", "qdref", "e", "qhat", "qdhat", "tau_cmd", "tau_act", "s"] {
+        for name in bus::JOINT_COLUMNS {
             cols.extend((1..=dof).map(|i| format!("{name}{i}")));
         }
         cols.extend(aux.iter().map(|a| a.to_string()));
-        cols.extend(["fault", "safety", "dropped", "latency", "t_sample", "t_actuate"].map(String::from));
+        cols.extend(bus::STEP_COLUMNS.map(String::from));
         writeln!(out, "{}", cols.join(","))?;
         let out = match writer {
             TraceWriter::Inline => Out::Inline(out),

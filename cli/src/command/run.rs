@@ -11,7 +11,7 @@ use graph::sched::Policy;
 use graph::transport::Wake;
 use supervisor::engine::Status;
 use supervisor::realtime::Overrun;
-use supervisor::run::{Summary, default_dir, new_run_id, prepare_dir, run_in_process_counted};
+use supervisor::run::{Summary, default_dir, prepare_dir, run_in_process_counted};
 
 use crate::input::{OUTPUT_FAILED, bad, failed, read_opt};
 use crate::progress::Watch;
@@ -135,34 +135,26 @@ pub fn run(a: Args) -> ExitCode {
         Ok(l) => l,
         Err(e) => return bad(e),
     };
-    let run_id = match a.name {
-        Some(n) if bus::names::valid_run_id(&n) => n,
-        Some(n) => return bad(format!("--name {n:?}: use 1–64 characters of A-Z a-z 0-9 - _ .")),
-        None => new_run_id(&loaded.scenario.run.name),
+    // The checks Python's cosim.run makes too (graph::launch).
+    let run_id = match graph::launch::run_id(a.name, "--name", &loaded) {
+        Ok(id) => id,
+        Err(e) => return bad(e),
     };
-    if !(a.step_deadline.is_finite() && (0.001..=86_400.0).contains(&a.step_deadline)) {
-        return bad(format!("--step-deadline {}: a number of seconds from 0.001 to 86400", a.step_deadline));
-    }
+    let step_deadline = match graph::launch::seconds("--step-deadline", a.step_deadline, 0.001) {
+        Ok(d) => d,
+        Err(e) => return bad(e),
+    };
     // A second graph under a live run id would collide on its services
     // (iceoryx2 refuses the extra ports): refuse before writing anything.
     if !(a.connect_timeout.is_finite() && (0.001..=86_400.0).contains(&a.connect_timeout)) {
         return bad(format!("--connect-timeout {}: a number of seconds from 0.001 to 86400", a.connect_timeout));
     }
-    if let Some(pid) = running_pid(&run_id) {
-        return bad(format!("a graph named {run_id} is already running (pid {pid})"));
-    }
-    // An external node has no in-process engine: refuse before writing anything.
-    if a.in_process
-        && let Some(role) = [Role::Observer, Role::Controller].into_iter().find(|r| loaded.scenario.external(*r).is_some())
-    {
-        return bad(format!("{role}.kind = \"external\" runs in its own process: run the scenario without --in-process"));
+    if let Err(e) = graph::launch::check_engine(&loaded, &run_id, a.in_process) {
+        return bad(e);
     }
     let placement = loaded.scenario.placement;
     let remote: Vec<&str> =
         [bus::Role::Observer, bus::Role::Controller].into_iter().filter(|r| placement.remote(*r)).map(|r| r.as_str()).collect();
-    if !remote.is_empty() && a.in_process {
-        return bad("--in-process runs every node here: the scenario's [placement] puts nodes on another host");
-    }
     if let Some(role) = a.attach.map(|r| match r {
         AttachRole::Observer => Role::Observer,
         AttachRole::Controller => Role::Controller,
@@ -206,7 +198,7 @@ pub fn run(a: Args) -> ExitCode {
                 Cpus::Free => Placement::Free,
             },
             sched,
-            step_deadline: Duration::from_secs_f64(a.step_deadline),
+            step_deadline,
             realtime: a.realtime.then_some(match a.overrun {
                 OverrunArg::CatchUp => Overrun::CatchUp,
                 OverrunArg::Skip => Overrun::Skip,
@@ -265,11 +257,6 @@ fn announce(role: Role, command: &str, timeout: Duration) {
 }
 
 /// The pid of a live node of run `run_id` (its supervisor's when it has one).
-fn running_pid(run_id: &str) -> Option<i32> {
-    graph::transport::quiet_iceoryx();
-    let live: Vec<_> = graph::discovery::list_nodes().into_iter().filter(|n| n.alive && n.run == run_id).collect();
-    live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid)
-}
 
 fn parse_wake(s: &str) -> Result<Wake, String> {
     match s.split_once(':') {
