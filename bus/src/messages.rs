@@ -140,9 +140,7 @@ pub fn check_aux_names<S: AsRef<str>>(names: &[S]) -> Result<(), String> {
     for (i, name) in names.iter().map(AsRef::as_ref).enumerate() {
         let word = name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_');
         if name.is_empty() || name.len() > AUX_NAME_MAX || !word || name.as_bytes()[0].is_ascii_digit() {
-            return Err(format!(
-                "diagnostic name {name:?}: use 1 to {AUX_NAME_MAX} letters, digits and _ (not starting with a digit)"
-            ));
+            return Err(format!("diagnostic name {name:?}: use 1 to {AUX_NAME_MAX} letters, digits and _ (not starting with a digit)"));
         }
         let joint = |p: &&str| name.strip_prefix(*p).is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()));
         if name == "t" || STEP_COLUMNS.contains(&name) || JOINT_COLUMNS.iter().any(joint) {

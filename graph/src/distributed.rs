@@ -311,7 +311,15 @@ fn send_control(p: &Ports, hub: Option<&Hub>, run: u64, kind: u32, text: &str) -
 
 /// Waits until every node has sent `kind`; fails on an ERROR or a dead node.
 /// Returns the texts of those messages by role index.
-fn gather(p: &Ports, hub: Option<&Hub>, nodes: &mut Nodes, run: u64, kind: u32, timeout: Duration, what: &str) -> Result<[String; 4], String> {
+fn gather(
+    p: &Ports,
+    hub: Option<&Hub>,
+    nodes: &mut Nodes,
+    run: u64,
+    kind: u32,
+    timeout: Duration,
+    what: &str,
+) -> Result<[String; 4], String> {
     let mut seen = [false; 4];
     let mut texts: [String; 4] = Default::default();
     let start = Instant::now();
@@ -494,12 +502,12 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let aux_names = match setup {
         Ok(names) => names,
         Err(why) => {
-        let _ = send_control(&ports, hub, run, control::STOP, "");
-        nodes.stop(Duration::from_millis(500));
-        let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
-        // A run that never started leaves nothing: its config.toml goes too.
-        let _ = fs::remove_file(&config);
-        return Err(GraphError::NotStarted(why));
+            let _ = send_control(&ports, hub, run, control::STOP, "");
+            nodes.stop(Duration::from_millis(500));
+            let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
+            // A run that never started leaves nothing: its config.toml goes too.
+            let _ = fs::remove_file(&config);
+            return Err(GraphError::NotStarted(why));
         }
     };
     tracing::info!(run = run_id, "nodes ready after {:.3} s", started.elapsed().as_secs_f64());

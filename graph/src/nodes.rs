@@ -968,7 +968,8 @@ pub trait LawBuilder {
 pub fn run_law(builder: &impl LawBuilder) -> Result<(), ControllerError> {
     let id = run_from_env("controller")?;
     let (mut node, mut law) = ControllerNode::join_preparing(&id, |run| {
-        let law: Box<dyn AnyLaw> = supervisor::with_dof!(run.dof(), N => Box::new(LawOf::<N>(builder.build::<N>(run).map_err(NodeError::User)?)));
+        let law: Box<dyn AnyLaw> =
+            supervisor::with_dof!(run.dof(), N => Box::new(LawOf::<N>(builder.build::<N>(run).map_err(NodeError::User)?)));
         let names = bus::aux_names_text(law.aux_names()).map_err(NodeError::User)?;
         Ok((law, names))
     })?;

@@ -367,7 +367,8 @@ fn run(
         py.detach(|| supervisor::run::run_in_process(&loaded, &run_id, &out)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
     } else {
         let opts = graph::distributed::Options { node_program: Some(node_program), step_deadline, ..Default::default() };
-        py.detach(|| graph::distributed::run_distributed(&loaded, &run_id, &out, &opts)).map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
+        py.detach(|| graph::distributed::run_distributed(&loaded, &run_id, &out, &opts))
+            .map_err(|e| PyRuntimeError::new_err(format!("{e:#}")))?
     };
     let json = serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok((json, out))

@@ -46,7 +46,8 @@ fn run_serving(loaded: &Loaded, inject: Option<&LiveFault>) -> Vec<u8> {
                 e.plant.advance_to(a.next_sample);
             }
         }
-        core.finish(Outcome::ok(core.steps()), 0.0).trace
+        let done = core.steps();
+        core.finish(Outcome::ok(done), 0.0).trace
     })
 }
 
