@@ -18,7 +18,7 @@ fn loaded(faults: &[FaultSpec]) -> Loaded {
     for f in faults {
         text += &format!("\n[[fault]]\n{}", toml::to_string(f).unwrap());
     }
-    load("live-faults", &text, &["run.duration=1".into()]).unwrap_or_else(|e| panic!("{e}\n{text}"))
+    load("live-faults", &text, &["run.duration=1".into(), "metrics.window_start=0".into()]).unwrap_or_else(|e| panic!("{e}\n{text}"))
 }
 
 /// The in-process loop of `supervisor::engine::InProcess::run`, serving
