@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+mod skip;
+pub use skip::{skip, skips_file};
+
 /// The `cosim` binary built with this test (same profile).
 pub fn cosim_bin() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
@@ -158,7 +161,7 @@ pub fn node_processes(run: &str) -> Vec<i32> {
 /// Whether iceoryx2 still knows a node or a service of run `run`.
 pub fn run_leftovers(run: &str) -> (bool, bool) {
     graph::transport::quiet_iceoryx();
-    let nodes = graph::discovery::list_nodes().iter().any(|n| n.run == run);
+    let nodes = graph::discovery::list_nodes().unwrap().iter().any(|n| n.run == run);
     (nodes, graph::discovery::run_has_services(run))
 }
 
@@ -176,6 +179,19 @@ pub fn wait_until(what: &str, timeout: std::time::Duration, mut f: impl FnMut() 
         assert!(start.elapsed() < timeout, "timed out waiting for {what}");
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
+}
+
+/// The step run `run` is at, from `cosim ps --json`; None while it is not listed.
+pub fn ps_step(run: &str) -> Option<u64> {
+    let o = cosim().args(["ps", "--json"]).output().unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).ok()?;
+    json.as_array()?.iter().find(|r| r["run"] == run)?["step"].as_u64()
+}
+
+/// Waits until run `run` has stepped past `step` (an event, not a sleep;
+/// 60 s is only a hang guard).
+pub fn wait_past_step(run: &str, step: u64) {
+    wait_until(&format!("run {run} to pass step {step}"), Duration::from_secs(60), || ps_step(run).is_some_and(|k| k > step));
 }
 
 /// Starts a long distributed run `run_id` (puma560 CTC, 600 s) into `out`.
@@ -199,7 +215,8 @@ pub fn start_long_run_of(scenario: &str, run_id: &str, out: &Path, extra: &[&str
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    wait_until("the graph to step", std::time::Duration::from_secs(10), || {
+    // 60 s: a hang guard for a loaded machine, not a start-up bound.
+    wait_until("the graph to step", std::time::Duration::from_secs(60), || {
         node_processes(run_id).len() == 3 && out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 100_000)
     });
     child
@@ -226,20 +243,10 @@ pub fn node_command(role: &str, args: &[&str]) -> String {
     format!("{role}.command=[{}]", args.iter().map(|a| format!("{a:?}")).collect::<Vec<_>>().join(", "))
 }
 
-/// tmux, installed from Debian when missing and running as root.
+/// tmux is there (`scripts/test` installs it where it is missing).
 pub fn ensure_tmux() {
-    let has = || Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
-    if has() {
-        return;
-    }
-    // SAFETY: geteuid has no preconditions.
-    assert!(unsafe { libc::geteuid() } == 0, "tmux is missing and this test is not root: install it (`apt-get install -y tmux`)");
-    let install = || Command::new("apt-get").args(["install", "-y", "tmux"]).status().is_ok_and(|s| s.success());
-    if !install() {
-        let _ = Command::new("apt-get").arg("update").status();
-        assert!(install(), "`apt-get install -y tmux` failed");
-    }
-    assert!(has(), "tmux still missing after apt-get install");
+    let has = Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success());
+    assert!(has, "tmux is missing: run scripts/test, which installs Debian's tmux");
 }
 
 /// A tmux server of its own (socket `-L`), so the test meets no other session.

@@ -1,8 +1,6 @@
 //! Live faults into a running distributed graph, driven by `cosim fault`
 //! as a separate process; the docs/papers/003.md fault scenario run distributed.
 
-use std::time::Duration;
-
 use cosim_tests::*;
 
 fn fault(run: &str, args: &[&str]) -> (bool, String) {
@@ -43,8 +41,8 @@ fn a_live_fault_at_a_paused_step_takes_effect_at_that_step() {
     assert_eq!(step_of(&ack), paused, "the fault must take effect at the paused step: {ack}");
     let (ok, ack) = fault(&run_id, &["--resume"]);
     assert!(ok, "{ack}");
-    // Let it run on, then stop it.
-    std::thread::sleep(Duration::from_millis(300));
+    // Let it run on past the steps checked below, then stop it.
+    wait_past_step(&run_id, paused + 200);
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();
@@ -92,13 +90,15 @@ fn live_fault_times_and_latencies_are_bounded_and_non_finite_values_named() {
         (&["--at", "600.5", "--joint", "1", "--loss", "0.2"], "after the run's end (600 s)"),
         (&["--target", "link", "--latency", "1000000"], "latency: must be in [0, 10] s"),
         (&["--target", "link", "--jitter", "11"], "jitter: must be in [0, 10] s"),
-        (&["--joint", "1", "--loss", "0.2", "--until", "NaN"], "end: must be a finite number"),
         (&["--joint", "1", "--bias", "inf"], "bias: must be a finite number"),
     ] {
         let (ok, text) = fault(&run_id, args);
         assert!(!ok, "{args:?} was accepted: {text}");
         assert!(text.contains("refused") && text.contains(field), "{args:?}: {text}");
     }
+    // A time that is not a duration is refused by `cosim fault` itself.
+    let (ok, text) = fault(&run_id, &["--joint", "1", "--loss", "0.2", "--until", "NaN"]);
+    assert!(!ok && text.contains("'--end <T>'") && text.contains("is not a duration"), "{text}");
     // Within the bounds (and the plant's 62-period actuation queue), accepted.
     let (ok, text) = fault(&run_id, &["--target", "link", "--latency", "0.01"]);
     assert!(ok, "{text}");
@@ -209,11 +209,11 @@ fn a_live_fault_and_its_clear_are_the_steps_of_faults_csv() {
     let (ok, ack) = fault(&run_id, &["--joint", "1", "--bias", "0.5"]);
     assert!(ok, "{ack}");
     let on = step_of(&ack);
-    std::thread::sleep(Duration::from_millis(200));
+    wait_past_step(&run_id, on + 20);
     let (ok, ack) = fault(&run_id, &["--clear"]);
     assert!(ok && ack.contains("cleared 1 fault"), "{ack}");
     let off = step_of(&ack);
-    std::thread::sleep(Duration::from_millis(100));
+    wait_past_step(&run_id, off + 20);
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
     let _ = sup.wait();

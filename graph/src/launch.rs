@@ -29,11 +29,12 @@ pub fn seconds(arg: &str, secs: f64, min: f64) -> Result<Duration, String> {
 }
 
 /// The pid of a live graph named `run_id` (its supervisor's, else any of
-/// its nodes'), if one runs on this machine.
-pub fn running_pid(run_id: &str) -> Option<i32> {
+/// its nodes'), if one runs on this machine; an error when the node
+/// registry cannot be read.
+pub fn running_pid(run_id: &str) -> Result<Option<i32>, String> {
     crate::transport::quiet_iceoryx();
-    let live: Vec<_> = crate::discovery::list_nodes().into_iter().filter(|n| n.alive && n.run == run_id).collect();
-    live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid)
+    let live: Vec<_> = crate::discovery::list_nodes()?.into_iter().filter(|n| n.alive && n.run == run_id).collect();
+    Ok(live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid))
 }
 
 /// Refuses, before anything is written, a run the engine cannot start: a
@@ -41,8 +42,12 @@ pub fn running_pid(run_id: &str) -> Option<i32> {
 /// in-process engine (`in_process`) for a scenario with an external node
 /// or a node on another host.
 pub fn check_engine(loaded: &Loaded, run_id: &str, in_process: bool) -> Result<(), String> {
-    if let Some(pid) = running_pid(run_id) {
-        return Err(format!("a graph named {run_id} is already running (pid {pid})"));
+    match running_pid(run_id) {
+        Ok(Some(pid)) => return Err(format!("a graph named {run_id} is already running (pid {pid})")),
+        Ok(None) => {}
+        // An in-process run needs no registry; a graph does.
+        Err(e) if in_process => tracing::warn!("cannot check for a graph named {run_id}: {e}"),
+        Err(e) => return Err(format!("cannot check for a graph named {run_id}: {e}")),
     }
     if !in_process {
         return Ok(());

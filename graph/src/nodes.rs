@@ -85,7 +85,11 @@ impl Shell {
         let waiter = graph.waiter(wake)?;
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
-        let pid = crate::discovery::list_nodes().into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid);
+        let pid = crate::discovery::list_nodes()
+            .map_err(RecvError::Transport)?
+            .into_iter()
+            .find(|n| n.alive && n.run == run_id && n.role == "supervisor")
+            .map(|n| n.pid);
         // Started by a supervisor: its pid is in the environment (the
         // parent has already changed if it died during our start-up).
         let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
@@ -105,9 +109,15 @@ impl Shell {
         let (mut up, run_id) = Uplink::connect(to, role)?;
         // Host A on this machine in this iceoryx2 root: the run's services
         // are here already, and this host's would collide with them.
-        if let Some(pid) = crate::launch::running_pid(&run_id) {
+        let here = crate::launch::running_pid(&run_id).unwrap_or_else(|e| {
+            tracing::warn!("cannot check for host A's graph in this iceoryx2 root: {e}");
+            None
+        });
+        if let Some(pid) = here {
             let e = NodeError::SameRoot { run: run_id.clone(), pid, root: crate::root::path().display().to_string() };
-            up.say(Status::new(run_hash(&run_id), 0, status::ERROR, role.index(), &e.to_string()));
+            if let Err(w) = up.say(Status::new(run_hash(&run_id), 0, status::ERROR, role.index(), &e.to_string())) {
+                tracing::warn!("cannot tell host A why this node leaves: {w}");
+            }
             return Err(e);
         }
         let graph = Graph::join(&run_id, role)?;
@@ -133,11 +143,12 @@ impl Shell {
         if let Hook::Version(v) = self.hook {
             st.version = v;
         }
-        match &self.link {
-            Link::Local { status, .. } => {
-                let _ = status.send(st, |m| &mut m.h);
-            }
+        let sent = match &self.link {
+            Link::Local { status, .. } => status.send(st, |m| &mut m.h).map(|_| ()),
             Link::Remote { up, .. } => up.say(st),
+        };
+        if let Err(e) = sent {
+            tracing::warn!("{}: status {kind} at step {step} not sent to the supervisor: {e}", self.graph.role());
         }
     }
 
@@ -491,7 +502,8 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
 pub struct Step {
     /// Control step `k`.
     pub k: u64,
-    /// Simulated time `k · period` (s).
+    /// The sampling instant of step `k` (s): `k · period`, plus the
+    /// step's draw of `timing.jitter` when the scenario sets one.
     pub t: f64,
     t_ns: bus::Time,
     dof: usize,
@@ -801,7 +813,7 @@ impl ControllerNode {
         let (member, (plan, x, aux)) = Member::join(run_id, Role::Controller, take, |run| {
             let (s, dof) = (run.scenario(), run.dof());
             let plan: Box<dyn Plan> = supervisor::with_dof!(dof, N => Box::new(Typed::<N> {
-                reference: controller::reference::Reference::new(&s.reference, s.robot.elbow3.as_ref()),
+                reference: supervisor::engine::build_reference::<N>(s).map_err(supervisor::engine::BuildError::from)?,
                 nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
             }));
             let (x, ready) = prepare(run)?;
@@ -891,7 +903,8 @@ impl ControllerNode {
 pub struct ObserverStep {
     /// Control step `k`.
     pub k: u64,
-    /// Simulated time `k · period` (s).
+    /// The sampling instant of step `k` (s): `k · period`, plus the
+    /// step's draw of `timing.jitter` when the scenario sets one.
     pub t: f64,
     t_ns: bus::Time,
     dof: usize,

@@ -28,7 +28,8 @@ struct Step {
     /// Control step number.
     #[pyo3(get)]
     k: u64,
-    /// Simulated time (s).
+    /// The sampling instant of step `k` (s): `k · period`, plus the
+    /// step's draw of `timing.jitter` when the scenario sets one.
     #[pyo3(get)]
     t: f64,
     /// Estimated positions q̂ (rad).
@@ -255,7 +256,8 @@ struct ObserverStep {
     /// Control step number.
     #[pyo3(get)]
     k: u64,
-    /// Simulated time (s).
+    /// The sampling instant of step `k` (s): `k · period`, plus the
+    /// step's draw of `timing.jitter` when the scenario sets one.
     #[pyo3(get)]
     t: f64,
     /// Measured positions (rad).
@@ -335,8 +337,9 @@ impl Observer {
 /// checks before anything is written (`graph::launch`), an existing run
 /// directory kept unless `force`. Bad input is a `ValueError` naming the
 /// field; a run that fails after it started returns its summary (status
-/// `aborted`, `reason`). Returns the summary as JSON and the run directory
-/// (`out`, default `runs/<run id>`).
+/// `aborted`, `reason`; `unstable` and its `reason` for a blow-up).
+/// Returns the summary as JSON and the run directory (`out`, default
+/// `runs/<run id>`).
 #[pyfunction]
 #[pyo3(signature = (path, sets, engine, out, name, node_program, step_deadline, force))]
 #[allow(clippy::too_many_arguments)]

@@ -101,6 +101,16 @@ impl Links {
     }
 }
 
+/// The random draws of fault `i` at step `step`: a stream of its own per
+/// fault and step, so a fault draws the same numbers whether it was in the
+/// scenario from the start or injected live, and whatever other faults
+/// there are.
+fn draws(seed: u64, i: usize, step: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (i as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    rng.set_stream(step);
+    rng
+}
+
 /// The boundary state of one run.
 pub struct Boundary {
     faults: Vec<FaultSpec>,
@@ -112,7 +122,8 @@ pub struct Boundary {
     latency: Time,
     sampler: Sampler,
     links: Links,
-    rng: ChaCha8Rng,
+    /// The key of the faults' random draws ([`Boundary::draws`]).
+    seed: u64,
     held: Option<Measurement>,
     last_apply: Time,
     last_tau: bus::Joints,
@@ -131,7 +142,7 @@ impl Boundary {
             latency,
             sampler,
             links: Links::none(),
-            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x626f_756e_6461_7279),
+            seed: seed ^ 0x626f_756e_6461_7279,
             held: None,
             last_apply: Time::MIN,
             last_tau: [0.0; bus::MAX_DOF],
@@ -283,10 +294,10 @@ impl Boundary {
             // β scales the bias and the noise; quantisation and dropout act
             // in full while the fault is active (β = 0 at a ramp's start).
             let b = f.profile(t);
+            let mut rng = draws(self.seed, i, s.h.step);
             for j in (0..self.dof).filter(|&j| f.on_joint(j)) {
-                // Draw even when inactive, so the sequence does not depend on timing.
-                let noise: f64 = StandardNormal.sample(&mut self.rng);
-                let drop: f64 = self.rng.random();
+                let noise: f64 = StandardNormal.sample(&mut rng);
+                let drop: f64 = rng.random();
                 if self.removed[i] || !f.active(t) || t >= self.cleared[i][j] {
                     continue;
                 }
@@ -318,8 +329,9 @@ impl Boundary {
             match f.target {
                 Target::Actuator => {}
                 Target::Link => {
-                    let draw: f64 = self.rng.random();
-                    let jit: f64 = self.rng.random();
+                    let mut rng = draws(self.seed, i, c.h.step);
+                    let draw: f64 = rng.random();
+                    let jit: f64 = rng.random();
                     if !self.removed[i] && f.active(t) {
                         latency += f.latency.map_or(0, |l| l.ns());
                         latency += f.jitter.map_or(0, |j| (jit * j.ns() as f64) as Time);

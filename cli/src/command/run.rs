@@ -16,8 +16,19 @@ use supervisor::run::{Summary, default_dir, prepare_dir, run_in_process_counted}
 use crate::input::{OUTPUT_FAILED, bad, failed, read_opt};
 use crate::progress::Watch;
 
+/// Exit code of a run that ran to its end `unstable`: its command or
+/// error blew up ([`Status::Unstable`]).
+pub const UNSTABLE: u8 = 4;
+
+/// The exit codes, for `--help`.
+const EXIT_CODES: &str = "Exit codes: 0 the run ended ok; 1 aborted or diverged, or the graph did not start; \
+2 bad input (nothing started, nothing written); 3 the output could not be completely written (a full disk); \
+4 unstable: the run ran to its end but a joint's command or error went past 100 × its scale \
+(summary.json's reason names the joint and the instant).";
+
 /// `cosim run` arguments.
 #[derive(clap::Args)]
+#[command(after_help = EXIT_CODES)]
 pub struct Args {
     /// Scenario file (TOML) [default: the embedded default].
     scenario: Option<PathBuf>,
@@ -237,7 +248,10 @@ pub fn run(a: Args) -> ExitCode {
         result
     };
     match result {
-        Ok(summary) => report(&summary, &dir, a.json),
+        Ok(summary) => {
+            analysis::report::write_after_run(&dir, &summary);
+            report(&summary, &dir, a.json)
+        }
         Err(e) => {
             // A directory this run created and left empty (a graph that did not start) goes.
             if created {
@@ -277,15 +291,6 @@ const TABLE_HEAD: [(&str, usize); 8] = [
     ("chatter (N·m/s)", 15),
     ("max|tau_act| (N·m)", 18),
 ];
-
-/// `w` quoted for a POSIX shell when it needs it.
-fn shell_word(w: &str) -> String {
-    if !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=+,:@%".contains(c)) {
-        w.to_string()
-    } else {
-        format!("'{}'", w.replace('\'', "'\\''"))
-    }
-}
 
 fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
     for w in &s.warnings {
@@ -360,7 +365,9 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
             println!("  timing not exact: {note}");
         }
         println!("  run directory: {}", dir.display());
-        println!("next: cosim report {}", shell_word(&dir.display().to_string()));
+        if dir.join("report.html").is_file() {
+            println!("  report: {}", dir.join("report.html").display());
+        }
     }
     if let Some(o) = &s.output {
         let at = o.summary_written_to.clone().unwrap_or_else(|| dir.join("summary.json"));
@@ -376,7 +383,11 @@ fn report(s: &Summary, dir: &std::path::Path, json: bool) -> ExitCode {
         eprintln!("error: {what}; summary written to {}", at.display());
         return ExitCode::from(OUTPUT_FAILED);
     }
-    if s.status == Status::Ok { ExitCode::SUCCESS } else { ExitCode::FAILURE }
+    match s.status {
+        Status::Ok => ExitCode::SUCCESS,
+        Status::Unstable => ExitCode::from(UNSTABLE),
+        Status::Aborted | Status::Diverged => ExitCode::FAILURE,
+    }
 }
 
 /// The nodes `cosim run` starts on this host under `placement`, in words.
