@@ -109,7 +109,7 @@ impl Shell {
         let (mut up, run_id) = Uplink::connect(to, role)?;
         // Host A on this machine in this iceoryx2 root: the run's services
         // are here already, and this host's would collide with them.
-        let here = crate::launch::running_pid(&run_id).unwrap_or_else(|e| {
+        let here = crate::launch::supervisor_pid(&run_id).unwrap_or_else(|e| {
             tracing::warn!("cannot check for host A's graph in this iceoryx2 root: {e}");
             None
         });
