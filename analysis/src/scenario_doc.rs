@@ -69,7 +69,8 @@ pub(crate) fn is_required(s: &Value, key: &str) -> bool {
 /// The first sentence or line of a doc comment, on one line.
 pub(crate) fn one_line(d: &str) -> String {
     let first = d.split("\n\n").next().unwrap_or(d);
-    first.split_whitespace().collect::<Vec<_>>().join(" ").replace('|', "\\|")
+    // A rustdoc link [`x`] reads as `x`.
+    first.split_whitespace().collect::<Vec<_>>().join(" ").replace("[`", "`").replace("`]", "`").replace('|', "\\|")
 }
 
 pub(crate) fn description<'a>(prop: &'a Value, target: &'a Value) -> &'a str {
@@ -239,12 +240,15 @@ fn keys(root: &Value, out: &mut String, path: &str, s: &Value, level: usize, def
             let default = if is_required(s, k) {
                 "**required**".to_string()
             } else {
-                p.get("default").or_else(|| defaults?.get(k)).map(default_text).unwrap_or_else(|| "absent".into())
+                match p.get("x-default-text").and_then(Value::as_str) {
+                    Some(text) => text.to_string(),
+                    None => p.get("default").or_else(|| defaults?.get(k)).map(default_text).unwrap_or_else(|| "absent".into()),
+                }
             };
             let mut meaning = one_line(d);
             if let Some(vals) = allowed(target).filter(|v| v.iter().any(|(_, d)| !d.is_empty())) {
-                let list: Vec<String> = vals.iter().map(|(v, d)| format!("`{v}`: {d}")).collect();
-                meaning = format!("{meaning} {}", list.join("; ").replace('|', "\\|"));
+                let list: Vec<String> = vals.iter().map(|(v, d)| format!("`{v}`: {}", d.trim_end_matches('.'))).collect();
+                meaning = format!("{meaning} {}.", list.join("; ").replace('|', "\\|"));
             }
             let ty = type_name(root, p);
             let u = if ty == "duration" && unit(d).is_empty() { "s".to_string() } else { unit(d) };

@@ -31,6 +31,13 @@ fn checked_in_scenario_reference_is_current() {
     // A per-joint gain and a scalar are told apart.
     assert!(generated.contains("| `kp` | per joint |"));
     assert!(generated.contains("| `seed` | integer |"));
+    // It reads as prose: no ".;" where value docs are joined, no rustdoc
+    // link syntax, and `robot.model` has no default of its own.
+    for (i, line) in generated.lines().enumerate() {
+        assert!(!line.contains(".;") && !line.contains("[`"), "docs/scenario.md line {}: {line}", i + 1);
+    }
+    let model = generated.lines().find(|l| l.starts_with("| `model` |")).expect("robot.model documented");
+    assert!(model.contains("**required** without `robot.urdf`"), "{model}");
 }
 
 #[test]

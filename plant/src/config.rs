@@ -83,6 +83,7 @@ pub struct RobotSpec {
     /// Named model; may be left out when `robot.urdf` is given (it is
     /// then `urdf`).
     #[serde(default = "urdf_model")]
+    #[schemars(extend("x-default-text" = "**required** without `robot.urdf`"))]
     pub model: ModelName,
     /// Closed form or chain (a URDF robot has one form, RNEA/CRBA). The
     /// resolved scenario writes it only when `chain`.
