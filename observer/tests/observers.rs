@@ -138,3 +138,61 @@ fn levant_substeps_are_euler_steps_of_the_period_divided() {
         }
     }
 }
+
+#[test]
+fn levant_takes_a_second_euler_step_of_eq_37_from_a_moving_state() {
+    // The first step leaves every φ non-zero, so the second one uses all
+    // three terms of Eq. 37: v0 = −ι1 sig^{2/3}(φ0 − q) + φ1,
+    // v1 = −ι2 sig^{1/2}(φ1 − v0) + φ2, φ̇2 = −ι3 sign(φ2 − v1).
+    let (iota, delta): (f64, f64) = (4.2, 1e-3);
+    for form in [GainForm::Printed, GainForm::Standard] {
+        let [l1, l2, l3] = gains(iota, form);
+        let mut l = Levant::<1>::new(iota, form, T, 1);
+        l.update(&SVector::from([0.0]));
+        l.update(&SVector::from([delta]));
+        let (p0, p1, p2) = (T * l1 * delta.powf(2.0 / 3.0), T * l2 * (l1 * delta.powf(2.0 / 3.0)).sqrt(), T * l3);
+        close("the estimate is φ1 before the step", l.update(&SVector::from([delta]))[0], p1);
+        // The signs by hand: φ0 = 4.8e-5 < δ, φ1 = 5e-4 < v0, φ2 = 4.6e-3 < v1.
+        let v0 = l1 * (delta - p0).powf(2.0 / 3.0) + p1;
+        let v1 = l2 * (v0 - p1).sqrt() + p2;
+        assert!(p0 < delta && p1 < v0 && p2 < v1);
+        let [q0, q1, q2] = l.state().map(|p| p[0]);
+        close("φ0", q0, p0 + T * v0);
+        close("φ1", q1, p1 + T * v1);
+        close("φ2", q2, p2 + T * l3);
+    }
+}
+
+#[test]
+fn levant_converges_to_the_derivatives_of_a_parabola() {
+    // q = a t²/2 has a constant q̈ (Lipschitz constant 0 ≤ ι): the
+    // differentiator is exact after a finite transient, up to the sampling
+    // period T: |φ0 − q| = O(T), |φ1 − q̇| = O(T^{2/3}), |φ2 − q̈| = O(T^{1/3}).
+    let a = [1.5, -0.8];
+    for (form, n) in [(GainForm::Printed, 1), (GainForm::Standard, 10)] {
+        let mut l = Levant::<2>::new(4.2, form, T, n);
+        let mut worst = [0.0f64; 3];
+        for k in 0..6000 {
+            let t = k as f64 * T;
+            let q = SVector::<f64, 2>::new(0.5 * a[0] * t * t, 0.5 * a[1] * t * t);
+            let est = l.update(&q);
+            // The state is now at t + T.
+            let s = t + T;
+            if s >= 4.0 {
+                for i in 0..2 {
+                    assert!(est[i].is_finite());
+                    let e = [l.state()[0][i] - 0.5 * a[i] * s * s, l.state()[1][i] - a[i] * s, l.state()[2][i] - a[i]];
+                    for (w, e) in worst.iter_mut().zip(e) {
+                        *w = w.max(e.abs());
+                    }
+                }
+            }
+        }
+        // The bounds with unit constants in T (the sample is held over a
+        // period, so φ0 may lag q by up to |q̇| T < 1.5 · 6 · T ≈ 9e-3).
+        let bound = [10.0 * T, T.powf(2.0 / 3.0), T.powf(1.0 / 3.0)];
+        for i in 0..3 {
+            assert!(worst[i] < bound[i], "{form:?}, {n} substeps: |φ{i} − q^({i})| up to {:e} ≥ {:e}", worst[i], bound[i]);
+        }
+    }
+}
