@@ -291,7 +291,7 @@ fn a_python_laws_diagnostics_are_recorded_under_their_names() {
     let o = run(
         &configs().join("examples/python-pd.toml"),
         &dir,
-        &["--set", &cmd, "--set", "run.duration=1", "--name", &format!("py-aux-{}", std::process::id())],
+        &["--set", &cmd, "--set", "run.duration=1", "--set", "metrics.window_start=0", "--name", &format!("py-aux-{}", std::process::id())],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (names, rows) = trace_table(&dir);
