@@ -275,8 +275,6 @@ fn announce(role: Role, command: &str, timeout: Duration) {
     eprintln!("run waits up to {timeout:?} for the {role} node; start it with:\n  {command}");
 }
 
-/// The pid of a live node of run `run_id` (its supervisor's when it has one).
-
 fn parse_wake(s: &str) -> Result<Wake, String> {
     match s.split_once(':') {
         None if s == "block" => Ok(Wake::Block),
