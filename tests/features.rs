@@ -3,11 +3,14 @@
 //! every shared dependency with one feature set (hack/Cargo.toml), so the
 //! test command compiles test targets only, and maturin only the PyO3 part.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
 
-/// `cargo tree` of `selection`: each package with the union of its features.
-fn features(selection: &[&str]) -> BTreeMap<String, Vec<String>> {
+/// `cargo tree` of `selection`: each package with every feature set it is
+/// built with. A package can be built twice, for the target and for build
+/// scripts and proc macros (the host), each with its own features: a union
+/// would hide a host build that differs.
+fn features(selection: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     let o = Command::new(cargo)
@@ -17,23 +20,25 @@ fn features(selection: &[&str]) -> BTreeMap<String, Vec<String>> {
         .output()
         .expect("cargo tree");
     assert!(o.status.success(), "cargo tree {selection:?}: {}", String::from_utf8_lossy(&o.stderr));
-    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for line in String::from_utf8(o.stdout).unwrap().lines() {
         let Some((package, feats)) = line.replace(" (*)", "").split_once('|').map(|(p, f)| (p.trim().to_string(), f.to_string())) else {
             continue;
         };
-        let set = out.entry(package).or_default();
-        set.extend(feats.split(',').map(str::trim).filter(|f| !f.is_empty()).map(String::from));
-        set.sort();
-        set.dedup();
+        out.entry(package).or_default().insert(feats);
     }
     out
 }
 
-/// The packages of `part` whose features differ from the workspace's.
-fn differing(part: &BTreeMap<String, Vec<String>>, whole: &BTreeMap<String, Vec<String>>) -> Vec<String> {
+/// The builds of `part` (package and feature set) that the workspace's test
+/// build does not make.
+fn differing(part: &BTreeMap<String, BTreeSet<String>>, whole: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
     part.iter()
-        .filter_map(|(p, f)| whole.get(p).filter(|w| *w != f).map(|w| format!("{p}: {f:?}, the workspace's test build {w:?}")))
+        .filter_map(|(p, sets)| {
+            let w = whole.get(p)?;
+            let extra: Vec<_> = sets.difference(w).collect();
+            (!extra.is_empty()).then(|| format!("{p}: {extra:?}, the workspace's test build {w:?}"))
+        })
         .collect()
 }
 
