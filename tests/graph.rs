@@ -5,11 +5,18 @@ use std::time::{Duration, Instant};
 
 use cosim_tests::*;
 
-#[test]
-fn distributed_traces_equal_in_process_traces_for_every_scenario() {
-    let dir = scratch("equiv");
-    let files = all_scenarios();
-    assert!(files.len() >= 20);
+/// The folders of configs/, each with a test below that runs every scenario
+/// in it (one test per folder, so that the harness runs them side by side).
+const SCENARIO_FOLDERS: [&str; 6] = ["000-fnn-ppcm", "001-pt-ntsmc", "002-aftsmc-wnn", "003-cafntsm-ftc", "004-mfat", "examples"];
+
+/// Runs every scenario of `configs/<folder>` in process and as a process
+/// graph and asserts that the traces are byte for byte equal, and that one of
+/// them ran a controller/observer pair whose name contains `kind`.
+fn distributed_equals_in_process(folder: &str, kind: Option<&str>) {
+    assert!(SCENARIO_FOLDERS.contains(&folder), "{folder} is not in SCENARIO_FOLDERS");
+    let dir = scratch(&format!("equiv-{folder}"));
+    let files: Vec<_> = all_scenarios().into_iter().filter(|f| f.starts_with(configs().join(folder))).collect();
+    assert!(files.len() >= 3, "{folder}: {} scenarios", files.len());
     let mut kinds = std::collections::BTreeSet::new();
     for f in files {
         let name = f.file_stem().unwrap().to_string_lossy().to_string();
@@ -27,10 +34,52 @@ fn distributed_traces_equal_in_process_traces_for_every_scenario() {
         let s = summary(&a);
         kinds.insert(format!("{}/{}", s["controller"].as_str().unwrap(), s["observer"].as_str().unwrap()));
     }
-    // One with the observer, one with an NN controller, one on puma560 (all are in configs/).
-    assert!(kinds.iter().any(|k| k.ends_with("/levant")), "{kinds:?}");
-    assert!(kinds.iter().any(|k| k.starts_with("fnn_ppcm/") || k.starts_with("aftsmc_wnn/")), "{kinds:?}");
-    assert!(kinds.iter().any(|k| k.starts_with("cafntsm_ftc/")), "{kinds:?}");
+    assert!(kind.is_none_or(|k| kinds.iter().any(|x| x.contains(k))), "{folder}: no {kind:?} in {kinds:?}");
+}
+
+#[test]
+fn every_scenario_folder_has_an_equivalence_test() {
+    let mut found: Vec<String> = std::fs::read_dir(configs())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    found.sort();
+    assert_eq!(found, SCENARIO_FOLDERS, "configs/ has other folders than the equivalence tests below");
+    assert!(all_scenarios().len() >= 20);
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_000_fnn_ppcm() {
+    distributed_equals_in_process("000-fnn-ppcm", Some("fnn_ppcm/"));
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_001_pt_ntsmc() {
+    distributed_equals_in_process("001-pt-ntsmc", Some("pt_ntsmc/"));
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_002_aftsmc_wnn() {
+    distributed_equals_in_process("002-aftsmc-wnn", Some("aftsmc_wnn/"));
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_003_cafntsm_ftc() {
+    distributed_equals_in_process("003-cafntsm-ftc", Some("cafntsm_ftc/"));
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_004_mfat() {
+    // The one folder with Levant's observer.
+    distributed_equals_in_process("004-mfat", Some("/levant"));
+}
+
+#[test]
+fn distributed_traces_equal_in_process_traces_examples() {
+    // Other robots: puma560, panda, exo3, srs4, rotor.
+    distributed_equals_in_process("examples", None);
 }
 
 #[test]

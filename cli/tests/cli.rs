@@ -1,18 +1,6 @@
 //! The `cosim` command line on good and bad scenarios (real binary).
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::common::{cosim, tmp};
 
 const GOOD: &str = include_str!("../../configs/examples/puma560-ctc.toml");
 

@@ -2,19 +2,9 @@
 //! per-joint keys, fault addressing in `--set`/`--vary`, and `cosim check`
 //! refusing what a run would refuse (real binary).
 
-use std::path::{Path, PathBuf};
+use crate::common::{cosim, tmp};
+use std::path::Path;
 use std::process::Command;
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("inputs-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The values clap lists for `cosim init --FLAG`.
 fn possible(flag: &str) -> Vec<String> {

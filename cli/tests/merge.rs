@@ -3,19 +3,9 @@
 //! short or hand-edited results.csv (exit 2 naming file and line), and a
 //! quoted reason with commas kept through the merge.
 
+use crate::common::{cosim, text, tmp};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("merge-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use std::process::Output;
 
 const SCENARIO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/examples/planar2-ctc.toml");
 
@@ -40,10 +30,6 @@ fn two_shards(name: &str) -> (PathBuf, PathBuf, PathBuf) {
         std::fs::create_dir_all(d).unwrap();
     }
     (dir, a, b)
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
 #[test]

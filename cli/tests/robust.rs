@@ -9,21 +9,11 @@
 //! Commands that the old code hung in run under a generous time limit, a
 //! safety net only: every test waits for the command's exit or the event.
 
+use crate::common::{cosim, text, tmp};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("robust-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A command's output; a command still running after `limit` (a safety
 /// net far above what a refusal takes) is killed and the test fails.
@@ -56,10 +46,6 @@ fn output_within(mut c: Command, limit: Duration) -> Output {
 }
 
 const LIMIT: Duration = Duration::from_secs(120);
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
 
 // ---------------------------------------------------------------- export
 

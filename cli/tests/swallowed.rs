@@ -2,12 +2,9 @@
 //! a scenario written to a full disk, and an iceoryx2 registry that cannot
 //! be read when `cosim run` checks that no graph of the same name runs.
 
+use crate::common::cosim;
 use std::path::Path;
-use std::process::{Command, Stdio};
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
+use std::process::Stdio;
 
 #[test]
 fn init_to_a_full_disk_fails_saying_so() {

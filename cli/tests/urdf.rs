@@ -3,19 +3,8 @@
 //! attribute), and a run from another directory whose `config.toml` works
 //! from anywhere.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-urdf-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::common::{cosim, tmp};
+use std::path::Path;
 
 /// The two-joint arm that plant/tests/urdf.rs breaks one way per case.
 const ARM: &str = include_str!("../../plant/tests/fixtures/two-joint-arm.urdf");

@@ -5,19 +5,9 @@
 //! kinematics, 20/32/64 wavelet nodes, the ζ̂(0) initialisations and
 //! partial overrides of nested tables.
 
+use crate::common::{cosim, tmp};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn cosim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cosim"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("variants-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use std::process::Output;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
