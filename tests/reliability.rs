@@ -60,7 +60,10 @@ fn a_stopped_node_is_caught_by_the_step_deadline() {
     let why = s["reason"].as_str().unwrap();
     assert!(why.contains("controller") && why.contains("deadline"), "{why}");
     wait_until("the stopped node to be gone", Duration::from_secs(120), || node_processes(&run_id).is_empty());
-    assert_eq!(run_leftovers(&run_id), (false, false));
+    // The supervisor killed the stopped node; another test's `cosim run`
+    // may be cleaning its resources meanwhile (one process at a time): they
+    // are gone once it has finished. Failed at load 17 as an assert at once.
+    wait_until("the run's iceoryx2 resources to be gone", Duration::from_secs(120), || run_leftovers(&run_id) == (false, false));
 }
 
 #[test]
