@@ -50,36 +50,25 @@ fn every_scenario_folder_has_an_equivalence_test() {
     assert!(all_scenarios().len() >= 20);
 }
 
-#[test]
-fn distributed_traces_equal_in_process_traces_000_fnn_ppcm() {
-    distributed_equals_in_process("000-fnn-ppcm", Some("fnn_ppcm/"));
+/// One test of [`distributed_equals_in_process`] per folder.
+macro_rules! equivalence_tests {
+    ($($name:ident: $folder:literal, $kind:expr;)*) => {$(
+        #[test]
+        fn $name() {
+            distributed_equals_in_process($folder, $kind);
+        }
+    )*};
 }
 
-#[test]
-fn distributed_traces_equal_in_process_traces_001_pt_ntsmc() {
-    distributed_equals_in_process("001-pt-ntsmc", Some("pt_ntsmc/"));
-}
-
-#[test]
-fn distributed_traces_equal_in_process_traces_002_aftsmc_wnn() {
-    distributed_equals_in_process("002-aftsmc-wnn", Some("aftsmc_wnn/"));
-}
-
-#[test]
-fn distributed_traces_equal_in_process_traces_003_cafntsm_ftc() {
-    distributed_equals_in_process("003-cafntsm-ftc", Some("cafntsm_ftc/"));
-}
-
-#[test]
-fn distributed_traces_equal_in_process_traces_004_mfat() {
+equivalence_tests! {
+    distributed_traces_equal_in_process_traces_000_fnn_ppcm: "000-fnn-ppcm", Some("fnn_ppcm/");
+    distributed_traces_equal_in_process_traces_001_pt_ntsmc: "001-pt-ntsmc", Some("pt_ntsmc/");
+    distributed_traces_equal_in_process_traces_002_aftsmc_wnn: "002-aftsmc-wnn", Some("aftsmc_wnn/");
+    distributed_traces_equal_in_process_traces_003_cafntsm_ftc: "003-cafntsm-ftc", Some("cafntsm_ftc/");
     // The one folder with Levant's observer.
-    distributed_equals_in_process("004-mfat", Some("/levant"));
-}
-
-#[test]
-fn distributed_traces_equal_in_process_traces_examples() {
+    distributed_traces_equal_in_process_traces_004_mfat: "004-mfat", Some("/levant");
     // Other robots: puma560, panda, exo3, srs4, rotor.
-    distributed_equals_in_process("examples", None);
+    distributed_traces_equal_in_process_traces_examples: "examples", None;
 }
 
 #[test]
