@@ -367,8 +367,10 @@ pub fn figures(head: &[String], rows: &[Vec<String>], n_axes: usize) -> Vec<(Str
 }
 
 /// Writes results.csv and the figures into `dir`.
-pub fn write(dir: &Path, table: &Table) -> std::io::Result<()> {
+pub fn write(dir: &Path, table: &Table, origin: &Origin) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
+    let json = serde_json::to_string_pretty(origin).expect("an Origin is JSON") + "\n";
+    supervisor::run::write_atomic(&dir.join(ORIGIN_FILE), json.as_bytes())?;
     supervisor::run::write_atomic(&dir.join("results.csv"), table.to_csv().as_bytes())?;
     for (name, svg) in figures(&table.head, &table.rows, table.n_axes()) {
         std::fs::write(dir.join(name), svg)?;
@@ -376,39 +378,125 @@ pub fn write(dir: &Path, table: &Table) -> std::io::Result<()> {
     Ok(())
 }
 
-/// Merges shard or case tables (same header; `(source, text)`, the source
-/// naming the file in messages) into one, in case order; a case in more
-/// than one table is kept once.
-pub fn merge(tables: &[(String, String)]) -> Result<Table, String> {
-    let mut out: Option<Table> = None;
-    for (source, text) in tables {
-        let t = Table::parse(text).map_err(|e| format!("{source} {e}"))?;
-        match &mut out {
-            None => out = Some(t),
-            Some(m) if m.head != t.head => {
-                return Err(format!("{source}: its columns differ from those of {} (another grid?)", tables[0].0));
+/// The file beside each results.csv that says which sweep wrote it.
+pub const ORIGIN_FILE: &str = "sweep.json";
+
+/// Which sweep a results table belongs to (`sweep.json` beside it): what
+/// `--merge` checks before it joins two tables.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Origin {
+    /// SHA-256 of the scenario file's text.
+    pub scenario_sha256: String,
+    /// The `--set` overrides of every case, in order.
+    pub set: Vec<String>,
+    /// Each varied key with its values, `KEY=V1,V2,…`.
+    pub vary: Vec<String>,
+    /// Cases in the whole grid.
+    pub cases: usize,
+    /// The cases this table holds.
+    pub selected: Vec<usize>,
+}
+
+impl Origin {
+    /// The origin of the `selected` cases of `grid`.
+    pub fn of(grid: &Grid, selected: &[usize]) -> Origin {
+        Origin {
+            scenario_sha256: plant::urdf::read::sha256_hex(grid.text),
+            set: grid.base.to_vec(),
+            vary: grid.axes.iter().map(|a| format!("{}={}", a.key, a.values.join(","))).collect(),
+            cases: grid.cases().len(),
+            selected: selected.to_vec(),
+        }
+    }
+
+    /// The first way `self` and `other` are not from one sweep.
+    fn differs(&self, other: &Origin) -> Option<String> {
+        if self.scenario_sha256 != other.scenario_sha256 {
+            return Some(format!("another scenario (sha256 {} against {})", short(&self.scenario_sha256), short(&other.scenario_sha256)));
+        }
+        if self.set != other.set {
+            return Some(format!("other --set overrides ({:?} against {:?})", self.set, other.set));
+        }
+        if self.vary != other.vary || self.cases != other.cases {
+            return Some(format!("another grid ({:?} against {:?})", self.vary, other.vary));
+        }
+        None
+    }
+}
+
+fn short(sha: &str) -> &str {
+    &sha[..sha.len().min(12)]
+}
+
+/// One table given to [`merge`].
+pub struct Part {
+    /// Its file, for messages.
+    pub source: String,
+    /// Its CSV text.
+    pub text: String,
+    /// Its `sweep.json`.
+    pub origin: Origin,
+}
+
+/// Tables of one sweep merged: the table in case order, its origin, and the
+/// grid's cases that no part held.
+#[derive(Debug)]
+pub struct Merged {
+    /// Every case once, in case order.
+    pub table: Table,
+    /// The merged table's own `sweep.json`.
+    pub origin: Origin,
+    /// Cases of the grid that no part holds.
+    pub missing: Vec<usize>,
+}
+
+/// Merges shard or case tables of one sweep into one, in case order. It
+/// refuses a part of another sweep (scenario, overrides or grid differ
+/// from the first part's), a row of a case its part does not hold, and two
+/// copies of a case that differ; equal copies are kept once.
+pub fn merge(parts: &[Part]) -> Result<Merged, String> {
+    let first = parts.first().ok_or("no tables to merge")?;
+    let mut rows: std::collections::BTreeMap<usize, (Vec<String>, &str, usize)> = std::collections::BTreeMap::new();
+    let mut head: Option<&Vec<String>> = None;
+    let mut tables = Vec::with_capacity(parts.len());
+    for part in parts {
+        if let Some(why) = part.origin.differs(&first.origin) {
+            return Err(format!("{}: from another sweep than {}: {why}", part.source, first.source));
+        }
+        tables.push(Table::parse(&part.text).map_err(|e| format!("{} {e}", part.source))?);
+    }
+    for (part, t) in parts.iter().zip(&tables) {
+        match head {
+            Some(h) if *h != t.head => {
+                return Err(format!("{}: its columns differ from those of {}", part.source, first.source));
             }
-            Some(m) => {
-                m.rows.extend(t.rows);
-                m.lines.extend(t.lines);
+            _ => head = Some(&t.head),
+        }
+        for (row, &line) in t.rows.iter().zip(&t.lines) {
+            let case: usize = row[0].parse().expect("Table::parse checked the case index");
+            if !part.origin.selected.contains(&case) {
+                return Err(format!("{} line {line}: case {case} is not one of the cases its {ORIGIN_FILE} holds", part.source));
+            }
+            match rows.get(&case) {
+                Some((seen, _, _)) if seen == row => {}
+                Some((_, other, other_line)) => {
+                    return Err(format!(
+                        "case {case} differs between {other} line {other_line} and {} line {line}: two runs of one case disagree; merge one of them",
+                        part.source
+                    ));
+                }
+                None => {
+                    rows.insert(case, (row.clone(), &part.source, line));
+                }
             }
         }
     }
-    let mut m = out.ok_or("no tables to merge")?;
-    let case = |r: &Vec<String>| r[0].parse::<usize>().unwrap_or(usize::MAX);
-    let mut rows: Vec<(Vec<String>, usize)> = m.rows.into_iter().zip(m.lines).collect();
-    rows.sort_by_key(|(r, _)| case(r));
-    rows.dedup_by(|a, b| case(&a.0) == case(&b.0));
-    (m.rows, m.lines) = rows.into_iter().unzip();
-    Ok(m)
-}
-
-/// The case indices below the largest one that `table` lacks (a case of an
-/// array job that did not finish).
-pub fn missing_cases(table: &Table) -> Vec<usize> {
-    let have: std::collections::BTreeSet<usize> = table.rows.iter().filter_map(|r| r[0].parse().ok()).collect();
-    let last = have.last().copied().unwrap_or(0);
-    (0..last).filter(|i| !have.contains(i)).collect()
+    let missing: Vec<usize> = (0..first.origin.cases).filter(|c| !rows.contains_key(c)).collect();
+    let selected: Vec<usize> = rows.keys().copied().collect();
+    let rows: Vec<Vec<String>> = rows.into_values().map(|(r, _, _)| r).collect();
+    let table = Table { head: head.cloned().unwrap_or_default(), lines: (2..rows.len() + 2).collect(), rows };
+    Ok(Merged { table, origin: Origin { selected, ..first.origin.clone() }, missing })
 }
 
 #[cfg(test)]
@@ -441,8 +529,8 @@ mod tests {
         assert_eq!(back.rows[1][1], "a,b");
         assert_eq!(back.lines, [2, 3]);
         // Merged, the row is the same.
-        let m = merge(&[("x/results.csv".into(), text.clone())]).unwrap();
-        assert_eq!(m.to_csv(), text);
+        let m = merge(&[part("x/results.csv", &text, &[0, 1])]).unwrap();
+        assert_eq!(m.table.to_csv(), text);
     }
 
     #[test]
@@ -455,13 +543,53 @@ mod tests {
         assert_eq!(Table::parse(edited).unwrap_err().line, 2);
         let blank = "";
         assert_eq!(Table::parse(blank).unwrap_err().line, 1);
-        let e = merge(&[("a/results.csv".into(), good.into()), ("b/results.csv".into(), short.into())]).unwrap_err();
+        let e = merge(&[part("a/results.csv", good, &[0, 1]), part("b/results.csv", short, &[0, 1])]).unwrap_err();
         assert_eq!(e, "b/results.csv line 3: 2 field(s), the header has 5");
     }
 
+    /// A part of a 4-case sweep holding `selected`.
+    fn part(source: &str, text: &str, selected: &[usize]) -> Part {
+        let origin = Origin {
+            scenario_sha256: "ab".repeat(32),
+            set: vec!["run.duration=1".into()],
+            vary: vec!["k=1,2,3,4".into()],
+            cases: 4,
+            selected: selected.to_vec(),
+        };
+        Part { source: source.into(), text: text.into(), origin }
+    }
+
+    const HEAD: &str = "case,k,status,reason\n";
+
     #[test]
-    fn missing_cases_are_the_gaps() {
-        let t = Table::parse("case,k,status,reason\n0,1,ok,\n3,2,ok,\n1,2,ok,\n").unwrap();
-        assert_eq!(missing_cases(&t), [2]);
+    fn merge_names_missing_cases_including_the_last_ones() {
+        let a = part("a", &format!("{HEAD}0,1,ok,\n"), &[0, 2]);
+        let b = part("b", &format!("{HEAD}1,2,ok,\n"), &[1, 3]);
+        let m = merge(&[b, a]).unwrap();
+        assert_eq!(m.table.rows.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(), ["0", "1"]);
+        assert_eq!(m.missing, [2, 3], "case 3 is past the last case present");
+        assert_eq!((m.origin.selected, m.origin.cases), (vec![0, 1], 4));
+    }
+
+    #[test]
+    fn merge_refuses_another_sweep_a_conflicting_copy_and_a_foreign_row() {
+        let a = part("a", &format!("{HEAD}0,1,ok,\n"), &[0]);
+        for (field, b) in [
+            ("another scenario", Origin { scenario_sha256: "cd".repeat(32), ..a.origin.clone() }),
+            ("other --set overrides", Origin { set: vec![], ..a.origin.clone() }),
+            ("another grid", Origin { vary: vec!["k=1,2".into()], cases: 2, ..a.origin.clone() }),
+        ] {
+            let b = Part { source: "b".into(), text: format!("{HEAD}1,2,ok,\n"), origin: Origin { selected: vec![1], ..b } };
+            let e = merge(&[part("a", &a.text, &[0]), b]).unwrap_err();
+            assert!(e.starts_with("b: from another sweep than a: ") && e.contains(field), "{e}");
+        }
+        // Two equal copies of case 0 are one; a differing one is refused.
+        let same = merge(&[part("a", &a.text, &[0]), part("c", &a.text, &[0])]).unwrap();
+        assert_eq!(same.table.rows.len(), 1);
+        let e = merge(&[part("a", &a.text, &[0]), part("c", &format!("{HEAD}1,2,ok,\n0,1,diverged,x\n"), &[0, 1])]).unwrap_err();
+        assert_eq!(e, "case 0 differs between a line 2 and c line 3: two runs of one case disagree; merge one of them");
+        // A row its sweep.json does not hold (a hand edit).
+        let e = merge(&[part("a", &format!("{HEAD}0,1,ok,\n2,3,ok,\n"), &[0])]).unwrap_err();
+        assert_eq!(e, "a line 3: case 2 is not one of the cases its sweep.json holds");
     }
 }

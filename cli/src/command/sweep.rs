@@ -51,6 +51,10 @@ pub struct Args {
     /// (results.csv and figures as one sweep of the whole grid writes).
     #[arg(long, num_args = 1.., value_name = "DIR", conflicts_with_all = ["scenario", "vary", "sets", "shard", "index", "index_env", "list"])]
     merge: Vec<PathBuf>,
+    /// With --merge: write the cases found even when some of the grid's
+    /// are missing (named in a warning); without it that is refused.
+    #[arg(long, requires = "merge")]
+    partial: bool,
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
@@ -80,8 +84,8 @@ fn check_out(dir: &Path, force: bool, allowed: &[PathBuf]) -> Result<(), String>
 /// The results.csv files of a `--merge DIR`: its own (a sweep or a
 /// `--shard`), else that of each `case-NNNN/` under it (the `--index` cases
 /// of an array job, all into one `--out`). A case directory without one is
-/// reported in `missing`.
-fn tables_of(dir: &Path, missing: &mut Vec<String>) -> Result<Vec<PathBuf>, String> {
+/// reported in `unfinished`.
+fn tables_of(dir: &Path, unfinished: &mut Vec<String>) -> Result<Vec<PathBuf>, String> {
     let own = dir.join("results.csv");
     if own.is_file() {
         return Ok(vec![own]);
@@ -103,13 +107,27 @@ fn tables_of(dir: &Path, missing: &mut Vec<String>) -> Result<Vec<PathBuf>, Stri
     }
     cases.sort();
     let (found, lacking): (Vec<PathBuf>, Vec<PathBuf>) = cases.into_iter().map(|c| c.join("results.csv")).partition(|f| f.is_file());
-    missing.extend(lacking.iter().map(|f| format!("{} (the case did not finish?)", f.display())));
+    unfinished.extend(lacking.iter().map(|f| f.display().to_string()));
     Ok(found)
 }
 
-fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> ExitCode {
-    let mut missing = Vec::new();
-    let files: Result<Vec<Vec<PathBuf>>, String> = dirs.iter().map(|d| tables_of(d, &mut missing)).collect();
+/// One results.csv with the `sweep.json` beside it.
+fn part_of(file: &Path) -> Result<sweep::Part, String> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let origin_file = file.with_file_name(sweep::ORIGIN_FILE);
+    let origin = std::fs::read_to_string(&origin_file).map_err(|e| {
+        format!(
+            "{}: {e}: cosim sweep writes it beside results.csv, naming the scenario and grid that --merge checks",
+            origin_file.display()
+        )
+    })?;
+    let origin = serde_json::from_str(&origin).map_err(|e| format!("{}: {e}", origin_file.display()))?;
+    Ok(sweep::Part { source: file.display().to_string(), text, origin })
+}
+
+fn merge(dirs: &[PathBuf], out: &Path, force: bool, partial: bool) -> ExitCode {
+    let mut unfinished = Vec::new();
+    let files: Result<Vec<Vec<PathBuf>>, String> = dirs.iter().map(|d| tables_of(d, &mut unfinished)).collect();
     let files: Vec<PathBuf> = match files {
         Ok(f) => f.into_iter().flatten().collect(),
         Err(e) => return bad(e),
@@ -119,26 +137,26 @@ fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> ExitCode {
     if let Err(e) = check_out(out, force, &merged) {
         return bad(e);
     }
-    let tables: Result<Vec<(String, String)>, String> = files
-        .iter()
-        .map(|f| std::fs::read_to_string(f).map(|t| (f.display().to_string(), t)).map_err(|e| format!("{}: {e}", f.display())))
-        .collect();
-    let table = match tables.and_then(|t| sweep::merge(&t)) {
-        Ok(t) => t,
+    let parts: Result<Vec<sweep::Part>, String> = files.iter().map(|f| part_of(f)).collect();
+    let m = match parts.and_then(|p| sweep::merge(&p)) {
+        Ok(m) => m,
         Err(e) => return bad(e),
     };
-    let gaps = sweep::missing_cases(&table);
-    if !gaps.is_empty() {
-        let list: Vec<String> = gaps.iter().map(usize::to_string).collect();
-        missing.push(format!("case(s) {} (no row in any merged table)", list.join(", ")));
+    if !m.missing.is_empty() {
+        let list: Vec<String> = m.missing.iter().map(usize::to_string).collect();
+        let mut why = format!("case(s) {} of the grid's {} are in no merged table", list.join(", "), m.origin.cases);
+        if !unfinished.is_empty() {
+            why += &format!(" (no results.csv in {}: did they finish?)", unfinished.join(", "));
+        }
+        if !partial {
+            return bad(format!("missing: {why}; pass --partial to merge the others"));
+        }
+        eprintln!("warning: missing: {why}");
     }
-    for m in &missing {
-        eprintln!("warning: missing: {m}");
-    }
-    match sweep::write(out, &table) {
+    match sweep::write(out, &m.table, &m.origin) {
         Ok(()) => {
-            let note = if missing.is_empty() { String::new() } else { format!(" ({} missing, see the warnings)", missing.len()) };
-            println!("merged {} case(s) from {} file(s) into {}{note}", table.rows.len(), files.len(), out.join("results.csv").display());
+            let note = if m.missing.is_empty() { String::new() } else { format!(" ({} missing, see the warning)", m.missing.len()) };
+            println!("merged {} case(s) from {} file(s) into {}{note}", m.table.rows.len(), files.len(), out.join("results.csv").display());
             ExitCode::SUCCESS
         }
         Err(e) => failed(format!("{}: {e}", out.display())),
@@ -164,7 +182,7 @@ fn index_of(a: &Args, total: usize) -> Result<Option<usize>, String> {
 /// Runs `cosim sweep`.
 pub fn run(a: Args) -> ExitCode {
     if !a.merge.is_empty() {
-        return merge(&a.merge, &a.out, a.force);
+        return merge(&a.merge, &a.out, a.force, a.partial);
     }
     let Some(path) = &a.scenario else { return bad("cosim sweep needs a SCENARIO (or --merge DIR...)") };
     let axes: Result<Vec<_>, _> = a.vary.iter().map(|v| sweep::parse_axis(v)).collect();
@@ -217,7 +235,7 @@ pub fn run(a: Args) -> ExitCode {
     });
     progress.finish();
     let table = sweep::Table::of(&axes, dof, &rows);
-    if let Err(e) = sweep::write(&out, &table) {
+    if let Err(e) = sweep::write(&out, &table, &sweep::Origin::of(&grid, &selected)) {
         return failed(format!("{}: {e}", out.display()));
     }
     let not_ok: Vec<String> = rows.iter().filter(|r| r.status != "ok").map(|r| r.index.to_string()).collect();
