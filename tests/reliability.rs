@@ -243,44 +243,99 @@ fn a_second_graph_under_a_running_name_is_refused_before_writing() {
 
 #[test]
 fn thirty_two_parallel_fault_clients_all_get_an_answer() {
+    use graph::live::MAX_CLIENTS;
     let dir = scratch("clients");
     let run_id = format!("clients-{}", std::process::id());
     let out = dir.join("run");
     let mut sup = start_long_run(&run_id, &out, &[]);
-    let children: Vec<_> = (0..32)
+    let sup_pid = sup.id() as i32;
+    let fault = |timeout: &str| {
+        cosim()
+            .args(["fault", &run_id, "--joint", "1", "--bias", "0.001", "--timeout", timeout])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    // A stopped supervisor answers nobody, so a client keeps its slot: the
+    // README's 16 slots must all fill at once.
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup_pid, libc::SIGSTOP) };
+    // A failing assertion must not leave the graph stopped for 600 s.
+    struct EndIfPanicking(i32);
+    impl Drop for EndIfPanicking {
+        fn drop(&mut self) {
+            if std::thread::panicking() {
+                // SAFETY: kill with the supervisor's pid, not yet waited for.
+                unsafe { libc::kill(self.0, libc::SIGCONT) };
+                unsafe { libc::kill(self.0, libc::SIGINT) };
+            }
+        }
+    }
+    let _end = EndIfPanicking(sup_pid);
+    let mut waiting: Vec<_> = (0..MAX_CLIENTS).map(|_| fault("600")).collect();
+    let held = || graph::live::clients(&run_id).unwrap_or(0);
+    wait_until(&format!("{MAX_CLIENTS} clients to hold a slot at once"), Duration::from_secs(120), || held() >= MAX_CLIENTS);
+    assert_eq!(held(), MAX_CLIENTS, "more clients than slots");
+    // Every slot is held and none can free: one more client is refused as
+    // busy when its own timeout ends, with a message that says to retry.
+    let refused = fault("1").wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(err.contains("busy") && err.contains("retry"), "not a clear refusal: {err}");
+    // Fifteen more queue up for a slot; once the supervisor runs again,
+    // every one of the 31 is answered and accepted.
+    waiting.extend((0..32 - MAX_CLIENTS - 1).map(|_| fault("600")));
+    // SAFETY: as above.
+    unsafe { libc::kill(sup_pid, libc::SIGCONT) };
+    for c in waiting {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "a waiting client was not served: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    // SAFETY: as above.
+    unsafe { libc::kill(sup_pid, libc::SIGINT) };
+    let _ = sup.wait();
+    // The supervisor's own record agrees: 31 accepted live commands.
+    let s = summary(&out);
+    let accepted = s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count();
+    assert_eq!(accepted, 31, "{}", s["live_commands"]);
+}
+
+#[test]
+fn waiting_fault_clients_end_when_their_run_ends() {
+    let dir = scratch("clients-end");
+    let run_id = format!("clients-end-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run(&run_id, &out, &[]);
+    let sup_pid = sup.id() as i32;
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup_pid, libc::SIGSTOP) };
+    // Sixteen clients hold a slot with their request sent; one more waits
+    // for a slot. Each would wait 600 s for an answer.
+    let mut clients: Vec<_> = (0..=graph::live::MAX_CLIENTS)
         .map(|_| {
             cosim()
-                .args(["fault", &run_id, "--joint", "1", "--bias", "0.001"])
-                .stdout(std::process::Stdio::piped())
+                .args(["fault", &run_id, "--joint", "1", "--bias", "0.001", "--timeout", "600"])
                 .stderr(std::process::Stdio::piped())
                 .spawn()
                 .unwrap()
         })
         .collect();
-    let (mut ok, mut busy) = (0, 0);
-    for c in children {
+    wait_until("every slot to be held", Duration::from_secs(120), || {
+        graph::live::clients(&run_id).unwrap_or(0) == graph::live::MAX_CLIENTS
+    });
+    // The run ends (SIGINT, delivered when it continues): every client ends
+    // with it, answered or told the supervisor is gone, long before 600 s.
+    // SAFETY: as above.
+    unsafe { libc::kill(sup_pid, libc::SIGINT) };
+    unsafe { libc::kill(sup_pid, libc::SIGCONT) };
+    let _ = sup.wait();
+    wait_until("every client to end", Duration::from_secs(120), || clients.iter_mut().all(|c| c.try_wait().unwrap().is_some()));
+    for c in clients {
         let o = c.wait_with_output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
-        if o.status.success() {
-            ok += 1;
-        } else {
-            assert!(err.contains("busy") && err.contains("retry"), "neither accepted nor a clear refusal: {err}");
-            busy += 1;
-        }
+        assert!(o.status.success() || err.contains("supervisor is gone") || err.contains("no running graph"), "{:?}: {err}", o.status);
     }
-    eprintln!("{ok} accepted, {busy} refused as busy");
-    // The run serves graph::live::MAX_CLIENTS (16) clients at once: the
-    // first 16 to connect hold a slot each and are answered (within the 5 s
-    // request timeout; a step boundary serves them), so at least that many
-    // are accepted whatever the others find.
-    assert!(ok >= graph::live::MAX_CLIENTS, "only {ok} of 32 accepted ({busy} busy): the {} slots did not serve", graph::live::MAX_CLIENTS);
-    // SAFETY: kill with a valid pid and signal.
-    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
-    let _ = sup.wait();
-    // The supervisor's own record agrees: one accepted live command per success.
-    let s = summary(&out);
-    let accepted = s["live_commands"].as_array().unwrap().iter().filter(|c| c["accepted"] == true).count();
-    assert_eq!(accepted, ok, "{}", s["live_commands"]);
 }
 
 #[test]

@@ -25,6 +25,7 @@ pub const MAX_CLIENTS: usize = 16;
 const MAX_NODES: usize = 2 * MAX_CLIENTS + 2;
 
 type Factory = iceoryx2::service::port_factory::request_response::PortFactory<Svc, Request, (), Ack, ()>;
+type Client = iceoryx2::port::client::Client<Svc, Request, (), Ack, ()>;
 
 fn service_name(run: &str) -> Result<ServiceName, RecvError> {
     ServiceName::new(&service(run, Channel::Fault)).map_err(transport)
@@ -40,9 +41,26 @@ fn create(node: &Node<Svc>, run: &str) -> Result<Factory, RecvError> {
         .map_err(transport)
 }
 
+/// How many `cosim fault` clients hold a slot of run `run`'s fault service
+/// now (at most [`MAX_CLIENTS`]).
+pub fn clients(run: &str) -> Result<usize, RecvError> {
+    let node = NodeBuilder::new()
+        .config(crate::root::config().map_err(RecvError::Transport)?)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Svc>()
+        .map_err(transport)?;
+    Ok(open(&node, &service_name(run)?).map_err(transport)?.dynamic_config().number_of_clients())
+}
+
+/// Opens the fault service without asking for more than one client: a
+/// service of any size will do.
+fn open(node: &Node<Svc>, name: &ServiceName) -> Result<Factory, iceoryx2::service::builder::request_response::RequestResponseOpenError> {
+    node.service_builder(name).request_response::<Request, Ack>().max_clients(1).max_servers(1).max_nodes(1).open()
+}
+
 /// What one try of a client to connect came to.
 enum Connect {
-    Connected(Box<iceoryx2::port::client::Client<Svc, Request, (), Ack, ()>>),
+    Connected(Box<(Client, Factory)>),
     /// Every client or node slot is taken: wait and try again.
     Busy,
     Failed(RecvError),
@@ -55,8 +73,7 @@ fn connect(node: &Node<Svc>, run: &str) -> Connect {
         Ok(n) => n,
         Err(e) => return Connect::Failed(e),
     };
-    // Opening asks for no more than one client: a service of any size will do.
-    let svc = match node.service_builder(&name).request_response::<Request, Ack>().max_clients(1).max_servers(1).max_nodes(1).open() {
+    let svc = match open(node, &name) {
         Ok(s) => s,
         Err(Open::ExceedsMaxNumberOfNodes) => return Connect::Busy,
         Err(e) => {
@@ -65,7 +82,7 @@ fn connect(node: &Node<Svc>, run: &str) -> Connect {
         }
     };
     match svc.client_builder().create() {
-        Ok(c) => Connect::Connected(Box::new(c)),
+        Ok(c) => Connect::Connected(Box::new((c, svc))),
         Err(ClientCreateError::ExceedsMaxSupportedClients) => Connect::Busy,
         Err(e) => Connect::Failed(transport(e)),
     }
@@ -118,7 +135,7 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
     // With every client slot taken (MAX_CLIENTS commands in flight), wait
     // for one to free up, within the same timeout; then refuse as busy.
     let mut pause = 2;
-    let client = loop {
+    let (client, svc) = *loop {
         match connect(&node, run) {
             Connect::Connected(c) => break c,
             Connect::Failed(e) => return Err(e),
@@ -144,6 +161,7 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
         }
         match sent {
             Ok(p) if p.number_of_server_connections() > 0 => break p,
+            _ if svc.dynamic_config().number_of_servers() == 0 => return Err(RecvError::Stopped(StopReason::SupervisorGone)),
             _ if start.elapsed() > timeout => return Err(RecvError::Timeout(timeout)),
             _ => std::thread::sleep(Duration::from_millis(5)),
         }
@@ -151,6 +169,12 @@ pub fn request(run: &str, bytes: &[u8], timeout: Duration) -> Result<Ack, RecvEr
     loop {
         if let Some(r) = pending.receive().map_err(transport)? {
             return Ok(*r);
+        }
+        // The supervisor ended without answering (a run that finished, or
+        // was stopped, while this request waited); the answer may have
+        // come just before its request was dropped, so look once more.
+        if !pending.is_connected() {
+            return pending.receive().map_err(transport)?.map(|r| *r).ok_or(RecvError::Stopped(StopReason::SupervisorGone));
         }
         if start.elapsed() > timeout {
             return Err(RecvError::Timeout(timeout));
