@@ -338,6 +338,42 @@ fn waiting_fault_clients_end_when_their_run_ends() {
     }
 }
 
+/// `cmd`'s output once it has exited on its own (a hang guard, not a bound).
+fn ended(cmd: &mut std::process::Command) -> std::process::Output {
+    let mut c = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    wait_until("the command to exit", Duration::from_secs(120), || c.try_wait().unwrap().is_some());
+    c.wait_with_output().unwrap()
+}
+
+#[test]
+fn a_node_for_a_run_that_is_not_there_or_a_role_already_taken_is_refused() {
+    // No graph of that id: refused at once instead of waiting for ever.
+    let nosuch = format!("nosuch-{}", std::process::id());
+    let o = ended(cosim().args(["node", "controller", "--run", &nosuch]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains(&format!("no running graph you can reach with run id {nosuch:?}")), "{err}");
+    // A second controller for a running graph: refused, naming the first.
+    let dir = scratch("role-taken");
+    let run_id = format!("role-taken-{}", std::process::id());
+    let out = dir.join("run");
+    let mut sup = start_long_run(&run_id, &out, &[]);
+    let controller = node_processes(&run_id)
+        .into_iter()
+        .find(|pid| std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == b"controller")))
+        .expect("the graph's controller node");
+    let o = ended(cosim().args(["node", "controller", "--run", &run_id]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let want = format!("a controller node of run {run_id:?} is attached already (pid {controller}): a graph has one node per role");
+    assert!(!o.status.success() && err.contains(&want), "{err}");
+    // The graph goes on with its own three nodes.
+    let at = ps_step(&run_id).expect("the run in cosim ps");
+    wait_past_step(&run_id, at);
+    assert_eq!(node_processes(&run_id).len(), 3);
+    // SAFETY: kill with a valid pid and signal.
+    unsafe { libc::kill(sup.id() as i32, libc::SIGINT) };
+    let _ = sup.wait();
+}
+
 #[test]
 fn a_bench_ring_member_that_exits_fails_the_bench_naming_it() {
     for (hook, ring) in [("ring:exit:2", "ring pipe"), ("ring:exit:1:futex", "ring futex"), ("ring:exit:3:semaphore", "ring semaphore")] {

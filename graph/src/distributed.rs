@@ -924,7 +924,7 @@ fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
         // A node's own message names the step it failed at.
         RecvError::Stopped(why @ StopReason::NodeFailed { .. }) => why.to_string(),
         RecvError::Stopped(why) => format!("{why} at step {k}"),
-        RecvError::TooLarge { .. } | RecvError::Busy(_) => format!("{e} at step {k}"),
+        RecvError::TooLarge { .. } | RecvError::Busy(_) | RecvError::RoleTaken { .. } => format!("{e} at step {k}"),
         RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
         RecvError::Link(t) => format!("{node} node: network link error at step {k}: {t}"),
     }

@@ -79,20 +79,26 @@ enum Link {
 
 impl Shell {
     fn join(run_id: &str, role: Role, wake: Wake) -> Result<Self, RecvError> {
+        let alive: Vec<_> =
+            crate::discovery::list_nodes().map_err(RecvError::Transport)?.into_iter().filter(|n| n.alive && n.run == run_id).collect();
+        if let Some(n) = alive.iter().find(|n| n.role == role.as_str()) {
+            return Err(RecvError::RoleTaken { run: run_id.to_string(), role, pid: n.pid });
+        }
+        let pid = alive.iter().find(|n| n.role == "supervisor").map(|n| n.pid);
+        // Started by a supervisor: its pid is in the environment (the
+        // parent has already changed if it died during our start-up).
+        let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
+        // Attached by hand (`--attach`, a user's node): no supervisor of that
+        // run would ever offer one, so it would wait for ever.
+        if started_by.is_none() && pid.is_none() {
+            return Err(RecvError::Stopped(StopReason::NoGraph(run_id.to_string())));
+        }
         let graph = Graph::join(run_id, role)?;
         let control = graph.inbox::<Control>(Channel::Control)?;
         let status = graph.outbox::<Status>(Channel::Status, &[Role::Supervisor])?;
         let waiter = graph.waiter(wake)?;
         // SAFETY: getppid has no preconditions.
         let parent = unsafe { libc::getppid() };
-        let pid = crate::discovery::list_nodes()
-            .map_err(RecvError::Transport)?
-            .into_iter()
-            .find(|n| n.alive && n.run == run_id && n.role == "supervisor")
-            .map(|n| n.pid);
-        // Started by a supervisor: its pid is in the environment (the
-        // parent has already changed if it died during our start-up).
-        let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
         let supervisor = match (started_by, pid) {
             (Some(s), _) if s == parent => Watch::Parent(parent),
             (Some(s), _) => Watch::Pid(s),

@@ -99,6 +99,16 @@ pub enum RecvError {
         /// The slot's size.
         max: usize,
     },
+    /// A node of this role is in the run already.
+    #[error("a {role} node of run {run:?} is attached already (pid {pid}): a graph has one node per role")]
+    RoleTaken {
+        /// The run id.
+        run: String,
+        /// The role.
+        role: Role,
+        /// The attached node's process.
+        pid: i32,
+    },
 }
 
 /// Why a process stopped waiting for its next message.
