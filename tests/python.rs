@@ -142,6 +142,44 @@ fn a_failing_python_controller_ends_the_run_naming_node_and_step() {
     }
 }
 
+/// A Python controller that starts a child process and prints: the child
+/// ends with the run (the node's process group), and what the node printed
+/// goes to `cosim run`'s standard error, so `--json` stays one JSON document.
+#[test]
+fn a_python_nodes_child_ends_with_the_run_and_its_output_stays_out_of_json() {
+    let py = pyenv::cosim_python();
+    let dir = scratch("python-fork");
+    let run_id = format!("py-fork-{}", std::process::id());
+    let marker = format!("cosim-test-child-of-{run_id}");
+    let cmd = command(&[&text(&py), &text(&pyenv::script("faulty_law.py")), "fork", "0", &marker]);
+    // Files, not pipes: a child that outlived the run would hold a pipe open.
+    let (stdout, stderr) = (dir.join("stdout"), dir.join("stderr"));
+    let mut c = cosim()
+        .arg("run")
+        .arg(configs().join("examples/python-pd.toml"))
+        .args(["--set", "run.duration=0.5", "--set", "metrics.window_start=0", "--set", &cmd, "--json", "--force", "--out"])
+        .arg(dir.join("run"))
+        .args(["--name", &run_id])
+        .stdout(std::fs::File::create(&stdout).unwrap())
+        .stderr(std::fs::File::create(&stderr).unwrap())
+        .spawn()
+        .unwrap();
+    wait_until("the run to end", Duration::from_secs(120), || c.try_wait().unwrap().is_some());
+    let err = std::fs::read_to_string(&stderr).unwrap();
+    assert!(c.wait().unwrap().success(), "{err}");
+    let out = std::fs::read_to_string(&stdout).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("stdout is not one JSON document ({e}): {out}"));
+    assert_eq!(json["status"], "ok", "{json}");
+    assert!(err.contains("the controller's own output"), "{err}");
+    let child_alive = || {
+        std::fs::read_dir("/proc")
+            .unwrap()
+            .flatten()
+            .any(|e| std::fs::read(e.path().join("cmdline")).is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == marker.as_bytes())))
+    };
+    wait_until("the node's child to end with the run", Duration::from_secs(120), || !child_alive());
+}
+
 /// A Python node announcing another protocol version is refused at the
 /// handshake with both versions named; the run does not start.
 #[test]

@@ -144,6 +144,9 @@ struct Ports {
 
 struct Nodes {
     children: Vec<(Role, Child)>,
+    /// The process groups of the external nodes (each leads its own):
+    /// whatever they started is ended with the run.
+    groups: Vec<i32>,
     attached: Option<Attached>,
 }
 
@@ -204,7 +207,22 @@ impl Nodes {
                 let _ = child.wait();
             }
         }
+        // A Python node's subprocess, a shell script's background job: no
+        // process of the run outlives it.
+        for g in self.groups.drain(..) {
+            // SAFETY: killpg has no memory preconditions; the group's
+            // leader was our child, so the id is still this group's while
+            // any member lives.
+            unsafe { libc::killpg(g, libc::SIGKILL) };
+        }
     }
+}
+
+/// The supervisor's standard error, for a node's standard output: the
+/// supervisor's own standard output carries only its report (`--json`).
+fn stderr_stdio() -> std::io::Result<Stdio> {
+    use std::os::fd::AsFd;
+    Ok(Stdio::from(std::io::stderr().as_fd().try_clone_to_owned()?))
 }
 
 fn describe_exit(st: std::process::ExitStatus) -> String {
@@ -267,13 +285,18 @@ pub const SUPERVISOR_PID: &str = "COSIM_SUPERVISOR_PID";
 /// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
 /// program (with `COSIM_RUN` and `COSIM_ROLE` in its environment).
 fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) -> std::io::Result<Child> {
+    use std::os::unix::process::CommandExt;
     if let Some([prog, args @ ..]) = external {
         let mut cmd = std::process::Command::new(prog);
         cmd.args(args)
             .env("COSIM_RUN", run_id)
             .env("COSIM_ROLE", role.as_str())
             .env(SUPERVISOR_PID, std::process::id().to_string())
-            .stdin(Stdio::null());
+            .stdin(Stdio::null())
+            .stdout(stderr_stdio()?)
+            // A group of its own, which `Nodes::stop` ends whole. Ctrl-C
+            // reaches the supervisor only, as the built-in nodes ignore it.
+            .process_group(0);
         return cmd.spawn().map_err(|e| std::io::Error::new(e.kind(), format!("{prog}: {e}")));
     }
     let mut cmd = match opts.node_program.as_deref() {
@@ -288,7 +311,10 @@ fn spawn(role: Role, run_id: &str, opts: &Options, external: Option<&[String]>) 
             c
         }
     };
-    cmd.args([role.as_str(), "--run", run_id]).env(SUPERVISOR_PID, std::process::id().to_string()).stdin(Stdio::null());
+    cmd.args([role.as_str(), "--run", run_id])
+        .env(SUPERVISOR_PID, std::process::id().to_string())
+        .stdin(Stdio::null())
+        .stdout(stderr_stdio()?);
     if let Wake::SpinThenBlock(n) = opts.wake {
         cmd.args(["--spin", &n.to_string()]);
     }
@@ -487,13 +513,18 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     if let (Some(a), Some(at)) = (&attached, &opts.attach) {
         (at.announce)(a.role, &a.command, opts.connect_timeout);
     }
-    let mut nodes = Nodes { children: Vec::new(), attached };
+    let mut nodes = Nodes { children: Vec::new(), groups: Vec::new(), attached };
     for role in Role::NODES.into_iter().filter(|r| !remote.contains(r)) {
         if opts.attach.is_some_and(|a| a.role == role) {
             continue;
         }
         match spawn(role, run_id, opts, s.external(role)) {
-            Ok(c) => nodes.children.push((role, c)),
+            Ok(c) => {
+                if s.external(role).is_some() {
+                    nodes.groups.push(c.id() as i32);
+                }
+                nodes.children.push((role, c));
+            }
             Err(source) => {
                 nodes.stop(Duration::ZERO);
                 let _ = graph.node.blocking_cleanup_dead_nodes(CLEANUP_WAIT);
