@@ -128,7 +128,7 @@ fn a_failing_python_controller_ends_the_run_naming_node_and_step() {
         ("kill", "controller node was killed (SIGKILL) at step 300", &[][..]),
         (
             "raise",
-            "controller node failed: step 300: Python exception ZeroDivisionError: division by zero (at faulty_law.py:22 in law)",
+            "controller node failed: step 300: Python exception ZeroDivisionError: division by zero (at faulty_law.py:25 in law)",
             &[][..],
         ),
         ("sleep", "controller node: no Command(300) within the step deadline 1s (hung?)", &["--step-deadline", "1"][..]),
