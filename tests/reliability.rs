@@ -194,12 +194,13 @@ fn a_runs_shared_memory_is_private_to_its_user() {
     let mut checked = 0;
     // SAFETY: geteuid has no preconditions.
     let home = format!("/dev/shm/cosim-{}", unsafe { libc::geteuid() });
+    let prefix = graph::root::prefix_of(std::path::Path::new(&home)).expect("our root's shared-memory prefix");
     for root in ["/dev/shm".to_string(), format!("{home}/services"), format!("{home}/nodes")] {
         let Ok(entries) = std::fs::read_dir(&root) else { continue };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().to_string();
-            // iceoryx2's machine-wide management segment holds no run data.
-            if !name.starts_with("iox2_") || name.ends_with("global_mgmt") {
+            // Every file of our prefix, the management segment too.
+            if root == "/dev/shm" && !name.starts_with(&prefix) || root != "/dev/shm" && !name.starts_with("iox2_") {
                 continue;
             }
             use std::os::unix::fs::PermissionsExt;
@@ -544,7 +545,7 @@ fn a_pause_shifts_the_realtime_base_and_is_reported_apart() {
 /// shared-memory files of its prefix (crate graph::root), but the
 /// machine-wide management segment, which holds no run data.
 fn root_files(root: &std::path::Path) -> Vec<String> {
-    let prefix = format!("c{:08x}_", bus::names::run_hash(&format!("{}/", root.display())) as u32);
+    let prefix = graph::root::prefix_of(root);
     let mut out = Vec::new();
     for sub in ["nodes", "services"] {
         for e in std::fs::read_dir(root.join(sub)).into_iter().flatten().flatten() {
@@ -553,7 +554,7 @@ fn root_files(root: &std::path::Path) -> Vec<String> {
     }
     for e in std::fs::read_dir("/dev/shm").unwrap().flatten() {
         let name = e.file_name().to_string_lossy().to_string();
-        if name.starts_with(&prefix) && !name.ends_with("global_mgmt") {
+        if prefix.as_ref().is_some_and(|p| name.starts_with(p)) && !name.ends_with("global_mgmt") {
             out.push(format!("/dev/shm/{name}"));
         }
     }
@@ -566,7 +567,7 @@ fn clean_under(root: &std::path::Path) -> (usize, usize, usize) {
     let text = String::from_utf8_lossy(&o.stdout).to_string();
     assert!(o.status.success(), "{text}{}", String::from_utf8_lossy(&o.stderr));
     let n: Vec<usize> = text.split(|c: char| !c.is_ascii_digit()).filter_map(|w| w.parse().ok()).collect();
-    assert_eq!(n.len(), 4, "{text}");
+    assert_eq!(n.len(), 5, "{text}");
     (n[0], n[1], n[2])
 }
 
@@ -665,6 +666,64 @@ fn bench_rings_live_under_the_per_user_root_and_cosim_clean_removes_a_failed_rin
     // One clean is enough: a member killed while opening a ring service
     // leaves that service's static file empty, which goes too.
     assert_eq!(root_files(&root), Vec::<String>::new(), "cosim clean left files of the ring");
+}
+
+#[test]
+fn another_user_cannot_write_our_management_segment_and_clean_removes_a_corrupted_one() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 || !std::path::Path::new("/usr/bin/setpriv").exists() {
+        skip("needs root and /usr/bin/setpriv to write as uid 65534");
+        return;
+    }
+    // Our default root's segment: its own prefix, ours alone.
+    graph::root::config().unwrap();
+    let prefix = graph::root::prefix_of(&graph::root::path()).expect("our root's prefix");
+    let segments = graph::root::management_segments(&prefix);
+    assert_eq!(segments.len(), 1, "{segments:?}");
+    let md = std::fs::metadata(&segments[0]).unwrap();
+    assert_eq!((md.uid(), md.permissions().mode() & 0o777), (0, 0o600), "{}", segments[0].display());
+    // The attack of issue 29: another user writes 16 bytes into it.
+    let o = std::process::Command::new("/usr/bin/setpriv")
+        .args(["--reuid", "65534", "--regid", "65534", "--clear-groups", "--", "/bin/sh", "-c", "printf 0123456789abcdef > \"$1\"", "sh"])
+        .arg(&segments[0])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("Permission denied"), "uid 65534 wrote into {}: {err}", segments[0].display());
+    // Our own segment overwritten, in a root of its own (the other tests use
+    // the default one): a run says what to do, `cosim clean` removes it, and
+    // the next run works.
+    let dir = scratch("corrupt-root");
+    let root = dir.join("root");
+    let run = |name: &str| {
+        cosim()
+            .env("COSIM_IOX2_ROOT", &root)
+            .args(["run", "--set", "run.duration=0.2", "--set", "metrics.window_start=0", "--force", "--name"])
+            .arg(format!("{name}-{}", std::process::id()))
+            .arg("--out")
+            .arg(dir.join(name))
+            .output()
+            .unwrap()
+    };
+    let o = run("before");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let segment = graph::root::management_segments(&graph::root::prefix_of(&root).unwrap()).pop().expect("the root's segment");
+    std::fs::write(&segment, [0xffu8; 16]).unwrap();
+    let o = run("broken");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("`cosim clean` removes it"), "{err}");
+    let o = cosim().env("COSIM_IOX2_ROOT", &root).arg("clean").output().unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && said.contains("removed 1 corrupted iceoryx2 management segment"), "{said}");
+    let o = run("after");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The hosts file of a two-host run that ended (no live node) goes too.
+    std::fs::create_dir_all(root.join("hosts")).unwrap();
+    std::fs::write(root.join("hosts/ended-run"), "observer hostb\n").unwrap();
+    let o = cosim().env("COSIM_IOX2_ROOT", &root).arg("clean").output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("and 1 hosts file(s) of ended runs"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(!root.join("hosts/ended-run").exists());
 }
 
 #[test]

@@ -155,9 +155,13 @@ pub struct Cleaned {
     pub broken: usize,
     /// Services left without a live node.
     pub services: usize,
-    /// Shared-memory segments of a private root left without any node or
-    /// service.
+    /// Shared-memory segments of the root's prefix left without any node
+    /// or service.
     pub segments: usize,
+    /// Corrupted management segments removed (no node could be created).
+    pub corrupted: usize,
+    /// `hosts/<run>` files of runs with no live node.
+    pub hosts: usize,
 }
 
 /// How long a node's files may lack their monitor token before they count
@@ -179,18 +183,44 @@ pub fn clean() -> Cleaned {
     let Ok(cfg) = crate::root::config() else { return Cleaned { dead, ..Cleaned::default() } };
     let broken = clean_broken_nodes(cfg);
     let services = clean_orphan_services(cfg) + remove_stillborn_services(cfg);
-    Cleaned { dead, broken, services, segments: clean_segments(cfg) }
+    Cleaned { dead, broken, services, segments: clean_segments(cfg), corrupted: clean_corrupted(cfg), hosts: clean_hosts() }
 }
 
-/// Under a root of its own prefix (`COSIM_IOX2_ROOT`, crate::root) with
-/// no node and no service left, removes the shared-memory segments of
-/// that prefix (but the machine-wide management segment): nothing can use
-/// them. The default root's prefix is iceoryx2's own, shared with other
-/// roots, so its segments are left to iceoryx2.
-fn clean_segments(cfg: &iceoryx2::config::Config) -> usize {
-    if std::env::var_os(crate::root::ENV).is_none_or(|p| p.is_empty()) {
-        return 0;
+/// Removes the `hosts/<run>` files (where a two-host run's nodes run) of
+/// runs with no live node on this machine.
+fn clean_hosts() -> usize {
+    let Ok(nodes) = list_nodes() else { return 0 };
+    let Ok(entries) = std::fs::read_dir(crate::root::path().join("hosts")) else { return 0 };
+    entries
+        .flatten()
+        .filter(|e| {
+            let run = e.file_name().to_string_lossy().into_owned();
+            !nodes.iter().any(|n| n.alive && n.run == run)
+        })
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
+/// Removes the root's management segment when no node can be created with
+/// it (iceoryx2's `UnableToGenerateUniqueNodeId`: its content was
+/// overwritten); the next node makes a new one.
+fn clean_corrupted(cfg: &iceoryx2::config::Config) -> usize {
+    let mut c = cfg.clone();
+    c.global.node.cleanup_dead_nodes_on_creation = false;
+    c.global.node.cleanup_dead_nodes_on_destruction = false;
+    match NodeBuilder::new().config(&c).signal_handling_mode(SignalHandlingMode::Disabled).create::<Svc>() {
+        Err(iceoryx2::node::NodeCreationFailure::UnableToGenerateUniqueNodeId) => {
+            let prefix = String::from_utf8_lossy(cfg.global.prefix.as_bytes()).to_string();
+            crate::root::management_segments(&prefix).iter().filter(|f| owned(f) && std::fs::remove_file(f).is_ok()).count()
+        }
+        _ => 0,
     }
+}
+
+/// With no node and no service left under the root, removes the
+/// shared-memory segments of its prefix (crate::root: each root has its
+/// own) but the management segment: nothing can use them.
+fn clean_segments(cfg: &iceoryx2::config::Config) -> usize {
     let mut anything = false;
     let _ = Node::<Svc>::list(cfg, |_| {
         anything = true;

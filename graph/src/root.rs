@@ -10,11 +10,18 @@
 //! disk I/O, so a node's start-up never waits on another run's trace
 //! writes), else in the temporary directory. The directory is created with
 //! mode 700 and refused if it belongs to another user or is open to others.
+//!
+//! iceoryx2's shared memory lives in `/dev/shm` itself, named by a prefix:
+//! each root has a random one of its own ([`PREFIX_FILE`]), so that no two
+//! users (or roots) share a segment. iceoryx2 makes its management segment
+//! (`<prefix>…_node.….global_mgmt`) writable by everyone; cosim makes it
+//! its owner's alone (mode 600) when it is created, and changes prefix when
+//! a file of that name belongs to someone else.
 //! Live telemetry stays on iceoryx2's stock `ipc` service and default root,
 //! so that `iox2` and other iceoryx2 programs read it without cosim.
 
-use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
-use std::path::PathBuf;
+use std::os::unix::fs::{DirBuilderExt, MetadataExt, OpenOptionsExt, PermissionsExt};
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use iceoryx2::config::Config;
@@ -76,18 +83,116 @@ pub fn config() -> Result<&'static Config, String> {
                 .map_err(|e| format!("iceoryx2 root {}: not usable as a path ({e:?})", dir.display()))?;
             let mut c = Config::default();
             c.global.set_root_path(&root);
-            // A root given by COSIM_IOX2_ROOT is a "host" of its own (tests
-            // run two on one machine): its shared-memory files get their own
-            // prefix too, so that two roots share nothing.
-            if std::env::var_os(ENV).is_some_and(|p| !p.is_empty()) {
-                let prefix = format!("c{:08x}_", bus::names::run_hash(&text) as u32);
-                c.global.prefix = iceoryx2_bb_system_types::file_name::FileName::new(prefix.as_bytes())
-                    .map_err(|e| format!("iceoryx2 prefix {prefix}: {e:?}"))?;
-            }
+            secure(&mut c, &dir)?;
             Ok(c)
         })
         .as_ref()
         .map_err(Clone::clone)
+}
+
+/// The file in a root that holds its shared-memory prefix.
+pub const PREFIX_FILE: &str = "prefix";
+
+/// The shared-memory prefix of root `dir`, if it has one yet.
+pub fn prefix_of(dir: &Path) -> Option<String> {
+    std::fs::read_to_string(dir.join(PREFIX_FILE)).ok().map(|p| p.trim().to_string()).filter(|p| valid_prefix(p))
+}
+
+fn valid_prefix(p: &str) -> bool {
+    p.len() == 18 && p.starts_with('c') && p.ends_with('_') && p[1..17].bytes().all(|b| b.is_ascii_hexdigit())
+}
+
+/// Root `dir`'s prefix: read, or made (random) on first use. With `renew`,
+/// a new one replaces it.
+fn prefix(dir: &Path, renew: bool) -> Result<String, String> {
+    let at = |e: std::io::Error| format!("iceoryx2 root {}: {PREFIX_FILE}: {e}", dir.display());
+    if !renew && let Some(p) = prefix_of(dir) {
+        return Ok(p);
+    }
+    let mut bytes = [0u8; 8];
+    // SAFETY: getrandom writes at most `bytes.len()` bytes into `bytes`.
+    if unsafe { libc::getrandom(bytes.as_mut_ptr().cast(), bytes.len(), 0) } != bytes.len() as isize {
+        return Err(at(std::io::Error::last_os_error()));
+    }
+    let fresh = format!("c{:016x}_", u64::from_le_bytes(bytes));
+    let tmp = dir.join(format!("{PREFIX_FILE}.{}", std::process::id()));
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .mode(0o600)
+        .open(&tmp)
+        .and_then(|mut f| {
+            use std::io::Write;
+            f.write_all(fresh.as_bytes())
+        })
+        .map_err(at)?;
+    // A first prefix is linked (another process may make one at the same
+    // time: then both use the first); a renewed or unreadable one replaced.
+    let done = if renew || dir.join(PREFIX_FILE).exists() {
+        std::fs::rename(&tmp, dir.join(PREFIX_FILE))
+    } else {
+        let linked = std::fs::hard_link(&tmp, dir.join(PREFIX_FILE));
+        let _ = std::fs::remove_file(&tmp);
+        match linked {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
+            r => r,
+        }
+    };
+    done.map_err(at)?;
+    prefix_of(dir).ok_or_else(|| format!("iceoryx2 root {}: {PREFIX_FILE} unreadable after writing it", dir.display()))
+}
+
+/// The management segments of prefix `prefix` in /dev/shm.
+pub fn management_segments(prefix: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir("/dev/shm") else { return Vec::new() };
+    entries
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with(prefix) && n.ends_with(".global_mgmt")))
+        .collect()
+}
+
+/// Sets `c`'s prefix to root `dir`'s and makes its management segment this
+/// user's alone: created now (by a node) if missing, mode 600. A segment of
+/// that name owned by another user means the prefix is known to them: a new
+/// one is made.
+fn secure(c: &mut Config, dir: &Path) -> Result<(), String> {
+    // SAFETY: geteuid has no preconditions.
+    let uid = unsafe { libc::geteuid() };
+    let mut renew = false;
+    for _ in 0..3 {
+        let p = prefix(dir, renew)?;
+        c.global.prefix =
+            iceoryx2_bb_system_types::file_name::FileName::new(p.as_bytes()).map_err(|e| format!("iceoryx2 prefix {p}: {e:?}"))?;
+        let owned_by = |f: &PathBuf| std::fs::symlink_metadata(f).map(|m| m.uid()).ok();
+        if let Some(f) = management_segments(&p).iter().find(|f| owned_by(f).is_some_and(|u| u != uid)) {
+            tracing::warn!(
+                "{} belongs to uid {:?}, not to you: a new shared-memory prefix for {}",
+                f.display(),
+                owned_by(f),
+                dir.display()
+            );
+            renew = true;
+            continue;
+        }
+        if management_segments(&p).is_empty() {
+            // iceoryx2 creates the segment with its first node (this one
+            // only looks: `cosim ps` must not clean).
+            let mut looking = c.clone();
+            looking.global.node.cleanup_dead_nodes_on_creation = false;
+            looking.global.node.cleanup_dead_nodes_on_destruction = false;
+            iceoryx2::node::NodeBuilder::new()
+                .config(&looking)
+                .signal_handling_mode(iceoryx2::prelude::SignalHandlingMode::Disabled)
+                .create::<crate::transport::Svc>()
+                .map_err(|e| format!("iceoryx2 root {}: cannot create a node ({e:?})", dir.display()))?;
+        }
+        for f in management_segments(&p) {
+            std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o600)).map_err(|e| format!("{}: {e}", f.display()))?;
+        }
+        return Ok(());
+    }
+    Err(format!("iceoryx2 root {}: another user owns the management segment of every prefix tried", dir.display()))
 }
 
 /// [`config`] for a process that only looks (`cosim ps`, progress bars):

@@ -111,6 +111,18 @@ pub enum RecvError {
     },
 }
 
+/// A node that could not be created: iceoryx2's reason, and what to do
+/// when the root's management segment is the cause.
+pub fn node_failure(e: iceoryx2::node::NodeCreationFailure) -> RecvError {
+    match e {
+        iceoryx2::node::NodeCreationFailure::UnableToGenerateUniqueNodeId => RecvError::Transport(format!(
+            "{e:?}: the management segment of iceoryx2 root {} is unusable (overwritten?); `cosim clean` removes it",
+            crate::root::path().display()
+        )),
+        e => transport(e),
+    }
+}
+
 /// Why a process stopped waiting for its next message.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StopReason {
@@ -249,7 +261,7 @@ impl Graph {
             .config(crate::root::config().map_err(RecvError::Transport)?)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Svc>()
-            .map_err(transport)?;
+            .map_err(node_failure)?;
         Ok(Graph { node, run: run.to_string(), role })
     }
 
