@@ -242,13 +242,18 @@ fn a_second_graph_under_a_running_name_is_refused_before_writing() {
     let _ = first.wait();
 }
 
+/// A long run `<name>-<pid>` in scratch directory `<name>`: its
+/// supervisor, run id and run directory.
+fn long_run(name: &str) -> (std::process::Child, String, std::path::PathBuf) {
+    let run_id = format!("{name}-{}", std::process::id());
+    let out = scratch(name).join("run");
+    (start_long_run(&run_id, &out, &[]), run_id, out)
+}
+
 #[test]
 fn thirty_two_parallel_fault_clients_all_get_an_answer() {
     use graph::live::MAX_CLIENTS;
-    let dir = scratch("clients");
-    let run_id = format!("clients-{}", std::process::id());
-    let out = dir.join("run");
-    let mut sup = start_long_run(&run_id, &out, &[]);
+    let (mut sup, run_id, out) = long_run("clients");
     let sup_pid = sup.id() as i32;
     let fault = |timeout: &str| {
         cosim()
@@ -304,10 +309,7 @@ fn thirty_two_parallel_fault_clients_all_get_an_answer() {
 
 #[test]
 fn waiting_fault_clients_end_when_their_run_ends() {
-    let dir = scratch("clients-end");
-    let run_id = format!("clients-end-{}", std::process::id());
-    let out = dir.join("run");
-    let mut sup = start_long_run(&run_id, &out, &[]);
+    let (mut sup, run_id, _) = long_run("clients-end");
     let sup_pid = sup.id() as i32;
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup_pid, libc::SIGSTOP) };
@@ -354,10 +356,7 @@ fn a_node_for_a_run_that_is_not_there_or_a_role_already_taken_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains(&format!("no running graph you can reach with run id {nosuch:?}")), "{err}");
     // A second controller for a running graph: refused, naming the first.
-    let dir = scratch("role-taken");
-    let run_id = format!("role-taken-{}", std::process::id());
-    let out = dir.join("run");
-    let mut sup = start_long_run(&run_id, &out, &[]);
+    let (mut sup, run_id, _) = long_run("role-taken");
     let controller = node_processes(&run_id)
         .into_iter()
         .find(|pid| std::fs::read(format!("/proc/{pid}/cmdline")).is_ok_and(|c| c.split(|b| *b == 0).any(|a| a == b"controller")))
