@@ -293,6 +293,48 @@ fn a_killed_remote_controller_ends_the_run_naming_node_host_and_step() {
     assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's observer did not exit");
 }
 
+/// The resident memory of process `pid` (kB).
+fn rss_kb(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let line = status.lines().find(|l| l.starts_with("VmRSS:")).expect("VmRSS");
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+/// network.csv is written as the run goes, in constant memory: its rows are
+/// on disk while the run steps, the supervisor does not grow with the steps
+/// (it kept 24 bytes a step until the end), and a SIGKILLed supervisor
+/// leaves every row written so far.
+#[test]
+fn network_csv_is_streamed_in_constant_memory_and_outlives_a_killed_supervisor() {
+    let h = Hosts::new("net");
+    let (mut a, mut b, out) = long_run(&h, &format!("xhnet-{}", std::process::id()));
+    let csv = out.join("network.csv");
+    let rows = || std::fs::read(&csv).map_or(0, |t| t.iter().filter(|&&c| c == b'\n').count() as u64);
+    wait_until("10,000 rows of network.csv on disk", Duration::from_secs(300), || rows() > 10_000);
+    let (rows0, rss0) = (rows(), rss_kb(a.id()));
+    wait_until("60,000 more rows", Duration::from_secs(600), || rows() > rows0 + 60_000);
+    let (rows1, rss1) = (rows(), rss_kb(a.id()));
+    let per_step = (rss1 as f64 - rss0 as f64) * 1024.0 / (rows1 - rows0) as f64;
+    eprintln!("supervisor RSS {rss0} kB at {rows0} rows, {rss1} kB at {rows1} rows: {per_step:.2} bytes a step");
+    assert!(per_step < 4.0, "the supervisor grew {per_step:.2} bytes a step ({rss0} → {rss1} kB over {} steps)", rows1 - rows0);
+    // SAFETY: kill has no memory preconditions; `a` is host A's `cosim run`.
+    assert_eq!(unsafe { libc::kill(a.id() as i32, libc::SIGKILL) }, 0);
+    let _ = a.wait();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("k,round_trip_ns,remote_ns"));
+    // Every complete row, in step order from 0 (the last may be cut short).
+    let complete: Vec<&str> = lines.filter(|l| l.split(',').count() == 3).collect();
+    assert!(complete.len() as u64 >= rows1 - 2, "{} rows after the kill, {rows1} before", complete.len());
+    for (k, row) in complete.iter().take(complete.len() - 1).enumerate() {
+        let f: Vec<u64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(f[0], k as u64, "{row}");
+        assert!(f[2] <= f[1], "host B's part exceeds the round trip: {row}");
+    }
+    // Host B's nodes see the supervisor gone and leave.
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
+}
+
 /// A long run with only `role` on host B: `cosim ps` there says where each
 /// node runs, the other node cannot join from host B, and killing `role`
 /// ends the run naming it, host B and the step.

@@ -562,8 +562,12 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let slot = SummarySlot::reserve(dir);
     let trace = dir.join("trace.csv");
     let steps = step_count(s);
-    // Per-step network timing of a remote graph, allocated before the loop.
-    let mut net = Vec::with_capacity(if hub.is_some() { steps as usize + 1 } else { 0 });
+    // Per-step network timing of a remote graph, written as the run goes.
+    let network_csv = dir.join("network.csv");
+    let mut net = match hub {
+        Some(_) => Some(supervisor::network::NetworkLog::create(dir).map_err(RunError::file(&network_csv))?),
+        None => None,
+    };
     // Whatever ends the stepping (a full disk included), the nodes are
     // stopped in order below before this returns.
     let stepped = (|| -> Result<_, GraphError> {
@@ -579,7 +583,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             let mut step = Lockstep {
                 p: &ports,
                 hub,
-                net: &mut net,
+                net: net.as_mut(),
                 nodes: &mut nodes,
                 s,
                 run,
@@ -619,10 +623,9 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         summary.sim_time_s,
         summary.wall_time_s
     );
-    if let Some(h) = hub {
+    if let (Some(h), Some(net)) = (hub, net) {
         let host = h.host(h.roles()[0]);
-        let report = supervisor::network::NetworkReport::write(dir, h.endpoint(), &host, &net);
-        summary.network = Some(report.map_err(RunError::file(&dir.join("network.csv")))?);
+        summary.network = Some(net.finish(h.endpoint(), &host).map_err(RunError::file(&network_csv))?);
     }
     supervisor::run::write_faults_or_warn(dir, &finished, &mut summary);
     write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), steps)?;
@@ -636,7 +639,7 @@ struct Lockstep<'a> {
     p: &'a Ports,
     /// The link to the observer and controller on another host.
     hub: Option<&'a Hub>,
-    net: &'a mut Vec<supervisor::network::StepTiming>,
+    net: Option<&'a mut supervisor::network::NetworkLog>,
     nodes: &'a mut Nodes,
     s: &'a supervisor::scenario::Scenario,
     run: u64,
@@ -881,9 +884,11 @@ impl Lockstep<'_> {
 
 /// Records step `k`'s timing across the network (ns: the round trip seen
 /// here and the part host B held it); its network part.
-fn timed(net: &mut Vec<supervisor::network::StepTiming>, k: u64, round_trip: u64, remote: u64) -> u64 {
+fn timed(net: &mut Option<&mut supervisor::network::NetworkLog>, k: u64, round_trip: u64, remote: u64) -> u64 {
     let t = supervisor::network::StepTiming { k, round_trip, remote };
-    net.push(t);
+    if let Some(log) = net {
+        log.record(t);
+    }
     t.network()
 }
 
