@@ -335,6 +335,29 @@ fn network_csv_is_streamed_in_constant_memory_and_outlives_a_killed_supervisor()
     assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
 }
 
+/// A second observer for a running two-host graph (a second set of nodes,
+/// or one that joins late) is refused at once, before it says anything to
+/// the run, and the run goes on; before, it joined and waited for ever.
+#[test]
+fn a_second_remote_node_for_a_role_is_refused_and_the_run_goes_on() {
+    let h = Hosts::new("two");
+    let (a, mut b, out) = long_run(&h, &format!("xhtwo-{}", std::process::id()));
+    let script = format!("exec \"$COSIM\" node observer --connect {} --host C --connect-timeout 60", h.endpoint);
+    let mut late = h.on("b", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    assert!(exits_within(&mut late, Duration::from_secs(120)).is_some(), "the second observer is still waiting");
+    let o = late.wait_with_output().unwrap();
+    assert!(!o.status.success() && text(&o).contains("has its observer node already: a graph has one node per role"), "{}", text(&o));
+    // The run steps on with its own nodes and ends on SIGINT as usual.
+    let len = std::fs::metadata(out.join("trace.csv")).unwrap().len();
+    wait_until("the run to step on", Duration::from_secs(120), || std::fs::metadata(out.join("trace.csv")).is_ok_and(|m| m.len() > len));
+    // SAFETY: kill has no memory preconditions; `a` is host A's `cosim run`.
+    unsafe { libc::kill(a.id() as i32, libc::SIGINT) };
+    let o = a.wait_with_output().unwrap();
+    let s = summary(&out);
+    assert!(s["status"] == "aborted" && s["reason"].as_str().is_some_and(|r| r.contains("interrupted")), "{s}: {}", text(&o));
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "host B's nodes did not exit");
+}
+
 /// A long run with only `role` on host B: `cosim ps` there says where each
 /// node runs, the other node cannot join from host B, and killing `role`
 /// ends the run naming it, host B and the step.

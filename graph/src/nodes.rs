@@ -47,6 +47,9 @@ struct Shell {
     link: Link,
     waiter: Waiter,
     hook: Hook,
+    /// A remote node's deadline for its CONFIG (joined + its connect
+    /// timeout), and that timeout: no supervisor keeps it waiting for ever.
+    config_by: Option<(std::time::Instant, Duration)>,
 }
 
 /// How a node sees that its supervisor is gone.
@@ -105,7 +108,14 @@ impl Shell {
             (None, Some(pid)) if pid != parent => Watch::Pid(pid),
             _ => Watch::Parent(parent),
         };
-        Ok(Shell { graph, run: run_hash(run_id), link: Link::Local { control, status, supervisor }, waiter, hook: hook(role) })
+        Ok(Shell {
+            graph,
+            run: run_hash(run_id),
+            link: Link::Local { control, status, supervisor },
+            waiter,
+            hook: hook(role),
+            config_by: None,
+        })
     }
 
     /// Joins the graph offered at `to.endpoint` from another host: the run id
@@ -134,7 +144,8 @@ impl Shell {
         }
         let waiter = graph.waiter(wake)?;
         let link = Link::Remote { up: Box::new(up) };
-        Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role) })
+        let config_by = Some((std::time::Instant::now() + to.timeout, to.timeout));
+        Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role), config_by })
     }
 
     fn remote(&self) -> Option<&Uplink> {
@@ -209,6 +220,14 @@ impl Shell {
 
     fn wait_control(&self, kind: u32) -> Result<Control, RecvError> {
         loop {
+            if let Some((by, timeout)) = self.config_by
+                && kind == control::CONFIG
+                && std::time::Instant::now() > by
+            {
+                return Err(RecvError::Link(format!(
+                    "no configuration from the supervisor within {timeout:?} (--connect-timeout) of joining"
+                )));
+            }
             if let Some(c) = self.next_control()? {
                 if c.h.run != self.run {
                     return Err(RecvError::Run(c.h.run));

@@ -618,6 +618,20 @@ impl Uplink {
                 split.words().replace(' ', " and ")
             )));
         }
+        // A node of this role in the run already (a second set of nodes, a
+        // late joiner): refused before it says anything to the run.
+        let holder = session
+            .liveliness()
+            .get(key(&run_id, &format!("alive/{}", role.as_str())))
+            .timeout(Duration::from_millis(500))
+            .wait()
+            .map_err(zerr)?;
+        if std::iter::from_fn(|| holder.recv().ok()).any(|r| r.result().is_ok()) {
+            return Err(RecvError::Link(format!(
+                "run {run_id} at {} has its {role} node already: a graph has one node per role",
+                to.endpoint
+            )));
+        }
         let publisher = |what: &str| {
             session.declare_publisher(key(&run_id, what)).congestion_control(CongestionControl::Block).express(true).wait().map_err(zerr)
         };
