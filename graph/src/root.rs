@@ -116,6 +116,8 @@ fn prefix(dir: &Path, renew: bool) -> Result<String, String> {
     }
     let fresh = format!("c{:016x}_", u64::from_le_bytes(bytes));
     let tmp = dir.join(format!("{PREFIX_FILE}.{}", std::process::id()));
+    // Left by a process of this pid that died here.
+    let _ = std::fs::remove_file(&tmp);
     std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
