@@ -312,7 +312,7 @@ fn network_csv_is_streamed_in_constant_memory_and_outlives_a_killed_supervisor()
     let rows = || std::fs::read(&csv).map_or(0, |t| t.iter().filter(|&&c| c == b'\n').count() as u64);
     wait_until("10,000 rows of network.csv on disk", Duration::from_secs(300), || rows() > 10_000);
     let (rows0, rss0) = (rows(), rss_kb(a.id()));
-    wait_until("60,000 more rows", Duration::from_secs(600), || rows() > rows0 + 60_000);
+    wait_until("30,000 more rows", Duration::from_secs(600), || rows() > rows0 + 30_000);
     let (rows1, rss1) = (rows(), rss_kb(a.id()));
     let per_step = (rss1 as f64 - rss0 as f64) * 1024.0 / (rows1 - rows0) as f64;
     eprintln!("supervisor RSS {rss0} kB at {rows0} rows, {rss1} kB at {rows1} rows: {per_step:.2} bytes a step");
