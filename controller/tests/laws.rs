@@ -219,6 +219,39 @@ fn spec004_t0_torques() {
 }
 
 #[test]
+fn dintsmc_at_a_moving_state_matches_its_formula() {
+    // Eq. 18 with S-REC away from rest, after one step has charged the
+    // integral: every gain enters with its own value (λ1 ≠ λ2 ≠ λ, K per
+    // joint), and q̇ ≠ 0 so that C(q, q̇) α counts.
+    use controller::dintsmc::{Dintsmc, DintsmcGains};
+    use controller::gains::PerJoint;
+    let m = Exo3 { p: Exo3Params::default() };
+    let (lambda, l1, l2, beta, dt) = (1.7, 6.3, 2.9, 0.6, 1e-3);
+    let k = Vector::<3>::new(11.0, 23.0, 37.0);
+    let gains =
+        DintsmcGains { k: PerJoint::Each(k.iter().copied().collect()), lambda, lambda1: l1, lambda2: l2, beta, ..Default::default() };
+    let mut law = Dintsmc::<3>::new(&gains, Box::new(m.clone()), dt);
+    let r = Reference::<3>::new(&ReferenceSpec::spec004(), &elbow3(), None).unwrap();
+    let (q0, qd0) = (Vector::<3>::new(0.1, 1.4, 0.2), Vector::<3>::new(0.3, -0.2, 0.5));
+    law.update(0.0, &q0, &qd0, &r.at(0.0));
+    let integral = (q0 - r.at(0.0).q).map(|x| plant::sig(x, beta)) * dt;
+    let (q, qd) = (Vector::<3>::new(0.12, 1.38, 0.23), Vector::<3>::new(-0.4, 0.9, -1.1));
+    let p = r.at(dt);
+    let out = law.update(dt, &q, &qd, &p);
+    let (e, ed) = (q - p.q, qd - p.qd);
+    let alpha = lambda * p.qd - l1 * e - l2 * integral;
+    let zeta = lambda * p.qdd - l1 * ed - l2 * e.map(|x| plant::sig(x, beta));
+    let eta = lambda * qd - alpha;
+    let robust = Vector::<3>::from_fn(|i, _| k[i] * eta[i].signum());
+    let want = -robust + m.gravity(&q) + (m.mass_matrix(&q) * zeta + m.coriolis_matrix(&q, &qd) * alpha) / lambda;
+    assert!(m.coriolis_matrix(&q, &qd).norm() > 0.1, "the state must make C(q, q̇) count");
+    for i in 0..3 {
+        close("DINTSMC η", out.s[i], eta[i], 1e-12);
+        close("DINTSMC τ", out.tau[i], want[i], 1e-9);
+    }
+}
+
+#[test]
 fn reference_derivatives_match_finite_differences() {
     let specs = [
         ReferenceSpec::spec004(),
