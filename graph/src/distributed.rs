@@ -557,7 +557,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
         crate::discovery::write_hosts(run_id, &hosts);
     }
     for (i, f) in s.fault.iter().enumerate() {
-        tracing::info!(run = run_id, "fault {} scheduled: {} from t = {} s", i + 1, f.describe(), f.start);
+        tracing::info!(run = run_id, "fault {} scheduled: {} from t = {} s", i + 1, f.describe(), f.onset());
     }
     let slot = SummarySlot::reserve(dir);
     let trace = dir.join("trace.csv");

@@ -190,7 +190,7 @@ impl Boundary {
                 }
             };
             if whole {
-                if f.start >= t {
+                if f.onset() >= t {
                     self.removed[i] = true;
                     done.push(format!("fault {} removed before it started", i + 1));
                 } else {
@@ -389,7 +389,7 @@ impl Boundary {
             if f.target != Target::Actuator || self.removed[i] {
                 continue;
             }
-            add(bus::from_secs(f.start));
+            add(bus::from_secs(f.onset()));
             if let Some(e) = f.end {
                 add(bus::from_secs(e));
             }

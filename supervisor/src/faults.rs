@@ -1,4 +1,9 @@
-//! Faults at the drive/control-PC boundary (docs/ARCHITECTURE.md).
+//! Faults at the drive/control-PC boundary (docs/ARCHITECTURE.md): the one
+//! fault type, [`FaultSpec`], that a scenario's `[[fault]]`, `--set
+//! fault.N.*`, `cosim fault`'s flags and the live command on the wire all
+//! are. Its effects are declared once, in [`fault_spec!`]: a field, its
+//! targets and its range; what it does is in [`Composition`] (actuator),
+//! [`crate::boundary::Boundary::sensor`] or [`crate::boundary::Boundary::link`].
 //!
 //! An actuator fault on joint i follows docs/papers/003.md §3:
 //! `τa = τ + β(t)·[(ρ − 1)·τ + f(t)]` with remaining effectiveness
@@ -6,18 +11,20 @@
 //! `f(t) = bias + bias_amplitude·sin(bias_omega·t)` and onset profile
 //! `β(t) = 1 − exp(−κ(t − start))` (`ramp = κ`) or a step. The ramp scales
 //! the magnitude kinds only (loss, bias, sensor bias and noise); the kinds
-//! without a magnitude (saturation, stuck, total, quantisation, dropout)
-//! act in full whenever the fault is active.
+//! without a magnitude (deadband, saturation, stuck, total, quantisation,
+//! dropout) act in full whenever the fault is active.
 //!
 //! Every actuator fault active on a joint composes in one physical order,
-//! whatever their order in the scenario ([`Composition`]): the losses act on
-//! the command (`τ·Π(1 − β_i·loss_i)`), the saturations clip what the drive
+//! whatever their order in the scenario ([`Composition`]): a deadband zeroes
+//! a small command (`|τ| < d → 0`, the widest band), the losses act on the
+//! command (`τ·Π(1 − β_i·loss_i)`), the saturations clip what the drive
 //! delivers (to the smallest limit), the biases add to it (`+ Σ β_i·f_i(t)`),
 //! and a stuck or total fault replaces the result (`stuck`, or 0). Sensor
 //! faults add a bias, seeded Gaussian noise, quantisation, or drop samples
 //! (the last one is held). Link faults add latency or drop commands (the
 //! plant holds the last torque).
 
+use bincode::{Decode, Encode};
 use serde::{Deserialize, Serialize};
 
 use plant::FieldError;
@@ -25,10 +32,11 @@ use plant::FieldError;
 use crate::units::Secs;
 
 /// Where a fault acts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, Encode, Decode, schemars::JsonSchema, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Target {
     /// Torque from the controller to the plant.
+    #[default]
     Actuator,
     /// Measurement from the plant to the observer.
     Sensor,
@@ -36,63 +44,208 @@ pub enum Target {
     Link,
 }
 
-/// One `[[fault]]` entry.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct FaultSpec {
-    /// Actuator, sensor or link.
-    pub target: Target,
-    /// Joint (1-based); every joint if absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub joint: Option<usize>,
-    /// Onset (s).
-    #[serde(default)]
-    pub start: f64,
-    /// End (s); never if absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end: Option<f64>,
-    /// Exponential onset rate κ (1/s); a step if absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ramp: Option<f64>,
-    /// Actuator: lost fraction of effectiveness, in [0, 1].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loss: Option<f64>,
-    /// Actuator (N·m) or sensor (rad): additive bias.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias: Option<f64>,
-    /// Actuator: amplitude of a sinusoidal bias term (N·m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias_amplitude: Option<f64>,
-    /// Actuator: angular frequency of that term (rad/s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias_omega: Option<f64>,
-    /// Actuator: torque stuck at this value (N·m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stuck: Option<f64>,
-    /// Actuator: symmetric saturation limit (N·m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub saturation: Option<f64>,
-    /// Actuator: total loss (zero torque).
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub total: bool,
-    /// Sensor: Gaussian noise standard deviation (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub noise_std: Option<f64>,
-    /// Sensor: probability that a sample is dropped (held), in [0, 1].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dropout: Option<f64>,
-    /// Sensor: encoder resolution (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub quantization: Option<f64>,
-    /// Link: extra input–output latency.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub latency: Option<Secs>,
-    /// Link: extra latency drawn uniformly in [0, jitter) each step (seeded).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jitter: Option<Secs>,
-    /// Link: probability that a command is dropped, in [0, 1].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub drop: Option<f64>,
+impl Target {
+    /// Its name in a scenario (`actuator`, `sensor`, `link`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Target::Actuator => "actuator",
+            Target::Sensor => "sensor",
+            Target::Link => "link",
+        }
+    }
+}
+
+/// What values an effect takes (besides being finite).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Range {
+    /// Any finite number.
+    Any,
+    /// In [0, 1]: a fraction or a probability.
+    Unit,
+    /// Greater than 0.
+    Positive,
+    /// At least 0.
+    NonNegative,
+    /// A delay in [0, [`MAX_LINK_DELAY_S`]] s.
+    Delay,
+}
+
+/// One effect a fault can have: a field of [`FaultSpec`] ([`EFFECTS`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Effect {
+    /// Its key: the scenario's, `--set fault.N.<key>`, and `cosim fault
+    /// --<key>` with `-` for `_`.
+    pub key: &'static str,
+    /// The targets it acts on.
+    pub targets: &'static [Target],
+    /// Its values.
+    pub range: Range,
+    /// A parameter of the effect before it (`bias_omega` of
+    /// `bias_amplitude`), not an effect of its own.
+    pub parameter: bool,
+}
+
+/// A field's value as an effect's number (a flag that is set: 1) and as
+/// [`FaultSpec::describe`] shows it.
+trait EffectValue {
+    fn number(&self) -> Option<f64>;
+    fn shown(&self) -> Option<String>;
+}
+
+impl EffectValue for Option<f64> {
+    fn number(&self) -> Option<f64> {
+        *self
+    }
+    fn shown(&self) -> Option<String> {
+        self.map(|v| v.to_string())
+    }
+}
+
+impl EffectValue for Option<Secs> {
+    fn number(&self) -> Option<f64> {
+        self.map(|s| s.0)
+    }
+    fn shown(&self) -> Option<String> {
+        self.map(|s| format!("{}s", s.0))
+    }
+}
+
+impl EffectValue for bool {
+    fn number(&self) -> Option<f64> {
+        self.then_some(1.0)
+    }
+    fn shown(&self) -> Option<String> {
+        self.then(|| "true".into())
+    }
+}
+
+/// Declares [`FaultSpec`]: its addressing fields (target, joint, timing),
+/// then its effects, each `field: type => [targets] range` (`, parameter`
+/// for a parameter of the effect before it). From the effects it makes
+/// [`EFFECTS`] and [`FaultSpec::numbers`], so that a new effect is one
+/// entry here plus what it does.
+macro_rules! fault_spec {
+    (
+        $(#[$meta:meta])*
+        pub struct FaultSpec {
+            $( $(#[$fmeta:meta])* pub $field:ident: $fty:ty, )*
+        }
+        effects {
+            $( $(#[$emeta:meta])* pub $effect:ident: $ety:ty => [$($target:ident),+] $range:ident $(, $param:ident)?; )*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct FaultSpec {
+            $( $(#[$fmeta])* pub $field: $fty, )*
+            $( $(#[$emeta])* pub $effect: $ety, )*
+        }
+
+        /// Every effect of a fault, in the order of [`FaultSpec`]'s fields.
+        pub const EFFECTS: &[Effect] = &[
+            $( Effect { key: stringify!($effect), targets: &[$(Target::$target),+], range: Range::$range, parameter: fault_spec!(@parameter $($param)?) }, )*
+        ];
+
+        impl FaultSpec {
+            /// Each effect's value ([`EFFECTS`], same order): `None` if not given, 1 for a flag.
+            pub fn numbers(&self) -> [Option<f64>; EFFECTS.len()] {
+                [ $( EffectValue::number(&self.$effect), )* ]
+            }
+
+            /// Each effect's value as [`FaultSpec::describe`] shows it.
+            fn shown(&self) -> [Option<String>; EFFECTS.len()] {
+                [ $( EffectValue::shown(&self.$effect), )* ]
+            }
+        }
+    };
+    (@parameter) => { false };
+    (@parameter parameter) => { true };
+}
+
+fault_spec! {
+    /// One fault: a scenario's `[[fault]]` entry, `cosim fault`'s flags and
+    /// the live command's payload.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, Encode, Decode, schemars::JsonSchema, clap::Args)]
+    #[serde(deny_unknown_fields)]
+    pub struct FaultSpec {
+        /// Where the fault acts.
+        #[arg(long, value_enum, default_value_t = Target::Actuator)]
+        pub target: Target,
+        /// Joint (1-based); every joint if absent.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub joint: Option<usize>,
+        /// Onset: t = 0 if absent in a scenario, the next step when injected
+        /// into a running graph; `cosim fault --start` also takes a unit, e.g. 5s (s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, alias = "at", value_name = "T", value_parser = crate::units::parse_secs)]
+        pub start: Option<f64>,
+        /// End, never if absent; `cosim fault --end` also takes a unit, e.g. 8s (s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, alias = "until", value_name = "T", value_parser = crate::units::parse_secs)]
+        pub end: Option<f64>,
+        /// Exponential onset rate κ, β = 1 − exp(−κ(t − start)); a step if absent (1/s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub ramp: Option<f64>,
+    }
+    effects {
+        /// Actuator: lost fraction of effectiveness, in [0, 1] (the remaining effectiveness is ρ = 1 − loss).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub loss: Option<f64> => [Actuator] Unit;
+        /// Actuator (N·m) or sensor (rad): additive bias.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, allow_negative_numbers = true)]
+        pub bias: Option<f64> => [Actuator, Sensor] Any;
+        /// Actuator: amplitude A of a sinusoidal bias f = bias + A·sin(ω t) (N·m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, allow_negative_numbers = true)]
+        pub bias_amplitude: Option<f64> => [Actuator] Any;
+        /// Actuator: angular frequency ω of that bias (rad/s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, allow_negative_numbers = true)]
+        pub bias_omega: Option<f64> => [Actuator] Any, parameter;
+        /// Actuator: deadband width d; a command with |τ| < d delivers no torque (N·m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub deadband: Option<f64> => [Actuator] Positive;
+        /// Actuator: torque stuck at this value (N·m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, allow_negative_numbers = true)]
+        pub stuck: Option<f64> => [Actuator] Any;
+        /// Actuator: symmetric saturation limit (N·m).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub saturation: Option<f64> => [Actuator] Positive;
+        /// Actuator: total loss (zero torque).
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        #[arg(long)]
+        pub total: bool => [Actuator] Any;
+        /// Sensor: Gaussian noise standard deviation σ (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, alias = "noise")]
+        pub noise_std: Option<f64> => [Sensor] NonNegative;
+        /// Sensor: probability that a sample is dropped and the last one held, in [0, 1].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub dropout: Option<f64> => [Sensor] Unit;
+        /// Sensor: encoder resolution (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub quantization: Option<f64> => [Sensor] Positive;
+        /// Link: extra input–output latency (s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub latency: Option<Secs> => [Link] Delay;
+        /// Link: extra latency drawn uniformly in [0, jitter) each step, seeded (s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub jitter: Option<Secs> => [Link] Delay;
+        /// Link: probability that a command is dropped (the plant holds the last torque), in [0, 1].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub drop: Option<f64> => [Link] Unit;
+    }
 }
 
 /// Largest link latency or jitter a fault may add (s): far beyond any
@@ -102,26 +255,12 @@ pub const MAX_LINK_DELAY_S: f64 = 10.0;
 impl FaultSpec {
     /// An empty fault on `target`.
     pub fn new(target: Target) -> Self {
-        FaultSpec {
-            target,
-            joint: None,
-            start: 0.0,
-            end: None,
-            ramp: None,
-            loss: None,
-            bias: None,
-            bias_amplitude: None,
-            bias_omega: None,
-            stuck: None,
-            saturation: None,
-            total: false,
-            noise_std: None,
-            dropout: None,
-            quantization: None,
-            latency: None,
-            jitter: None,
-            drop: None,
-        }
+        FaultSpec { target, ..Default::default() }
+    }
+
+    /// The onset (s): `start`, or 0 if absent.
+    pub fn onset(&self) -> f64 {
+        self.start.unwrap_or(0.0)
     }
 
     /// Whether the fault acts on joint `j` (0-based).
@@ -131,11 +270,11 @@ impl FaultSpec {
 
     /// Onset profile β(t) ∈ [0, 1].
     pub fn profile(&self, t: f64) -> f64 {
-        if t < self.start || self.end.is_some_and(|e| t >= e) {
+        if !self.active(t) {
             return 0.0;
         }
         match self.ramp {
-            Some(k) => 1.0 - (-k * (t - self.start)).exp(),
+            Some(k) => 1.0 - (-k * (t - self.onset())).exp(),
             None => 1.0,
         }
     }
@@ -149,7 +288,7 @@ impl FaultSpec {
             return 0.0;
         }
         match self.ramp {
-            Some(k) => 1.0 - (-k * (bus::secs(t) - self.start).max(0.0)).exp(),
+            Some(k) => 1.0 - (-k * (bus::secs(t) - self.onset()).max(0.0)).exp(),
             None => 1.0,
         }
     }
@@ -157,59 +296,29 @@ impl FaultSpec {
     /// Whether the fault is active at instant `t` (ns), its `start` and
     /// `end` taken to the nearest nanosecond.
     pub fn active_at(&self, t: bus::Time) -> bool {
-        t >= bus::from_secs(self.start) && self.end.is_none_or(|e| t < bus::from_secs(e))
+        t >= bus::from_secs(self.onset()) && self.end.is_none_or(|e| t < bus::from_secs(e))
     }
 
     /// Whether the fault is active at `t`.
     pub fn active(&self, t: f64) -> bool {
-        t >= self.start && self.end.is_none_or(|e| t < e)
+        t >= self.onset() && self.end.is_none_or(|e| t < e)
     }
 
     /// The effects it has, joined by `+` (e.g. `loss`, `bias+bias_amplitude`,
     /// `latency+jitter`): the `kind` column of `faults.csv`.
     pub fn kind(&self) -> String {
-        let set = [
-            ("loss", self.loss.is_some()),
-            ("bias", self.bias.is_some()),
-            ("bias_amplitude", self.bias_amplitude.is_some()),
-            ("stuck", self.stuck.is_some()),
-            ("saturation", self.saturation.is_some()),
-            ("total", self.total),
-            ("noise_std", self.noise_std.is_some()),
-            ("dropout", self.dropout.is_some()),
-            ("quantization", self.quantization.is_some()),
-            ("latency", self.latency.is_some()),
-            ("jitter", self.jitter.is_some()),
-            ("drop", self.drop.is_some()),
-        ];
-        let v: Vec<&str> = set.iter().filter(|(_, on)| *on).map(|(k, _)| *k).collect();
+        let v: Vec<&str> = EFFECTS.iter().zip(self.numbers()).filter(|(e, v)| v.is_some() && !e.parameter).map(|(e, _)| e.key).collect();
         if v.is_empty() { "none".into() } else { v.join("+") }
     }
 
     /// A short description for the summary.
     pub fn describe(&self) -> String {
-        let mut parts = Vec::new();
-        let mut add = |k: &str, v: Option<String>| {
-            if let Some(v) = v {
-                parts.push(format!("{k}={v}"));
-            }
-        };
-        add("loss", self.loss.map(|v| v.to_string()));
-        add("bias", self.bias.map(|v| v.to_string()));
-        add("bias_amplitude", self.bias_amplitude.map(|v| v.to_string()));
-        add("bias_omega", self.bias_omega.map(|v| v.to_string()));
-        add("stuck", self.stuck.map(|v| v.to_string()));
-        add("saturation", self.saturation.map(|v| v.to_string()));
-        add("total", self.total.then(|| "true".into()));
-        add("noise_std", self.noise_std.map(|v| v.to_string()));
-        add("dropout", self.dropout.map(|v| v.to_string()));
-        add("quantization", self.quantization.map(|v| v.to_string()));
-        add("latency", self.latency.map(|v| format!("{}s", v.0)));
-        add("jitter", self.jitter.map(|v| format!("{}s", v.0)));
-        add("drop", self.drop.map(|v| v.to_string()));
-        add("ramp", self.ramp.map(|v| v.to_string()));
+        let mut parts: Vec<String> = EFFECTS.iter().zip(self.shown()).filter_map(|(e, v)| Some(format!("{}={}", e.key, v?))).collect();
+        if let Some(k) = self.ramp {
+            parts.push(format!("ramp={k}"));
+        }
         let joint = self.joint.map_or("all joints".to_string(), |j| format!("joint {j}"));
-        format!("{:?} {} {}", self.target, joint, parts.join(" ")).to_lowercase()
+        format!("{} {} {}", self.target.name(), joint, parts.join(" "))
     }
 
     /// Checks ranges and kinds for a robot of `dof` joints; errors name the field.
@@ -220,103 +329,71 @@ impl FaultSpec {
         {
             return e("joint", format!("joint {j} does not exist (the robot has joints 1..={dof})"));
         }
-        let all = [
-            ("start", Some(self.start)),
-            ("loss", self.loss),
-            ("bias", self.bias),
-            ("bias_amplitude", self.bias_amplitude),
-            ("bias_omega", self.bias_omega),
-            ("stuck", self.stuck),
-            ("saturation", self.saturation),
-            ("noise_std", self.noise_std),
-            ("dropout", self.dropout),
-            ("quantization", self.quantization),
-            ("drop", self.drop),
-            ("ramp", self.ramp),
-            ("end", self.end),
-            ("latency", self.latency.map(|s| s.0)),
-            ("jitter", self.jitter.map(|s| s.0)),
-        ];
-        if let Some((f, Some(v))) = all.iter().find(|(_, v)| v.is_some_and(|x| !x.is_finite())) {
-            return e(f, format!("must be a finite number, got {v}"));
-        }
-        for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
-            if let Some(Secs(x)) = v
-                && !(0.0..=MAX_LINK_DELAY_S).contains(&x)
+        for (f, v) in [("start", self.start), ("ramp", self.ramp), ("end", self.end)] {
+            if let Some(x) = v
+                && !x.is_finite()
             {
-                return e(f, format!("must be in [0, {MAX_LINK_DELAY_S}] s, got {x} s"));
+                return e(f, format!("must be a finite number, got {x}"));
             }
         }
-        if self.start < 0.0 {
-            return e("start", format!("must be ≥ 0, got {}", self.start));
+        let numbers = self.numbers();
+        for (fx, v) in EFFECTS.iter().zip(numbers) {
+            let Some(x) = v else { continue };
+            let f = fx.key;
+            if !x.is_finite() {
+                return e(f, format!("must be a finite number, got {x}"));
+            }
+            match fx.range {
+                Range::Any => {}
+                Range::Unit if !(0.0..=1.0).contains(&x) => return e(f, format!("must be in [0, 1], got {x}")),
+                Range::Positive if x <= 0.0 => return e(f, format!("must be > 0, got {x}")),
+                Range::NonNegative if x < 0.0 => return e(f, format!("must be ≥ 0, got {x}")),
+                Range::Delay if !(0.0..=MAX_LINK_DELAY_S).contains(&x) => {
+                    return e(f, format!("must be in [0, {MAX_LINK_DELAY_S}] s, got {x} s"));
+                }
+                _ => {}
+            }
+        }
+        if self.onset() < 0.0 {
+            return e("start", format!("must be ≥ 0, got {}", self.onset()));
         }
         if let Some(end) = self.end
-            && end <= self.start
+            && end <= self.onset()
         {
-            return e("end", format!("must be after start ({} ≤ {})", end, self.start));
+            return e("end", format!("must be after start ({} ≤ {})", end, self.onset()));
         }
         if let Some(k) = self.ramp
             && k <= 0.0
         {
             return e("ramp", format!("κ must be > 0, got {k}"));
         }
-        let unit = |f: &str, v: Option<f64>| match v {
-            Some(x) if !(0.0..=1.0).contains(&x) => e(f, format!("must be in [0, 1], got {x}")),
-            _ => Ok(()),
-        };
-        unit("loss", self.loss)?;
-        unit("dropout", self.dropout)?;
-        unit("drop", self.drop)?;
-        for (f, v) in [("saturation", self.saturation), ("noise_std", self.noise_std), ("quantization", self.quantization)] {
-            if let Some(x) = v
-                && (x <= 0.0 && f != "noise_std" || x < 0.0)
-            {
-                return e(f, format!("must be > 0, got {x}"));
-            }
+        let given = |key: &str| EFFECTS.iter().zip(numbers).any(|(fx, v)| fx.key == key && v.is_some());
+        if EFFECTS.iter().zip(numbers).any(|(fx, v)| v.is_some() && !fx.targets.contains(&self.target))
+            || (self.target == Target::Link && self.joint.is_some())
+        {
+            let takes: Vec<&str> = EFFECTS.iter().filter(|fx| fx.targets.contains(&self.target)).map(|fx| fx.key).collect();
+            let on = if self.target == Target::Link { ", on no joint" } else { "" };
+            return e("target", format!("{} faults take {}{on}", self.target.name(), takes.join(", ")));
         }
-        let actuator =
-            self.loss.is_some() || self.bias_amplitude.is_some() || self.stuck.is_some() || self.saturation.is_some() || self.total;
-        let sensor = self.noise_std.is_some() || self.dropout.is_some() || self.quantization.is_some();
-        let link = self.latency.is_some() || self.jitter.is_some() || self.drop.is_some();
-        let (ok, name) = match self.target {
-            Target::Actuator => (!sensor && !link, "actuator faults take loss, bias, bias_amplitude, bias_omega, stuck, saturation, total"),
-            Target::Sensor => (!actuator && !link, "sensor faults take bias, noise_std, dropout, quantization"),
-            Target::Link => (
-                !actuator && !sensor && self.bias.is_none() && self.joint.is_none(),
-                "link faults take latency, jitter and drop, on no joint",
-            ),
-        };
-        if !ok {
-            return e("target", name.into());
-        }
-        if !(actuator || sensor || link || self.bias.is_some()) {
+        if !EFFECTS.iter().zip(numbers).any(|(fx, v)| v.is_some() && !fx.parameter) {
             return e("target", "the fault has no effect: give at least one of its values".into());
         }
-        if self.stuck.is_some() && self.total {
+        if given("stuck") && self.total {
             return e("stuck", "stuck and total contradict each other".into());
         }
-        if self.stuck.is_some() || self.total {
+        if self.fixes_torque() {
             let fixer = if self.total { "total" } else { "stuck" };
-            for (f, given) in [
-                ("loss", self.loss.is_some()),
-                ("bias", self.bias.is_some()),
-                ("bias_amplitude", self.bias_amplitude.is_some()),
-                ("bias_omega", self.bias_omega.is_some()),
-                ("saturation", self.saturation.is_some()),
-            ] {
-                if given {
-                    return e(f, format!("{fixer} fixes the torque, so {f} would have no effect (give it in a fault of its own)"));
-                }
-            }
-        }
-        for (f, v) in [("latency", self.latency), ("jitter", self.jitter)] {
-            if let Some(l) = v
-                && l.0 < 0.0
-            {
-                return e(f, format!("must be ≥ 0, got {}", l.0));
+            if let Some((fx, _)) = EFFECTS.iter().zip(numbers).find(|(fx, v)| v.is_some() && fx.key != "stuck" && fx.key != "total") {
+                let f = fx.key;
+                return e(f, format!("{fixer} fixes the torque, so {f} would have no effect (give it in a fault of its own)"));
             }
         }
         Ok(())
+    }
+
+    /// Whether it replaces the actuator's torque (stuck or total).
+    fn fixes_torque(&self) -> bool {
+        self.target == Target::Actuator && (self.stuck.is_some() || self.total)
     }
 
     /// The bias term `f(t)` of an actuator fault (N·m).
@@ -328,7 +405,8 @@ impl FaultSpec {
 /// The actuator faults acting on one joint at one instant, composed in the
 /// physical order of the module docs whatever their order in the scenario:
 /// `τa = fixed` if a stuck or total fault is active, else
-/// `clamp(τ·Π(1 − β_i·loss_i), ±min saturation) + Σ β_i·f_i(t)`.
+/// `clamp(δ(τ)·Π(1 − β_i·loss_i), ±min saturation) + Σ β_i·f_i(t)`, with
+/// the deadband `δ(τ) = 0` if `|τ| < max d_i`, else `τ`.
 /// Products and sums are accumulated pairwise-symmetrically, so two faults
 /// give the same bits in either order.
 #[derive(Clone, Copy, Debug)]
@@ -337,6 +415,8 @@ pub struct Composition {
     gain_minus_one: f64,
     loss: bool,
     limit: f64,
+    /// The widest deadband (0: none).
+    deadband: f64,
     add: f64,
     bias: bool,
     fixed: Option<f64>,
@@ -344,7 +424,7 @@ pub struct Composition {
 
 impl Default for Composition {
     fn default() -> Self {
-        Composition { gain_minus_one: 0.0, loss: false, limit: f64::INFINITY, add: 0.0, bias: false, fixed: None }
+        Composition { gain_minus_one: 0.0, loss: false, limit: f64::INFINITY, deadband: 0.0, add: 0.0, bias: false, fixed: None }
     }
 }
 
@@ -377,6 +457,9 @@ impl Composition {
         if let Some(s) = f.saturation {
             self.limit = self.limit.min(s);
         }
+        if let Some(d) = f.deadband {
+            self.deadband = self.deadband.max(d);
+        }
         if f.bias.is_some() || f.bias_amplitude.is_some() {
             self.add += b * f.bias_at(t);
             self.bias = true;
@@ -388,7 +471,7 @@ impl Composition {
         if let Some(v) = self.fixed {
             return v;
         }
-        let mut out = tau;
+        let mut out = if tau.abs() < self.deadband { 0.0 } else { tau };
         if self.loss {
             out += self.gain_minus_one * out;
         }
@@ -406,11 +489,10 @@ impl Composition {
 /// the actuator at overlapping times and each fixes the torque (stuck or
 /// total loss) differently.
 pub fn contradiction(a: &FaultSpec, b: &FaultSpec) -> bool {
-    let fixes = |f: &FaultSpec| f.target == Target::Actuator && (f.stuck.is_some() || f.total);
-    if !(fixes(a) && fixes(b)) {
+    if !(a.fixes_torque() && b.fixes_torque()) {
         return false;
     }
     let same_joint = a.joint.is_none() || b.joint.is_none() || a.joint == b.joint;
-    let overlap = a.start < b.end.unwrap_or(f64::INFINITY) && b.start < a.end.unwrap_or(f64::INFINITY);
+    let overlap = a.onset() < b.end.unwrap_or(f64::INFINITY) && b.onset() < a.end.unwrap_or(f64::INFINITY);
     same_joint && overlap && (a.stuck != b.stuck || a.total != b.total)
 }

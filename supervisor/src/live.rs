@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::boundary::Boundary;
 use crate::faults::{FaultSpec, Target, contradiction};
-use crate::units::Secs;
 
 /// A command (in `summary.json` as an object tagged by `kind`, e.g.
 /// `{"kind": "inject", "target": "actuator", "joint": 2, "loss": 0.4}`).
@@ -15,17 +14,18 @@ use crate::units::Secs;
 #[serde(tag = "kind", rename_all = "snake_case")]
 #[allow(clippy::large_enum_variant)] // sent a few times a run, never stored in bulk
 pub enum LiveCommand {
-    /// Add a fault.
-    Inject(LiveFault),
-    /// End the faults on `target` (0 actuator, 1 sensor, 2 link; all if none)
-    /// acting on `joint` (1-based; all if none): see [`Boundary::clear`].
+    /// Add a fault: the scenario's fault type, its `start` (absent: the
+    /// next step) no earlier than the step it reaches.
+    Inject(FaultSpec),
+    /// End the faults on `target` (all if none) acting on `joint` (1-based;
+    /// all if none): see [`Boundary::clear`].
     Clear {
-        /// Target code.
-        #[serde(with = "target_name::opt", default, skip_serializing_if = "Option::is_none")]
-        target: Option<u8>,
+        /// Target.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        target: Option<Target>,
         /// Joint.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        joint: Option<u32>,
+        joint: Option<usize>,
     },
     /// Stop stepping at the next step boundary.
     Pause,
@@ -33,104 +33,6 @@ pub enum LiveCommand {
     Resume,
     /// Report the step, the time and the active faults.
     Status,
-}
-
-/// A fault as sent on the wire: every field of the scenario's [`FaultSpec`]
-/// (`at` for its `start`, `until` for its `end`; [`LiveFault::from_spec`]
-/// and [`LiveFault::to_spec`] name every field, so a new one cannot be
-/// left out).
-#[derive(Clone, Debug, PartialEq, Default, Encode, Decode, Serialize, Deserialize)]
-pub struct LiveFault {
-    /// 0 actuator, 1 sensor, 2 link.
-    #[serde(with = "target_name")]
-    pub target: u8,
-    /// Joint (1-based); all if none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub joint: Option<u32>,
-    /// Onset (s); the next step if none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub at: Option<f64>,
-    /// End (s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub until: Option<f64>,
-    /// Exponential onset rate κ.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ramp: Option<f64>,
-    /// Lost effectiveness.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loss: Option<f64>,
-    /// Bias.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias: Option<f64>,
-    /// Amplitude of a sinusoidal actuator bias (N·m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias_amplitude: Option<f64>,
-    /// Angular frequency of that bias (rad/s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bias_omega: Option<f64>,
-    /// Stuck-at torque.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stuck: Option<f64>,
-    /// Saturation limit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub saturation: Option<f64>,
-    /// Total loss.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub total: bool,
-    /// Sensor noise σ.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub noise_std: Option<f64>,
-    /// Sensor dropout probability.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dropout: Option<f64>,
-    /// Encoder resolution.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub quantization: Option<f64>,
-    /// Extra latency (s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub latency: Option<f64>,
-    /// Extra latency drawn in [0, jitter) each step (s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jitter: Option<f64>,
-    /// Command drop probability.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub drop: Option<f64>,
-}
-
-/// The target codes of the wire (0, 1, 2) as their names in JSON.
-mod target_name {
-    use serde::{Deserialize, Deserializer, Serializer, de::Error};
-
-    const NAMES: [&str; 3] = ["actuator", "sensor", "link"];
-
-    pub fn serialize<S: Serializer>(code: &u8, s: S) -> Result<S::Ok, S::Error> {
-        match NAMES.get(*code as usize) {
-            Some(n) => s.serialize_str(n),
-            None => s.serialize_u8(*code),
-        }
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u8, D::Error> {
-        let name = String::deserialize(d)?;
-        NAMES.iter().position(|n| *n == name).map(|i| i as u8).ok_or_else(|| D::Error::custom(format!("unknown fault target {name:?}")))
-    }
-
-    pub mod opt {
-        use serde::{Deserialize, Deserializer, Serializer};
-
-        pub fn serialize<S: Serializer>(code: &Option<u8>, s: S) -> Result<S::Ok, S::Error> {
-            match code {
-                Some(c) => super::serialize(c, s),
-                None => s.serialize_none(),
-            }
-        }
-
-        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u8>, D::Error> {
-            #[derive(Deserialize)]
-            struct Wrap(#[serde(with = "super")] u8);
-            Ok(Option::<Wrap>::deserialize(d)?.map(|w| w.0))
-        }
-    }
 }
 
 fn config() -> impl bincode::config::Config {
@@ -149,93 +51,6 @@ pub fn decode(bytes: &[u8]) -> Result<LiveCommand, String> {
         return Err(format!("malformed command: {} trailing bytes", bytes.len() - used));
     }
     Ok(c)
-}
-
-fn target(code: u8) -> Result<Target, String> {
-    match code {
-        0 => Ok(Target::Actuator),
-        1 => Ok(Target::Sensor),
-        2 => Ok(Target::Link),
-        c => Err(format!("unknown fault target {c}")),
-    }
-}
-
-impl LiveFault {
-    /// The scenario fault starting at `start`.
-    pub fn to_spec(&self, start: f64) -> Result<FaultSpec, String> {
-        let joint = match self.joint {
-            Some(j) => Some(usize::try_from(j).map_err(|_| format!("joint {j} does not exist"))?),
-            None => None,
-        };
-        Ok(FaultSpec {
-            target: target(self.target)?,
-            joint,
-            start,
-            end: self.until,
-            ramp: self.ramp,
-            loss: self.loss,
-            bias: self.bias,
-            bias_amplitude: self.bias_amplitude,
-            bias_omega: self.bias_omega,
-            stuck: self.stuck,
-            saturation: self.saturation,
-            total: self.total,
-            noise_std: self.noise_std,
-            dropout: self.dropout,
-            quantization: self.quantization,
-            latency: self.latency.map(Secs),
-            jitter: self.jitter.map(Secs),
-            drop: self.drop,
-        })
-    }
-
-    /// The live form of scenario fault `f`, starting at its `start`.
-    pub fn from_spec(f: &FaultSpec) -> Self {
-        let FaultSpec {
-            target,
-            joint,
-            start,
-            end,
-            ramp,
-            loss,
-            bias,
-            bias_amplitude,
-            bias_omega,
-            stuck,
-            saturation,
-            total,
-            noise_std,
-            dropout,
-            quantization,
-            latency,
-            jitter,
-            drop,
-        } = f.clone();
-        LiveFault {
-            target: match target {
-                Target::Actuator => 0,
-                Target::Sensor => 1,
-                Target::Link => 2,
-            },
-            joint: joint.map(|j| u32::try_from(j).unwrap_or(u32::MAX)),
-            at: Some(start),
-            until: end,
-            ramp,
-            loss,
-            bias,
-            bias_amplitude,
-            bias_omega,
-            stuck,
-            saturation,
-            total,
-            noise_std,
-            dropout,
-            quantization,
-            latency: latency.map(|l| l.0),
-            jitter: jitter.map(|j| j.0),
-            drop,
-        }
-    }
 }
 
 /// One live command in the summary.
@@ -347,28 +162,24 @@ impl Live {
                     .map(|i| {
                         let f = &b.faults()[i];
                         let until = f.end.map_or("no end".into(), |e| format!("until {e} s"));
-                        format!("{} ({}, from {} s, {until})", i + 1, f.describe(), f.start)
+                        format!("{} ({}, from {} s, {until})", i + 1, f.describe(), f.onset())
                     })
                     .collect();
                 let faults = if active.is_empty() { "no active fault".into() } else { format!("active faults: {}", active.join("; ")) };
                 ok(k, t, format!("{} at step {k} (t = {now} s); {faults}", if self.paused { "paused" } else { "running" }))
             }
             LiveCommand::Clear { target: tg, joint } => {
-                let tg = match tg.map(target).transpose() {
-                    Ok(x) => x,
-                    Err(e) => return no(e),
-                };
                 if let Some(j) = joint
-                    && (*j == 0 || *j as usize > dof)
+                    && (*j == 0 || *j > dof)
                 {
                     return no(format!("joint {j} does not exist (the robot has joints 1..={dof})"));
                 }
-                let done = b.clear(tg, joint.map(|j| j as usize), now);
+                let done = b.clear(*tg, *joint, now);
                 let what = if done.is_empty() { String::new() } else { format!(": {}", done.join("; ")) };
                 ok(k, t, format!("cleared {} fault(s) at step {k} (t = {now} s){what}", done.len()))
             }
             LiveCommand::Inject(f) => {
-                let start = match f.at {
+                let start = match f.start {
                     None => now,
                     Some(a) if !a.is_finite() => return no(format!("start {a} is not a finite time")),
                     Some(a) if a < now => return no(format!("start {a} s is in the past (the run is at {now} s)")),
@@ -377,10 +188,7 @@ impl Live {
                     }
                     Some(a) => a,
                 };
-                let spec = match f.to_spec(start) {
-                    Ok(s) => s,
-                    Err(e) => return no(e),
-                };
+                let spec = FaultSpec { start: Some(start), ..f.clone() };
                 if let Err(e) = spec.validate(dof) {
                     return no(e.to_string());
                 }

@@ -290,7 +290,7 @@ impl Summary {
                     index: i + 1,
                     what: f.describe(),
                     source: if i < scheduled { FaultSource::Scenario } else { FaultSource::Live },
-                    start: f.start,
+                    start: f.onset(),
                     end: f.end,
                     removed: finished.boundary.removed(i),
                     cleared_on: finished.boundary.cleared_joints(i),

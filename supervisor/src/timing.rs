@@ -77,7 +77,7 @@ pub fn notes(s: &Scenario, realtime: bool) -> Vec<String> {
         .fault
         .iter()
         .filter(|f| f.target == Target::Actuator)
-        .flat_map(|f| [Some(f.start), f.end].into_iter().flatten())
+        .flat_map(|f| [Some(f.onset()), f.end].into_iter().flatten())
         .map(bus::from_secs)
         .collect();
     edges.sort_unstable();

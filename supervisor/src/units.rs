@@ -6,8 +6,17 @@ use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// A duration in seconds.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Default, bincode::Encode, bincode::Decode)]
 pub struct Secs(pub f64);
+
+impl std::str::FromStr for Secs {
+    type Err = String;
+
+    /// [`parse_secs`].
+    fn from_str(s: &str) -> Result<Secs, String> {
+        parse_secs(s).map(Secs)
+    }
+}
 
 impl Secs {
     /// The duration in integer nanoseconds.

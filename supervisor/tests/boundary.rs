@@ -14,7 +14,7 @@ const MS: Time = 1_000_000;
 fn fault(target: Target, joint: Option<usize>, start: f64, end: Option<f64>) -> FaultSpec {
     let mut f = FaultSpec::new(target);
     f.joint = joint;
-    f.start = start;
+    f.start = Some(start);
     f.end = end;
     f
 }

@@ -23,8 +23,8 @@ fn set_addresses_the_nth_fault() {
     let l = load("rotor", ROTOR, &sets(&["fault.2.loss=0.5", "fault.1.start=0.05"])).unwrap();
     let f = &l.scenario.fault;
     assert_eq!(f.len(), 2);
-    assert_eq!((f[0].start, f[0].loss), (0.05, Some(0.2)));
-    assert_eq!((f[1].start, f[1].loss, f[1].bias), (0.3, Some(0.5), Some(1.0)));
+    assert_eq!((f[0].start, f[0].loss), (Some(0.05), Some(0.2)));
+    assert_eq!((f[1].start, f[1].loss, f[1].bias), (Some(0.3), Some(0.5), Some(1.0)));
 }
 
 #[test]

@@ -51,6 +51,33 @@ fn actuator_faults_transform_the_torque_exactly() {
     }
 }
 
+/// A deadband zeroes the commands smaller than its width and passes the
+/// rest (d is the median command of the unfaulted run, so both occur).
+#[test]
+fn an_actuator_deadband_zeroes_exactly_the_small_commands() {
+    let window = |tr: &Trace| -> Vec<(f64, f64, f64)> {
+        let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd2"), tr.col("tau_act2"));
+        (0..t.len()).filter(|&k| t[k] >= 0.5 && t[k] < 1.5).map(|k| (t[k], cmd[k], act[k])).collect()
+    };
+    let mut nominal: Vec<f64> = window(&run(PUMA, &["run.duration=2"])).iter().map(|s| s.1.abs()).collect();
+    nominal.sort_by(f64::total_cmp);
+    let d = nominal[nominal.len() / 2];
+    assert!(d > 0.0);
+    let fault = format!("target = \"actuator\"\njoint = 2\nstart = 0.5\nend = 1.5\ndeadband = {d}");
+    let tr = run(&with_fault(&fault), &["run.duration=2"]);
+    let (mut zeroed, mut passed) = (0, 0);
+    for (t, cmd, act) in window(&tr) {
+        let want = if cmd.abs() < d { 0.0 } else { cmd };
+        assert_eq!(act.to_bits(), want.to_bits(), "t = {t}: command {cmd}, applied {act}, deadband {d}");
+        if cmd.abs() < d { zeroed += 1 } else { passed += 1 }
+    }
+    assert!(zeroed > 10 && passed > 10, "the window must hold commands on both sides of d: {zeroed} zeroed, {passed} passed");
+    let (t, cmd, act) = (tr.col("t"), tr.col("tau_cmd2"), tr.col("tau_act2"));
+    for k in (0..t.len()).filter(|&k| t[k] < 0.5 || t[k] >= 1.5) {
+        assert_eq!(act[k], cmd[k], "t = {}: the deadband acts outside [start, end)", t[k]);
+    }
+}
+
 #[test]
 fn sensor_faults_transform_the_measurement_exactly() {
     let base = "target = \"sensor\"\njoint = 1\nstart = 0.2\nend = 0.8";
@@ -328,7 +355,7 @@ fn a_live_clear_on_a_joint_ends_every_fault_acting_on_it() {
     all.loss = Some(0.5);
     let mut future = FaultSpec::new(Target::Actuator);
     future.joint = Some(1);
-    future.start = 2.0;
+    future.start = Some(2.0);
     future.bias = Some(3.0);
     let mut b = Boundary::new(vec![all, future], 0, Sampler::new(1_000_000, 0, 1), 1, 2, 7);
     let mut live = Live::default();
@@ -365,10 +392,10 @@ fn faults_csv_ends_an_all_joints_fault_when_its_last_joint_is_cleared_and_lists_
     use supervisor::live::{At, Live, LiveCommand, encode};
     let mut all = FaultSpec::new(Target::Actuator);
     all.loss = Some(0.5);
-    all.start = 0.0105;
+    all.start = Some(0.0105);
     let mut future = FaultSpec::new(Target::Actuator);
     future.joint = Some(1);
-    future.start = 2.0;
+    future.start = Some(2.0);
     future.bias = Some(3.0);
     let mut b = Boundary::new(vec![all, future], 0, Sampler::new(1_000_000, 0, 1), 1, 2, 7);
     let mut log = FaultLog::new(2);

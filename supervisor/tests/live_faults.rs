@@ -6,7 +6,7 @@
 
 use supervisor::engine::{Core, InProcess, Outcome, step_count};
 use supervisor::faults::{FaultSpec, Target};
-use supervisor::live::{At, Live, LiveCommand, LiveFault, encode};
+use supervisor::live::{At, Live, LiveCommand, decode, encode};
 use supervisor::scenario::{DEFAULT_SCENARIO, Loaded, load};
 use supervisor::units::Secs;
 
@@ -23,7 +23,7 @@ fn loaded(faults: &[FaultSpec]) -> Loaded {
 
 /// The in-process loop of `supervisor::engine::InProcess::run`, serving
 /// `inject` at step [`SERVED`]'s boundary; the trace bytes.
-fn run_serving(loaded: &Loaded, inject: Option<&LiveFault>) -> Vec<u8> {
+fn run_serving(loaded: &Loaded, inject: Option<&FaultSpec>) -> Vec<u8> {
     let (s, run) = (&loaded.scenario, bus::names::run_hash("test"));
     let (steps, period) = (step_count(s), s.timing.period.ns());
     supervisor::with_dof!(loaded.dof, N => {
@@ -54,7 +54,7 @@ fn run_serving(loaded: &Loaded, inject: Option<&LiveFault>) -> Vec<u8> {
 /// A fault on `target` from `start` with `set` applied.
 fn fault(target: Target, start: f64, set: impl FnOnce(&mut FaultSpec)) -> FaultSpec {
     let mut f = FaultSpec::new(target);
-    f.start = start;
+    f.start = Some(start);
     set(&mut f);
     f
 }
@@ -67,6 +67,7 @@ fn every_kind() -> Vec<FaultSpec> {
         fault(Actuator, 0.3, |f| (f.bias, f.bias_amplitude, f.bias_omega) = (Some(5.0), Some(40.0), Some(31.4))),
         fault(Actuator, 0.4, |f| (f.joint, f.stuck) = (Some(1), Some(12.5))),
         fault(Actuator, 0.25, |f| f.saturation = Some(300.0)),
+        fault(Actuator, 0.3, |f| (f.joint, f.deadband) = (Some(2), Some(15.0))),
         fault(Actuator, 0.5, |f| (f.joint, f.total, f.end) = (Some(3), true, Some(0.6))),
         fault(Sensor, 0.25, |f| (f.joint, f.bias, f.ramp) = (Some(1), Some(0.01), Some(50.0))),
         fault(Sensor, 0.3, |f| f.noise_std = Some(1e-3)),
@@ -79,7 +80,7 @@ fn every_kind() -> Vec<FaultSpec> {
 }
 
 /// The cases name every scenario fault field: a new field fails here until
-/// a case gives it a value (and `LiveFault` fails to build until it carries it).
+/// a case gives it a value; each case crosses the wire unchanged.
 #[test]
 fn the_cases_give_every_scenario_fault_field_a_value() {
     let schema = serde_json::to_value(schemars::schema_for!(FaultSpec)).unwrap();
@@ -92,7 +93,7 @@ fn the_cases_give_every_scenario_fault_field_a_value() {
         assert!(given.contains(field), "no case sets {field}");
     }
     for f in every_kind() {
-        assert_eq!(LiveFault::from_spec(&f).to_spec(f.start).unwrap(), f, "the live form loses a field");
+        assert_eq!(decode(&encode(&LiveCommand::Inject(f.clone()))).unwrap(), LiveCommand::Inject(f.clone()), "the wire loses a field");
     }
 }
 
@@ -106,7 +107,7 @@ fn every_fault_field_injected_live_acts_bit_for_bit_as_in_the_file() {
     for f in every_kind() {
         let file = supervisor::run::run_to_memory(&loaded(std::slice::from_ref(&f)), "test").unwrap().trace;
         assert_ne!(file, plain, "{f:?} changes nothing: the comparison would prove nothing");
-        let live = run_serving(&nominal, Some(&LiveFault::from_spec(&f)));
+        let live = run_serving(&nominal, Some(&f));
         assert!(live == file, "{}: the live fault's trace differs from the file's", f.describe());
     }
 }
@@ -117,6 +118,6 @@ fn every_fault_field_injected_live_acts_bit_for_bit_as_in_the_file() {
 fn a_live_fault_for_now_starts_at_the_step_it_is_served() {
     let f = fault(Target::Actuator, SERVED as f64 * 1e-3, |f| (f.bias_amplitude, f.bias_omega) = (Some(30.0), Some(20.0)));
     let file = supervisor::run::run_to_memory(&loaded(std::slice::from_ref(&f)), "test").unwrap().trace;
-    let now = LiveFault { at: None, ..LiveFault::from_spec(&f) };
+    let now = FaultSpec { start: None, ..f.clone() };
     assert!(run_serving(&loaded(&[]), Some(&now)) == file, "a live sinusoidal bias from now differs from the file's");
 }

@@ -4,7 +4,9 @@
 
 use proptest::prelude::*;
 use supervisor::boundary::{Boundary, Sampler};
-use supervisor::live::{Live, LiveCommand, LiveFault, decode, encode};
+use supervisor::faults::{FaultSpec, Target};
+use supervisor::live::{Live, LiveCommand, decode, encode};
+use supervisor::units::Secs;
 
 const RUN: u64 = 0xfeed;
 const PERIOD: i64 = 1_000_000;
@@ -25,38 +27,45 @@ fn value() -> impl Strategy<Value = Option<f64>> {
     ]
 }
 
-fn live_fault() -> impl Strategy<Value = LiveFault> {
+fn live_fault() -> impl Strategy<Value = FaultSpec> {
     (
-        (0u8..4, prop::option::of(0u32..6), value(), value(), value()),
+        (
+            prop_oneof![Just(Target::Actuator), Just(Target::Sensor), Just(Target::Link)],
+            prop::option::of(0usize..6),
+            value(),
+            value(),
+            value(),
+        ),
         (value(), value(), value(), value(), any::<bool>()),
         (value(), value(), value(), value(), value(), value()),
-        (value(), value()),
+        (value(), value(), value()),
     )
         .prop_map(
             |(
-                (target, joint, at, until, ramp),
+                (target, joint, at, end, ramp),
                 (loss, bias, stuck, saturation, total),
                 (noise_std, dropout, quantization, latency, jitter, drop),
-                (bias_amplitude, bias_omega),
+                (bias_amplitude, bias_omega, deadband),
             )| {
-                LiveFault {
+                FaultSpec {
                     target,
                     joint,
-                    at: at.map(|v| v.abs() * 3.0),
-                    until,
+                    start: at.map(|v| v.abs() * 3.0),
+                    end,
                     ramp,
                     loss,
                     bias,
                     bias_amplitude,
                     bias_omega,
+                    deadband,
                     stuck,
                     saturation,
                     total,
                     noise_std,
                     dropout,
                     quantization,
-                    latency,
-                    jitter,
+                    latency: latency.map(Secs),
+                    jitter: jitter.map(Secs),
                     drop,
                 }
             },
@@ -93,9 +102,9 @@ proptest! {
         let mut live = Live::default();
         let bytes = encode(&LiveCommand::Inject(f.clone()));
         let ans = live.handle(at(k), RUN, &bytes, &mut b);
-        let start = f.at.unwrap_or(now);
-        let valid = f.at.is_none_or(|a| a.is_finite() && a >= now)
-            && f.to_spec(start).is_ok_and(|s| s.validate(3).is_ok());
+        let start = f.start.unwrap_or(now);
+        let valid = f.start.is_none_or(|a| a.is_finite() && a >= now)
+            && FaultSpec { start: Some(start), ..f.clone() }.validate(3).is_ok();
         prop_assert_eq!(ans.accepted, valid, "{}", ans.text);
         if ans.accepted {
             prop_assert_eq!(b.faults().len(), 1);

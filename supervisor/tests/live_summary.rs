@@ -2,7 +2,8 @@
 //! Debug string), and times in messages at the step's resolution.
 
 use supervisor::boundary::{Boundary, Sampler};
-use supervisor::live::{At, Live, LiveCommand, LiveFault, encode};
+use supervisor::faults::{FaultSpec, Target};
+use supervisor::live::{At, Live, LiveCommand, encode};
 
 const RUN: u64 = 0xfeed;
 const PERIOD: i64 = 1_000_000;
@@ -20,10 +21,10 @@ fn live_commands_are_json_objects_and_times_read_as_the_step_grid() {
     let k = 88_463;
     let pause = live.handle(at(k), RUN, &encode(&LiveCommand::Pause), &mut b);
     assert_eq!(pause.text, "paused before step 88463 (t = 88.463 s)");
-    let fault = LiveFault { target: 0, joint: Some(2), loss: Some(0.4), ramp: Some(5.0), ..LiveFault::default() };
+    let fault = FaultSpec { joint: Some(2), loss: Some(0.4), ramp: Some(5.0), ..FaultSpec::new(Target::Actuator) };
     let inject = live.handle(at(k), RUN, &encode(&LiveCommand::Inject(fault.clone())), &mut b);
     assert_eq!(inject.text, "fault 1 takes effect at step 88463 (t = 88.463 s)");
-    live.handle(at(k), RUN, &encode(&LiveCommand::Clear { target: Some(2), joint: None }), &mut b);
+    live.handle(at(k), RUN, &encode(&LiveCommand::Clear { target: Some(Target::Link), joint: None }), &mut b);
     live.handle(at(k), RUN, b"\xff\xff", &mut b);
 
     let json = serde_json::to_value(&live.events).unwrap();
@@ -35,7 +36,7 @@ fn live_commands_are_json_objects_and_times_read_as_the_step_grid() {
     // And back: summary.json reads again into the same commands.
     let back: Vec<supervisor::live::LiveEvent> = serde_json::from_value(json).unwrap();
     assert_eq!(back[1].command, Some(LiveCommand::Inject(fault)));
-    assert_eq!(back[2].command, Some(LiveCommand::Clear { target: Some(2), joint: None }));
+    assert_eq!(back[2].command, Some(LiveCommand::Clear { target: Some(Target::Link), joint: None }));
 }
 
 /// A status query (`cosim fault --status`, `cosim watch`'s polls) is
@@ -61,8 +62,8 @@ fn a_status_query_is_answered_and_not_recorded() {
 fn the_status_gives_each_active_faults_start_and_end() {
     let mut b = Boundary::new(Vec::new(), 0, Sampler::new(PERIOD, 0, 1), 1, 3, RUN);
     let mut live = Live::default();
-    let ending = LiveFault { target: 0, joint: Some(2), loss: Some(0.4), at: Some(0.5), until: Some(2.25), ..LiveFault::default() };
-    let lasting = LiveFault { target: 0, joint: Some(1), bias: Some(3.0), ..LiveFault::default() };
+    let ending = FaultSpec { joint: Some(2), loss: Some(0.4), start: Some(0.5), end: Some(2.25), ..FaultSpec::new(Target::Actuator) };
+    let lasting = FaultSpec { joint: Some(1), bias: Some(3.0), ..FaultSpec::new(Target::Actuator) };
     for f in [ending, lasting] {
         assert!(live.handle(at(500), RUN, &encode(&LiveCommand::Inject(f)), &mut b).accepted);
     }

@@ -263,13 +263,15 @@ fn fault_and_disturbance_instants_do_not_depend_on_the_substep() {
 #[test]
 fn live_link_latency_beyond_the_actuation_queue_is_refused() {
     use supervisor::boundary::{Boundary, Sampler};
-    use supervisor::live::{At, Live, LiveCommand, LiveFault, encode};
+    use supervisor::faults::{FaultSpec, Target};
+    use supervisor::live::{At, Live, LiveCommand, encode};
+    use supervisor::units::Secs;
     // 1 ms period, 10 ms scheduled latency: 52 ms of room are left (62 periods).
     let mut b = Boundary::new(vec![], 10_000_000, Sampler::new(1_000_000, 0, 1), 1, 1, 7);
     let mut live = Live::default();
     let at = At { run: 7, step: 100, t: 100_000_000, period: 1_000_000, dof: 1, end: 10_000_000_000 };
     let inject = |latency: f64, jitter: Option<f64>| {
-        encode(&LiveCommand::Inject(LiveFault { target: 2, latency: Some(latency), jitter, ..Default::default() }))
+        encode(&LiveCommand::Inject(FaultSpec { latency: Some(Secs(latency)), jitter: jitter.map(Secs), ..FaultSpec::new(Target::Link) }))
     };
     let ans = live.handle(at, 7, &inject(0.053, None), &mut b);
     assert!(!ans.accepted && ans.text.starts_with("latency:") && ans.text.contains("62 periods"), "{}", ans.text);

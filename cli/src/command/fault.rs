@@ -3,78 +3,28 @@
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::ValueEnum;
-use supervisor::live::{LiveCommand, LiveFault};
+use supervisor::faults::{EFFECTS, FaultSpec, Target};
+use supervisor::live::LiveCommand;
 
 use crate::input::bad;
 
-/// `cosim fault` arguments.
+/// `cosim fault` arguments: a fault of the scenario's kind
+/// ([`FaultSpec`], its keys as flags), or one of the other commands.
 #[derive(clap::Args)]
 pub struct Args {
     /// Run id (see `cosim ps`).
     run: String,
-    /// Where the fault acts [default: actuator; with --clear: every target].
-    #[arg(long, value_enum)]
-    target: Option<Target>,
-    /// Joint (1-based); every joint if omitted.
-    #[arg(long)]
-    joint: Option<u32>,
-    /// Actuator: lost fraction of effectiveness, loss ∈ [0, 1] (the remaining effectiveness is ρ = 1 − loss).
-    #[arg(long)]
-    loss: Option<f64>,
-    /// Actuator (N·m) or sensor (rad): additive bias.
-    #[arg(long)]
-    bias: Option<f64>,
-    /// Actuator: amplitude of a sinusoidal bias, f = bias + A·sin(ω t) (N·m).
-    #[arg(long = "bias-amplitude")]
-    bias_amplitude: Option<f64>,
-    /// Actuator: angular frequency ω of that bias (rad/s).
-    #[arg(long = "bias-omega")]
-    bias_omega: Option<f64>,
-    /// Actuator: torque stuck at this value (N·m).
-    #[arg(long)]
-    stuck: Option<f64>,
-    /// Actuator: symmetric saturation limit (N·m).
-    #[arg(long)]
-    saturation: Option<f64>,
-    /// Actuator: total loss.
-    #[arg(long)]
-    total: bool,
-    /// Sensor: Gaussian noise standard deviation σ (rad) (TOML `noise_std`).
-    #[arg(long = "noise-std", alias = "noise")]
-    noise_std: Option<f64>,
-    /// Sensor: dropout probability.
-    #[arg(long)]
-    dropout: Option<f64>,
-    /// Sensor: encoder resolution (rad).
-    #[arg(long)]
-    quantization: Option<f64>,
-    /// Link: extra latency (s, or e.g. 2ms).
-    #[arg(long, value_parser = supervisor::units::parse_secs)]
-    latency: Option<f64>,
-    /// Link: extra latency drawn uniformly in [0, jitter) each step (s, or e.g. 1ms).
-    #[arg(long, value_parser = supervisor::units::parse_secs)]
-    jitter: Option<f64>,
-    /// Link: drop probability.
-    #[arg(long)]
-    drop: Option<f64>,
-    /// Onset time (s, or e.g. 5s, 1500ms) (TOML `start`); `now` (the default) is the next step.
-    #[arg(long = "start", alias = "at", value_name = "T|now")]
-    start: Option<String>,
-    /// Exponential onset rate κ: β = 1 − exp(−κ(t − T0)).
-    #[arg(long)]
-    ramp: Option<f64>,
-    /// End time (s, or e.g. 8s) (TOML `end`); never if omitted.
-    #[arg(long = "end", alias = "until", value_name = "T", value_parser = supervisor::units::parse_secs)]
-    end: Option<f64>,
-    /// End the matching faults (target and joint, if given) now.
-    #[arg(long, conflicts_with_all = ["loss", "bias", "bias_amplitude", "bias_omega", "stuck", "saturation", "total", "noise_std", "dropout", "quantization", "latency", "jitter", "drop", "pause", "resume"])]
-    clear: bool,
+    #[command(flatten)]
+    fault: FaultSpec,
+    /// End the matching faults now: those on TARGET (every target if
+    /// omitted) acting on --joint (every joint if omitted).
+    #[arg(long, value_name = "TARGET", num_args = 0..=1, require_equals = true, conflicts_with_all = ["target", "pause", "resume", "status"])]
+    clear: Option<Option<Target>>,
     /// Pause the run at the next step boundary.
-    #[arg(long, conflicts_with = "resume")]
+    #[arg(long, conflicts_with_all = ["resume", "status"])]
     pause: bool,
     /// Resume a paused run.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "status")]
     resume: bool,
     /// Only report the run's step, time and active faults.
     #[arg(long)]
@@ -91,69 +41,35 @@ fn timeout(s: &str) -> Result<f64, String> {
     if v > 0.0 && v <= 3600.0 { Ok(v) } else { Err(format!("{v} is not in (0, 3600] s")) }
 }
 
-/// Where a live fault acts.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Target {
-    /// The torque the drive applies.
-    Actuator,
-    /// The measured joint positions.
-    Sensor,
-    /// The link between the graph's processes (timing, drops).
-    Link,
-}
-
-impl Target {
-    fn code(self) -> u8 {
-        match self {
-            Target::Actuator => 0,
-            Target::Sensor => 1,
-            Target::Link => 2,
-        }
-    }
+/// The effect flags, for messages: `--loss, --bias, …`.
+fn effect_flags() -> String {
+    EFFECTS.iter().filter(|e| !e.parameter).map(|e| format!("--{}", e.key.replace('_', "-"))).collect::<Vec<_>>().join(", ")
 }
 
 fn command(a: &Args) -> Result<LiveCommand, String> {
-    if a.status {
-        return Ok(LiveCommand::Status);
-    }
-    if a.pause {
-        return Ok(LiveCommand::Pause);
-    }
-    if a.resume {
-        return Ok(LiveCommand::Resume);
-    }
-    if a.clear {
-        return Ok(LiveCommand::Clear { target: a.target.map(Target::code), joint: a.joint });
-    }
-    let target = a.target.unwrap_or(Target::Actuator).code();
-    let at = match a.start.as_deref() {
-        None | Some("now") => None,
-        Some(v) => Some(supervisor::units::parse_secs(v).map_err(|e| format!("--start: {e}; or `now`"))?),
+    let f = &a.fault;
+    let addressed_only = *f == FaultSpec { target: f.target, joint: f.joint, ..FaultSpec::default() };
+    let other = if a.status {
+        Some(("--status", LiveCommand::Status))
+    } else if a.pause {
+        Some(("--pause", LiveCommand::Pause))
+    } else if a.resume {
+        Some(("--resume", LiveCommand::Resume))
+    } else {
+        a.clear.map(|target| ("--clear", LiveCommand::Clear { target, joint: f.joint }))
     };
-    let f = LiveFault {
-        target,
-        joint: a.joint,
-        at,
-        until: a.end,
-        ramp: a.ramp,
-        loss: a.loss,
-        bias: a.bias,
-        bias_amplitude: a.bias_amplitude,
-        bias_omega: a.bias_omega,
-        stuck: a.stuck,
-        saturation: a.saturation,
-        total: a.total,
-        noise_std: a.noise_std,
-        dropout: a.dropout,
-        quantization: a.quantization,
-        latency: a.latency,
-        jitter: a.jitter,
-        drop: a.drop,
-    };
-    if f == (LiveFault { target, joint: a.joint, at, until: a.end, ramp: a.ramp, ..LiveFault::default() }) {
-        return Err("give a fault (--loss, --bias, --bias-amplitude with --bias-omega, --stuck, --saturation, --total, --noise-std, --dropout, --quantization, --latency, --jitter, --drop), or --clear, --pause, --resume, --status".into());
+    if let Some((flag, cmd)) = other {
+        let takes_joint = flag == "--clear";
+        if !addressed_only || (f.joint.is_some() && !takes_joint) {
+            let what = if takes_joint { "only --joint" } else { "no fault values" };
+            return Err(format!("{flag} takes {what}: give a fault in a command of its own"));
+        }
+        return Ok(cmd);
     }
-    Ok(LiveCommand::Inject(f))
+    if f.kind() == "none" {
+        return Err(format!("give a fault ({}), or --clear, --pause, --resume, --status", effect_flags()));
+    }
+    Ok(LiveCommand::Inject(f.clone()))
 }
 
 /// Runs `cosim fault`.
@@ -184,9 +100,13 @@ mod tests {
         args: Args,
     }
 
-    fn inject(argv: &[&str]) -> Result<LiveFault, String> {
+    fn parse(argv: &[&str]) -> Result<LiveCommand, String> {
         let a = Cli::try_parse_from(std::iter::once("fault").chain(argv.iter().copied())).map_err(|e| e.to_string())?.args;
-        match command(&a)? {
+        command(&a)
+    }
+
+    fn inject(argv: &[&str]) -> Result<FaultSpec, String> {
+        match parse(argv)? {
             LiveCommand::Inject(f) => Ok(f),
             other => Err(format!("not an injection: {other:?}")),
         }
@@ -194,11 +114,43 @@ mod tests {
 
     #[test]
     fn start_and_end_take_a_unit_as_latency_does() {
-        let f = inject(&["run-x", "--bias", "1", "--start", "5s", "--end", "5500ms", "--latency", "2ms"]).unwrap();
-        assert_eq!((f.at, f.until, f.latency), (Some(5.0), Some(5.5), Some(2e-3)));
-        assert_eq!(inject(&["run-x", "--bias", "1", "--start", "1e-1"]).unwrap().at, Some(0.1));
-        assert_eq!(inject(&["run-x", "--bias", "1", "--start", "now"]).unwrap().at, None);
+        let f = inject(&["run-x", "--target", "link", "--start", "5s", "--end", "5500ms", "--latency", "2ms"]).unwrap();
+        assert_eq!((f.start, f.end, f.latency.map(|l| l.0)), (Some(5.0), Some(5.5), Some(2e-3)));
+        assert_eq!(inject(&["run-x", "--bias", "1", "--at", "1e-1"]).unwrap().start, Some(0.1));
+        assert_eq!(inject(&["run-x", "--bias", "1"]).unwrap().start, None, "no --start: the next step");
         let e = inject(&["run-x", "--bias", "1", "--start", "5h"]).unwrap_err();
-        assert!(e.contains("--start") && e.contains("min") && e.contains("now"), "{e}");
+        assert!(e.contains("--start") && e.contains("min"), "{e}");
+    }
+
+    #[test]
+    fn every_effect_is_a_flag_and_reaches_the_wire_as_the_scenario_key() {
+        for e in EFFECTS {
+            let flag = format!("--{}", e.key.replace('_', "-"));
+            let target = e.targets[0].name();
+            let mut argv = vec!["run-x", "--target", target, &flag];
+            if e.key != "total" {
+                argv.push("0.5");
+            }
+            if e.parameter {
+                argv.extend(["--bias-amplitude", "1"]);
+            }
+            let f = inject(&argv).unwrap_or_else(|err| panic!("{flag}: {err}"));
+            let json = serde_json::to_value(&f).unwrap();
+            let want = if e.key == "total" { serde_json::json!(true) } else { serde_json::json!(0.5) };
+            assert_eq!(json[e.key], want, "{flag} did not set `{}`: {json}", e.key);
+        }
+    }
+
+    #[test]
+    fn clear_takes_a_target_and_a_joint_and_nothing_else() {
+        assert_eq!(parse(&["run-x", "--clear"]).unwrap(), LiveCommand::Clear { target: None, joint: None });
+        assert_eq!(
+            parse(&["run-x", "--clear=sensor", "--joint", "2"]).unwrap(),
+            LiveCommand::Clear { target: Some(Target::Sensor), joint: Some(2) }
+        );
+        assert!(parse(&["run-x", "--clear", "--loss", "0.3"]).unwrap_err().contains("only --joint"));
+        assert!(parse(&["run-x", "--clear", "--target", "sensor"]).is_err(), "--target with --clear would be ignored");
+        assert!(parse(&["run-x", "--pause", "--joint", "1"]).unwrap_err().contains("no fault values"));
+        assert!(parse(&["run-x", "--joint", "1"]).unwrap_err().contains("--deadband"), "the list of effects names every one");
     }
 }
