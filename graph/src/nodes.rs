@@ -760,7 +760,7 @@ pub enum UserNodeError {
         max: usize,
     },
     /// `reply` came without a step to answer.
-    #[error("reply without a step: call next() first")]
+    #[error("reply without a step: take one with next() first")]
     NoStep,
 }
 
@@ -774,7 +774,8 @@ pub type ObserverError = UserNodeError;
 ///
 /// ```no_run
 /// let mut node = graph::nodes::ControllerNode::from_env()?;
-/// while let Some(step) = node.next()? {
+/// while let Some(step) = node.next() {
+///     let step = step?;
 ///     let tau: Vec<f64> = (0..step.dof()).map(|i| -100.0 * (step.q()[i] - step.q_ref()[i])).collect();
 ///     node.reply(&tau)?;
 /// }
@@ -789,6 +790,8 @@ pub struct ControllerNode {
     pending: Option<Step>,
     /// How many diagnostics the READY named (the most a reply may carry).
     aux: usize,
+    /// The steps are over (the run ended, or a step failed).
+    ended: bool,
 }
 
 impl std::ops::Deref for ControllerNode {
@@ -797,6 +800,24 @@ impl std::ops::Deref for ControllerNode {
         &self.member.run
     }
 }
+
+/// The steps to answer, until the run is over (the node has then said
+/// BYE). A protocol failure is reported to the supervisor, yielded once,
+/// and ends the steps.
+impl Iterator for ControllerNode {
+    type Item = Result<Step, ControllerError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.ended {
+            return None;
+        }
+        let r = self.step().transpose();
+        self.ended = !matches!(r, Some(Ok(_)));
+        r
+    }
+}
+
+impl std::iter::FusedIterator for ControllerNode {}
 
 impl ControllerNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
@@ -845,14 +866,13 @@ impl ControllerNode {
             let aux = bus::aux_names_of(&ready).map_err(NodeError::User)?.len();
             Ok(((plan, x, aux), ready))
         })?;
-        Ok((ControllerNode { member, plan, pending: None, aux }, x))
+        Ok((ControllerNode { member, plan, pending: None, aux, ended: false }, x))
     }
 
     /// The next step to answer, or `None` once the run is over (the node
     /// has then said BYE). A protocol failure is reported to the
-    /// supervisor and returned. (Not an `Iterator`: a step can fail.)
-    #[allow(clippy::should_implement_trait)]
-    pub fn next(&mut self) -> Result<Option<Step>, ControllerError> {
+    /// supervisor and returned.
+    fn step(&mut self) -> Result<Option<Step>, ControllerError> {
         let Some(e) = self.member.next("Estimate", "observer")? else { return Ok(None) };
         let t = bus::secs(e.h.t);
         let mut step = Step {
@@ -1011,8 +1031,8 @@ pub fn run_law(builder: &impl LawBuilder) -> Result<(), ControllerError> {
         let names = bus::aux_names_text(law.aux_names()).map_err(NodeError::User)?;
         Ok((law, names))
     })?;
-    while let Some(step) = node.next()? {
-        law.answer(&mut node, &step)?;
+    while let Some(step) = node.next() {
+        law.answer(&mut node, &step?)?;
     }
     Ok(())
 }
@@ -1045,7 +1065,8 @@ impl<const N: usize> AnyLaw for LawOf<N> {
 ///
 /// ```no_run
 /// let mut node = graph::nodes::ObserverNode::from_env()?;
-/// while let Some(step) = node.next()? {
+/// while let Some(step) = node.next() {
+///     let step = step?;
 ///     let (q, qd) = (step.q().to_vec(), step.qd().to_vec());
 ///     node.reply(&q, &qd)?; // a pass-through observer
 /// }
@@ -1056,6 +1077,8 @@ impl<const N: usize> AnyLaw for LawOf<N> {
 pub struct ObserverNode {
     member: Member<Measurement, Estimate>,
     pending: Option<ObserverStep>,
+    /// The measurements are over (the run ended, or a step failed).
+    ended: bool,
 }
 
 impl std::ops::Deref for ObserverNode {
@@ -1064,6 +1087,22 @@ impl std::ops::Deref for ObserverNode {
         &self.member.run
     }
 }
+
+/// The measurements to answer, as [`ControllerNode`]'s steps.
+impl Iterator for ObserverNode {
+    type Item = Result<ObserverStep, ObserverError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.ended {
+            return None;
+        }
+        let r = self.step().transpose();
+        self.ended = !matches!(r, Some(Ok(_)));
+        r
+    }
+}
+
+impl std::iter::FusedIterator for ObserverNode {}
 
 impl ObserverNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
@@ -1079,14 +1118,13 @@ impl ObserverNode {
             _ => unreachable!("a local observer's ports"),
         };
         let (member, ()) = Member::join(run_id, Role::Observer, take, |_| Ok(((), String::new())))?;
-        Ok(ObserverNode { member, pending: None })
+        Ok(ObserverNode { member, pending: None, ended: false })
     }
 
     /// The next measurement to answer, or `None` once the run is over (the
     /// node has then said BYE). A protocol failure is reported to the
     /// supervisor and returned.
-    #[allow(clippy::should_implement_trait)]
-    pub fn next(&mut self) -> Result<Option<ObserverStep>, ObserverError> {
+    fn step(&mut self) -> Result<Option<ObserverStep>, ObserverError> {
         let Some(m) = self.member.next("Measurement", "supervisor")? else { return Ok(None) };
         let step = ObserverStep {
             k: self.member.k,

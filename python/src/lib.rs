@@ -193,7 +193,7 @@ impl Controller {
     /// The next step (waiting without the GIL); `StopIteration` once the
     /// run is over, `NodeError` when the protocol failed.
     fn __next__(mut slf: PyRefMut<'_, Self>, py: Python<'_>) -> PyResult<Option<Step>> {
-        let r = without_gil(py, || slf.node.next());
+        let r = without_gil(py, || slf.node.next().transpose());
         let Some(s) = slf.as_super().next(r)? else { return Ok(None) };
         let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
         Ok(Some(Step { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), q_ref: a(s.q_ref()), qd_ref: a(s.qd_ref()), qdd_ref: a(s.qdd_ref()) }))
@@ -304,7 +304,7 @@ impl Observer {
     /// The next measurement (waiting without the GIL); `StopIteration`
     /// once the run is over, `NodeError` when the protocol failed.
     fn __next__(mut slf: PyRefMut<'_, Self>, py: Python<'_>) -> PyResult<Option<ObserverStep>> {
-        let r = without_gil(py, || slf.node.next());
+        let r = without_gil(py, || slf.node.next().transpose());
         let Some(s) = slf.as_super().next(r)? else { return Ok(None) };
         let a = |v: &[f64]| PyArray1::from_slice(py, v).unbind();
         Ok(Some(ObserverStep { k: s.k, t: s.t, q: a(s.q()), qd: a(s.qd()), tau: a(s.tau()), held: s.held() }))

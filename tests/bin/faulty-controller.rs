@@ -9,7 +9,8 @@ fn main() {
     let mut node = graph::nodes::ControllerNode::from_env().expect("join");
     let n = node.dof();
     let tau = [0.0; 7];
-    while let Some(step) = node.next().expect("step") {
+    while let Some(step) = node.next() {
+        let step = step.expect("step");
         if step.k == at {
             match mode.as_str() {
                 // SAFETY: raise has no preconditions.

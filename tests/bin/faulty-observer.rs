@@ -8,7 +8,8 @@ fn main() {
     let (mode, at) = (args[0].clone(), args[1].parse::<u64>().expect("step"));
     let mut node = graph::nodes::ObserverNode::from_env().expect("join");
     let n = node.dof();
-    while let Some(step) = node.next().expect("step") {
+    while let Some(step) = node.next() {
+        let step = step.expect("step");
         let (q, mut qd) = (step.q(), [0.0; 7]);
         qd[..n].copy_from_slice(step.qd());
         if step.k == at {

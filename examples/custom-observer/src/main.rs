@@ -45,9 +45,9 @@ fn main() -> ExitCode {
     let mut first = true;
     loop {
         let step = match node.next() {
-            Ok(Some(step)) => step,
-            Ok(None) => return ExitCode::SUCCESS,
-            Err(e) => {
+            Some(Ok(step)) => step,
+            None => return ExitCode::SUCCESS,
+            Some(Err(e)) => {
                 eprintln!("custom-fd: {e}");
                 return ExitCode::FAILURE;
             }
