@@ -616,8 +616,9 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
     let free_us = free["median_us"].as_f64().unwrap();
     assert_eq!(t["split_free_us"].as_f64(), Some(free_us));
     assert!((t["ratio_free_to_two_round_trips"].as_f64().unwrap() - free_us / (2.0 * rt_us)).abs() < 1e-9, "{t}");
-    // The ping carries a step's two crossings: a Measurement out, an Estimate and a Command back.
-    let sizes = (size_of::<bus::Measurement>(), size_of::<bus::Estimate>() + size_of::<bus::Command>());
+    // The ping carries a step's two crossings: a Measurement out, an Estimate
+    // and a Command back, each behind the 12-byte frame header (docs/ARCHITECTURE.md).
+    let sizes = (12 + size_of::<bus::Measurement>(), 12 + size_of::<bus::Estimate>() + size_of::<bus::Command>());
     assert_eq!((t["ping_bytes"][0].as_u64(), t["ping_bytes"][1].as_u64()), (Some(sizes.0 as u64), Some(sizes.1 as u64)));
     assert_eq!(t["traces_equal"], true, "the split bench run's trace differs from the in-process one");
     assert_eq!(t["endpoint"].as_str(), Some(ep.as_str()));

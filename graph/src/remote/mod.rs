@@ -45,6 +45,9 @@ use zenoh::session::Session;
 
 use crate::transport::{RecvError, StopReason};
 
+mod codec;
+use codec::{decode, decode_control, decode_pair, decode_status, encode, encode_control, encode_pair};
+
 /// Zenoh link lease: a cut link is declared after at most this long
 /// (keep-alives go out four times per lease).
 pub const LEASE: Duration = Duration::from_millis(1000);
@@ -135,90 +138,6 @@ fn config(listen: Option<&str>, connect: Option<&str>) -> Result<zenoh::Config, 
         c.insert_json5(k, &v).map_err(|e| RecvError::Link(format!("zenoh config {k} = {v}: {}", clean(&e.to_string()))))?;
     }
     Ok(c)
-}
-
-/// Messages that cross as their bytes: `#[repr(C)]`, plain numbers and
-/// byte arrays only, every bit pattern valid.
-///
-/// # Safety
-/// `LEN` bytes from the start hold no padding, and any bytes are a valid value.
-unsafe trait Wire: Copy {
-    /// Bytes that travel (a trailing pad is left out).
-    const LEN: usize;
-}
-
-// SAFETY: u64/u32/f64 fields and byte arrays; no padding before LEN
-// (Status ends with 4 pad bytes, left out).
-unsafe impl Wire for Measurement {
-    const LEN: usize = size_of::<Measurement>();
-}
-// SAFETY: as above.
-unsafe impl Wire for Estimate {
-    const LEN: usize = size_of::<Estimate>();
-}
-// SAFETY: as above.
-unsafe impl Wire for Command {
-    const LEN: usize = size_of::<Command>();
-}
-// SAFETY: as above.
-unsafe impl Wire for Control {
-    const LEN: usize = size_of::<Control>();
-}
-// SAFETY: as above.
-unsafe impl Wire for Progress {
-    const LEN: usize = size_of::<Progress>();
-}
-// SAFETY: as above.
-unsafe impl Wire for Status {
-    const LEN: usize = std::mem::offset_of!(Status, text) + 512;
-}
-
-fn bytes<T: Wire>(m: &T, len: usize) -> &[u8] {
-    // SAFETY: `len <= T::LEN` bytes of a `Wire` value hold no padding.
-    unsafe { std::slice::from_raw_parts((m as *const T).cast::<u8>(), len.min(T::LEN)) }
-}
-
-fn decode<T: Wire>(b: &[u8]) -> T {
-    // SAFETY: all-zero is a valid `Wire` value, and so is any byte written over it.
-    let mut m: T = unsafe { std::mem::zeroed() };
-    let n = b.len().min(T::LEN);
-    // SAFETY: `n` bytes fit in `m`; the regions do not overlap.
-    unsafe { std::ptr::copy_nonoverlapping(b.as_ptr(), (&mut m as *mut T).cast::<u8>(), n) };
-    m
-}
-
-/// A message with a text (`Status`, `Control`) as the peer sent it: its
-/// `fixed` fields and the `len` bytes of text they announce. A shorter
-/// payload (a peer of another build, a cut message) is an error naming the
-/// message, never zero-padded into one.
-fn decode_texted<T: Wire>(b: &[u8], what: &str, fixed: usize, len: impl Fn(&T) -> u32) -> Result<T, RecvError> {
-    let short = |need: usize| {
-        zerr(format!("a {what} message of {} bytes, shorter than the {need} it needs (a peer of another cosim build?)", b.len()))
-    };
-    if b.len() < fixed {
-        return Err(short(fixed));
-    }
-    let m: T = decode(b);
-    let need = fixed.saturating_add(len(&m) as usize);
-    if b.len() < need {
-        return Err(short(need));
-    }
-    Ok(m)
-}
-
-/// A `Status` payload ([`decode_texted`]).
-fn decode_status(b: &[u8]) -> Result<Status, RecvError> {
-    decode_texted(b, "status", std::mem::offset_of!(Status, text), |s: &Status| s.len)
-}
-
-/// A `Control` payload ([`decode_texted`]).
-fn decode_control(b: &[u8]) -> Result<Control, RecvError> {
-    decode_texted(b, "control", std::mem::offset_of!(Control, bytes), |c: &Control| c.len)
-}
-
-/// A control message's bytes: its header fields and `len` bytes of text.
-fn control_bytes(c: &Control) -> &[u8] {
-    bytes(c, std::mem::offset_of!(Control, bytes) + c.len as usize)
 }
 
 fn payload(s: &Sample) -> std::borrow::Cow<'_, [u8]> {
@@ -405,12 +324,12 @@ impl Hub {
 
     /// Sends a control message to the remote nodes.
     pub fn control(&self, c: &Control) -> Result<(), RecvError> {
-        self.control.put(control_bytes(c)).wait().map_err(zerr)
+        self.control.put(encode_control(c)).wait().map_err(zerr)
     }
 
     /// Sends a progress report, for `cosim ps` on the remote host.
     pub fn progress(&self, p: &Progress) {
-        let _ = self.progress.put(bytes(p, Progress::LEN)).wait();
+        let _ = self.progress.put(encode(p)).wait();
     }
 
     /// The next status from a remote node, if any.
@@ -450,7 +369,7 @@ impl Hub {
         let out = self.measurement.as_ref().ok_or_else(|| RecvError::Link("the observer runs on this host".into()))?;
         let stamp = bus::monotonic_ns();
         m.h.stamp = stamp;
-        out.put(bytes(&m, Measurement::LEN)).wait().map_err(zerr)?;
+        out.put(encode(&m)).wait().map_err(zerr)?;
         Ok(stamp)
     }
 
@@ -459,7 +378,7 @@ impl Hub {
     pub fn send_estimate(&self, e: &Estimate) -> Result<u64, RecvError> {
         let out = self.estimate.as_ref().ok_or_else(|| RecvError::Link("the observer runs on the remote host".into()))?;
         let stamp = bus::monotonic_ns();
-        out.put(bytes(e, Estimate::LEN)).wait().map_err(zerr)?;
+        out.put(encode(e)).wait().map_err(zerr)?;
         Ok(stamp)
     }
 
@@ -469,9 +388,9 @@ impl Hub {
     /// its clock).
     pub fn recv_reply(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, Command, u64), RecvError> {
         let sub = self.reply.as_ref().ok_or_else(|| RecvError::Link("the controller runs on this host".into()))?;
-        let (e, c) = w.wait(sub, alive, "a reply", Estimate::LEN + Command::LEN, |b| {
-            let (e, c): (Estimate, Command) = (decode(&b[..Estimate::LEN]), decode(&b[Estimate::LEN..]));
-            ((e, c), [e.h, c.h])
+        let (e, c) = w.wait(sub, alive, |b| {
+            let (e, c): (Estimate, Command) = decode_pair(b, "reply")?;
+            Ok(((e, c), [e.h, c.h]))
         })?;
         Ok((e, c, c.h.stamp.saturating_sub(e.h.stamp)))
     }
@@ -481,10 +400,9 @@ impl Hub {
     /// measurement's arrival to the estimate on its clock).
     pub fn recv_estimate(&self, w: StepWait, alive: impl FnMut() -> Result<(), RecvError>) -> Result<(Estimate, u64), RecvError> {
         let sub = self.observed.as_ref().ok_or_else(|| RecvError::Link("the controller runs on the remote host".into()))?;
-        w.wait(sub, alive, "an estimate", Estimate::LEN + 8, |b| {
-            let e: Estimate = decode(&b[..Estimate::LEN]);
-            let held = u64::from_ne_bytes(b[Estimate::LEN..].try_into().expect("8 bytes"));
-            ((e, held), [e.h, e.h])
+        w.wait(sub, alive, |b| {
+            let (e, held): (Estimate, u64) = decode_pair(b, "estimate")?;
+            Ok(((e, held), [e.h, e.h]))
         })
     }
 }
@@ -505,15 +423,13 @@ pub struct StepWait {
 }
 
 impl StepWait {
-    /// Waits on `sub` for a message of `len` bytes that `parse` turns into
-    /// a value and the headers it carries, all of step `k` of run `run`.
+    /// Waits on `sub` for a message that `parse` turns into a value and the
+    /// headers it carries, all of step `k` of run `run`.
     fn wait<T>(
         self,
         sub: &Subscriber<FifoChannelHandler<Sample>>,
         mut alive: impl FnMut() -> Result<(), RecvError>,
-        what: &str,
-        len: usize,
-        parse: impl Fn(&[u8]) -> (T, [bus::Header; 2]),
+        parse: impl Fn(&[u8]) -> Result<(T, [bus::Header; 2]), RecvError>,
     ) -> Result<T, RecvError> {
         let mut start: Option<Instant> = None;
         loop {
@@ -522,11 +438,7 @@ impl StepWait {
                 return Err(RecvError::Timeout(self.deadline));
             }
             if let Some(s) = sub.recv_timeout(left.min(self.slice)).map_err(zerr)? {
-                let b = payload(&s);
-                if b.len() != len {
-                    return Err(RecvError::Link(format!("{what} of {} bytes, expected {len}", b.len())));
-                }
-                let (v, headers) = parse(&b);
+                let (v, headers) = parse(&payload(&s))?;
                 for h in headers {
                     if h.run != self.run {
                         return Err(RecvError::Run(h.run));
@@ -690,7 +602,10 @@ impl Uplink {
                 }
             };
             while let Ok(s) = sub.recv() {
-                out.send(decode(&payload(&s)));
+                match decode(&payload(&s)) {
+                    Ok(p) => out.send(p),
+                    Err(e) => tracing::warn!("progress for cosim ps: {e}"),
+                }
             }
         });
     }
@@ -701,7 +616,7 @@ impl Uplink {
             let named = Status::new(st.h.run, st.h.step, st.kind, st.role, &self.host);
             (st.text, st.len) = (named.text, named.len);
         }
-        self.status.put(bytes(&st, Status::LEN)).wait().map_err(zerr)
+        self.status.put(encode(&st)).wait().map_err(zerr)
     }
 
     /// The next control message, if any.
@@ -739,12 +654,12 @@ impl Uplink {
 
     /// Waits for step `k` of run `run` of the input that crosses to this
     /// node, `T` (`alive()` after each empty `slice`).
-    fn recv_input<T: Wire + StepMessage>(&self, run: u64, k: u64, slice: Duration) -> Result<T, RecvError> {
+    fn recv_input<T: codec::Wire + StepMessage>(&self, run: u64, k: u64, slice: Duration) -> Result<T, RecvError> {
         let sub = self.input.as_ref().ok_or_else(|| RecvError::Link("this node's input does not cross the network".into()))?;
         loop {
             if let Some(s) = sub.recv_timeout(slice).map_err(zerr)? {
                 self.arrived.set(bus::monotonic_ns());
-                let m: T = decode(&payload(&s));
+                let m: T = decode(&payload(&s))?;
                 if m.header().run != run {
                     return Err(RecvError::Run(m.header().run));
                 }
@@ -775,10 +690,7 @@ impl Uplink {
     pub fn send_estimate(&self, mut e: Estimate) -> Result<(), RecvError> {
         e.h.stamp = bus::monotonic_ns();
         let held = e.h.stamp.saturating_sub(self.arrived.get());
-        let mut buf = [0u8; Estimate::LEN + 8];
-        buf[..Estimate::LEN].copy_from_slice(bytes(&e, Estimate::LEN));
-        buf[Estimate::LEN..].copy_from_slice(&held.to_ne_bytes());
-        self.reply.put(&buf[..]).wait().map_err(zerr)
+        self.reply.put(encode_pair(&e, &held)).wait().map_err(zerr)
     }
 
     /// The controller's: sends Reply(k), the estimate the command was
@@ -786,10 +698,7 @@ impl Uplink {
     /// host) and the command, stamped now.
     pub fn send_reply(&self, e: &Estimate, mut c: Command) -> Result<(), RecvError> {
         c.h.stamp = bus::monotonic_ns();
-        let mut buf = [0u8; Estimate::LEN + Command::LEN];
-        buf[..Estimate::LEN].copy_from_slice(bytes(e, Estimate::LEN));
-        buf[Estimate::LEN..].copy_from_slice(bytes(&c, Command::LEN));
-        self.reply.put(&buf[..]).wait().map_err(zerr)
+        self.reply.put(encode_pair(e, &c)).wait().map_err(zerr)
     }
 }
 
@@ -798,7 +707,8 @@ const BENCH: &str = "cosim/bench";
 
 /// Bytes of one plain ping (a Measurement) and of its answer (an Estimate
 /// and a Command): the payloads of one split step's two crossings.
-pub const PING_BYTES: (usize, usize) = (Measurement::LEN, Estimate::LEN + Command::LEN);
+pub const PING_BYTES: (usize, usize) =
+    (codec::HEADER + size_of::<Measurement>(), codec::HEADER + size_of::<Estimate>() + size_of::<Command>());
 
 /// The endpoint of the bench's ping session: `endpoint` with its port + 1
 /// (the graph's own session listens on `endpoint`).
@@ -957,24 +867,5 @@ mod tests {
         assert_eq!(clean("look at me: fine"), "look at me: fine");
         let bracketed = "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99) at /r/zenoh-link-commons-1.10.2/src/tcp.rs:61.]";
         assert_eq!(clean(bracketed), "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99)]");
-    }
-
-    #[test]
-    fn a_short_status_or_control_payload_is_refused_naming_it() {
-        let st = Status::new(7, 3, status::READY, 1, "ready on host b");
-        let full = bytes(&st, Status::LEN);
-        let back = decode_status(full).unwrap();
-        assert_eq!((back.h.run, back.kind, back.text()), (7, status::READY, "ready on host b".to_string()));
-        // Cut inside the fixed fields, and inside the announced text.
-        for cut in [8, std::mem::offset_of!(Status, text) + 4] {
-            let e = decode_status(&full[..cut]).unwrap_err().to_string();
-            assert!(e.contains(&format!("a status message of {cut} bytes")), "{e}");
-        }
-        let mut c = Control { h: bus::Header::new(7, 0, 0), kind: 1, len: 5, version: 1, _pad: 0, bytes: [0; bus::CONFIG_MAX] };
-        c.bytes[..5].copy_from_slice(b"a = 1");
-        let sent = control_bytes(&c);
-        assert_eq!(decode_control(sent).unwrap().bytes[..5], *b"a = 1");
-        let e = decode_control(&sent[..sent.len() - 1]).unwrap_err().to_string();
-        assert!(e.contains("a control message of") && e.contains("shorter"), "{e}");
     }
 }
