@@ -2,7 +2,7 @@
 """Times Pinocchio's forward dynamics (ABA) on the 7-joint Panda of
 robots/panda/panda.urdf (tip panda_hand, fingers locked at 0.02 m: the chain
 of plant/benches/urdf.rs and plant/tests/urdf.rs) at the bench's state, for
-comparison with `cargo bench -p plant --bench urdf` (urdf/panda/forward_dynamics).
+comparison with `cargo bench -p cosim-plant --bench urdf` (urdf/panda/forward_dynamics).
 
 Each figure is the best of 7 runs of 200,000 calls (timeit). Python's call
 into Pinocchio costs time of its own (argument conversion by eigenpy, the
