@@ -984,6 +984,7 @@ impl ObserverStep {
 
 pub use controller::law::{Law, Output};
 pub use controller::reference::RefPoint;
+pub use observer::Observer;
 pub use plant::Vector;
 
 /// Builds a user's [`Law`] for the joint count of the run it joined
@@ -1056,6 +1057,67 @@ impl<const N: usize> AnyLaw for LawOf<N> {
         let r = RefPoint { q: v(step.q_ref()), qd: v(step.qd_ref()), qdd: v(step.qdd_ref()) };
         let out = self.0.update(step.t, &v(step.q()), &v(step.qd()), &r);
         node.answer(out.tau.as_slice(), out.s.as_slice(), &out.aux[..self.aux_names().len().min(bus::AUX)])
+    }
+}
+
+/// Builds a user's [`Observer`] for the joint count of the run it joined
+/// (what [`run_observer`] runs as the observer node).
+pub trait ObserverBuilder {
+    /// The observer on `N` joints for `run` (its scenario, period); an
+    /// error ends the run naming this node.
+    fn build<const N: usize>(&self, run: &JoinedRun) -> Result<Box<dyn Observer<N>>, String>;
+}
+
+/// Runs a user's [`Observer`] as the observer node of the run named by
+/// `COSIM_RUN`: joins it, builds the observer for the robot's joint count,
+/// and answers each measurement with its estimate, as the built-in observer
+/// node does for a built-in observer (the same struct runs in-process
+/// through `observer::Estimator::with`).
+///
+/// ```no_run
+/// use graph::nodes::{JoinedRun, Observer, ObserverBuilder, Vector, run_observer};
+///
+/// struct Measured;
+/// impl<const N: usize> Observer<N> for Measured {
+///     fn update(&mut self, q: &Vector<N>, qd: &Vector<N>, _tau: &Vector<N>) -> (Vector<N>, Vector<N>) {
+///         (*q, *qd)
+///     }
+/// }
+///
+/// struct Build;
+/// impl ObserverBuilder for Build {
+///     fn build<const N: usize>(&self, _run: &JoinedRun) -> Result<Box<dyn Observer<N>>, String> {
+///         Ok(Box::new(Measured))
+///     }
+/// }
+///
+/// run_observer(&Build)?;
+/// # Ok::<(), graph::nodes::ObserverError>(())
+/// ```
+pub fn run_observer(builder: &impl ObserverBuilder) -> Result<(), ObserverError> {
+    let mut node = ObserverNode::from_env()?;
+    let built =
+        supervisor::with_dof!(node.dof(), N => builder.build::<N>(&node).map(|o| Box::new(ObserverOf::<N>(o)) as Box<dyn AnyObserver>));
+    let mut observer = built.map_err(|e| node.fail(format_args!("{e}")))?;
+    while let Some(step) = node.next() {
+        observer.answer(&mut node, &step?)?;
+    }
+    Ok(())
+}
+
+/// A user's [`Observer`] for the run's joint count, behind one type.
+trait AnyObserver {
+    /// Answers `step` with the observer's estimate.
+    fn answer(&mut self, node: &mut ObserverNode, step: &ObserverStep) -> Result<(), ObserverError>;
+}
+
+struct ObserverOf<const N: usize>(Box<dyn Observer<N>>);
+
+impl<const N: usize> AnyObserver for ObserverOf<N> {
+    fn answer(&mut self, node: &mut ObserverNode, step: &ObserverStep) -> Result<(), ObserverError> {
+        let v = |x: &[f64]| Vector::<N>::from_column_slice(x);
+        let (q, qd) = self.0.update(&v(step.q()), &v(step.qd()), &v(step.tau()));
+        node.reply(q.as_slice(), qd.as_slice())
     }
 }
 

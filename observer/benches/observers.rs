@@ -7,11 +7,11 @@ use std::hint::black_box;
 
 use bus::{Header, Measurement};
 use criterion::{Criterion, criterion_group, criterion_main};
-use observer::{GainForm, Observer, ObserverSpec};
+use observer::{Estimator, GainForm, ObserverSpec};
 
 fn bench(c: &mut Criterion, name: &str, spec: ObserverSpec) {
     let dt = 1e-3;
-    let mut obs = Observer::<3>::new(&spec, dt);
+    let mut obs = Estimator::<3>::new(&spec, dt);
     let mut k = 0u64;
     c.bench_function(&format!("observer_update/{name}"), |b| {
         b.iter(|| {

@@ -1,13 +1,16 @@
 //! Velocity observers: what the controller believes about the state.
 //!
-//! - [`levant`]: the second-order Levant robust exact differentiator of
+//! An observer is a plain struct implementing [`Observer`], as a control
+//! law implements `controller::law::Law`:
+//! - [`Levant`]: the second-order Levant robust exact differentiator of
 //!   docs/papers/004.md §4 (the paper's "higher-order sliding-mode observer").
-//! - [`Observer::FiniteDifference`]: backward difference with a first-order
+//! - [`FiniteDifference`]: backward difference with a first-order
 //!   low-pass filter.
-//! - [`Observer::PassThrough`]: the measured (true) velocity.
+//! - [`PassThrough`]: the measured (true) velocity.
 //!
-//! `kind = "external"` ([`ExternalSpec`]) is a user's observer in its own
-//! process (docs/protocol.md); it has no [`Observer`] here.
+//! [`Estimator`] runs one on the graph's messages. `kind = "external"`
+//! ([`ExternalSpec`]) is a user's observer in its own process
+//! (docs/protocol.md; `graph::nodes::run_observer` runs an [`Observer`] there).
 
 pub mod levant;
 
@@ -116,58 +119,88 @@ impl ObserverSpec {
     }
 }
 
-/// A running observer of `N` joints.
-#[derive(Clone, Debug)]
-pub enum Observer<const N: usize> {
-    /// Pass-through.
-    PassThrough,
-    /// Filtered finite difference.
-    FiniteDifference {
-        /// Filter coefficient `T/(T + τ_f)`.
-        alpha: f64,
-        /// Control period (s).
-        dt: f64,
-        /// Last position, if any.
-        last: Option<SVector<f64, N>>,
-        /// Filtered velocity.
-        v: SVector<f64, N>,
-    },
-    /// Levant differentiator.
-    Levant(Levant<N>),
+/// A velocity observer of `N` joints: the estimate (q̂, q̂̇) from each
+/// measurement, advancing its own state by one control period.
+pub trait Observer<const N: usize>: Send {
+    /// One update with the measured positions `q` and velocities `qd`
+    /// (after the sensor boundary) and the torque last applied, `tau` (for
+    /// model-based observers; the built-in ones do not use it).
+    fn update(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>, tau: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>);
 }
 
-impl<const N: usize> Observer<N> {
-    /// Builds the observer for control period `dt` (s). An external
-    /// observer has none in this process: check [`ObserverSpec::external`]
-    /// first (it panics).
-    pub fn new(spec: &ObserverSpec, dt: f64) -> Self {
-        match spec {
-            ObserverSpec::PassThrough => Observer::PassThrough,
-            ObserverSpec::FiniteDifference { cutoff_hz } => {
-                let tf = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
-                Observer::FiniteDifference { alpha: dt / (dt + tf), dt, last: None, v: SVector::zeros() }
-            }
-            ObserverSpec::Levant { iota, gains, substeps } => Observer::Levant(Levant::new(*iota, *gains, dt, *substeps)),
-            ObserverSpec::External(_) => unreachable!("an external observer runs in its own process"),
+/// The measured velocity, as it is.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PassThrough;
+
+impl<const N: usize> Observer<N> for PassThrough {
+    fn update(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>, _tau: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
+        (*q, *qd)
+    }
+}
+
+/// Backward difference of the position through a first-order low-pass
+/// filter: `v ← v + α ((q − q_prev)/T − v)`, `α = T/(T + τ_f)`,
+/// `τ_f = 1/(2π f_c)`; zero until the second sample.
+#[derive(Clone, Copy, Debug)]
+pub struct FiniteDifference<const N: usize> {
+    alpha: f64,
+    dt: f64,
+    last: Option<SVector<f64, N>>,
+    v: SVector<f64, N>,
+}
+
+impl<const N: usize> FiniteDifference<N> {
+    /// The filter of cut-off `cutoff_hz` at control period `dt` (s).
+    pub fn new(cutoff_hz: f64, dt: f64) -> Self {
+        let tf = 1.0 / (2.0 * std::f64::consts::PI * cutoff_hz);
+        FiniteDifference { alpha: dt / (dt + tf), dt, last: None, v: SVector::zeros() }
+    }
+}
+
+impl<const N: usize> Observer<N> for FiniteDifference<N> {
+    fn update(&mut self, q: &SVector<f64, N>, _qd: &SVector<f64, N>, _tau: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
+        if let Some(prev) = self.last {
+            let raw = (q - prev) / self.dt;
+            self.v += (raw - self.v) * self.alpha;
         }
+        self.last = Some(*q);
+        (*q, self.v)
+    }
+}
+
+impl<const N: usize> Observer<N> for Levant<N> {
+    fn update(&mut self, q: &SVector<f64, N>, _qd: &SVector<f64, N>, _tau: &SVector<f64, N>) -> (SVector<f64, N>, SVector<f64, N>) {
+        (*q, Levant::update(self, q))
+    }
+}
+
+/// An observer on the graph's messages: a [`Measurement`] in, an
+/// [`Estimate`] out.
+pub struct Estimator<const N: usize> {
+    observer: Box<dyn Observer<N>>,
+}
+
+impl<const N: usize> Estimator<N> {
+    /// The built-in observer of `spec` for control period `dt` (s). An
+    /// external observer has none in this process: check
+    /// [`ObserverSpec::external`] first (it panics).
+    pub fn new(spec: &ObserverSpec, dt: f64) -> Self {
+        Estimator::with(match spec {
+            ObserverSpec::PassThrough => Box::new(PassThrough),
+            ObserverSpec::FiniteDifference { cutoff_hz } => Box::new(FiniteDifference::<N>::new(*cutoff_hz, dt)),
+            ObserverSpec::Levant { iota, gains, substeps } => Box::new(Levant::<N>::new(*iota, *gains, dt, *substeps)),
+            ObserverSpec::External(_) => unreachable!("an external observer runs in its own process"),
+        })
     }
 
-    /// One update with measurement `y` (which carries the last applied
-    /// torque `y.tau` for model-based observers; these three do not use it).
+    /// Runs `observer` (a user's, or a built-in one).
+    pub fn with(observer: Box<dyn Observer<N>>) -> Self {
+        Estimator { observer }
+    }
+
+    /// One update with measurement `y`.
     pub fn update(&mut self, y: &Measurement) -> Estimate {
-        let q = to_vector::<N>(&y.q);
-        let qd = match self {
-            Observer::PassThrough => to_vector::<N>(&y.qd),
-            Observer::FiniteDifference { alpha, dt, last, v } => {
-                if let Some(prev) = last {
-                    let raw = (q - *prev) / *dt;
-                    *v += (raw - *v) * *alpha;
-                }
-                *last = Some(q);
-                *v
-            }
-            Observer::Levant(l) => l.update(&q),
-        };
+        let (q, qd) = self.observer.update(&to_vector::<N>(&y.q), &to_vector::<N>(&y.qd), &to_vector::<N>(&y.tau));
         Estimate { h: Header::new(y.h.run, y.h.step, y.h.t), dof: N as u32, _pad: 0, q: joints(&q), qd: joints(&qd) }
     }
 }

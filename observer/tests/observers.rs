@@ -5,7 +5,7 @@
 
 use bus::{Header, Measurement, joints};
 use nalgebra::SVector;
-use observer::{GainForm, Levant, Observer, ObserverSpec};
+use observer::{Estimator, GainForm, Levant, ObserverSpec};
 
 const T: f64 = 1e-3;
 
@@ -22,7 +22,7 @@ fn close(what: &str, got: f64, want: f64) {
 
 #[test]
 fn pass_through_returns_the_measured_state_and_the_step() {
-    let mut o = Observer::<2>::new(&ObserverSpec::PassThrough, T);
+    let mut o = Estimator::<2>::new(&ObserverSpec::PassThrough, T);
     for k in 0..3 {
         let y = meas(k, [0.1 * k as f64, -0.4], [1.5, -2.0 * k as f64], [9.0, 9.0]);
         let e = o.update(&y);
@@ -39,7 +39,7 @@ fn tau_f(hz: f64) -> f64 {
 #[test]
 fn finite_difference_starts_at_zero_and_follows_a_ramp_through_its_pole() {
     let hz = 50.0;
-    let mut o = Observer::<2>::new(&ObserverSpec::FiniteDifference { cutoff_hz: hz }, T);
+    let mut o = Estimator::<2>::new(&ObserverSpec::FiniteDifference { cutoff_hz: hz }, T);
     let alpha = T / (T + tau_f(hz));
     // q = c t: the raw difference is c from the second sample on, so the
     // first-order filter gives v_k = c (1 − (1 − α)^k).
@@ -63,7 +63,7 @@ fn finite_difference_starts_at_zero_and_follows_a_ramp_through_its_pole() {
 #[test]
 fn finite_difference_decays_by_its_pole_after_a_position_step() {
     for hz in [5.0, 50.0, 400.0] {
-        let mut o = Observer::<2>::new(&ObserverSpec::FiniteDifference { cutoff_hz: hz }, T);
+        let mut o = Estimator::<2>::new(&ObserverSpec::FiniteDifference { cutoff_hz: hz }, T);
         let pole = tau_f(hz) / (T + tau_f(hz));
         o.update(&meas(0, [0.0; 2], [0.0; 2], [0.0; 2]));
         let first = o.update(&meas(1, [1e-3, -2e-3], [0.0; 2], [0.0; 2])).qd;

@@ -8,7 +8,7 @@ use bus::{Actuation, Command, Estimate, Measurement, Sensors};
 use controller::Controller;
 use controller::reference::Reference;
 use controller::spec::Context;
-use observer::Observer;
+use observer::Estimator;
 use plant::Plant;
 use plant::disturbance::Disturbance;
 use plant::friction::Friction;
@@ -111,14 +111,14 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
 }
 
 /// The observer of a scenario.
-pub fn build_observer<const N: usize>(s: &Scenario) -> Result<Observer<N>, BuildError> {
+pub fn build_observer<const N: usize>(s: &Scenario) -> Result<Estimator<N>, BuildError> {
     if s.observer.external().is_some() {
         return Err(BuildError::Field(crate::scenario::FieldError::new(
             "observer.kind",
             "an external observer runs in its own process: run the scenario without --in-process",
         )));
     }
-    Ok(Observer::new(&s.observer, s.timing.period.0))
+    Ok(Estimator::new(&s.observer, s.timing.period.0))
 }
 
 /// The controller (law + reference) of a scenario.
@@ -391,7 +391,7 @@ pub struct InProcess<const N: usize> {
     /// Plant.
     pub plant: Plant<N>,
     /// Observer.
-    pub observer: Observer<N>,
+    pub observer: Estimator<N>,
     /// Controller.
     pub controller: Controller<N>,
 }
