@@ -801,23 +801,30 @@ impl std::ops::Deref for ControllerNode {
     }
 }
 
-/// The steps to answer, until the run is over (the node has then said
-/// BYE). A protocol failure is reported to the supervisor, yielded once,
-/// and ends the steps.
-impl Iterator for ControllerNode {
-    type Item = Result<Step, ControllerError>;
+/// `Iterator` for a user's node type `$node` of steps `$step`: the steps
+/// to answer, until the run is over (the node has then said BYE). A
+/// protocol failure is reported to the supervisor, yielded once, and ends
+/// the steps.
+macro_rules! steps {
+    ($node:ty, $step:ty) => {
+        impl Iterator for $node {
+            type Item = Result<$step, UserNodeError>;
 
-    fn next(&mut self) -> Option<Self::Item> {
-        if self.ended {
-            return None;
+            fn next(&mut self) -> Option<Self::Item> {
+                if self.ended {
+                    return None;
+                }
+                let r = self.step().transpose();
+                self.ended = !matches!(r, Some(Ok(_)));
+                r
+            }
         }
-        let r = self.step().transpose();
-        self.ended = !matches!(r, Some(Ok(_)));
-        r
-    }
+
+        impl std::iter::FusedIterator for $node {}
+    };
 }
 
-impl std::iter::FusedIterator for ControllerNode {}
+steps!(ControllerNode, Step);
 
 impl ControllerNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).
@@ -1150,21 +1157,7 @@ impl std::ops::Deref for ObserverNode {
     }
 }
 
-/// The measurements to answer, as [`ControllerNode`]'s steps.
-impl Iterator for ObserverNode {
-    type Item = Result<ObserverStep, ObserverError>;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        if self.ended {
-            return None;
-        }
-        let r = self.step().transpose();
-        self.ended = !matches!(r, Some(Ok(_)));
-        r
-    }
-}
-
-impl std::iter::FusedIterator for ObserverNode {}
+steps!(ObserverNode, ObserverStep);
 
 impl ObserverNode {
     /// Joins the run named by `COSIM_RUN` (set by `cosim run`).

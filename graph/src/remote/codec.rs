@@ -31,48 +31,27 @@ pub unsafe trait Wire: Copy {
     const NAME: &'static str;
 }
 
-// SAFETY: u64/u32/f64 fields and byte arrays; no padding before LEN
-// (Status ends with 4 pad bytes, left out).
-unsafe impl Wire for Measurement {
-    const LEN: usize = size_of::<Measurement>();
-    const TAG: u8 = 1;
-    const NAME: &'static str = "measurement";
+/// `unsafe impl Wire` for each `Type = TAG, "name", LEN;`.
+macro_rules! wire {
+    ($($t:ty = $tag:literal, $name:literal, $len:expr;)*) => {$(
+        // SAFETY: u64/u32/f64 fields and byte arrays only, no padding before
+        // LEN (Status ends with 4 pad bytes, left out).
+        unsafe impl Wire for $t {
+            const LEN: usize = $len;
+            const TAG: u8 = $tag;
+            const NAME: &'static str = $name;
+        }
+    )*};
 }
-// SAFETY: as above.
-unsafe impl Wire for Estimate {
-    const LEN: usize = size_of::<Estimate>();
-    const TAG: u8 = 2;
-    const NAME: &'static str = "estimate";
-}
-// SAFETY: as above.
-unsafe impl Wire for Command {
-    const LEN: usize = size_of::<Command>();
-    const TAG: u8 = 3;
-    const NAME: &'static str = "command";
-}
-// SAFETY: as above.
-unsafe impl Wire for Control {
-    const LEN: usize = size_of::<Control>();
-    const TAG: u8 = 4;
-    const NAME: &'static str = "control";
-}
-// SAFETY: as above.
-unsafe impl Wire for Progress {
-    const LEN: usize = size_of::<Progress>();
-    const TAG: u8 = 5;
-    const NAME: &'static str = "progress";
-}
-// SAFETY: as above.
-unsafe impl Wire for Status {
-    const LEN: usize = std::mem::offset_of!(Status, text) + STATUS_TEXT;
-    const TAG: u8 = 6;
-    const NAME: &'static str = "status";
-}
-// SAFETY: a plain integer.
-unsafe impl Wire for u64 {
-    const LEN: usize = 8;
-    const TAG: u8 = 7;
-    const NAME: &'static str = "time";
+
+wire! {
+    Measurement = 1, "measurement", size_of::<Measurement>();
+    Estimate = 2, "estimate", size_of::<Estimate>();
+    Command = 3, "command", size_of::<Command>();
+    Control = 4, "control", size_of::<Control>();
+    Progress = 5, "progress", size_of::<Progress>();
+    Status = 6, "status", std::mem::offset_of!(Status, text) + STATUS_TEXT;
+    u64 = 7, "time", 8;
 }
 
 /// The layout word of a message of kind `tag` and `len` bytes.
