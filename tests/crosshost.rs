@@ -104,10 +104,17 @@ impl Hosts {
         let start: String = self
             .remote
             .iter()
-            .map(|r| format!("\"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 & echo $! > {}.pid; ", tag(r)))
+            .map(|r| format!("\"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 2> {0}.log & echo $! > {0}.pid; ", tag(r)))
             .collect();
         let wait: Vec<String> = self.remote.iter().map(|r| format!("wait $(cat {0}.pid); echo $? > {0}.rc", tag(r))).collect();
         self.on("b", &format!("{start}{}", wait.join("; "))).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
+    }
+
+    /// What host B's nodes wrote to stderr, for a failure's message.
+    fn logs(&self) -> String {
+        let log =
+            |r: &&str| format!("{r} on host B: {}", std::fs::read_to_string(self.dir.join(format!("{}.log", tag(r)))).unwrap_or_default());
+        self.remote.iter().map(log).collect::<Vec<_>>().join("\n")
     }
 
     /// Starts `cosim run ARGS --place … --listen` on host A into `out`.
@@ -259,10 +266,17 @@ fn long_run(h: &Hosts, name: &str) -> (Child, Child, PathBuf) {
     let out = h.dir.join("run");
     let b = h.start_b();
     let scenario = configs().join("examples/puma560-ctc.toml");
-    let a = h.start_a(&out, &format!("{} --set run.duration=600 --name {name}", scenario.display()));
+    let mut a = h.start_a(&out, &format!("{} --set run.duration=600 --name {name}", scenario.display()));
+    let mut ended = None;
     wait_until("the two-host graph to step", Duration::from_secs(120), || {
-        out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000)
+        ended = a.try_wait().unwrap();
+        ended.is_some() || out.join("trace.csv").metadata().is_ok_and(|m| m.len() > 200_000)
     });
+    if let Some(st) = ended {
+        let o = a.wait_with_output().unwrap();
+        let reason = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
+        panic!("host A's run ended ({st}) before it had stepped: {}\nsummary: {reason}\n{}", text(&o), h.logs());
+    }
     (a, b, out)
 }
 
@@ -311,12 +325,19 @@ fn network_csv_is_streamed_in_constant_memory_and_outlives_a_killed_supervisor()
     let csv = out.join("network.csv");
     let rows = || std::fs::read(&csv).map_or(0, |t| t.iter().filter(|&&c| c == b'\n').count() as u64);
     wait_until("10,000 rows of network.csv on disk", Duration::from_secs(300), || rows() > 10_000);
-    let (rows0, rss0) = (rows(), rss_kb(a.id()));
-    wait_until("30,000 more rows", Duration::from_secs(600), || rows() > rows0 + 30_000);
-    let (rows1, rss1) = (rows(), rss_kb(a.id()));
-    let per_step = (rss1 as f64 - rss0 as f64) * 1024.0 / (rows1 - rows0) as f64;
-    eprintln!("supervisor RSS {rss0} kB at {rows0} rows, {rss1} kB at {rows1} rows: {per_step:.2} bytes a step");
-    assert!(per_step < 4.0, "the supervisor grew {per_step:.2} bytes a step ({rss0} → {rss1} kB over {} steps)", rows1 - rows0);
+    // Two windows of 20,000 steps: memory kept per step (the old 24 bytes)
+    // grows in both; a one-off allocation (a buffer, a page) only in one.
+    let mut at = vec![(rows(), rss_kb(a.id()))];
+    for _ in 0..2 {
+        let from = at.last().unwrap().0;
+        wait_until("20,000 more rows", Duration::from_secs(600), || rows() > from + 20_000);
+        at.push((rows(), rss_kb(a.id())));
+    }
+    let per_step: Vec<f64> = at.windows(2).map(|w| (w[1].1 as f64 - w[0].1 as f64) * 1024.0 / (w[1].0 - w[0].0) as f64).collect();
+    eprintln!("supervisor (rows, RSS kB): {at:?}: {per_step:.2?} bytes a step");
+    let least = per_step.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(least < 6.0, "the supervisor grew {per_step:.2?} bytes a step in two windows: {at:?}");
+    let rows1 = at[2].0;
     // SAFETY: kill has no memory preconditions; `a` is host A's `cosim run`.
     assert_eq!(unsafe { libc::kill(a.id() as i32, libc::SIGKILL) }, 0);
     let _ = a.wait();

@@ -538,6 +538,10 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let setup = gather(&ports, hub, &mut nodes, run, status::HELLO, opts.connect_timeout, "connected")
         .and_then(|_| send_control(&ports, hub, run, control::CONFIG, &text).map_err(|e| e.to_string()))
         .and_then(|_| gather(&ports, hub, &mut nodes, run, status::READY, opts.connect_timeout, "ready"))
+        .and_then(|ready| match hub {
+            Some(h) => h.wait_matched(opts.connect_timeout).map(|_| ready).map_err(|e| e.to_string()),
+            None => Ok(ready),
+        })
         // The controller's READY names its law's diagnostics: the trace's aux columns.
         .and_then(|ready| bus::aux_names_of(&ready[Role::Controller.index() as usize]).map_err(|e| format!("controller node: {e}")));
     let aux_names = match setup {

@@ -227,6 +227,21 @@ impl Split {
     }
 }
 
+/// True once every one of `publishers` has a matching subscriber, polled
+/// for at most `within`.
+fn matched(publishers: &[&Publisher<'static>], within: Duration) -> bool {
+    let start = Instant::now();
+    loop {
+        if publishers.iter().all(|p| p.matching_status().wait().is_ok_and(|m| m.matching())) {
+            return true;
+        }
+        if start.elapsed() >= within {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
 /// The supervisor's side on host A.
 pub struct Hub {
     _session: Session,
@@ -294,6 +309,17 @@ impl Hub {
             _session: session,
         };
         Ok(hub)
+    }
+
+    /// Waits up to `within` until host B's subscriptions to the step input
+    /// and the control messages have reached this session: a sample put
+    /// before then would not be delivered, and START must not be lost.
+    pub fn wait_matched(&self, within: Duration) -> Result<(), RecvError> {
+        let input = self.measurement.as_ref().or(self.estimate.as_ref()).expect("a hub sends one step input");
+        if matched(&[input, &self.control], within) {
+            return Ok(());
+        }
+        Err(RecvError::Link(format!("host B's subscriptions did not reach host A within {within:?}")))
     }
 
     /// The endpoint listened on.
@@ -567,6 +593,13 @@ impl Uplink {
             host: to.host.clone(),
             _session: session,
         };
+        // HELLO and the first reply must not be put before the supervisor's
+        // subscriptions are known here (Zenoh would not deliver them).
+        let answers = role == split.replier();
+        let publishers: &[&Publisher] = if answers { &[&link.status, &link.reply] } else { &[&link.status] };
+        if !matched(publishers, to.timeout.saturating_sub(start.elapsed())) {
+            return Err(zerr(format!("the supervisor's subscriptions at {} did not reach this host within {:?}", to.endpoint, to.timeout)));
+        }
         Ok((link, run_id))
     }
 
