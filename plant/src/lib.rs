@@ -11,6 +11,7 @@ pub mod bounded;
 pub mod chain;
 pub mod config;
 pub mod disturbance;
+pub mod drive;
 pub mod dynamics;
 pub mod field;
 pub mod friction;

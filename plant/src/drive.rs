@@ -1,0 +1,351 @@
+//! The drive electronics of each joint (`[drive]`): a DC or BLDC motor seen
+//! as its q axis, a PI current loop on the torque command, a DC-bus voltage
+//! limit with anti-windup and a current sensor (docs/drive.md).
+//!
+//! Per joint, with gear ratio `n`, motor velocity `ω = n q̇` and the current
+//! reference `i* = τ_cmd / (n η k_t)`:
+//! - winding: `L di/dt = u − R i − k_e ω`;
+//! - current loop: `u = k_p (i* − i_m) + k_i z`, `ż = i* − i_m`, with the
+//!   measured current `i_m = i + b` rounded to the sensor's resolution;
+//! - bus limit: `|u| ≤ V_bus`; while the loop asks for more, `u = ±V_bus`
+//!   and `z` is held (conditional integration, the anti-windup);
+//! - applied torque: `τ = n η k_t i`, and the rotor's reflected inertia
+//!   `n² J_m` on the diagonal of `M` ([`Rotor`]).
+//!
+//! The drive steps at its own rate, and also at every instant at which the
+//! plant's input changes (actuation, fault switches). Within a step the
+//! torque command, `ω` and the sensor's rounding error are held; the
+//! winding and the current loop are then a linear system, which the step
+//! integrates exactly (the matrix exponential): the drive's error is that of
+//! holding `ω` and the torque for one drive step, not an integrator's. The
+//! bus limit is decided at the start of each step.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{FieldError, Matrix, PerJoint, Vector};
+
+/// `[drive]`: the motor and its current loop on every joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// Steps per second of the drive (Hz). It also steps at every instant at
+    /// which the plant's input changes.
+    #[serde(default = "default_rate")]
+    pub rate: f64,
+    /// Winding resistance `R` (Ω), per joint.
+    pub resistance: PerJoint,
+    /// Winding inductance `L` (H), per joint.
+    pub inductance: PerJoint,
+    /// Torque constant `k_t` (N·m/A, motor side), per joint.
+    pub torque_constant: PerJoint,
+    /// Back-EMF constant `k_e` (V·s/rad); not given: `k_t` (SI units make them equal).
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
+    pub back_emf: PerJoint,
+    /// Gear ratio `n` (motor turns per joint turn).
+    #[serde(default = "one")]
+    pub gear_ratio: PerJoint,
+    /// Gear efficiency `η`, in (0, 1].
+    #[serde(default = "one")]
+    pub efficiency: PerJoint,
+    /// Rotor inertia `J_m` (kg·m², motor side); `n² J_m` adds to the joint's.
+    #[serde(default = "zero")]
+    pub rotor_inertia: PerJoint,
+    /// DC-bus voltage `V_bus` (V): the most the current loop can apply.
+    pub bus_voltage: PerJoint,
+    /// Bandwidth of the current loop (Hz) that sets the gains not given:
+    /// `k_p = 2π f L`, `k_i = 2π f R` (the loop's pole cancels the winding's).
+    #[serde(default = "default_bandwidth")]
+    pub current_bandwidth: f64,
+    /// Proportional gain `k_p` (V/A); not given: from `current_bandwidth`.
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
+    pub current_kp: PerJoint,
+    /// Integral gain `k_i` (V/(A·s)); not given: from `current_bandwidth`.
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
+    pub current_ki: PerJoint,
+    /// Resolution of the current sensor (A); 0: exact.
+    #[serde(default = "zero")]
+    pub current_resolution: PerJoint,
+}
+
+fn default_rate() -> f64 {
+    20_000.0
+}
+fn default_bandwidth() -> f64 {
+    1_000.0
+}
+fn one() -> PerJoint {
+    PerJoint::All(1.0)
+}
+fn zero() -> PerJoint {
+    PerJoint::All(0.0)
+}
+
+impl DriveSpec {
+    /// Checks every field against a robot of `dof` joints; the error names the field.
+    pub fn validate(&self, dof: usize) -> Result<(), FieldError> {
+        let field = |name: &str| format!("drive.{name}");
+        if !(self.rate.is_finite() && self.rate > 0.0 && self.rate <= 1e9) {
+            return Err(FieldError::new(field("rate"), format!("{} is out of range: a rate in Hz, above 0 and at most 1e9", self.rate)));
+        }
+        if !(self.current_bandwidth.is_finite() && self.current_bandwidth > 0.0) {
+            return Err(FieldError::new(field("current_bandwidth"), format!("{} is out of range: above 0 Hz", self.current_bandwidth)));
+        }
+        let required = [
+            ("resistance", &self.resistance, "above 0 Ω"),
+            ("inductance", &self.inductance, "above 0 H"),
+            ("torque_constant", &self.torque_constant, "above 0 N·m/A"),
+            ("bus_voltage", &self.bus_voltage, "above 0 V"),
+            ("gear_ratio", &self.gear_ratio, "above 0"),
+        ];
+        for (name, v, what) in required {
+            if v.is_empty() {
+                return Err(FieldError::new(field(name), "is required with [drive]"));
+            }
+            v.check(&field(name), dof, |x| x > 0.0, what)?;
+        }
+        self.efficiency.check(&field("efficiency"), dof, |x| x > 0.0 && x <= 1.0, "in (0, 1]")?;
+        self.rotor_inertia.check(&field("rotor_inertia"), dof, |x| x >= 0.0, "0 or more kg·m²")?;
+        self.current_resolution.check(&field("current_resolution"), dof, |x| x >= 0.0, "0 (exact) or more A")?;
+        for (name, v, what) in [
+            ("back_emf", &self.back_emf, "0 or more V·s/rad"),
+            ("current_kp", &self.current_kp, "0 or more V/A"),
+            ("current_ki", &self.current_ki, "0 or more V/(A·s)"),
+        ] {
+            if !v.is_empty() {
+                v.check(&field(name), dof, |x| x >= 0.0, what)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The drive's step (ns), at least 1.
+    pub fn step_ns(&self) -> u64 {
+        ((1e9 / self.rate).round() as u64).max(1)
+    }
+
+    /// The motor of joint `j` (0-based), gains filled in from the bandwidth.
+    pub fn motor(&self, j: usize) -> Motor {
+        let at = |v: &PerJoint, or: f64| v.get(j).unwrap_or(or);
+        let (r, l, kt) = (at(&self.resistance, 1.0), at(&self.inductance, 1.0), at(&self.torque_constant, 1.0));
+        let wc = 2.0 * std::f64::consts::PI * self.current_bandwidth;
+        Motor {
+            r,
+            l,
+            kt,
+            ke: at(&self.back_emf, kt),
+            gear: at(&self.gear_ratio, 1.0),
+            efficiency: at(&self.efficiency, 1.0),
+            rotor_inertia: at(&self.rotor_inertia, 0.0),
+            bus: at(&self.bus_voltage, f64::INFINITY),
+            kp: at(&self.current_kp, wc * l),
+            ki: at(&self.current_ki, wc * r),
+            resolution: at(&self.current_resolution, 0.0),
+        }
+    }
+}
+
+/// One joint's motor and current loop: the parameters of [`DriveSpec`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motor {
+    /// `R` (Ω).
+    pub r: f64,
+    /// `L` (H).
+    pub l: f64,
+    /// `k_t` (N·m/A).
+    pub kt: f64,
+    /// `k_e` (V·s/rad).
+    pub ke: f64,
+    /// `n`.
+    pub gear: f64,
+    /// `η`.
+    pub efficiency: f64,
+    /// `J_m` (kg·m²).
+    pub rotor_inertia: f64,
+    /// `V_bus` (V).
+    pub bus: f64,
+    /// `k_p` (V/A).
+    pub kp: f64,
+    /// `k_i` (V/(A·s)).
+    pub ki: f64,
+    /// Current sensor resolution (A); 0: exact.
+    pub resolution: f64,
+}
+
+/// One joint's drive: its motor and the loop's state `(i, z)`.
+#[derive(Clone, Copy, Debug)]
+pub struct JointDrive {
+    motor: Motor,
+    /// Winding current (A).
+    i: f64,
+    /// The current loop's integral of its error (A·s).
+    z: f64,
+    /// The inputs of the last step: current reference and motor velocity.
+    reference: f64,
+    omega: f64,
+    /// `(h, Φ(h), Ψ(h))` of the unsaturated loop for the drive's own step.
+    cached: (f64, nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>),
+}
+
+impl JointDrive {
+    /// At rest: no current, an empty integral.
+    pub fn new(motor: Motor) -> Self {
+        JointDrive { motor, i: 0.0, z: 0.0, reference: 0.0, omega: 0.0, cached: (f64::NAN, Default::default(), Default::default()) }
+    }
+
+    /// The winding current `i` (A).
+    pub fn current(&self) -> f64 {
+        self.i
+    }
+
+    /// The current loop's integral `z` (A·s).
+    pub fn integral(&self) -> f64 {
+        self.z
+    }
+
+    /// The current the loop sees: `i` rounded to the sensor's resolution.
+    pub fn measured(&self) -> f64 {
+        let res = self.motor.resolution;
+        if res > 0.0 { (self.i / res).round() * res } else { self.i }
+    }
+
+    /// The voltage the loop applies now, within the bus limit (V).
+    pub fn voltage(&self) -> f64 {
+        let m = &self.motor;
+        (m.kp * (self.reference - self.measured()) + m.ki * self.z).clamp(-m.bus, m.bus)
+    }
+
+    /// The joint torque the motor applies (N·m).
+    pub fn torque(&self) -> f64 {
+        let m = &self.motor;
+        m.gear * m.efficiency * m.kt * self.i
+    }
+
+    /// Advances `h` seconds under torque command `tau` (N·m, joint side) at
+    /// joint velocity `qd`, both held.
+    pub fn advance(&mut self, h: f64, tau: f64, qd: f64) {
+        let m = self.motor;
+        self.reference = tau / (m.gear * m.efficiency * m.kt);
+        self.omega = m.gear * qd;
+        let emf = m.ke * self.omega;
+        // The loop's error uses the measured current; its rounding is held.
+        let target = self.reference - (self.measured() - self.i);
+        let u = m.kp * (target - self.i) + m.ki * self.z;
+        if u.abs() > m.bus {
+            // Saturated: u = ±V_bus, the integral held; L di/dt = u − R i − k_e ω.
+            let steady = (u.signum() * m.bus - emf) / m.r;
+            self.i = steady + (self.i - steady) * (-h * m.r / m.l).exp();
+            return;
+        }
+        // x = (i, z): ẋ = A x + c, exactly x(h) = Φ x + Ψ c.
+        let (phi, psi) = self.transition(h);
+        let x = nalgebra::Vector2::new(self.i, self.z);
+        let c = nalgebra::Vector2::new((m.kp * target - emf) / m.l, target);
+        let x = phi * x + psi * c;
+        (self.i, self.z) = (x[0], x[1]);
+    }
+
+    /// `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` of the unsaturated loop,
+    /// from the exponential of `[[A, I], [0, 0]]`; the drive's own step is kept.
+    fn transition(&mut self, h: f64) -> (nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>) {
+        if self.cached.0 == h {
+            return (self.cached.1, self.cached.2);
+        }
+        let m = &self.motor;
+        let mut a = nalgebra::Matrix4::<f64>::zeros();
+        a[(0, 0)] = -(m.kp + m.r) / m.l;
+        a[(0, 1)] = m.ki / m.l;
+        a[(1, 0)] = -1.0;
+        a[(0, 2)] = 1.0;
+        a[(1, 3)] = 1.0;
+        let e = (a * h).exp();
+        let (phi, psi) = (e.fixed_view::<2, 2>(0, 0).into_owned(), e.fixed_view::<2, 2>(0, 2).into_owned());
+        self.cached = (h, phi, psi);
+        (phi, psi)
+    }
+}
+
+/// The drives of all `N` joints, stepped at their own rate.
+#[derive(Clone, Copy, Debug)]
+pub struct Drive<const N: usize> {
+    joints: [JointDrive; N],
+    step: u64,
+}
+
+impl<const N: usize> Drive<N> {
+    /// The drive of a (validated) spec, at rest.
+    pub fn new(spec: &DriveSpec) -> Self {
+        Drive { joints: std::array::from_fn(|j| JointDrive::new(spec.motor(j))), step: spec.step_ns() }
+    }
+
+    /// The drive's own step (ns).
+    pub fn step_ns(&self) -> u64 {
+        self.step
+    }
+
+    /// The next instant of the drive's step grid after `t` (ns).
+    pub fn next_step(&self, t: u64) -> u64 {
+        (t / self.step + 1) * self.step
+    }
+
+    /// Advances `h` seconds under torque command `tau` at joint velocities `qd`.
+    pub fn advance(&mut self, h: f64, tau: &Vector<N>, qd: &Vector<N>) {
+        for (j, d) in self.joints.iter_mut().enumerate() {
+            d.advance(h, tau[j], qd[j]);
+        }
+    }
+
+    /// The joint torques applied now (N·m).
+    pub fn torque(&self) -> Vector<N> {
+        Vector::from_fn(|j, _| self.joints[j].torque())
+    }
+
+    /// The winding currents (A).
+    pub fn current(&self) -> Vector<N> {
+        Vector::from_fn(|j, _| self.joints[j].current())
+    }
+
+    /// The voltages applied (V).
+    pub fn voltage(&self) -> Vector<N> {
+        Vector::from_fn(|j, _| self.joints[j].voltage())
+    }
+
+    /// `n² J_m` of each joint (kg·m²).
+    pub fn reflected_inertia(&self) -> Vector<N> {
+        Vector::from_fn(|j, _| {
+            let m = &self.joints[j].motor;
+            m.gear * m.gear * m.rotor_inertia
+        })
+    }
+}
+
+/// A model with each joint's reflected rotor inertia on the diagonal of `M`.
+pub struct Rotor<const N: usize> {
+    /// The rigid body.
+    pub inner: Box<dyn crate::Dynamics<N>>,
+    /// `n² J_m` per joint (kg·m²).
+    pub inertia: Vector<N>,
+}
+
+impl<const N: usize> crate::Dynamics<N> for Rotor<N> {
+    fn mass_matrix(&self, q: &Vector<N>) -> Matrix<N> {
+        self.inner.mass_matrix(q) + Matrix::from_diagonal(&self.inertia)
+    }
+    fn coriolis(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
+        self.inner.coriolis(q, qd)
+    }
+    fn gravity(&self, q: &Vector<N>) -> Vector<N> {
+        self.inner.gravity(q)
+    }
+    fn terms(&self, q: &Vector<N>, qd: &Vector<N>) -> crate::Terms<N> {
+        let mut t = self.inner.terms(q, qd);
+        t.m += Matrix::from_diagonal(&self.inertia);
+        t
+    }
+    /// A constant diagonal keeps the inner model's zero pattern.
+    fn solve_mass(&self, m: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
+        self.inner.solve_mass(m, b)
+    }
+    fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
+        self.inner.coriolis_matrix(q, qd)
+    }
+}
