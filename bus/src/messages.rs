@@ -77,7 +77,24 @@ pub struct Sensors {
     pub q: Joints,
     /// Joint velocities (rad/s).
     pub qd: Joints,
+    /// The drive's state at the sample, zero without `[drive]`.
+    pub drive: DriveState,
 }
+
+/// What the drive of each joint applies at a sample (`[drive]`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+pub struct DriveState {
+    /// Winding currents (A).
+    pub current: Joints,
+    /// Voltages the current loops apply (V).
+    pub voltage: Joints,
+    /// Joint torques the motors apply (N·m).
+    pub tau: Joints,
+}
+
+/// The trace's per-joint columns of a run with a `[drive]`, after the others.
+pub const DRIVE_COLUMNS: [&str; 3] = ["i", "u", "tau_drive"];
 
 /// Supervisor → observer: the measurement after the sensor boundary.
 #[repr(C)]

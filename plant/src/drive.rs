@@ -9,8 +9,9 @@
 //!   measured current `i_m = i + b` rounded to the sensor's resolution;
 //! - bus limit: `|u| ≤ V_bus`; while the loop asks for more, `u = ±V_bus`
 //!   and `z` is held (conditional integration, the anti-windup);
-//! - applied torque: `τ = n η k_t i`, and the rotor's reflected inertia
-//!   `n² J_m` on the diagonal of `M` ([`Rotor`]).
+//! - applied torque: `τ = n η k_t i`, within the scenario's torque limit,
+//!   and the rotor's reflected inertia `n² J_m` on the diagonal of `M`
+//!   ([`Rotor`]).
 //!
 //! The drive steps at its own rate, and also at every instant at which the
 //! plant's input changes (actuation, fault switches). Within a step the
@@ -119,8 +120,8 @@ impl DriveSpec {
     }
 
     /// The drive's step (ns), at least 1.
-    pub fn step_ns(&self) -> u64 {
-        ((1e9 / self.rate).round() as u64).max(1)
+    pub fn step_ns(&self) -> bus::Time {
+        ((1e9 / self.rate).round() as bus::Time).max(1)
     }
 
     /// The motor of joint `j` (0-based), gains filled in from the bandwidth.
@@ -171,10 +172,59 @@ pub struct Motor {
     pub resolution: f64,
 }
 
+/// A fault of the drive (`[[fault]]` with `target = "drive"`): from
+/// `start` until `end` (ns), on `joint` (0-based; every joint if `None`),
+/// its magnitude scaled by the onset profile `β(t) = 1 − e^(−κ(t − start))`
+/// (`ramp` κ; a step if `None`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriveFault {
+    /// Onset (ns).
+    pub start: bus::Time,
+    /// End (ns); never if `None`.
+    pub end: Option<bus::Time>,
+    /// Onset rate κ (1/s).
+    pub ramp: Option<f64>,
+    /// The joint (0-based); every joint if `None`.
+    pub joint: Option<usize>,
+    /// Current-sensor bias `b` (A): the loop sees `i + b`.
+    pub current_bias: f64,
+    /// An open phase: the lost fraction of `k_t`.
+    pub open_phase: f64,
+    /// The lost fraction of `V_bus`.
+    pub bus_sag: f64,
+}
+
+impl DriveFault {
+    /// `β` at `t` (ns): 0 outside the fault.
+    fn profile(&self, t: bus::Time) -> f64 {
+        if t < self.start || self.end.is_some_and(|e| t >= e) {
+            return 0.0;
+        }
+        self.ramp.map_or(1.0, |k| 1.0 - (-k * bus::secs(t - self.start)).exp())
+    }
+}
+
+/// What the active drive faults do to one joint's drive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Impairment {
+    /// Added to the measured current (A).
+    bias: f64,
+    /// Factor on `k_t` in the applied torque.
+    torque: f64,
+    /// Factor on `V_bus`.
+    bus: f64,
+}
+
+impl Impairment {
+    const NONE: Impairment = Impairment { bias: 0.0, torque: 1.0, bus: 1.0 };
+}
+
 /// One joint's drive: its motor and the loop's state `(i, z)`.
 #[derive(Clone, Copy, Debug)]
 pub struct JointDrive {
     motor: Motor,
+    /// What the drive faults do now.
+    impaired: Impairment,
     /// Winding current (A).
     i: f64,
     /// The current loop's integral of its error (A·s).
@@ -189,7 +239,15 @@ pub struct JointDrive {
 impl JointDrive {
     /// At rest: no current, an empty integral.
     pub fn new(motor: Motor) -> Self {
-        JointDrive { motor, i: 0.0, z: 0.0, reference: 0.0, omega: 0.0, cached: (f64::NAN, Default::default(), Default::default()) }
+        JointDrive {
+            motor,
+            impaired: Impairment::NONE,
+            i: 0.0,
+            z: 0.0,
+            reference: 0.0,
+            omega: 0.0,
+            cached: (f64::NAN, Default::default(), Default::default()),
+        }
     }
 
     /// The winding current `i` (A).
@@ -202,22 +260,28 @@ impl JointDrive {
         self.z
     }
 
-    /// The current the loop sees: `i` rounded to the sensor's resolution.
+    /// The current the loop sees: `i` plus a sensor fault's bias, rounded
+    /// to the sensor's resolution.
     pub fn measured(&self) -> f64 {
-        let res = self.motor.resolution;
-        if res > 0.0 { (self.i / res).round() * res } else { self.i }
+        let (res, seen) = (self.motor.resolution, self.i + self.impaired.bias);
+        if res > 0.0 { (seen / res).round() * res } else { seen }
+    }
+
+    /// The bus voltage available now (V).
+    fn bus(&self) -> f64 {
+        self.motor.bus * self.impaired.bus
     }
 
     /// The voltage the loop applies now, within the bus limit (V).
     pub fn voltage(&self) -> f64 {
         let m = &self.motor;
-        (m.kp * (self.reference - self.measured()) + m.ki * self.z).clamp(-m.bus, m.bus)
+        (m.kp * (self.reference - self.measured()) + m.ki * self.z).clamp(-self.bus(), self.bus())
     }
 
     /// The joint torque the motor applies (N·m).
     pub fn torque(&self) -> f64 {
         let m = &self.motor;
-        m.gear * m.efficiency * m.kt * self.i
+        m.gear * m.efficiency * m.kt * self.impaired.torque * self.i
     }
 
     /// Advances `h` seconds under torque command `tau` (N·m, joint side) at
@@ -230,9 +294,9 @@ impl JointDrive {
         // The loop's error uses the measured current; its rounding is held.
         let target = self.reference - (self.measured() - self.i);
         let u = m.kp * (target - self.i) + m.ki * self.z;
-        if u.abs() > m.bus {
+        if u.abs() > self.bus() {
             // Saturated: u = ±V_bus, the integral held; L di/dt = u − R i − k_e ω.
-            let steady = (u.signum() * m.bus - emf) / m.r;
+            let steady = (u.signum() * self.bus() - emf) / m.r;
             self.i = steady + (self.i - steady) * (-h * m.r / m.l).exp();
             return;
         }
@@ -265,26 +329,63 @@ impl JointDrive {
 }
 
 /// The drives of all `N` joints, stepped at their own rate.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Drive<const N: usize> {
     joints: [JointDrive; N],
-    step: u64,
+    step: bus::Time,
+    /// The most torque each joint's drive applies (N·m).
+    limit: Vector<N>,
+    faults: Vec<DriveFault>,
 }
 
 impl<const N: usize> Drive<N> {
     /// The drive of a (validated) spec, at rest.
     pub fn new(spec: &DriveSpec) -> Self {
-        Drive { joints: std::array::from_fn(|j| JointDrive::new(spec.motor(j))), step: spec.step_ns() }
+        Drive {
+            joints: std::array::from_fn(|j| JointDrive::new(spec.motor(j))),
+            step: spec.step_ns(),
+            limit: Vector::repeat(f64::INFINITY),
+            faults: Vec::new(),
+        }
+    }
+
+    /// Limits the torque each joint's drive applies to ±`limit` (N·m): the
+    /// torque limit acts on the applied torque, as it does without a drive.
+    pub fn with_torque_limit(mut self, limit: Vector<N>) -> Self {
+        self.limit = limit;
+        self
+    }
+
+    /// Adds the drive faults of the scenario.
+    pub fn with_faults(mut self, faults: Vec<DriveFault>) -> Self {
+        self.faults = faults;
+        self
     }
 
     /// The drive's own step (ns).
-    pub fn step_ns(&self) -> u64 {
+    pub fn step_ns(&self) -> bus::Time {
         self.step
     }
 
-    /// The next instant of the drive's step grid after `t` (ns).
-    pub fn next_step(&self, t: u64) -> u64 {
-        (t / self.step + 1) * self.step
+    /// The next instant after `t` (ns) at which the drive steps: its own
+    /// grid, or a drive fault's start or end.
+    pub fn next_step(&self, t: bus::Time) -> bus::Time {
+        let grid = (t.div_euclid(self.step) + 1) * self.step;
+        self.faults.iter().flat_map(|f| [Some(f.start), f.end]).flatten().filter(|&e| e > t).fold(grid, bus::Time::min)
+    }
+
+    /// Sets what the drive faults active at `t` (ns) do, for the step from `t`.
+    pub fn enter(&mut self, t: bus::Time) {
+        for (j, d) in self.joints.iter_mut().enumerate() {
+            let mut w = Impairment::NONE;
+            for f in self.faults.iter().filter(|f| f.joint.is_none_or(|k| k == j)) {
+                let b = f.profile(t);
+                w.bias += b * f.current_bias;
+                w.torque *= 1.0 - b * f.open_phase;
+                w.bus *= 1.0 - b * f.bus_sag;
+            }
+            d.impaired = w;
+        }
     }
 
     /// Advances `h` seconds under torque command `tau` at joint velocities `qd`.
@@ -294,9 +395,9 @@ impl<const N: usize> Drive<N> {
         }
     }
 
-    /// The joint torques applied now (N·m).
+    /// The joint torques applied now, within the torque limit (N·m).
     pub fn torque(&self) -> Vector<N> {
-        Vector::from_fn(|j, _| self.joints[j].torque())
+        Vector::from_fn(|j, _| self.joints[j].torque().clamp(-self.limit[j], self.limit[j]))
     }
 
     /// The winding currents (A).

@@ -11,10 +11,16 @@
 //! error. An [`Actuation`] takes effect exactly at its `apply_at`; until then
 //! the previous torque is held. Actuations are applied in order; a dropped
 //! one is ignored (the last torque is held).
+//!
+//! With a [`Drive`] the actuation is the motors' torque command, and the
+//! rigid body gets the torque the motors apply: the drive steps on its own
+//! grid as well, and over each segment both parts start from the same
+//! instant's state (the drive's torque and the joint velocity are held).
 
-use bus::{Actuation, Header, Sensors, Time, joints, secs, to_vector};
+use bus::{Actuation, DriveState, Header, Sensors, Time, joints, secs, to_vector};
 
 use crate::disturbance::Disturbance;
+use crate::drive::{Drive, Rotor};
 use crate::friction::Friction;
 use crate::integrator::Integrator;
 use crate::{Dynamics, Vector};
@@ -40,6 +46,8 @@ pub struct Plant<const N: usize> {
     next_switch: usize,
     friction: Friction<N>,
     disturbance: Disturbance<N>,
+    /// The motors between the actuation and the rigid body; none: ideal.
+    drive: Option<Drive<N>>,
     integrator: Integrator,
     substep: Time,
     t: Time,
@@ -70,6 +78,7 @@ impl<const N: usize> Plant<N> {
             next_switch: 0,
             friction,
             disturbance,
+            drive: None,
             integrator,
             substep,
             t: 0,
@@ -90,6 +99,16 @@ impl<const N: usize> Plant<N> {
         self
     }
 
+    /// Puts `drive` between the actuation and the rigid body: the actuation
+    /// is its torque command, and the rotors' reflected inertia adds to the
+    /// model's (and to every model switch's) `M`.
+    pub fn with_drive(self, drive: Drive<N>) -> Self {
+        let inertia = drive.reflected_inertia();
+        let rotor = |inner| Box::new(Rotor { inner, inertia }) as Box<dyn Dynamics<N>>;
+        let switches = self.switches.into_iter().map(|s| ModelSwitch { at: s.at, model: rotor(s.model) }).collect();
+        Plant { model: rotor(self.model), switches, drive: Some(drive), ..self }
+    }
+
     /// Sets the run hash written into the sensor headers.
     pub fn with_run(mut self, run: u64) -> Self {
         self.run = run;
@@ -106,15 +125,27 @@ impl<const N: usize> Plant<N> {
         (self.q, self.qd)
     }
 
-    /// The torque being applied now.
+    /// The torque being applied now: the drive's, or the actuation's.
     pub fn applied(&self) -> Vector<N> {
-        self.tau
+        self.drive.as_ref().map_or(self.tau, Drive::torque)
     }
 
     /// The true state as a sensor message for step `k`.
     pub fn sense(&self, k: u64) -> Sensors {
         let finite = self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite());
-        Sensors { h: Header::new(self.run, k, self.t), dof: N as u32, diverged: (!finite) as u32, q: joints(&self.q), qd: joints(&self.qd) }
+        let drive = self.drive.as_ref().map_or(DriveState::default(), |d| DriveState {
+            current: joints(&d.current()),
+            voltage: joints(&d.voltage()),
+            tau: joints(&d.torque()),
+        });
+        Sensors {
+            h: Header::new(self.run, k, self.t),
+            dof: N as u32,
+            diverged: (!finite) as u32,
+            q: joints(&self.q),
+            qd: joints(&self.qd),
+            drive,
+        }
     }
 
     /// Queues an actuation and its mid-period switches (a dropped one is
@@ -157,6 +188,9 @@ impl<const N: usize> Plant<N> {
             self.len -= 1;
         }
         self.disturbance.enter(self.t);
+        if let Some(d) = &mut self.drive {
+            d.enter(self.t);
+        }
         while self.next_switch < self.switches.len() && self.switches[self.next_switch].at <= self.t {
             std::mem::swap(&mut self.model, &mut self.switches[self.next_switch].model);
             self.next_switch += 1;
@@ -188,11 +222,19 @@ impl<const N: usize> Plant<N> {
             if let Some(e) = self.disturbance.next_edge(self.t) {
                 end = end.min(e);
             }
+            if let Some(d) = &self.drive {
+                end = end.min(d.next_step(self.t));
+            }
             let dt = end - self.t;
-            let (model, friction, dist, tau) = (&*self.model, &self.friction, &self.disturbance, self.tau);
+            let tau = self.applied();
+            let (model, friction, dist) = (&*self.model, &self.friction, &self.disturbance);
             let (q, qd) = self
                 .integrator
                 .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau));
+            // The drive over the same segment, from the same instant's state.
+            if let Some(d) = &mut self.drive {
+                d.advance(secs(dt), &self.tau, &self.qd);
+            }
             self.q = q;
             self.qd = qd;
             self.t = end;

@@ -176,3 +176,181 @@ fn a_drive_spec_names_the_field_it_refuses() {
     let e = toml::from_str::<DriveSpec>("resistance = 1\ninductance = 1e-3\nbus_voltage = 24").unwrap_err();
     assert!(e.to_string().contains("torque_constant"), "{e}");
 }
+
+/// A rigid rotor of inertia `J` (no gravity, no Coriolis).
+struct Inertia(f64);
+
+impl Dynamics<1> for Inertia {
+    fn mass_matrix(&self, _: &plant::Vector<1>) -> plant::Matrix<1> {
+        plant::Matrix::<1>::from_element(self.0)
+    }
+    fn coriolis(&self, _: &plant::Vector<1>, _: &plant::Vector<1>) -> plant::Vector<1> {
+        plant::Vector::<1>::zeros()
+    }
+    fn gravity(&self, _: &plant::Vector<1>) -> plant::Vector<1> {
+        plant::Vector::<1>::zeros()
+    }
+}
+
+/// The plant's rotor under a constant torque command through a drive
+/// stepping at `rate`: `(q, q̇, i)` every millisecond for 50 ms.
+fn rotor_run(rate: f64) -> Vec<[f64; 3]> {
+    use plant::integrator::{Integrator, Method, Tolerance};
+    let spec: DriveSpec = toml::from_str(&format!(
+        "rate = {rate}\nresistance = 0.8\ninductance = 2.5e-3\ntorque_constant = 0.12\nbus_voltage = 1e6\ngear_ratio = 50\nefficiency = 0.9\nrotor_inertia = 3e-5\ncurrent_kp = 0.6\ncurrent_ki = 900"
+    ))
+    .unwrap();
+    spec.validate(1).unwrap();
+    let integ = Integrator::new(Method::Rk4, Tolerance::default());
+    let zero = plant::Vector::<1>::zeros();
+    let mut p = plant::Plant::new(
+        Box::new(Inertia(0.05)),
+        plant::friction::Friction::none(),
+        plant::disturbance::Disturbance::none(),
+        integ,
+        1_000_000,
+        zero,
+        zero,
+    )
+    .with_drive(Drive::new(&spec));
+    let act = bus::Actuation { dof: 1, tau: bus::joints(&plant::Vector::<1>::new(torque_for(&motor(), 2.0))), ..Default::default() };
+    p.push(&act);
+    // Later actuations are dropped: the first command holds.
+    let mut held = act;
+    held.dropped = 1;
+    let mut out = Vec::new();
+    for k in 1..=50 {
+        let s = p.advance(&held, k * 1_000_000, k as u64);
+        out.push([s.q[0], s.qd[0], s.drive.current[0]]);
+    }
+    out
+}
+
+#[test]
+fn a_rotor_through_its_drive_converges_to_the_coupled_systems_exponential() {
+    // States (q, q̇, i, z) and the constant input: one linear system,
+    // q̈ = n η k_t i / (J + n² J_m), L di/dt = u − R i − k_e n q̇, with the
+    // loop's u (motor() has the gains used above).
+    let m = motor();
+    let (j, target) = (0.05 + m.gear * m.gear * m.rotor_inertia, 2.0);
+    let mut a = nalgebra::SMatrix::<f64, 5, 5>::zeros();
+    a[(0, 1)] = 1.0;
+    a[(1, 2)] = m.gear * m.efficiency * m.kt / j;
+    a[(2, 1)] = -m.ke * m.gear / m.l;
+    a[(2, 2)] = -(m.kp + m.r) / m.l;
+    a[(2, 3)] = m.ki / m.l;
+    a[(2, 4)] = m.kp * target / m.l;
+    a[(3, 2)] = -1.0;
+    a[(3, 4)] = target;
+    let exact = |t: f64| (a * t).exp() * nalgebra::SVector::<f64, 5>::new(0.0, 0.0, 0.0, 0.0, 1.0);
+    let error = |rate: f64| {
+        let run = rotor_run(rate);
+        let mut worst = [0.0f64; 3];
+        for (k, got) in run.iter().enumerate() {
+            let x = exact((k + 1) as f64 * 1e-3);
+            for c in 0..3 {
+                worst[c] = worst[c].max((got[c] - x[c]).abs());
+            }
+        }
+        worst
+    };
+    let (coarse, fine) = (error(20_000.0), error(40_000.0));
+    eprintln!("drive at 20 kHz: |Δq|, |Δq̇|, |Δi| ≤ {coarse:?}; at 40 kHz: {fine:?}");
+    // Holding the torque and the velocity for a drive step is a first-order
+    // error: halving the step halves it, in every state.
+    for c in 0..3 {
+        let ratio = fine[c] / coarse[c];
+        assert!((0.4..0.6).contains(&ratio), "state {c}: error {} at 20 kHz, {} at 40 kHz", coarse[c], fine[c]);
+    }
+    // And it is small: under 1 % of the current's step at 20 kHz.
+    assert!(coarse[2] < 0.01 * target, "{coarse:?}");
+}
+
+#[test]
+fn the_torque_limit_acts_on_the_applied_torque() {
+    let spec: DriveSpec =
+        toml::from_str("resistance = 1\ninductance = 1e-3\ntorque_constant = 0.1\nbus_voltage = 24\ngear_ratio = 10").unwrap();
+    let mut d = Drive::<2>::new(&spec).with_torque_limit(plant::Vector::<2>::new(1.5, f64::INFINITY));
+    // 24 V into 1 Ω: up to 24 A, 24 N·m at the joint.
+    for _ in 0..100 {
+        d.advance(H, &plant::Vector::<2>::new(50.0, -50.0), &plant::Vector::<2>::zeros());
+    }
+    let (tau, i) = (d.torque(), d.current());
+    assert_eq!(tau[0], 1.5, "{tau}");
+    assert!((tau[1] - 10.0 * 0.1 * i[1]).abs() < 1e-12 && tau[1] < -20.0, "{tau}");
+}
+
+/// A one-joint drive of `motor()` with `fault`, stepping at 20 kHz.
+fn faulty(fault: plant::drive::DriveFault, bus: f64) -> Drive<1> {
+    let m = motor();
+    let spec: DriveSpec = toml::from_str(&format!(
+        "resistance = {}\ninductance = {}\ntorque_constant = {}\nback_emf = {}\ngear_ratio = {}\nefficiency = {}\nrotor_inertia = {}\nbus_voltage = {bus}\ncurrent_kp = {}\ncurrent_ki = {}",
+        m.r, m.l, m.kt, m.ke, m.gear, m.efficiency, m.rotor_inertia, m.kp, m.ki
+    ))
+    .unwrap();
+    Drive::new(&spec).with_faults(vec![fault])
+}
+
+/// Steps `d` from `from` to `to` (ns) as the plant does: on its grid and
+/// at the faults' instants, entering each step's faults first.
+fn step_drive(d: &mut Drive<1>, from: i64, to: i64, tau: f64) {
+    let mut t = from;
+    while t < to {
+        let end = d.next_step(t).min(to);
+        d.enter(t);
+        d.advance((end - t) as f64 * 1e-9, &plant::Vector::<1>::new(tau), &plant::Vector::<1>::zeros());
+        t = end;
+    }
+    d.enter(t);
+}
+
+#[test]
+fn an_open_phase_takes_its_fraction_of_the_torque_from_its_instant() {
+    let m = motor();
+    // An onset off the drive's grid: the drive steps there too.
+    let fault = plant::drive::DriveFault { start: 1_010_000, open_phase: 0.25, ..Default::default() };
+    let mut d = faulty(fault, f64::INFINITY);
+    assert_eq!(d.next_step(1_000_000), 1_010_000);
+    step_drive(&mut d, 0, 1_010_000, torque_for(&m, 2.0));
+    let full = m.gear * m.efficiency * m.kt * d.current()[0];
+    assert!((d.torque()[0] - full * 0.75).abs() < 1e-12 * full.abs(), "at the onset: {} against {}", d.torque()[0], full * 0.75);
+    step_drive(&mut d, 1_010_000, 200_000_000, torque_for(&m, 2.0));
+    // The loop still regulates the current (its reference does not know):
+    // the joint gets 75 % of the commanded torque.
+    assert!((d.current()[0] - 2.0).abs() < 1e-9, "{}", d.current()[0]);
+    assert!((d.torque()[0] - 0.75 * torque_for(&m, 2.0)).abs() < 1e-9);
+}
+
+#[test]
+fn a_biased_current_sensor_shifts_the_current_by_its_bias() {
+    // The integral drives the measured current i + b to the reference: i → i* − b.
+    let m = motor();
+    let fault = plant::drive::DriveFault { start: 150_000_000, end: Some(400_000_000), current_bias: 0.4, ..Default::default() };
+    let mut d = faulty(fault, f64::INFINITY);
+    step_drive(&mut d, 0, 150_000_000, torque_for(&m, 2.0));
+    assert!((d.current()[0] - 2.0).abs() < 1e-9);
+    step_drive(&mut d, 150_000_000, 400_000_000, torque_for(&m, 2.0));
+    assert!((d.current()[0] - 1.6).abs() < 1e-9, "{}", d.current()[0]);
+    // It ends: back to the reference.
+    step_drive(&mut d, 400_000_000, 650_000_000, torque_for(&m, 2.0));
+    assert!((d.current()[0] - 2.0).abs() < 1e-9, "{}", d.current()[0]);
+}
+
+#[test]
+fn a_bus_sag_lowers_a_saturated_current_along_the_windings_exponential() {
+    let m = motor();
+    let (bus, sag, at) = (24.0, 0.3, 100_000_000);
+    let mut d = faulty(plant::drive::DriveFault { start: at, bus_sag: sag, ..Default::default() }, bus);
+    // Locked rotor, a reference far beyond the bus: +V_bus throughout.
+    step_drive(&mut d, 0, at, 1e9);
+    let i0 = d.current()[0];
+    assert!((i0 - bus / m.r).abs() < 1e-9);
+    for k in 1..=100 {
+        let t = at + k * 50_000;
+        step_drive(&mut d, t - 50_000, t, 1e9);
+        let low = bus * (1.0 - sag) / m.r;
+        let exact = low + (i0 - low) * (-((t - at) as f64 * 1e-9) * m.r / m.l).exp();
+        assert!((d.current()[0] - exact).abs() < 1e-9, "t = {t}: {} against {exact}", d.current()[0]);
+        assert_eq!(d.voltage()[0], bus * (1.0 - sag));
+    }
+}

@@ -340,7 +340,7 @@ impl Boundary {
                         }
                     }
                 }
-                Target::Sensor => {}
+                Target::Sensor | Target::Drive => {}
             }
         }
         // Through the three links, then the boundary's latency; in order: a

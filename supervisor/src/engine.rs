@@ -105,9 +105,30 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
     let (model, switches) = s.uncertainty.true_model::<N>(&s.robot)?;
     let integ = Integrator::new(s.timing.integrator, Tolerance::default());
     let dist = Disturbance::<N>::new(&s.disturbance, s.run.seed)?;
-    Ok(Plant::new(model, Friction::new(&s.friction), dist, integ, s.timing.substep().ns(), vector(&q0), vector(&qd0))
+    let plant = Plant::new(model, Friction::new(&s.friction), dist, integ, s.timing.substep().ns(), vector(&q0), vector(&qd0))
         .with_switches(switches)
-        .with_run(run))
+        .with_run(run);
+    Ok(match &s.drive {
+        Some(d) => {
+            let limit = plant::Vector::<N>::from_fn(|j, _| s.safety.torque_limit.get(j).unwrap_or(f64::INFINITY));
+            let faults = s
+                .fault
+                .iter()
+                .filter(|f| f.target == crate::faults::Target::Drive)
+                .map(|f| plant::drive::DriveFault {
+                    start: bus::from_secs(f.onset()),
+                    end: f.end.map(bus::from_secs),
+                    ramp: f.ramp,
+                    joint: f.joint.map(|j| j - 1),
+                    current_bias: f.current_bias.unwrap_or(0.0),
+                    open_phase: f.open_phase.unwrap_or(0.0),
+                    bus_sag: f.bus_sag.unwrap_or(0.0),
+                })
+                .collect();
+            plant.with_drive(plant::drive::Drive::new(d).with_torque_limit(limit).with_faults(faults))
+        }
+        None => plant,
+    })
 }
 
 /// The observer of a scenario.
@@ -256,7 +277,7 @@ impl<W: Write + Send + 'static> Core<W> {
         out: W,
         writer: crate::record::TraceWriter,
     ) -> std::io::Result<Self> {
-        let trace = Trace::new(out, dof, aux, s.recording.every, writer)?.with_period(s.timing.period.ns());
+        let trace = Trace::new(out, dof, aux, s.drive.is_some(), s.recording.every, writer)?.with_period(s.timing.period.ns());
         Ok(Core::with_trace(s, dof, run, trace))
     }
 

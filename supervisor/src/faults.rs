@@ -42,6 +42,8 @@ pub enum Target {
     Sensor,
     /// The link between control PC and drive.
     Link,
+    /// The drive's motor and current loop (`[drive]`), in the plant.
+    Drive,
 }
 
 impl Target {
@@ -51,6 +53,7 @@ impl Target {
             Target::Actuator => "actuator",
             Target::Sensor => "sensor",
             Target::Link => "link",
+            Target::Drive => "drive",
         }
     }
 }
@@ -245,6 +248,18 @@ fault_spec! {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         #[arg(long)]
         pub drop: Option<f64> => [Link] Unit;
+        /// Drive: current-sensor bias; the loop sees i + b (A).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long, allow_negative_numbers = true)]
+        pub current_bias: Option<f64> => [Drive] Any;
+        /// Drive: an open phase, as the lost fraction of the torque constant, in [0, 1].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub open_phase: Option<f64> => [Drive] Unit;
+        /// Drive: DC-bus sag, the lost fraction of the bus voltage, in [0, 1].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub bus_sag: Option<f64> => [Drive] Unit;
     }
 }
 

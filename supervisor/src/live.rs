@@ -192,6 +192,11 @@ impl Live {
                 if let Err(e) = spec.validate(dof) {
                     return no(e.to_string());
                 }
+                if spec.target == Target::Drive {
+                    return no("a drive fault acts in the plant's drive, which takes its faults from the scenario: schedule it as a \
+                         [[fault]] with target = \"drive\" (a running graph cannot take one yet)"
+                        .into());
+                }
                 // As validate's timing check: the plant queues at most
                 // QUEUE pending actuations.
                 let extra = spec.latency.map_or(0, |l| l.ns()) + spec.jitter.map_or(0, |j| j.ns());

@@ -30,8 +30,7 @@ pub enum TraceWriter {
 
 /// Writes `trace.csv` rows.
 pub struct Trace<W: Write + Send + 'static> {
-    dof: usize,
-    aux: usize,
+    cols: Columns,
     every: u64,
     period: bus::Time,
     out: Out<W>,
@@ -44,21 +43,29 @@ enum Out<W: Write + Send + 'static> {
 }
 
 impl<W: Write + Send + 'static> Trace<W> {
-    /// A trace of `dof` joints with the law's diagnostic columns `aux`,
-    /// every `every`-th step, formatted where `writer` says.
-    pub fn new(mut out: W, dof: usize, aux: &[&str], every: u32, writer: TraceWriter) -> std::io::Result<Self> {
-        let mut cols = vec!["t".to_string()];
-        for name in bus::JOINT_COLUMNS {
-            cols.extend((1..=dof).map(|i| format!("{name}{i}")));
+    /// A trace of `dof` joints with the law's diagnostic columns `aux`
+    /// (and the drive's, [`bus::DRIVE_COLUMNS`], when `drive`), every
+    /// `every`-th step, formatted where `writer` says.
+    pub fn new(mut out: W, dof: usize, aux: &[&str], drive: bool, every: u32, writer: TraceWriter) -> std::io::Result<Self> {
+        let mut names = vec!["t".to_string()];
+        let joints = |names: &mut Vec<String>, groups: &[&str]| {
+            for name in groups {
+                names.extend((1..=dof).map(|i| format!("{name}{i}")));
+            }
+        };
+        joints(&mut names, &bus::JOINT_COLUMNS);
+        names.extend(aux.iter().map(|a| a.to_string()));
+        names.extend(bus::STEP_COLUMNS.map(String::from));
+        if drive {
+            joints(&mut names, &bus::DRIVE_COLUMNS);
         }
-        cols.extend(aux.iter().map(|a| a.to_string()));
-        cols.extend(bus::STEP_COLUMNS.map(String::from));
-        writeln!(out, "{}", cols.join(","))?;
+        writeln!(out, "{}", names.join(","))?;
+        let cols = Columns { dof, aux: aux.len(), drive };
         let out = match writer {
             TraceWriter::Inline => Out::Inline(out),
-            TraceWriter::Background => Out::Background(Background::start(out, dof, aux.len())),
+            TraceWriter::Background => Out::Background(Background::start(out, cols)),
         };
-        Ok(Trace { dof, aux: aux.len(), every: every.max(1) as u64, period: 0, out })
+        Ok(Trace { cols, every: every.max(1) as u64, period: 0, out })
     }
 
     /// Sets the control period (ns): the `t` column is then the step's
@@ -70,7 +77,7 @@ impl<W: Write + Send + 'static> Trace<W> {
 
     /// A trace that records nothing (sweeps keep only the metrics).
     pub fn discard(out: W) -> Self {
-        Trace { dof: 0, aux: 0, every: 1, period: 0, out: Out::Discard(out) }
+        Trace { cols: Columns { dof: 0, aux: 0, drive: false }, every: 1, period: 0, out: Out::Discard(out) }
     }
 
     /// Records the row of one step (every `every`-th step) without heap
@@ -80,17 +87,17 @@ impl<W: Write + Send + 'static> Trace<W> {
         if !s.h.step.is_multiple_of(self.every) {
             return Ok(());
         }
-        let (n, aux) = (self.dof, self.aux);
+        let cols = self.cols;
         let t = if self.period > 0 { s.h.step as bus::Time * self.period } else { s.h.t };
         match &mut self.out {
             Out::Inline(w) => {
                 let mut v = Values::BLANK;
-                v.fill(t, s, e, c, a, flags, safety, n, aux);
+                v.fill(t, s, e, c, a, flags, safety, cols);
                 let mut row = Row::new();
-                row.format(&v, n, aux);
+                row.format(&v, cols);
                 w.write_all(row.bytes())
             }
-            Out::Background(b) => b.push(|v| v.fill(t, s, e, c, a, flags, safety, n, aux)),
+            Out::Background(b) => b.push(|v| v.fill(t, s, e, c, a, flags, safety, cols)),
             Out::Discard(_) => Ok(()),
         }
     }
@@ -109,13 +116,25 @@ impl<W: Write + Send + 'static> Trace<W> {
     }
 }
 
-/// Longest trace row: 10 groups of 7 joints, 8 diagnostics, 6 more fields,
-/// each at most 24 bytes with its comma.
-const ROW: usize = (10 * bus::MAX_DOF + bus::AUX + 6) * 25;
+/// Which columns a trace has.
+#[derive(Clone, Copy, Debug)]
+struct Columns {
+    dof: usize,
+    aux: usize,
+    /// The drive's three groups after the others.
+    drive: bool,
+}
+
+/// Groups of joint columns, the drive's included.
+const GROUPS: usize = bus::JOINT_COLUMNS.len() + bus::DRIVE_COLUMNS.len();
+
+/// Longest trace row: 13 groups of 7 joints, the diagnostics, 6 more
+/// fields, each at most 24 bytes with its comma.
+const ROW: usize = (GROUPS * bus::MAX_DOF + bus::AUX + 6) * 25;
 
 /// Most numbers of a row: t, 10 groups of joints, diagnostics, latency,
-/// t_sample, t_actuate.
-const VALS: usize = 10 * bus::MAX_DOF + bus::AUX + 4;
+/// t_sample, t_actuate, the drive's 3 groups.
+const VALS: usize = GROUPS * bus::MAX_DOF + bus::AUX + 4;
 
 /// The numbers of one row before formatting.
 #[derive(Clone, Copy)]
@@ -132,18 +151,8 @@ impl Values {
     /// Writes the numbers of one step into `self`, touching only the
     /// entries the row uses.
     #[allow(clippy::too_many_arguments)]
-    fn fill(
-        &mut self,
-        t: bus::Time,
-        s: &Sensors,
-        e: &Estimate,
-        c: &Command,
-        a: &Actuation,
-        flags: FaultFlags,
-        safety: u32,
-        n: usize,
-        aux: usize,
-    ) {
+    fn fill(&mut self, t: bus::Time, s: &Sensors, e: &Estimate, c: &Command, a: &Actuation, flags: FaultFlags, safety: u32, cols: Columns) {
+        let (n, aux) = (cols.dof, cols.aux);
         let v = &mut self.v;
         v[0] = secs(t);
         let mut k = 1;
@@ -164,6 +173,11 @@ impl Values {
         // reaches the plant (never, for a dropped command).
         let actuate = if a.dropped != 0 { f64::NAN } else { secs(a.apply_at) };
         put(&[secs(a.apply_at - a.h.t), secs(s.h.t), actuate]);
+        if cols.drive {
+            for g in [&s.drive.current[..n], &s.drive.voltage[..n], &s.drive.tau[..n]] {
+                put(g);
+            }
+        }
         self.flags = flags;
         self.safety = safety;
         self.dropped = a.dropped != 0;
@@ -186,10 +200,10 @@ impl Row {
     }
 
     /// t, the joint groups and diagnostics, fault, safety, dropped, latency,
-    /// t_sample, t_actuate.
-    fn format(&mut self, v: &Values, dof: usize, aux: usize) {
+    /// t_sample, t_actuate, the drive's groups.
+    fn format(&mut self, v: &Values, cols: Columns) {
         self.len = 0;
-        let last = 1 + 10 * dof + aux;
+        let last = 1 + bus::JOINT_COLUMNS.len() * cols.dof + cols.aux;
         self.num(v.v[0]);
         v.v[1..last].iter().for_each(|&x| self.field(x));
         self.text(b",");
@@ -197,7 +211,8 @@ impl Row {
         self.text(b",");
         self.text(itoa::Buffer::new().format(v.safety).as_bytes());
         self.text(if v.dropped { b",1" } else { b",0" });
-        v.v[last..last + 3].iter().for_each(|&x| self.field(x));
+        let drive = if cols.drive { bus::DRIVE_COLUMNS.len() * cols.dof } else { 0 };
+        v.v[last..last + 3 + drive].iter().for_each(|&x| self.field(x));
         self.text(b"\n");
     }
 
@@ -248,7 +263,7 @@ struct Background<W: Write + Send + 'static> {
 }
 
 impl<W: Write + Send + 'static> Background<W> {
-    fn start(out: W, dof: usize, aux: usize) -> Self {
+    fn start(out: W, cols: Columns) -> Self {
         let slots: Box<[UnsafeCell<Values>]> = (0..QUEUE).map(|_| UnsafeCell::new(Values::BLANK)).collect();
         // All-zero slots may come from untouched zero pages: touch them now,
         // not with a page fault on the stepping thread (and a resident set
@@ -267,7 +282,7 @@ impl<W: Write + Send + 'static> Background<W> {
         let q = queue.clone();
         let thread = std::thread::Builder::new()
             .name("trace-writer".into())
-            .spawn(move || writer_thread(&q, out, dof, aux))
+            .spawn(move || writer_thread(&q, out, cols))
             .expect("spawning the trace writer thread");
         Background { queue, tail: 0, thread: Some(thread) }
     }
@@ -321,7 +336,7 @@ impl<W: Write + Send + 'static> Drop for Background<W> {
     }
 }
 
-fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W, std::io::Result<()>) {
+fn writer_thread<W: Write>(q: &Queue, mut out: W, cols: Columns) -> (W, std::io::Result<()>) {
     let mut row = Row::new();
     let mut tail = q.tail.load(Relaxed);
     loop {
@@ -337,7 +352,7 @@ fn writer_thread<W: Write>(q: &Queue, mut out: W, dof: usize, aux: usize) -> (W,
         while tail < head {
             // SAFETY: see `Queue`: published by the producer, not rewritten
             // before `tail` moves past it.
-            row.format(unsafe { &*q.slots[tail % QUEUE].get() }, dof, aux);
+            row.format(unsafe { &*q.slots[tail % QUEUE].get() }, cols);
             tail += 1;
             // Hand slots back in batches (and at the end of what is there).
             if tail.is_multiple_of(64) || tail == head {

@@ -38,6 +38,11 @@ pub struct Scenario {
     /// External disturbance on the true plant.
     #[serde(default)]
     pub disturbance: DisturbanceSpec,
+    /// The motor and current loop of each joint between the actuator
+    /// boundary and the rigid body (docs/drive.md); none: an ideal drive
+    /// that applies the commanded torque at once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drive: Option<plant::drive::DriveSpec>,
     /// Reference trajectory.
     pub reference: ReferenceSpec,
     /// Velocity observer.

@@ -83,6 +83,9 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if !(s.friction.tanh_width.is_finite() && s.friction.tanh_width >= 0.0) {
         bad("friction.tanh_width", "must be ≥ 0")?;
     }
+    if let Some(d) = &s.drive {
+        d.validate(dof)?;
+    }
     for (i, x) in s.disturbance.sine.iter().enumerate() {
         len(&format!("disturbance.sine.{}.amplitude", i + 1), &x.amplitude, dof)?;
     }
@@ -102,6 +105,9 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     integer_exponents(s)?;
     for (i, f) in s.fault.iter().enumerate() {
         f.validate(dof).map_err(|e| e.under(&format!("fault.{}", i + 1)))?;
+        if f.target == crate::faults::Target::Drive && s.drive.is_none() {
+            bad(&format!("fault.{}.target", i + 1), "a drive fault needs a [drive] (the ideal drive has no motor to fail)")?;
+        }
     }
     for (i, a) in s.fault.iter().enumerate() {
         for (j, b) in s.fault.iter().enumerate().skip(i + 1) {

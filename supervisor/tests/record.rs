@@ -67,7 +67,7 @@ impl Write for Slow {
 #[test]
 fn a_full_queue_makes_the_step_wait_and_loses_no_row() {
     let rows = 20_000u64;
-    let mut t = Trace::new(Slow(Vec::new()), 2, &[], 1, TraceWriter::Background).unwrap();
+    let mut t = Trace::new(Slow(Vec::new()), 2, &[], false, 1, TraceWriter::Background).unwrap();
     for k in 0..rows {
         let (s, e, c, a) = step(k);
         t.row(&s, &e, &c, &a, 0, 0).unwrap();
@@ -90,7 +90,7 @@ fn a_failing_trace_file_is_reported() {
         Err(e) => return skip::skip(&format!("cannot open /dev/full: {e}")),
     };
     // The header fits the BufWriter's buffer; a row or the final flush fails.
-    let mut t = Trace::new(std::io::BufWriter::new(full), 2, &[], 1, TraceWriter::Background).unwrap();
+    let mut t = Trace::new(std::io::BufWriter::new(full), 2, &[], false, 1, TraceWriter::Background).unwrap();
     let mut failed = false;
     for k in 0..50_000 {
         let (s, e, c, a) = step(k);
