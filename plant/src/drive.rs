@@ -66,6 +66,10 @@ pub struct DriveSpec {
     /// Resolution of the current sensor (A); 0: exact.
     #[serde(default = "zero")]
     pub current_resolution: PerJoint,
+    /// Encoder counts per motor revolution; the measured joint position is
+    /// a whole number of counts of `2π / (counts · n)` rad. 0: ideal.
+    #[serde(default = "zero")]
+    pub encoder_counts: PerJoint,
 }
 
 fn default_rate() -> f64 {
@@ -107,6 +111,12 @@ impl DriveSpec {
         self.efficiency.check(&field("efficiency"), dof, |x| x > 0.0 && x <= 1.0, "in (0, 1]")?;
         self.rotor_inertia.check(&field("rotor_inertia"), dof, |x| x >= 0.0, "0 or more kg·m²")?;
         self.current_resolution.check(&field("current_resolution"), dof, |x| x >= 0.0, "0 (exact) or more A")?;
+        self.encoder_counts.check(
+            &field("encoder_counts"),
+            dof,
+            |x| x >= 0.0 && x.fract() == 0.0,
+            "0 (ideal) or a whole number of counts",
+        )?;
         for (name, v, what) in [
             ("back_emf", &self.back_emf, "0 or more V·s/rad"),
             ("current_kp", &self.current_kp, "0 or more V/A"),
@@ -122,6 +132,13 @@ impl DriveSpec {
     /// The drive's step (ns), at least 1.
     pub fn step_ns(&self) -> bus::Time {
         ((1e9 / self.rate).round() as bus::Time).max(1)
+    }
+
+    /// The encoder's resolution at joint `j` (0-based), `2π / (counts · n)`
+    /// rad; 0 for an ideal encoder.
+    pub fn encoder_resolution(&self, j: usize) -> f64 {
+        let counts = self.encoder_counts.get(j).unwrap_or(0.0);
+        if counts > 0.0 { std::f64::consts::TAU / (counts * self.gear_ratio.get(j).unwrap_or(1.0)) } else { 0.0 }
     }
 
     /// The motor of joint `j` (0-based), gains filled in from the bandwidth.

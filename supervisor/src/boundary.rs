@@ -127,6 +127,8 @@ pub struct Boundary {
     held: Option<Measurement>,
     last_apply: Time,
     last_tau: bus::Joints,
+    /// The drive encoders' resolution at each joint (rad; 0: ideal).
+    encoder: bus::Joints,
     dof: usize,
     run: u64,
 }
@@ -146,9 +148,17 @@ impl Boundary {
             held: None,
             last_apply: Time::MIN,
             last_tau: [0.0; bus::MAX_DOF],
+            encoder: [0.0; bus::MAX_DOF],
             dof,
             run,
         }
+    }
+
+    /// Sets the drive encoders' resolution at each joint (rad; 0: ideal):
+    /// the measured position is a whole number of counts.
+    pub fn with_encoder(mut self, resolution: bus::Joints) -> Self {
+        self.encoder = resolution;
+        self
     }
 
     /// Sets the per-link timing (`[timing.link.*]`).
@@ -290,6 +300,15 @@ impl Boundary {
     pub fn sensor(&mut self, s: &Sensors) -> Measurement {
         let t = secs(s.h.t);
         let mut m = Measurement { h: Header::new(self.run, s.h.step, s.h.t), dof: s.dof, held: 0, q: s.q, qd: s.qd, tau: self.last_tau };
+        // The drive's encoder first (counts, and counts lost), then the sensor faults.
+        for j in (0..self.dof).filter(|&j| self.encoder[j] > 0.0) {
+            let r = self.encoder[j];
+            let lost: f64 = (0..self.faults.len())
+                .filter(|&i| self.faults[i].target == Target::Drive && self.acts(i, Some(j), t))
+                .map(|i| self.faults[i].encoder_loss.unwrap_or(0.0))
+                .sum();
+            m.q[j] = ((m.q[j] / r).round() - lost) * r;
+        }
         for (i, f) in self.faults.iter().enumerate().filter(|(_, f)| f.target == Target::Sensor) {
             // β scales the bias and the noise; quantisation and dropout act
             // in full while the fault is active (β = 0 at a ramp's start).

@@ -292,7 +292,8 @@ impl<W: Write + Send + 'static> Core<W> {
                 dof,
                 run,
             )
-            .with_links(crate::timing::links(&s.timing, s.run.seed)),
+            .with_links(crate::timing::links(&s.timing, s.run.seed))
+            .with_encoder(std::array::from_fn(|j| s.drive.as_ref().map_or(0.0, |d| d.encoder_resolution(j)))),
             safety: Safety::new(&s.safety, dof),
             trace,
             metrics: Metrics::new(dof, s.metrics.window_start, end, s.metrics.settling_band),

@@ -260,6 +260,10 @@ fault_spec! {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         #[arg(long)]
         pub bus_sag: Option<f64> => [Drive] Unit;
+        /// Drive: encoder counts lost at the onset; the measured position is that many counts short until the fault ends.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[arg(long)]
+        pub encoder_loss: Option<f64> => [Drive] Positive;
     }
 }
 

@@ -108,6 +108,15 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
         if f.target == crate::faults::Target::Drive && s.drive.is_none() {
             bad(&format!("fault.{}.target", i + 1), "a drive fault needs a [drive] (the ideal drive has no motor to fail)")?;
         }
+        if f.encoder_loss.is_some_and(|c| c.fract() != 0.0) {
+            bad(&format!("fault.{}.encoder_loss", i + 1), "must be a whole number of counts")?;
+        }
+        if f.encoder_loss.is_some()
+            && let Some(d) = &s.drive
+            && (0..dof).any(|j| f.on_joint(j) && d.encoder_resolution(j) == 0.0)
+        {
+            bad(&format!("fault.{}.encoder_loss", i + 1), "the drive's encoder is ideal on that joint: give drive.encoder_counts")?;
+        }
     }
     for (i, a) in s.fault.iter().enumerate() {
         for (j, b) in s.fault.iter().enumerate().skip(i + 1) {

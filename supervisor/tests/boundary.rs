@@ -361,3 +361,24 @@ fn edges_are_the_next_actuator_switches_in_order_without_repeats() {
     assert_eq!(out[..2], [s(0.3), s(0.4)]);
     assert_eq!(b.edges(s(0.4), &mut out), 0);
 }
+
+#[test]
+fn a_drive_encoder_measures_whole_counts_and_a_count_loss_shifts_them() {
+    // 1000 counts a motor turn through a gear of 50: 2π/50000 rad a count.
+    let r = std::f64::consts::TAU / 50_000.0;
+    let mut loss = fault(Target::Drive, Some(2), 0.005, Some(0.008));
+    loss.encoder_loss = Some(3.0);
+    let mut enc = [0.0; MAX_DOF];
+    enc[..2].copy_from_slice(&[r, r]);
+    let mut b = boundary(vec![loss], 3).with_encoder(enc);
+    let q = [0.123456789, -0.5 * r + 1e-12, 0.7];
+    for step in 0..10 {
+        let m = b.sensor(&sensors(step, &q));
+        let lost = if (5..8).contains(&step) { 3.0 } else { 0.0 };
+        assert_eq!(m.q[0], (q[0] / r).round() * r, "step {step}");
+        assert_eq!(m.q[1], ((q[1] / r).round() - lost) * r, "step {step}");
+        // Joint 3 has no encoder: its position passes as it is.
+        assert_eq!(m.q[2], q[2]);
+        assert!((m.q[0] - q[0]).abs() <= r / 2.0);
+    }
+}

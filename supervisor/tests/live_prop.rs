@@ -30,7 +30,7 @@ fn value() -> impl Strategy<Value = Option<f64>> {
 fn live_fault() -> impl Strategy<Value = FaultSpec> {
     (
         (
-            prop_oneof![Just(Target::Actuator), Just(Target::Sensor), Just(Target::Link)],
+            prop_oneof![Just(Target::Actuator), Just(Target::Sensor), Just(Target::Link), Just(Target::Drive)],
             prop::option::of(0usize..6),
             value(),
             value(),
@@ -39,6 +39,7 @@ fn live_fault() -> impl Strategy<Value = FaultSpec> {
         (value(), value(), value(), value(), any::<bool>()),
         (value(), value(), value(), value(), value(), value()),
         (value(), value(), value()),
+        (value(), value(), value(), value()),
     )
         .prop_map(
             |(
@@ -46,6 +47,7 @@ fn live_fault() -> impl Strategy<Value = FaultSpec> {
                 (loss, bias, stuck, saturation, total),
                 (noise_std, dropout, quantization, latency, jitter, drop),
                 (bias_amplitude, bias_omega, deadband),
+                (current_bias, open_phase, bus_sag, encoder_loss),
             )| {
                 FaultSpec {
                     target,
@@ -67,6 +69,10 @@ fn live_fault() -> impl Strategy<Value = FaultSpec> {
                     latency: latency.map(Secs),
                     jitter: jitter.map(Secs),
                     drop,
+                    current_bias,
+                    open_phase,
+                    bus_sag,
+                    encoder_loss,
                 }
             },
         )
@@ -104,7 +110,9 @@ proptest! {
         let ans = live.handle(at(k), RUN, &bytes, &mut b);
         let start = f.start.unwrap_or(now);
         let valid = f.start.is_none_or(|a| a.is_finite() && a >= now)
-            && FaultSpec { start: Some(start), ..f.clone() }.validate(3).is_ok();
+            && FaultSpec { start: Some(start), ..f.clone() }.validate(3).is_ok()
+            // A drive fault is the scenario's only (the plant's drive takes no live faults).
+            && f.target != Target::Drive;
         prop_assert_eq!(ans.accepted, valid, "{}", ans.text);
         if ans.accepted {
             prop_assert_eq!(b.faults().len(), 1);
