@@ -5,7 +5,7 @@
 //! has the fault from the start, byte for byte.
 
 use supervisor::engine::{Core, InProcess, Outcome, step_count};
-use supervisor::faults::{FaultSpec, Target};
+use supervisor::faults::{EFFECTS, FaultSpec, Target};
 use supervisor::live::{At, Live, LiveCommand, decode, encode};
 use supervisor::scenario::{DEFAULT_SCENARIO, Loaded, load};
 use supervisor::units::Secs;
@@ -79,8 +79,16 @@ fn every_kind() -> Vec<FaultSpec> {
     ]
 }
 
-/// The cases name every scenario fault field: a new field fails here until
-/// a case gives it a value; each case crosses the wire unchanged.
+/// The effects of the drive's own faults: a running graph refuses them
+/// (the plant takes its drive faults from the scenario).
+fn drive_only() -> Vec<&'static str> {
+    EFFECTS.iter().filter(|e| e.targets == [Target::Drive]).map(|e| e.key).collect()
+}
+
+/// The cases name every scenario fault field but the drive's: a new field
+/// fails here until a case gives it a value; each case crosses the wire
+/// unchanged. A live drive fault, one per drive effect, is refused saying
+/// why, and leaves the boundary without a fault.
 #[test]
 fn the_cases_give_every_scenario_fault_field_a_value() {
     let schema = serde_json::to_value(schemars::schema_for!(FaultSpec)).unwrap();
@@ -89,8 +97,21 @@ fn the_cases_give_every_scenario_fault_field_a_value() {
         .iter()
         .flat_map(|f| serde_json::to_value(f).unwrap().as_object().unwrap().keys().cloned().collect::<Vec<_>>())
         .collect();
+    let drive = drive_only();
+    assert_eq!(drive, ["current_bias", "open_phase", "bus_sag", "encoder_loss"]);
     for field in &fields {
-        assert!(given.contains(field), "no case sets {field}");
+        assert!(given.contains(field) || drive.contains(&field.as_str()), "no case sets {field}");
+    }
+    let nominal = loaded(&[]);
+    let mut core = Core::new(&nominal.scenario, nominal.dof, &[], bus::names::run_hash("test"), Vec::new()).unwrap();
+    for key in drive {
+        let f: FaultSpec = toml::from_str(&format!("target = \"drive\"\njoint = 1\n{key} = 1.0")).unwrap();
+        let run = bus::names::run_hash("test");
+        let at = At { run, step: 0, t: 0, period: 1_000_000, dof: nominal.dof, end: 1_000_000_000 };
+        let ans = Live::default().handle(at, run, &encode(&LiveCommand::Inject(f)), &mut core.boundary);
+        assert!(!ans.accepted, "a live {key} was accepted");
+        assert!(ans.text.contains("target = \"drive\""), "{key}: {}", ans.text);
+        assert!(core.boundary.faults().is_empty(), "{key}: a refused fault was added");
     }
     for f in every_kind() {
         assert_eq!(decode(&encode(&LiveCommand::Inject(f.clone()))).unwrap(), LiveCommand::Inject(f.clone()), "the wire loses a field");
