@@ -277,7 +277,7 @@ pub fn run(a: Args) -> ExitCode {
         Some(p) if p.exists() && !a.force => bad(format!("{} exists (use --force to overwrite)", p.display())),
         Some(p) => match std::fs::write(p, text) {
             Ok(()) => {
-                eprintln!("wrote {}; next: cosim check {0}", p.display());
+                eprintln!("wrote {}; next: {} check {0}", p.display(), crate::input::invocation());
                 ExitCode::SUCCESS
             }
             Err(e) => bad(format!("{}: {e}", p.display())),

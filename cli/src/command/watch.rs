@@ -212,7 +212,7 @@ pub fn run(a: Args) -> ExitCode {
     }
     let sub = match TelemetrySubscriber::open(&a.run, Duration::from_secs_f64(a.wait)) {
         Ok(s) => s,
-        Err(e) => return failed(format!("{}: no telemetry ({e}); is it running (`cosim ps`)?", a.run)),
+        Err(e) => return failed(format!("{}: no telemetry ({e}); is it running (`{} ps`)?", a.run, crate::input::invocation())),
     };
     catch_signals();
     if std::io::stdout().is_terminal() { terminal(&a.run, &sub) } else { plain(&a.run, &sub) }
