@@ -264,7 +264,7 @@ fn thirty_two_parallel_fault_clients_all_get_an_answer() {
             .unwrap()
     };
     // A stopped supervisor answers nobody, so a client keeps its slot: the
-    // README's 16 slots must all fill at once.
+    // The 16 slots docs/guide/reliability.md promises must all fill at once.
     // SAFETY: kill with a valid pid and signal.
     unsafe { libc::kill(sup_pid, libc::SIGSTOP) };
     // A failing assertion must not leave the graph stopped for 600 s.

@@ -20,7 +20,7 @@ pub fn markdown(root: &Value) -> String {
          **required** must be present, and inside a table the keys marked **required**\n\
          must be given; every other key has the default shown. `cosim init` writes a\n\
          complete scenario to start from; `cosim schema` prints the JSON Schema this\n\
-         page is generated from (for editors, see README.md).\n\n\
+         page is generated from (for editors, see docs/guide/scenarios.md).\n\n\
          **Per-joint keys** (type *per joint*) take a number, the same on every joint,\n\
          or a list with one value per joint (`kp = 100` or `kp = [100, 80, 60]`); a\n\
          list must have as many values as the robot has joints. Every other number is\n\

@@ -423,7 +423,7 @@ fn trace_column(path: &std::path::Path, name: &str) -> Vec<f64> {
     lines.map(|l| l.split(',').nth(i).unwrap().parse().unwrap()).collect()
 }
 
-/// The README's latency case: FNN-PPCM at 3 ms input–output latency
+/// The guide's latency case (docs/guide/studies.md): FNN-PPCM at 3 ms input–output latency
 /// drives its command past 1e32 N·m with the drive clipped, every number
 /// finite. Its row is `unstable` with the reason, the 0 ms row `ok`, and the
 /// sweep counts it.

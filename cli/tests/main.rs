@@ -4,11 +4,12 @@
 
 mod common;
 
+mod book;
 mod cartesian;
 mod cli;
+mod guide;
 mod inputs;
 mod merge;
-mod readme;
 mod robust;
 mod scenario_doc;
 mod swallowed;

@@ -1,6 +1,6 @@
 """cosim from Python: your own controller as a cosim node, and runs as NumPy arrays.
 
-Build and install from the repository root (README.md, "Your own controller")::
+Build and install from the repository root (docs/guide/controller.md)::
 
     pip install ./python
 

@@ -407,7 +407,7 @@ impl Settling {
 }
 
 /// Per-joint metrics of a run over the metrics window `[start, end]`
-/// (README, the run directory). A metric over an empty window, or over a
+/// (docs/guide/run-directory.md). A metric over an empty window, or over a
 /// window that holds a NaN sample of its quantity, is NaN (null in JSON);
 /// [`WindowReport`] says which.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -3,7 +3,7 @@
 //! kinematic singularity, an observer whose gains do not suit the
 //! reference or the control period.
 //!
-//! Criteria (README "Warnings"):
+//! Criteria (docs/guide/run-directory.md, `warnings`):
 //!
 //! - **Singularity** (a Cartesian reference, `cartesian_helix`, the one
 //!   reference mapped through inverse kinematics): the Jacobian `J(q_d)`
