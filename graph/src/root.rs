@@ -115,7 +115,10 @@ fn prefix(dir: &Path, renew: bool) -> Result<String, String> {
         return Err(at(std::io::Error::last_os_error()));
     }
     let fresh = format!("c{:016x}_", u64::from_le_bytes(bytes));
-    let tmp = dir.join(format!("{PREFIX_FILE}.{}", std::process::id()));
+    // One name per process and call (threads of one process may race too).
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!("{PREFIX_FILE}.{}.{call}", std::process::id()));
     // Left by a process of this pid that died here.
     let _ = std::fs::remove_file(&tmp);
     std::fs::OpenOptions::new()
@@ -128,18 +131,24 @@ fn prefix(dir: &Path, renew: bool) -> Result<String, String> {
             f.write_all(fresh.as_bytes())
         })
         .map_err(at)?;
-    // A first prefix is linked (another process may make one at the same
-    // time: then both use the first); a renewed or unreadable one replaced.
-    let done = if renew || dir.join(PREFIX_FILE).exists() {
+    // A first prefix is linked: when another process made one since we
+    // looked (host B's two nodes start at once in a fresh root), every
+    // process uses that first one. Only a renewed or an unreadable prefix
+    // is replaced. (Replacing a valid one here gave two racing processes
+    // two prefixes, so two disjoint sets of shared memory: the observer's
+    // estimates never reached the controller beside it.)
+    let done = if renew {
         std::fs::rename(&tmp, dir.join(PREFIX_FILE))
     } else {
-        let linked = std::fs::hard_link(&tmp, dir.join(PREFIX_FILE));
-        let _ = std::fs::remove_file(&tmp);
-        match linked {
+        match std::fs::hard_link(&tmp, dir.join(PREFIX_FILE)) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && prefix_of(dir).is_none() => {
+                std::fs::rename(&tmp, dir.join(PREFIX_FILE))
+            }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(()),
             r => r,
         }
     };
+    let _ = std::fs::remove_file(&tmp);
     done.map_err(at)?;
     prefix_of(dir).ok_or_else(|| format!("iceoryx2 root {}: {PREFIX_FILE} unreadable after writing it", dir.display()))
 }
@@ -214,4 +223,37 @@ pub fn observer_config() -> Result<&'static Config, String> {
         })
         .as_ref()
         .map_err(Clone::clone)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Processes (here threads) that make a fresh root's prefix at once all
+    /// get the one on disk, which never changes after the first is written.
+    #[test]
+    fn racing_first_uses_of_a_root_agree_on_one_prefix() {
+        let base = std::env::temp_dir().join(format!("cosim-prefix-race-{}", std::process::id()));
+        for round in 0..200 {
+            let dir = base.join(round.to_string());
+            std::fs::create_dir_all(&dir).unwrap();
+            let start = std::sync::Barrier::new(4);
+            let got: Vec<String> = std::thread::scope(|s| {
+                let racers: Vec<_> = (0..4)
+                    .map(|_| {
+                        s.spawn(|| {
+                            start.wait();
+                            prefix(&dir, false).unwrap()
+                        })
+                    })
+                    .collect();
+                racers.into_iter().map(|r| r.join().unwrap()).collect()
+            });
+            let on_disk = prefix_of(&dir).expect("a prefix was written");
+            assert!(got.iter().all(|p| *p == on_disk), "round {round}: {got:?}, on disk {on_disk}");
+            let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+            assert_eq!(left, [PREFIX_FILE], "round {round}: temporary files left");
+        }
+        let _ = std::fs::remove_dir_all(&base);
+    }
 }
