@@ -104,7 +104,12 @@ impl Hosts {
         let start: String = self
             .remote
             .iter()
-            .map(|r| format!("\"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 2> {0}.log & echo $! > {0}.pid; ", tag(r)))
+            .map(|r| {
+                format!(
+                    "RUST_LOG={LOG} \"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 2> {0}.log & echo $! > {0}.pid; ",
+                    tag(r)
+                )
+            })
             .collect();
         let wait: Vec<String> = self.remote.iter().map(|r| format!("wait $(cat {0}.pid); echo $? > {0}.rc", tag(r))).collect();
         self.on("b", &format!("{start}{}", wait.join("; "))).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
@@ -120,8 +125,11 @@ impl Hosts {
     /// Starts `cosim run ARGS --place … --listen` on host A into `out`.
     fn start_a(&self, out: &Path, args: &str) -> Child {
         let place: String = self.remote.iter().map(|r| format!("--place {r}=remote ")).collect();
-        let script =
-            format!("exec \"$COSIM\" run {args} {place}--listen {} --connect-timeout 60 --out {} --force", self.endpoint, out.display());
+        let script = format!(
+            "RUST_LOG={LOG} exec \"$COSIM\" run {args} {place}--listen {} --connect-timeout 60 --out {} --force",
+            self.endpoint,
+            out.display()
+        );
         self.on("a", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
     }
 
@@ -177,6 +185,11 @@ impl Drop for Hosts {
     }
 }
 
+/// Both hosts' log filter: the link's start-up lines (`graph::remote`'s
+/// debug lines of the first steps), so that a start-up that stalls says
+/// how far it got.
+const LOG: &str = "warn,zenoh=error,graph::remote=debug,graph::nodes=debug";
+
 /// Waits up to `timeout` for `child` to exit; its exit status.
 fn exits_within(child: &mut Child, timeout: Duration) -> Option<std::process::ExitStatus> {
     let start = Instant::now();
@@ -202,8 +215,8 @@ fn same_trace(h: &Hosts, scenario: Option<&Path>) {
     assert!(o.status.success(), "{}", text(&o));
     let out = h.dir.join("two");
     let (a, mut b) = h.run(&out, &file);
-    assert!(a.status.success(), "host A: {}", text(&a));
-    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end");
+    assert!(a.status.success(), "host A: {}\n{}", text(&a), h.logs());
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end: {}", h.logs());
     for r in h.remote {
         assert_eq!(std::fs::read_to_string(h.dir.join(format!("{}.rc", tag(r)))).unwrap().trim(), "0", "{r}");
     }

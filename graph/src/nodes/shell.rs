@@ -297,7 +297,12 @@ pub(super) fn next<T: StepMessage>(
     k: u64,
 ) -> Result<Option<T>, NodeError> {
     match shell.waiter.recv(inbox, shell.run, k, FOREVER, SLICE, || shell.alive()) {
-        Ok(m) => Ok(Some(m)),
+        Ok(m) => {
+            if k < 2 {
+                tracing::debug!(step = k, "{what} received on this host's channel");
+            }
+            Ok(Some(m))
+        }
         Err(RecvError::Stopped(StopReason::Requested)) => Ok(None),
         Err(source) => Err(NodeError::Receive { what, step: k, from, source }),
     }
@@ -356,6 +361,9 @@ pub(super) fn publish_estimate(shell: &Shell, out: Option<&StepOut<Estimate>>, m
 pub(super) fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> Result<(), NodeError> {
     msg.header_mut().step = shell.stamp(k);
     out.send(msg)?;
+    if k < 2 {
+        tracing::debug!(step = k, "published on this host's channel");
+    }
     if shell.repeats(k) {
         out.send(msg)?;
     }

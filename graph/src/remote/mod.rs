@@ -350,6 +350,7 @@ impl Hub {
 
     /// Sends a control message to the remote nodes.
     pub fn control(&self, c: &Control) -> Result<(), RecvError> {
+        tracing::debug!(kind = c.kind, "control to host B");
         self.control.put(encode_control(c)).wait().map_err(zerr)
     }
 
@@ -396,6 +397,7 @@ impl Hub {
         let stamp = bus::monotonic_ns();
         m.h.stamp = stamp;
         out.put(encode(&m)).wait().map_err(zerr)?;
+        starting(m.h.step, "Measurement sent to host B");
         Ok(stamp)
     }
 
@@ -405,6 +407,7 @@ impl Hub {
         let out = self.estimate.as_ref().ok_or_else(|| RecvError::Link("the observer runs on the remote host".into()))?;
         let stamp = bus::monotonic_ns();
         out.put(encode(e)).wait().map_err(zerr)?;
+        starting(e.h.step, "Estimate sent to host B");
         Ok(stamp)
     }
 
@@ -418,6 +421,7 @@ impl Hub {
             let (e, c): (Estimate, Command) = decode_pair(b, "reply")?;
             Ok(((e, c), [e.h, c.h]))
         })?;
+        starting(c.h.step, "Reply received from host B");
         Ok((e, c, c.h.stamp.saturating_sub(e.h.stamp)))
     }
 
@@ -654,12 +658,20 @@ impl Uplink {
 
     /// The next control message, if any.
     pub fn control(&self) -> Result<Option<Control>, RecvError> {
-        self.control.try_recv().map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()
+        let c = self.control.try_recv().map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()?;
+        if let Some(c) = &c {
+            tracing::debug!(kind = c.kind, "control from the supervisor");
+        }
+        Ok(c)
     }
 
     /// Waits up to `wait` for a control message.
     pub fn wait_control(&self, wait: Duration) -> Result<Option<Control>, RecvError> {
-        self.control.recv_timeout(wait).map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()
+        let c = self.control.recv_timeout(wait).map_err(zerr)?.map(|s| decode_control(&payload(&s))).transpose()?;
+        if let Some(c) = &c {
+            tracing::debug!(kind = c.kind, "control from the supervisor");
+        }
+        Ok(c)
     }
 
     /// True once the supervisor's session has ended (or its link lease expired).
@@ -689,10 +701,12 @@ impl Uplink {
     /// node, `T` (`alive()` after each empty `slice`).
     fn recv_input<T: codec::Wire + StepMessage>(&self, run: u64, k: u64, slice: Duration) -> Result<T, RecvError> {
         let sub = self.input.as_ref().ok_or_else(|| RecvError::Link("this node's input does not cross the network".into()))?;
+        let mut slices = 0u32;
         loop {
             if let Some(s) = sub.recv_timeout(slice).map_err(zerr)? {
                 self.arrived.set(bus::monotonic_ns());
                 let m: T = decode(&payload(&s))?;
+                starting(m.header().step, "step input received from the supervisor");
                 if m.header().run != run {
                     return Err(RecvError::Run(m.header().run));
                 }
@@ -700,6 +714,10 @@ impl Uplink {
                     return Err(RecvError::Step { expected: k, got: m.header().step });
                 }
                 return Ok(m);
+            }
+            slices += 1;
+            if k == 0 && slices.is_multiple_of(20) {
+                tracing::debug!(slices, "still waiting for step 0's input from the supervisor");
             }
             self.alive()?;
         }
@@ -731,7 +749,18 @@ impl Uplink {
     /// host) and the command, stamped now.
     pub fn send_reply(&self, e: &Estimate, mut c: Command) -> Result<(), RecvError> {
         c.h.stamp = bus::monotonic_ns();
-        self.reply.put(encode_pair(e, &c)).wait().map_err(zerr)
+        starting(c.h.step, "Reply to be sent to the supervisor");
+        self.reply.put(encode_pair(e, &c)).wait().map_err(zerr)?;
+        starting(c.h.step, "Reply sent to the supervisor");
+        Ok(())
+    }
+}
+
+/// A debug line for the first steps across the link (`RUST_LOG=graph=debug`):
+/// what a start-up that stalls got as far as.
+fn starting(step: u64, what: &str) {
+    if step < 2 {
+        tracing::debug!(step, "{what}");
     }
 }
 
