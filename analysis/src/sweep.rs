@@ -56,7 +56,7 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
         }
         let lo = supervisor::units::parse_secs(lo).map_err(|e| format!("--vary {key}: {e}"))?;
         let hi = supervisor::units::parse_secs(hi).map_err(|e| format!("--vary {key}: {e}"))?;
-        let numbers: Vec<f64> = (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect();
+        let numbers: Vec<f64> = (0..n).map(|i| tidy(lo + (hi - lo) * i as f64 / (n - 1) as f64)).collect();
         let values = numbers.iter().map(|v| format!("{v}")).collect();
         return Ok(Axis { key, values, numbers: Some(numbers) });
     }
@@ -66,6 +66,14 @@ pub fn parse_axis(s: &str) -> Result<Axis, String> {
     }
     let numbers = values.iter().map(|v| supervisor::units::parse_secs(v).ok()).collect::<Option<Vec<f64>>>();
     Ok(Axis { key, values, numbers })
+}
+
+/// `v` to 12 significant digits: a range's point as a person writes it
+/// (0.0009, not the 0.0009000000000000001 of the arithmetic; the end 0.3 of
+/// 0.1..0.3, not 0.30000000000000004), within 5e-13 of it relatively. The
+/// case runs with the value results.csv shows.
+fn tidy(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
 }
 
 /// The grid's cases in a fixed order: each case is one value index per
@@ -509,6 +517,19 @@ mod tests {
         assert_eq!(a.numbers, Some(vec![100.0, 325.0, 550.0, 775.0, 1000.0]));
         let b = parse_axis("timing.latency=1e-3s,5e-4").unwrap();
         assert_eq!(b.numbers, Some(vec![1e-3, 5e-4]));
+    }
+
+    #[test]
+    fn a_ranges_points_are_written_as_a_person_would() {
+        // Each point independently: i / 10⁴ s, whose shortest form is short.
+        let a = parse_axis("timing.latency=0ms..1ms:11").unwrap();
+        let expected: Vec<String> = (0..11).map(|i| format!("{}", i as f64 / 1e4)).collect();
+        assert_eq!(a.values, expected);
+        assert_eq!(a.values[9], "0.0009");
+        // The arithmetic's end, 0.1 + 0.2, is 0.30000000000000004.
+        assert_eq!(parse_axis("k=0.1..0.3:3").unwrap().values, ["0.1", "0.2", "0.3"]);
+        // Twelve significant digits are kept.
+        assert_eq!(parse_axis("k=0..1:4").unwrap().values, ["0", "0.333333333333", "0.666666666667", "1"]);
     }
 
     fn row(index: usize, status: &str, reason: Option<&str>) -> CaseResult {
