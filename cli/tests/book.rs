@@ -151,3 +151,63 @@ fn the_link_check_finds_a_missing_file_heading_and_a_link_out_of_the_book() {
         assert!(w.contains(e), "{w} should say {e}");
     }
 }
+
+/// The names cosim's own `cosim schema` gives a tagged kind of the scenario
+/// (`ControllerSpec`'s `kind`, …) or a named enum (`ModelName`).
+fn schema_names(schema: &serde_json::Value, definition: &str) -> Vec<String> {
+    schema["definitions"][definition]["oneOf"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{definition} is not a oneOf in the schema"))
+        .iter()
+        .map(|v| v["const"].as_str().or(v["properties"]["kind"]["const"].as_str()).expect("a named variant").to_string())
+        .collect()
+}
+
+/// The possible values clap lists for a `cosim init` flag.
+fn init_values(flag: &str) -> Vec<String> {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cosim")).args(["init", flag, "not-a-value"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let list = err.split_once("[possible values: ").and_then(|(_, r)| r.split_once(']')).expect("clap lists the values").0;
+    list.split(", ").map(str::to_string).collect()
+}
+
+/// The words of `page` between `after` and the first `until` that follows,
+/// split at `sep`, each trimmed of backticks and spaces.
+fn listed(page: &str, after: &str, until: &str, sep: &str) -> Vec<String> {
+    let start = page.find(after).unwrap_or_else(|| panic!("the page has no {after:?}")) + after.len();
+    let end = page[start..].find(until).expect("the list ends") + start;
+    page[start..end].split(sep).map(|w| w.trim().trim_matches('`').trim().to_string()).filter(|w| !w.is_empty()).collect()
+}
+
+/// The robots, laws and observers the scenario page lists are the code's:
+/// the schema's models and kinds, `cosim init`'s robots and laws, and the
+/// model-based and model-free laws together every law.
+#[test]
+fn the_scenario_pages_lists_are_the_codes() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cosim")).arg("schema").output().unwrap();
+    let schema: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let page = std::fs::read_to_string(repo().join("docs/guide/scenarios.md")).unwrap().split_whitespace().collect::<Vec<_>>().join(" ");
+
+    assert_eq!(listed(&page, "`[robot]` (model = ", ";", "|"), schema_names(&schema, "ModelName"));
+    assert_eq!(listed(&page, "`[observer]` (", ";", "|"), schema_names(&schema, "ObserverSpec"));
+    let laws = schema_names(&schema, "ControllerSpec");
+    let mut built_in = listed(&page, "(`kind` and gains: ", ";", ",");
+    built_in.push("external".into());
+    assert_eq!(built_in, laws);
+    assert_eq!(init_values("--controller"), laws);
+
+    let robots = listed(&page, "Robots: ", " (a one-link", ",");
+    let urdf = listed(&page, "and the URDF robots ", " of `robots/`", ",");
+    assert_eq!([robots, urdf].concat(), init_values("--robot"));
+
+    let names = |s: &str| -> Vec<String> {
+        s.replace(" and ", ", ").split(", ").map(|w| w.split_whitespace().next().unwrap_or("").to_string()).collect()
+    };
+    let model_based = names(&listed(&page, "but only these use it: ", " (`M`", "\u{0}").concat());
+    let model_free = names(&listed(&page, "G`). ", " are model-free", "\u{0}").concat());
+    let mut both: Vec<String> = [model_based.clone(), model_free.clone()].concat();
+    both.sort();
+    let mut expected: Vec<String> = laws.iter().filter(|l| *l != "external").cloned().collect();
+    expected.sort();
+    assert_eq!(both, expected, "model-based {model_based:?} and model-free {model_free:?} are not every law once");
+}
