@@ -19,6 +19,7 @@ use crate::pt_ntsmc::{PtNtsmc, PtNtsmcGains};
 use crate::smc::{SlidingMode, SmcGains, Surface};
 use crate::smfat::{Mfat, OmfatGains, SmfatGains};
 use plant::FieldError;
+pub use plant::external::ExternalSpec;
 
 /// Every selectable law with its gains (defaults are the specs'). Each runs
 /// on any joint count from 1 to 7; a gain given as one number applies to
@@ -71,18 +72,6 @@ pub enum ControllerSpec {
     /// A user's controller in its own process (docs/protocol.md, "Node
     /// protocol"): cosim starts `command` as the controller node.
     External(ExternalSpec),
-}
-
-/// `[controller] kind = "external"`: the program cosim starts as the
-/// controller node of a distributed run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ExternalSpec {
-    /// The program and its arguments. A program name without `/` is looked
-    /// up on `PATH`; a relative program path, and each argument that names
-    /// an existing file or directory there, are taken from the scenario
-    /// file's directory.
-    pub command: Vec<String>,
 }
 
 /// What a law may use besides its gains.

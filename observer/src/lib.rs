@@ -19,6 +19,7 @@ use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
 pub use levant::{GainForm, Levant};
+pub use plant::external::ExternalSpec;
 
 /// `[observer]` of a scenario.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
@@ -48,18 +49,6 @@ pub enum ObserverSpec {
     /// A user's observer in its own process (docs/protocol.md, "Node
     /// protocol"): cosim starts `command` as the observer node.
     External(ExternalSpec),
-}
-
-/// `[observer] kind = "external"`: the program cosim starts as the
-/// observer node of a distributed run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ExternalSpec {
-    /// The program and its arguments. A program name without `/` is looked
-    /// up on `PATH`; a relative program path, and each argument that names
-    /// an existing file or directory there, are taken from the scenario
-    /// file's directory.
-    pub command: Vec<String>,
 }
 
 fn default_cutoff() -> f64 {

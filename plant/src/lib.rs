@@ -13,6 +13,7 @@ pub mod config;
 pub mod disturbance;
 pub mod drive;
 pub mod dynamics;
+pub mod external;
 pub mod field;
 pub mod friction;
 pub mod integrator;
