@@ -13,18 +13,20 @@ use std::process::{Child, Stdio};
 use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
-use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
+use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, Waiter, Wake};
 use bus::Role;
 use bus::names::{Channel, run_hash};
 use bus::{Actuation, Command, Control, Estimate, Header, Measurement, Progress, Sensors, Status, control, status};
 
+mod lockstep;
+
 use crate::live::LiveServer;
-use crate::remote::{Hub, Split, StepWait};
+use crate::remote::{Hub, Split};
+use lockstep::Lockstep;
 use supervisor::engine::BuildError;
-use supervisor::engine::{Core, Outcome, Status as RunStatus, step_count};
-use supervisor::live::{At, Live};
+use supervisor::engine::{Core, step_count};
+use supervisor::live::Live;
 use supervisor::output::{SummarySlot, TraceFile, write_summary};
-use supervisor::realtime::RealtimeReport;
 use supervisor::record::TraceWriter;
 use supervisor::run::{Engine, RunError, Summary, resolved_toml, write_atomic};
 use supervisor::scenario::Loaded;
@@ -584,7 +586,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
             let mut core = Core::with_writer(s, N, &aux, run, file, writer).map_err(RunError::file(&trace))?;
             send_control(&ports, hub, run, control::START, "").map_err(GraphError::Control)?;
             let t0 = Instant::now();
-            let mut step = Lockstep {
+            let step = Lockstep {
                 p: &ports,
                 hub,
                 net: net.as_mut(),
@@ -638,264 +640,6 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     Ok(summary)
 }
 
-/// The supervisor's side of the lockstep: its ports, nodes and live state.
-struct Lockstep<'a> {
-    p: &'a Ports,
-    /// The link to the observer and controller on another host.
-    hub: Option<&'a Hub>,
-    net: Option<&'a mut supervisor::network::NetworkLog>,
-    nodes: &'a mut Nodes,
-    s: &'a supervisor::scenario::Scenario,
-    run: u64,
-    steps: u64,
-    opts: &'a Options,
-    server: &'a LiveServer,
-    live: &'a mut Live,
-    dof: usize,
-    telemetry: Option<&'a crate::telemetry::TelemetryPublisher>,
-}
-
-impl Lockstep<'_> {
-    /// Steps `0..=steps` through `core`; how it ended and, when paced, the
-    /// latency statistics.
-    fn run<W: std::io::Write + Send + 'static>(&mut self, core: &mut Core<W>) -> (Outcome, Option<RealtimeReport>) {
-        let Lockstep { p, hub, ref mut net, ref mut nodes, s, run, steps, opts, server, ref mut live, dof, telemetry } = *self;
-        let period = s.timing.period.ns();
-        let started = Instant::now();
-        let mut name = [0u8; 64];
-        let n = s.run.name.len().min(64);
-        name[..n].copy_from_slice(&s.run.name.as_bytes()[..n]);
-        let external_observer = s.observer.external().is_some();
-        let abort = |core: &Core<W>, why: String| Outcome::stopped(RunStatus::Aborted, why, core.steps());
-        let mut est: Option<Estimate> = None;
-        let mut pacer = opts.realtime.map(|o| supervisor::realtime::Pacer::new(period as u64, steps, o));
-        for k in 0..=steps {
-            let mut alive = || -> Result<(), RecvError> {
-                sigint()?;
-                while let Some(st) = p.status.try_recv()? {
-                    if st.kind == status::ERROR
-                        && st.h.run == run
-                        && let Some(role) = Role::from_index(st.role)
-                    {
-                        return Err(RecvError::Stopped(StopReason::NodeFailed { role, message: st.text() }));
-                    }
-                }
-                if let Some((role, how)) = nodes.dead() {
-                    return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
-                }
-                if let Some(h) = hub {
-                    while let Some(st) = h.status()? {
-                        if st.kind == status::ERROR
-                            && st.h.run == run
-                            && let Some(role) = Role::from_index(st.role)
-                        {
-                            let message = format!("on {}: {}", h.host(role), st.text());
-                            return Err(RecvError::Stopped(StopReason::NodeFailed { role, message }));
-                        }
-                    }
-                    if let Some((role, how)) = h.lost() {
-                        return Err(RecvError::Stopped(StopReason::NodeExited { role, how }));
-                    }
-                }
-                Ok(())
-            };
-            // Ctrl-C is seen at every step boundary, not only when a wait is
-            // interrupted (the signal may land while this process computes).
-            if let Err(why) = sigint() {
-                return (abort(core, format!("{why} at step {k}")), None);
-            }
-            // Live commands take effect at this step boundary; a pause holds here.
-            // The fault service is served after a client's nudge, while paused,
-            // and every LIVE_POLL steps (a poll costs ~1,100 instructions).
-            // A pause shifts the real-time base by its length.
-            let mut held_since: Option<u64> = None;
-            loop {
-                let t = k as i64 * period;
-                if !(live.paused || k % LIVE_POLL == 0 || p.waiter.take_live_request()) {
-                    break;
-                }
-                let served = server.serve(|req| {
-                    let n = (req.len as usize).min(bus::live::COMMAND_MAX);
-                    let a = live.handle(
-                        At { run, step: k, t, period, dof, end: steps as i64 * period },
-                        req.run,
-                        &req.bytes[..n],
-                        &mut core.boundary,
-                    );
-                    tracing::info!("live command at step {k}: {}", a.text);
-                    bus::live::Ack::new(a.accepted, live.paused, a.step, a.t, &a.text)
-                });
-                if let Err(e) = served {
-                    tracing::warn!("fault service: {e}");
-                }
-                if !live.paused {
-                    break;
-                }
-                held_since.get_or_insert_with(bus::monotonic_ns);
-                if let Err(why) = alive() {
-                    return (abort(core, format!("{why} while paused at step {k}")), None);
-                }
-                let prog = Progress {
-                    h: Header::new(run, k, t),
-                    steps: steps + 1,
-                    rate: 0.0,
-                    alive: 3,
-                    paused: 1,
-                    scenario: name,
-                    unstable_since: core.unstable_since(),
-                };
-                let _ = p.progress.send(prog, |m| &mut m.h);
-                if let Some(h) = hub {
-                    h.progress(&prog);
-                }
-                std::thread::sleep(Duration::from_millis(5));
-            }
-            if let (Some(pc), Some(since)) = (pacer.as_mut(), held_since) {
-                pc.shift(bus::monotonic_ns().saturating_sub(since));
-            }
-            let release = pacer.as_mut().map_or(0, |pc| pc.release());
-            let sensors = match p.waiter.recv(&p.sensors, run, k, opts.step_deadline, SLICE, &mut alive) {
-                Ok(m) => m,
-                Err(e) => return (abort(core, fail("plant", "Sensors", k, e)), None),
-            };
-            let m = match core.on_sensors(&sensors) {
-                Ok(m) => m,
-                Err(stop) => return (stop.outcome(core.steps()), None),
-            };
-            let got_sensors = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-            let split = hub.map(|h| (h, h.split()));
-            let sent = match split {
-                Some((h, Split::Both | Split::Observer)) => h.send_measurement(m),
-                _ => p.measurement.send(m),
-            };
-            let meas_sent = match sent {
-                Ok(stamp) => stamp,
-                Err(e) => return (abort(core, format!("sending Measurement({k}): {e}")), None),
-            };
-            let on_b = |h: &Hub, role: Role| format!("{role} (on {})", h.host(role));
-            let wait = StepWait { run, k, deadline: opts.step_deadline, slice: SLICE };
-            // The estimate and command of step k, when the command came, and
-            // the step's network time (its round trip less host B's part).
-            let (e, cmd, got_cmd, network) = match split {
-                None => {
-                    let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-                        Ok(c) => c,
-                        Err(e) => {
-                            let stuck = if latest(&p.estimate, &mut est, k) { "controller" } else { "observer" };
-                            return (abort(core, fail(stuck, "Command", k, e)), None);
-                        }
-                    };
-                    let got_cmd = if pacer.is_some() { bus::monotonic_ns() } else { 0 };
-                    if !latest(&p.estimate, &mut est, k) {
-                        return (abort(core, format!("observer: Estimate({k}) missing when Command({k}) arrived")), None);
-                    }
-                    (est.expect("checked"), cmd, got_cmd, 0)
-                }
-                Some((h, Split::Both)) => {
-                    // Estimate(k) comes with Command(k) from the controller's host.
-                    let (e, cmd, held) = match h.recv_reply(wait, &mut alive) {
-                        Ok(r) => r,
-                        Err(e) => {
-                            let who = format!("observer or controller (on {})", h.host(Role::Controller));
-                            return (abort(core, fail(&who, "Command", k, e)), None);
-                        }
-                    };
-                    let got = bus::monotonic_ns();
-                    (e, cmd, got, timed(net, k, got - meas_sent, held))
-                }
-                Some((h, Split::Controller)) => {
-                    // This host's observer, then its estimate across to the controller.
-                    let e = match p.waiter.recv(&p.estimate, run, k, opts.step_deadline, SLICE, &mut alive) {
-                        Ok(e) => e,
-                        Err(e) => return (abort(core, fail("observer", "Estimate", k, e)), None),
-                    };
-                    let out = match h.send_estimate(&e) {
-                        Ok(stamp) => stamp,
-                        Err(e) => return (abort(core, format!("sending Estimate({k}): {e}")), None),
-                    };
-                    let (_, cmd, held) = match h.recv_reply(wait, &mut alive) {
-                        Ok(r) => r,
-                        Err(err) => return (abort(core, fail(&on_b(h, Role::Controller), "Command", k, err)), None),
-                    };
-                    let got = bus::monotonic_ns();
-                    (e, cmd, got, timed(net, k, got - out, held))
-                }
-                Some((h, Split::Observer)) => {
-                    // The remote observer's estimate, into this host's channel for the controller.
-                    let (e, held) = match h.recv_estimate(wait, &mut alive) {
-                        Ok(r) => r,
-                        Err(err) => return (abort(core, fail(&on_b(h, Role::Observer), "Estimate", k, err)), None),
-                    };
-                    let back = bus::monotonic_ns();
-                    let network = timed(net, k, back - meas_sent, held);
-                    let relay = p.relay.as_ref().expect("opened for a remote observer");
-                    if let Err(err) = relay.send(e) {
-                        return (abort(core, format!("relaying Estimate({k}) to the controller: {err}")), None);
-                    }
-                    let cmd = match p.waiter.recv(&p.command, run, k, opts.step_deadline, SLICE, &mut alive) {
-                        Ok(c) => c,
-                        Err(err) => return (abort(core, fail("controller", "Command", k, err)), None),
-                    };
-                    (e, cmd, bus::monotonic_ns(), network)
-                }
-            };
-            if let Some(why) = bad_estimate(&e, dof, external_observer) {
-                return (abort(core, format!("observer node: Estimate({k}) {why}")), None);
-            }
-            if cmd.dof as usize != dof {
-                let why = format!("controller node: Command({k}) has {} joint torques, the robot has {dof} joints", cmd.dof);
-                return (abort(core, why), None);
-            }
-            let a = match core.on_command(&sensors, &e, &cmd) {
-                Ok(a) => a,
-                Err(stop) => return (stop.outcome(core.steps()), None),
-            };
-            if k < steps
-                && let Err(e) = p.actuation.send(a)
-            {
-                return (abort(core, format!("sending Actuation({k}): {e}")), None);
-            }
-            if let Some(pc) = pacer.as_mut() {
-                // The sensor sample of a paced step is the one waiting at its release.
-                let sent = sensors.h.stamp.max(release);
-                pc.record(release, sent, got_sensors, meas_sent, e.h.stamp, cmd.h.stamp, got_cmd, bus::monotonic_ns(), network);
-            }
-            if let Some(tx) = telemetry
-                && tx.due(k)
-            {
-                crate::telemetry::publish_step(tx, core.last_flags(), &sensors, &e, &cmd, &a, started);
-            }
-            if k % 256 == 0 || k == steps {
-                let rate = k as f64 / started.elapsed().as_secs_f64().max(1e-9);
-                let prog = Progress {
-                    h: Header::new(run, k, sensors.h.t),
-                    steps: steps + 1,
-                    rate,
-                    alive: 3,
-                    paused: 0,
-                    scenario: name,
-                    unstable_since: core.unstable_since(),
-                };
-                let _ = p.progress.send(prog, |m| &mut m.h);
-                if let Some(h) = hub {
-                    h.progress(&prog);
-                }
-            }
-        }
-        (Outcome::ok(core.steps()), pacer.map(|pc| pc.finish()))
-    }
-}
-
-/// Records step `k`'s timing across the network (ns: the round trip seen
-/// here and the part host B held it); its network part.
-fn timed(net: &mut Option<&mut supervisor::network::NetworkLog>, k: u64, round_trip: u64, remote: u64) -> u64 {
-    let t = supervisor::network::StepTiming { k, round_trip, remote };
-    if let Some(log) = net {
-        log.record(t);
-    }
-    t.network()
-}
-
 /// Waits up to `grace` for the BYE of every remote node (or its session's end).
 fn await_bye(h: &Hub, run: u64, grace: Duration) {
     let start = Instant::now();
@@ -916,59 +660,6 @@ fn await_bye(h: &Hub, run: u64, grace: Duration) {
 /// How long the supervisor waits for another process cleaning a dead node
 /// of its graph.
 const CLEANUP_WAIT: Duration = Duration::from_millis(500);
-
-/// Steps between polls of the fault service without a client's nudge.
-const LIVE_POLL: u64 = 64;
-
-/// Err once Ctrl-C reached the supervisor.
-fn sigint() -> Result<(), RecvError> {
-    match interrupted() {
-        Some(sig) => Err(RecvError::Stopped(StopReason::Interrupted(sig))),
-        None => Ok(()),
-    }
-}
-
-/// What is wrong with an estimate: another joint count than the robot's,
-/// or (from an external observer) a non-finite value.
-fn bad_estimate(e: &Estimate, dof: usize, external: bool) -> Option<String> {
-    if e.dof as usize != dof {
-        return Some(format!("has {} joints, the robot has {dof} joints", e.dof));
-    }
-    if !external {
-        return None;
-    }
-    let (q, qd) = (&e.q[..dof], &e.qd[..dof]);
-    let bad = |v: &[f64]| v.iter().position(|x| !x.is_finite());
-    if let Some(i) = bad(q) {
-        return Some(format!("has a non-finite q̂ of joint {}: {}", i + 1, q[i]));
-    }
-    bad(qd).map(|i| format!("has a non-finite q̂̇ of joint {}: {}", i + 1, qd[i]))
-}
-
-/// Reads the estimate channel; true when Estimate(k) is in `slot`.
-fn latest(inbox: &StepIn<Estimate>, slot: &mut Option<Estimate>, k: u64) -> bool {
-    if !slot.is_some_and(|e| e.h.step >= k)
-        && let Ok(Some(e)) = inbox.try_recv()
-    {
-        *slot = Some(e);
-    }
-    slot.is_some_and(|e| e.h.step == k)
-}
-
-fn fail(node: &str, msg: &str, k: u64, e: RecvError) -> String {
-    match e {
-        RecvError::Step { .. } | RecvError::Run(_) | RecvError::Overwritten { .. } => {
-            format!("{node} node: protocol error in {msg}({k}): {e}")
-        }
-        RecvError::Timeout(d) => format!("{node} node: no {msg}({k}) within the step deadline {d:?} (hung?)"),
-        // A node's own message names the step it failed at.
-        RecvError::Stopped(why @ StopReason::NodeFailed { .. }) => why.to_string(),
-        RecvError::Stopped(why) => format!("{why} at step {k}"),
-        RecvError::TooLarge { .. } | RecvError::Busy(_) | RecvError::RoleTaken { .. } => format!("{e} at step {k}"),
-        RecvError::Transport(t) => format!("{node} node: transport error at step {k}: {t}"),
-        RecvError::Link(t) => format!("{node} node: network link error at step {k}: {t}"),
-    }
-}
 
 /// Pins this process (and so the nodes and the trace writer it starts) to
 /// the allowed CPU that was least busy over the last [`PLACEMENT_WINDOW`].
