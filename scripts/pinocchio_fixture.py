@@ -21,6 +21,11 @@ panda_hand; the two finger joints (prismatic, the second a mimic of the
 first) are locked at 0.02 m each: pin.buildReducedModel merges the fingers
 into the hand at that opening, as plant::urdf does with `locked`.
 
+Panda on a rail (robots/panda/panda_rail.urdf): the same Panda chain under a
+prismatic linear axis, 8 joints. Snake12 (robots/snake12/snake12.urdf):
+a synthetic 12-joint arm, the whole chain. Both come after the others, so
+the rng gives the earlier robots the states they had.
+
 Oblique (plant/tests/fixtures/oblique.urdf), a synthetic robot with
 oblique unnormalised axes, a prismatic and a continuous joint, a fixed side
 branch and j_lock locked at 0.7 rad between moving joints: 4 joints.
@@ -65,7 +70,7 @@ SEED = 17
 SEED_FK = 23
 STATES = 100
 STATES_FK = 50
-FK_TIP = {"ur5": "tool0", "panda": "panda_hand", "oblique": "tool"}
+FK_TIP = {"ur5": "tool0", "panda": "panda_hand", "oblique": "tool", "panda_rail": "panda_hand", "snake12": "tip"}
 
 ROBOTS = [
     {"name": "ur5", "urdf": "robots/ur5/ur5_robot.urdf", "base_link": None, "tip_link": None, "locked": {}},
@@ -83,6 +88,15 @@ ROBOTS = [
         "tip_link": None,
         "locked": {"j_lock": 0.7},
     },
+    # More than 7 joints (scripts/long_chains.py writes both URDFs).
+    {
+        "name": "panda_rail",
+        "urdf": "robots/panda/panda_rail.urdf",
+        "base_link": None,
+        "tip_link": "panda_hand",
+        "locked": {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02},
+    },
+    {"name": "snake12", "urdf": "robots/snake12/snake12.urdf", "base_link": None, "tip_link": None, "locked": {}},
 ]
 
 

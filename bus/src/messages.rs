@@ -10,7 +10,7 @@ use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
 use crate::Time;
 
 /// Largest joint count a message can carry.
-pub const MAX_DOF: usize = 7;
+pub const MAX_DOF: usize = 12;
 
 /// One value per joint; entries past `dof` are zero.
 pub type Joints = [f64; MAX_DOF];
@@ -258,7 +258,7 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
 /// node announces it in its HELLO, the supervisor in its CONFIG, and each
 /// side refuses a peer of another version. Bumped on any change of a
 /// message layout, a type name or the handshake.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Bytes of scenario text a [`Control`] message carries.
 pub const CONFIG_MAX: usize = 64 * 1024;
@@ -293,7 +293,7 @@ pub struct Control {
 }
 
 /// Bytes of text a [`Status`] message carries.
-pub const STATUS_TEXT: usize = 512;
+pub const STATUS_TEXT: usize = 32 * AUX;
 
 /// What a [`Status`] message says.
 pub mod status {
@@ -330,7 +330,7 @@ pub struct Status {
 }
 
 impl Status {
-    /// A status message with `text` (truncated to 512 bytes).
+    /// A status message with `text` (truncated to [`STATUS_TEXT`] bytes).
     pub fn new(run: u64, step: u64, kind: u32, role: u32, text: &str) -> Self {
         let mut t = [0u8; STATUS_TEXT];
         let b = text.as_bytes();
@@ -392,7 +392,7 @@ mod tests {
         assert_eq!(size_of::<Header>(), 40);
         assert_eq!(
             (offset_of!(Estimate, dof), offset_of!(Estimate, q), offset_of!(Estimate, qd), size_of::<Estimate>()),
-            (40, 48, 104, 160)
+            (40, 48, 144, 240)
         );
         assert_eq!(
             (
@@ -403,9 +403,9 @@ mod tests {
                 offset_of!(Command, s),
                 offset_of!(Command, aux)
             ),
-            (40, 48, 104, 160, 216, 272)
+            (40, 48, 144, 240, 336, 432)
         );
-        assert_eq!(size_of::<Command>(), 400);
+        assert_eq!(size_of::<Command>(), 640);
         assert_eq!(
             (
                 offset_of!(Measurement, dof),
@@ -414,9 +414,9 @@ mod tests {
                 offset_of!(Measurement, qd),
                 offset_of!(Measurement, tau)
             ),
-            (40, 44, 48, 104, 160)
+            (40, 44, 48, 144, 240)
         );
-        assert_eq!(size_of::<Measurement>(), 216);
+        assert_eq!(size_of::<Measurement>(), 336);
         assert_eq!(
             (offset_of!(Control, kind), offset_of!(Control, len), offset_of!(Control, version), offset_of!(Control, bytes)),
             (40, 44, 48, 56)
@@ -432,7 +432,7 @@ mod tests {
             ),
             (40, 44, 48, 52, 56, 60)
         );
-        assert_eq!(size_of::<Status>(), 576);
+        assert_eq!(size_of::<Status>(), 896);
     }
 
     /// The longest list of the longest names fits a READY, and reads back.
@@ -463,6 +463,6 @@ mod tests {
         }
         assert!(check_aux_names(&["q", "qd1x", "s_1", "phi_hat1", "P1"]).is_ok());
         let many: Vec<String> = (0..=AUX).map(|i| format!("a{i}")).collect();
-        assert!(check_aux_names(&many).unwrap_err().contains("at most 16"));
+        assert!(check_aux_names(&many).unwrap_err().contains("at most 26"));
     }
 }

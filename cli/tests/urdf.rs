@@ -290,3 +290,32 @@ fn the_urdf_shorthand_and_the_table_take_every_override() {
         assert!(out.contains(says), "{file} --set {set}: {out}");
     }
 }
+
+/// Twelve moving joints (bus::MAX_DOF) pass `cosim check`; a thirteenth is
+/// refused naming the field, the count and the range, with exit 2.
+#[test]
+fn twelve_joints_check_and_a_thirteenth_is_refused_naming_the_range() {
+    let dir = tmp("thirteen");
+    let snake = include_str!("../../robots/snake12/snake12.urdf");
+    let reference = |n: usize| format!("kind = \"constant\"\nq = [{}]", vec!["0.1"; n].join(", "));
+    let toml = |n: usize| {
+        format!(
+            "[run]\nname = \"snake\"\nduration = 0.01\n\n[timing]\nperiod = \"1ms\"\n\n[robot.urdf]\npath = \"arm.urdf\"\n\n\
+             [reference]\n{}\n\n[controller]\nkind = \"ctc\"\n",
+            reference(n)
+        )
+    };
+    let (code, err) = check(&dir, snake, &toml(12));
+    assert_eq!(code, Some(0), "{err}");
+    let j13 = "  <joint name=\"j13\" type=\"revolute\">\n    <parent link=\"l12\"/>\n    <child link=\"l13\"/>\n    \
+               <origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 0 1\"/>\n    \
+               <limit lower=\"-2.8\" upper=\"2.8\" effort=\"400\" velocity=\"2.0\"/>\n  </joint>\n  \
+               <link name=\"l13\">\n    <inertial><mass value=\"1.0\"/><inertia ixx=\"0.02\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.02\"/></inertial>\n  </link>\n";
+    let thirteen = snake
+        .replace("  <joint name=\"tip_joint\"", &format!("{j13}  <joint name=\"tip_joint\""))
+        .replace("<parent link=\"l12\"/>\n    <child link=\"tip\"/>", "<parent link=\"l13\"/>\n    <child link=\"tip\"/>");
+    assert_ne!(thirteen, snake);
+    let (code, err) = check(&dir, &thirteen, &toml(13));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("robot.urdf") && err.contains("13 active joints; 1 to 12 are supported"), "{err}");
+}

@@ -22,7 +22,7 @@ use plant::FieldError;
 pub use plant::external::ExternalSpec;
 
 /// Every selectable law with its gains (defaults are the specs'). Each runs
-/// on any joint count from 1 to 7; a gain given as one number applies to
+/// on any joint count from 1 to 12; a gain given as one number applies to
 /// every joint. The laws that need the nominal model (`[uncertainty]`
 /// `nominal_link_scale`, the robot's own model by default) say which terms
 /// they use; the model-free ones use only q, q̇ and the reference.

@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Largest input dimension (5 signals × 7 joints).
+/// Largest input dimension (5 signals × 12 joints).
 pub const MAX_P: usize = 5 * bus::MAX_DOF;
 /// Largest node count (docs/papers/002.md names N = 10 and 20; 64 leaves
 /// room for a node-count study; storage is fixed, the work is over `nodes`).

@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Dynamics, Mat3, Matrix, Terms, Vec3, Vector};
 
-/// Largest number of links (active or locked) in a chain.
-pub const MAX_LINKS: usize = 8;
+/// Largest number of links (active or locked) in a chain: the 12 joints of
+/// `bus::MAX_DOF` and 4 locked ones.
+pub const MAX_LINKS: usize = 16;
 
 /// Denavit–Hartenberg convention of a table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]

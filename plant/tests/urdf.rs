@@ -153,6 +153,18 @@ fn oblique_axes_prismatic_and_locked_joints_equal_pinocchio() {
     against_pinocchio::<4>("oblique");
 }
 
+/// More than 7 joints (issue 30): the Panda on a linear axis (8) and a
+/// 12-joint arm with oblique axes.
+#[test]
+fn panda_on_a_rail_equals_pinocchio() {
+    against_pinocchio::<8>("panda_rail");
+}
+
+#[test]
+fn twelve_joints_equal_pinocchio() {
+    against_pinocchio::<12>("snake12");
+}
+
 /// The tip position of `tip_link` (plant::tip) at the fixture's 50
 /// configurations equals Pinocchio's frame placement to 1e-12 m; the
 /// Jacobian and J̇q̇ equal central differences of it.
@@ -189,6 +201,16 @@ fn panda_tip_equals_pinocchio() {
 #[test]
 fn oblique_tip_equals_pinocchio() {
     tip_against_pinocchio::<4>("oblique");
+}
+
+#[test]
+fn panda_on_a_rail_tip_equals_pinocchio() {
+    tip_against_pinocchio::<8>("panda_rail");
+}
+
+#[test]
+fn twelve_joint_tip_equals_pinocchio() {
+    tip_against_pinocchio::<12>("snake12");
 }
 
 // ------------------------------------- joint friction against Pinocchio

@@ -120,7 +120,7 @@ class ControllerNode(_Joined, _cosim.Controller):
 
     def __init__(self, run: str | None = None, aux_names: Sequence[str] = ()):
         """Joins run ``run`` (default: ``COSIM_RUN``); ``aux_names`` names the
-        diagnostics each reply's ``aux`` carries (at most 16)."""
+        diagnostics each reply's ``aux`` carries (at most 26)."""
         super().__init__(run)
 
     def model(self, q: Sequence[float], qd: Sequence[float]) -> Model:

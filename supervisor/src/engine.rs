@@ -517,6 +517,26 @@ macro_rules! with_dof {
                 const $n: usize = 7;
                 $body
             }
+            8 => {
+                const $n: usize = 8;
+                $body
+            }
+            9 => {
+                const $n: usize = 9;
+                $body
+            }
+            10 => {
+                const $n: usize = 10;
+                $body
+            }
+            11 => {
+                const $n: usize = 11;
+                $body
+            }
+            12 => {
+                const $n: usize = 12;
+                $body
+            }
             d => panic!("unsupported joint count {d}"),
         }
     };

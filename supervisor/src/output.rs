@@ -14,7 +14,7 @@ use crate::engine::Status;
 use crate::run::{RunError, Summary, os_text, replace_file, write_atomic};
 
 /// Bytes of `summary.json.tmp` written when a run starts, so that its
-/// summary fits however full the disk gets (a summary of 7 joints with
+/// summary fits however full the disk gets (a summary of 12 joints with
 /// faults and live commands takes a few KiB).
 pub const SUMMARY_RESERVE: usize = 64 * 1024;
 

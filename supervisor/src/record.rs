@@ -128,7 +128,7 @@ struct Columns {
 /// Groups of joint columns, the drive's included.
 const GROUPS: usize = bus::JOINT_COLUMNS.len() + bus::DRIVE_COLUMNS.len();
 
-/// Longest trace row: 13 groups of 7 joints, the diagnostics, 6 more
+/// Longest trace row: 13 groups of 12 joints, the diagnostics, 6 more
 /// fields, each at most 24 bytes with its comma.
 const ROW: usize = (GROUPS * bus::MAX_DOF + bus::AUX + 6) * 25;
 

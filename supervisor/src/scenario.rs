@@ -48,7 +48,7 @@ pub struct Scenario {
     /// Velocity observer.
     #[serde(default)]
     pub observer: ObserverSpec,
-    /// Control law. Every law runs on any joint count from 1 to 7, a gain
+    /// Control law. Every law runs on any joint count from 1 to 12, a gain
     /// given as one number applying to every joint. Laws that need the
     /// nominal model (built from the robot with `[uncertainty]`
     /// `nominal_link_scale`): `pd_gravity` (G), `pt_ntsmc` and `nn_ntsmc`

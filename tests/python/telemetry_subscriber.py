@@ -15,7 +15,7 @@ import time
 
 import iceoryx2 as iox2
 
-J = ctypes.c_double * 7
+J = ctypes.c_double * 12
 
 
 class Header(ctypes.Structure):
@@ -54,7 +54,7 @@ class Telemetry(ctypes.Structure):
 def main() -> int:
     run, out = sys.argv[1], sys.argv[2]
     timeout = float(sys.argv[3]) if len(sys.argv) > 3 else 30.0
-    assert ctypes.sizeof(Telemetry) == 424, ctypes.sizeof(Telemetry)
+    assert ctypes.sizeof(Telemetry) == 664, ctypes.sizeof(Telemetry)
     iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
     node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
     name = iox2.ServiceName.new(f"cosim/{run}/telemetry")
