@@ -58,3 +58,16 @@ fn an_unknown_unit_is_named_and_a_bad_number_is_not_a_duration() {
         assert!(e.starts_with(&format!("{s:?} is not a duration")), "{s:?}: {e}");
     }
 }
+
+/// `str::parse` (what `--set`-style callers use) is `parse_secs`: units,
+/// bare seconds and the same refusals.
+#[test]
+fn a_duration_parses_from_a_string_as_parse_secs_does() {
+    for (text, secs) in [("1ms", 1e-3), ("250us", 250e-6), (" 2.5 ", 2.5), ("1min", 60.0)] {
+        assert_eq!(text.parse::<Secs>(), Ok(Secs(secs)), "{text}");
+    }
+    for bad in ["1 parsec", "", "ms"] {
+        let e = bad.parse::<Secs>().unwrap_err();
+        assert_eq!(e, parse_secs(bad).unwrap_err(), "{bad}");
+    }
+}
