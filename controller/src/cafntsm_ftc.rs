@@ -166,106 +166,15 @@ impl<const N: usize> CafntsmFtc<N> {
     }
 }
 
-/// The diagnostic columns of `N` joints: θ̂1 and θ̂2 per joint, then κ_h.
-const AUX: [&[&str]; bus::MAX_DOF + 1] = [
-    &["kappa_h"],
-    &["theta1_1", "theta2_1", "kappa_h"],
-    &["theta1_1", "theta1_2", "theta2_1", "theta2_2", "kappa_h"],
-    &["theta1_1", "theta1_2", "theta1_3", "theta2_1", "theta2_2", "theta2_3", "kappa_h"],
-    &["theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "kappa_h"],
-    &["theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "theta2_5", "kappa_h"],
-    &[
-        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta2_1", "theta2_2", "theta2_3", "theta2_4", "theta2_5",
-        "theta2_6", "kappa_h",
-    ],
-    &[
-        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta1_7", "theta2_1", "theta2_2", "theta2_3", "theta2_4",
-        "theta2_5", "theta2_6", "theta2_7", "kappa_h",
-    ],
-    &[
-        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta1_7", "theta1_8", "theta2_1", "theta2_2", "theta2_3",
-        "theta2_4", "theta2_5", "theta2_6", "theta2_7", "theta2_8", "kappa_h",
-    ],
-    &[
-        "theta1_1", "theta1_2", "theta1_3", "theta1_4", "theta1_5", "theta1_6", "theta1_7", "theta1_8", "theta1_9", "theta2_1", "theta2_2",
-        "theta2_3", "theta2_4", "theta2_5", "theta2_6", "theta2_7", "theta2_8", "theta2_9", "kappa_h",
-    ],
-    &[
-        "theta1_1",
-        "theta1_2",
-        "theta1_3",
-        "theta1_4",
-        "theta1_5",
-        "theta1_6",
-        "theta1_7",
-        "theta1_8",
-        "theta1_9",
-        "theta1_10",
-        "theta2_1",
-        "theta2_2",
-        "theta2_3",
-        "theta2_4",
-        "theta2_5",
-        "theta2_6",
-        "theta2_7",
-        "theta2_8",
-        "theta2_9",
-        "theta2_10",
-        "kappa_h",
-    ],
-    &[
-        "theta1_1",
-        "theta1_2",
-        "theta1_3",
-        "theta1_4",
-        "theta1_5",
-        "theta1_6",
-        "theta1_7",
-        "theta1_8",
-        "theta1_9",
-        "theta1_10",
-        "theta1_11",
-        "theta2_1",
-        "theta2_2",
-        "theta2_3",
-        "theta2_4",
-        "theta2_5",
-        "theta2_6",
-        "theta2_7",
-        "theta2_8",
-        "theta2_9",
-        "theta2_10",
-        "theta2_11",
-        "kappa_h",
-    ],
-    &[
-        "theta1_1",
-        "theta1_2",
-        "theta1_3",
-        "theta1_4",
-        "theta1_5",
-        "theta1_6",
-        "theta1_7",
-        "theta1_8",
-        "theta1_9",
-        "theta1_10",
-        "theta1_11",
-        "theta1_12",
-        "theta2_1",
-        "theta2_2",
-        "theta2_3",
-        "theta2_4",
-        "theta2_5",
-        "theta2_6",
-        "theta2_7",
-        "theta2_8",
-        "theta2_9",
-        "theta2_10",
-        "theta2_11",
-        "theta2_12",
-        "kappa_h",
-    ],
-];
+/// The diagnostic columns of `n` joints, at index `n`: θ̂1 and θ̂2 per
+/// joint, then κ_h (made once; the names live as long as the process).
+static AUX: std::sync::LazyLock<[&'static [&'static str]; bus::MAX_DOF + 1]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|n| {
+        let per_joint = |k: usize| (1..=n).map(move |j| &*format!("theta{k}_{j}").leak());
+        let names: Vec<&'static str> = per_joint(1).chain(per_joint(2)).chain(["kappa_h"]).collect();
+        &*names.leak()
+    })
+});
 
 impl<const N: usize> Law<N> for CafntsmFtc<N> {
     fn update(&mut self, _t: f64, q: &Vector<N>, qd: &Vector<N>, r: &RefPoint<N>) -> Output<N> {
