@@ -15,9 +15,9 @@ pub fn service(run: &str) -> String {
 
 /// One sample of a running graph, published every `every`-th control step.
 ///
-/// 424 bytes, 8-byte aligned, no implicit padding: `h` at 0, `dof` at 40,
+/// 664 bytes, 8-byte aligned, no implicit padding: `h` at 0, `dof` at 40,
 /// `safety` at 44, `faults` at 48, `every` at 56, `t` at 64, `rate` at 72,
-/// `realtime` at 80, then the six joint arrays of 7 `f64` (56 bytes each)
+/// `realtime` at 80, then the six joint arrays of 12 `f64` (96 bytes each)
 /// from 88: `q`, `qref`, `e`, `qdhat`, `tau_cmd`, `tau_act`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
@@ -60,7 +60,7 @@ mod tests {
 
     #[test]
     fn layout_is_the_documented_one() {
-        assert_eq!(size_of::<Telemetry>(), 424);
+        assert_eq!(size_of::<Telemetry>(), 664);
         assert_eq!(align_of::<Telemetry>(), 8);
         assert_eq!(offset_of!(Telemetry, dof), 40);
         assert_eq!(offset_of!(Telemetry, safety), 44);
@@ -70,10 +70,10 @@ mod tests {
         assert_eq!(offset_of!(Telemetry, rate), 72);
         assert_eq!(offset_of!(Telemetry, realtime), 80);
         assert_eq!(offset_of!(Telemetry, q), 88);
-        assert_eq!(offset_of!(Telemetry, qref), 144);
-        assert_eq!(offset_of!(Telemetry, e), 200);
-        assert_eq!(offset_of!(Telemetry, qdhat), 256);
-        assert_eq!(offset_of!(Telemetry, tau_cmd), 312);
-        assert_eq!(offset_of!(Telemetry, tau_act), 368);
+        assert_eq!(offset_of!(Telemetry, qref), 184);
+        assert_eq!(offset_of!(Telemetry, e), 280);
+        assert_eq!(offset_of!(Telemetry, qdhat), 376);
+        assert_eq!(offset_of!(Telemetry, tau_cmd), 472);
+        assert_eq!(offset_of!(Telemetry, tau_act), 568);
     }
 }
