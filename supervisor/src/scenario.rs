@@ -342,17 +342,25 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         source: source.to_string(),
         error: FieldError::new(field.unwrap_or_default(), msg).at_line(line),
     };
-    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-        let line = e.span().map(|s| line_at(text, s.start));
-        err(line, None, first_line(e.message()))
-    })?;
-    for set in sets {
-        let (key, value) =
-            set.split_once('=').ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
-        apply_set(&mut doc, key.trim(), value.trim())
-            .map_err(|m| err(None, Some(key.trim().to_string()), format!("--set {}: {m}", set.trim())))?;
-    }
-    let merged = doc.to_string();
+    // Without overrides the text is parsed once, by the deserializer (both
+    // parsers are toml_parser's, so a syntax error reads the same); with
+    // them, toml_edit edits it first.
+    let merged: std::borrow::Cow<str> = if sets.is_empty() {
+        text.into()
+    } else {
+        let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+            let line = e.span().map(|s| line_at(text, s.start));
+            err(line, None, first_line(e.message()))
+        })?;
+        for set in sets {
+            let (key, value) = set
+                .split_once('=')
+                .ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
+            apply_set(&mut doc, key.trim(), value.trim())
+                .map_err(|m| err(None, Some(key.trim().to_string()), format!("--set {}: {m}", set.trim())))?;
+        }
+        doc.to_string().into()
+    };
     let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
         let mut line = e.span().map(|s| line_at(&merged, s.start));
         let mut field = e.span().and_then(|s| path_at(&merged, s.start));

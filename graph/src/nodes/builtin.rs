@@ -60,7 +60,7 @@ fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Resu
 
 fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     shell.say(status::HELLO, 0, "");
-    let loaded = shell.config()?;
+    let (loaded, _) = shell.config()?;
     // Ports after the scenario: its [placement] says which hops stay on
     // this host. The supervisor starts the run only once every node is READY.
     let ports = Ports::open(&shell.graph, role, &loaded.scenario.placement)?;

@@ -163,9 +163,9 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
         let shell = Shell::join(run_id, role, Wake::Block)?;
         let handshake = || -> Result<_, NodeError> {
             shell.say(status::HELLO, 0, "");
-            let loaded = shell.config()?;
+            let (loaded, toml) = shell.config()?;
             let (input, output) = ports(Ports::open(&shell.graph, role, &loaded.scenario.placement)?);
-            let run = JoinedRun { toml: supervisor::run::resolved_toml(&loaded.scenario), loaded };
+            let run = JoinedRun { toml, loaded };
             let (x, ready) = prepare(&run)?;
             let steps = step_count(&run.loaded.scenario);
             shell.say(status::READY, 0, &ready);

@@ -163,14 +163,16 @@ impl Shell {
         }
     }
 
-    /// The scenario of the supervisor's CONFIG, after the version check.
-    pub(super) fn config(&self) -> Result<supervisor::scenario::Loaded, NodeError> {
+    /// The scenario of the supervisor's CONFIG, after the version check,
+    /// and its text (the resolved TOML, what `config.toml` holds). The node
+    /// validates what it received: a CONFIG is parsed once, here.
+    pub(super) fn config(&self) -> Result<(supervisor::scenario::Loaded, String), NodeError> {
         let cfg = self.wait_control(control::CONFIG)?;
         if cfg.version != bus::PROTOCOL_VERSION {
             return Err(NodeError::Version { supervisor: cfg.version, node: bus::PROTOCOL_VERSION });
         }
         let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize]).map_err(|_| NodeError::NotUtf8)?;
-        Ok(load("<scenario from the supervisor>", text, &[])?)
+        Ok((load("<scenario from the supervisor>", text, &[])?, text.to_string()))
     }
 
     /// Ok while the supervisor lives and has not said stop.
