@@ -185,10 +185,10 @@ impl Drop for Hosts {
     }
 }
 
-/// Both hosts' log filter: the link's start-up lines (`graph::remote`'s
+/// Both hosts' log filter: the link's start-up lines (`node::remote`'s
 /// debug lines of the first steps), so that a start-up that stalls says
 /// how far it got.
-const LOG: &str = "warn,zenoh=error,graph::remote=debug,graph::nodes=debug";
+const LOG: &str = "warn,zenoh=error,node::remote=debug,node::shell=debug,graph::nodes=debug";
 
 /// Waits up to `timeout` for `child` to exit; its exit status.
 fn exits_within(child: &mut Child, timeout: Duration) -> Option<std::process::ExitStatus> {

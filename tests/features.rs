@@ -57,3 +57,40 @@ fn the_binary_the_tests_and_the_python_extension_share_one_feature_set() {
         );
     }
 }
+
+/// The distinct packages (name and version) of `package`'s normal
+/// dependency tree, itself included, with `features`.
+fn crates(package: &str, features: &[&str]) -> BTreeSet<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let o = Command::new(cargo)
+        .current_dir(root)
+        .args(["tree", "--frozen", "-e", "normal", "--prefix", "none", "--no-dedupe", "-p", package])
+        .args(features)
+        .output()
+        .expect("cargo tree");
+    assert!(o.status.success(), "cargo tree -p {package}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap().lines().map(|l| l.trim().to_string()).filter(|l| !l.is_empty()).collect()
+}
+
+/// Whether one of `tree`'s packages is named `name`.
+fn has(tree: &BTreeSet<String>, name: &str) -> bool {
+    tree.iter().any(|p| p.split(' ').next() == Some(name))
+}
+
+#[test]
+fn a_users_node_needs_at_most_100_crates_and_zenoh_only_with_remote() {
+    let sdk = crates("cosim-node", &[]);
+    assert!(sdk.len() <= 100, "cosim-node has {} crates in its tree:\n{}", sdk.len(), sdk.iter().cloned().collect::<Vec<_>>().join("\n"));
+    for heavy in ["zenoh", "cosim-supervisor", "cosim-graph", "clap", "schemars", "toml_edit"] {
+        assert!(!has(&sdk, heavy), "cosim-node depends on {heavy}");
+    }
+    assert!(has(&sdk, "iceoryx2"), "cosim-node without iceoryx2: {sdk:?}");
+    let remote = crates("cosim-node", &["--features", "remote"]);
+    assert!(has(&remote, "zenoh"), "cosim-node's remote feature without zenoh");
+    // The examples are a user's crate: the SDK (and the hack, which adds no code).
+    for example in ["custom-controller", "custom-observer"] {
+        let tree = crates(example, &[]);
+        assert!(has(&tree, "cosim-node") && !has(&tree, "cosim-graph"), "{example} should build on cosim-node alone");
+    }
+}

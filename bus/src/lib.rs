@@ -10,10 +10,12 @@
 pub mod live;
 pub mod messages;
 pub mod names;
+pub mod placement;
 pub mod role;
 pub mod telemetry;
 
 pub use messages::*;
+pub use placement::{Host, PlacementSpec};
 pub use role::Role;
 
 /// `text` received from another process (a node's error, a host name, an
@@ -59,6 +61,72 @@ pub fn secs_shown(t: Time) -> f64 {
 #[inline]
 pub fn from_secs(s: f64) -> Time {
     (s * 1e9).round() as Time
+}
+
+/// The steps of a run of `duration` seconds at control period `period`
+/// (both on the [`Time`] grid): the lockstep clock's last step number.
+pub fn step_count(duration: f64, period: f64) -> u64 {
+    (from_secs(duration) as f64 / from_secs(period) as f64).round() as u64
+}
+
+/// Calls `$body` with `const $n: usize` bound to the joint count `$dof`
+/// (1 to [`MAX_DOF`]): where a run's joint count, known at run time, picks
+/// the fixed-size types of its step loop.
+#[macro_export]
+macro_rules! with_dof {
+    ($dof:expr, $n:ident => $body:expr) => {
+        match $dof {
+            1 => {
+                const $n: usize = 1;
+                $body
+            }
+            2 => {
+                const $n: usize = 2;
+                $body
+            }
+            3 => {
+                const $n: usize = 3;
+                $body
+            }
+            4 => {
+                const $n: usize = 4;
+                $body
+            }
+            5 => {
+                const $n: usize = 5;
+                $body
+            }
+            6 => {
+                const $n: usize = 6;
+                $body
+            }
+            7 => {
+                const $n: usize = 7;
+                $body
+            }
+            8 => {
+                const $n: usize = 8;
+                $body
+            }
+            9 => {
+                const $n: usize = 9;
+                $body
+            }
+            10 => {
+                const $n: usize = 10;
+                $body
+            }
+            11 => {
+                const $n: usize = 11;
+                $body
+            }
+            12 => {
+                const $n: usize = 12;
+                $body
+            }
+            d => panic!("unsupported joint count {d}"),
+        }
+    };
 }
 
 /// Monotonic clock reading in nanoseconds (the send stamp of messages).

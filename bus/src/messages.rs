@@ -258,7 +258,7 @@ pub fn joints<const N: usize>(v: &nalgebra::SVector<f64, N>) -> Joints {
 /// node announces it in its HELLO, the supervisor in its CONFIG, and each
 /// side refuses a peer of another version. Bumped on any change of a
 /// message layout, a type name or the handshake.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// Bytes of scenario text a [`Control`] message carries.
 pub const CONFIG_MAX: usize = 64 * 1024;

@@ -26,7 +26,8 @@ use crate::wavelet::{Layer, MAX_P, MAX_W, Mother, evaluate};
 
 /// The initial translations ζ̂(0) (docs/papers/002.md §6.2, A17): node `i`,
 /// input `j`, both counted from 0, `N` nodes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum ZetaInit {
     /// `ζ̂_ij(0) = −1 + 2i/(N − 1)` for every input j (0 if N = 1).
@@ -62,7 +63,8 @@ impl ZetaInit {
 }
 
 /// Gains of AFTSMC-WNN (docs/papers/002.md §6.2 defaults; the paper gives none).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct AftsmcWnnGains {
     /// Υ1.

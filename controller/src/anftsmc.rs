@@ -18,7 +18,8 @@ use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains (docs/papers/003.md §5.10 defaults).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct AnftsmcGains {
     /// α.

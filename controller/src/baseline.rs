@@ -12,7 +12,8 @@ use crate::reference::RefPoint;
 /// Gains of the PD laws: `τ = −Kp e − Kd ė (+ G0(q))`, `e = q − q_d`.
 /// No paper specifies them: cosim's defaults are Kp = 100 N·m/rad and
 /// Kd = 20 N·m·s/rad on every joint, a starting point to tune.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PdGains {
     /// Proportional gain (N·m/rad).
@@ -54,7 +55,8 @@ impl<const N: usize> Law<N> for Pd<N> {
 }
 
 /// Gains of computed-torque control (docs/papers/003.md §5.9: Kp = 150, Kd = 20).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct CtcGains {
     /// Proportional gain (1/s²).

@@ -26,7 +26,8 @@ use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains of CAFNTSMFTC (docs/papers/003.md §5.8).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct CafntsmFtcGains {
     /// r1 (gain on s).

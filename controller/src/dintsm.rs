@@ -17,7 +17,8 @@ use plant::math::sig;
 use crate::reference::RefPoint;
 
 /// Which sliding variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum SurfaceForm {
     /// The convergent reading S-REC.

@@ -20,7 +20,8 @@ use crate::reference::RefPoint;
 use crate::smfat::{Switching, switch};
 
 /// Gains of DINTSMC.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct DintsmcGains {
     /// K (default: the paper's per joint, the last repeating beyond its robot's joints).

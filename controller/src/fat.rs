@@ -54,7 +54,8 @@ impl FourierBasis {
 }
 
 /// Gains of FAT.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct FatGains {
     /// K (default: the paper's per joint, the last repeating beyond its robot's joints).

@@ -33,7 +33,8 @@ use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
 /// Which weight-update gain (docs/papers/000.md A5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Adaptation {
     /// `dŴ/dt = Kw Θ A Ψ s` with `Kw = rbf.gain` (0.01).
@@ -44,7 +45,8 @@ pub enum Adaptation {
 }
 
 /// Gains of FNN-PPCM (docs/papers/000.md Table 2).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct FnnPpcmGains {
     /// `B0` per joint (> |e(0)|) (default: the paper's per joint, the last repeating beyond its robot's joints).
@@ -75,7 +77,7 @@ pub struct FnnPpcmGains {
     pub xi_sw: PerJoint,
     /// The RBF network (7 nodes, centres 0.2×[−1.5 … 1.5], width 5, gain 0.01).
     #[serde(deserialize_with = "fnn_rbf")]
-    #[schemars(with = "crate::rbf::RbfFields")]
+    #[cfg_attr(feature = "schema", schemars(with = "crate::rbf::RbfFields"))]
     pub rbf: RbfSpec,
     /// Weight-gain reading.
     pub adaptation: Adaptation,

@@ -65,7 +65,8 @@ pub fn reaching(kappa: f64, psi: f64, rho: f64, s: f64) -> f64 {
 }
 
 /// Gains of [`FtSmc`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct FtSmcGains {
     /// γ1.

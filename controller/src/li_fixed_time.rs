@@ -19,7 +19,8 @@ use crate::law::{Law, Output, computed_torque};
 use crate::reference::RefPoint;
 
 /// Gains (docs/papers/003.md §5.11 defaults).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct LiFixedTimeGains {
     /// c1.

@@ -22,7 +22,8 @@ use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
 /// Reading of the garbled K11 factor (docs/papers/001.md A15).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum K11Form {
     /// `−K11 s`.
@@ -33,7 +34,8 @@ pub enum K11Form {
 }
 
 /// Gains of Group 4.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct NnNtsmcGains {
     /// σ.
@@ -50,7 +52,7 @@ pub struct NnNtsmcGains {
     pub k11_form: K11Form,
     /// The network (Group 1's).
     #[serde(deserialize_with = "nn_rbf")]
-    #[schemars(with = "crate::rbf::RbfFields")]
+    #[cfg_attr(feature = "schema", schemars(with = "crate::rbf::RbfFields"))]
     pub rbf: RbfSpec,
 }
 

@@ -28,7 +28,8 @@ use crate::rbf::{MAX_NODES, Rbf, RbfSpec};
 use crate::reference::RefPoint;
 
 /// Gains of the law (docs/papers/001.md §4.11 stand-in for the lost Table I).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct PtNtsmcGains {
     /// Sliding-phase predefined time Tc (s).
@@ -47,7 +48,7 @@ pub struct PtNtsmcGains {
     pub eps_max: PerJoint,
     /// Per-joint network on z = [e1, e2]: centres (c_j, c_j), width b, gain P.
     #[serde(deserialize_with = "pt_rbf")]
-    #[schemars(with = "crate::rbf::RbfFields")]
+    #[cfg_attr(feature = "schema", schemars(with = "crate::rbf::RbfFields"))]
     pub rbf: RbfSpec,
     /// Use the network (Group 3: false).
     pub nn: bool,

@@ -16,7 +16,8 @@ pub const MAX_NODES: usize = 64;
 /// In a scenario every key is optional: the missing ones keep the law's
 /// defaults ([`RbfFields::over`]; each law deserializes its `rbf` table with
 /// its own defaults, e.g. [`crate::fnn_ppcm::FnnPpcmGains::default`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RbfSpec {
     /// Node centre values: node `l` has centre `scale · centres[l]` in every
@@ -33,7 +34,8 @@ pub struct RbfSpec {
 }
 
 /// The scenario form of [`RbfSpec`]: every key optional.
-#[derive(Clone, Debug, Default, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, Default, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RbfFields {
     /// Node centre values: node `l` has centre `scale · centres[l]` in every input dimension.

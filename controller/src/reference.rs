@@ -33,7 +33,8 @@ impl<const N: usize> RefPoint<N> {
 }
 
 /// `[reference]` of a scenario.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// `q_d = offset + amplitude · sin(omega·t + phase)` per joint.
@@ -229,6 +230,17 @@ pub enum Reference<const N: usize> {
 }
 
 impl<const N: usize> Reference<N> {
+    /// The reference of a run: `spec` on `robot`, a Cartesian path's
+    /// inverse kinematics started from the scenario's `initial.q` when it
+    /// gives one (a non-finite value is an error on `initial.q`).
+    pub fn of_run(spec: &ReferenceSpec, robot: &RobotSpec, initial_q: Option<&PerJoint>) -> Result<Self, FieldError> {
+        let q0 = initial_q.filter(|q| !q.is_empty());
+        if let Some(q) = q0 {
+            q.check("initial.q", N, f64::is_finite, "finite")?;
+        }
+        Reference::new(spec, robot, q0.map(|q| q.vec::<N>()))
+    }
+
     /// Builds the evaluator for `robot`, whose kinematics a Cartesian path
     /// follows; `seed` is the configuration its inverse kinematics starts
     /// from when the spec gives none (`initial.q`). A Cartesian path whose

@@ -33,7 +33,8 @@ pub enum Surface {
 }
 
 /// Gains of the three laws (docs/papers/000.md §4.3 defaults).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct SmcGains {
     /// Linear gain (α01 for SMC, α21 for FTSMC).

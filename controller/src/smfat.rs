@@ -27,7 +27,8 @@ use crate::law::{Law, Output};
 use crate::reference::RefPoint;
 
 /// The robust term `−K s(η)`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Switching {
     /// `sign(η)` (as printed in Eq. 23).
@@ -63,7 +64,8 @@ pub struct MfatGains {
 
 /// The scenario form of [`MfatGains`]: every field optional, filled from
 /// the SMFAT or OMFAT defaults.
-#[derive(Clone, Debug, Default, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, Default, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct MfatFields {
     /// K (per joint).
@@ -240,6 +242,7 @@ impl<const N: usize> Law<N> for Mfat<N> {
     }
 }
 
+#[cfg(feature = "schema")]
 /// The schema of [`MfatFields`] with each key's default from `base`.
 fn mfat_schema(generator: &mut schemars::SchemaGenerator, base: MfatGains, what: &str) -> schemars::Schema {
     let mut schema = <MfatFields as schemars::JsonSchema>::json_schema(generator);
@@ -256,6 +259,7 @@ fn mfat_schema(generator: &mut schemars::SchemaGenerator, base: MfatGains, what:
     schema
 }
 
+#[cfg(feature = "schema")]
 impl schemars::JsonSchema for SmfatGains {
     fn schema_name() -> std::borrow::Cow<'static, str> {
         "SmfatGains".into()
@@ -266,6 +270,7 @@ impl schemars::JsonSchema for SmfatGains {
     }
 }
 
+#[cfg(feature = "schema")]
 impl schemars::JsonSchema for OmfatGains {
     fn schema_name() -> std::borrow::Cow<'static, str> {
         "OmfatGains".into()

@@ -26,7 +26,8 @@ pub use plant::external::ExternalSpec;
 /// every joint. The laws that need the nominal model (`[uncertainty]`
 /// `nominal_link_scale`, the robot's own model by default) say which terms
 /// they use; the model-free ones use only q, q̇ and the reference.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
     /// PD. Model-free.

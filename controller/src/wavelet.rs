@@ -15,7 +15,8 @@ pub const MAX_P: usize = 5 * bus::MAX_DOF;
 pub const MAX_W: usize = 64;
 
 /// Which hidden-layer formula.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Mother {
     /// `Π_j (1 − x_ij²) e^{−x_ij²/2}`.

@@ -37,13 +37,7 @@ pub fn running_pid(run_id: &str) -> Result<Option<i32>, String> {
     Ok(live.iter().find(|n| n.role == "supervisor").or(live.first()).map(|n| n.pid))
 }
 
-/// The pid of the supervisor of graph `run_id` in this iceoryx2 root, if
-/// one runs: host A's, seen from a host B node (host B's own nodes of the
-/// run are no supervisor).
-pub fn supervisor_pid(run_id: &str) -> Result<Option<i32>, String> {
-    crate::transport::quiet_iceoryx();
-    Ok(crate::discovery::list_nodes()?.into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid))
-}
+pub use crate::discovery::supervisor_pid;
 
 /// Refuses, before anything is written, a run the engine cannot start: a
 /// graph of the same id is running (its services would collide), a

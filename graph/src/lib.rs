@@ -1,21 +1,17 @@
-//! The process graph of cosim: everything that opens iceoryx2 nodes,
-//! services or events. The transport ([`transport`]: step channels,
-//! inboxes, outboxes and the waiter over the futex wake event of
-//! [`futex_event`] and [`service`]), discovery of running graphs, the
-//! live-command service, the distributed supervisor loop
-//! ([`distributed`]), the node shells ([`nodes`]), scheduling and the
-//! bench rings.
+//! The process graph of cosim: the distributed supervisor loop
+//! ([`distributed`]), starting a graph ([`launch`]), cosim's own nodes
+//! ([`nodes`]), the live-command service, telemetry, scheduling and the
+//! bench rings. The transport, the node shell and a user's node API are
+//! cosim-node's ([`node`]), re-exported here under their old paths
+//! ([`transport`], [`futex_event`], [`service`], [`root`], [`discovery`],
+//! [`remote`]).
 
-pub mod discovery;
 pub mod distributed;
-pub mod futex_event;
 pub mod launch;
 pub mod live;
 pub mod nodes;
-pub mod remote;
 pub mod ring;
-pub mod root;
 pub mod sched;
-pub mod service;
 pub mod telemetry;
-pub mod transport;
+
+pub use node::{discovery, futex_event, remote, root, service, transport};

@@ -16,7 +16,8 @@ use plant::math::{sig, sign};
 use serde::{Deserialize, Serialize};
 
 /// Which ι2 the differentiator uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum GainForm {
     /// ι2 = 1.5 ι^(1/3), as printed in docs/papers/004.md.

@@ -10,7 +10,7 @@
 //!
 //! [`Estimator`] runs one on the graph's messages. `kind = "external"`
 //! ([`ExternalSpec`]) is a user's observer in its own process
-//! (docs/protocol.md; `graph::nodes::run_observer` runs an [`Observer`] there).
+//! (docs/protocol.md; `node::run_observer` runs an [`Observer`] there).
 
 pub mod levant;
 
@@ -22,7 +22,8 @@ pub use levant::{GainForm, Levant};
 pub use plant::external::ExternalSpec;
 
 /// `[observer]` of a scenario.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObserverSpec {
     /// Position and velocity as measured.

@@ -14,7 +14,8 @@ use crate::{Dynamics, Mat3, Matrix, Terms, Vec3, Vector};
 pub const MAX_LINKS: usize = 16;
 
 /// Denavit–Hartenberg convention of a table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Convention {
     /// Standard DH: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`; link `i`'s frame
@@ -27,7 +28,8 @@ pub enum Convention {
 }
 
 /// One row of a DH table with the link's inertial parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
     /// Link length `a` (m).
@@ -85,7 +87,8 @@ impl LinkSpec {
 }
 
 /// A DH table, the gravity vector and the links.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ChainSpec {
     /// DH convention of the table.

@@ -16,7 +16,8 @@ use crate::models::srs4;
 use crate::urdf::{ChainReport, UrdfChain, UrdfError, UrdfSpec};
 
 /// The named models.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum ModelName {
     /// 2-link vertical planar arm (docs/papers/002.md).
@@ -59,7 +60,8 @@ fn urdf_model() -> ModelName {
 }
 
 /// Closed form or generic chain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Form {
     /// The model's closed form where it has one, else the chain.
@@ -77,13 +79,14 @@ impl Form {
 }
 
 /// `[robot]`: which robot, in which form, with which parameters.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RobotSpec {
     /// Named model; may be left out when `robot.urdf` is given (it is
     /// then `urdf`).
     #[serde(default = "urdf_model")]
-    #[schemars(extend("x-default-text" = "**required** without `robot.urdf`"))]
+    #[cfg_attr(feature = "schema", schemars(extend("x-default-text" = "**required** without `robot.urdf`")))]
     pub model: ModelName,
     /// Closed form or chain (a URDF robot has one form, RNEA/CRBA). The
     /// resolved scenario writes it only when `chain`.
@@ -170,7 +173,8 @@ fn check_urdf(spec: &UrdfSpec, chain: &UrdfChain) -> Result<(), UrdfError> {
 }
 
 /// A change of one link's mass at an instant (docs/papers/002.md's payload test).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PayloadChange {
     /// Instant of the change (s).
@@ -182,7 +186,8 @@ pub struct PayloadChange {
 }
 
 /// `[uncertainty]`: how the true plant differs from the controller's model.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct UncertaintySpec {
     /// True `M` = m_scale × model `M` (docs/papers/000.md Table 1: 1.2).

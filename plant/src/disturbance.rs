@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 use crate::{PerJoint, Vector};
 
 /// `D_i(t) = amplitude_i · sin(omega·t + phase)`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SineTerm {
     /// Per-joint amplitude (N·m).
@@ -29,7 +30,8 @@ pub struct SineTerm {
 }
 
 /// `D_i(t) = value_i` for `at ≤ t < until`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct StepTerm {
     /// Per-joint value (N·m).
@@ -43,7 +45,8 @@ pub struct StepTerm {
 
 /// Band-limited noise: a random-phase multisine with `components` tones
 /// drawn uniformly in (0, band_hz], scaled to standard deviation `std_i`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct NoiseTerm {
     /// Per-joint standard deviation (N·m).
@@ -60,7 +63,8 @@ fn default_components() -> usize {
 }
 
 /// All disturbance terms of a scenario.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct DisturbanceSpec {
     /// Sinusoids.

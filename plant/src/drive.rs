@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 use crate::{FieldError, Matrix, PerJoint, Vector};
 
 /// `[drive]`: the motor and its current loop on every joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {
     /// Steps per second of the drive (Hz). It also steps at every instant at

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 /// `kind = "external"`: the program cosim starts as the node of a
 /// distributed run (the controller or the observer, by the table it is in).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ExternalSpec {
     /// The program and its arguments. A program name without `/` is looked

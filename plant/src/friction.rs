@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::{PerJoint, Vector, sign};
 
 /// Friction of every joint (N·m): `F_i = b_i q̇_i + c_i s(q̇_i)`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionSpec {
     /// Viscous coefficients `b_i` (N·m·s/rad): per joint, none if empty.

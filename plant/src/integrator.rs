@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 use crate::Vector;
 
 /// Integration method.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// `q ← q + h v`, `v ← v + h a(q, v)`.

@@ -155,6 +155,7 @@ impl<'de> Deserialize<'de> for PerJoint {
     }
 }
 
+#[cfg(feature = "schema")]
 impl schemars::JsonSchema for PerJoint {
     fn schema_name() -> std::borrow::Cow<'static, str> {
         "PerJoint".into()

@@ -1,7 +1,7 @@
 //! `cosim._cosim`: the Rust half of the Python package `cosim` (PyO3).
 //!
 //! The node protocol (iceoryx2, the futex wake-up, the handshake) stays in
-//! `graph::nodes::ControllerNode` and `ObserverNode`; this module hands each step to Python as
+//! `node::ControllerNode` and `ObserverNode`; this module hands each step to Python as
 //! NumPy arrays and takes the torque back, with the GIL released while it
 //! waits. `cosim.run` runs a scenario with either engine into a run
 //! directory, the distributed one with `python -m cosim node` as cosim's

@@ -79,7 +79,7 @@ impl Outcome {
 
 /// Number of control steps after step 0: `round(duration / period)`.
 pub fn step_count(s: &Scenario) -> u64 {
-    (s.run.duration.ns() as f64 / s.timing.period.ns() as f64).round() as u64
+    bus::step_count(s.run.duration.0, s.timing.period.0)
 }
 
 /// Why a part of the graph could not be built from a scenario.
@@ -158,11 +158,7 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
 /// The reference of a scenario on its robot; a Cartesian path's inverse
 /// kinematics starts from `initial.q` when the reference gives no seed.
 pub fn build_reference<const N: usize>(s: &Scenario) -> Result<Reference<N>, crate::scenario::FieldError> {
-    let q0 = s.initial.q.as_ref().filter(|q| !q.is_empty());
-    if let Some(q) = q0 {
-        q.check("initial.q", N, f64::is_finite, "finite")?;
-    }
-    Reference::new(&s.reference, &s.robot, q0.map(|q| q.vec::<N>()))
+    Reference::of_run(&s.reference, &s.robot, s.initial.q.as_ref())
 }
 
 /// Builds the plant and the controller of a scenario of `dof` joints and
@@ -482,62 +478,4 @@ pub fn run_in_process<W: Write + Send + 'static>(
         let wall = t0.elapsed().as_secs_f64();
         Ok(core.finish(outcome, wall))
     })
-}
-
-/// Calls `$body` with `const $n: usize` bound to the scenario's joint count.
-#[macro_export]
-macro_rules! with_dof {
-    ($dof:expr, $n:ident => $body:expr) => {
-        match $dof {
-            1 => {
-                const $n: usize = 1;
-                $body
-            }
-            2 => {
-                const $n: usize = 2;
-                $body
-            }
-            3 => {
-                const $n: usize = 3;
-                $body
-            }
-            4 => {
-                const $n: usize = 4;
-                $body
-            }
-            5 => {
-                const $n: usize = 5;
-                $body
-            }
-            6 => {
-                const $n: usize = 6;
-                $body
-            }
-            7 => {
-                const $n: usize = 7;
-                $body
-            }
-            8 => {
-                const $n: usize = 8;
-                $body
-            }
-            9 => {
-                const $n: usize = 9;
-                $body
-            }
-            10 => {
-                const $n: usize = 10;
-                $body
-            }
-            11 => {
-                const $n: usize = 11;
-                $body
-            }
-            12 => {
-                const $n: usize = 12;
-                $body
-            }
-            d => panic!("unsupported joint count {d}"),
-        }
-    };
 }

@@ -25,3 +25,5 @@ pub mod suitability;
 pub mod timing;
 pub mod units;
 pub mod validate;
+
+pub use bus::with_dof;

@@ -74,47 +74,7 @@ pub struct Scenario {
     pub placement: PlacementSpec,
 }
 
-/// `[placement]`: where the observer and the controller run. The plant
-/// always runs beside the supervisor (host A, the drive electronics); a
-/// remote node joins from another host with `cosim node ROLE --connect`
-/// (docs/ARCHITECTURE.md, "Two hosts").
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct PlacementSpec {
-    /// Host of the velocity observer.
-    #[serde(default)]
-    pub observer: Host,
-    /// Host of the controller.
-    #[serde(default)]
-    pub controller: Host,
-}
-
-/// Which host a node runs on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Host {
-    /// Beside the supervisor, in its shared memory (spawned by `cosim run`).
-    #[default]
-    Local,
-    /// On another host, joined over Zenoh (`cosim run --listen`).
-    Remote,
-}
-
-impl PlacementSpec {
-    /// True when every node runs beside the supervisor.
-    pub fn all_local(&self) -> bool {
-        *self == PlacementSpec::default()
-    }
-
-    /// True when `role` is placed on another host.
-    pub fn remote(&self, role: bus::Role) -> bool {
-        match role {
-            bus::Role::Observer => self.observer == Host::Remote,
-            bus::Role::Controller => self.controller == Host::Remote,
-            bus::Role::Plant | bus::Role::Supervisor => false,
-        }
-    }
-}
+pub use bus::placement::{Host, PlacementSpec};
 
 impl Scenario {
     /// The command of node `role` when the scenario makes it external

@@ -1,9 +1,9 @@
 //! An external controller with diagnostics, for tests/external.rs: a PD law
-//! (Kp 200, Kd 30) through `graph::nodes::run_law` that reports `t_sq` = t²
+//! (Kp 200, Kd 30) through `node::run_law` that reports `t_sq` = t²
 //! and, per joint, `ehat_i` = q̂_i − q_ref,i: values the test recomputes from
 //! the trace's own `t`, `qhat*` and `qref*` columns.
 
-use graph::nodes::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
+use node::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
 
 /// `t_sq`, then `ehat_1` … `ehat_N`.
 const NAMES: [&str; 8] = ["t_sq", "ehat_1", "ehat_2", "ehat_3", "ehat_4", "ehat_5", "ehat_6", "ehat_7"];

@@ -6,7 +6,7 @@
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mode, at) = (args[0].clone(), args[1].parse::<u64>().expect("step"));
-    let mut node = graph::nodes::ObserverNode::from_env().expect("join");
+    let mut node = node::ObserverNode::from_env().expect("join");
     let n = node.dof();
     while let Some(step) = node.next() {
         let step = step.expect("step");

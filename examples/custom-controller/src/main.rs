@@ -13,7 +13,7 @@
 
 use std::process::ExitCode;
 
-use graph::nodes::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
+use node::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
 
 /// The PD law on `N` joints.
 struct Pd<const N: usize> {

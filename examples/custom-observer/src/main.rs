@@ -13,7 +13,7 @@
 
 use std::process::ExitCode;
 
-use graph::nodes::{JoinedRun, Observer, ObserverBuilder, Vector, run_observer};
+use node::{JoinedRun, Observer, ObserverBuilder, Vector, run_observer};
 
 fn cutoff(args: &[String]) -> Result<f64, String> {
     let usage = "usage: custom-fd --cutoff-hz F";

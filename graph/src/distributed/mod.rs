@@ -282,7 +282,7 @@ fn quote(word: &str) -> String {
 /// The environment variable with the supervisor's pid, set for the nodes
 /// it starts: a node whose supervisor died before the node looked at its
 /// parent still sees it gone.
-pub const SUPERVISOR_PID: &str = "COSIM_SUPERVISOR_PID";
+pub use node::SUPERVISOR_PID;
 
 /// Starts node `role`: `cosim node ROLE`, or the scenario's `external`
 /// program (with `COSIM_RUN` and `COSIM_ROLE` in its environment).

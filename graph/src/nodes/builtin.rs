@@ -5,10 +5,10 @@ use bus::{Role, control, status};
 use supervisor::engine::{build_controller, build_observer, build_plant, step_count};
 use supervisor::scenario::Scenario;
 
-use super::NodeError;
-use super::shell::{Ports, Shell, next, next_remote, publish, publish_command, publish_estimate};
 use crate::remote::{Connect, Uplink};
 use crate::transport::{RecvError, StopReason, Wake};
+use node::NodeError;
+use node::shell::{Ports, Shell, next, next_remote, publish, publish_command, publish_estimate};
 
 /// Runs the node `role` of run `run_id` until the supervisor stops it.
 pub fn run_node(role: Role, run_id: &str, wake: Wake) -> Result<(), NodeError> {
@@ -60,7 +60,9 @@ fn finish_node(shell: &Shell, role: Role, result: Result<(), NodeError>) -> Resu
 
 fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     shell.say(status::HELLO, 0, "");
-    let (loaded, _) = shell.config()?;
+    let text = shell.config()?;
+    let loaded =
+        supervisor::scenario::load("<scenario from the supervisor>", &text, &[]).map_err(|e| NodeError::Scenario(e.to_string()))?;
     // Ports after the scenario: its [placement] says which hops stay on
     // this host. The supervisor starts the run only once every node is READY.
     let ports = Ports::open(&shell.graph, role, &loaded.scenario.placement)?;
@@ -72,7 +74,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
     let run = shell.run;
     match ports {
         Ports::Plant(input, output) => {
-            let mut plant = build_plant::<N>(s, run)?;
+            let mut plant = build_plant::<N>(s, run).map_err(built)?;
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             publish(shell, &output, plant.sense(0), 0)?;
@@ -84,7 +86,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             }
         }
         Ports::Observer(input, output) => {
-            let mut obs = build_observer::<N>(s)?;
+            let mut obs = build_observer::<N>(s).map_err(built)?;
             shell.say(status::READY, 0, "");
             shell.wait_control(control::START)?;
             for k in 0..=steps {
@@ -97,7 +99,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
             }
         }
         Ports::Controller(input, output) => {
-            let mut ctl = build_controller::<N>(s, run)?;
+            let mut ctl = build_controller::<N>(s, run).map_err(built)?;
             // The law's diagnostic names: the trace's columns for Command.aux.
             shell.say(status::READY, 0, &bus::aux_names_text(ctl.aux_names()).map_err(NodeError::User)?);
             shell.wait_control(control::START)?;
@@ -116,4 +118,9 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
         Err(RecvError::Stopped(_)) | Ok(_) => Ok(()),
         Err(e) => Err(e.into()),
     }
+}
+
+/// A part of the graph that could not be built, as the node's error.
+fn built(e: supervisor::engine::BuildError) -> NodeError {
+    NodeError::Build(e.to_string())
 }

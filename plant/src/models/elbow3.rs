@@ -15,7 +15,8 @@ use crate::dynamics::Terms;
 use crate::{Dynamics, Mat3, Matrix, Vec3, Vector};
 
 /// Parameters of [`Elbow3`] (docs/papers/000.md Table A1; `h` and `g` are spec ASSUMPTIONS).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Elbow3Params {
     /// Shoulder height above the base (m); docs/papers/000.md A1: h = l1 = 0.25.
@@ -61,7 +62,8 @@ impl Default for Elbow3Params {
 }
 
 /// Which inverse-kinematics solution: the sign of q3 (docs/papers/000.md §2.4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum ElbowBranch {
     /// `q3 = −acos D` (the spec's choice).

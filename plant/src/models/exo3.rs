@@ -8,7 +8,8 @@ use crate::chain::{ChainSpec, Convention, LinkSpec};
 use crate::{Dynamics, Matrix, Vector};
 
 /// Parameters of [`Exo3`] (docs/papers/004.md §2.3 defaults).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Exo3Params {
     /// Yaw inertia of link 1 (kg·m²).

@@ -8,7 +8,8 @@ use crate::chain::{ChainSpec, Convention, LinkSpec};
 use crate::{Dynamics, Matrix, Terms, Vector};
 
 /// Parameters of [`Planar2`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Planar2Params {
     /// Tip mass of link 1 (kg).

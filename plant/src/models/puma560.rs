@@ -17,7 +17,8 @@ use crate::chain::{ChainSpec, Convention, LinkSpec, SerialChain};
 use crate::{Dynamics, Matrix, Vector};
 
 /// Which published parameter set.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Puma560Variant {
     /// Robotics Toolbox standard `Puma560` (docs/papers/puma560.md §2.1, §5.1).

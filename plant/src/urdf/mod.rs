@@ -62,7 +62,8 @@ use crate::{Dynamics, PerJoint};
 
 /// A robot from a URDF file: which chain, which joints locked, gravity,
 /// armature and whether the joints' `<dynamics>` are applied.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct UrdfSpec {
     /// The URDF file.

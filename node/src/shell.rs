@@ -4,13 +4,12 @@
 
 use std::time::Duration;
 
-use bus::names::{Channel, run_hash};
-use bus::{Actuation, Command, Control, Estimate, Measurement, Role, Sensors, Status, StepMessage, control, status};
-use supervisor::scenario::load;
-
-use super::{FOREVER, NodeError, SLICE};
+#[cfg(feature = "remote")]
 use crate::remote::{Connect, Uplink};
 use crate::transport::{Graph, Inbox, Outbox, RecvError, StepIn, StepOut, StopReason, Waiter, Wake};
+use crate::{FOREVER, NodeError, SLICE};
+use bus::names::{Channel, run_hash};
+use bus::{Actuation, Command, Control, Estimate, Measurement, Role, Sensors, Status, StepMessage, control};
 
 /// A deliberate protocol error for tests: `COSIM_TEST_HOOK=role:skip:K` or
 /// `role:repeat:K` makes `role` publish step K+1 instead of K, or step K twice.
@@ -35,11 +34,14 @@ fn hook(role: Role) -> Hook {
 }
 
 /// The common part of every node: graph membership, control and status.
-pub(super) struct Shell {
-    pub(super) graph: Graph,
-    pub(super) run: u64,
+pub struct Shell {
+    /// The node's membership of the run's graph.
+    pub graph: Graph,
+    /// The run's hash (every message header carries it).
+    pub run: u64,
     link: Link,
-    pub(super) waiter: Waiter,
+    /// The node's wake-up.
+    pub waiter: Waiter,
     hook: Hook,
     /// A remote node's deadline for its CONFIG (joined + its connect
     /// timeout), and that timeout: no supervisor keeps it waiting for ever.
@@ -71,11 +73,14 @@ enum Link {
     /// On the supervisor's host: control and status over iceoryx2.
     Local { control: Inbox<Control>, status: Outbox<Status>, supervisor: Watch },
     /// On another host: over Zenoh ([`crate::remote`]).
+    #[cfg(feature = "remote")]
     Remote { up: Box<Uplink> },
 }
 
 impl Shell {
-    pub(super) fn join(run_id: &str, role: Role, wake: Wake) -> Result<Self, RecvError> {
+    /// Joins run `run_id` on this host as `role`: refused if the role is
+    /// taken or no graph of that run will offer it.
+    pub fn join(run_id: &str, role: Role, wake: Wake) -> Result<Self, RecvError> {
         let alive: Vec<_> =
             crate::discovery::list_nodes().map_err(RecvError::Transport)?.into_iter().filter(|n| n.alive && n.run == run_id).collect();
         if let Some(n) = alive.iter().find(|n| n.role == role.as_str()) {
@@ -84,7 +89,7 @@ impl Shell {
         let pid = alive.iter().find(|n| n.role == "supervisor").map(|n| n.pid);
         // Started by a supervisor: its pid is in the environment (the
         // parent has already changed if it died during our start-up).
-        let started_by = std::env::var(crate::distributed::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
+        let started_by = std::env::var(crate::SUPERVISOR_PID).ok().and_then(|p| p.parse::<i32>().ok());
         // Attached by hand (`--attach`, a user's node): no supervisor of that
         // run would ever offer one, so it would wait for ever.
         if started_by.is_none() && pid.is_none() {
@@ -112,20 +117,21 @@ impl Shell {
         })
     }
 
+    #[cfg(feature = "remote")]
     /// Joins the graph offered at `to.endpoint` from another host: the run id
     /// comes with the offer; this host's own shared memory carries the
     /// estimate hop.
-    pub(super) fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, NodeError> {
+    pub fn join_remote(to: &Connect, role: Role, wake: Wake) -> Result<Self, NodeError> {
         let (mut up, run_id) = Uplink::connect(to, role)?;
         // Host A on this machine in this iceoryx2 root: the run's services
         // are here already, and this host's would collide with them.
-        let here = crate::launch::supervisor_pid(&run_id).unwrap_or_else(|e| {
+        let here = crate::discovery::supervisor_pid(&run_id).unwrap_or_else(|e| {
             tracing::warn!("cannot check for host A's graph in this iceoryx2 root: {e}");
             None
         });
         if let Some(pid) = here {
             let e = NodeError::SameRoot { run: run_id.clone(), pid, root: crate::root::path().display().to_string() };
-            if let Err(w) = up.say(Status::new(run_hash(&run_id), 0, status::ERROR, role.index(), &e.to_string())) {
+            if let Err(w) = up.say(Status::new(run_hash(&run_id), 0, bus::status::ERROR, role.index(), &e.to_string())) {
                 tracing::warn!("cannot tell host A why this node leaves: {w}");
             }
             return Err(e);
@@ -142,20 +148,26 @@ impl Shell {
         Ok(Shell { graph, run: run_hash(&run_id), link, waiter, hook: hook(role), config_by })
     }
 
-    pub(super) fn remote(&self) -> Option<&Uplink> {
+    #[cfg(feature = "remote")]
+    /// The uplink to host A, for a node joined from another host.
+    pub fn remote(&self) -> Option<&Uplink> {
         match &self.link {
+            #[cfg(feature = "remote")]
             Link::Remote { up, .. } => Some(up),
             Link::Local { .. } => None,
         }
     }
 
-    pub(super) fn say(&self, kind: u32, step: u64, text: &str) {
+    /// Sends the supervisor a status of `kind` at `step` (a failure to
+    /// send is logged: the supervisor sees the node gone instead).
+    pub fn say(&self, kind: u32, step: u64, text: &str) {
         let mut st = Status::new(self.run, step, kind, self.graph.role().index(), text);
         if let Hook::Version(v) = self.hook {
             st.version = v;
         }
         let sent = match &self.link {
             Link::Local { status, .. } => status.send(st, |m| &mut m.h).map(|_| ()),
+            #[cfg(feature = "remote")]
             Link::Remote { up, .. } => up.say(st),
         };
         if let Err(e) = sent {
@@ -163,22 +175,24 @@ impl Shell {
         }
     }
 
-    /// The scenario of the supervisor's CONFIG, after the version check,
-    /// and its text (the resolved TOML, what `config.toml` holds). The node
-    /// validates what it received: a CONFIG is parsed once, here.
-    pub(super) fn config(&self) -> Result<(supervisor::scenario::Loaded, String), NodeError> {
+    /// The text of the supervisor's CONFIG (the resolved scenario, what
+    /// `config.toml` holds), after the version check. The node parses and
+    /// checks it once: a user's node as a [`crate::view::RunView`],
+    /// cosim's own nodes as the whole scenario.
+    pub fn config(&self) -> Result<String, NodeError> {
         let cfg = self.wait_control(control::CONFIG)?;
         if cfg.version != bus::PROTOCOL_VERSION {
             return Err(NodeError::Version { supervisor: cfg.version, node: bus::PROTOCOL_VERSION });
         }
         let text = std::str::from_utf8(&cfg.bytes[..cfg.len as usize]).map_err(|_| NodeError::NotUtf8)?;
-        Ok((load("<scenario from the supervisor>", text, &[])?, text.to_string()))
+        Ok(text.to_string())
     }
 
     /// Ok while the supervisor lives and has not said stop.
-    pub(super) fn alive(&self) -> Result<(), RecvError> {
+    pub fn alive(&self) -> Result<(), RecvError> {
         let (control, supervisor) = match &self.link {
             Link::Local { control, supervisor, .. } => (control, *supervisor),
+            #[cfg(feature = "remote")]
             Link::Remote { up, .. } => return up.alive(),
         };
         if !supervisor.alive() {
@@ -205,6 +219,7 @@ impl Shell {
                 self.waiter.wait(SLICE)?;
                 Ok(None)
             }
+            #[cfg(feature = "remote")]
             Link::Remote { up, .. } => {
                 if up.supervisor_gone() {
                     return Err(RecvError::Stopped(StopReason::SupervisorGone));
@@ -214,7 +229,9 @@ impl Shell {
         }
     }
 
-    pub(super) fn wait_control(&self, kind: u32) -> Result<Control, RecvError> {
+    /// Waits for the supervisor's control message of `kind` (a STOP, or
+    /// another run's message, ends the wait with an error).
+    pub fn wait_control(&self, kind: u32) -> Result<Control, RecvError> {
         loop {
             if let Some((by, timeout)) = self.config_by
                 && kind == control::CONFIG
@@ -239,30 +256,34 @@ impl Shell {
     }
 
     /// The step number to publish for step `k` (the test hook may lie).
-    pub(super) fn stamp(&self, k: u64) -> u64 {
+    pub fn stamp(&self, k: u64) -> u64 {
         match self.hook {
             Hook::Skip(s) if s == k => k + 1,
             _ => k,
         }
     }
 
-    pub(super) fn repeats(&self, k: u64) -> bool {
+    /// Whether the test hook repeats step `k`.
+    pub fn repeats(&self, k: u64) -> bool {
         self.hook == Hook::Repeat(k)
     }
 }
 
 /// A node's step channels. `None`: that hop crosses to the other host over
 /// Zenoh (the node's [`Link::Remote`]).
-pub(super) enum Ports {
+pub enum Ports {
+    /// Actuation in, Sensors out.
     Plant(StepIn<Actuation>, StepOut<Sensors>),
+    /// Measurement in, Estimate out.
     Observer(Option<StepIn<Measurement>>, Option<StepOut<Estimate>>),
+    /// Estimate in, Command out.
     Controller(Option<StepIn<Estimate>>, Option<StepOut<Command>>),
 }
 
 impl Ports {
     /// The channels of `role` on its host under `placement` (the plant and
     /// the supervisor are always on host A).
-    pub(super) fn open(g: &Graph, role: Role, placement: &supervisor::scenario::PlacementSpec) -> Result<Self, RecvError> {
+    pub fn open(g: &Graph, role: Role, placement: &bus::PlacementSpec) -> Result<Self, RecvError> {
         let remote = |r| placement.remote(r);
         Ok(match role {
             Role::Plant => Ports::Plant(g.step_in(Channel::Actuation)?, g.step_out(Channel::Sensors, &[Role::Supervisor])?),
@@ -291,7 +312,7 @@ impl Ports {
 
 /// Receives step `k` of message `what` (sent by `from`) on `inbox`, or
 /// `None` when told to stop.
-pub(super) fn next<T: StepMessage>(
+pub fn next<T: StepMessage>(
     shell: &Shell,
     inbox: &StepIn<T>,
     what: &'static str,
@@ -310,9 +331,10 @@ pub(super) fn next<T: StepMessage>(
     }
 }
 
+#[cfg(feature = "remote")]
 /// Receives step `k` of the input `what` that crosses from the supervisor
 /// on another host (`recv` on the uplink), or `None` when told to stop.
-pub(super) fn next_remote<T>(
+pub fn next_remote<T>(
     shell: &Shell,
     k: u64,
     what: &'static str,
@@ -326,15 +348,10 @@ pub(super) fn next_remote<T>(
     }
 }
 
+#[cfg(feature = "remote")]
 /// Sends Command(k) with the estimate it answers: over the local channel,
 /// or to the supervisor on another host.
-pub(super) fn publish_command(
-    shell: &Shell,
-    out: Option<&StepOut<Command>>,
-    e: &Estimate,
-    mut cmd: Command,
-    k: u64,
-) -> Result<(), NodeError> {
+pub fn publish_command(shell: &Shell, out: Option<&StepOut<Command>>, e: &Estimate, mut cmd: Command, k: u64) -> Result<(), NodeError> {
     let Some(up) = shell.remote() else { return publish(shell, out.expect("a local controller has a channel"), cmd, k) };
     cmd.h.step = shell.stamp(k);
     up.send_reply(e, cmd)?;
@@ -344,9 +361,10 @@ pub(super) fn publish_command(
     Ok(())
 }
 
+#[cfg(feature = "remote")]
 /// Sends Estimate(k): over the local channel, or to the supervisor on
 /// another host (an observer whose controller is there).
-pub(super) fn publish_estimate(shell: &Shell, out: Option<&StepOut<Estimate>>, mut e: Estimate, k: u64) -> Result<(), NodeError> {
+pub fn publish_estimate(shell: &Shell, out: Option<&StepOut<Estimate>>, mut e: Estimate, k: u64) -> Result<(), NodeError> {
     if let Some(out) = out {
         return publish(shell, out, e, k);
     }
@@ -360,7 +378,7 @@ pub(super) fn publish_estimate(shell: &Shell, out: Option<&StepOut<Estimate>>, m
 }
 
 /// Publishes `msg` as step `k` (the test hook may renumber or repeat it).
-pub(super) fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> Result<(), NodeError> {
+pub fn publish<T: StepMessage>(shell: &Shell, out: &StepOut<T>, mut msg: T, k: u64) -> Result<(), NodeError> {
     msg.header_mut().step = shell.stamp(k);
     out.send(msg)?;
     if k < 2 {

@@ -7,10 +7,10 @@ use std::time::Duration;
 use bus::Role;
 use bus::names::{Channel, run_hash};
 use bus::{Header, Measurement, Sensors, StepMessage};
-use graph::transport::{Graph, RecvError, StepIn, StepOut, Waiter, Wake};
+use node::transport::{Graph, RecvError, StepIn, StepOut, Waiter, Wake};
 
 fn run_id(tag: &str) -> String {
-    graph::transport::quiet_iceoryx();
+    node::transport::quiet_iceoryx();
     format!("steptest-{tag}-{}", std::process::id())
 }
 

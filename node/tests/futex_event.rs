@@ -4,11 +4,11 @@
 
 use std::time::{Duration, Instant};
 
-use graph::service::FutexIpc;
 use iceoryx2::prelude::*;
+use node::service::FutexIpc;
 
 fn event(tag: &str) -> (Node<FutexIpc>, iceoryx2::service::port_factory::event::PortFactory<FutexIpc>) {
-    graph::transport::quiet_iceoryx();
+    node::transport::quiet_iceoryx();
     let node = NodeBuilder::new().create::<FutexIpc>().unwrap();
     let name = ServiceName::new(&format!("cosim-test/futex/{tag}/{}", std::process::id())).unwrap();
     let ev = node.service_builder(&name).event().event_id_max_value(0).open_or_create().unwrap();
@@ -68,7 +68,7 @@ fn a_blocked_listener_is_woken_from_another_thread() {
 
 /// A clock in ticks as this process's threads get them: a thread that,
 /// at `from`, runs `first` and then sleeps
-/// [`TICK`](graph::futex_event::TICK) at a time and counts. A wake-up that
+/// [`TICK`](node::futex_event::TICK) at a time and counts. A wake-up that
 /// the scheduler delays delays this count alike, so a bound in these ticks
 /// holds on a busy machine, where one in milliseconds does not.
 struct TickClock {
@@ -86,7 +86,7 @@ impl TickClock {
             std::thread::sleep(from.saturating_duration_since(Instant::now()));
             first();
             while !s.load(SeqCst) {
-                std::thread::sleep(graph::futex_event::TICK);
+                std::thread::sleep(node::futex_event::TICK);
                 c.fetch_add(1, SeqCst);
             }
         });
@@ -107,7 +107,7 @@ impl Drop for TickClock {
 
 #[test]
 fn a_long_timed_wait_ends_by_the_ticker_within_two_ticks() {
-    use graph::futex_event::TICKED_FROM;
+    use node::futex_event::TICKED_FROM;
     let (_node, ev) = event("ticked");
     let listener = ev.listener_builder().create().unwrap();
     let timeout = TICKED_FROM + Duration::from_millis(30);
@@ -140,4 +140,17 @@ fn a_notification_ends_a_long_timed_wait_at_once() {
     let late = clock.ticks();
     assert_eq!(n, 1, "the wait ended without the notification");
     assert!(late <= 1, "woken {late} ticks after the notification");
+}
+
+/// iceoryx2 names an event's shared memory after `type_name` of its state,
+/// so the wake event's Rust path is part of the node protocol: a node whose
+/// path differs from its supervisor's opens another event and each side
+/// wakes only at the end of a wait slice (docs/protocol.md, "Versioning").
+#[test]
+fn the_wake_events_type_path_is_part_of_the_protocol_version() {
+    assert_eq!(
+        (bus::PROTOCOL_VERSION, std::any::type_name::<node::futex_event::FutexWord>()),
+        (5, "node::futex_event::FutexWord"),
+        "the wake event's type path changed: bump bus::PROTOCOL_VERSION (docs/protocol.md, \"Versioning\") and write the new pair here"
+    );
 }

@@ -450,3 +450,11 @@ pub fn process_alive(pid: i32) -> bool {
     };
     exists && !zombie()
 }
+
+/// The pid of the supervisor of graph `run_id` in this iceoryx2 root, if
+/// one runs: host A's, seen from a host B node (host B's own nodes of the
+/// run are no supervisor).
+pub fn supervisor_pid(run_id: &str) -> Result<Option<i32>, String> {
+    crate::transport::quiet_iceoryx();
+    Ok(list_nodes()?.into_iter().find(|n| n.alive && n.run == run_id && n.role == "supervisor").map(|n| n.pid))
+}

@@ -3,13 +3,11 @@
 //! [`run_law`] and [`run_observer`] run a [`Law`] or an [`Observer`] as
 //! the built-in nodes run theirs.
 
-use bus::{Command, Estimate, Measurement, Role, StepMessage, control, status};
-use supervisor::engine::step_count;
-use supervisor::scenario::Scenario;
-
-use super::NodeError;
-use super::shell::{Ports, Shell, next, publish};
+use crate::NodeError;
+use crate::shell::{Ports, Shell, next, publish};
 use crate::transport::{RecvError, StepIn, StepOut, Wake};
+use crate::view::RunView;
+use bus::{Command, Estimate, Measurement, Role, StepMessage, control, status};
 
 /// One control step as an external controller sees it: the estimate and
 /// the reference at `t` (slices of `dof` entries; fixed-size, no heap).
@@ -106,29 +104,31 @@ impl<const N: usize> Plan for Typed<N> {
 /// The run a user's node joined, as the supervisor sent it: what
 /// [`ControllerNode`] and [`ObserverNode`] both deref to.
 pub struct JoinedRun {
-    loaded: supervisor::scenario::Loaded,
+    view: RunView,
     toml: String,
 }
 
 impl JoinedRun {
-    /// The scenario of the run (resolved, as the supervisor sent it).
-    pub fn scenario(&self) -> &Scenario {
-        &self.loaded.scenario
+    /// What this node reads of the run: joint count, period, steps,
+    /// placement, robot, nominal model and reference.
+    pub fn view(&self) -> &RunView {
+        &self.view
     }
 
-    /// The scenario as resolved TOML text (what `config.toml` holds).
+    /// The scenario as resolved TOML text (what `config.toml` holds): a
+    /// node's own keys are read from it (or passed in its `command`).
     pub fn scenario_toml(&self) -> &str {
         &self.toml
     }
 
     /// Joint count of the robot.
     pub fn dof(&self) -> usize {
-        self.loaded.dof
+        self.view.dof
     }
 
     /// Control period (s): the step of every node.
     pub fn period(&self) -> f64 {
-        self.loaded.scenario.timing.period.0
+        self.view.period
     }
 }
 
@@ -163,11 +163,12 @@ impl<I: StepMessage, O: StepMessage> Member<I, O> {
         let shell = Shell::join(run_id, role, Wake::Block)?;
         let handshake = || -> Result<_, NodeError> {
             shell.say(status::HELLO, 0, "");
-            let (loaded, toml) = shell.config()?;
-            let (input, output) = ports(Ports::open(&shell.graph, role, &loaded.scenario.placement)?);
-            let run = JoinedRun { toml, loaded };
+            let toml = shell.config()?;
+            let view = RunView::parse(&toml)?;
+            let (input, output) = ports(Ports::open(&shell.graph, role, &view.placement)?);
+            let run = JoinedRun { toml, view };
             let (x, ready) = prepare(&run)?;
-            let steps = step_count(&run.loaded.scenario);
+            let steps = run.view.steps;
             shell.say(status::READY, 0, &ready);
             shell.wait_control(control::START)?;
             Ok((input, output, run, steps, x))
@@ -263,13 +264,13 @@ pub type ObserverError = UserNodeError;
 /// with `[controller] kind = "external"`, then answers each step.
 ///
 /// ```no_run
-/// let mut node = graph::nodes::ControllerNode::from_env()?;
+/// let mut node = node::ControllerNode::from_env()?;
 /// while let Some(step) = node.next() {
 ///     let step = step?;
 ///     let tau: Vec<f64> = (0..step.dof()).map(|i| -100.0 * (step.q()[i] - step.q_ref()[i])).collect();
 ///     node.reply(&tau)?;
 /// }
-/// # Ok::<(), graph::nodes::ControllerError>(())
+/// # Ok::<(), node::ControllerError>(())
 /// ```
 ///
 /// Every call maps one-to-one onto a later Python binding: plain slices in
@@ -354,11 +355,9 @@ impl ControllerNode {
             _ => unreachable!("a controller's ports"),
         };
         let (member, (plan, x, aux)) = Member::join(run_id, Role::Controller, take, |run| {
-            let (s, dof) = (run.scenario(), run.dof());
-            let plan: Box<dyn Plan> = supervisor::with_dof!(dof, N => Box::new(Typed::<N> {
-                reference: supervisor::engine::build_reference::<N>(s).map_err(supervisor::engine::BuildError::from)?,
-                nominal: s.uncertainty.nominal_model::<N>(&s.robot).map_err(supervisor::engine::BuildError::from)?,
-            }));
+            let v = run.view();
+            let plan: Box<dyn Plan> =
+                bus::with_dof!(v.dof, N => Box::new(Typed::<N> { reference: v.reference::<N>()?, nominal: v.nominal::<N>()? }));
             let (x, ready) = prepare(run)?;
             let aux = bus::aux_names_of(&ready).map_err(NodeError::User)?.len();
             Ok(((plan, x, aux), ready))
@@ -498,7 +497,7 @@ pub trait LawBuilder {
 /// diagnostics, as the built-in controller node does for a built-in law.
 ///
 /// ```no_run
-/// use graph::nodes::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
+/// use node::{JoinedRun, Law, LawBuilder, Output, RefPoint, Vector, run_law};
 ///
 /// struct Pd<const N: usize> { kp: f64, kd: f64 }
 ///
@@ -516,7 +515,7 @@ pub trait LawBuilder {
 /// }
 ///
 /// run_law(&Gains)?;
-/// # Ok::<(), graph::nodes::ControllerError>(())
+/// # Ok::<(), node::ControllerError>(())
 /// ```
 ///
 /// The law is built before READY, so that the READY names its
@@ -524,8 +523,7 @@ pub trait LawBuilder {
 pub fn run_law(builder: &impl LawBuilder) -> Result<(), ControllerError> {
     let id = run_from_env("controller")?;
     let (mut node, mut law) = ControllerNode::join_preparing(&id, |run| {
-        let law: Box<dyn AnyLaw> =
-            supervisor::with_dof!(run.dof(), N => Box::new(LawOf::<N>(builder.build::<N>(run).map_err(NodeError::User)?)));
+        let law: Box<dyn AnyLaw> = bus::with_dof!(run.dof(), N => Box::new(LawOf::<N>(builder.build::<N>(run).map_err(NodeError::User)?)));
         let names = bus::aux_names_text(law.aux_names()).map_err(NodeError::User)?;
         Ok((law, names))
     })?;
@@ -572,7 +570,7 @@ pub trait ObserverBuilder {
 /// through `observer::Estimator::with`).
 ///
 /// ```no_run
-/// use graph::nodes::{JoinedRun, Observer, ObserverBuilder, Vector, run_observer};
+/// use node::{JoinedRun, Observer, ObserverBuilder, Vector, run_observer};
 ///
 /// struct Measured;
 /// impl<const N: usize> Observer<N> for Measured {
@@ -589,12 +587,11 @@ pub trait ObserverBuilder {
 /// }
 ///
 /// run_observer(&Build)?;
-/// # Ok::<(), graph::nodes::ObserverError>(())
+/// # Ok::<(), node::ObserverError>(())
 /// ```
 pub fn run_observer(builder: &impl ObserverBuilder) -> Result<(), ObserverError> {
     let mut node = ObserverNode::from_env()?;
-    let built =
-        supervisor::with_dof!(node.dof(), N => builder.build::<N>(&node).map(|o| Box::new(ObserverOf::<N>(o)) as Box<dyn AnyObserver>));
+    let built = bus::with_dof!(node.dof(), N => builder.build::<N>(&node).map(|o| Box::new(ObserverOf::<N>(o)) as Box<dyn AnyObserver>));
     let mut observer = built.map_err(|e| node.fail(format_args!("{e}")))?;
     while let Some(step) = node.next() {
         observer.answer(&mut node, &step?)?;
@@ -623,13 +620,13 @@ impl<const N: usize> AnyObserver for ObserverOf<N> {
 /// measurement with the estimate q̂, q̂̇ that the controller gets.
 ///
 /// ```no_run
-/// let mut node = graph::nodes::ObserverNode::from_env()?;
+/// let mut node = node::ObserverNode::from_env()?;
 /// while let Some(step) = node.next() {
 ///     let step = step?;
 ///     let (q, qd) = (step.q().to_vec(), step.qd().to_vec());
 ///     node.reply(&q, &qd)?; // a pass-through observer
 /// }
-/// # Ok::<(), graph::nodes::ObserverError>(())
+/// # Ok::<(), node::ObserverError>(())
 /// ```
 ///
 /// Like [`ControllerNode`], plain slices in and out for a Python binding.

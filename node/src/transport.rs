@@ -80,7 +80,7 @@ pub enum RecvError {
     #[error("iceoryx2: {0}")]
     Transport(String),
     /// The Zenoh link to the other host failed (the text says how, without
-    /// zenoh's source locations: [`crate::remote::clean`]).
+    /// zenoh's source locations: `remote::clean`).
     #[error("{0}")]
     Link(String),
     /// The wait was given up before the message came.
@@ -156,7 +156,8 @@ pub enum StopReason {
     NoGraph(String),
 }
 
-pub(crate) fn transport(e: impl std::fmt::Debug) -> RecvError {
+/// An iceoryx2 error as a [`RecvError::Transport`].
+pub fn transport(e: impl std::fmt::Debug) -> RecvError {
     RecvError::Transport(format!("{e:?}"))
 }
 
