@@ -15,9 +15,9 @@ use serde::Serialize;
 use graph::ring::RingEvent;
 use graph::transport::Wake;
 
+use graph::affinity::{self, CpuSet};
 use graph::distributed::{Options, Placement, run_distributed};
 use graph::sched::{Policy, Scoped};
-use supervisor::affinity::{self, CpuSet};
 use supervisor::scenario::Loaded;
 
 /// One measured configuration.

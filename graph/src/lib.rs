@@ -6,10 +6,12 @@
 //! ([`transport`], [`futex_event`], [`service`], [`root`], [`discovery`],
 //! [`remote`]).
 
+pub mod affinity;
 pub mod distributed;
 pub mod launch;
 pub mod live;
 pub mod nodes;
+pub mod pacing;
 pub mod ring;
 pub mod sched;
 pub mod telemetry;

@@ -6,7 +6,6 @@
 //! Nothing here opens a transport: the `graph` crate runs the same `Core`
 //! as the clock master of a process graph over iceoryx2.
 
-pub mod affinity;
 pub mod blowup;
 pub mod boundary;
 pub mod engine;

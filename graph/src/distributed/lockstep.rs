@@ -4,12 +4,13 @@
 
 use std::time::{Duration, Instant};
 
+use crate::pacing::Pacer;
 use bus::Role;
 use bus::{Command, Estimate, Header, Measurement, Progress, status};
 use supervisor::engine::{Core, Outcome, Status as RunStatus};
 use supervisor::live::{At, Live};
 use supervisor::network::NetworkLog;
-use supervisor::realtime::{Pacer, RealtimeReport};
+use supervisor::realtime::RealtimeReport;
 
 use super::{Nodes, Options, Ports, SLICE, interrupted};
 use crate::live::LiveServer;

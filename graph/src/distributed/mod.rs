@@ -668,14 +668,14 @@ const CLEANUP_WAIT: Duration = Duration::from_millis(500);
 /// over two CPUs, and then a CPU-bound task pinned to the graph's core got
 /// almost none of it (BENCHMARKS.md, contention).
 fn pin_to_one_core() {
-    let Some(set) = supervisor::affinity::current() else { return };
-    let cpus = supervisor::affinity::members(&set);
+    let Some(set) = crate::affinity::current() else { return };
+    let cpus = crate::affinity::members(&set);
     if cpus.len() < 2 {
         return;
     }
-    let cpu = supervisor::affinity::least_loaded(&cpus, PLACEMENT_WINDOW);
+    let cpu = crate::affinity::least_loaded(&cpus, PLACEMENT_WINDOW);
     tracing::info!("placing the graph on CPU {cpu} (least busy of {cpus:?})");
-    supervisor::affinity::set(&supervisor::affinity::of([cpu]));
+    crate::affinity::set(&crate::affinity::of([cpu]));
 }
 
 /// How long the CPUs' load is sampled before the graph is placed.
