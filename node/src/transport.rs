@@ -290,23 +290,25 @@ impl Graph {
     fn board<T: StepMessage>(&self, ch: Channel) -> Result<iceoryx2::service::port_factory::blackboard::PortFactory<Svc, u64>, RecvError> {
         let name = ServiceName::new(&service(&self.run, ch)).map_err(transport)?;
         let open = || self.node.service_builder(&name).blackboard_opener::<u64>().max_readers(4).max_nodes(16).open();
-        match open() {
-            Err(BlackboardOpenError::DoesNotExist) => {
-                match self
-                    .node
-                    .service_builder(&name)
-                    .blackboard_creator::<u64>()
-                    .max_readers(4)
-                    .max_nodes(16)
-                    .add_with_default::<T>(0)
-                    .create()
-                {
-                    Ok(f) => Ok(f),
-                    // Created by another process in the meantime.
-                    Err(_) => open().map_err(transport),
+        let create =
+            || self.node.service_builder(&name).blackboard_creator::<u64>().max_readers(4).max_nodes(16).add_with_default::<T>(0).create();
+        let start = Instant::now();
+        loop {
+            let board = match open() {
+                // Created by another process in the meantime if this fails.
+                Err(BlackboardOpenError::DoesNotExist) => create().or_else(|_| open()),
+                r => r,
+            };
+            match board {
+                // iceoryx2 0.10 marks a blackboard's static config complete
+                // before it creates the board's memory; an opener in between
+                // is told the service is corrupted. Wait for the creator, as
+                // iceoryx2 waits for a dynamic config being created.
+                Err(BlackboardOpenError::ServiceInCorruptedState) if start.elapsed() < self.node.config().global.creation_timeout => {
+                    std::thread::yield_now()
                 }
+                r => return r.map_err(transport),
             }
-            r => r.map_err(transport),
         }
     }
 

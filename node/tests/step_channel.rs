@@ -85,3 +85,38 @@ fn a_step_channel_is_not_publish_subscribe() {
     let err = sup.inbox::<Sensors>(Channel::Sensors).err().expect("a subscription to a step channel");
     assert!(err.to_string().contains("step channel"), "{err}");
 }
+
+#[test]
+fn a_step_channel_opened_while_another_process_creates_it_is_opened() {
+    // iceoryx2 0.10 marks a blackboard's static config complete before it
+    // creates the board's memory, so that an opener in between is told
+    // "ServiceInCorruptedState". A writer and three readers of many fresh
+    // runs race here; each keeps its port until all have opened theirs (a
+    // board whose last port is gone is destroyed).
+    const ENDS: usize = 4;
+    for k in 0..300 {
+        let run = run_id(&format!("race{k}"));
+        let (start, opened) = (std::sync::Arc::new(std::sync::Barrier::new(ENDS)), std::sync::Arc::new(std::sync::Barrier::new(ENDS)));
+        let ends: Vec<_> = [Role::Supervisor, Role::Observer, Role::Controller, Role::Plant]
+            .into_iter()
+            .map(|role| {
+                let (run, start, opened) = (run.clone(), start.clone(), opened.clone());
+                std::thread::spawn(move || {
+                    let g = Graph::join(&run, role).unwrap();
+                    start.wait();
+                    let port = if role == Role::Supervisor {
+                        g.step_out::<Measurement>(Channel::Measurement, &[Role::Observer]).map(|p| Box::new(p) as Box<dyn std::any::Any>)
+                    } else {
+                        g.step_in::<Measurement>(Channel::Measurement).map(|p| Box::new(p) as Box<dyn std::any::Any>)
+                    };
+                    opened.wait();
+                    port.map(|_| ())
+                })
+            })
+            .collect();
+        for (role, end) in ends.into_iter().enumerate() {
+            let got = end.join().unwrap();
+            assert!(got.is_ok(), "run {k}: end {role}: {got:?}");
+        }
+    }
+}
