@@ -2,7 +2,11 @@
 //! overrides, validation with errors that name the field and its line, and
 //! the fully resolved scenario written to `config.toml`.
 
+use std::ops::Range;
+
 use serde::{Deserialize, Serialize};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 use controller::ControllerSpec;
 use controller::reference::ReferenceSpec;
@@ -302,35 +306,33 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         source: source.to_string(),
         error: FieldError::new(field.unwrap_or_default(), msg).at_line(line),
     };
-    // Without overrides the text is parsed once, by the deserializer (both
-    // parsers are toml_parser's, so a syntax error reads the same); with
-    // them, toml_edit edits it first.
-    let merged: std::borrow::Cow<str> = if sets.is_empty() {
-        text.into()
-    } else {
-        let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-            let line = e.span().map(|s| line_at(text, s.start));
-            err(line, None, first_line(e.message()))
-        })?;
-        for set in sets {
-            let (key, value) = set
-                .split_once('=')
-                .ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
-            apply_set(&mut doc, key.trim(), value.trim())
-                .map_err(|m| err(None, Some(key.trim().to_string()), format!("--set {}: {m}", set.trim())))?;
-        }
-        doc.to_string().into()
-    };
-    let scenario: Scenario = toml::from_str(&merged).map_err(|e| {
-        let mut line = e.span().map(|s| line_at(&merged, s.start));
-        let mut field = e.span().and_then(|s| path_at(&merged, s.start));
+    // The text is parsed once, into toml's spanned tree: the `--set`
+    // overrides edit that tree, the scenario is deserialized from it, and
+    // an error's key and line are looked up in it. Spans stay those of the
+    // file, so a line is the file's own line even with overrides.
+    let mut tree = toml::de::DeTable::parse(text).map_err(|e| {
+        let line = e.span().and_then(|s| line_in(text, s.start));
+        err(line, None, first_line(e.message()))
+    })?;
+    for (i, set) in sets.iter().enumerate() {
+        let (key, value) =
+            set.split_once('=').ok_or_else(|| err(None, None, format!("--set {set}: expected KEY=VALUE, e.g. --set run.duration=5")))?;
+        // A span past the text's end: no line, yet `path_at` finds the key.
+        let span = text.len() + 1 + i..text.len() + 2 + i;
+        apply_set(tree.get_mut(), key.trim(), value.trim(), span)
+            .map_err(|m| err(None, Some(key.trim().to_string()), format!("--set {}: {m}", set.trim())))?;
+    }
+    let tree = tree;
+    let scenario = Scenario::deserialize(toml::de::Deserializer::from(tree.clone())).map_err(|e| {
+        let mut line = e.span().and_then(|s| line_in(text, s.start));
+        let mut field = e.span().and_then(|s| path_at(tree.get_ref(), s.start));
         // Inside tagged tables the span is the whole table: point at the key.
         let msg = first_line(e.message());
         if let (Some(f), Some(key)) = (&field, msg.strip_prefix("unknown field `").and_then(|r| r.split('`').next()))
             && !f.ends_with(key)
         {
             let full = format!("{f}.{key}");
-            if let Some(l) = find_line(&merged, &full) {
+            if let Some(l) = find_line(text, tree.get_ref(), &full) {
                 line = Some(l);
                 field = Some(full);
             }
@@ -357,7 +359,7 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
             let message = format!("--set {set}: {}", e.message);
             return ScenarioError { source: source.to_string(), error: FieldError { message, ..e } };
         }
-        let line = find_line(&merged, &e.path);
+        let line = find_line(text, tree.get_ref(), &e.path);
         ScenarioError { source: source.to_string(), error: e.at_line(line) }
     };
     // The URDF file is read here, once (bounded, its hash recorded): every
@@ -460,42 +462,38 @@ fn first_line(s: &str) -> String {
     s.lines().next().unwrap_or(s).trim().to_string()
 }
 
-fn line_at(text: &str, byte: usize) -> usize {
-    text[..byte.min(text.len())].bytes().filter(|b| *b == b'\n').count() + 1
+/// The line of byte `at` of `text` (its end is on the last line); none
+/// past its end (a `--set` value).
+fn line_in(text: &str, at: usize) -> Option<usize> {
+    (at <= text.len()).then(|| text[..at].bytes().filter(|b| *b == b'\n').count() + 1)
 }
 
-/// Sets `key` (dotted) to `value` (a TOML value; a bare word is a string).
-/// A number after an array of tables picks its entry, 1-based:
-/// `fault.2.loss` is the second `[[fault]]`'s `loss`.
-fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result<(), String> {
+/// Sets `key` (dotted) to `value` (a TOML value; a bare word is a string)
+/// in `root`, with `span` on what it adds. A number after an array of
+/// tables picks its entry, 1-based: `fault.2.loss` is the second
+/// `[[fault]]`'s `loss`.
+fn apply_set<'a>(root: &mut DeTable<'a>, key: &'a str, value: &'a str, span: Range<usize>) -> Result<(), String> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(format!("bad key {key:?}"));
     }
-    let v: toml_edit::Value = match value.parse::<toml_edit::Value>() {
-        Ok(v) => v,
-        Err(_) => toml_edit::Value::from(value),
-    };
-    let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
+    let mut v = DeValue::parse(value).map_or(DeValue::String(value.into()), Spanned::into_inner);
+    respan(&mut v, &span);
+    let mut table = root;
     let mut i = 0;
     while i + 1 < parts.len() {
         let p = parts[i];
-        if table.get(p).is_none() {
-            table.insert(p, toml_edit::table());
-        }
-        let item = table.get_mut(p).expect("just inserted");
+        let item = table.entry(at(&span, p.into())).or_insert_with(|| at(&span, DeValue::Table(DeTable::new()))).get_mut();
         if is_path_shorthand(&parts[..=i])
-            && let Some(path) = item.as_str()
+            && let DeValue::String(path) = item
         {
             // `urdf = "file"` becomes `urdf = { path = "file" }` to take the key.
-            let mut t = toml_edit::InlineTable::new();
-            t.insert("path", path.into());
-            *item = toml_edit::value(t);
+            let path = at(&span, DeValue::String(std::mem::take(path)));
+            *item = DeValue::Table(DeTable::from_iter([(at(&span, "path".into()), path)]));
         }
         table = match item {
-            toml_edit::Item::Table(t) => t,
-            toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => t,
-            toml_edit::Item::ArrayOfTables(a) => {
+            DeValue::Table(t) => t,
+            DeValue::Array(a) if a.iter().all(|e| e.get_ref().is_table()) => {
                 let n = a.len();
                 let idx = parts[i + 1];
                 let k: usize = match idx.parse() {
@@ -511,7 +509,10 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
                 if i + 1 == parts.len() {
                     return Err(format!("{p}.{k} is a table: name one of its keys, e.g. {p}.{k}.start"));
                 }
-                a.get_mut(k - 1).expect("in range")
+                let DeValue::Table(t) = a.get_mut(k - 1).expect("in range").get_mut() else {
+                    unreachable!("checked: every entry is a table")
+                };
+                t
             }
             _ => return Err(format!("{p} is not a table")),
         };
@@ -520,14 +521,39 @@ fn apply_set(doc: &mut toml_edit::DocumentMut, key: &str, value: &str) -> Result
     let last = parts[parts.len() - 1];
     if is_path_shorthand(&parts)
         && v.is_str()
-        && let Some(t) = table.get_mut(last).and_then(toml_edit::Item::as_table_like_mut)
+        && let Some(DeValue::Table(t)) = table.get_mut(last).map(Spanned::get_mut)
     {
         // `--set robot.urdf=file` on a `[robot.urdf]` table sets its path.
-        t.insert("path", toml_edit::value(v));
+        t.insert(at(&span, "path".into()), at(&span, v));
         return Ok(());
     }
-    table.insert(last, toml_edit::value(v));
+    table.insert(at(&span, last.into()), at(&span, v));
     Ok(())
+}
+
+/// `v` at `span`.
+fn at<T>(span: &Range<usize>, v: T) -> Spanned<T> {
+    Spanned::new(span.clone(), v)
+}
+
+/// Gives every value inside `v` the span `span`.
+fn respan(v: &mut DeValue<'_>, span: &Range<usize>) {
+    let again = |e: &mut Spanned<DeValue<'_>>| {
+        let mut inner = std::mem::replace(e.get_mut(), DeValue::Boolean(false));
+        respan(&mut inner, span);
+        *e = Spanned::new(span.clone(), inner);
+    };
+    match v {
+        DeValue::Array(a) => a.iter_mut().for_each(again),
+        DeValue::Table(t) => {
+            let entries = std::mem::take(t);
+            for (k, mut e) in entries {
+                again(&mut e);
+                t.insert(Spanned::new(span.clone(), k.into_inner()), e);
+            }
+        }
+        _ => {}
+    }
 }
 
 /// True for a key whose string value is short for a table with only
@@ -536,71 +562,66 @@ fn is_path_shorthand(key: &[&str]) -> bool {
     key == ["robot", "urdf"]
 }
 
+/// The tables an entry holds: itself, or an array of tables' entries
+/// (numbered from 1).
+fn tables_in<'t, 'a>(v: &'t DeValue<'a>) -> Vec<(Option<usize>, &'t Spanned<DeValue<'a>>)> {
+    match v {
+        DeValue::Array(a) if a.iter().all(|e| e.get_ref().is_table()) => a.iter().enumerate().map(|(i, e)| (Some(i + 1), e)).collect(),
+        _ => Vec::new(),
+    }
+}
+
 /// The dotted path of the deepest key whose entry contains byte `at`.
-pub fn path_at(text: &str, at: usize) -> Option<String> {
-    use toml_edit::{Item, Value};
-    fn walk(t: &dyn toml_edit::TableLike, at: usize, path: &mut Vec<String>) -> bool {
+fn path_at(root: &DeTable<'_>, at: usize) -> Option<String> {
+    fn walk(t: &DeTable<'_>, at: usize, path: &mut Vec<String>) -> bool {
+        let hit = |s: Range<usize>| s.start <= at && at < s.end.max(s.start + 1);
         for (k, item) in t.iter() {
-            let key = t.key(k).and_then(|k| k.span());
-            let span = match item {
-                Item::Value(v) => v.span(),
-                Item::Table(t) => t.span(),
-                Item::ArrayOfTables(a) => a.span(),
-                Item::None => None,
-            };
-            let hit = |s: &Option<std::ops::Range<usize>>| s.as_ref().is_some_and(|s| s.start <= at && at < s.end.max(s.start + 1));
-            let inside_table = matches!(item, Item::Table(_) | Item::ArrayOfTables(_) | Item::Value(Value::InlineTable(_)));
-            if hit(&key) || hit(&span) || inside_table {
-                path.push(k.to_string());
-                let deeper = match item {
-                    Item::Table(t) => walk(t, at, path),
-                    Item::Value(Value::InlineTable(t)) => walk(t, at, path),
-                    Item::ArrayOfTables(a) => a.iter().enumerate().any(|(i, t)| {
-                        path.push((i + 1).to_string());
-                        let ok = walk(t, at, path);
-                        if !ok {
-                            path.pop();
-                        }
-                        ok
-                    }),
-                    _ => false,
-                };
-                if deeper || hit(&key) || hit(&span) {
-                    return true;
-                }
-                path.pop();
+            let here = hit(k.span()) || hit(item.span());
+            let entries = tables_in(item.get_ref());
+            if !here && !item.get_ref().is_table() && entries.is_empty() {
+                continue;
             }
+            path.push(k.get_ref().to_string());
+            let deeper = match item.get_ref() {
+                DeValue::Table(t) => walk(t, at, path),
+                _ => entries.iter().any(|(n, e)| {
+                    let DeValue::Table(t) = e.get_ref() else { return false };
+                    path.push(n.expect("an entry").to_string());
+                    let ok = walk(t, at, path);
+                    if !ok {
+                        path.pop();
+                    }
+                    ok
+                }),
+            };
+            if deeper || here {
+                return true;
+            }
+            path.pop();
         }
         false
     }
-    let doc = toml_edit::Document::parse(text).ok()?;
     let mut path = Vec::new();
-    walk(doc.as_table(), at, &mut path).then(|| path.join("."))
+    walk(root, at, &mut path).then(|| path.join("."))
 }
 
-/// The line of the deepest existing key along a dotted path (an index into
-/// an array of tables, as in `fault.2.joint`, is 1-based).
-pub fn find_line(text: &str, path: &str) -> Option<usize> {
-    use toml_edit::{Item, Value};
-    let doc = toml_edit::Document::parse(text).ok()?;
-    let mut table: &dyn toml_edit::TableLike = doc.as_table();
+/// The line in `text` of the deepest key of `root` along a dotted path (an
+/// index into an array of tables, as in `fault.2.joint`, is 1-based).
+fn find_line(text: &str, root: &DeTable<'_>, path: &str) -> Option<usize> {
+    let mut table = root;
     let mut best = None;
     let mut parts = path.split('.').peekable();
     while let Some(part) = parts.next() {
         let Some((key, item)) = table.get_key_value(part) else { break };
-        if let Some(s) = key.span() {
-            best = Some(line_at(text, s.start));
-        }
-        match item {
-            Item::Table(t) => table = t,
-            Item::Value(Value::InlineTable(t)) => table = t,
-            Item::ArrayOfTables(a) => {
+        best = line_in(text, key.span().start).or(best);
+        match item.get_ref() {
+            DeValue::Table(t) => table = t,
+            DeValue::Array(_) => {
                 let Some(idx) = parts.peek().and_then(|p| p.parse::<usize>().ok()) else { break };
                 parts.next();
-                let Some(t) = a.get(idx.checked_sub(1)?) else { break };
-                if let Some(s) = t.span() {
-                    best = Some(line_at(text, s.start));
-                }
+                let Some((_, e)) = tables_in(item.get_ref()).into_iter().find(|(n, _)| *n == Some(idx)) else { break };
+                best = line_in(text, e.span().start).or(best);
+                let DeValue::Table(t) = e.get_ref() else { break };
                 table = t;
             }
             _ => break,

@@ -69,3 +69,28 @@ fn a_placement_puts_the_observer_and_the_controller_on_either_host_and_never_the
     let e = load("s.toml", GOOD, &["placement.plant=remote".into()]).unwrap_err().to_string();
     assert!(e.contains("plant"), "{e}");
 }
+
+#[test]
+fn with_a_set_an_error_in_the_file_points_at_the_files_own_line() {
+    // A set that adds keys above the mistake must not move its line.
+    let text = GOOD.replacen("integrator = \"rk4\"", "integrator = \"rk5\"", 1);
+    let line = text.lines().position(|l| l.contains("\"rk5\"")).unwrap() + 1;
+    let alone = load("s.toml", &text, &[]).unwrap_err();
+    assert_eq!(alone.error.line, Some(line), "{alone}");
+    for sets in [vec!["run.seed=7".to_string()], vec!["run.seed=7".into(), "timing.latency=\"2ms\"".into(), "friction.viscous=0.1".into()]]
+    {
+        let e = load("s.toml", &text, &sets).unwrap_err();
+        assert_eq!(e.error.line, Some(line), "with {sets:?}: {e}");
+        assert_eq!(e.error.path, "timing.integrator", "{e}");
+    }
+}
+
+#[test]
+fn a_syntax_error_names_its_line_even_at_the_end_of_the_file() {
+    let cut = GOOD.trim_end().rsplit_once('=').unwrap().0.to_string() + "= ";
+    let last = cut.lines().count();
+    let e = load("s.toml", &cut, &[]).unwrap_err();
+    assert_eq!(e.error.line, Some(last), "{e}");
+    let e = load("s.toml", &cut, &["run.seed=2".into()]).unwrap_err();
+    assert_eq!(e.error.line, Some(last), "{e}");
+}
