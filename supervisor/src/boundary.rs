@@ -368,13 +368,13 @@ impl Boundary {
         (apply_at, dropped)
     }
 
-    /// The actuation of `c`, whose torque is the one the drive applies from
-    /// `apply_at` (the command after [`Boundary::drive`] at `apply_at` and
+    /// The actuation of `c` with torque `tau`, the one the drive applies
+    /// from `apply_at` (`c`'s after [`Boundary::drive`] at `apply_at` and
     /// the drive limit), as [`Boundary::link`] timed it. A dropped command
     /// leaves the plant on the last torque it received, and the actuation
     /// says so: its torque is that one.
-    pub fn actuator(&mut self, c: &Command, apply_at: Time, dropped: u32) -> Actuation {
-        let mut tau = c.tau;
+    pub fn actuator(&mut self, c: &Command, tau: &bus::Joints, apply_at: Time, dropped: u32) -> Actuation {
+        let mut tau = *tau;
         if dropped == 0 {
             self.last_apply = apply_at;
             self.last_tau = tau;

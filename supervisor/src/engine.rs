@@ -329,20 +329,21 @@ impl<W: Write + Send + 'static> Core<W> {
                 if which == "qref" { c.qref[j] } else { c.qdref[j] }
             )));
         }
-        let mut cmd = *c;
-        let bits = self.safety.command(&mut cmd.tau, c.h.step).map_err(Stop::Aborted)?;
+        // Only the torques are copied: a whole Command is 12 joints wide.
+        let mut tau = c.tau;
+        let bits = self.safety.command(&mut tau, c.h.step).map_err(Stop::Aborted)?;
         let bits = self.safety.state(&s.q, &s.qd, c.h.step, bits).map_err(Stop::Aborted)?;
-        let (apply_at, dropped) = self.boundary.link(&cmd);
-        let mut drive = cmd;
-        self.boundary.drive(apply_at, &mut drive.tau);
-        let bits = self.safety.limit(&mut drive.tau, c.h.step, bits).map_err(Stop::Aborted)?;
-        let mut a = self.boundary.actuator(&drive, apply_at, dropped);
+        let (apply_at, dropped) = self.boundary.link(c);
+        let mut driven = tau;
+        self.boundary.drive(apply_at, &mut driven);
+        let bits = self.safety.limit(&mut driven, c.h.step, bits).map_err(Stop::Aborted)?;
+        let mut a = self.boundary.actuator(c, &driven, apply_at, dropped);
         if dropped == 0 {
             // The same command through the faults at each fault onset or
             // end after t_actuate: the plant switches there exactly.
             let n = self.boundary.edges(apply_at, &mut a.switch_at);
             for i in 0..n {
-                let mut tau = cmd.tau;
+                let mut tau = tau;
                 self.boundary.drive(a.switch_at[i], &mut tau);
                 self.safety.deliver(&mut tau);
                 a.switch_tau[i] = tau;

@@ -243,7 +243,7 @@ fn sensor_faults_bias_quantise_and_hold_the_measured_positions() {
     // The last applied torque rides along.
     let c = command(6000, &[1.0, -2.0, 3.0]);
     let (at, dropped) = b.link(&c);
-    b.actuator(&c, at, dropped);
+    b.actuator(&c, &c.tau, at, dropped);
     assert_eq!(b.sensor(&sensors(6001, &[0.0; 3])).tau[..3], [1.0, -2.0, 3.0]);
 }
 
@@ -310,7 +310,7 @@ fn the_link_delays_and_drops_commands_while_its_faults_act() {
             2000..2003 => assert_eq!((at, dropped), (1999 * MS + base + 3 * MS, 0), "step {k}"),
             _ => assert_eq!((extra, dropped), (0, 0), "step {k}"),
         }
-        b.actuator(&c, at, dropped);
+        b.actuator(&c, &c.tau, at, dropped);
     }
     assert_uniform("link fault jitter", &offsets, 5e5);
     let p = drops as f64 / 1000.0;
@@ -320,15 +320,18 @@ fn the_link_delays_and_drops_commands_while_its_faults_act() {
 #[test]
 fn an_actuation_carries_the_command_or_after_a_drop_the_last_torque() {
     let mut b = Boundary::new(vec![], 0, Sampler::new(MS, 0, 1), 1, 2, 7);
-    let a = b.actuator(&command(5, &[1.0, 2.0]), 5 * MS + 300, 0);
+    let c = command(5, &[1.0, 2.0]);
+    let a = b.actuator(&c, &c.tau, 5 * MS + 300, 0);
     assert_eq!((a.h.run, a.h.step, a.h.t, a.dof, a.dropped), (7, 5, 5 * MS, 2, 0));
     assert_eq!((a.tau[..2].to_vec(), a.apply_at, a.next_sample), (vec![1.0, 2.0], 5 * MS + 300, 6 * MS));
-    let a = b.actuator(&command(6, &[-4.0, 4.0]), 6 * MS, 1);
+    let c = command(6, &[-4.0, 4.0]);
+    let a = b.actuator(&c, &c.tau, 6 * MS, 1);
     assert_eq!((a.dropped, a.tau[..2].to_vec(), a.next_sample), (1, vec![1.0, 2.0], 7 * MS), "the plant keeps the last torque");
     // A later command never applies before the last applied one.
     let (at, _) = b.link(&command(0, &[0.0, 0.0]));
     assert_eq!(at, 5 * MS + 300);
-    let a = b.actuator(&command(7, &[3.0, 3.0]), 7 * MS, 0);
+    let c = command(7, &[3.0, 3.0]);
+    let a = b.actuator(&c, &c.tau, 7 * MS, 0);
     assert_eq!((a.dropped, a.tau[..2].to_vec()), (0, vec![3.0, 3.0]));
     assert_eq!(b.link(&command(1, &[0.0, 0.0])).0, 7 * MS);
 }
