@@ -8,6 +8,9 @@ trap 'rm -rf "$tmp"' EXIT
 python3 -m venv "$tmp/venv"
 "$tmp/venv/bin/pip" download -q -d "$tmp/wheels" --only-binary=:all: \
   iceoryx2==0.10.0 flatbuffers mcap zstandard "maturin>=1.7,<2" numpy
+# FMPy (tests/fmu.rs) without the dependencies its simulation does not
+# import (cmake, Jinja2, lark, msgpack, nbformat and theirs).
+"$tmp/venv/bin/pip" download -q -d "$tmp/wheels" --only-binary=:all: --no-deps fmpy==0.3.32 lxml attrs
 {
   echo "# The Python packages of the tests, pinned with hashes (pip install --require-hashes)."
   echo "# scripts/test installs them into target/pyenv; regenerate with scripts/lock-python.sh."

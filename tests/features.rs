@@ -1,8 +1,9 @@
 //! One build for the README's two commands: `cargo run --bin cosim`, the
-//! workspace's test build, the Python extension's maturin build and the
-//! examples' `cargo build -p custom-controller` (the guide's) resolve
-//! every shared dependency with one feature set (hack/Cargo.toml), so the
-//! test command compiles test targets only, and maturin only the PyO3 part.
+//! workspace's test build, the Python extension's maturin build, the
+//! examples' `cargo build -p custom-controller` (the guide's) and the FMU
+//! library's `cargo build -p cosim-fmu` resolve every shared dependency
+//! with one feature set (hack/Cargo.toml), so the test command compiles
+//! test targets only, and maturin only the PyO3 part.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::process::Command;
@@ -46,7 +47,7 @@ fn differing(part: &BTreeMap<String, BTreeSet<String>>, whole: &BTreeMap<String,
 #[test]
 fn the_binary_the_tests_and_the_python_extension_share_one_feature_set() {
     let whole = features(&["--workspace", "-e", "normal,build,dev"]);
-    for package in ["cosim", "cosim-py", "custom-controller", "custom-observer"] {
+    for package in ["cosim", "cosim-py", "cosim-fmu", "custom-controller", "custom-observer"] {
         let part = features(&["-p", package, "-e", "normal,build"]);
         assert!(part.len() > 100, "{package}: only {} packages in its tree", part.len());
         let d = differing(&part, &whole);

@@ -6,6 +6,7 @@
 mod command;
 mod input;
 mod progress;
+mod zip;
 
 use std::process::ExitCode;
 
@@ -65,6 +66,10 @@ enum Cmd {
     /// as an MCAP recording (Foxglove) with one channel per signal group,
     /// the faults and live commands as events and the scenario as metadata.
     Export(command::export::Args),
+    /// Write a scenario's plant as an FMI 3.0 co-simulation FMU, e.g.
+    /// `cosim export-fmu configs/examples/elbow3-ctc.toml --out robot.fmu`:
+    /// torques in, q and q̇ out, for FMPy, OMSimulator or Simulink.
+    ExportFmu(command::export_fmu::Args),
     /// Run a paper's experiments (000 … 004, or all), compare with the
     /// paper and check its claims.
     Reproduce(command::reproduce::Args),
@@ -103,6 +108,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => command::sweep::run(a),
         Cmd::Report(a) => command::report::run(a),
         Cmd::Export(a) => command::export::run(a),
+        Cmd::ExportFmu(a) => command::export_fmu::run(a),
         Cmd::Reproduce(a) => command::reproduce::run(a),
         Cmd::Bench(a) => command::bench::run(a),
         Cmd::Completions(a) => command::completions::run(a, Cli::command()),

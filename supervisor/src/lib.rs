@@ -11,6 +11,7 @@ pub mod boundary;
 pub mod engine;
 pub mod fault_log;
 pub mod faults;
+pub mod fmu;
 pub mod live;
 pub mod network;
 pub mod output;

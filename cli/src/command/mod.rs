@@ -5,6 +5,7 @@ pub mod check;
 pub mod clean;
 pub mod completions;
 pub mod export;
+pub mod export_fmu;
 pub mod fault;
 pub mod init;
 pub mod node;
