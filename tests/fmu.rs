@@ -1,8 +1,8 @@
 //! `cosim export-fmu`: cosim's plant as an FMI 3.0 co-simulation FMU,
 //! stepped by FMPy (an independent master) under the applied torques of a
 //! cosim run; its q and q̇ must be the run's trace to 1e-12 (they are equal
-//! to the bit): a named robot, a URDF arm and a robot with `[drive]` and
-//! drive faults. And the input refused.
+//! to the bit): a named robot, a URDF arm, a robot with `[drive]` and
+//! drive faults, and disturbances. And the input refused.
 
 use std::path::Path;
 use std::process::Command;
@@ -23,14 +23,13 @@ fn export_fmu() -> Command {
 }
 
 /// Runs `scenario` (distributed), exports its plant and replays the run in FMPy.
-fn replay(name: &str, scenario: &str, duration: &str) {
+fn replay(name: &str, scenario: &Path, duration: &str) {
     let dir = scratch(&format!("fmu-{name}"));
-    let scenario = configs().join(scenario);
-    let o = run(&scenario, &dir.join("run"), &["--set", &format!("run.duration={duration}")]);
+    let o = run(scenario, &dir.join("run"), &["--set", &format!("run.duration={duration}")]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(summary(&dir.join("run"))["engine"], "distributed");
     let fmu = dir.join("robot.fmu");
-    let o = export_fmu().arg(&scenario).arg("--out").arg(&fmu).output().unwrap();
+    let o = export_fmu().arg(scenario).arg("--out").arg(&fmu).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = Command::new(pyenv::python())
         .arg(pyenv::script("fmu_replay.py"))
@@ -53,18 +52,28 @@ fn replay(name: &str, scenario: &str, duration: &str) {
 
 #[test]
 fn fmpy_stepping_the_exported_elbow3_gives_the_runs_trace() {
-    replay("elbow3", "examples/elbow3-ctc.toml", "2");
+    replay("elbow3", &configs().join("examples/elbow3-ctc.toml"), "2");
 }
 
 #[test]
 fn fmpy_stepping_an_exported_urdf_arm_gives_the_runs_trace() {
-    replay("panda", "examples/panda-ctc.toml", "2");
+    replay("panda", &configs().join("examples/panda-ctc.toml"), "2");
 }
 
 /// The drive's open phase on joint 2 at 10 s is inside the FMU.
 #[test]
 fn fmpy_stepping_an_exported_plant_with_drives_and_a_drive_fault_gives_the_runs_trace() {
-    replay("drive", "examples/drive-puma560-ctc.toml", "12");
+    replay("drive", &configs().join("examples/drive-puma560-ctc.toml"), "12");
+}
+
+/// Seeded noise, a sine and a step that starts between two steps.
+#[test]
+fn fmpy_stepping_an_exported_plant_with_disturbances_gives_the_runs_trace() {
+    let scenario = scratch("fmu-disturbed-scenario").join("disturbed.toml");
+    let disturbance = "\n[disturbance.noise]\nband_hz = 20.0\nstd = [0.5, 0.3, 0.2]\n\n[[disturbance.sine]]\namplitude = [1.0, 0.5, 0.0]\nomega = 7.0\n\n[[disturbance.step]]\nat = 0.7005\nuntil = 1.2\nvalue = [2.0, -1.0, 0.5]\n";
+    let text = std::fs::read_to_string(configs().join("examples/elbow3-ctc.toml")).unwrap();
+    std::fs::write(&scenario, format!("{text}{disturbance}")).unwrap();
+    replay("disturbed", &scenario, "2");
 }
 
 #[test]
