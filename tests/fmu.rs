@@ -100,3 +100,108 @@ fn export_fmu_refuses_a_bad_scenario_and_an_existing_output() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("cargo build --release -p cosim-fmu"), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!dir.join("y.fmu").exists());
 }
+
+/// cosim's own FMI host (crate cosim-fmi) steps the exported plant under
+/// the run's applied torques: the run's trace again, as FMPy gives it.
+#[test]
+fn cosims_fmi_host_stepping_the_exported_plant_gives_the_runs_trace() {
+    let dir = scratch("fmu-host");
+    let scenario = configs().join("examples/elbow3-ctc.toml");
+    let o = run(&scenario, &dir.join("run"), &["--set", "run.duration=1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fmu_path = dir.join("robot.fmu");
+    let o = export_fmu().arg(&scenario).arg("--out").arg(&fmu_path).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut fmu = fmi::Fmu::load(&fmu_path).unwrap();
+    let names = |p: &str| (1..=3).map(|j| format!("{p}{j}")).collect::<Vec<_>>();
+    let refs = |fmu: &fmi::Fmu, p: &str| names(p).iter().map(|n| fmu.reference(n).unwrap()).collect::<Vec<u32>>();
+    let (tau, q, qd) = (refs(&fmu, "tau"), refs(&fmu, "q"), refs(&fmu, "qd"));
+    fmu.initialize(0.0).unwrap();
+    let (cols, rows) = trace_table(&dir.join("run"));
+    let c = |n: &str| cols.iter().position(|x| x == n).unwrap();
+    let mut state = [0.0; 3];
+    for (k, w) in rows.windows(2).enumerate() {
+        let applied: Vec<f64> = names("tau_act").iter().map(|n| w[0][c(n)]).collect();
+        fmu.set(&tau, &applied).unwrap();
+        fmu.do_step(w[0][c("t")], 0.001).unwrap();
+        for (refs, prefix) in [(&q, "q"), (&qd, "qd")] {
+            fmu.get(refs, &mut state).unwrap();
+            for j in 0..3 {
+                let traced = w[1][c(&format!("{prefix}{}", j + 1))];
+                assert!((state[j] - traced).abs() <= 1e-12, "step {k}: {prefix}{} {} against the trace's {traced}", j + 1, state[j]);
+            }
+        }
+    }
+    // The FMU's own error, with what it logged: a step that skips time.
+    let e = fmu.do_step(5.0, 0.001).unwrap_err().to_string();
+    assert!(e.contains("fmi3DoStep returned fmi3Error") && e.contains("steps must follow one another"), "{e}");
+    assert!(e.starts_with(&fmu_path.display().to_string()), "{e}");
+    let e = fmu.reference("tau9").unwrap_err().to_string();
+    assert!(e.contains("no Float64 variable tau9"), "{e}");
+}
+
+/// The exported FMU's entries, `edit`ed and written to `name`.
+fn altered(dir: &Path, fmu: &Path, name: &str, edit: impl Fn(&str, Vec<u8>) -> Option<(String, Vec<u8>)>) -> std::path::PathBuf {
+    let mut z = fmi::archive::Zip::default();
+    for (entry, data) in fmi::archive::entries(&std::fs::read(fmu).unwrap()).unwrap() {
+        if let Some((entry, data)) = edit(&entry, data) {
+            z.add(&entry, &data, entry.ends_with(".so")).unwrap();
+        }
+    }
+    let out = dir.join(name);
+    std::fs::write(&out, z.finish().unwrap()).unwrap();
+    out
+}
+
+/// Bad FMUs are refused naming the file and what is wrong, and leave no
+/// extracted directory behind.
+#[test]
+fn bad_fmus_are_refused_naming_the_file_and_what_is_wrong() {
+    let dir = scratch("fmu-bad");
+    let good = dir.join("good.fmu");
+    let o = export_fmu().arg("--out").arg(&good).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let not_zip = dir.join("not-a-zip.fmu");
+    std::fs::write(&not_zip, "this is text").unwrap();
+    let windows = altered(&dir, &good, "windows.fmu", |e, d| Some((e.replace("x86_64-linux", "x86_64-windows"), d)));
+    let broken =
+        altered(&dir, &good, "broken-xml.fmu", |e, d| Some((e.into(), if e == "modelDescription.xml" { d[..200].to_vec() } else { d })));
+    let fmi2 = altered(&dir, &good, "fmi2.fmu", |e, d| {
+        Some((
+            e.into(),
+            if e == "modelDescription.xml" {
+                String::from_utf8(d).unwrap().replace("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"").into_bytes()
+            } else {
+                d
+            },
+        ))
+    });
+    let edited = altered(&dir, &good, "edited.fmu", |e, d| {
+        Some((e.into(), if e.ends_with("scenario.toml") { [d, b"\n# edited\n".to_vec()].concat() } else { d }))
+    });
+    let missing = dir.join("missing.fmu");
+    let cases = [
+        (&not_zip, "not a ZIP archive"),
+        (&windows, "no binary for x86_64-linux (binaries/x86_64-linux/cosim_plant.so); it has: x86_64-windows"),
+        (&broken, "modelDescription.xml does not parse"),
+        (&fmi2, "FMI 2.0 is not supported yet"),
+        (&edited, "fmi3InstantiateCoSimulation returned NULL: instantiation token"),
+        (&missing, "No such file"),
+    ];
+    // The extracted directories of this test's FMUs (other tests load theirs beside).
+    let stems = ["good", "not-a-zip", "windows", "broken-xml", "fmi2", "edited", "missing"];
+    let leftovers = || {
+        let mine = |name: &str| {
+            name.strip_prefix(&format!("cosim-fmu-{}-", std::process::id()))
+                .is_some_and(|r| stems.iter().any(|s| r.ends_with(&format!("-{s}"))))
+        };
+        std::fs::read_dir(std::env::temp_dir()).unwrap().flatten().filter(|e| mine(&e.file_name().to_string_lossy())).count()
+    };
+    for (fmu, expected) in cases {
+        let e = fmi::Fmu::load(fmu).err().unwrap_or_else(|| panic!("{} loaded", fmu.display())).to_string();
+        assert!(e.starts_with(&fmu.display().to_string()) && e.contains(expected), "{}: {e}", fmu.display());
+    }
+    assert_eq!(leftovers(), 0, "an FMU refused left its extracted files");
+    drop(fmi::Fmu::load(&good).unwrap());
+    assert_eq!(leftovers(), 0, "an FMU dropped left its extracted files");
+}

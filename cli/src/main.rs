@@ -6,7 +6,6 @@
 mod command;
 mod input;
 mod progress;
-mod zip;
 
 use std::process::ExitCode;
 

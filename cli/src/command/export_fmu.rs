@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use supervisor::fmu::{MODEL_IDENTIFIER, PLATFORM, SCENARIO_FILE, URDF_FILE};
 
 use crate::input::{bad, failed, read_opt};
-use crate::zip::Zip;
+use fmi::archive::Zip;
 
 /// The FMU library's file name, beside the `cosim` executable.
 const LIBRARY: &str = "libcosim_fmu.so";
