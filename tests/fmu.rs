@@ -205,3 +205,108 @@ fn bad_fmus_are_refused_naming_the_file_and_what_is_wrong() {
     drop(fmi::Fmu::load(&good).unwrap());
     assert_eq!(leftovers(), 0, "an FMU dropped left its extracted files");
 }
+
+/// Exports `scenario`'s plant to `dir/name` and returns the scenario text
+/// with `[plant.fmu]` on it, written to `dir/<name>.toml`.
+fn with_fmu_plant(dir: &Path, scenario: &Path, name: &str, extra: &str) -> std::path::PathBuf {
+    let fmu = dir.join(format!("{name}.fmu"));
+    let o = export_fmu().arg(scenario).arg("--out").arg(&fmu).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(configs().join("examples/elbow3-ctc.toml")).unwrap();
+    let outer = dir.join(format!("{name}.toml"));
+    std::fs::write(&outer, format!("{text}\n[plant.fmu]\npath = \"{name}.fmu\"\n{extra}")).unwrap();
+    outer
+}
+
+/// `[plant.fmu]` with the FMU of elbow3's own plant: the run is the run of
+/// cosim's plant, byte for byte, distributed and in-process.
+#[test]
+fn an_fmu_as_the_plant_gives_the_native_plants_trace_distributed_and_in_process() {
+    let dir = scratch("fmu-as-plant");
+    let native = configs().join("examples/elbow3-ctc.toml");
+    let outer = with_fmu_plant(&dir, &native, "elbow3", "");
+    let set = ["--set", "run.duration=2"];
+    let o = run(&native, &dir.join("native"), &set);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+        let out = dir.join(name);
+        let args: Vec<&str> = set.iter().copied().chain(extra).collect();
+        let o = run(&outer, &out, &args);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(summary(&out)["engine"], name);
+        assert!(trace(&out) == trace(&dir.join("native")), "{name}: the FMU plant's trace differs from cosim's plant's");
+    }
+}
+
+/// An FMU that fails inside a step stops the run there, naming the plant,
+/// the file and the FMU's message; the trace up to the failure is kept.
+#[test]
+fn an_fmu_plant_that_fails_mid_run_stops_the_run_naming_it() {
+    let dir = scratch("fmu-plant-fails");
+    let inner = dir.join("inner.toml");
+    let text = std::fs::read_to_string(configs().join("examples/elbow3-ctc.toml")).unwrap();
+    // A disturbance step that overflows the state at 0.5 s: the FMU reports it from fmi3DoStep.
+    std::fs::write(&inner, format!("{text}\n[[disturbance.step]]\nat = 0.5\nvalue = [1e308, 1e308, 1e308]\n")).unwrap();
+    let outer = with_fmu_plant(&dir, &inner, "diverging", "");
+    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+        let out = dir.join(name);
+        let args: Vec<&str> = ["--set", "run.duration=1"].into_iter().chain(extra).collect();
+        let o = run(&outer, &out, &args);
+        assert!(!o.status.success(), "{name}: the run should fail");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{name}: {s}");
+        let reason = s["reason"].as_str().unwrap();
+        for part in ["the plant at t = 0.5 s", "diverging.fmu: fmi3DoStep returned fmi3Error", "the plant diverged"] {
+            assert!(reason.contains(part), "{name}: {reason}");
+        }
+        if name == "distributed" {
+            assert!(reason.starts_with("plant node failed"), "{reason}");
+        }
+        let (_, rows) = trace_table(&out);
+        assert_eq!(rows.len(), 501, "{name}: the trace up to 0.5 s");
+    }
+}
+
+/// `[plant.fmu]` refused before any process starts, naming the key: the
+/// keys it replaces, variables it lacks or that are of the wrong kind or
+/// unit, a parameter it lacks, and a file that is not an FMU.
+#[test]
+fn a_bad_fmu_plant_is_refused_naming_the_key_before_a_graph_starts() {
+    let dir = scratch("fmu-plant-refused");
+    let native = configs().join("examples/elbow3-ctc.toml");
+    let with = |name: &str, extra: &str| with_fmu_plant(&dir, &native, name, extra);
+    std::fs::write(dir.join("text.fmu"), "not an FMU").unwrap();
+    let text_fmu = {
+        let body = std::fs::read_to_string(&native).unwrap();
+        let p = dir.join("text.toml");
+        std::fs::write(&p, format!("{body}\n[plant.fmu]\npath = \"text.fmu\"\n")).unwrap();
+        p
+    };
+    let friction = {
+        let body = std::fs::read_to_string(with("friction", "")).unwrap();
+        let p = dir.join("friction-too.toml");
+        std::fs::write(&p, format!("{body}\n[friction]\nviscous = 1.0\n")).unwrap();
+        p
+    };
+    let cases = [
+        (friction, "friction", "which [plant.fmu] replaces"),
+        (with("input", "inputs = [\"tau1\", \"tau2\", \"torque3\"]\n"), "plant.fmu.inputs", "no Float64 variable torque3"),
+        (with("kind", "inputs = [\"tau1\", \"tau2\", \"q3\"]\n"), "plant.fmu.inputs", "q3 is not an input of the FMU"),
+        (with("unit", "positions = [\"qd1\", \"qd2\", \"qd3\"]\n"), "plant.fmu.positions", "qd1 is in rad/s, not rad"),
+        (with("count", "velocities = [\"qd1\", \"qd2\"]\n"), "plant.fmu.velocities", "2 names for a robot of 3 joints"),
+        (with("parameter", "parameters = { stiffness = 2.0 }\n"), "plant.fmu.parameters.stiffness", "no Float64 variable stiffness"),
+        (text_fmu, "plant.fmu.path", "not a ZIP archive"),
+    ];
+    // Nor is an FMU plant exported again.
+    let o = export_fmu().arg(with("again", "")).arg("--out").arg(dir.join("again-again.fmu")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("plant.fmu: the plant is the FMU"), "{}", String::from_utf8_lossy(&o.stderr));
+    for (scenario, key, expected) in cases {
+        let out = dir.join("never");
+        let o = run(&scenario, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", scenario.display());
+        assert!(err.contains(key) && err.contains(expected), "{}: {err}", scenario.display());
+        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+    }
+}

@@ -41,6 +41,9 @@ pub enum NodeError {
     /// be built from the scenario.
     #[error("{0}")]
     Build(String),
+    /// The plant could not step (its FMU failed).
+    #[error("the plant {0}")]
+    Plant(String),
     /// A user's node gave up ([`ControllerNode::fail`], [`ObserverNode::fail`]).
     #[error("{0}")]
     User(String),

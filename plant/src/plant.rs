@@ -39,6 +39,14 @@ pub struct ModelSwitch<const N: usize> {
     pub model: Box<dyn Dynamics<N>>,
 }
 
+/// What stands in for cosim's rigid body, friction, disturbance and
+/// integrator: a model of the whole plant from elsewhere (an FMU), stepped
+/// over each segment under its torque.
+pub trait Body<const N: usize>: Send {
+    /// From `t` by `dt` (ns) under `tau`, held: the state `(q, q̇)` at `t + dt`.
+    fn step(&mut self, t: Time, dt: Time, tau: &Vector<N>) -> Result<(Vector<N>, Vector<N>), String>;
+}
+
 /// The plant of an `N`-joint robot.
 pub struct Plant<const N: usize> {
     model: Box<dyn Dynamics<N>>,
@@ -49,6 +57,10 @@ pub struct Plant<const N: usize> {
     /// The motors between the actuation and the rigid body; none: ideal.
     drive: Option<Drive<N>>,
     integrator: Integrator,
+    /// Steps the state instead of `model` and `integrator`, if given.
+    body: Option<Box<dyn Body<N>>>,
+    /// Why the body could not step; the plant stays where it failed.
+    failure: Option<String>,
     substep: Time,
     t: Time,
     q: Vector<N>,
@@ -80,6 +92,8 @@ impl<const N: usize> Plant<N> {
             disturbance,
             drive: None,
             integrator,
+            body: None,
+            failure: None,
             substep,
             t: 0,
             q: q0,
@@ -107,6 +121,18 @@ impl<const N: usize> Plant<N> {
         let rotor = |inner| Box::new(Rotor { inner, inertia }) as Box<dyn Dynamics<N>>;
         let switches = self.switches.into_iter().map(|s| ModelSwitch { at: s.at, model: rotor(s.model) }).collect();
         Plant { model: rotor(self.model), switches, drive: Some(drive), ..self }
+    }
+
+    /// Steps `body` from `(q0, q̇0)` instead of the model, friction,
+    /// disturbance and integrator (which it then ignores), on the same
+    /// segments.
+    pub fn with_body(self, body: Box<dyn Body<N>>, q0: Vector<N>, qd0: Vector<N>) -> Self {
+        Plant { body: Some(body), q: q0, qd: qd0, ..self }
+    }
+
+    /// Why the plant stopped: the body failed to step (it stays at [`Plant::time`]).
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
     }
 
     /// Sets the run hash written into the sensor headers.
@@ -210,7 +236,7 @@ impl<const N: usize> Plant<N> {
     /// whichever comes first.
     pub fn advance_to(&mut self, until: Time) {
         self.apply_due();
-        while self.t < until {
+        while self.t < until && self.failure.is_none() {
             let grid = (self.t.div_euclid(self.substep) + 1) * self.substep;
             let mut end = until.min(grid);
             if self.len > 0 {
@@ -227,10 +253,20 @@ impl<const N: usize> Plant<N> {
             }
             let dt = end - self.t;
             let tau = self.applied();
-            let (model, friction, dist) = (&*self.model, &self.friction, &self.disturbance);
-            let (q, qd) = self
-                .integrator
-                .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau));
+            let (q, qd) = match &mut self.body {
+                Some(body) => match body.step(self.t, dt, &tau) {
+                    Ok(state) => state,
+                    Err(e) => {
+                        self.failure = Some(e);
+                        return;
+                    }
+                },
+                None => {
+                    let (model, friction, dist) = (&*self.model, &self.friction, &self.disturbance);
+                    self.integrator
+                        .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau))
+                }
+            };
             // The drive over the same segment, from the same instant's state.
             if let Some(d) = &mut self.drive {
                 d.advance(secs(dt), &self.tau, &self.qd);

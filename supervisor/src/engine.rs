@@ -108,6 +108,10 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
     let plant = Plant::new(model, Friction::new(&s.friction), dist, integ, s.timing.substep().ns(), vector(&q0), vector(&qd0))
         .with_switches(switches)
         .with_run(run);
+    if let Some(f) = &s.plant.fmu {
+        let (body, q0, qd0) = f.load::<N>()?;
+        return Ok(plant.with_body(Box::new(body), q0, qd0));
+    }
     Ok(match &s.drive {
         Some(d) => {
             let limit = plant::Vector::<N>::from_fn(|j, _| s.safety.torque_limit.get(j).unwrap_or(f64::INFINITY));
@@ -445,6 +449,10 @@ impl<const N: usize> InProcess<N> {
             if k < steps {
                 self.plant.push(&a);
                 self.plant.advance_to(a.next_sample);
+                if let Some(e) = self.plant.failure() {
+                    let why = format!("the plant at t = {} s: {e}", bus::secs(self.plant.time()));
+                    return Outcome::stopped(Status::Aborted, why, core.steps());
+                }
             }
         }
         Outcome::ok(core.steps())

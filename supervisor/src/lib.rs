@@ -12,6 +12,7 @@ pub mod engine;
 pub mod fault_log;
 pub mod faults;
 pub mod fmu;
+pub mod fmu_plant;
 pub mod live;
 pub mod network;
 pub mod output;

@@ -47,6 +47,10 @@ pub struct Scenario {
     /// that applies the commanded torque at once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drive: Option<plant::drive::DriveSpec>,
+    /// An FMU as the whole true plant (`[plant.fmu]`, docs/guide/fmi.md);
+    /// none: cosim's rigid body of `[robot]`.
+    #[serde(default, skip_serializing_if = "crate::fmu_plant::PlantSpec::is_default")]
+    pub plant: crate::fmu_plant::PlantSpec,
     /// Reference trajectory.
     pub reference: ReferenceSpec,
     /// Velocity observer.
@@ -406,6 +410,9 @@ pub fn resolve_paths(s: &mut Scenario, source: &str) {
         _ => std::env::current_dir().unwrap_or_default(),
     };
     s.robot.resolve_paths(&dir);
+    if let Some(f) = &mut s.plant.fmu {
+        f.path = plant::config::absolute_in(&dir, &f.path);
+    }
     let commands = [
         match &mut s.controller {
             ControllerSpec::External(e) => Some(&mut e.command),

@@ -86,6 +86,10 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if let Some(d) = &s.drive {
         d.validate(dof)?;
     }
+    if let Some(f) = &s.plant.fmu {
+        crate::fmu_plant::check_alone(s)?;
+        crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => f.load::<N>().map(|_| ()))?;
+    }
     for (i, x) in s.disturbance.sine.iter().enumerate() {
         len(&format!("disturbance.sine.{}.amplitude", i + 1), &x.amplitude, dof)?;
     }

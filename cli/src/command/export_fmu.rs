@@ -44,6 +44,9 @@ pub fn run(a: Args) -> ExitCode {
         Ok(l) => l,
         Err(e) => return bad(e),
     };
+    if let Some(f) = &loaded.scenario.plant.fmu {
+        return bad(format!("plant.fmu: the plant is the FMU {} already: give that one to the other master", f.path.display()));
+    }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.fmu", loaded.scenario.run.name)));
     if std::fs::metadata(&out).is_ok_and(|m| m.is_dir()) {
         return bad(format!("--out {}: a directory; name the output file", out.display()));

@@ -82,6 +82,9 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
                 let Some(a) = next(shell, &input, "Actuation", "supervisor", k)? else { return Ok(()) };
                 plant.push(&a);
                 plant.advance_to(a.next_sample);
+                if let Some(e) = plant.failure() {
+                    return Err(NodeError::Plant(format!("at t = {} s: {e}", bus::secs(plant.time()))));
+                }
                 publish(shell, &output, plant.sense(k + 1), k + 1)?;
             }
         }

@@ -1,0 +1,174 @@
+//! `[plant.fmu]`: an FMI 3.0 co-simulation FMU as the whole plant (torques
+//! in, `q` and `q̇` out) in place of cosim's rigid body, friction,
+//! disturbance and integrator (docs/guide/fmi.md). `[robot]` stays the
+//! controller's nominal model and the reference's kinematics.
+//!
+//! The FMU is stepped on the plant's segments: the substep grid
+//! (`timing.substep`, the communication step) and every instant at which
+//! the torque changes (actuation, fault switches), under the torque held
+//! over the segment; its state at t = 0 is its outputs after
+//! initialisation.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use bus::{Time, secs};
+use plant::{FieldError, Vector};
+use serde::{Deserialize, Serialize};
+
+/// `[plant]`: what the true plant is, when it is not cosim's own.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// An FMU of the whole plant; none: cosim's rigid body of `[robot]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fmu: Option<FmuPlantSpec>,
+}
+
+impl PlantSpec {
+    /// cosim's own plant.
+    pub fn is_default(&self) -> bool {
+        self.fmu.is_none()
+    }
+}
+
+/// `[plant.fmu]`: the FMU and how its variables map onto the joints.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FmuPlantSpec {
+    /// The FMU file (FMI 3.0, co-simulation), relative to the scenario file.
+    pub path: PathBuf,
+    /// Its parameters, by name, set before initialisation (`--set` and
+    /// `--vary plant.fmu.parameters.NAME=…` reach them).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub parameters: BTreeMap<String, f64>,
+    /// Its torque inputs, joint by joint (N·m where it declares a unit); default `tau1` … `tauN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<String>,
+    /// Its joint-position outputs (rad); default `q1` … `qN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub positions: Vec<String>,
+    /// Its joint-velocity outputs (rad/s); default `qd1` … `qdN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocities: Vec<String>,
+}
+
+/// The variables of one joint-wise group: their key, names, the unit they
+/// must have if they declare one, and their causality.
+struct Group {
+    key: &'static str,
+    names: Vec<String>,
+    unit: &'static str,
+    causality: fmi::Causality,
+}
+
+impl FmuPlantSpec {
+    fn groups(&self, dof: usize) -> [Group; 3] {
+        let names = |given: &[String], prefix: &str| {
+            if given.is_empty() { (1..=dof).map(|j| format!("{prefix}{j}")).collect() } else { given.to_vec() }
+        };
+        let group = |key, given: &[String], prefix, unit, causality| Group { key, names: names(given, prefix), unit, causality };
+        [
+            group("inputs", &self.inputs, "tau", "N.m", fmi::Causality::Input),
+            group("positions", &self.positions, "q", "rad", fmi::Causality::Output),
+            group("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
+        ]
+    }
+
+    /// Loads the FMU, checks its variables against a robot of `dof` joints
+    /// and initialises it with the parameters: the body of the plant, and
+    /// its state at t = 0. Errors name the key (`plant.fmu.…`) and the file.
+    pub fn load<const N: usize>(&self) -> Result<(FmuBody<N>, Vector<N>, Vector<N>), FieldError> {
+        let field = |k: &str| format!("plant.fmu.{k}");
+        let mut fmu = fmi::Fmu::load(&self.path).map_err(|e| FieldError::new(field("path"), e.to_string()))?;
+        let mut refs = [[0u32; N]; 3];
+        for (g, refs) in self.groups(N).iter().zip(refs.iter_mut()) {
+            if g.names.len() != N {
+                return Err(FieldError::new(field(g.key), format!("{} names for a robot of {N} joints", g.names.len())));
+            }
+            for (j, name) in g.names.iter().enumerate() {
+                let v = fmu
+                    .description()
+                    .variable(name)
+                    .ok_or_else(|| FieldError::new(field(g.key), format!("{}: no Float64 variable {name}", self.path.display())))?;
+                if v.causality != g.causality {
+                    let what = if g.causality == fmi::Causality::Input { "an input" } else { "an output" };
+                    return Err(FieldError::new(field(g.key), format!("{}: {name} is not {what} of the FMU", self.path.display())));
+                }
+                if let Some(unit) = v.unit.as_deref().filter(|u| *u != g.unit) {
+                    return Err(FieldError::new(field(g.key), format!("{}: {name} is in {unit}, not {}", self.path.display(), g.unit)));
+                }
+                refs[j] = v.reference;
+            }
+        }
+        for (name, value) in &self.parameters {
+            let key = field(&format!("parameters.{name}"));
+            let v = fmu
+                .description()
+                .variable(name)
+                .ok_or_else(|| FieldError::new(&key, format!("{}: no Float64 variable {name}", self.path.display())))?;
+            if v.causality != fmi::Causality::Parameter {
+                return Err(FieldError::new(&key, format!("{}: {name} is not a parameter of the FMU", self.path.display())));
+            }
+            fmu.set(&[v.reference], &[*value]).map_err(|e| FieldError::new(&key, e.to_string()))?;
+        }
+        fmu.initialize(0.0).map_err(|e| FieldError::new(field("path"), e.to_string()))?;
+        let [tau, q, qd] = refs;
+        let mut body = FmuBody { fmu, tau, q, qd };
+        let (q0, qd0) = body.state().map_err(|e| FieldError::new(field("path"), e))?;
+        Ok((body, q0, qd0))
+    }
+}
+
+/// The FMU stepping the plant's segments.
+pub struct FmuBody<const N: usize> {
+    fmu: fmi::Fmu,
+    tau: [u32; N],
+    q: [u32; N],
+    qd: [u32; N],
+}
+
+impl<const N: usize> FmuBody<N> {
+    fn state(&mut self) -> Result<(Vector<N>, Vector<N>), String> {
+        let (mut q, mut qd) = ([0.0; N], [0.0; N]);
+        self.fmu.get(&self.q, &mut q).map_err(|e| e.to_string())?;
+        self.fmu.get(&self.qd, &mut qd).map_err(|e| e.to_string())?;
+        Ok((Vector::from(q), Vector::from(qd)))
+    }
+}
+
+impl<const N: usize> plant::plant::Body<N> for FmuBody<N> {
+    fn step(&mut self, t: Time, dt: Time, tau: &Vector<N>) -> Result<(Vector<N>, Vector<N>), String> {
+        self.fmu.set(&self.tau, tau.as_slice()).map_err(|e| e.to_string())?;
+        self.fmu.do_step(secs(t), secs(dt)).map_err(|e| e.to_string())?;
+        self.state()
+    }
+}
+
+/// The keys of the true plant that an FMU plant replaces: refused beside
+/// `[plant.fmu]`, so that none is silently ignored.
+pub fn check_alone(s: &crate::scenario::Scenario) -> Result<(), FieldError> {
+    if s.plant.fmu.is_none() {
+        return Ok(());
+    }
+    let u = &s.uncertainty;
+    let replaced = [
+        ("friction", s.friction != Default::default(), " (for a URDF robot, also set robot.urdf.joint_dynamics = false)"),
+        ("disturbance", s.disturbance != Default::default(), ""),
+        ("drive", s.drive.is_some(), ""),
+        (
+            "uncertainty",
+            u.m_scale != 1.0 || u.c_scale != 1.0 || u.g_scale != 1.0 || !u.payload.is_empty(),
+            " (its true-model keys; nominal_link_scale stays)",
+        ),
+    ];
+    for (key, given, hint) in replaced {
+        if given {
+            return Err(FieldError::new(
+                key,
+                format!("acts on cosim's own plant, which [plant.fmu] replaces: remove it{hint}, or model it in the FMU"),
+            ));
+        }
+    }
+    Ok(())
+}
