@@ -1,0 +1,142 @@
+//! Import against FMPy: three of the Modelica Reference FMUs
+//! (tests/fmus/reference/, BSD-2-Clause), compiled here from their C
+//! sources, stepped on one grid by cosim's FMI host (crate cosim-fmi) and
+//! by FMPy as masters: the same outputs at every step (allowed 1e-12; they
+//! are equal to the bit). Dahlquist also against its closed form.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use cosim_tests::*;
+
+mod pyenv;
+
+fn reference() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/reference")
+}
+
+/// Compiles the Reference FMU `model` (FMI 3.0) and packs it into `dir/<model>.fmu`.
+fn build(dir: &Path, model: &str) -> PathBuf {
+    let (src, so) = (reference(), dir.join(format!("{model}.so")));
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let o = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-O2", "-DFMI_VERSION=3", "-DDISABLE_PREFIX"])
+        .arg("-I")
+        .arg(src.join("include"))
+        .arg("-I")
+        .arg(src.join(model))
+        .arg(src.join("src/fmi3Functions.c"))
+        .arg(src.join("src/cosimulation.c"))
+        .arg(src.join(model).join("model.c"))
+        .arg("-lm")
+        .arg("-o")
+        .arg(&so)
+        .output()
+        .unwrap_or_else(|e| panic!("{cc}: {e}"));
+    assert!(o.status.success(), "{cc} {model}: {}", String::from_utf8_lossy(&o.stderr));
+    let mut z = fmi::archive::Zip::default();
+    z.add("modelDescription.xml", &std::fs::read(src.join(model).join("FMI3.xml")).unwrap(), false).unwrap();
+    z.add(&format!("binaries/x86_64-linux/{model}.so"), &std::fs::read(&so).unwrap(), true).unwrap();
+    let fmu = dir.join(format!("{model}.fmu"));
+    std::fs::write(&fmu, z.finish().unwrap()).unwrap();
+    fmu
+}
+
+/// cosim's host on the grid `k · step` up to `stop`: the outputs after
+/// initialisation and after each step, with `input` following sin(t_k)
+/// held over step k, and `start` set before initialisation.
+fn cosim_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
+    let mut f = fmi::Fmu::load(fmu).unwrap();
+    let refs: Vec<u32> = outputs.iter().map(|n| f.reference(n).unwrap()).collect();
+    if let Some((name, value)) = start {
+        let r = f.reference(name).unwrap();
+        f.set(&[r], &[value]).unwrap();
+    }
+    let input = input.map(|n| f.reference(n).unwrap());
+    if let Some(r) = input {
+        f.set(&[r], &[0.0f64.sin()]).unwrap();
+    }
+    f.initialize(0.0).unwrap();
+    let mut values = vec![0.0; refs.len()];
+    let mut rows = Vec::new();
+    let n = (stop / step).round() as usize;
+    for k in 0..=n {
+        f.get(&refs, &mut values).unwrap();
+        rows.push(values.clone());
+        if k == n {
+            break;
+        }
+        // FMPy's grid: t_k = k · step, each step to the next grid point.
+        let (t, next) = (k as f64 * step, (k + 1) as f64 * step);
+        if let Some(r) = input {
+            f.set(&[r], &[t.sin()]).unwrap();
+        }
+        f.do_step(t, next - t).unwrap();
+    }
+    rows
+}
+
+fn fmpy_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
+    let mut c = Command::new(pyenv::python());
+    c.arg(pyenv::script("fmu_simulate.py")).arg(fmu).arg(step.to_string()).arg(stop.to_string()).args(outputs);
+    if let Some(i) = input {
+        c.args(["--input", i]);
+    }
+    if let Some((name, value)) = start {
+        c.arg("--start").arg(format!("{name}={value}"));
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "fmu_simulate.py: {}", String::from_utf8_lossy(&o.stderr));
+    // FMPy prints its warnings (inputs not given) on stdout: the JSON is the last line.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let r: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default()).unwrap();
+    let column = |n: &str| r[n].as_array().unwrap().iter().map(|v| v.as_str().unwrap().parse().unwrap()).collect::<Vec<f64>>();
+    let cols: Vec<Vec<f64>> = outputs.iter().map(|n| column(n)).collect();
+    (0..cols[0].len()).map(|k| cols.iter().map(|c| c[k]).collect()).collect()
+}
+
+/// Both masters over the same grid; returns cosim's rows.
+fn agree(model: &str, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
+    let dir = scratch(&format!("reference-{model}"));
+    let fmu = build(&dir, model);
+    let ours = cosim_master(&fmu, step, stop, outputs, input, start);
+    let theirs = fmpy_master(&fmu, step, stop, outputs, input, start);
+    assert_eq!(ours.len(), (stop / step).round() as usize + 1);
+    assert_eq!(ours.len(), theirs.len(), "{model}: rows");
+    for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+        for (j, name) in outputs.iter().enumerate() {
+            assert!((a[j] - b[j]).abs() <= 1e-12, "{model}, step {k}: {name} {} (cosim) against {} (FMPy)", a[j], b[j]);
+        }
+    }
+    ours
+}
+
+#[test]
+fn dahlquist_under_cosim_and_fmpy_agree_and_follow_the_explicit_euler_solution() {
+    // k = 0.5 set before initialisation; the FMU integrates with explicit
+    // Euler at its fixed step 0.1: x_k = (1 − 0.1 k)^(t/0.1) · x0.
+    let rows = agree("Dahlquist", 0.1, 10.0, &["x"], None, Some(("k", 0.5)));
+    for (k, r) in rows.iter().enumerate() {
+        let euler = (1.0f64 - 0.1 * 0.5).powi(k as i32);
+        assert!((r[0] - euler).abs() <= 1e-12, "step {k}: x {} against Euler's {euler}", r[0]);
+    }
+    assert!(rows[100][0] < 0.01, "x decays: {}", rows[100][0]);
+}
+
+#[test]
+fn van_der_pol_under_cosim_and_fmpy_agree() {
+    let rows = agree("VanDerPol", 0.01, 20.0, &["x0", "x1"], None, None);
+    // The limit cycle: |x0| comes back near 2 and is never far beyond it.
+    let late = &rows[rows.len() / 2..];
+    let peak = late.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
+    assert!((1.9..2.1).contains(&peak), "Van der Pol's cycle peaks at {peak}");
+}
+
+#[test]
+fn feedthrough_under_cosim_and_fmpy_agree_and_passes_its_input() {
+    let rows = agree("Feedthrough", 0.1, 5.0, &["Float64_continuous_output"], Some("Float64_continuous_input"), None);
+    for (k, r) in rows.iter().enumerate().skip(1) {
+        let held = ((k - 1) as f64 * 0.1).sin();
+        assert_eq!(r[0], held, "step {k}: the output is the input held over the step");
+    }
+}
