@@ -288,8 +288,16 @@ fn a_bad_fmu_plant_is_refused_naming_the_key_before_a_graph_starts() {
         std::fs::write(&p, format!("{body}\n[friction]\nviscous = 1.0\n")).unwrap();
         p
     };
+    let moved = {
+        let body =
+            std::fs::read_to_string(with("moved", "")).unwrap().replace("q_offset = [0.1, 0.05, 0.1]", "q_offset = [0.2, 0.05, 0.1]");
+        let p = dir.join("moved-initial.toml");
+        std::fs::write(&p, body).unwrap();
+        p
+    };
     let cases = [
         (friction, "friction", "which [plant.fmu] replaces"),
+        (moved, "initial", "the FMU plant starts at q = [0.3310906671958971, "),
         (with("input", "inputs = [\"tau1\", \"tau2\", \"torque3\"]\n"), "plant.fmu.inputs", "no Float64 variable torque3"),
         (with("kind", "inputs = [\"tau1\", \"tau2\", \"q3\"]\n"), "plant.fmu.inputs", "q3 is not an input of the FMU"),
         (with("unit", "positions = [\"qd1\", \"qd2\", \"qd3\"]\n"), "plant.fmu.positions", "qd1 is in rad/s, not rad"),

@@ -145,6 +145,39 @@ impl<const N: usize> plant::plant::Body<N> for FmuBody<N> {
     }
 }
 
+/// A plant state `(q, q̇)` of any joint count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// `q` (rad).
+    pub q: Vec<f64>,
+    /// `q̇` (rad/s).
+    pub qd: Vec<f64>,
+}
+
+impl State {
+    /// The state of fixed-size vectors.
+    pub fn of<const N: usize>(q: &Vector<N>, qd: &Vector<N>) -> State {
+        State { q: q.iter().copied().collect(), qd: qd.iter().copied().collect() }
+    }
+
+    /// An FMU plant starts where its outputs are after initialisation: a
+    /// scenario's `[initial]` that puts it elsewhere (by more than 1e-12)
+    /// is refused rather than ignored.
+    pub fn check_initial(&self, scenario: &State) -> Result<(), FieldError> {
+        let close = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12);
+        if close(&self.q, &scenario.q) && close(&self.qd, &scenario.qd) {
+            return Ok(());
+        }
+        Err(FieldError::new(
+            "initial",
+            format!(
+                "the FMU plant starts at q = {:?}, q̇ = {:?} (its outputs after initialisation), [initial] at q = {:?}, q̇ = {:?}: remove [initial], or give the FMU those start values",
+                self.q, self.qd, scenario.q, scenario.qd
+            ),
+        ))
+    }
+}
+
 /// The keys of the true plant that an FMU plant replaces: refused beside
 /// `[plant.fmu]`, so that none is silently ignored.
 pub fn check_alone(s: &crate::scenario::Scenario) -> Result<(), FieldError> {
