@@ -325,3 +325,26 @@ impl Drop for Tmux {
         let _ = self.cmd().arg("kill-server").output();
     }
 }
+
+/// Compiles the C `sources` (with `flags`) into a shared library and packs
+/// it with `description` (modelDescription.xml) into `dir/<id>.fmu` as the
+/// FMU `id` for x86_64 Linux; `CC` names the compiler (default `cc`).
+pub fn c_fmu(dir: &Path, id: &str, flags: &[&std::ffi::OsStr], sources: &[PathBuf], description: &Path) -> PathBuf {
+    let so = dir.join(format!("{id}.so"));
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let o = Command::new(&cc)
+        .args(["-shared", "-fPIC", "-O2"])
+        .args(flags)
+        .args(sources)
+        .args(["-lm", "-o"])
+        .arg(&so)
+        .output()
+        .unwrap_or_else(|e| panic!("{cc}: {e}"));
+    assert!(o.status.success(), "{cc} {id}: {}", String::from_utf8_lossy(&o.stderr));
+    let mut z = fmi::archive::Zip::default();
+    z.add("modelDescription.xml", &std::fs::read(description).unwrap(), false).unwrap();
+    z.add(&format!("binaries/x86_64-linux/{id}.so"), &std::fs::read(&so).unwrap(), true).unwrap();
+    let fmu = dir.join(format!("{id}.fmu"));
+    std::fs::write(&fmu, z.finish().unwrap()).unwrap();
+    fmu
+}

@@ -327,14 +327,7 @@ fn a_bad_fmu_plant_is_refused_naming_the_key_before_a_graph_starts() {
 fn an_fmu_plant_crashing_inside_a_step_is_named_by_the_graphs_crash_detection() {
     let dir = scratch("fmu-plant-crash");
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/crash");
-    let so = dir.join("crash.so");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let o = Command::new(&cc).args(["-shared", "-fPIC", "-O2"]).arg(src.join("crash.c")).arg("-o").arg(&so).output().unwrap();
-    assert!(o.status.success(), "{cc}: {}", String::from_utf8_lossy(&o.stderr));
-    let mut z = fmi::archive::Zip::default();
-    z.add("modelDescription.xml", &std::fs::read(src.join("modelDescription.xml")).unwrap(), false).unwrap();
-    z.add("binaries/x86_64-linux/crash.so", &std::fs::read(&so).unwrap(), true).unwrap();
-    std::fs::write(dir.join("crash.fmu"), z.finish().unwrap()).unwrap();
+    c_fmu(&dir, "crash", &[], &[src.join("crash.c")], &src.join("modelDescription.xml"));
     let text = std::fs::read_to_string(configs().join("examples/elbow3-ctc.toml")).unwrap();
     let scenario = dir.join("crash.toml");
     std::fs::write(&scenario, format!("{text}\n[plant.fmu]\npath = \"crash.fmu\"\n")).unwrap();

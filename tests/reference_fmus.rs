@@ -17,29 +17,12 @@ fn reference() -> PathBuf {
 
 /// Compiles the Reference FMU `model` (FMI 3.0) and packs it into `dir/<model>.fmu`.
 fn build(dir: &Path, model: &str) -> PathBuf {
-    let (src, so) = (reference(), dir.join(format!("{model}.so")));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let o = Command::new(&cc)
-        .args(["-shared", "-fPIC", "-O2", "-DFMI_VERSION=3", "-DDISABLE_PREFIX"])
-        .arg("-I")
-        .arg(src.join("include"))
-        .arg("-I")
-        .arg(src.join(model))
-        .arg(src.join("src/fmi3Functions.c"))
-        .arg(src.join("src/cosimulation.c"))
-        .arg(src.join(model).join("model.c"))
-        .arg("-lm")
-        .arg("-o")
-        .arg(&so)
-        .output()
-        .unwrap_or_else(|e| panic!("{cc}: {e}"));
-    assert!(o.status.success(), "{cc} {model}: {}", String::from_utf8_lossy(&o.stderr));
-    let mut z = fmi::archive::Zip::default();
-    z.add("modelDescription.xml", &std::fs::read(src.join(model).join("FMI3.xml")).unwrap(), false).unwrap();
-    z.add(&format!("binaries/x86_64-linux/{model}.so"), &std::fs::read(&so).unwrap(), true).unwrap();
-    let fmu = dir.join(format!("{model}.fmu"));
-    std::fs::write(&fmu, z.finish().unwrap()).unwrap();
-    fmu
+    let src = reference();
+    let (include, model_dir) = (src.join("include"), src.join(model));
+    let flags =
+        ["-DFMI_VERSION=3".as_ref(), "-DDISABLE_PREFIX".as_ref(), "-I".as_ref(), include.as_os_str(), "-I".as_ref(), model_dir.as_os_str()];
+    let sources = [src.join("src/fmi3Functions.c"), src.join("src/cosimulation.c"), model_dir.join("model.c")];
+    c_fmu(dir, model, &flags, &sources, &model_dir.join("FMI3.xml"))
 }
 
 /// cosim's host on the grid `k · step` up to `stop`: the outputs after

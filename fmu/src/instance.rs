@@ -111,7 +111,7 @@ impl Instance {
             return Err(InstanceError::Token { given: token.to_string(), expected });
         }
         let loaded =
-            supervisor::scenario::load(&path.display().to_string(), &text, &[]).map_err(|e| InstanceError::Scenario(e.to_string()))?;
+            supervisor::scenario::load_checked(&path.display().to_string(), &text).map_err(|e| InstanceError::Scenario(e.to_string()))?;
         let s = &loaded.scenario;
         let model: Box<dyn Stepped> = bus::with_dof!(loaded.dof, N => {
             let plant = supervisor::engine::build_plant::<N>(s, 0).map_err(|e| InstanceError::Scenario(e.to_string()))?;

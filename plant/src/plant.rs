@@ -130,7 +130,8 @@ impl<const N: usize> Plant<N> {
         Plant { body: Some(body), q: q0, qd: qd0, ..self }
     }
 
-    /// Why the plant stopped: the body failed to step (it stays at [`Plant::time`]).
+    /// Why the plant stopped, from the instant on: "at t = … s: …" (the
+    /// body failed to step there, and the plant stays at [`Plant::time`]).
     pub fn failure(&self) -> Option<&str> {
         self.failure.as_deref()
     }
@@ -257,7 +258,7 @@ impl<const N: usize> Plant<N> {
                 Some(body) => match body.step(self.t, dt, &tau) {
                     Ok(state) => state,
                     Err(e) => {
-                        self.failure = Some(e);
+                        self.failure = Some(format!("at t = {} s: {e}", secs(self.t)));
                         return;
                     }
                 },

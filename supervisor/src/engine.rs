@@ -18,6 +18,7 @@ use crate::blowup::Blowup;
 use crate::boundary::FaultFlags;
 use crate::boundary::{Boundary, Sampler};
 use crate::fault_log::FaultLog;
+use crate::fmu_plant::State;
 use crate::record::{JointMetrics, Metrics, Trace, WindowReport};
 use crate::safety::Safety;
 use crate::scenario::Scenario;
@@ -102,16 +103,25 @@ pub enum BuildError {
 /// The plant of a scenario.
 pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, BuildError> {
     let (q0, qd0) = initial_state(s, N)?;
-    let (model, switches) = s.uncertainty.true_model::<N>(&s.robot)?;
     let integ = Integrator::new(s.timing.integrator, Tolerance::default());
+    if let Some(f) = &s.plant.fmu {
+        // The FMU is the true plant: `[robot]` gives the (unused) model,
+        // and the friction and disturbance it replaces are refused by
+        // `check_alone`, so none is built.
+        let (body, fmu_q0, fmu_qd0) = f.load::<N>()?;
+        if s.initial != Default::default() {
+            State::of(&fmu_q0, &fmu_qd0).check_initial(&State { q: q0, qd: qd0 })?;
+        }
+        let model = s.robot.build::<N>()?;
+        let plant =
+            Plant::new(model, Friction::new(&Default::default()), Disturbance::none(), integ, s.timing.substep().ns(), fmu_q0, fmu_qd0);
+        return Ok(plant.with_body(Box::new(body), fmu_q0, fmu_qd0).with_run(run));
+    }
+    let (model, switches) = s.uncertainty.true_model::<N>(&s.robot)?;
     let dist = Disturbance::<N>::new(&s.disturbance, s.run.seed)?;
     let plant = Plant::new(model, Friction::new(&s.friction), dist, integ, s.timing.substep().ns(), vector(&q0), vector(&qd0))
         .with_switches(switches)
         .with_run(run);
-    if let Some(f) = &s.plant.fmu {
-        let (body, q0, qd0) = f.load::<N>()?;
-        return Ok(plant.with_body(Box::new(body), q0, qd0));
-    }
     Ok(match &s.drive {
         Some(d) => {
             let limit = plant::Vector::<N>::from_fn(|j, _| s.safety.torque_limit.get(j).unwrap_or(f64::INFINITY));
@@ -450,7 +460,7 @@ impl<const N: usize> InProcess<N> {
                 self.plant.push(&a);
                 self.plant.advance_to(a.next_sample);
                 if let Some(e) = self.plant.failure() {
-                    let why = format!("the plant at t = {} s: {e}", bus::secs(self.plant.time()));
+                    let why = format!("the plant {e}");
                     return Outcome::stopped(Status::Aborted, why, core.steps());
                 }
             }

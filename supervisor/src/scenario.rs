@@ -304,8 +304,21 @@ pub struct Loaded {
 /// `safety.torque_limit` gets its `<limit effort>` values as the limits
 /// (infinite for a joint without one), and likewise `safety.position_limit`
 /// its `<limit lower upper>` and `safety.velocity_limit` its `<limit
-/// velocity>`.
+/// velocity>`. Its parts are then built once and dropped
+/// ([`crate::engine::dry_build`]), so that what a run would refuse is
+/// found before any process starts.
 pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, ScenarioError> {
+    load_and(source, text, sets, true)
+}
+
+/// [`load`] for a scenario already loaded: the supervisor's resolved
+/// scenario in a node, which builds only its own part (an FMU plant is
+/// loaded by the plant node alone).
+pub fn load_checked(source: &str, text: &str) -> Result<Loaded, ScenarioError> {
+    load_and(source, text, &[], false)
+}
+
+fn load_and(source: &str, text: &str, sets: &[String], dry_build: bool) -> Result<Loaded, ScenarioError> {
     let err = |line, field: Option<String>, msg: String| ScenarioError {
         source: source.to_string(),
         error: FieldError::new(field.unwrap_or_default(), msg).at_line(line),
@@ -392,7 +405,9 @@ pub fn load(source: &str, text: &str, sets: &[String]) -> Result<Loaded, Scenari
         scenario.safety.velocity_limit = limits;
     }
     let urdf = scenario.robot.apply_joint_dynamics(&mut scenario.friction).map_err(robot)?;
-    crate::engine::dry_build(&scenario, dof).map_err(located)?;
+    if dry_build {
+        crate::engine::dry_build(&scenario, dof).map_err(located)?;
+    }
     Ok(Loaded { scenario, dof, urdf })
 }
 

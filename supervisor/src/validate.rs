@@ -86,15 +86,8 @@ pub fn validate(s: &Scenario) -> Result<usize, FieldError> {
     if let Some(d) = &s.drive {
         d.validate(dof)?;
     }
-    if let Some(f) = &s.plant.fmu {
-        crate::fmu_plant::check_alone(s)?;
-        let fmu_start =
-            crate::with_dof!(dof.clamp(1, bus::MAX_DOF), N => f.load::<N>().map(|(_, q, qd)| crate::fmu_plant::State::of(&q, &qd)))?;
-        if s.initial != Default::default() {
-            let (q, qd) = initial_state(s, dof)?;
-            fmu_start.check_initial(&crate::fmu_plant::State { q, qd })?;
-        }
-    }
+    // An FMU plant is loaded, and its start checked, where the plant is built.
+    crate::fmu_plant::check_alone(s)?;
     for (i, x) in s.disturbance.sine.iter().enumerate() {
         len(&format!("disturbance.sine.{}.amplitude", i + 1), &x.amplitude, dof)?;
     }

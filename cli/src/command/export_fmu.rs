@@ -136,7 +136,6 @@ fn check_resources(toml: &str, urdf: Option<&[u8]>) -> Result<Checked, String> {
             std::fs::write(dir.join(URDF_FILE), u).map_err(|e| e.to_string())?;
         }
         let loaded = supervisor::scenario::load(&path.display().to_string(), toml, &[]).map_err(|e| e.to_string())?;
-        bus::with_dof!(loaded.dof, N => supervisor::engine::build_plant::<N>(&loaded.scenario, 0).map(|_| ()).map_err(|e| e.to_string()))?;
         let (q0, qd0) = supervisor::validate::initial_state(&loaded.scenario, loaded.dof).map_err(|e| e.to_string())?;
         Ok((loaded, q0, qd0))
     })();

@@ -62,7 +62,7 @@ fn node_body(shell: &Shell, role: Role) -> Result<(), NodeError> {
     shell.say(status::HELLO, 0, "");
     let text = shell.config()?;
     let loaded =
-        supervisor::scenario::load("<scenario from the supervisor>", &text, &[]).map_err(|e| NodeError::Scenario(e.to_string()))?;
+        supervisor::scenario::load_checked("<scenario from the supervisor>", &text).map_err(|e| NodeError::Scenario(e.to_string()))?;
     // Ports after the scenario: its [placement] says which hops stay on
     // this host. The supervisor starts the run only once every node is READY.
     let ports = Ports::open(&shell.graph, role, &loaded.scenario.placement)?;
@@ -83,7 +83,7 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
                 plant.push(&a);
                 plant.advance_to(a.next_sample);
                 if let Some(e) = plant.failure() {
-                    return Err(NodeError::Plant(format!("at t = {} s: {e}", bus::secs(plant.time()))));
+                    return Err(NodeError::Plant(e.to_string()));
                 }
                 publish(shell, &output, plant.sense(k + 1), k + 1)?;
             }
