@@ -17,7 +17,7 @@
 //! plant's input changes (actuation, fault switches). Within a step the
 //! torque command, `ω` and the sensor's rounding error are held; the
 //! winding and the current loop are then a linear system, which the step
-//! integrates exactly (the matrix exponential): the drive's error is that of
+//! integrates exactly (the closed-form exponential): the drive's error is that of
 //! holding `ω` and the torque for one drive step, not an integrator's. The
 //! bus limit is decided at the start of each step.
 
@@ -34,11 +34,14 @@ pub struct DriveSpec {
     /// which the plant's input changes.
     #[serde(default = "default_rate")]
     pub rate: f64,
-    /// Winding resistance `R` (Ω), per joint.
+    /// Winding resistance `R` (Ω), per joint (required without `[drive.fmu]`).
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
     pub resistance: PerJoint,
     /// Winding inductance `L` (H), per joint.
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
     pub inductance: PerJoint,
     /// Torque constant `k_t` (N·m/A, motor side), per joint.
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
     pub torque_constant: PerJoint,
     /// Back-EMF constant `k_e` (V·s/rad); not given: `k_t` (SI units make them equal).
     #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
@@ -53,6 +56,7 @@ pub struct DriveSpec {
     #[serde(default = "zero")]
     pub rotor_inertia: PerJoint,
     /// DC-bus voltage `V_bus` (V): the most the current loop can apply.
+    #[serde(default, skip_serializing_if = "PerJoint::is_empty")]
     pub bus_voltage: PerJoint,
     /// Bandwidth of the current loop (Hz) that sets the gains not given:
     /// `k_p = 2π f L`, `k_i = 2π f R` (the loop's pole cancels the winding's).
@@ -71,6 +75,46 @@ pub struct DriveSpec {
     /// a whole number of counts of `2π / (counts · n)` rad. 0: ideal.
     #[serde(default = "zero")]
     pub encoder_counts: PerJoint,
+    /// An FMU as the motors and their current loops, in place of the
+    /// built-in model (the electrical keys above are then refused).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fmu: Option<FmuDriveSpec>,
+}
+
+/// `[drive.fmu]`: an FMI 3.0 co-simulation FMU as the drive of every
+/// joint, stepped on the drive's segments (docs/guide/fmi.md). Each list
+/// names one variable per joint; an empty list: the default names.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct FmuDriveSpec {
+    /// The FMU file (FMI 3.0, co-simulation), relative to the scenario file.
+    pub path: std::path::PathBuf,
+    /// Its parameters, by name, set before initialisation (`--set` and
+    /// `--vary drive.fmu.parameters.NAME=…` reach them).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// Inputs: the torque command (N·m); default `tau_cmd1` … `tau_cmdN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub commands: Vec<String>,
+    /// Inputs: the joint velocity (rad/s); default `qd1` … `qdN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocities: Vec<String>,
+    /// Outputs: the torque applied to the joint (N·m); default `tau1` … `tauN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub torques: Vec<String>,
+    /// Outputs recorded as the trace's `i` (A); default `i1` … `iN` if the FMU has them, else NaN.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub currents: Vec<String>,
+    /// Outputs recorded as the trace's `u` (V); default `u1` … `uN` if the FMU has them, else NaN.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub voltages: Vec<String>,
+    /// Inputs a current-bias fault sets (A); default `current_bias1` … if the FMU has them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub current_bias: Vec<String>,
+    /// Inputs a bus-sag fault sets to the fraction of `V_bus` left; default `bus_factor1` … if the FMU has them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub bus_factor: Vec<String>,
 }
 
 fn default_rate() -> f64 {
@@ -95,6 +139,9 @@ impl DriveSpec {
         }
         if !(self.current_bandwidth.is_finite() && self.current_bandwidth > 0.0) {
             return Err(FieldError::new(field("current_bandwidth"), format!("{} is out of range: above 0 Hz", self.current_bandwidth)));
+        }
+        if self.fmu.is_some() {
+            return self.validate_with_fmu(dof);
         }
         let required = [
             ("resistance", &self.resistance, "above 0 Ω"),
@@ -128,6 +175,33 @@ impl DriveSpec {
             }
         }
         Ok(())
+    }
+
+    /// With `[drive.fmu]` the FMU is the motor and its loop: only the
+    /// mechanical keys (`gear_ratio`, `rotor_inertia`, `encoder_counts`)
+    /// and `rate` stay; an electrical key is refused, not ignored.
+    fn validate_with_fmu(&self, dof: usize) -> Result<(), FieldError> {
+        let electrical = [
+            ("resistance", !self.resistance.is_empty()),
+            ("inductance", !self.inductance.is_empty()),
+            ("torque_constant", !self.torque_constant.is_empty()),
+            ("back_emf", !self.back_emf.is_empty()),
+            ("efficiency", self.efficiency != one()),
+            ("bus_voltage", !self.bus_voltage.is_empty()),
+            ("current_bandwidth", self.current_bandwidth != default_bandwidth()),
+            ("current_kp", !self.current_kp.is_empty()),
+            ("current_ki", !self.current_ki.is_empty()),
+            ("current_resolution", self.current_resolution != zero()),
+        ];
+        if let Some((name, _)) = electrical.iter().find(|(_, given)| *given) {
+            return Err(FieldError::new(
+                format!("drive.{name}"),
+                "is the FMU's with [drive.fmu]: remove it, or set it as one of drive.fmu.parameters",
+            ));
+        }
+        self.gear_ratio.check("drive.gear_ratio", dof, |x| x > 0.0, "above 0")?;
+        self.rotor_inertia.check("drive.rotor_inertia", dof, |x| x >= 0.0, "0 or more kg·m²")?;
+        self.encoder_counts.check("drive.encoder_counts", dof, |x| x >= 0.0 && x.fract() == 0.0, "0 (ideal) or a whole number of counts")
     }
 
     /// The drive's step (ns), at least 1.
@@ -224,17 +298,18 @@ impl DriveFault {
 
 /// What the active drive faults do to one joint's drive.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Impairment {
+pub struct Impairment {
     /// Added to the measured current (A).
-    bias: f64,
-    /// Factor on `k_t` in the applied torque.
-    torque: f64,
-    /// Factor on `V_bus`.
-    bus: f64,
+    pub bias: f64,
+    /// Factor on `k_t` in the applied torque (an open phase).
+    pub torque: f64,
+    /// Factor on `V_bus` (a bus sag).
+    pub bus: f64,
 }
 
 impl Impairment {
-    const NONE: Impairment = Impairment { bias: 0.0, torque: 1.0, bus: 1.0 };
+    /// No fault.
+    pub const NONE: Impairment = Impairment { bias: 0.0, torque: 1.0, bus: 1.0 };
 }
 
 /// One joint's drive: its motor and the loop's state `(i, z)`.
@@ -296,10 +371,11 @@ impl JointDrive {
         (m.kp * (self.reference - self.measured()) + m.ki * self.z).clamp(-self.bus(), self.bus())
     }
 
-    /// The joint torque the motor applies (N·m).
+    /// The joint torque the motor applies (N·m): `n η k_t i`, times what
+    /// an open phase leaves of `k_t`.
     pub fn torque(&self) -> f64 {
         let m = &self.motor;
-        m.gear * m.efficiency * m.kt * self.impaired.torque * self.i
+        m.gear * m.efficiency * m.kt * self.i * self.impaired.torque
     }
 
     /// Advances `h` seconds under torque command `tau` (N·m, joint side) at
@@ -320,50 +396,135 @@ impl JointDrive {
         }
         // x = (i, z): ẋ = A x + c, exactly x(h) = Φ x + Ψ c.
         let (phi, psi) = self.transition(h);
-        let x = nalgebra::Vector2::new(self.i, self.z);
-        let c = nalgebra::Vector2::new((m.kp * target - emf) / m.l, target);
-        let x = phi * x + psi * c;
-        (self.i, self.z) = (x[0], x[1]);
+        let (x0, x1, c0, c1) = (self.i, self.z, (m.kp * target - emf) / m.l, target);
+        self.i = (phi[(0, 0)] * x0 + phi[(0, 1)] * x1) + (psi[(0, 0)] * c0 + psi[(0, 1)] * c1);
+        self.z = (phi[(1, 0)] * x0 + phi[(1, 1)] * x1) + (psi[(1, 0)] * c0 + psi[(1, 1)] * c1);
     }
 
     /// `Φ(h) = e^{Ah}` and `Ψ(h) = ∫₀ʰ e^{As} ds` of the unsaturated loop,
-    /// from the exponential of `[[A, I], [0, 0]]`; the drive's own step is kept.
+    /// `A = [[a, b], [−1, 0]]`, in closed form from its eigenvalues (with
+    /// `expm1`, so that a short step loses no digits); the drive's own step
+    /// is kept.
     fn transition(&mut self, h: f64) -> (nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>) {
         if self.cached.0 == h {
             return (self.cached.1, self.cached.2);
         }
         let m = &self.motor;
-        let mut a = nalgebra::Matrix4::<f64>::zeros();
-        a[(0, 0)] = -(m.kp + m.r) / m.l;
-        a[(0, 1)] = m.ki / m.l;
-        a[(1, 0)] = -1.0;
-        a[(0, 2)] = 1.0;
-        a[(1, 3)] = 1.0;
-        let e = (a * h).exp();
-        let (phi, psi) = (e.fixed_view::<2, 2>(0, 0).into_owned(), e.fixed_view::<2, 2>(0, 2).into_owned());
+        let (phi, psi) = transition(-(m.kp + m.r) / m.l, m.ki / m.l, h);
         self.cached = (h, phi, psi);
         (phi, psi)
     }
 }
 
+/// `expm1(λh)/λ`, and `h` at `λ = 0`.
+fn phi1(l: f64, h: f64) -> f64 {
+    if l == 0.0 { h } else { (l * h).exp_m1() / l }
+}
+
+/// `(Φ(h), Ψ(h))` of `ẋ = A x + c` with `A = [[a, b], [−1, 0]]`: for real
+/// distinct eigenvalues λ₁, λ₂ by Sylvester's formula
+/// `Φ = (e^{λ₁h}(A − λ₂I) − e^{λ₂h}(A − λ₁I))/(λ₁ − λ₂)` (and `Ψ` with
+/// `expm1(λh)/λ` for `e^{λh}`), else `Φ = e^{αh}(cos βh I + sin βh/β (A − αI))`
+/// and `Ψ = A⁻¹(Φ − I)` (here `b > 0`). tests/fmus/dcmotor/dcmotor.c
+/// computes the same in C.
+fn transition(a: f64, b: f64, h: f64) -> (nalgebra::Matrix2<f64>, nalgebra::Matrix2<f64>) {
+    let am = [[a, b], [-1.0, 0.0]];
+    let eye = |r: usize, c: usize| if r == c { 1.0 } else { 0.0 };
+    let (mut phi, mut psi) = (nalgebra::Matrix2::<f64>::zeros(), nalgebra::Matrix2::<f64>::zeros());
+    let disc = a * a - 4.0 * b;
+    if disc > 0.0 {
+        let s = disc.sqrt();
+        let l2 = 0.5 * (a - s);
+        let l1 = if l2 != 0.0 { b / l2 } else { 0.5 * (a + s) };
+        let (e1, e2, f1, f2, w) = ((l1 * h).exp(), (l2 * h).exp(), phi1(l1, h), phi1(l2, h), 1.0 / (l1 - l2));
+        for r in 0..2 {
+            for c in 0..2 {
+                let (m2, m1) = (am[r][c] - l2 * eye(r, c), am[r][c] - l1 * eye(r, c));
+                phi[(r, c)] = (e1 * m2 - e2 * m1) * w;
+                psi[(r, c)] = (f1 * m2 - f2 * m1) * w;
+            }
+        }
+        return (phi, psi);
+    }
+    let (al, be) = (0.5 * a, 0.5 * (-disc).sqrt());
+    let e = (al * h).exp();
+    let (cs, sn) = if be > 0.0 { ((be * h).cos(), (be * h).sin() / be) } else { (1.0, h) };
+    for r in 0..2 {
+        for c in 0..2 {
+            phi[(r, c)] = e * (cs * eye(r, c) + sn * (am[r][c] - al * eye(r, c)));
+        }
+    }
+    let inv = [[0.0, -1.0], [1.0 / b, a / b]];
+    for r in 0..2 {
+        for c in 0..2 {
+            psi[(r, c)] = inv[r][0] * (phi[(0, c)] - eye(0, c)) + inv[r][1] * (phi[(1, c)] - eye(1, c));
+        }
+    }
+    (phi, psi)
+}
+
+/// The motors and current loops of all `N` joints from elsewhere (an FMU,
+/// `[drive.fmu]`), stepped by [`Drive`] on its segments.
+pub trait MotorModel<const N: usize>: Send {
+    /// What the drive faults do to each joint from now on (their torque
+    /// factor [`Drive`] applies to [`MotorModel::torque`]); called at every
+    /// instant at which the drive steps, before [`MotorModel::step`]. A
+    /// failure here is returned by the next step.
+    fn enter(&mut self, impaired: &[Impairment; N]);
+    /// From `t` by `dt` (ns) under the torque command `tau` (N·m) at joint
+    /// velocities `qd`, both held.
+    fn step(&mut self, t: bus::Time, dt: bus::Time, tau: &Vector<N>, qd: &Vector<N>) -> Result<(), String>;
+    /// The joint torques the motors apply now, without a fault (N·m).
+    fn torque(&self) -> Vector<N>;
+    /// The winding currents (A); NaN where the model gives none.
+    fn current(&self) -> Vector<N>;
+    /// The voltages applied (V); NaN where the model gives none.
+    fn voltage(&self) -> Vector<N>;
+}
+
+/// The motors of a [`Drive`]: the built-in model, or one from elsewhere.
+enum Motors<const N: usize> {
+    Model([JointDrive; N]),
+    External(Box<dyn MotorModel<N>>),
+}
+
 /// The drives of all `N` joints, stepped at their own rate.
-#[derive(Clone, Debug)]
 pub struct Drive<const N: usize> {
-    joints: [JointDrive; N],
+    motors: Motors<N>,
     step: bus::Time,
     /// The most torque each joint's drive applies (N·m).
     limit: Vector<N>,
     faults: Vec<DriveFault>,
+    /// What the drive faults do now, per joint.
+    impaired: [Impairment; N],
+    /// `n² J_m` per joint (kg·m²).
+    inertia: Vector<N>,
 }
 
 impl<const N: usize> Drive<N> {
     /// The drive of a (validated) spec, at rest.
     pub fn new(spec: &DriveSpec) -> Self {
+        Self::of(spec, Motors::Model(std::array::from_fn(|j| JointDrive::new(spec.motor(j)))))
+    }
+
+    /// The drive of a (validated) spec with `motors` as its motors and
+    /// current loops (`[drive.fmu]`): the spec gives the rate and the
+    /// rotors' reflected inertia.
+    pub fn with_motors(spec: &DriveSpec, motors: Box<dyn MotorModel<N>>) -> Self {
+        Self::of(spec, Motors::External(motors))
+    }
+
+    fn of(spec: &DriveSpec, motors: Motors<N>) -> Self {
         Drive {
-            joints: std::array::from_fn(|j| JointDrive::new(spec.motor(j))),
+            motors,
             step: spec.step_ns(),
             limit: Vector::repeat(f64::INFINITY),
             faults: Vec::new(),
+            impaired: [Impairment::NONE; N],
+            inertia: Vector::from_fn(|j, _| {
+                let m = spec.motor(j);
+                m.gear * m.gear * m.rotor_inertia
+            }),
         }
     }
 
@@ -394,46 +555,67 @@ impl<const N: usize> Drive<N> {
 
     /// Sets what the drive faults active at `t` (ns) do, for the step from `t`.
     pub fn enter(&mut self, t: bus::Time) {
-        for (j, d) in self.joints.iter_mut().enumerate() {
-            let mut w = Impairment::NONE;
+        for (j, w) in self.impaired.iter_mut().enumerate() {
+            *w = Impairment::NONE;
             for f in self.faults.iter().filter(|f| f.joint.is_none_or(|k| k == j)) {
                 let b = f.profile(t);
                 w.bias += b * f.current_bias;
                 w.torque *= 1.0 - b * f.open_phase;
                 w.bus *= 1.0 - b * f.bus_sag;
             }
-            d.impaired = w;
+        }
+        match &mut self.motors {
+            Motors::Model(joints) => {
+                for (d, w) in joints.iter_mut().zip(&self.impaired) {
+                    d.impaired = *w;
+                }
+            }
+            Motors::External(m) => m.enter(&self.impaired),
         }
     }
 
-    /// Advances `h` seconds under torque command `tau` at joint velocities `qd`.
-    pub fn advance(&mut self, h: f64, tau: &Vector<N>, qd: &Vector<N>) {
-        for (j, d) in self.joints.iter_mut().enumerate() {
-            d.advance(h, tau[j], qd[j]);
+    /// Advances from `t` by `dt` (ns) under torque command `tau` at joint
+    /// velocities `qd`; an external model's failure is its error.
+    pub fn advance(&mut self, t: bus::Time, dt: bus::Time, tau: &Vector<N>, qd: &Vector<N>) -> Result<(), String> {
+        match &mut self.motors {
+            Motors::Model(joints) => {
+                for (j, d) in joints.iter_mut().enumerate() {
+                    d.advance(bus::secs(dt), tau[j], qd[j]);
+                }
+                Ok(())
+            }
+            Motors::External(m) => m.step(t, dt, tau, qd),
         }
     }
 
     /// The joint torques applied now, within the torque limit (N·m).
     pub fn torque(&self) -> Vector<N> {
-        Vector::from_fn(|j, _| self.joints[j].torque().clamp(-self.limit[j], self.limit[j]))
+        let torque = match &self.motors {
+            Motors::Model(joints) => Vector::from_fn(|j, _| joints[j].torque()),
+            Motors::External(m) => m.torque().zip_map(&Vector::from_fn(|j, _| self.impaired[j].torque), |tau, k| tau * k),
+        };
+        Vector::from_fn(|j, _| torque[j].clamp(-self.limit[j], self.limit[j]))
     }
 
     /// The winding currents (A).
     pub fn current(&self) -> Vector<N> {
-        Vector::from_fn(|j, _| self.joints[j].current())
+        match &self.motors {
+            Motors::Model(joints) => Vector::from_fn(|j, _| joints[j].current()),
+            Motors::External(m) => m.current(),
+        }
     }
 
     /// The voltages applied (V).
     pub fn voltage(&self) -> Vector<N> {
-        Vector::from_fn(|j, _| self.joints[j].voltage())
+        match &self.motors {
+            Motors::Model(joints) => Vector::from_fn(|j, _| joints[j].voltage()),
+            Motors::External(m) => m.voltage(),
+        }
     }
 
     /// `n² J_m` of each joint (kg·m²).
     pub fn reflected_inertia(&self) -> Vector<N> {
-        Vector::from_fn(|j, _| {
-            let m = &self.joints[j].motor;
-            m.gear * m.gear * m.rotor_inertia
-        })
+        self.inertia
     }
 }
 

@@ -131,7 +131,8 @@ impl<const N: usize> Plant<N> {
     }
 
     /// Why the plant stopped, from the instant on: "at t = … s: …" (the
-    /// body failed to step there, and the plant stays at [`Plant::time`]).
+    /// body or an external drive failed to step there, and the plant stays
+    /// at [`Plant::time`]).
     pub fn failure(&self) -> Option<&str> {
         self.failure.as_deref()
     }
@@ -269,8 +270,11 @@ impl<const N: usize> Plant<N> {
                 }
             };
             // The drive over the same segment, from the same instant's state.
-            if let Some(d) = &mut self.drive {
-                d.advance(secs(dt), &self.tau, &self.qd);
+            if let Some(d) = &mut self.drive
+                && let Err(e) = d.advance(self.t, dt, &self.tau, &self.qd)
+            {
+                self.failure = Some(format!("at t = {} s: the drive: {e}", secs(self.t)));
+                return;
             }
             self.q = q;
             self.qd = qd;

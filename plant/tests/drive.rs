@@ -173,8 +173,20 @@ fn a_drive_spec_names_the_field_it_refuses() {
         let e = spec.validate(2).unwrap_err();
         assert_eq!(e.path, field, "{extra}: {e}");
     }
-    let e = toml::from_str::<DriveSpec>("resistance = 1\ninductance = 1e-3\nbus_voltage = 24").unwrap_err();
-    assert!(e.to_string().contains("torque_constant"), "{e}");
+    let spec = toml::from_str::<DriveSpec>("resistance = 1\ninductance = 1e-3\nbus_voltage = 24").unwrap();
+    let e = spec.validate(2).unwrap_err();
+    assert_eq!((e.path.as_str(), e.message.as_str()), ("drive.torque_constant", "is required with [drive]"), "{e}");
+    // With an FMU as the motors, an electrical key is the FMU's: refused.
+    for (extra, field) in [
+        ("resistance = 1", "drive.resistance"),
+        ("current_bandwidth = 500", "drive.current_bandwidth"),
+        ("gear_ratio = 0", "drive.gear_ratio"),
+    ] {
+        let spec: DriveSpec = toml::from_str(&format!("{extra}\n[fmu]\npath = \"motor.fmu\"")).unwrap();
+        assert_eq!(spec.validate(2).unwrap_err().path, field, "{extra}");
+    }
+    let spec: DriveSpec = toml::from_str("gear_ratio = 100\nrotor_inertia = 1e-5\n[fmu]\npath = \"motor.fmu\"").unwrap();
+    spec.validate(2).unwrap();
 }
 
 /// A rigid rotor of inertia `J` (no gravity, no Coriolis).
@@ -272,8 +284,8 @@ fn the_torque_limit_acts_on_the_applied_torque() {
         toml::from_str("resistance = 1\ninductance = 1e-3\ntorque_constant = 0.1\nbus_voltage = 24\ngear_ratio = 10").unwrap();
     let mut d = Drive::<2>::new(&spec).with_torque_limit(plant::Vector::<2>::new(1.5, f64::INFINITY));
     // 24 V into 1 Ω: up to 24 A, 24 N·m at the joint.
-    for _ in 0..100 {
-        d.advance(H, &plant::Vector::<2>::new(50.0, -50.0), &plant::Vector::<2>::zeros());
+    for k in 0..100 {
+        d.advance(k * 50_000, 50_000, &plant::Vector::<2>::new(50.0, -50.0), &plant::Vector::<2>::zeros()).unwrap();
     }
     let (tau, i) = (d.torque(), d.current());
     assert_eq!(tau[0], 1.5, "{tau}");
@@ -298,7 +310,7 @@ fn step_drive(d: &mut Drive<1>, from: i64, to: i64, tau: f64) {
     while t < to {
         let end = d.next_step(t).min(to);
         d.enter(t);
-        d.advance((end - t) as f64 * 1e-9, &plant::Vector::<1>::new(tau), &plant::Vector::<1>::zeros());
+        d.advance(t, end - t, &plant::Vector::<1>::new(tau), &plant::Vector::<1>::zeros()).unwrap();
         t = end;
     }
     d.enter(t);

@@ -138,8 +138,18 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
                     open_phase: f.open_phase.unwrap_or(0.0),
                     bus_sag: f.bus_sag.unwrap_or(0.0),
                 })
-                .collect();
-            plant.with_drive(plant::drive::Drive::new(d).with_torque_limit(limit).with_faults(faults))
+                .collect::<Vec<_>>();
+            let drive = match &d.fmu {
+                None => plant::drive::Drive::new(d),
+                Some(f) => {
+                    let needs = crate::fmu_drive::FaultInputs {
+                        current_bias: faults.iter().any(|f: &plant::drive::DriveFault| f.current_bias != 0.0),
+                        bus_sag: faults.iter().any(|f| f.bus_sag != 0.0),
+                    };
+                    plant::drive::Drive::with_motors(d, Box::new(crate::fmu_drive::load::<N>(f, needs)?))
+                }
+            };
+            plant.with_drive(drive.with_torque_limit(limit).with_faults(faults))
         }
         None => plant,
     })

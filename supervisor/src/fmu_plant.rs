@@ -16,6 +16,8 @@ use bus::{Time, secs};
 use plant::{FieldError, Vector};
 use serde::{Deserialize, Serialize};
 
+use crate::fmu_vars::Group;
+
 /// `[plant]`: what the true plant is, when it is not cosim's own.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -53,69 +55,20 @@ pub struct FmuPlantSpec {
     pub velocities: Vec<String>,
 }
 
-/// The variables of one joint-wise group: their key, names, the unit they
-/// must have if they declare one, and their causality.
-struct Group {
-    key: &'static str,
-    names: Vec<String>,
-    unit: &'static str,
-    causality: fmi::Causality,
-}
-
 impl FmuPlantSpec {
-    fn groups(&self, dof: usize) -> [Group; 3] {
-        let names = |given: &[String], prefix: &str| {
-            if given.is_empty() { (1..=dof).map(|j| format!("{prefix}{j}")).collect() } else { given.to_vec() }
-        };
-        let group = |key, given: &[String], prefix, unit, causality| Group { key, names: names(given, prefix), unit, causality };
-        [
-            group("inputs", &self.inputs, "tau", "N.m", fmi::Causality::Input),
-            group("positions", &self.positions, "q", "rad", fmi::Causality::Output),
-            group("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
-        ]
-    }
-
-    /// Loads the FMU, checks its variables against a robot of `dof` joints
+    /// Loads the FMU, checks its variables against a robot of `N` joints
     /// and initialises it with the parameters: the body of the plant, and
     /// its state at t = 0. Errors name the key (`plant.fmu.…`) and the file.
     pub fn load<const N: usize>(&self) -> Result<(FmuBody<N>, Vector<N>, Vector<N>), FieldError> {
-        let field = |k: &str| format!("plant.fmu.{k}");
-        let mut fmu = fmi::Fmu::load(&self.path).map_err(|e| FieldError::new(field("path"), e.to_string()))?;
-        let mut refs = [[0u32; N]; 3];
-        for (g, refs) in self.groups(N).iter().zip(refs.iter_mut()) {
-            if g.names.len() != N {
-                return Err(FieldError::new(field(g.key), format!("{} names for a robot of {N} joints", g.names.len())));
-            }
-            for (j, name) in g.names.iter().enumerate() {
-                let v = fmu
-                    .description()
-                    .variable(name)
-                    .ok_or_else(|| FieldError::new(field(g.key), format!("{}: no Float64 variable {name}", self.path.display())))?;
-                if v.causality != g.causality {
-                    let what = if g.causality == fmi::Causality::Input { "an input" } else { "an output" };
-                    return Err(FieldError::new(field(g.key), format!("{}: {name} is not {what} of the FMU", self.path.display())));
-                }
-                if let Some(unit) = v.unit.as_deref().filter(|u| *u != g.unit) {
-                    return Err(FieldError::new(field(g.key), format!("{}: {name} is in {unit}, not {}", self.path.display(), g.unit)));
-                }
-                refs[j] = v.reference;
-            }
-        }
-        for (name, value) in &self.parameters {
-            let key = field(&format!("parameters.{name}"));
-            let v = fmu
-                .description()
-                .variable(name)
-                .ok_or_else(|| FieldError::new(&key, format!("{}: no Float64 variable {name}", self.path.display())))?;
-            if v.causality != fmi::Causality::Parameter {
-                return Err(FieldError::new(&key, format!("{}: {name} is not a parameter of the FMU", self.path.display())));
-            }
-            fmu.set(&[v.reference], &[*value]).map_err(|e| FieldError::new(&key, e.to_string()))?;
-        }
-        fmu.initialize(0.0).map_err(|e| FieldError::new(field("path"), e.to_string()))?;
-        let [tau, q, qd] = refs;
+        let groups = [
+            Group::required("inputs", &self.inputs, "tau", "N.m", fmi::Causality::Input),
+            Group::required("positions", &self.positions, "q", "rad", fmi::Causality::Output),
+            Group::required("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
+        ];
+        let (fmu, refs) = crate::fmu_vars::open::<N>("plant.fmu", &self.path, &self.parameters, &groups)?;
+        let [tau, q, qd] = [0, 1, 2].map(|g| refs[g].expect("a required group"));
         let mut body = FmuBody { fmu, tau, q, qd };
-        let (q0, qd0) = body.state().map_err(|e| FieldError::new(field("path"), e))?;
+        let (q0, qd0) = body.state().map_err(|e| FieldError::new("plant.fmu.path", e))?;
         Ok((body, q0, qd0))
     }
 }

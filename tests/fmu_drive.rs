@@ -1,0 +1,175 @@
+//! `[drive.fmu]`: a drive FMU written in C (tests/fmus/dcmotor/, the same
+//! motor and current loop as the built-in `[drive]`, coded apart from it)
+//! under docs/papers/003.md's fault-tolerant law with an open phase: the
+//! built-in drive and the FMU drive give the same trace, distributed and
+//! in-process; bad drive FMUs are refused naming the key; a drive FMU that
+//! fails stops the run naming the drive.
+
+use std::path::{Path, PathBuf};
+
+use cosim_tests::*;
+
+/// The scenario with the C drive FMU.
+const EXAMPLE: &str = "examples/drive-fmu-puma560-cafntsm.toml";
+
+/// The motor keys of the built-in `[drive]` equal to the example's
+/// `[drive.fmu.parameters]`.
+const BUILT_IN: &str = "resistance = 1.2\ninductance = 2.0e-3\ntorque_constant = 0.2\nback_emf = 0.2\nefficiency = 0.9\nbus_voltage = 48\ncurrent_kp = 12.566370614359172\ncurrent_ki = 7539.822368615503\n";
+
+/// Compiles tests/fmus/dcmotor into `dir/<id>.fmu`, its model description
+/// edited by `edit`.
+fn dcmotor(dir: &Path, id: &str, edit: impl Fn(&str) -> String) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/dcmotor");
+    let xml = dir.join(format!("{id}.xml"));
+    let text = std::fs::read_to_string(src.join("modelDescription.xml")).unwrap().replace("\"dcmotor\"", &format!("\"{id}\""));
+    std::fs::write(&xml, edit(&text)).unwrap();
+    let c = dir.join(format!("{id}.c"));
+    std::fs::copy(src.join("dcmotor.c"), &c).unwrap();
+    c_fmu(dir, id, &[], &[c], &xml)
+}
+
+/// The example with its FMU at `fmu`, `edit`ed, in `dir/<name>.toml`.
+fn with_drive_fmu(dir: &Path, name: &str, fmu: &Path, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(configs().join(EXAMPLE)).unwrap();
+    let text = text.replace("path = \"fmus/dcmotor.fmu\"", &format!("path = {:?}", fmu.display().to_string()));
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, edit(text)).unwrap();
+    p
+}
+
+/// `text` with `by` after the first `at`.
+fn after(at: &'static str, by: &'static str) -> impl Fn(String) -> String {
+    move |text| text.replacen(at, &format!("{at}{by}"), 1)
+}
+
+/// Besides the example's open phase: a current-sensor bias and a bus sag
+/// (off the control grid; the FMU reads them from its inputs).
+const MORE_FAULTS: &str = "\n[[fault]]\ntarget = \"drive\"\njoint = 3\nstart = 12.0004\ncurrent_bias = 0.5\n\n[[fault]]\ntarget = \"drive\"\njoint = 1\nstart = 15.00035\nend = 17.5\nbus_sag = 0.9\n";
+
+/// The example with the built-in drive of the same motors instead of the
+/// FMU, and `faults` after it.
+fn with_built_in_drive(dir: &Path, faults: &str) -> PathBuf {
+    let text = std::fs::read_to_string(configs().join(EXAMPLE)).unwrap();
+    let (before, after) = text.split_once("\n[drive.fmu]\n").unwrap();
+    let p = dir.join("built-in.toml");
+    std::fs::write(&p, format!("{before}{BUILT_IN}\n{}{faults}", &after[after.find("[[fault]]").unwrap()..])).unwrap();
+    p
+}
+
+#[test]
+fn the_c_drive_fmu_gives_the_built_in_drives_trace_under_003_with_an_open_phase() {
+    let dir = scratch("fmu-drive-equal");
+    let fmu = dcmotor(&dir, "dcmotor", str::to_string);
+    let built_in = with_built_in_drive(&dir, MORE_FAULTS);
+    let o = run(&built_in, &dir.join("built-in"), &["--in-process"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let runs = [
+        ("distributed", with_drive_fmu(&dir, "fmu", &fmu, |t| t + MORE_FAULTS), None),
+        ("in-process", with_drive_fmu(&dir, "fmu", &fmu, |t| t + MORE_FAULTS), Some("--in-process")),
+        // The FMU kept in configs/ for the example.
+        (
+            "the example's FMU",
+            with_drive_fmu(&dir, "example", &configs().join("examples/fmus/dcmotor.fmu"), |t| t + MORE_FAULTS),
+            Some("--in-process"),
+        ),
+    ];
+    for (name, scenario, extra) in runs {
+        let out = dir.join(name.replace(' ', "-"));
+        let o = run(&scenario, &out, &extra.into_iter().collect::<Vec<_>>());
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_same_20s_trace(&dir.join("built-in"), &out, name);
+    }
+    // The open phase acts from 8 s: joint 2's applied torque is n η k_t i
+    // times what is left of k_t, recomputed from the trace's current.
+    let (head, rows) = trace_table(&dir.join("built-in"));
+    let col = |n: &str| head.iter().position(|h| h == n).unwrap();
+    let (t, i2, tau2) = (col("t"), col("i2"), col("tau_drive2"));
+    for r in &rows {
+        let left = if r[t] >= 8.0 { 0.5 } else { 1.0 };
+        let expected = 100.0 * 0.9 * 0.2 * r[i2] * left;
+        assert!((r[tau2] - expected).abs() <= 1e-12 * (1.0 + expected.abs()), "t = {}: {} vs {expected}", r[t], r[tau2]);
+    }
+    assert!(rows.iter().any(|r| r[t] > 8.0 && r[i2].abs() > 1.0), "joint 2 draws current after the fault");
+    // The bus sag limits joint 1's voltage to 10 % of 48 V while it lasts, and the loop runs into it.
+    let u1 = col("u1");
+    let sagged = rows.iter().filter(|r| r[t] > 15.00035 && r[t] < 17.5).map(|r| r[u1].abs()).fold(0.0f64, f64::max);
+    assert!((sagged - 0.1 * 48.0).abs() < 1e-9, "the largest |u1| under the sag is {sagged} V");
+}
+
+/// Refused before any process starts, naming the key: an electrical key
+/// beside the FMU, a variable it lacks, one of the wrong unit, a parameter
+/// it lacks, and a current-bias fault for an FMU without the input for it.
+#[test]
+fn a_bad_drive_fmu_is_refused_naming_the_key_before_a_graph_starts() {
+    let dir = scratch("fmu-drive-refused");
+    let fmu = dcmotor(&dir, "dcmotor", str::to_string);
+    let unbiased = dcmotor(&dir, "unbiased", |x| x.lines().filter(|l| !l.contains("current_bias")).collect::<Vec<_>>().join("\n"));
+    let bias_fault = |t: String| t + "\n[[fault]]\ntarget = \"drive\"\njoint = 3\nstart = 1.0\ncurrent_bias = 0.5\n";
+    let cases = [
+        (
+            with_drive_fmu(&dir, "electrical", &fmu, after("rotor_inertia = 1.0e-5", "\nresistance = 1.2")),
+            "drive.resistance",
+            "is the FMU's with [drive.fmu]",
+        ),
+        (
+            with_drive_fmu(&dir, "missing", &fmu, after("[drive.fmu]\n", "commands = [\"tau_cmd1\", \"tau_cmd2\", \"torque3\"]\n")),
+            "drive.fmu.commands",
+            "no Float64 variable torque3",
+        ),
+        (
+            with_drive_fmu(&dir, "unit", &fmu, after("[drive.fmu]\n", "velocities = [\"tau_cmd1\", \"tau_cmd2\", \"tau_cmd3\"]\n")),
+            "drive.fmu.velocities",
+            "tau_cmd1 is in N.m, not rad/s",
+        ),
+        (
+            with_drive_fmu(&dir, "parameter", &fmu, after("[drive.fmu.parameters]", "\nstiffness = 2.0")),
+            "drive.fmu.parameters.stiffness",
+            "no Float64 variable stiffness",
+        ),
+        (
+            with_drive_fmu(&dir, "unbiased", &unbiased, bias_fault),
+            "drive.fmu.current_bias",
+            "a current_bias drive fault needs the FMU's inputs",
+        ),
+    ];
+    for (scenario, key, expected) in cases {
+        let run_id = format!("drive-refused-{}", std::process::id());
+        let out = dir.join("never");
+        let o = run(&scenario, &out, &["--name", &run_id]);
+        assert_eq!(o.status.code(), Some(2), "{}", scenario.display());
+        let err = assert_refused(&o, &run_id, expected);
+        assert!(err.contains(key), "{}: {err}", scenario.display());
+        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+    }
+    // With the input, the same fault runs.
+    let o = run(
+        &with_drive_fmu(&dir, "biased", &fmu, bias_fault),
+        &dir.join("biased"),
+        &["--set", "run.duration=1.5", "--set", "metrics.window_start=0", "--in-process"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A drive FMU whose `fmi3DoStep` fails at 0.5 s stops the run there,
+/// naming the plant, the drive, the file and the FMU's error; the trace up
+/// to it is kept.
+#[test]
+fn a_drive_fmu_failing_mid_run_stops_the_run_naming_the_drive() {
+    let dir = scratch("fmu-drive-fails");
+    let fmu = dcmotor(&dir, "failing", str::to_string);
+    let scenario = with_drive_fmu(&dir, "failing", &fmu, after("[drive.fmu.parameters]", "\nfail_after = 0.5"));
+    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+        let out = dir.join(name);
+        let args: Vec<&str> = ["--set", "run.duration=1", "--set", "metrics.window_start=0"].into_iter().chain(extra).collect();
+        let o = run(&scenario, &out, &args);
+        assert!(!o.status.success(), "{name}: the run should fail");
+        let s = summary(&out);
+        assert_eq!(s["status"], "aborted", "{name}: {s}");
+        let reason = s["reason"].as_str().unwrap();
+        for part in ["the plant at t = 0.5 s: the drive: ", "failing.fmu: fmi3DoStep returned fmi3Error"] {
+            assert!(reason.contains(part), "{name}: {reason}");
+        }
+        let (_, rows) = trace_table(&out);
+        assert_eq!(rows.len(), 501, "{name}: the trace up to 0.5 s");
+    }
+}
