@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use cosim_tests::*;
 
+mod pyenv;
+
 /// The scenario with the C drive FMU.
 const EXAMPLE: &str = "examples/drive-fmu-puma560-cafntsm.toml";
 
@@ -141,6 +143,10 @@ fn a_bad_drive_fmu_is_refused_naming_the_key_before_a_graph_starts() {
         assert!(err.contains(key), "{}: {err}", scenario.display());
         assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
     }
+    // Nor is a plant with a drive FMU exported (it would not carry the drive's FMU).
+    let o = cosim().args(["export-fmu"]).arg(configs().join(EXAMPLE)).arg("--out").arg(dir.join("never.fmu")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("drive.fmu: the drive is the FMU"), "{}", String::from_utf8_lossy(&o.stderr));
     // With the input, the same fault runs.
     let o = run(
         &with_drive_fmu(&dir, "biased", &fmu, bias_fault),
@@ -172,4 +178,28 @@ fn a_drive_fmu_failing_mid_run_stops_the_run_naming_the_drive() {
         let (_, rows) = trace_table(&out);
         assert_eq!(rows.len(), 501, "{name}: the trace up to 0.5 s");
     }
+}
+
+/// `cosim bench` on the example adds the (g) rows: the drive FMU's calls
+/// per control step made by cosim, and the same calls in FMPy's master
+/// loop (FMPy from the tests' venv); each a measured, finite time.
+#[test]
+fn bench_on_a_drive_fmu_scenario_measures_the_fmus_calls_in_cosim_and_in_fmpy() {
+    let o = cosim()
+        .args(["bench", "--steps", "50", "--reps", "1", "--json"])
+        .arg(configs().join(EXAMPLE))
+        .env("COSIM_PYTHON", pyenv::python())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let g = &r["drive_fmu"];
+    for key in ["cosim_calls_us", "fmpy_loop_us", "in_process_step_us", "ratio_fmpy_loop_to_in_process_step"] {
+        let v = g[key].as_f64().unwrap_or(f64::NAN);
+        assert!(v.is_finite() && v > 0.0, "{key}: {g}");
+    }
+    let names: Vec<&str> =
+        r["rows"].as_array().unwrap().iter().filter_map(|row| row["name"].as_str()).filter(|n| n.starts_with("(g) ")).collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(names[0].contains("(20 segments)"), "{names:?}");
 }

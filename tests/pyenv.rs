@@ -37,6 +37,7 @@ pub fn python() -> PathBuf {
 }
 
 /// A script of tests/python/.
+#[allow(dead_code)] // tests/fmu_drive.rs runs none
 pub fn script(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("python").join(name)
 }

@@ -61,11 +61,28 @@ pub struct Report {
     pub traces_equal: bool,
     /// (e) the Python PD node's row / the Rust PD node's row, when both ran.
     pub ratio_python_to_rust_node: Option<f64>,
+    /// (g) the drive FMU's calls, with `[drive.fmu]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_fmu: Option<DriveFmuReport>,
     /// Rows left out, with why (a node program not built or installed).
     pub skipped: Vec<String>,
     /// (f) the two-host rows (`cosim bench --two-host`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub two_host: Option<TwoHostReport>,
+}
+
+/// (g): a drive FMU's calls per control step, by cosim and by FMPy.
+#[derive(Clone, Debug, Serialize)]
+pub struct DriveFmuReport {
+    /// Median µs of the FMU's calls for one control step, made by cosim.
+    pub cosim_calls_us: f64,
+    /// Median µs of the same calls made by FMPy's master loop, if FMPy ran.
+    pub fmpy_loop_us: Option<f64>,
+    /// Median µs of (a), cosim's whole in-process step with the FMU drive.
+    pub in_process_step_us: f64,
+    /// FMPy's loop over the FMU alone / cosim's whole step: cosim's steps/s
+    /// over FMPy's (the goal is ≥ 20).
+    pub ratio_fmpy_loop_to_in_process_step: Option<f64>,
 }
 
 /// Where `cosim bench --two-host` runs host B's side.
@@ -423,6 +440,25 @@ pub fn bench(
     let (nodes, skipped) = external_pd_nodes(&scn);
     let node_row = names.len();
     names.extend(nodes.iter().map(|(n, _)| n.clone()));
+    // (g) with [drive.fmu]: the drive FMU's calls per control step made
+    // by cosim, and by FMPy's master loop when FMPy is there.
+    let fmu_row = names.len();
+    let python = std::env::var("COSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let mut skipped = skipped;
+    let fmpy = match crate::drive_fmu_bench::segments(&scn) {
+        None => false,
+        Some(per) => {
+            names.push(format!("(g) drive FMU: its calls for one control step ({per} segments), cosim"));
+            let with_fmpy = std::process::Command::new(&python).args(["-c", "import fmpy"]).output().is_ok_and(|o| o.status.success());
+            if with_fmpy {
+                names.push(format!("(g) drive FMU: the same calls, FMPy's master loop ({python})"));
+            } else {
+                skipped.push(format!("(g) FMPy's master loop: {python} cannot import fmpy (pip install fmpy, or set COSIM_PYTHON)"));
+            }
+            with_fmpy
+        }
+    };
+    let fmu_rows = names.len() - fmu_row;
     let split_row = names.len();
     let (ping_tx, ping_rx) = graph::remote::PING_BYTES;
     if two_host.is_some() {
@@ -501,6 +537,15 @@ pub fn bench(
             }
             samples[node_row + i].push(sum.loop_wall_s * 1e6 / steps as f64);
         }
+        // (g)
+        if fmu_rows > 0 {
+            tick(fmu_row, rep);
+            samples[fmu_row].push(crate::drive_fmu_bench::cosim_us(&scn, steps)?);
+        }
+        if fmpy {
+            tick(fmu_row + 1, rep);
+            samples[fmu_row + 1].push(crate::drive_fmu_bench::fmpy_us(&python, &scn, steps).map_err(crate::StudyError::Failed)?);
+        }
         // (f)
         if let Some(sp) = split.as_mut() {
             tick(split_row, rep);
@@ -533,7 +578,8 @@ pub fn bench(
         .enumerate()
         .map(|(i, (n, v))| {
             let (m, lo, hi) = median(v);
-            Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if i == 0 { 0.0 } else { m / 5.0 } }
+            let graph = i > 0 && !(fmu_row..fmu_row + fmu_rows).contains(&i);
+            Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if graph { m / 5.0 } else { 0.0 } }
         })
         .collect();
     let two_host = split_endpoints.map(|(endpoint, ping_endpoint)| {
@@ -564,6 +610,12 @@ pub fn bench(
         ratio_lockstep_to_futex_ring: rows[1].median_us / pinned(3),
         ratio_lockstep_to_board_ring: rows[1].median_us / pinned(4),
         ratio_python_to_rust_node: (nodes.len() == 2).then(|| rows[node_row + 1].median_us / rows[node_row].median_us),
+        drive_fmu: (fmu_rows > 0).then(|| DriveFmuReport {
+            cosim_calls_us: rows[fmu_row].median_us,
+            fmpy_loop_us: fmpy.then(|| rows[fmu_row + 1].median_us),
+            in_process_step_us: rows[0].median_us,
+            ratio_fmpy_loop_to_in_process_step: fmpy.then(|| rows[fmu_row + 1].median_us / rows[0].median_us),
+        }),
         rows,
         traces_equal,
         skipped,
@@ -780,6 +832,17 @@ pub fn print(r: &Report) {
             t.ratio_free_to_two_round_trips,
             t.traces_equal
         );
+    }
+    if let Some(g) = &r.drive_fmu {
+        println!(
+            "(g) drive FMU: its calls per control step {:.2} µs in cosim's whole in-process step of {:.2} µs",
+            g.cosim_calls_us, g.in_process_step_us
+        );
+        if let (Some(f), Some(x)) = (g.fmpy_loop_us, g.ratio_fmpy_loop_to_in_process_step) {
+            println!(
+                "(g) FMPy's master loop over the FMU alone {f:.2} µs / cosim's whole step: {x:.1} (cosim's steps/s over FMPy's; the goal is ≥ 20)"
+            );
+        }
     }
     for why in &r.skipped {
         println!("skipped: {why}");

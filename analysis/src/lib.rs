@@ -3,6 +3,7 @@
 //! lockstep bench.
 
 pub mod bench;
+pub mod drive_fmu_bench;
 pub mod export;
 pub mod report;
 pub mod reproduce;

@@ -366,3 +366,35 @@ fn a_bus_sag_lowers_a_saturated_current_along_the_windings_exponential() {
         assert_eq!(d.voltage()[0], bus * (1.0 - sag));
     }
 }
+
+/// One unsaturated step of the loop, for real and for complex eigenvalues
+/// of its 2×2 matrix, against nalgebra's exponential of the
+/// augmented 3×3 system `[[A, c], [0, 0]]` (Padé, independent of the
+/// drive's closed form): the same `(i, z)` to 1e-13, relative.
+#[test]
+fn one_step_of_the_loop_equals_the_exponential_of_the_augmented_system() {
+    // kp = 6 R: distinct real roots; the default-like gains; kp small, ki large: complex roots.
+    let m = motor();
+    for (kp, ki) in [(4.8, 900.0), (2.0 * std::f64::consts::PI * 1000.0 * m.l, 2.0 * std::f64::consts::PI * 1000.0 * m.r), (0.05, 5e5)] {
+        let m = Motor { kp, ki, ..m };
+        let mut d = JointDrive::new(m);
+        let tau = torque_for(&m, 1.5);
+        for _ in 0..7 {
+            d.advance(H, tau, 0.0);
+        }
+        let (i0, z0) = (d.current(), d.integral());
+        d.advance(H, tau, 0.0);
+        let target = tau / (m.gear * m.efficiency * m.kt);
+        let mut a = nalgebra::Matrix3::<f64>::zeros();
+        a[(0, 0)] = -(m.kp + m.r) / m.l;
+        a[(0, 1)] = m.ki / m.l;
+        a[(1, 0)] = -1.0;
+        a[(0, 2)] = m.kp * target / m.l;
+        a[(1, 2)] = target;
+        let x = (a * H).exp() * nalgebra::Vector3::new(i0, z0, 1.0);
+        let disc = a[(0, 0)].powi(2) - 4.0 * a[(0, 1)];
+        for (got, want, what) in [(d.current(), x[0], "i"), (d.integral(), x[1], "z")] {
+            assert!((got - want).abs() <= 1e-13 * want.abs(), "kp {kp}, ki {ki} (discriminant {disc:e}): {what} {got} vs {want}");
+        }
+    }
+}

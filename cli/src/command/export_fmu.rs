@@ -47,6 +47,12 @@ pub fn run(a: Args) -> ExitCode {
     if let Some(f) = &loaded.scenario.plant.fmu {
         return bad(format!("plant.fmu: the plant is the FMU {} already: give that one to the other master", f.path.display()));
     }
+    if let Some(f) = loaded.scenario.drive.as_ref().and_then(|d| d.fmu.as_ref()) {
+        return bad(format!(
+            "drive.fmu: the drive is the FMU {}, which an exported plant cannot carry yet: export with the built-in [drive], or none",
+            f.path.display()
+        ));
+    }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("{}.fmu", loaded.scenario.run.name)));
     if std::fs::metadata(&out).is_ok_and(|m| m.is_dir()) {
         return bad(format!("--out {}: a directory; name the output file", out.display()));

@@ -12,8 +12,8 @@
  * step is exact, by the closed-form exponential of the 2x2 system (not the
  * matrix-exponential routine cosim uses). The saturation is decided at the
  * start of the step. fmi3DoStep fails (fmi3Error) from the time fail_after
- * on, for the tests of a failing drive. Only the functions a master calls
- * to run it. */
+ * on, for the tests of a failing drive. The rest of the FMI 3.0 API is
+ * there for masters that bind all of it (FMPy) and returns fmi3Error. */
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -150,3 +150,72 @@ int fmi3DoStep(void *i, double t, double h, bool no_set, bool *event, bool *term
     *last = d->t;
     return 0;
 }
+
+/* The rest of the API: not supported. */
+#define UNSUPPORTED(name) \
+    int name(void) { return 3; }
+UNSUPPORTED(fmi3ActivateModelPartition)
+UNSUPPORTED(fmi3CompletedIntegratorStep)
+UNSUPPORTED(fmi3DeserializeFMUState)
+UNSUPPORTED(fmi3EnterConfigurationMode)
+UNSUPPORTED(fmi3EnterContinuousTimeMode)
+UNSUPPORTED(fmi3EnterEventMode)
+UNSUPPORTED(fmi3EnterStepMode)
+UNSUPPORTED(fmi3EvaluateDiscreteStates)
+UNSUPPORTED(fmi3ExitConfigurationMode)
+UNSUPPORTED(fmi3FreeFMUState)
+UNSUPPORTED(fmi3GetAdjointDerivative)
+UNSUPPORTED(fmi3GetBinary)
+UNSUPPORTED(fmi3GetBoolean)
+UNSUPPORTED(fmi3GetClock)
+UNSUPPORTED(fmi3GetContinuousStateDerivatives)
+UNSUPPORTED(fmi3GetContinuousStates)
+UNSUPPORTED(fmi3GetDirectionalDerivative)
+UNSUPPORTED(fmi3GetEventIndicators)
+UNSUPPORTED(fmi3GetFMUState)
+UNSUPPORTED(fmi3GetFloat32)
+UNSUPPORTED(fmi3GetInt16)
+UNSUPPORTED(fmi3GetInt32)
+UNSUPPORTED(fmi3GetInt64)
+UNSUPPORTED(fmi3GetInt8)
+UNSUPPORTED(fmi3GetIntervalDecimal)
+UNSUPPORTED(fmi3GetIntervalFraction)
+UNSUPPORTED(fmi3GetNominalsOfContinuousStates)
+UNSUPPORTED(fmi3GetNumberOfContinuousStates)
+UNSUPPORTED(fmi3GetNumberOfEventIndicators)
+UNSUPPORTED(fmi3GetNumberOfVariableDependencies)
+UNSUPPORTED(fmi3GetOutputDerivatives)
+UNSUPPORTED(fmi3GetShiftDecimal)
+UNSUPPORTED(fmi3GetShiftFraction)
+UNSUPPORTED(fmi3GetString)
+UNSUPPORTED(fmi3GetUInt16)
+UNSUPPORTED(fmi3GetUInt32)
+UNSUPPORTED(fmi3GetUInt64)
+UNSUPPORTED(fmi3GetUInt8)
+UNSUPPORTED(fmi3GetVariableDependencies)
+UNSUPPORTED(fmi3Reset)
+UNSUPPORTED(fmi3SerializeFMUState)
+UNSUPPORTED(fmi3SerializedFMUStateSize)
+UNSUPPORTED(fmi3SetBinary)
+UNSUPPORTED(fmi3SetBoolean)
+UNSUPPORTED(fmi3SetClock)
+UNSUPPORTED(fmi3SetContinuousStates)
+UNSUPPORTED(fmi3SetFMUState)
+UNSUPPORTED(fmi3SetFloat32)
+UNSUPPORTED(fmi3SetInt16)
+UNSUPPORTED(fmi3SetInt32)
+UNSUPPORTED(fmi3SetInt64)
+UNSUPPORTED(fmi3SetInt8)
+UNSUPPORTED(fmi3SetIntervalDecimal)
+UNSUPPORTED(fmi3SetIntervalFraction)
+UNSUPPORTED(fmi3SetShiftDecimal)
+UNSUPPORTED(fmi3SetShiftFraction)
+UNSUPPORTED(fmi3SetString)
+UNSUPPORTED(fmi3SetTime)
+UNSUPPORTED(fmi3SetUInt16)
+UNSUPPORTED(fmi3SetUInt32)
+UNSUPPORTED(fmi3SetUInt64)
+UNSUPPORTED(fmi3SetUInt8)
+UNSUPPORTED(fmi3UpdateDiscreteStates)
+void *fmi3InstantiateModelExchange(void) { return NULL; }
+void *fmi3InstantiateScheduledExecution(void) { return NULL; }
