@@ -192,9 +192,10 @@ fn the_scenario_pages_lists_are_the_codes() {
     assert_eq!(listed(&page, "`[observer]` (", ";", "|"), schema_names(&schema, "ObserverSpec"));
     let laws = schema_names(&schema, "ControllerSpec");
     let mut built_in = listed(&page, "(`kind` and gains: ", ";", ",");
-    built_in.push("external".into());
+    built_in.extend(["fmu".into(), "external".into()]);
     assert_eq!(built_in, laws);
-    assert_eq!(init_values("--controller"), laws);
+    // `cosim init` writes every law but an FMU's, which needs its file.
+    assert_eq!(init_values("--controller"), laws.iter().filter(|k| *k != "fmu").cloned().collect::<Vec<_>>());
 
     let robots = listed(&page, "Robots: ", " (a one-link", ",");
     let urdf = listed(&page, "and the URDF robots ", " of `robots/`", ",");
@@ -207,7 +208,8 @@ fn the_scenario_pages_lists_are_the_codes() {
     let model_free = names(&listed(&page, "G`). ", " are model-free", "\u{0}").concat());
     let mut both: Vec<String> = [model_based.clone(), model_free.clone()].concat();
     both.sort();
-    let mut expected: Vec<String> = laws.iter().filter(|l| *l != "external").cloned().collect();
+    // An external or FMU law is cosim's only as a process or a file.
+    let mut expected: Vec<String> = laws.iter().filter(|l| *l != "external" && *l != "fmu").cloned().collect();
     expected.sort();
     assert_eq!(both, expected, "model-based {model_based:?} and model-free {model_free:?} are not every law once");
 }

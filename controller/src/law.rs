@@ -40,6 +40,11 @@ pub trait Law<const N: usize>: Send {
     fn aux_names(&self) -> &'static [&'static str] {
         &[]
     }
+    /// Why the law could not compute its last output, from the instant on
+    /// ("at t = … s: …"); a law from elsewhere (an FMU) may fail.
+    fn failure(&self) -> Option<&str> {
+        None
+    }
 }
 
 /// A law together with the reference it tracks.
@@ -63,6 +68,11 @@ impl<const N: usize> Controller<N> {
     /// Names of the law's diagnostics.
     pub fn aux_names(&self) -> &'static [&'static str] {
         self.law.aux_names()
+    }
+
+    /// Why the law stopped: see [`Law::failure`].
+    pub fn failure(&self) -> Option<&str> {
+        self.law.failure()
     }
 
     /// One step: the command for estimate `x`.

@@ -21,6 +21,41 @@ use crate::smfat::{Mfat, OmfatGains, SmfatGains};
 use plant::FieldError;
 pub use plant::external::ExternalSpec;
 
+/// `kind = "fmu"`: the FMU and how its variables map onto the joints. Each
+/// list names one variable per joint; an empty list: the default names.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct FmuControllerSpec {
+    /// The FMU file (FMI 3.0, co-simulation), relative to the scenario file.
+    pub path: std::path::PathBuf,
+    /// Its parameters, by name, set before initialisation (`--set` and
+    /// `--vary controller.parameters.NAME=…` reach them).
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// Inputs: the estimated position (rad); default `q1` … `qN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub positions: Vec<String>,
+    /// Inputs: the estimated velocity (rad/s); default `qd1` … `qdN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocities: Vec<String>,
+    /// Inputs: the reference position (rad); default `q_ref1` … `q_refN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reference_positions: Vec<String>,
+    /// Inputs: the reference velocity (rad/s); default `qd_ref1` … `qd_refN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reference_velocities: Vec<String>,
+    /// Inputs: the reference acceleration (rad/s²); default `qdd_ref1` … if the FMU has them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reference_accelerations: Vec<String>,
+    /// Outputs: the commanded torque (N·m); default `tau1` … `tauN`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub torques: Vec<String>,
+    /// Outputs recorded as the trace's `s`; default `s1` … if the FMU has them, else 0.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sliding: Vec<String>,
+}
+
 /// Every selectable law with its gains (defaults are the specs'). Each runs
 /// on any joint count from 1 to 12; a gain given as one number applies to
 /// every joint. The laws that need the nominal model (`[uncertainty]`
@@ -70,6 +105,10 @@ pub enum ControllerSpec {
     /// Model-based DINTSMC (docs/papers/004.md Eq. 18). Needs the nominal
     /// model: M, C and G.
     Dintsmc(DintsmcGains),
+    /// An FMI 3.0 co-simulation FMU as the law (docs/guide/fmi.md): the
+    /// estimate and the reference in, torques out. Model-free here (the
+    /// FMU holds whatever model it has).
+    Fmu(FmuControllerSpec),
     /// A user's controller in its own process (docs/protocol.md, "Node
     /// protocol"): cosim starts `command` as the controller node.
     External(ExternalSpec),
@@ -107,6 +146,7 @@ impl ControllerSpec {
             ControllerSpec::Omfat(_) => "omfat",
             ControllerSpec::Fat(_) => "fat",
             ControllerSpec::Dintsmc(_) => "dintsmc",
+            ControllerSpec::Fmu(_) => "fmu",
             ControllerSpec::External(_) => "external",
         }
     }
@@ -154,6 +194,8 @@ impl ControllerSpec {
             ControllerSpec::Omfat(g) => g.0.validate(dof),
             ControllerSpec::Fat(g) => g.validate(dof),
             ControllerSpec::Dintsmc(g) => g.validate(dof),
+            ControllerSpec::Fmu(f) if f.path.as_os_str().is_empty() => Err(FieldError::new("controller.path", "needs the FMU file")),
+            ControllerSpec::Fmu(_) => Ok(()),
             ControllerSpec::External(e) => match e.command.first() {
                 Some(p) if !p.is_empty() => Ok(()),
                 _ => Err(FieldError::new("controller.command", "needs the program to start, e.g. [\"target/release/custom-pd\"]")),
@@ -180,7 +222,8 @@ impl ControllerSpec {
     }
 
     /// Builds the law. An external controller has no law in this process:
-    /// check [`ControllerSpec::external`] first (it panics).
+    /// check [`ControllerSpec::external`] first (it panics), and an FMU law
+    /// is loaded by the supervisor (it panics here too).
     pub fn build<const N: usize>(&self, cx: Context<N>) -> Box<dyn Law<N>> {
         let (m, dt, seed) = (cx.nominal, cx.dt, cx.seed);
         match self {
@@ -203,6 +246,7 @@ impl ControllerSpec {
             ControllerSpec::Fat(g) => Box::new(Fat::new(g, dt)),
             ControllerSpec::Dintsmc(g) => Box::new(Dintsmc::new(g, m, dt)),
             ControllerSpec::External(_) => unreachable!("an external controller runs in its own process"),
+            ControllerSpec::Fmu(_) => unreachable!("an FMU law is loaded by supervisor::engine::build_controller"),
         }
     }
 }

@@ -44,6 +44,9 @@ pub enum NodeError {
     /// The plant could not step (its FMU failed).
     #[error("the plant {0}")]
     Plant(String),
+    /// The law could not compute a command (its FMU failed).
+    #[error("the controller {0}")]
+    Controller(String),
     /// A user's node gave up ([`ControllerNode::fail`], [`ObserverNode::fail`]).
     #[error("{0}")]
     User(String),

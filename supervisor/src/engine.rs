@@ -174,8 +174,13 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
             "an external controller runs in its own process: run the scenario without --in-process",
         )));
     }
-    let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
-    let law = s.controller.build(Context { nominal, dt: s.timing.period.0, seed: s.run.seed });
+    let law: Box<dyn controller::Law<N>> = match &s.controller {
+        controller::ControllerSpec::Fmu(f) => Box::new(crate::fmu_controller::load::<N>(f, s.timing.period.0)?),
+        spec => {
+            let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
+            spec.build(Context { nominal, dt: s.timing.period.0, seed: s.run.seed })
+        }
+    };
     Ok(Controller::new(build_reference::<N>(s)?, law, run))
 }
 
@@ -462,6 +467,9 @@ impl<const N: usize> InProcess<N> {
             };
             let e = self.observer.update(&m);
             let c = self.controller.update(&e);
+            if let Some(why) = self.controller.failure() {
+                return Outcome::stopped(Status::Aborted, format!("the controller {why}"), core.steps());
+            }
             let a = match core.on_command(&s, &e, &c) {
                 Ok(a) => a,
                 Err(stop) => return stop.outcome(core.steps()),

@@ -16,7 +16,7 @@ pub struct Group<'a> {
     pub given: &'a [String],
     /// The default names' prefix.
     pub prefix: &'static str,
-    /// The unit the variables must have, if they declare one.
+    /// The unit the variables must have, if they declare one; empty: any.
     pub unit: &'static str,
     /// Input or output.
     pub causality: fmi::Causality,
@@ -72,7 +72,7 @@ pub fn open<const N: usize>(
                 let what = if g.causality == fmi::Causality::Input { "an input" } else { "an output" };
                 return Err(FieldError::new(field(g.key), format!("{file}: {name} is not {what} of the FMU")));
             }
-            if let Some(unit) = v.unit.as_deref().filter(|u| *u != g.unit) {
+            if let Some(unit) = v.unit.as_deref().filter(|u| !g.unit.is_empty() && *u != g.unit) {
                 return Err(FieldError::new(field(g.key), format!("{file}: {name} is in {unit}, not {}", g.unit)));
             }
             refs[j] = v.reference;

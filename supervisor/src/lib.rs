@@ -12,6 +12,7 @@ pub mod engine;
 pub mod fault_log;
 pub mod faults;
 pub mod fmu;
+pub mod fmu_controller;
 pub mod fmu_drive;
 pub mod fmu_plant;
 pub mod fmu_vars;

@@ -431,6 +431,9 @@ pub fn resolve_paths(s: &mut Scenario, source: &str) {
     if let Some(f) = s.drive.as_mut().and_then(|d| d.fmu.as_mut()) {
         f.path = plant::config::absolute_in(&dir, &f.path);
     }
+    if let ControllerSpec::Fmu(f) = &mut s.controller {
+        f.path = plant::config::absolute_in(&dir, &f.path);
+    }
     let commands = [
         match &mut s.controller {
             ControllerSpec::External(e) => Some(&mut e.command),

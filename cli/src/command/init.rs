@@ -18,8 +18,9 @@ pub struct Args {
     /// limits (0 where it has none).
     #[arg(long, value_name = "FILE")]
     urdf: Option<PathBuf>,
-    /// Control law (`kind` of `[controller]`), with its spec's default gains.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(leaked(kinds("controller"))))]
+    /// Control law (`kind` of `[controller]`), with its spec's default gains
+    /// (an FMU law, `kind = "fmu"`, needs its file: write that table by hand).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(leaked(kinds("controller").into_iter().filter(|k| k != "fmu").collect())))]
     controller: String,
     /// Velocity observer (`kind` of `[observer]`) [default: pass_through].
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(leaked(kinds("observer"))))]

@@ -112,7 +112,11 @@ fn node_loop<const N: usize>(shell: &Shell, s: &Scenario, ports: Ports) -> Resul
                     None => next_remote(shell, k, "Estimate", Uplink::recv_estimate)?,
                 };
                 let Some(e) = e else { return Ok(()) };
-                publish_command(shell, output.as_ref(), &e, ctl.update(&e), k)?;
+                let command = ctl.update(&e);
+                if let Some(why) = ctl.failure() {
+                    return Err(NodeError::Controller(why.to_string()));
+                }
+                publish_command(shell, output.as_ref(), &e, command, k)?;
             }
         }
     }
