@@ -95,7 +95,7 @@ fn required_tables_and_tagged_laws() {
     req.sort();
     assert_eq!(req, ["controller", "reference", "robot", "run", "timing"]);
     let laws = resolve(&root, &root["definitions"]["ControllerSpec"])["oneOf"].as_array().unwrap().len();
-    assert_eq!(laws, 19, "one schema branch per controller kind");
+    assert_eq!(laws, 20, "one schema branch per controller kind");
     // Durations take a number or a string with a unit.
     let secs = &root["definitions"]["Secs"]["anyOf"];
     assert_eq!(secs[0]["type"], "number");
