@@ -3,11 +3,19 @@
 //! sources, stepped on one grid by cosim's FMI host (crate cosim-fmi) and
 //! by FMPy as masters: the same outputs at every step (allowed 1e-12; they
 //! are equal to the bit). Dahlquist also against its closed form.
+//!
+//! Model exchange: Dahlquist and Van der Pol integrated by cosim's
+//! integrators (`supervisor::fmu_exchange`, as `[plant.fmu]` integrates
+//! one) and by FMPy's: explicit Euler against FMPy's Euler on the same grid
+//! (1e-12), Dormand–Prince against FMPy's CVode, both to rtol 1e-10 (the
+//! bound below), and RK4 against its closed form on ẋ = −k x.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use cosim_tests::*;
+use plant::integrator::{Integrator, Method, Tolerance};
+use supervisor::fmu_exchange::Exchange;
 
 mod pyenv;
 
@@ -60,8 +68,20 @@ fn cosim_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Optio
 }
 
 fn fmpy_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
+    fmpy(fmu, step, stop, outputs, input, start, &[])
+}
+
+fn fmpy(
+    fmu: &Path,
+    step: f64,
+    stop: f64,
+    outputs: &[&str],
+    input: Option<&str>,
+    start: Option<(&str, f64)>,
+    extra: &[&str],
+) -> Vec<Vec<f64>> {
     let mut c = Command::new(pyenv::python());
-    c.arg(pyenv::script("fmu_simulate.py")).arg(fmu).arg(step.to_string()).arg(stop.to_string()).args(outputs);
+    c.arg(pyenv::script("fmu_simulate.py")).arg(fmu).arg(step.to_string()).arg(stop.to_string()).args(outputs).args(extra);
     if let Some(i) = input {
         c.args(["--input", i]);
     }
@@ -122,4 +142,73 @@ fn feedthrough_under_cosim_and_fmpy_agree_and_passes_its_input() {
         let held = ((k - 1) as f64 * 0.1).sin();
         assert_eq!(r[0], held, "step {k}: the output is the input held over the step");
     }
+}
+
+/// cosim's integrator `method` on the model-exchange interface over the
+/// grid `k · step` up to `stop` (each step to the next grid point, as
+/// FMPy's): the outputs after initialisation and after each step.
+fn cosim_integrating(fmu: &Path, method: Method, step: f64, stop: f64, outputs: &[&str], start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
+    let mut f = fmi::Fmu::load_with(fmu, Some(fmi::Interface::ModelExchange)).unwrap();
+    let refs: Vec<u32> = outputs.iter().map(|n| f.reference(n).unwrap()).collect();
+    if let Some((name, value)) = start {
+        let r = f.reference(name).unwrap();
+        f.set(&[r], &[value]).unwrap();
+    }
+    f.initialize(0.0).unwrap();
+    let mut me = Exchange::new(&mut f, Integrator::new(method, Tolerance::default())).unwrap();
+    let mut values = vec![0.0; refs.len()];
+    let mut rows = Vec::new();
+    let n = (stop / step).round() as usize;
+    for k in 0..=n {
+        f.get(&refs, &mut values).unwrap();
+        rows.push(values.clone());
+        if k < n {
+            let (t, next) = (k as f64 * step, (k + 1) as f64 * step);
+            me.advance(&mut f, t, next - t).unwrap();
+        }
+    }
+    rows
+}
+
+fn worst(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    assert_eq!(a.len(), b.len(), "rows");
+    a.iter().zip(b).flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs())).fold(0.0, f64::max)
+}
+
+#[test]
+fn dahlquist_integrated_by_cosim_follows_each_methods_closed_form_and_fmpys_euler() {
+    let dir = scratch("reference-me-Dahlquist");
+    let fmu = build(&dir, "Dahlquist");
+    let (k, h) = (0.5, 0.1);
+    let euler = cosim_integrating(&fmu, Method::Euler, h, 10.0, &["x"], Some(("k", k)));
+    let theirs = fmpy(&fmu, h, 10.0, &["x"], None, Some(("k", k)), &["--model-exchange", "Euler"]);
+    assert!(worst(&euler, &theirs) <= 1e-12, "Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
+    let rk4 = cosim_integrating(&fmu, Method::Rk4, h, 10.0, &["x"], Some(("k", k)));
+    let z: f64 = -k * h;
+    for (n, (e, r)) in euler.iter().zip(&rk4).enumerate() {
+        let (e_form, r_form) = ((1.0 + z).powi(n as i32), (1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0).powi(n as i32));
+        assert!((e[0] - e_form).abs() <= 1e-14, "step {n}: Euler {} against (1 − kh)^n = {e_form}", e[0]);
+        assert!((r[0] - r_form).abs() <= 1e-14, "step {n}: RK4 {} against its polynomial^n = {r_form}", r[0]);
+        assert!((r[0] - (-k * h * n as f64).exp()).abs() <= 1e-6, "step {n}: RK4 {} far from e^(−kt)", r[0]);
+    }
+}
+
+#[test]
+fn van_der_pol_integrated_by_cosim_agrees_with_fmpys_euler_and_cvode() {
+    let dir = scratch("reference-me-VanDerPol");
+    let fmu = build(&dir, "VanDerPol");
+    let outputs = ["x0", "x1"];
+    let euler = cosim_integrating(&fmu, Method::Euler, 1e-3, 20.0, &outputs, None);
+    let theirs = fmpy(&fmu, 1e-3, 20.0, &outputs, None, None, &["--model-exchange", "Euler"]);
+    assert!(worst(&euler, &theirs) <= 1e-12, "Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
+    let dopri = cosim_integrating(&fmu, Method::Dopri5, 0.01, 20.0, &outputs, None);
+    let cvode = fmpy(&fmu, 0.01, 20.0, &outputs, None, None, &["--model-exchange", "CVode", "--rtol", "1e-10"]);
+    let gap = worst(&dopri, &cvode);
+    println!(
+        "Van der Pol, 20 s: Dormand–Prince (rtol 1e-10) against CVode (rtol 1e-10): {gap:e}; Euler at 1 ms against it: {:e}",
+        worst(&euler.iter().step_by(10).cloned().collect::<Vec<_>>(), &cvode)
+    );
+    assert!(gap <= 1e-6, "Dormand–Prince against CVode: {gap:e}");
+    // The test can tell: Euler at 1 ms is far off on the same grid.
+    assert!(worst(&euler.iter().step_by(10).cloned().collect::<Vec<_>>(), &cvode) > 1e-3);
 }

@@ -54,8 +54,8 @@ pub struct ModelDescription {
     pub instantiation_token: String,
     /// The co-simulation interface's `modelIdentifier`; `None`: the FMU offers no co-simulation.
     pub co_simulation: Option<String>,
-    /// Whether it offers model exchange.
-    pub model_exchange: bool,
+    /// The model-exchange interface's `modelIdentifier`; `None`: the FMU offers no model exchange.
+    pub model_exchange: Option<String>,
     /// The `Float64` variables.
     pub float64: Vec<Float64>,
     /// The names of the variables of other types.
@@ -84,7 +84,7 @@ impl ModelDescription {
                         model_name: attr("modelName")?.unwrap_or_default(),
                         instantiation_token: attr("instantiationToken")?.unwrap_or_default(),
                         co_simulation: None,
-                        model_exchange: false,
+                        model_exchange: None,
                         float64: Vec::new(),
                         other: Vec::new(),
                     })
@@ -94,7 +94,9 @@ impl ModelDescription {
                 (b"CoSimulation", Some(md)) => {
                     md.co_simulation = Some(attr("modelIdentifier")?.ok_or_else(|| invalid("CoSimulation has no modelIdentifier"))?)
                 }
-                (b"ModelExchange", Some(md)) => md.model_exchange = true,
+                (b"ModelExchange", Some(md)) => {
+                    md.model_exchange = Some(attr("modelIdentifier")?.ok_or_else(|| invalid("ModelExchange has no modelIdentifier"))?)
+                }
                 (b"Float64", Some(md)) => {
                     let name = attr("name")?.ok_or_else(|| invalid("a Float64 variable has no name"))?;
                     let reference = attr("valueReference")?

@@ -1,6 +1,8 @@
-//! An FMI 3.0 co-simulation FMU loaded into this process and stepped: the
-//! archive extracted into a directory of its own, its library opened with
-//! `dlopen`, one instance, its messages kept for the errors.
+//! An FMI 3.0 FMU loaded into this process: the archive extracted into a
+//! directory of its own, its library opened with `dlopen`, one instance of
+//! its co-simulation interface (stepped by [`Fmu::do_step`]) or of its
+//! model-exchange interface (its states and derivatives given to the
+//! caller's integrator), its messages kept for the errors.
 
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
@@ -37,9 +39,18 @@ pub enum FmuErrorKind {
     /// The model description.
     #[error(transparent)]
     Description(#[from] DescriptionError),
-    /// Model exchange only.
-    #[error("the FMU offers no co-simulation interface (model exchange FMUs are not supported yet)")]
+    /// No co-simulation interface where one is needed.
+    #[error("the FMU offers no co-simulation interface (a model-exchange FMU can stand only as the plant)")]
     NoCoSimulation,
+    /// No model-exchange interface where one is asked for.
+    #[error("the FMU offers no model-exchange interface")]
+    NoModelExchange,
+    /// A model-exchange call on a co-simulation instance, or the reverse.
+    #[error("{0} is not a function of the interface this FMU was instantiated with")]
+    WrongInterface(&'static str),
+    /// An event the model-exchange master does not handle.
+    #[error("{0}: cosim's model-exchange master does not handle events yet (use the FMU's co-simulation interface)")]
+    Event(String),
     /// No library for this platform.
     #[error("no binary for {PLATFORM} (binaries/{PLATFORM}/{identifier}.so); it has: {has}")]
     NoBinary {
@@ -70,6 +81,8 @@ type Instance = *mut c_void;
 type Status = c_int;
 type LogMessage = unsafe extern "C" fn(env: *mut c_void, status: Status, category: *const c_char, message: *const c_char);
 
+type InstantiateModelExchange =
+    unsafe extern "C" fn(*const c_char, *const c_char, *const c_char, bool, bool, *mut c_void, Option<LogMessage>) -> Instance;
 type InstantiateCoSimulation = unsafe extern "C" fn(
     *const c_char,
     *const c_char,
@@ -90,26 +103,60 @@ type InstanceCall = unsafe extern "C" fn(Instance) -> Status;
 type SetFloat64 = unsafe extern "C" fn(Instance, *const u32, usize, *const f64, usize) -> Status;
 type GetFloat64 = unsafe extern "C" fn(Instance, *const u32, usize, *mut f64, usize) -> Status;
 type DoStep = unsafe extern "C" fn(Instance, f64, f64, bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status;
+type UpdateDiscreteStates = unsafe extern "C" fn(Instance, *mut bool, *mut bool, *mut bool, *mut bool, *mut bool, *mut f64) -> Status;
+type CompletedIntegratorStep = unsafe extern "C" fn(Instance, bool, *mut bool, *mut bool) -> Status;
+type SetTime = unsafe extern "C" fn(Instance, f64) -> Status;
+type SetArray = unsafe extern "C" fn(Instance, *const f64, usize) -> Status;
+type GetArray = unsafe extern "C" fn(Instance, *mut f64, usize) -> Status;
+type GetCount = unsafe extern "C" fn(Instance, *mut usize) -> Status;
 
-/// The FMI 3.0 functions cosim calls (fmi3FunctionTypes.h).
+/// Which of its interfaces an FMU is instantiated with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    /// The FMU steps itself ([`Fmu::do_step`]).
+    CoSimulation,
+    /// The caller integrates the FMU's continuous states.
+    ModelExchange,
+}
+
+/// The FMI 3.0 functions cosim calls of either interface (fmi3FunctionTypes.h).
 struct Functions {
-    instantiate: InstantiateCoSimulation,
     free: FreeInstance,
     enter_initialization: EnterInitializationMode,
     exit_initialization: InstanceCall,
     terminate: InstanceCall,
     set_float64: SetFloat64,
     get_float64: GetFloat64,
-    do_step: DoStep,
 }
 
-/// A loaded co-simulation FMU with one instance.
+/// The functions of the interface instantiated.
+enum Calls {
+    CoSimulation { instantiate: InstantiateCoSimulation, do_step: DoStep },
+    ModelExchange(Box<ExchangeCalls>),
+}
+
+/// The model-exchange functions cosim calls.
+struct ExchangeCalls {
+    instantiate: InstantiateModelExchange,
+    update_discrete_states: UpdateDiscreteStates,
+    enter_continuous_time_mode: InstanceCall,
+    completed_integrator_step: CompletedIntegratorStep,
+    set_time: SetTime,
+    set_continuous_states: SetArray,
+    get_continuous_states: GetArray,
+    get_derivatives: GetArray,
+    number_of_continuous_states: GetCount,
+    number_of_event_indicators: GetCount,
+}
+
+/// A loaded FMU with one instance.
 pub struct Fmu {
     file: String,
     description: ModelDescription,
     dir: PathBuf,
     library: *mut c_void,
     f: Functions,
+    calls: Calls,
     instance: Instance,
     initialized: bool,
     log: Box<Mutex<Vec<String>>>,
@@ -144,10 +191,16 @@ fn status_name(s: Status) -> &'static str {
 static NEXT_DIR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl Fmu {
+    /// Loads the FMU `path` and instantiates its co-simulation interface.
+    pub fn load(path: &Path) -> Result<Fmu, FmuError> {
+        Self::load_with(path, Some(Interface::CoSimulation))
+    }
+
     /// Loads the FMU `path`: extracts it into `$TMPDIR/cosim-fmu-<pid>-<n>-<file stem>`
     /// (removed when the FMU is dropped or refused), opens its library and
-    /// instantiates it.
-    pub fn load(path: &Path) -> Result<Fmu, FmuError> {
+    /// instantiates `interface`; `None`: co-simulation if the FMU offers it,
+    /// else model exchange.
+    pub fn load_with(path: &Path, interface: Option<Interface>) -> Result<Fmu, FmuError> {
         let file = path.display().to_string();
         let err = |kind: FmuErrorKind| FmuError { file: file.clone(), kind };
         let bytes = std::fs::read(path).map_err(|e| err(FmuErrorKind::Read(e)))?;
@@ -155,18 +208,25 @@ impl Fmu {
         let stem = path.file_stem().map_or("fmu".into(), |s| s.to_string_lossy().into_owned());
         let dir = std::env::temp_dir().join(format!("cosim-fmu-{}-{n}-{stem}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let loaded = Self::open(&file, &bytes, &dir);
+        let loaded = Self::open(&file, &bytes, &dir, interface);
         if loaded.is_err() {
             let _ = std::fs::remove_dir_all(&dir);
         }
         loaded.map_err(err)
     }
 
-    fn open(file: &str, bytes: &[u8], dir: &Path) -> Result<Fmu, FmuErrorKind> {
+    fn open(file: &str, bytes: &[u8], dir: &Path, interface: Option<Interface>) -> Result<Fmu, FmuErrorKind> {
         extract(bytes, dir)?;
         let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).map_err(|_| FmuErrorKind::NoDescription)?;
         let description = ModelDescription::parse(&xml)?;
-        let identifier = description.co_simulation.clone().ok_or(FmuErrorKind::NoCoSimulation)?;
+        let interface = interface.unwrap_or(match description.co_simulation {
+            None if description.model_exchange.is_some() => Interface::ModelExchange,
+            _ => Interface::CoSimulation,
+        });
+        let identifier = match interface {
+            Interface::CoSimulation => description.co_simulation.clone().ok_or(FmuErrorKind::NoCoSimulation)?,
+            Interface::ModelExchange => description.model_exchange.clone().ok_or(FmuErrorKind::NoModelExchange)?,
+        };
         let so = dir.join("binaries").join(PLATFORM).join(format!("{identifier}.so"));
         if !so.is_file() {
             let mut has: Vec<String> = std::fs::read_dir(dir.join("binaries"))
@@ -190,8 +250,7 @@ impl Fmu {
         let functions = (|| {
             // SAFETY: each symbol is the FMI 3.0 function of that name, of the type fmi3FunctionTypes.h gives it.
             unsafe {
-                Ok(Functions {
-                    instantiate: std::mem::transmute::<*mut c_void, InstantiateCoSimulation>(symbol(c"fmi3InstantiateCoSimulation")?),
+                let f = Functions {
                     free: std::mem::transmute::<*mut c_void, FreeInstance>(symbol(c"fmi3FreeInstance")?),
                     enter_initialization: std::mem::transmute::<*mut c_void, EnterInitializationMode>(symbol(
                         c"fmi3EnterInitializationMode",
@@ -200,11 +259,39 @@ impl Fmu {
                     terminate: std::mem::transmute::<*mut c_void, InstanceCall>(symbol(c"fmi3Terminate")?),
                     set_float64: std::mem::transmute::<*mut c_void, SetFloat64>(symbol(c"fmi3SetFloat64")?),
                     get_float64: std::mem::transmute::<*mut c_void, GetFloat64>(symbol(c"fmi3GetFloat64")?),
-                    do_step: std::mem::transmute::<*mut c_void, DoStep>(symbol(c"fmi3DoStep")?),
-                })
+                };
+                let calls = match interface {
+                    Interface::CoSimulation => Calls::CoSimulation {
+                        instantiate: std::mem::transmute::<*mut c_void, InstantiateCoSimulation>(symbol(c"fmi3InstantiateCoSimulation")?),
+                        do_step: std::mem::transmute::<*mut c_void, DoStep>(symbol(c"fmi3DoStep")?),
+                    },
+                    Interface::ModelExchange => Calls::ModelExchange(Box::new(ExchangeCalls {
+                        instantiate: std::mem::transmute::<*mut c_void, InstantiateModelExchange>(symbol(c"fmi3InstantiateModelExchange")?),
+                        update_discrete_states: std::mem::transmute::<*mut c_void, UpdateDiscreteStates>(symbol(
+                            c"fmi3UpdateDiscreteStates",
+                        )?),
+                        enter_continuous_time_mode: std::mem::transmute::<*mut c_void, InstanceCall>(symbol(
+                            c"fmi3EnterContinuousTimeMode",
+                        )?),
+                        completed_integrator_step: std::mem::transmute::<*mut c_void, CompletedIntegratorStep>(symbol(
+                            c"fmi3CompletedIntegratorStep",
+                        )?),
+                        set_time: std::mem::transmute::<*mut c_void, SetTime>(symbol(c"fmi3SetTime")?),
+                        set_continuous_states: std::mem::transmute::<*mut c_void, SetArray>(symbol(c"fmi3SetContinuousStates")?),
+                        get_continuous_states: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi3GetContinuousStates")?),
+                        get_derivatives: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi3GetContinuousStateDerivatives")?),
+                        number_of_continuous_states: std::mem::transmute::<*mut c_void, GetCount>(symbol(
+                            c"fmi3GetNumberOfContinuousStates",
+                        )?),
+                        number_of_event_indicators: std::mem::transmute::<*mut c_void, GetCount>(symbol(
+                            c"fmi3GetNumberOfEventIndicators",
+                        )?),
+                    })),
+                };
+                Ok((f, calls))
             }
         })();
-        let f = match functions {
+        let (f, calls) = match functions {
             Ok(f) => f,
             Err(e) => {
                 // SAFETY: the handle dlopen returned, closed once.
@@ -218,6 +305,7 @@ impl Fmu {
             dir: dir.to_path_buf(),
             library,
             f,
+            calls,
             instance: std::ptr::null_mut(),
             initialized: false,
             log: Box::new(Mutex::new(Vec::new())),
@@ -230,26 +318,49 @@ impl Fmu {
         );
         let env = &*fmu.log as *const Mutex<Vec<String>> as *mut c_void;
         // SAFETY: the FMU's instantiate with C strings that outlive the call and our log callback with its environment, which lives as long as the instance.
-        fmu.instance = unsafe {
-            (fmu.f.instantiate)(
-                name.as_ptr(),
-                token.as_ptr(),
-                resources.as_ptr(),
-                false,
-                false,
-                false,
-                false,
-                std::ptr::null(),
-                0,
-                env,
-                Some(keep_message),
-                std::ptr::null_mut(),
-            )
+        let (instance, function) = unsafe {
+            match &fmu.calls {
+                Calls::CoSimulation { instantiate, .. } => (
+                    instantiate(
+                        name.as_ptr(),
+                        token.as_ptr(),
+                        resources.as_ptr(),
+                        false,
+                        false,
+                        false,
+                        false,
+                        std::ptr::null(),
+                        0,
+                        env,
+                        Some(keep_message),
+                        std::ptr::null_mut(),
+                    ),
+                    "fmi3InstantiateCoSimulation",
+                ),
+                Calls::ModelExchange(me) => (
+                    (me.instantiate)(name.as_ptr(), token.as_ptr(), resources.as_ptr(), false, false, env, Some(keep_message)),
+                    "fmi3InstantiateModelExchange",
+                ),
+            }
         };
+        fmu.instance = instance;
         if fmu.instance.is_null() {
-            return Err(FmuErrorKind::Call { function: "fmi3InstantiateCoSimulation", status: "NULL", messages: fmu.messages() });
+            return Err(FmuErrorKind::Call { function, status: "NULL", messages: fmu.messages() });
         }
         Ok(fmu)
+    }
+
+    /// The interface it was instantiated with.
+    pub fn interface(&self) -> Interface {
+        match self.calls {
+            Calls::CoSimulation { .. } => Interface::CoSimulation,
+            Calls::ModelExchange(_) => Interface::ModelExchange,
+        }
+    }
+
+    /// The FMU file, as given to [`Fmu::load`].
+    pub fn file(&self) -> &str {
+        &self.file
     }
 
     /// Its model description.
@@ -278,7 +389,10 @@ impl Fmu {
         Err(self.error(FmuErrorKind::Call { function, status: status_name(status), messages: self.messages() }))
     }
 
-    /// Enters and leaves initialisation at `start` (s); set parameters before.
+    /// Enters and leaves initialisation at `start` (s); set parameters
+    /// before. A model-exchange instance then settles its discrete states
+    /// and enters continuous-time mode; one that asks for a time event is
+    /// refused ([`FmuErrorKind::Event`]).
     pub fn initialize(&mut self, start: f64) -> Result<(), FmuError> {
         // SAFETY: the live instance.
         let s = unsafe { (self.f.enter_initialization)(self.instance, false, 0.0, start, false, 0.0) };
@@ -287,6 +401,106 @@ impl Fmu {
         let s = unsafe { (self.f.exit_initialization)(self.instance) };
         self.check("fmi3ExitInitializationMode", s)?;
         self.initialized = true;
+        if let Calls::ModelExchange(me) = &self.calls {
+            let (update, enter) = (me.update_discrete_states, me.enter_continuous_time_mode);
+            for _ in 0..100 {
+                let (mut again, mut terminate, mut nominals, mut values, mut timed, mut next) = (false, false, false, false, false, 0.0);
+                // SAFETY: the live instance in event mode and six valid out-pointers.
+                let s = unsafe { update(self.instance, &mut again, &mut terminate, &mut nominals, &mut values, &mut timed, &mut next) };
+                self.check("fmi3UpdateDiscreteStates", s)?;
+                if terminate {
+                    return Err(self.error(FmuErrorKind::Call {
+                        function: "fmi3UpdateDiscreteStates",
+                        status: "terminateSimulation",
+                        messages: self.messages(),
+                    }));
+                }
+                if timed {
+                    return Err(self.error(FmuErrorKind::Event(format!("it asks for a time event at t = {next} s"))));
+                }
+                if !again {
+                    // SAFETY: the live instance in event mode.
+                    let s = unsafe { enter(self.instance) };
+                    return self.check("fmi3EnterContinuousTimeMode", s);
+                }
+            }
+            return Err(self.error(FmuErrorKind::Event("its discrete states did not settle in 100 updates".into())));
+        }
+        Ok(())
+    }
+
+    fn exchange(&self, function: &'static str) -> Result<&ExchangeCalls, FmuError> {
+        match &self.calls {
+            Calls::ModelExchange(me) => Ok(me),
+            Calls::CoSimulation { .. } => Err(self.error(FmuErrorKind::WrongInterface(function))),
+        }
+    }
+
+    /// How many continuous states and event indicators it has (model exchange).
+    pub fn sizes(&mut self) -> Result<(usize, usize), FmuError> {
+        let me = self.exchange("fmi3GetNumberOfContinuousStates")?;
+        let (states, indicators) = (me.number_of_continuous_states, me.number_of_event_indicators);
+        let (mut nx, mut nz) = (0, 0);
+        // SAFETY: the live instance and a valid out-pointer.
+        let s = unsafe { states(self.instance, &mut nx) };
+        self.check("fmi3GetNumberOfContinuousStates", s)?;
+        // SAFETY: as above.
+        let s = unsafe { indicators(self.instance, &mut nz) };
+        self.check("fmi3GetNumberOfEventIndicators", s)?;
+        Ok((nx, nz))
+    }
+
+    /// Sets the independent variable (model exchange).
+    pub fn set_time(&mut self, t: f64) -> Result<(), FmuError> {
+        let f = self.exchange("fmi3SetTime")?.set_time;
+        // SAFETY: the live instance.
+        let s = unsafe { f(self.instance, t) };
+        self.check("fmi3SetTime", s)
+    }
+
+    /// Sets the continuous states (model exchange).
+    pub fn set_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
+        let f = self.exchange("fmi3SetContinuousStates")?.set_continuous_states;
+        // SAFETY: the live instance and an array of the length given.
+        let s = unsafe { f(self.instance, x.as_ptr(), x.len()) };
+        self.check("fmi3SetContinuousStates", s)
+    }
+
+    /// Reads the continuous states into `x` (model exchange).
+    pub fn states(&mut self, x: &mut [f64]) -> Result<(), FmuError> {
+        let f = self.exchange("fmi3GetContinuousStates")?.get_continuous_states;
+        // SAFETY: the live instance and an array of the length given.
+        let s = unsafe { f(self.instance, x.as_mut_ptr(), x.len()) };
+        self.check("fmi3GetContinuousStates", s)
+    }
+
+    /// Reads the states' derivatives at the time, states and inputs set into `dx` (model exchange).
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), FmuError> {
+        let f = self.exchange("fmi3GetContinuousStateDerivatives")?.get_derivatives;
+        // SAFETY: the live instance and an array of the length given.
+        let s = unsafe { f(self.instance, dx.as_mut_ptr(), dx.len()) };
+        self.check("fmi3GetContinuousStateDerivatives", s)
+    }
+
+    /// Tells the FMU an integrator step is accepted at the time and states
+    /// set (model exchange); one that then asks for an event is refused
+    /// ([`FmuErrorKind::Event`]).
+    pub fn completed_integrator_step(&mut self) -> Result<(), FmuError> {
+        let f = self.exchange("fmi3CompletedIntegratorStep")?.completed_integrator_step;
+        let (mut event, mut terminate) = (false, false);
+        // SAFETY: the live instance and two valid out-pointers.
+        let s = unsafe { f(self.instance, true, &mut event, &mut terminate) };
+        self.check("fmi3CompletedIntegratorStep", s)?;
+        if terminate {
+            return Err(self.error(FmuErrorKind::Call {
+                function: "fmi3CompletedIntegratorStep",
+                status: "terminateSimulation",
+                messages: self.messages(),
+            }));
+        }
+        if event {
+            return Err(self.error(FmuErrorKind::Event("it asks for an event after an integrator step".into())));
+        }
         Ok(())
     }
 
@@ -306,11 +520,15 @@ impl Fmu {
         self.check("fmi3GetFloat64", s)
     }
 
-    /// One communication step from `t` by `h` (s).
+    /// One communication step from `t` by `h` (s) (co-simulation).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+        let Calls::CoSimulation { do_step, .. } = &self.calls else {
+            return Err(self.error(FmuErrorKind::WrongInterface("fmi3DoStep")));
+        };
+        let do_step = *do_step;
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
         // SAFETY: the live instance and four valid out-pointers.
-        let s = unsafe { (self.f.do_step)(self.instance, t, h, true, &mut event, &mut terminate, &mut early, &mut last) };
+        let s = unsafe { do_step(self.instance, t, h, true, &mut event, &mut terminate, &mut early, &mut last) };
         self.check("fmi3DoStep", s)?;
         if terminate {
             return Err(self.error(FmuErrorKind::Call {

@@ -40,7 +40,7 @@ fn the_reference_dahlquist_description_is_read() {
     assert_eq!((md.fmi_version.as_str(), md.model_name.as_str()), ("3.0", "Dahlquist"));
     assert_eq!(md.instantiation_token, "{221063D2-EF4A-45FE-B954-B5BFEEA9A59B}");
     assert_eq!(md.co_simulation.as_deref(), Some("Dahlquist"));
-    assert!(md.model_exchange);
+    assert_eq!(md.model_exchange.as_deref(), Some("Dahlquist"));
     let names: Vec<_> = md.float64.iter().map(|v| v.name.as_str()).collect();
     assert_eq!(names, ["time", "x", "der(x)", "k"]);
     let k = md.variable("k").unwrap();

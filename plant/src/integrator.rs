@@ -1,6 +1,9 @@
 //! Integrators of `q̇ = v, v̇ = a(t, q, v)` over one substep with the torque
 //! held: explicit Euler (the papers' choice), semi-implicit Euler, classical
-//! RK4 and an error-controlled Dormand–Prince 5(4) for reference runs.
+//! RK4 and an error-controlled Dormand–Prince 5(4) for reference runs. The
+//! same methods (but semi-implicit Euler) integrate a first-order `ẋ = f(t, x)`
+//! of a size known at run time ([`Integrator::step_states`]): a
+//! model-exchange FMU's states.
 
 use serde::{Deserialize, Serialize};
 
@@ -49,6 +52,35 @@ pub struct Integrator {
 
 type State<const N: usize> = (Vector<N>, Vector<N>);
 
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+];
+const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+const B4: [f64; 7] = [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
+
+/// The stage vectors of [`Integrator::step_states`] for `n` states,
+/// allocated once so that no step allocates.
+#[derive(Clone, Debug)]
+pub struct Stages {
+    k: [Vec<f64>; 7],
+    x: Vec<f64>,
+    x5: Vec<f64>,
+}
+
+impl Stages {
+    /// Stages for `n` states.
+    pub fn new(n: usize) -> Self {
+        Stages { k: std::array::from_fn(|_| vec![0.0; n]), x: vec![0.0; n], x5: vec![0.0; n] }
+    }
+}
+
 impl Integrator {
     /// A new integrator.
     pub fn new(method: Method, tol: Tolerance) -> Self {
@@ -79,6 +111,86 @@ impl Integrator {
         }
     }
 
+    /// Advances the first-order state `x` from `t` by `dt` with
+    /// `f(t, x, ẋ)` writing the derivative, by the same arithmetic as
+    /// [`Integrator::step`] on `(q, v)`. Semi-implicit Euler needs that
+    /// split: its callers refuse it (here it would be explicit Euler).
+    /// The first error of `f` stops the step.
+    pub fn step_states<E>(
+        &mut self,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        s: &mut Stages,
+        mut f: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let n = x.len();
+        let Stages { k, x: xs, x5 } = s;
+        match self.method {
+            Method::Euler | Method::SemiImplicitEuler => {
+                f(t, x, &mut k[0])?;
+                for i in 0..n {
+                    x[i] += k[0][i] * dt;
+                }
+            }
+            Method::Rk4 => {
+                let h2 = dt * 0.5;
+                f(t, x, &mut k[0])?;
+                for (stage, (time, h)) in [(t + h2, h2), (t + h2, h2), (t + dt, dt)].into_iter().enumerate() {
+                    for i in 0..n {
+                        xs[i] = x[i] + k[stage][i] * h;
+                    }
+                    f(time, xs, &mut k[stage + 1])?;
+                }
+                let s6 = dt / 6.0;
+                for i in 0..n {
+                    x[i] += (k[0][i] + (k[1][i] + k[2][i]) * 2.0 + k[3][i]) * s6;
+                }
+            }
+            Method::Dopri5 => {
+                let (mut t, end) = (t, t + dt);
+                let mut h = if self.next_h > 0.0 { self.next_h.min(dt) } else { dt };
+                let mut guard = 0;
+                while end - t > 1e-15 * dt.max(1.0) {
+                    h = h.min(end - t);
+                    for stage in 0..7 {
+                        xs.copy_from_slice(x);
+                        for j in 0..stage {
+                            for i in 0..n {
+                                xs[i] += k[j][i] * (h * A[stage][j]);
+                            }
+                        }
+                        f(t + C[stage] * h, xs, &mut k[stage])?;
+                    }
+                    let mut err: f64 = 0.0;
+                    for i in 0..n {
+                        let (mut v5, mut e) = (x[i], 0.0);
+                        for stage in 0..7 {
+                            v5 += k[stage][i] * (h * B5[stage]);
+                            e += k[stage][i] * (h * (B5[stage] - B4[stage]));
+                        }
+                        x5[i] = v5;
+                        let scale = self.tol.atol + self.tol.rtol * x[i].abs().max(v5.abs());
+                        err = err.max((e / scale).abs());
+                    }
+                    guard += 1;
+                    if !err.is_finite() || guard > 100_000 {
+                        x.copy_from_slice(x5);
+                        return Ok(());
+                    }
+                    if err <= 1.0 {
+                        t += h;
+                        x.copy_from_slice(x5);
+                    }
+                    let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+                    h *= factor;
+                }
+                self.next_h = h;
+            }
+        }
+        Ok(())
+    }
+
     fn dopri5<const N: usize>(
         &mut self,
         t0: f64,
@@ -87,18 +199,6 @@ impl Integrator {
         v0: &Vector<N>,
         a: &mut impl FnMut(f64, &Vector<N>, &Vector<N>) -> Vector<N>,
     ) -> State<N> {
-        const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-        const A: [[f64; 6]; 7] = [
-            [0.0; 6],
-            [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-            [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-            [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-            [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-            [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
-        ];
-        const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
-        const B4: [f64; 7] = [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
         let (mut q, mut v) = (*q0, *v0);
         let mut t = t0;
         let end = t0 + dt;

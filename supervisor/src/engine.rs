@@ -108,7 +108,7 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
         // The FMU is the true plant: `[robot]` gives the (unused) model,
         // and the friction and disturbance it replaces are refused by
         // `check_alone`, so none is built.
-        let (body, fmu_q0, fmu_qd0) = f.load::<N>()?;
+        let (body, fmu_q0, fmu_qd0) = f.load::<N>(integ)?;
         if s.initial != Default::default() {
             State::of(&fmu_q0, &fmu_qd0).check_initial(&State { q: q0, qd: qd0 })?;
         }

@@ -40,7 +40,7 @@ pub fn load<const N: usize>(spec: &FmuControllerSpec, period: f64) -> Result<Fmu
         Group::required("torques", &spec.torques, "tau", "N.m", Output),
         Group::optional("sliding", &spec.sliding, "s", "", Output),
     ];
-    let (fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, &spec.parameters, &groups)?;
+    let (fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, Some(fmi::Interface::CoSimulation), &spec.parameters, &groups)?;
     let required = |g: usize| refs[g].expect("a required group");
     Ok(FmuLaw {
         fmu,

@@ -58,7 +58,7 @@ pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs) -> Result<
         Group::optional("current_bias", &spec.current_bias, "current_bias", "A", Input),
         Group::optional("bus_factor", &spec.bus_factor, "bus_factor", "1", Input),
     ];
-    let (fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, &spec.parameters, &groups)?;
+    let (fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, Some(fmi::Interface::CoSimulation), &spec.parameters, &groups)?;
     let file = spec.path.display();
     for (needed, group, fault) in [(faults.current_bias, 5, "current_bias"), (faults.bus_sag, 6, "bus_sag")] {
         if needed && refs[group].is_none() {

@@ -1,21 +1,24 @@
-//! `[plant.fmu]`: an FMI 3.0 co-simulation FMU as the whole plant (torques
-//! in, `q` and `q̇` out) in place of cosim's rigid body, friction,
-//! disturbance and integrator (docs/guide/fmi.md). `[robot]` stays the
-//! controller's nominal model and the reference's kinematics.
+//! `[plant.fmu]`: an FMI 3.0 FMU as the whole plant (torques in, `q` and
+//! `q̇` out) in place of cosim's rigid body, friction, disturbance and (for
+//! a co-simulation FMU) integrator (docs/guide/fmi.md). `[robot]` stays
+//! the controller's nominal model and the reference's kinematics.
 //!
 //! The FMU is stepped on the plant's segments: the substep grid
-//! (`timing.substep`, the communication step) and every instant at which
-//! the torque changes (actuation, fault switches), under the torque held
-//! over the segment; its state at t = 0 is its outputs after
-//! initialisation.
+//! (`timing.substep`) and every instant at which the torque changes
+//! (actuation, fault switches), under the torque held over the segment. A
+//! co-simulation FMU steps itself over each; a model-exchange FMU's states
+//! are integrated over each by `timing.integrator` ([`crate::fmu_exchange`]).
+//! Its state at t = 0 is its outputs after initialisation.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use bus::{Time, secs};
+use plant::integrator::{Integrator, Method};
 use plant::{FieldError, Vector};
 use serde::{Deserialize, Serialize};
 
+use crate::fmu_exchange::Exchange;
 use crate::fmu_vars::Group;
 
 /// `[plant]`: what the true plant is, when it is not cosim's own.
@@ -38,8 +41,12 @@ impl PlantSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FmuPlantSpec {
-    /// The FMU file (FMI 3.0, co-simulation), relative to the scenario file.
+    /// The FMU file (FMI 3.0), relative to the scenario file.
     pub path: PathBuf,
+    /// Which of its interfaces runs it; default: co-simulation if it offers
+    /// it, else model exchange.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface: Option<FmuInterface>,
     /// Its parameters, by name, set before initialisation (`--set` and
     /// `--vary plant.fmu.parameters.NAME=…` reach them).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -55,27 +62,60 @@ pub struct FmuPlantSpec {
     pub velocities: Vec<String>,
 }
 
+/// `plant.fmu.interface`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FmuInterface {
+    /// The FMU steps itself over each segment, with its own solver.
+    CoSimulation,
+    /// cosim integrates its states with `timing.integrator` (not
+    /// `semi_implicit_euler`) at the substep; FMUs with events are refused.
+    ModelExchange,
+}
+
 impl FmuPlantSpec {
     /// Loads the FMU, checks its variables against a robot of `N` joints
     /// and initialises it with the parameters: the body of the plant, and
-    /// its state at t = 0. Errors name the key (`plant.fmu.…`) and the file.
-    pub fn load<const N: usize>(&self) -> Result<(FmuBody<N>, Vector<N>, Vector<N>), FieldError> {
+    /// its state at t = 0. A model-exchange FMU's states are integrated by
+    /// `integrator`. Errors name the key (`plant.fmu.…`) and the file.
+    pub fn load<const N: usize>(&self, integrator: Integrator) -> Result<(FmuBody<N>, Vector<N>, Vector<N>), FieldError> {
+        let interface = self.interface.map(|i| match i {
+            FmuInterface::CoSimulation => fmi::Interface::CoSimulation,
+            FmuInterface::ModelExchange => fmi::Interface::ModelExchange,
+        });
         let groups = [
             Group::required("inputs", &self.inputs, "tau", "N.m", fmi::Causality::Input),
             Group::required("positions", &self.positions, "q", "rad", fmi::Causality::Output),
             Group::required("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
         ];
-        let (fmu, refs) = crate::fmu_vars::open::<N>("plant.fmu", &self.path, &self.parameters, &groups)?;
+        let (mut fmu, refs) = crate::fmu_vars::open::<N>("plant.fmu", &self.path, interface, &self.parameters, &groups)?;
         let [tau, q, qd] = [0, 1, 2].map(|g| refs[g].expect("a required group"));
-        let mut body = FmuBody { fmu, tau, q, qd };
+        let exchange = match fmu.interface() {
+            fmi::Interface::CoSimulation => None,
+            fmi::Interface::ModelExchange => {
+                if integrator.method == Method::SemiImplicitEuler {
+                    return Err(FieldError::new(
+                        "timing.integrator",
+                        format!(
+                            "semi_implicit_euler needs cosim's own (q, q̇) split, which the model-exchange FMU {} does not give: use euler, rk4 or dopri5",
+                            self.path.display()
+                        ),
+                    ));
+                }
+                Some(Exchange::new(&mut fmu, integrator).map_err(|e| FieldError::new("plant.fmu.path", e.to_string()))?)
+            }
+        };
+        let mut body = FmuBody { fmu, exchange, tau, q, qd };
         let (q0, qd0) = body.state().map_err(|e| FieldError::new("plant.fmu.path", e))?;
         Ok((body, q0, qd0))
     }
 }
 
-/// The FMU stepping the plant's segments.
+/// The FMU advancing over the plant's segments.
 pub struct FmuBody<const N: usize> {
     fmu: fmi::Fmu,
+    /// Integrates a model-exchange FMU's states; none: it steps itself.
+    exchange: Option<Exchange>,
     tau: [u32; N],
     q: [u32; N],
     qd: [u32; N],
@@ -93,7 +133,11 @@ impl<const N: usize> FmuBody<N> {
 impl<const N: usize> plant::plant::Body<N> for FmuBody<N> {
     fn step(&mut self, t: Time, dt: Time, tau: &Vector<N>) -> Result<(Vector<N>, Vector<N>), String> {
         self.fmu.set(&self.tau, tau.as_slice()).map_err(|e| e.to_string())?;
-        self.fmu.do_step(secs(t), secs(dt)).map_err(|e| e.to_string())?;
+        match &mut self.exchange {
+            None => self.fmu.do_step(secs(t), secs(dt)),
+            Some(me) => me.advance(&mut self.fmu, secs(t), secs(dt)),
+        }
+        .map_err(|e| e.to_string())?;
         self.state()
     }
 }

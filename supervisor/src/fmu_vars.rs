@@ -40,18 +40,24 @@ impl<'a> Group<'a> {
 /// optional group the FMU does not have.
 pub type References<const N: usize> = Option<[u32; N]>;
 
-/// Loads the FMU at `path`, finds each group's variables for `N` joints,
-/// sets `parameters` and initialises it at t = 0. `table` is the key of
-/// the FMU's table in the scenario (`plant.fmu`, `drive.fmu`).
+/// Loads the FMU at `path` with `interface` (as [`fmi::Fmu::load_with`]),
+/// finds each group's variables for `N` joints, sets `parameters` and
+/// initialises it at t = 0. `table` is the key of the FMU's table in the
+/// scenario (`plant.fmu`, `drive.fmu`); an interface the scenario asks for
+/// and the FMU lacks is an error of `table.interface`.
 pub fn open<const N: usize>(
     table: &str,
     path: &Path,
+    interface: Option<fmi::Interface>,
     parameters: &BTreeMap<String, f64>,
     groups: &[Group],
 ) -> Result<(fmi::Fmu, Vec<References<N>>), FieldError> {
     let field = |k: &str| format!("{table}.{k}");
     let file = path.display();
-    let mut fmu = fmi::Fmu::load(path).map_err(|e| FieldError::new(field("path"), e.to_string()))?;
+    let mut fmu = fmi::Fmu::load_with(path, interface).map_err(|e| {
+        let asked = interface == Some(fmi::Interface::ModelExchange) && matches!(e.kind, fmi::FmuErrorKind::NoModelExchange);
+        FieldError::new(field(if asked { "interface" } else { "path" }), e.to_string())
+    })?;
     let mut found = Vec::with_capacity(groups.len());
     for g in groups {
         let names: Vec<String> = if g.given.is_empty() { (1..=N).map(|j| format!("{}{j}", g.prefix)).collect() } else { g.given.to_vec() };

@@ -14,6 +14,7 @@ pub mod faults;
 pub mod fmu;
 pub mod fmu_controller;
 pub mod fmu_drive;
+pub mod fmu_exchange;
 pub mod fmu_plant;
 pub mod fmu_vars;
 pub mod live;

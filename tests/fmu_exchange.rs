@@ -1,0 +1,162 @@
+//! A model-exchange FMU as `[plant.fmu]`, its states integrated by cosim's
+//! integrators at the substep and at every actuation instant. The FMU is a
+//! rotor (J q̈ = τ, tests/fmus/rotor), written on the Reference FMUs'
+//! framework (tests/fmus/reference, BSD-2-Clause) with both interfaces.
+
+use std::path::{Path, PathBuf};
+
+use cosim_tests::*;
+
+/// Compiles the rotor FMU with `defines` into `dir/rotor.fmu`.
+fn rotor(dir: &Path, defines: &[&str]) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let fmus = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus");
+    let (framework, model) = (fmus.join("reference"), fmus.join("rotor"));
+    let include = framework.join("include");
+    let mut flags: Vec<&std::ffi::OsStr> =
+        vec!["-DFMI_VERSION=3".as_ref(), "-DDISABLE_PREFIX".as_ref(), "-I".as_ref(), include.as_os_str(), "-I".as_ref(), model.as_os_str()];
+    flags.extend(defines.iter().map(std::ffi::OsStr::new));
+    let sources = [framework.join("src/fmi3Functions.c"), framework.join("src/cosimulation.c"), model.join("model.c")];
+    c_fmu(dir, "rotor", &flags, &sources, &model.join("FMI3.xml"))
+}
+
+/// `scenario` with `[plant.fmu]` on the rotor FMU of `dir`, written to `dir/name.toml`.
+fn with_rotor(dir: &Path, scenario: &str, name: &str, plant: &str) -> PathBuf {
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, format!("{scenario}\n[plant.fmu]\npath = \"rotor.fmu\"\n{plant}")).unwrap();
+    p
+}
+
+fn column(table: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
+    let j = table.0.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
+    table.1.iter().map(|r| r[j]).collect()
+}
+
+/// configs/examples/rotor-timing.toml: a rotor under PD with 2.7 ms of
+/// latency and jitter on every link, so the torque changes off the substep
+/// grid. Under a torque held over each segment the rotor's q is quadratic
+/// in t, which RK4 integrates exactly: the ME FMU integrated by cosim's RK4
+/// and cosim's own rigid-body rotor must give the same trace up to rounding
+/// (1e-10); only the segments, split at each actuation instant, make it so.
+#[test]
+fn a_model_exchange_rotor_integrated_by_rk4_gives_cosims_own_rotor_under_latency_and_jitter() {
+    let dir = scratch("fmu-exchange-rotor");
+    rotor(&dir, &[]);
+    let native = configs().join("examples/rotor-timing.toml");
+    let o = run(&native, &dir.join("native"), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&native).unwrap();
+    let outer = with_rotor(&dir, &text, "me", "interface = \"model_exchange\"\n");
+    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+        let out = dir.join(name);
+        let o = run(&outer, &out, &extra.into_iter().collect::<Vec<_>>());
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(summary(&out)["engine"], name);
+    }
+    assert!(trace(&dir.join("distributed")) == trace(&dir.join("in-process")), "the two engines differ");
+    let (ours, theirs) = (trace_table(&dir.join("distributed")), trace_table(&dir.join("native")));
+    assert_eq!(ours.1.len(), 501);
+    assert_eq!(ours.0, theirs.0, "the columns");
+    for name in ["q1", "qd1", "tau_cmd1", "tau_act1"] {
+        let (a, b) = (column(&ours, name), column(&theirs, name));
+        let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(gap <= 1e-10, "{name}: the ME rotor and cosim's differ by {gap:e}");
+    }
+    // The loop moved it: the rotor tracks the sine from q = 0.3.
+    let q = column(&ours, "q1");
+    assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
+}
+
+/// With no timing effects the segments are the substeps (0.1 ms): the
+/// rotor's own co-simulation interface, which steps itself by explicit
+/// Euler at its fixed 0.1 ms (the framework's code, not cosim's), and cosim
+/// integrating its model-exchange interface by `euler` at the substep give
+/// the same trace, byte for byte.
+#[test]
+fn cosim_integrating_the_rotor_by_euler_equals_the_rotor_stepping_itself_to_the_bit() {
+    let dir = scratch("fmu-exchange-euler");
+    rotor(&dir, &[]);
+    let scenario = r#"
+[run]
+name = "rotor-euler"
+duration = 0.5
+
+[timing]
+period = "1ms"
+substep = "0.1ms"
+integrator = "euler"
+
+[robot]
+model = "chain"
+
+[robot.chain]
+link = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.05, 0.05, 0.1, 0.0, 0.0, 0.0] }]
+
+[initial]
+q = [0.3]
+
+[reference]
+kind = "sine"
+amplitude = 0.2
+omega = 3.0
+
+[controller]
+kind = "pd"
+kp = 40.0
+kd = 4.0
+"#;
+    for interface in ["co_simulation", "model_exchange"] {
+        let p = with_rotor(&dir, scenario, interface, &format!("interface = \"{interface}\"\n"));
+        let o = run(&p, &dir.join(interface), &[]);
+        assert!(o.status.success(), "{interface}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(trace(&dir.join("co_simulation")) == trace(&dir.join("model_exchange")), "the rotor's Euler and cosim's differ");
+    let q = column(&trace_table(&dir.join("model_exchange")), "q1");
+    assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
+}
+
+/// What cosim's model-exchange master cannot do is refused before a graph
+/// starts, naming the key and the file.
+#[test]
+fn what_model_exchange_cannot_run_is_refused_naming_the_key() {
+    let dir = scratch("fmu-exchange-refused");
+    let text = std::fs::read_to_string(configs().join("examples/rotor-timing.toml")).unwrap();
+    rotor(&dir, &[]);
+    let (events, timed) = (dir.join("events"), dir.join("timed"));
+    rotor(&events, &["-DROTOR_EVENT_INDICATOR"]);
+    rotor(&timed, &["-DROTOR_TIME_EVENT"]);
+    // cosim's exported rotor offers co-simulation only.
+    let exported = dir.join("exported");
+    std::fs::create_dir_all(&exported).unwrap();
+    let o = cosim()
+        .arg("export-fmu")
+        .arg(configs().join("examples/rotor-timing.toml"))
+        .arg("--out")
+        .arg(exported.join("rotor.fmu"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let me = "interface = \"model_exchange\"\n";
+    let cases = [
+        (with_rotor(&exported, &text, "cs-only", me), "plant.fmu.interface", "offers no model-exchange interface"),
+        (
+            with_rotor(&dir, &text.replace("integrator = \"rk4\"", "integrator = \"semi_implicit_euler\""), "semi", me),
+            "timing.integrator",
+            "semi_implicit_euler needs cosim's own (q, q̇) split",
+        ),
+        (with_rotor(&events, &text, "events", me), "plant.fmu.path", "it has 1 event indicator (state events)"),
+        (with_rotor(&timed, &text, "timed", me), "plant.fmu.path", "it asks for a time event at t = 0.25 s"),
+    ];
+    for (scenario, key, expected) in cases {
+        let out = dir.join("never");
+        let o = run(&scenario, &out, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", scenario.display());
+        assert!(err.contains(key) && err.contains(expected), "{}: {err}", scenario.display());
+        assert!(err.contains("rotor.fmu"), "{}: the file is not named: {err}", scenario.display());
+        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+    }
+    // Without `interface`, an FMU offering both runs as co-simulation, where events are its own.
+    let o = run(&with_rotor(&timed, &text, "timed-cs", ""), &dir.join("timed-cs"), &["--set", "run.duration=0.3"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
