@@ -128,6 +128,20 @@ pub fn assert_refused(o: &Output, run_id: &str, expected: &str) -> String {
     err
 }
 
+/// Runs `scenario` into `dir/never` and checks it is refused before a graph
+/// starts: exit 2, `key` and `expected` in the message, no node process
+/// and no trace. Returns the message.
+pub fn assert_refused_before_start(dir: &Path, scenario: &Path, key: &str, expected: &str) -> String {
+    let run_id = format!("refused-{}", std::process::id());
+    let out = dir.join("never");
+    let o = run(scenario, &out, &["--name", &run_id]);
+    assert_eq!(o.status.code(), Some(2), "{}: {}", scenario.display(), String::from_utf8_lossy(&o.stderr));
+    let err = assert_refused(&o, &run_id, expected);
+    assert!(err.contains(key), "{}: {key} not in {err}", scenario.display());
+    assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+    err
+}
+
 /// `--set`s making the default scenario what configs/examples/custom-fd.toml
 /// runs with an external observer: the built-in `finite_difference`
 /// observer under the examples' PD (kp 200, kd 30).

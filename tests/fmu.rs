@@ -310,12 +310,7 @@ fn a_bad_fmu_plant_is_refused_naming_the_key_before_a_graph_starts() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("plant.fmu: the plant is the FMU"), "{}", String::from_utf8_lossy(&o.stderr));
     for (scenario, key, expected) in cases {
-        let out = dir.join("never");
-        let o = run(&scenario, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{}: {err}", scenario.display());
-        assert!(err.contains(key) && err.contains(expected), "{}: {err}", scenario.display());
-        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+        assert_refused_before_start(&dir, &scenario, key, expected);
     }
 }
 

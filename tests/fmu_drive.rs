@@ -135,13 +135,7 @@ fn a_bad_drive_fmu_is_refused_naming_the_key_before_a_graph_starts() {
         ),
     ];
     for (scenario, key, expected) in cases {
-        let run_id = format!("drive-refused-{}", std::process::id());
-        let out = dir.join("never");
-        let o = run(&scenario, &out, &["--name", &run_id]);
-        assert_eq!(o.status.code(), Some(2), "{}", scenario.display());
-        let err = assert_refused(&o, &run_id, expected);
-        assert!(err.contains(key), "{}: {err}", scenario.display());
-        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
+        assert_refused_before_start(&dir, &scenario, key, expected);
     }
     // Nor is a plant with a drive FMU exported (it would not carry the drive's FMU).
     let o = cosim().args(["export-fmu"]).arg(configs().join(EXAMPLE)).arg("--out").arg(dir.join("never.fmu")).output().unwrap();

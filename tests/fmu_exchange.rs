@@ -76,37 +76,13 @@ fn a_model_exchange_rotor_integrated_by_rk4_gives_cosims_own_rotor_under_latency
 fn cosim_integrating_the_rotor_by_euler_equals_the_rotor_stepping_itself_to_the_bit() {
     let dir = scratch("fmu-exchange-euler");
     rotor(&dir, &[]);
-    let scenario = r#"
-[run]
-name = "rotor-euler"
-duration = 0.5
-
-[timing]
-period = "1ms"
-substep = "0.1ms"
-integrator = "euler"
-
-[robot]
-model = "chain"
-
-[robot.chain]
-link = [{ a = 0.5, mass = 2.0, com = [-0.25, 0.0, 0.0], inertia = [0.05, 0.05, 0.1, 0.0, 0.0, 0.0] }]
-
-[initial]
-q = [0.3]
-
-[reference]
-kind = "sine"
-amplitude = 0.2
-omega = 3.0
-
-[controller]
-kind = "pd"
-kp = 40.0
-kd = 4.0
-"#;
+    // rotor-timing.toml with its [timing] tables (latency, jitter, links) replaced.
+    let text = std::fs::read_to_string(configs().join("examples/rotor-timing.toml")).unwrap();
+    let (timing, robot) = (text.find("[timing]").unwrap(), text.find("[robot]").unwrap());
+    let scenario =
+        format!("{}[timing]\nperiod = \"1ms\"\nsubstep = \"0.1ms\"\nintegrator = \"euler\"\n\n{}", &text[..timing], &text[robot..]);
     for interface in ["co_simulation", "model_exchange"] {
-        let p = with_rotor(&dir, scenario, interface, &format!("interface = \"{interface}\"\n"));
+        let p = with_rotor(&dir, &scenario, interface, &format!("interface = \"{interface}\"\n"));
         let o = run(&p, &dir.join(interface), &[]);
         assert!(o.status.success(), "{interface}: {}", String::from_utf8_lossy(&o.stderr));
     }
@@ -148,13 +124,8 @@ fn what_model_exchange_cannot_run_is_refused_naming_the_key() {
         (with_rotor(&timed, &text, "timed", me), "plant.fmu.path", "it asks for a time event at t = 0.25 s"),
     ];
     for (scenario, key, expected) in cases {
-        let out = dir.join("never");
-        let o = run(&scenario, &out, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{}: {err}", scenario.display());
-        assert!(err.contains(key) && err.contains(expected), "{}: {err}", scenario.display());
+        let err = assert_refused_before_start(&dir, &scenario, key, expected);
         assert!(err.contains("rotor.fmu"), "{}: the file is not named: {err}", scenario.display());
-        assert!(!out.join("trace.csv").exists(), "{}: a run started", scenario.display());
     }
     // Without `interface`, an FMU offering both runs as co-simulation, where events are its own.
     let o = run(&with_rotor(&timed, &text, "timed-cs", ""), &dir.join("timed-cs"), &["--set", "run.duration=0.3"]);

@@ -35,9 +35,20 @@ fn build(dir: &Path, model: &str) -> PathBuf {
 
 /// cosim's host on the grid `k · step` up to `stop`: the outputs after
 /// initialisation and after each step, with `input` following sin(t_k)
-/// held over step k, and `start` set before initialisation.
-fn cosim_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
-    let mut f = fmi::Fmu::load(fmu).unwrap();
+/// held over step k, and `start` set before initialisation. With
+/// `integrating`, cosim integrates the model-exchange interface by that
+/// method; else the FMU steps its co-simulation interface.
+fn cosim_host(
+    fmu: &Path,
+    integrating: Option<Method>,
+    step: f64,
+    stop: f64,
+    outputs: &[&str],
+    input: Option<&str>,
+    start: Option<(&str, f64)>,
+) -> Vec<Vec<f64>> {
+    let interface = if integrating.is_some() { fmi::Interface::ModelExchange } else { fmi::Interface::CoSimulation };
+    let mut f = fmi::Fmu::load_with(fmu, Some(interface)).unwrap();
     let refs: Vec<u32> = outputs.iter().map(|n| f.reference(n).unwrap()).collect();
     if let Some((name, value)) = start {
         let r = f.reference(name).unwrap();
@@ -48,6 +59,7 @@ fn cosim_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Optio
         f.set(&[r], &[0.0f64.sin()]).unwrap();
     }
     f.initialize(0.0).unwrap();
+    let mut me = integrating.map(|m| Exchange::new(&mut f, Integrator::new(m, Tolerance::default())).unwrap());
     let mut values = vec![0.0; refs.len()];
     let mut rows = Vec::new();
     let n = (stop / step).round() as usize;
@@ -62,7 +74,10 @@ fn cosim_master(fmu: &Path, step: f64, stop: f64, outputs: &[&str], input: Optio
         if let Some(r) = input {
             f.set(&[r], &[t.sin()]).unwrap();
         }
-        f.do_step(t, next - t).unwrap();
+        match &mut me {
+            Some(me) => me.advance(&mut f, t, next - t).unwrap(),
+            None => f.do_step(t, next - t).unwrap(),
+        }
     }
     rows
 }
@@ -102,7 +117,7 @@ fn fmpy(
 fn agree(model: &str, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
     let dir = scratch(&format!("reference-{model}"));
     let fmu = build(&dir, model);
-    let ours = cosim_master(&fmu, step, stop, outputs, input, start);
+    let ours = cosim_host(&fmu, None, step, stop, outputs, input, start);
     let theirs = fmpy_master(&fmu, step, stop, outputs, input, start);
     assert_eq!(ours.len(), (stop / step).round() as usize + 1);
     assert_eq!(ours.len(), theirs.len(), "{model}: rows");
@@ -144,30 +159,9 @@ fn feedthrough_under_cosim_and_fmpy_agree_and_passes_its_input() {
     }
 }
 
-/// cosim's integrator `method` on the model-exchange interface over the
-/// grid `k · step` up to `stop` (each step to the next grid point, as
-/// FMPy's): the outputs after initialisation and after each step.
+/// cosim's integrator `method` on the model-exchange interface.
 fn cosim_integrating(fmu: &Path, method: Method, step: f64, stop: f64, outputs: &[&str], start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
-    let mut f = fmi::Fmu::load_with(fmu, Some(fmi::Interface::ModelExchange)).unwrap();
-    let refs: Vec<u32> = outputs.iter().map(|n| f.reference(n).unwrap()).collect();
-    if let Some((name, value)) = start {
-        let r = f.reference(name).unwrap();
-        f.set(&[r], &[value]).unwrap();
-    }
-    f.initialize(0.0).unwrap();
-    let mut me = Exchange::new(&mut f, Integrator::new(method, Tolerance::default())).unwrap();
-    let mut values = vec![0.0; refs.len()];
-    let mut rows = Vec::new();
-    let n = (stop / step).round() as usize;
-    for k in 0..=n {
-        f.get(&refs, &mut values).unwrap();
-        rows.push(values.clone());
-        if k < n {
-            let (t, next) = (k as f64 * step, (k + 1) as f64 * step);
-            me.advance(&mut f, t, next - t).unwrap();
-        }
-    }
-    rows
+    cosim_host(fmu, Some(method), step, stop, outputs, None, start)
 }
 
 fn worst(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
