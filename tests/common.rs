@@ -340,6 +340,23 @@ impl Drop for Tmux {
     }
 }
 
+/// Compiles the model in `model_dir` (`config.h`, `model.c`,
+/// `FMI<version>.xml`) on the Reference FMUs' framework
+/// (tests/fmus/reference, BSD-2-Clause) for FMI `version` (2 or 3), with
+/// extra `defines`, into `dir/<id>.fmu`.
+pub fn framework_fmu(dir: &Path, model_dir: &Path, id: &str, version: u8, defines: &[&str]) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let framework = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/reference");
+    let include = framework.join("include");
+    let version_flag = format!("-DFMI_VERSION={version}");
+    let mut flags: Vec<&std::ffi::OsStr> =
+        vec![version_flag.as_ref(), "-DDISABLE_PREFIX".as_ref(), "-I".as_ref(), include.as_os_str(), "-I".as_ref(), model_dir.as_os_str()];
+    flags.extend(defines.iter().map(std::ffi::OsStr::new));
+    let functions = framework.join(format!("src/fmi{version}Functions.c"));
+    let sources = [functions, framework.join("src/cosimulation.c"), model_dir.join("model.c")];
+    c_fmu(dir, id, &flags, &sources, &model_dir.join(format!("FMI{version}.xml")))
+}
+
 /// Compiles the C `sources` (with `flags`) into a shared library and packs
 /// it with `description` (modelDescription.xml) into `dir/<id>.fmu` as the
 /// FMU `id` for x86_64 Linux; `CC` names the compiler (default `cc`).
@@ -355,9 +372,12 @@ pub fn c_fmu(dir: &Path, id: &str, flags: &[&std::ffi::OsStr], sources: &[PathBu
         .output()
         .unwrap_or_else(|e| panic!("{cc}: {e}"));
     assert!(o.status.success(), "{cc} {id}: {}", String::from_utf8_lossy(&o.stderr));
+    let xml = std::fs::read(description).unwrap();
+    // FMI 2.0 names the platform linux64, FMI 3.0 x86_64-linux.
+    let platform = if String::from_utf8_lossy(&xml).contains("fmiVersion=\"2.0\"") { "linux64" } else { "x86_64-linux" };
     let mut z = fmi::archive::Zip::default();
-    z.add("modelDescription.xml", &std::fs::read(description).unwrap(), false).unwrap();
-    z.add(&format!("binaries/x86_64-linux/{id}.so"), &std::fs::read(&so).unwrap(), true).unwrap();
+    z.add("modelDescription.xml", &xml, false).unwrap();
+    z.add(&format!("binaries/{platform}/{id}.so"), &std::fs::read(&so).unwrap(), true).unwrap();
     let fmu = dir.join(format!("{id}.fmu"));
     std::fs::write(&fmu, z.finish().unwrap()).unwrap();
     fmu

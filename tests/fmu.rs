@@ -166,11 +166,11 @@ fn bad_fmus_are_refused_naming_the_file_and_what_is_wrong() {
     let windows = altered(&dir, &good, "windows.fmu", |e, d| Some((e.replace("x86_64-linux", "x86_64-windows"), d)));
     let broken =
         altered(&dir, &good, "broken-xml.fmu", |e, d| Some((e.into(), if e == "modelDescription.xml" { d[..200].to_vec() } else { d })));
-    let fmi2 = altered(&dir, &good, "fmi2.fmu", |e, d| {
+    let fmi1 = altered(&dir, &good, "fmi1.fmu", |e, d| {
         Some((
             e.into(),
             if e == "modelDescription.xml" {
-                String::from_utf8(d).unwrap().replace("fmiVersion=\"3.0\"", "fmiVersion=\"2.0\"").into_bytes()
+                String::from_utf8(d).unwrap().replace("fmiVersion=\"3.0\"", "fmiVersion=\"1.0\"").into_bytes()
             } else {
                 d
             },
@@ -184,7 +184,7 @@ fn bad_fmus_are_refused_naming_the_file_and_what_is_wrong() {
         (&not_zip, "not a ZIP archive"),
         (&windows, "no binary for x86_64-linux (binaries/x86_64-linux/cosim_plant.so); it has: x86_64-windows"),
         (&broken, "modelDescription.xml does not parse"),
-        (&fmi2, "FMI 2.0 is not supported yet"),
+        (&fmi1, "fmiVersion 1.0: cosim reads FMI 2.0 and 3.0 FMUs"),
         (&edited, "fmi3InstantiateCoSimulation returned NULL: instantiation token"),
         (&missing, "No such file"),
     ];

@@ -1,23 +1,16 @@
 //! A model-exchange FMU as `[plant.fmu]`, its states integrated by cosim's
 //! integrators at the substep and at every actuation instant. The FMU is a
 //! rotor (J q̈ = τ, tests/fmus/rotor), written on the Reference FMUs'
-//! framework (tests/fmus/reference, BSD-2-Clause) with both interfaces.
+//! framework (tests/fmus/reference, BSD-2-Clause) with both interfaces,
+//! for FMI 3.0 and (the first two tests) FMI 2.0.
 
 use std::path::{Path, PathBuf};
 
 use cosim_tests::*;
 
-/// Compiles the rotor FMU with `defines` into `dir/rotor.fmu`.
-fn rotor(dir: &Path, defines: &[&str]) -> PathBuf {
-    std::fs::create_dir_all(dir).unwrap();
-    let fmus = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus");
-    let (framework, model) = (fmus.join("reference"), fmus.join("rotor"));
-    let include = framework.join("include");
-    let mut flags: Vec<&std::ffi::OsStr> =
-        vec!["-DFMI_VERSION=3".as_ref(), "-DDISABLE_PREFIX".as_ref(), "-I".as_ref(), include.as_os_str(), "-I".as_ref(), model.as_os_str()];
-    flags.extend(defines.iter().map(std::ffi::OsStr::new));
-    let sources = [framework.join("src/fmi3Functions.c"), framework.join("src/cosimulation.c"), model.join("model.c")];
-    c_fmu(dir, "rotor", &flags, &sources, &model.join("FMI3.xml"))
+/// Compiles the rotor FMU for FMI `version` with `defines` into `dir/rotor.fmu`.
+fn rotor(dir: &Path, version: u8, defines: &[&str]) -> PathBuf {
+    framework_fmu(dir, &Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/rotor"), "rotor", version, defines)
 }
 
 /// `scenario` with `[plant.fmu]` on the rotor FMU of `dir`, written to `dir/name.toml`.
@@ -41,30 +34,34 @@ fn column(table: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
 #[test]
 fn a_model_exchange_rotor_integrated_by_rk4_gives_cosims_own_rotor_under_latency_and_jitter() {
     let dir = scratch("fmu-exchange-rotor");
-    rotor(&dir, &[]);
     let native = configs().join("examples/rotor-timing.toml");
     let o = run(&native, &dir.join("native"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let theirs = trace_table(&dir.join("native"));
     let text = std::fs::read_to_string(&native).unwrap();
-    let outer = with_rotor(&dir, &text, "me", "interface = \"model_exchange\"\n");
-    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
-        let out = dir.join(name);
-        let o = run(&outer, &out, &extra.into_iter().collect::<Vec<_>>());
-        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        assert_eq!(summary(&out)["engine"], name);
+    for version in [3, 2] {
+        let dir = dir.join(format!("fmi{version}"));
+        rotor(&dir, version, &[]);
+        let outer = with_rotor(&dir, &text, "me", "interface = \"model_exchange\"\n");
+        for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+            let out = dir.join(name);
+            let o = run(&outer, &out, &extra.into_iter().collect::<Vec<_>>());
+            assert!(o.status.success(), "FMI {version}, {name}: {}", String::from_utf8_lossy(&o.stderr));
+            assert_eq!(summary(&out)["engine"], name);
+        }
+        assert!(trace(&dir.join("distributed")) == trace(&dir.join("in-process")), "FMI {version}: the two engines differ");
+        let ours = trace_table(&dir.join("distributed"));
+        assert_eq!(ours.1.len(), 501);
+        assert_eq!(ours.0, theirs.0, "the columns");
+        for name in ["q1", "qd1", "tau_cmd1", "tau_act1"] {
+            let (a, b) = (column(&ours, name), column(&theirs, name));
+            let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(gap <= 1e-10, "FMI {version}, {name}: the ME rotor and cosim's differ by {gap:e}");
+        }
+        // The loop moved it: the rotor tracks the sine from q = 0.3.
+        let q = column(&ours, "q1");
+        assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
     }
-    assert!(trace(&dir.join("distributed")) == trace(&dir.join("in-process")), "the two engines differ");
-    let (ours, theirs) = (trace_table(&dir.join("distributed")), trace_table(&dir.join("native")));
-    assert_eq!(ours.1.len(), 501);
-    assert_eq!(ours.0, theirs.0, "the columns");
-    for name in ["q1", "qd1", "tau_cmd1", "tau_act1"] {
-        let (a, b) = (column(&ours, name), column(&theirs, name));
-        let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-        assert!(gap <= 1e-10, "{name}: the ME rotor and cosim's differ by {gap:e}");
-    }
-    // The loop moved it: the rotor tracks the sine from q = 0.3.
-    let q = column(&ours, "q1");
-    assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
 }
 
 /// With no timing effects the segments are the substeps (0.1 ms): the
@@ -75,20 +72,24 @@ fn a_model_exchange_rotor_integrated_by_rk4_gives_cosims_own_rotor_under_latency
 #[test]
 fn cosim_integrating_the_rotor_by_euler_equals_the_rotor_stepping_itself_to_the_bit() {
     let dir = scratch("fmu-exchange-euler");
-    rotor(&dir, &[]);
     // rotor-timing.toml with its [timing] tables (latency, jitter, links) replaced.
     let text = std::fs::read_to_string(configs().join("examples/rotor-timing.toml")).unwrap();
     let (timing, robot) = (text.find("[timing]").unwrap(), text.find("[robot]").unwrap());
     let scenario =
         format!("{}[timing]\nperiod = \"1ms\"\nsubstep = \"0.1ms\"\nintegrator = \"euler\"\n\n{}", &text[..timing], &text[robot..]);
-    for interface in ["co_simulation", "model_exchange"] {
-        let p = with_rotor(&dir, &scenario, interface, &format!("interface = \"{interface}\"\n"));
-        let o = run(&p, &dir.join(interface), &[]);
-        assert!(o.status.success(), "{interface}: {}", String::from_utf8_lossy(&o.stderr));
+    for version in [3, 2] {
+        let dir = dir.join(format!("fmi{version}"));
+        rotor(&dir, version, &[]);
+        for interface in ["co_simulation", "model_exchange"] {
+            let p = with_rotor(&dir, &scenario, interface, &format!("interface = \"{interface}\"\n"));
+            let o = run(&p, &dir.join(interface), &[]);
+            assert!(o.status.success(), "FMI {version}, {interface}: {}", String::from_utf8_lossy(&o.stderr));
+        }
+        let same = trace(&dir.join("co_simulation")) == trace(&dir.join("model_exchange"));
+        assert!(same, "FMI {version}: the rotor's Euler and cosim's differ");
+        let q = column(&trace_table(&dir.join("model_exchange")), "q1");
+        assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
     }
-    assert!(trace(&dir.join("co_simulation")) == trace(&dir.join("model_exchange")), "the rotor's Euler and cosim's differ");
-    let q = column(&trace_table(&dir.join("model_exchange")), "q1");
-    assert!(q.iter().fold(0.0f64, |m, x| m.max((x - 0.3).abs())) > 0.05, "the rotor never moved");
 }
 
 /// What cosim's model-exchange master cannot do is refused before a graph
@@ -97,10 +98,10 @@ fn cosim_integrating_the_rotor_by_euler_equals_the_rotor_stepping_itself_to_the_
 fn what_model_exchange_cannot_run_is_refused_naming_the_key() {
     let dir = scratch("fmu-exchange-refused");
     let text = std::fs::read_to_string(configs().join("examples/rotor-timing.toml")).unwrap();
-    rotor(&dir, &[]);
+    rotor(&dir, 3, &[]);
     let (events, timed) = (dir.join("events"), dir.join("timed"));
-    rotor(&events, &["-DROTOR_EVENT_INDICATOR"]);
-    rotor(&timed, &["-DROTOR_TIME_EVENT"]);
+    rotor(&events, 3, &["-DROTOR_EVENT_INDICATOR"]);
+    rotor(&timed, 3, &["-DROTOR_TIME_EVENT"]);
     // cosim's exported rotor offers co-simulation only.
     let exported = dir.join("exported");
     std::fs::create_dir_all(&exported).unwrap();

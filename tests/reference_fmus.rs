@@ -1,8 +1,9 @@
 //! Import against FMPy: three of the Modelica Reference FMUs
 //! (tests/fmus/reference/, BSD-2-Clause), compiled here from their C
-//! sources, stepped on one grid by cosim's FMI host (crate cosim-fmi) and
-//! by FMPy as masters: the same outputs at every step (allowed 1e-12; they
-//! are equal to the bit). Dahlquist also against its closed form.
+//! sources for FMI 2.0 and 3.0, stepped on one grid by cosim's FMI host
+//! (crate cosim-fmi) and by FMPy as masters: the same outputs at every
+//! step (allowed 1e-12; they are equal to the bit), and the same for both
+//! versions. Dahlquist also against its closed form.
 //!
 //! Model exchange: Dahlquist and Van der Pol integrated by cosim's
 //! integrators (`supervisor::fmu_exchange`, as `[plant.fmu]` integrates
@@ -23,14 +24,13 @@ fn reference() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/reference")
 }
 
-/// Compiles the Reference FMU `model` (FMI 3.0) and packs it into `dir/<model>.fmu`.
-fn build(dir: &Path, model: &str) -> PathBuf {
-    let src = reference();
-    let (include, model_dir) = (src.join("include"), src.join(model));
-    let flags =
-        ["-DFMI_VERSION=3".as_ref(), "-DDISABLE_PREFIX".as_ref(), "-I".as_ref(), include.as_os_str(), "-I".as_ref(), model_dir.as_os_str()];
-    let sources = [src.join("src/fmi3Functions.c"), src.join("src/cosimulation.c"), model_dir.join("model.c")];
-    c_fmu(dir, model, &flags, &sources, &model_dir.join("FMI3.xml"))
+/// The FMI versions the Reference FMUs are built for.
+const VERSIONS: [u8; 2] = [2, 3];
+
+/// Compiles the Reference FMU `model` for FMI `version` (2 or 3) into
+/// `dir/fmi<version>/<model>.fmu`.
+fn build(dir: &Path, model: &str, version: u8) -> PathBuf {
+    framework_fmu(&dir.join(format!("fmi{version}")), &reference().join(model), model, version, &[])
 }
 
 /// cosim's host on the grid `k · step` up to `stop`: the outputs after
@@ -113,20 +113,25 @@ fn fmpy(
     (0..cols[0].len()).map(|k| cols.iter().map(|c| c[k]).collect()).collect()
 }
 
-/// Both masters over the same grid; returns cosim's rows.
+/// Both masters over the same grid, for FMI 2.0 and 3.0; returns cosim's
+/// rows, which are the same for both versions (the same model code).
 fn agree(model: &str, step: f64, stop: f64, outputs: &[&str], input: Option<&str>, start: Option<(&str, f64)>) -> Vec<Vec<f64>> {
     let dir = scratch(&format!("reference-{model}"));
-    let fmu = build(&dir, model);
-    let ours = cosim_host(&fmu, None, step, stop, outputs, input, start);
-    let theirs = fmpy_master(&fmu, step, stop, outputs, input, start);
-    assert_eq!(ours.len(), (stop / step).round() as usize + 1);
-    assert_eq!(ours.len(), theirs.len(), "{model}: rows");
-    for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
-        for (j, name) in outputs.iter().enumerate() {
-            assert!((a[j] - b[j]).abs() <= 1e-12, "{model}, step {k}: {name} {} (cosim) against {} (FMPy)", a[j], b[j]);
+    let rows = VERSIONS.map(|version| {
+        let fmu = build(&dir, model, version);
+        let ours = cosim_host(&fmu, None, step, stop, outputs, input, start);
+        let theirs = fmpy_master(&fmu, step, stop, outputs, input, start);
+        assert_eq!(ours.len(), (stop / step).round() as usize + 1);
+        assert_eq!(ours.len(), theirs.len(), "{model}: rows");
+        for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
+            for (j, name) in outputs.iter().enumerate() {
+                assert!((a[j] - b[j]).abs() <= 1e-12, "{model} (FMI {version}), step {k}: {name} {} (cosim) against {} (FMPy)", a[j], b[j]);
+            }
         }
-    }
-    ours
+        ours
+    });
+    assert!(rows[0] == rows[1], "{model}: FMI 2.0 and 3.0 differ");
+    rows.into_iter().next_back().unwrap_or_default()
 }
 
 #[test]
@@ -172,16 +177,21 @@ fn worst(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 #[test]
 fn dahlquist_integrated_by_cosim_follows_each_methods_closed_form_and_fmpys_euler() {
     let dir = scratch("reference-me-Dahlquist");
-    let fmu = build(&dir, "Dahlquist");
+    for version in VERSIONS {
+        dahlquist_integrated(&build(&dir, "Dahlquist", version), version);
+    }
+}
+
+fn dahlquist_integrated(fmu: &Path, version: u8) {
     let (k, h) = (0.5, 0.1);
-    let euler = cosim_integrating(&fmu, Method::Euler, h, 10.0, &["x"], Some(("k", k)));
-    let theirs = fmpy(&fmu, h, 10.0, &["x"], None, Some(("k", k)), &["--model-exchange", "Euler"]);
-    assert!(worst(&euler, &theirs) <= 1e-12, "Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
-    let rk4 = cosim_integrating(&fmu, Method::Rk4, h, 10.0, &["x"], Some(("k", k)));
+    let euler = cosim_integrating(fmu, Method::Euler, h, 10.0, &["x"], Some(("k", k)));
+    let theirs = fmpy(fmu, h, 10.0, &["x"], None, Some(("k", k)), &["--model-exchange", "Euler"]);
+    assert!(worst(&euler, &theirs) <= 1e-12, "FMI {version}, Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
+    let rk4 = cosim_integrating(fmu, Method::Rk4, h, 10.0, &["x"], Some(("k", k)));
     let z: f64 = -k * h;
     for (n, (e, r)) in euler.iter().zip(&rk4).enumerate() {
         let (e_form, r_form) = ((1.0 + z).powi(n as i32), (1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0).powi(n as i32));
-        assert!((e[0] - e_form).abs() <= 1e-14, "step {n}: Euler {} against (1 − kh)^n = {e_form}", e[0]);
+        assert!((e[0] - e_form).abs() <= 1e-14, "FMI {version}, step {n}: Euler {} against (1 − kh)^n = {e_form}", e[0]);
         assert!((r[0] - r_form).abs() <= 1e-14, "step {n}: RK4 {} against its polynomial^n = {r_form}", r[0]);
         assert!((r[0] - (-k * h * n as f64).exp()).abs() <= 1e-6, "step {n}: RK4 {} far from e^(−kt)", r[0]);
     }
@@ -190,19 +200,38 @@ fn dahlquist_integrated_by_cosim_follows_each_methods_closed_form_and_fmpys_eule
 #[test]
 fn van_der_pol_integrated_by_cosim_agrees_with_fmpys_euler_and_cvode() {
     let dir = scratch("reference-me-VanDerPol");
-    let fmu = build(&dir, "VanDerPol");
+    for version in VERSIONS {
+        van_der_pol_integrated(&build(&dir, "VanDerPol", version), version);
+    }
+}
+
+fn van_der_pol_integrated(fmu: &Path, version: u8) {
     let outputs = ["x0", "x1"];
-    let euler = cosim_integrating(&fmu, Method::Euler, 1e-3, 20.0, &outputs, None);
-    let theirs = fmpy(&fmu, 1e-3, 20.0, &outputs, None, None, &["--model-exchange", "Euler"]);
-    assert!(worst(&euler, &theirs) <= 1e-12, "Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
-    let dopri = cosim_integrating(&fmu, Method::Dopri5, 0.01, 20.0, &outputs, None);
-    let cvode = fmpy(&fmu, 0.01, 20.0, &outputs, None, None, &["--model-exchange", "CVode", "--rtol", "1e-10"]);
-    let gap = worst(&dopri, &cvode);
+    let euler = cosim_integrating(fmu, Method::Euler, 1e-3, 20.0, &outputs, None);
+    let theirs = fmpy(fmu, 1e-3, 20.0, &outputs, None, None, &["--model-exchange", "Euler"]);
+    assert!(worst(&euler, &theirs) <= 1e-12, "FMI {version}, Euler: cosim against FMPy, {:e}", worst(&euler, &theirs));
+    let dopri = cosim_integrating(fmu, Method::Dopri5, 0.01, 20.0, &outputs, None);
+    let cvode = fmpy(fmu, 0.01, 20.0, &outputs, None, None, &["--model-exchange", "CVode", "--rtol", "1e-10"]);
+    let (gap, euler_gap) = (worst(&dopri, &cvode), worst(&euler.iter().step_by(10).cloned().collect::<Vec<_>>(), &cvode));
     println!(
-        "Van der Pol, 20 s: Dormand–Prince (rtol 1e-10) against CVode (rtol 1e-10): {gap:e}; Euler at 1 ms against it: {:e}",
-        worst(&euler.iter().step_by(10).cloned().collect::<Vec<_>>(), &cvode)
+        "Van der Pol (FMI {version}), 20 s: Dormand–Prince against CVode (both rtol 1e-10) {gap:e}; Euler at 1 ms against CVode {euler_gap:e}"
     );
-    assert!(gap <= 1e-6, "Dormand–Prince against CVode: {gap:e}");
+    assert!(gap <= 1e-6, "FMI {version}, Dormand–Prince against CVode: {gap:e}");
     // The test can tell: Euler at 1 ms is far off on the same grid.
-    assert!(worst(&euler.iter().step_by(10).cloned().collect::<Vec<_>>(), &cvode) > 1e-3);
+    assert!(euler_gap > 1e-3, "FMI {version}: Euler at 1 ms within {euler_gap:e} of CVode");
+}
+
+#[test]
+fn a_failing_call_is_named_with_its_fmi_versions_function_status_and_message() {
+    let dir = scratch("reference-failing");
+    for version in VERSIONS {
+        let mut f = fmi::Fmu::load(&build(&dir, "Dahlquist", version)).unwrap();
+        f.initialize(0.0).unwrap();
+        // The framework expects the step from t = 0, where the last one ended.
+        let e = f.do_step(5.0, 0.1).unwrap_err().to_string();
+        let expected = format!("fmi{version}DoStep returned fmi{version}Error: Expected currentCommunicationPoint = 0 but was 5");
+        assert!(e.contains(&expected), "FMI {version}: {e}");
+        let e = f.set_time(1.0).unwrap_err().to_string();
+        assert!(e.contains("fmi3SetTime is not a function of the interface"), "FMI {version}: {e}");
+    }
 }

@@ -27,7 +27,7 @@ pub use plant::external::ExternalSpec;
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FmuControllerSpec {
-    /// The FMU file (FMI 3.0, co-simulation), relative to the scenario file.
+    /// The FMU file (FMI 2.0 or 3.0, co-simulation), relative to the scenario file.
     pub path: std::path::PathBuf,
     /// Its parameters, by name, set before initialisation (`--set` and
     /// `--vary controller.parameters.NAME=…` reach them).

@@ -1,4 +1,4 @@
-//! An FMI 3.0 FMU loaded into this process: the archive extracted into a
+//! An FMI 2.0 or 3.0 FMU loaded into this process: the archive extracted into a
 //! directory of its own, its library opened with `dlopen`, one instance of
 //! its co-simulation interface (stepped by [`Fmu::do_step`]) or of its
 //! model-exchange interface (its states and derivatives given to the
@@ -11,8 +11,11 @@ use std::sync::Mutex;
 use crate::archive::{ExtractError, extract};
 use crate::description::{DescriptionError, ModelDescription};
 
-/// The FMI platform tuple of this build.
+/// The FMI 3.0 platform tuple of this build.
 pub const PLATFORM: &str = "x86_64-linux";
+
+/// FMI 2.0's name for it.
+pub const PLATFORM2: &str = "linux64";
 
 /// Why an FMU could not be loaded or called; names the file.
 #[derive(Debug, thiserror::Error)]
@@ -52,8 +55,10 @@ pub enum FmuErrorKind {
     #[error("{0}: cosim's model-exchange master does not handle events yet (use the FMU's co-simulation interface)")]
     Event(String),
     /// No library for this platform.
-    #[error("no binary for {PLATFORM} (binaries/{PLATFORM}/{identifier}.so); it has: {has}")]
+    #[error("no binary for {platform} (binaries/{platform}/{identifier}.so); it has: {has}")]
     NoBinary {
+        /// The platform's name in the FMU's FMI version.
+        platform: &'static str,
         /// The model identifier.
         identifier: String,
         /// The platforms it has.
@@ -131,8 +136,13 @@ struct Functions {
 
 /// The functions of the interface instantiated.
 enum Calls {
-    CoSimulation { instantiate: InstantiateCoSimulation, do_step: DoStep },
+    CoSimulation {
+        instantiate: InstantiateCoSimulation,
+        do_step: DoStep,
+    },
     ModelExchange(Box<ExchangeCalls>),
+    /// An FMI 2.0 FMU's, of either interface.
+    Fmi2(Box<crate::fmi2::Api>),
 }
 
 /// The model-exchange functions cosim calls.
@@ -155,7 +165,8 @@ pub struct Fmu {
     description: ModelDescription,
     dir: PathBuf,
     library: *mut c_void,
-    f: Functions,
+    /// FMI 3.0's functions of both interfaces; none for FMI 2.0.
+    f: Option<Functions>,
     calls: Calls,
     instance: Instance,
     initialized: bool,
@@ -165,6 +176,19 @@ pub struct Fmu {
 // SAFETY: an FMU instance is called by one thread at a time (`&mut self`);
 // FMI ties an instance to no thread.
 unsafe impl Send for Fmu {}
+
+/// FMI 2.0's logger is variadic: the message is kept as given, unformatted
+/// (the Reference FMUs' framework formats it before the call).
+unsafe extern "C" fn keep_message2(
+    env: *mut c_void,
+    _instance: *const c_char,
+    status: Status,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: as keep_message's.
+    unsafe { keep_message(env, status, category, message) }
+}
 
 unsafe extern "C" fn keep_message(env: *mut c_void, status: Status, _category: *const c_char, message: *const c_char) {
     if env.is_null() || message.is_null() || status < 1 {
@@ -177,15 +201,14 @@ unsafe extern "C" fn keep_message(env: *mut c_void, status: Status, _category: *
     }
 }
 
-fn status_name(s: Status) -> &'static str {
-    match s {
-        0 => "fmi3OK",
-        1 => "fmi3Warning",
-        2 => "fmi3Discard",
-        3 => "fmi3Error",
-        4 => "fmi3Fatal",
-        _ => "an unknown status",
-    }
+/// The status `s` as the FMI version of `function` names it.
+fn status_name(function: &str, s: Status) -> &'static str {
+    let names = if function.starts_with("fmi2") {
+        ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
+    } else {
+        ["fmi3OK", "fmi3Warning", "fmi3Discard", "fmi3Error", "fmi3Fatal", "an unknown status"]
+    };
+    usize::try_from(s).ok().and_then(|i| names.get(i)).copied().unwrap_or("an unknown status")
 }
 
 static NEXT_DIR: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -227,14 +250,15 @@ impl Fmu {
             Interface::CoSimulation => description.co_simulation.clone().ok_or(FmuErrorKind::NoCoSimulation)?,
             Interface::ModelExchange => description.model_exchange.clone().ok_or(FmuErrorKind::NoModelExchange)?,
         };
-        let so = dir.join("binaries").join(PLATFORM).join(format!("{identifier}.so"));
+        let platform = if description.is_fmi2() { PLATFORM2 } else { PLATFORM };
+        let so = dir.join("binaries").join(platform).join(format!("{identifier}.so"));
         if !so.is_file() {
             let mut has: Vec<String> = std::fs::read_dir(dir.join("binaries"))
                 .map(|d| d.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect())
                 .unwrap_or_default();
             has.sort();
             let has = if has.is_empty() { "no binaries at all".to_string() } else { has.join(", ") };
-            return Err(FmuErrorKind::NoBinary { identifier, has });
+            return Err(FmuErrorKind::NoBinary { platform, identifier, has });
         }
         let c_path = CString::new(so.as_os_str().as_encoded_bytes()).map_err(|_| FmuErrorKind::Library("a NUL in the path".into()))?;
         // SAFETY: dlopen of a path; the library's initialisers run, as loading any FMU does.
@@ -247,7 +271,14 @@ impl Fmu {
             let p = unsafe { libc::dlsym(library, name.as_ptr()) };
             if p.is_null() { Err(FmuErrorKind::Library(format!("{identifier}.so lacks {}", name.to_string_lossy()))) } else { Ok(p) }
         };
+        let log = Box::new(Mutex::new(Vec::new()));
+        let env = &*log as *const Mutex<Vec<String>> as *mut c_void;
         let functions = (|| {
+            if description.is_fmi2() {
+                // SAFETY: `symbol` finds the named functions in the FMU's library.
+                let api = unsafe { crate::fmi2::Api::load(symbol, interface, keep_message2, env)? };
+                return Ok((None, Calls::Fmi2(Box::new(api))));
+            }
             // SAFETY: each symbol is the FMI 3.0 function of that name, of the type fmi3FunctionTypes.h gives it.
             unsafe {
                 let f = Functions {
@@ -288,7 +319,7 @@ impl Fmu {
                         )?),
                     })),
                 };
-                Ok((f, calls))
+                Ok((Some(f), calls))
             }
         })();
         let (f, calls) = match functions {
@@ -308,7 +339,7 @@ impl Fmu {
             calls,
             instance: std::ptr::null_mut(),
             initialized: false,
-            log: Box::new(Mutex::new(Vec::new())),
+            log,
         };
         let resources = format!("{}/", dir.join("resources").display());
         let (name, token, resources) = (
@@ -316,7 +347,6 @@ impl Fmu {
             CString::new(fmu.description.instantiation_token.clone()).unwrap_or_default(),
             CString::new(resources).unwrap_or_default(),
         );
-        let env = &*fmu.log as *const Mutex<Vec<String>> as *mut c_void;
         // SAFETY: the FMU's instantiate with C strings that outlive the call and our log callback with its environment, which lives as long as the instance.
         let (instance, function) = unsafe {
             match &fmu.calls {
@@ -341,6 +371,7 @@ impl Fmu {
                     (me.instantiate)(name.as_ptr(), token.as_ptr(), resources.as_ptr(), false, false, env, Some(keep_message)),
                     "fmi3InstantiateModelExchange",
                 ),
+                Calls::Fmi2(api) => (api.instantiate(&name, &token, &fmu.dir.join("resources")), "fmi2Instantiate"),
             }
         };
         fmu.instance = instance;
@@ -352,9 +383,11 @@ impl Fmu {
 
     /// The interface it was instantiated with.
     pub fn interface(&self) -> Interface {
-        match self.calls {
+        match &self.calls {
             Calls::CoSimulation { .. } => Interface::CoSimulation,
             Calls::ModelExchange(_) => Interface::ModelExchange,
+            Calls::Fmi2(api) if api.exchange.is_some() => Interface::ModelExchange,
+            Calls::Fmi2(_) => Interface::CoSimulation,
         }
     }
 
@@ -386,7 +419,7 @@ impl Fmu {
         if (0..=1).contains(&status) {
             return Ok(());
         }
-        Err(self.error(FmuErrorKind::Call { function, status: status_name(status), messages: self.messages() }))
+        Err(self.error(FmuErrorKind::Call { function, status: status_name(function, status), messages: self.messages() }))
     }
 
     /// Enters and leaves initialisation at `start` (s); set parameters
@@ -394,52 +427,105 @@ impl Fmu {
     /// and enters continuous-time mode; one that asks for a time event is
     /// refused ([`FmuErrorKind::Event`]).
     pub fn initialize(&mut self, start: f64) -> Result<(), FmuError> {
-        // SAFETY: the live instance.
-        let s = unsafe { (self.f.enter_initialization)(self.instance, false, 0.0, start, false, 0.0) };
-        self.check("fmi3EnterInitializationMode", s)?;
-        // SAFETY: the live instance.
-        let s = unsafe { (self.f.exit_initialization)(self.instance) };
-        self.check("fmi3ExitInitializationMode", s)?;
-        self.initialized = true;
-        if let Calls::ModelExchange(me) = &self.calls {
-            let (update, enter) = (me.update_discrete_states, me.enter_continuous_time_mode);
-            for _ in 0..100 {
-                let (mut again, mut terminate, mut nominals, mut values, mut timed, mut next) = (false, false, false, false, false, 0.0);
-                // SAFETY: the live instance in event mode and six valid out-pointers.
-                let s = unsafe { update(self.instance, &mut again, &mut terminate, &mut nominals, &mut values, &mut timed, &mut next) };
-                self.check("fmi3UpdateDiscreteStates", s)?;
-                if terminate {
-                    return Err(self.error(FmuErrorKind::Call {
-                        function: "fmi3UpdateDiscreteStates",
-                        status: "terminateSimulation",
-                        messages: self.messages(),
-                    }));
-                }
-                if timed {
-                    return Err(self.error(FmuErrorKind::Event(format!("it asks for a time event at t = {next} s"))));
-                }
-                if !again {
-                    // SAFETY: the live instance in event mode.
-                    let s = unsafe { enter(self.instance) };
-                    return self.check("fmi3EnterContinuousTimeMode", s);
-                }
+        let instance = self.instance;
+        match (&self.calls, &self.f) {
+            (Calls::Fmi2(api), _) => {
+                let (setup, enter, exit) = (api.setup_experiment, api.enter_initialization, api.exit_initialization);
+                // SAFETY: the live instance.
+                let s = unsafe { setup(instance, 0, 0.0, start, 0, 0.0) };
+                self.check("fmi2SetupExperiment", s)?;
+                // SAFETY: the live instance.
+                let s = unsafe { enter(instance) };
+                self.check("fmi2EnterInitializationMode", s)?;
+                // SAFETY: the live instance.
+                let s = unsafe { exit(instance) };
+                self.check("fmi2ExitInitializationMode", s)?;
             }
-            return Err(self.error(FmuErrorKind::Event("its discrete states did not settle in 100 updates".into())));
+            (_, Some(f)) => {
+                let (enter, exit) = (f.enter_initialization, f.exit_initialization);
+                // SAFETY: the live instance.
+                let s = unsafe { enter(instance, false, 0.0, start, false, 0.0) };
+                self.check("fmi3EnterInitializationMode", s)?;
+                // SAFETY: the live instance.
+                let s = unsafe { exit(instance) };
+                self.check("fmi3ExitInitializationMode", s)?;
+            }
+            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+        }
+        self.initialized = true;
+        if self.interface() == Interface::ModelExchange {
+            return self.settle();
         }
         Ok(())
     }
 
-    fn exchange(&self, function: &'static str) -> Result<&ExchangeCalls, FmuError> {
+    /// In event mode after initialisation: updates the discrete states until
+    /// they settle, then enters continuous-time mode.
+    fn settle(&mut self) -> Result<(), FmuError> {
+        let instance = self.instance;
+        for _ in 0..100 {
+            let (update, s, again, terminate, timed, next) = match &self.calls {
+                Calls::Fmi2(api) => {
+                    let me = api.exchange.as_ref().expect("model exchange");
+                    let mut info = crate::fmi2::EventInfo::default();
+                    // SAFETY: the live instance in event mode and a valid out-pointer.
+                    let s = unsafe { (me.new_discrete_states)(instance, &mut info) };
+                    let more = info.new_discrete_states_needed != 0;
+                    (
+                        "fmi2NewDiscreteStates",
+                        s,
+                        more,
+                        info.terminate_simulation != 0,
+                        info.next_event_time_defined != 0,
+                        info.next_event_time,
+                    )
+                }
+                Calls::ModelExchange(me) => {
+                    let (mut again, mut terminate, mut nominals, mut values, mut timed, mut next) =
+                        (false, false, false, false, false, 0.0);
+                    // SAFETY: the live instance in event mode and six valid out-pointers.
+                    let s = unsafe {
+                        (me.update_discrete_states)(instance, &mut again, &mut terminate, &mut nominals, &mut values, &mut timed, &mut next)
+                    };
+                    ("fmi3UpdateDiscreteStates", s, again, terminate, timed, next)
+                }
+                Calls::CoSimulation { .. } => return Err(self.error(FmuErrorKind::WrongInterface("fmi3UpdateDiscreteStates"))),
+            };
+            self.check(update, s)?;
+            if terminate {
+                return Err(self.error(FmuErrorKind::Call { function: update, status: "terminateSimulation", messages: self.messages() }));
+            }
+            if timed {
+                return Err(self.error(FmuErrorKind::Event(format!("it asks for a time event at t = {next} s"))));
+            }
+            if !again {
+                let (enter, name) = match self.exchange("EnterContinuousTimeMode")? {
+                    Exchange::Three(me) => (me.enter_continuous_time_mode, "fmi3EnterContinuousTimeMode"),
+                    Exchange::Two(me) => (me.enter_continuous_time_mode, "fmi2EnterContinuousTimeMode"),
+                };
+                // SAFETY: the live instance in event mode.
+                let s = unsafe { enter(instance) };
+                return self.check(name, s);
+            }
+        }
+        Err(self.error(FmuErrorKind::Event("its discrete states did not settle in 100 updates".into())))
+    }
+
+    fn exchange(&self, function: &'static str) -> Result<Exchange<'_>, FmuError> {
         match &self.calls {
-            Calls::ModelExchange(me) => Ok(me),
-            Calls::CoSimulation { .. } => Err(self.error(FmuErrorKind::WrongInterface(function))),
+            Calls::ModelExchange(me) => Ok(Exchange::Three(me)),
+            Calls::Fmi2(api) if api.exchange.is_some() => Ok(Exchange::Two(api.exchange.as_ref().expect("checked"))),
+            _ => Err(self.error(FmuErrorKind::WrongInterface(function))),
         }
     }
 
-    /// How many continuous states and event indicators it has (model exchange).
+    /// How many continuous states and event indicators it has (model
+    /// exchange; FMI 2.0's from its model description).
     pub fn sizes(&mut self) -> Result<(usize, usize), FmuError> {
-        let me = self.exchange("fmi3GetNumberOfContinuousStates")?;
-        let (states, indicators) = (me.number_of_continuous_states, me.number_of_event_indicators);
+        let (states, indicators) = match self.exchange("fmi3GetNumberOfContinuousStates")? {
+            Exchange::Two(_) => return Ok(self.description.sizes2.unwrap_or_default()),
+            Exchange::Three(me) => (me.number_of_continuous_states, me.number_of_event_indicators),
+        };
         let (mut nx, mut nz) = (0, 0);
         // SAFETY: the live instance and a valid out-pointer.
         let s = unsafe { states(self.instance, &mut nx) };
@@ -452,51 +538,69 @@ impl Fmu {
 
     /// Sets the independent variable (model exchange).
     pub fn set_time(&mut self, t: f64) -> Result<(), FmuError> {
-        let f = self.exchange("fmi3SetTime")?.set_time;
+        let (f, name) = match self.exchange("fmi3SetTime")? {
+            Exchange::Three(me) => (me.set_time, "fmi3SetTime"),
+            Exchange::Two(me) => (me.set_time, "fmi2SetTime"),
+        };
         // SAFETY: the live instance.
         let s = unsafe { f(self.instance, t) };
-        self.check("fmi3SetTime", s)
+        self.check(name, s)
     }
 
     /// Sets the continuous states (model exchange).
     pub fn set_states(&mut self, x: &[f64]) -> Result<(), FmuError> {
-        let f = self.exchange("fmi3SetContinuousStates")?.set_continuous_states;
+        let (f, name) = match self.exchange("fmi3SetContinuousStates")? {
+            Exchange::Three(me) => (me.set_continuous_states, "fmi3SetContinuousStates"),
+            Exchange::Two(me) => (me.set_continuous_states, "fmi2SetContinuousStates"),
+        };
         // SAFETY: the live instance and an array of the length given.
         let s = unsafe { f(self.instance, x.as_ptr(), x.len()) };
-        self.check("fmi3SetContinuousStates", s)
+        self.check(name, s)
     }
 
     /// Reads the continuous states into `x` (model exchange).
     pub fn states(&mut self, x: &mut [f64]) -> Result<(), FmuError> {
-        let f = self.exchange("fmi3GetContinuousStates")?.get_continuous_states;
+        let (f, name) = match self.exchange("fmi3GetContinuousStates")? {
+            Exchange::Three(me) => (me.get_continuous_states, "fmi3GetContinuousStates"),
+            Exchange::Two(me) => (me.get_continuous_states, "fmi2GetContinuousStates"),
+        };
         // SAFETY: the live instance and an array of the length given.
         let s = unsafe { f(self.instance, x.as_mut_ptr(), x.len()) };
-        self.check("fmi3GetContinuousStates", s)
+        self.check(name, s)
     }
 
     /// Reads the states' derivatives at the time, states and inputs set into `dx` (model exchange).
     pub fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), FmuError> {
-        let f = self.exchange("fmi3GetContinuousStateDerivatives")?.get_derivatives;
+        let (f, name) = match self.exchange("fmi3GetContinuousStateDerivatives")? {
+            Exchange::Three(me) => (me.get_derivatives, "fmi3GetContinuousStateDerivatives"),
+            Exchange::Two(me) => (me.get_derivatives, "fmi2GetDerivatives"),
+        };
         // SAFETY: the live instance and an array of the length given.
         let s = unsafe { f(self.instance, dx.as_mut_ptr(), dx.len()) };
-        self.check("fmi3GetContinuousStateDerivatives", s)
+        self.check(name, s)
     }
 
     /// Tells the FMU an integrator step is accepted at the time and states
     /// set (model exchange); one that then asks for an event is refused
     /// ([`FmuErrorKind::Event`]).
     pub fn completed_integrator_step(&mut self) -> Result<(), FmuError> {
-        let f = self.exchange("fmi3CompletedIntegratorStep")?.completed_integrator_step;
-        let (mut event, mut terminate) = (false, false);
-        // SAFETY: the live instance and two valid out-pointers.
-        let s = unsafe { f(self.instance, true, &mut event, &mut terminate) };
-        self.check("fmi3CompletedIntegratorStep", s)?;
+        let (name, s, event, terminate) = match self.exchange("fmi3CompletedIntegratorStep")? {
+            Exchange::Three(me) => {
+                let (mut event, mut terminate) = (false, false);
+                // SAFETY: the live instance and two valid out-pointers.
+                let s = unsafe { (me.completed_integrator_step)(self.instance, true, &mut event, &mut terminate) };
+                ("fmi3CompletedIntegratorStep", s, event, terminate)
+            }
+            Exchange::Two(me) => {
+                let (mut event, mut terminate) = (0, 0);
+                // SAFETY: as above, with FMI 2.0's int booleans.
+                let s = unsafe { (me.completed_integrator_step)(self.instance, 1, &mut event, &mut terminate) };
+                ("fmi2CompletedIntegratorStep", s, event != 0, terminate != 0)
+            }
+        };
+        self.check(name, s)?;
         if terminate {
-            return Err(self.error(FmuErrorKind::Call {
-                function: "fmi3CompletedIntegratorStep",
-                status: "terminateSimulation",
-                messages: self.messages(),
-            }));
+            return Err(self.error(FmuErrorKind::Call { function: name, status: "terminateSimulation", messages: self.messages() }));
         }
         if event {
             return Err(self.error(FmuErrorKind::Event("it asks for an event after an integrator step".into())));
@@ -504,51 +608,75 @@ impl Fmu {
         Ok(())
     }
 
-    /// Sets `Float64` variables.
+    /// Sets `Float64` (FMI 2.0: `Real`) variables.
     pub fn set(&mut self, references: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(references.len(), values.len());
-        // SAFETY: the live instance and two arrays of the lengths given.
-        let s = unsafe { (self.f.set_float64)(self.instance, references.as_ptr(), references.len(), values.as_ptr(), values.len()) };
-        self.check("fmi3SetFloat64", s)
+        let (n, refs, vals) = (references.len(), references.as_ptr(), values.as_ptr());
+        let (name, s) = match (&self.calls, &self.f) {
+            // SAFETY: the live instance and two arrays of the lengths given.
+            (Calls::Fmi2(api), _) => ("fmi2SetReal", unsafe { (api.set_real)(self.instance, refs, n, vals) }),
+            // SAFETY: as above.
+            (_, Some(f)) => ("fmi3SetFloat64", unsafe { (f.set_float64)(self.instance, refs, n, vals, n) }),
+            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+        };
+        self.check(name, s)
     }
 
-    /// Reads `Float64` variables into `values`.
+    /// Reads `Float64` (FMI 2.0: `Real`) variables into `values`.
     pub fn get(&mut self, references: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         assert_eq!(references.len(), values.len());
-        // SAFETY: the live instance and two arrays of the lengths given.
-        let s = unsafe { (self.f.get_float64)(self.instance, references.as_ptr(), references.len(), values.as_mut_ptr(), values.len()) };
-        self.check("fmi3GetFloat64", s)
+        let (n, refs, vals) = (references.len(), references.as_ptr(), values.as_mut_ptr());
+        let (name, s) = match (&self.calls, &self.f) {
+            // SAFETY: the live instance and two arrays of the lengths given.
+            (Calls::Fmi2(api), _) => ("fmi2GetReal", unsafe { (api.get_real)(self.instance, refs, n, vals) }),
+            // SAFETY: as above.
+            (_, Some(f)) => ("fmi3GetFloat64", unsafe { (f.get_float64)(self.instance, refs, n, vals, n) }),
+            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+        };
+        self.check(name, s)
     }
 
     /// One communication step from `t` by `h` (s) (co-simulation).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
-        let Calls::CoSimulation { do_step, .. } = &self.calls else {
-            return Err(self.error(FmuErrorKind::WrongInterface("fmi3DoStep")));
-        };
-        let do_step = *do_step;
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-        // SAFETY: the live instance and four valid out-pointers.
-        let s = unsafe { do_step(self.instance, t, h, true, &mut event, &mut terminate, &mut early, &mut last) };
-        self.check("fmi3DoStep", s)?;
+        let (name, s) = match &self.calls {
+            // SAFETY: the live instance and four valid out-pointers.
+            Calls::CoSimulation { do_step, .. } => {
+                ("fmi3DoStep", unsafe { do_step(self.instance, t, h, true, &mut event, &mut terminate, &mut early, &mut last) })
+            }
+            // SAFETY: the live instance.
+            Calls::Fmi2(api) if api.do_step.is_some() => ("fmi2DoStep", unsafe { (api.do_step.expect("checked"))(self.instance, t, h, 1) }),
+            _ => return Err(self.error(FmuErrorKind::WrongInterface("fmi3DoStep"))),
+        };
+        self.check(name, s)?;
         if terminate {
-            return Err(self.error(FmuErrorKind::Call {
-                function: "fmi3DoStep",
-                status: "terminateSimulation",
-                messages: self.messages(),
-            }));
+            return Err(self.error(FmuErrorKind::Call { function: name, status: "terminateSimulation", messages: self.messages() }));
         }
         Ok(())
     }
 }
 
+/// The model-exchange functions of either FMI version.
+enum Exchange<'a> {
+    Three(&'a ExchangeCalls),
+    Two(&'a crate::fmi2::Exchange),
+}
+
 impl Drop for Fmu {
     fn drop(&mut self) {
+        let (terminate, free) = match (&self.calls, &self.f) {
+            (Calls::Fmi2(api), _) => (api.terminate, api.free),
+            (_, Some(f)) => (f.terminate, f.free),
+            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+        };
         // SAFETY: the live instance, terminated once if initialised and freed once; then its library closed.
         unsafe {
             if self.initialized {
-                (self.f.terminate)(self.instance);
+                terminate(self.instance);
             }
-            (self.f.free)(self.instance);
+            if !self.instance.is_null() {
+                free(self.instance);
+            }
             libc::dlclose(self.library);
         }
         let _ = std::fs::remove_dir_all(&self.dir);

@@ -1,4 +1,4 @@
-//! FMI 3.0 for cosim: the FMU archive ([`archive`]), its model description
+//! FMI 2.0 and 3.0 for cosim: the FMU archive ([`archive`]), its model description
 //! ([`description`]) and an FMU loaded into this process, stepped as a
 //! co-simulation FMU or integrated as a model-exchange one ([`host`]). cosim's own plant as an FMU is the `cosim-fmu`
 //! crate; docs/guide/fmi.md.
@@ -10,6 +10,7 @@
 
 pub mod archive;
 pub mod description;
+mod fmi2;
 pub mod host;
 
 pub use description::{Causality, ModelDescription};

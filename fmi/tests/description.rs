@@ -51,7 +51,7 @@ fn the_reference_dahlquist_description_is_read() {
 }
 
 #[test]
-fn a_description_that_does_not_parse_or_is_not_fmi_3_is_refused_saying_why() {
+fn a_description_that_does_not_parse_or_is_not_fmi_2_or_3_is_refused_saying_why() {
     let cases = [
         (&DAHLQUIST[..400], "does not parse"),
         ("<fmiModelDescription fmiVersion=\"3.0\"><Float64 name=\"x\"/></fmiModelDescription>", "variable x: no valueReference"),
@@ -59,7 +59,11 @@ fn a_description_that_does_not_parse_or_is_not_fmi_3_is_refused_saying_why() {
             "<fmiModelDescription fmiVersion=\"3.0\"><Float64 name=\"x\" valueReference=\"1\" start=\"one\"/></fmiModelDescription>",
             "start \"one\"",
         ),
-        ("<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\"/>", "FMI 2.0 is not supported yet"),
+        ("<fmiModelDescription fmiVersion=\"1.0\" modelName=\"m\"/>", "fmiVersion 1.0: cosim reads FMI 2.0 and 3.0 FMUs"),
+        (
+            "<fmiModelDescription fmiVersion=\"2.0\" numberOfEventIndicators=\"two\"/>",
+            "numberOfEventIndicators \"two\" is not a whole number",
+        ),
         ("<other/>", "not fmiModelDescription"),
         ("", "no fmiModelDescription"),
     ];
@@ -67,4 +71,20 @@ fn a_description_that_does_not_parse_or_is_not_fmi_3_is_refused_saying_why() {
         let e = ModelDescription::parse(xml).unwrap_err().to_string();
         assert!(e.contains(expected), "{xml:?}: {e}");
     }
+}
+
+#[test]
+fn the_reference_dahlquist_fmi2_description_is_read_as_the_fmi3_one() {
+    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fmus/reference/Dahlquist/FMI2.xml")).unwrap();
+    let two = ModelDescription::parse(&xml).unwrap();
+    let three = ModelDescription::parse(DAHLQUIST).unwrap();
+    assert!(two.is_fmi2() && !three.is_fmi2());
+    assert_eq!(two.instantiation_token, three.instantiation_token, "the guid");
+    assert_eq!((two.co_simulation.as_deref(), two.model_exchange.as_deref()), (Some("Dahlquist"), Some("Dahlquist")));
+    // FMI 2.0 numbers its variables from 1 in ModelStructure, but the value references are the same.
+    let named = |md: &ModelDescription| md.float64.iter().map(|v| (v.name.clone(), v.reference, v.causality, v.start)).collect::<Vec<_>>();
+    assert_eq!(named(&two), named(&three));
+    assert_eq!(two.sizes2, Some((1, 0)), "one state (Derivatives), no event indicators");
+    let vdp = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fmus/reference/VanDerPol/FMI2.xml")).unwrap();
+    assert_eq!(ModelDescription::parse(&vdp).unwrap().sizes2, Some((2, 0)));
 }

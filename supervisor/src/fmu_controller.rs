@@ -1,4 +1,4 @@
-//! `[controller] kind = "fmu"`: an FMI 3.0 co-simulation FMU as the control
+//! `[controller] kind = "fmu"`: an FMI 2.0 or 3.0 co-simulation FMU as the control
 //! law (docs/guide/fmi.md), under cosim's observer, faults and timing: a
 //! controller exported from Simulink or Modelica runs here as cosim's own.
 //!

@@ -1,4 +1,4 @@
-//! `[drive.fmu]`: an FMI 3.0 co-simulation FMU as the motors and current
+//! `[drive.fmu]`: an FMI 2.0 or 3.0 co-simulation FMU as the motors and current
 //! loops of every joint (docs/guide/fmi.md), in place of the built-in
 //! model of `plant::drive`. `[drive]` keeps its rate and the mechanical
 //! keys (the rotors' reflected inertia, the encoder).

@@ -1,4 +1,4 @@
-//! `[plant.fmu]`: an FMI 3.0 FMU as the whole plant (torques in, `q` and
+//! `[plant.fmu]`: an FMI 2.0 or 3.0 FMU as the whole plant (torques in, `q` and
 //! `q̇` out) in place of cosim's rigid body, friction, disturbance and (for
 //! a co-simulation FMU) integrator (docs/guide/fmi.md). `[robot]` stays
 //! the controller's nominal model and the reference's kinematics.
@@ -41,7 +41,7 @@ impl PlantSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FmuPlantSpec {
-    /// The FMU file (FMI 3.0), relative to the scenario file.
+    /// The FMU file (FMI 2.0 or 3.0), relative to the scenario file.
     pub path: PathBuf,
     /// Which of its interfaces runs it; default: co-simulation if it offers
     /// it, else model exchange.
