@@ -340,6 +340,45 @@ impl Drop for Tmux {
     }
 }
 
+/// The FMI 2.0 model description of a co-simulation FMU described by the
+/// FMI 3.0 `xml` (its `Float64` variables as `Real` ones, the same value
+/// references, causalities, units and starts), for `tests/fmus/fmi2/face.c`.
+pub fn fmi2_description(xml: &str) -> String {
+    let md = fmi::ModelDescription::parse(xml).unwrap();
+    let id = md.co_simulation.clone().expect("a co-simulation FMU");
+    let mut out = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\">\n<CoSimulation modelIdentifier=\"{id}\"/>\n<ModelVariables>\n",
+        md.model_name, md.instantiation_token
+    );
+    for v in &md.float64 {
+        let causality = match v.causality {
+            fmi::Causality::Input => "input",
+            fmi::Causality::Output => "output",
+            fmi::Causality::Parameter => "parameter",
+            fmi::Causality::Independent => "independent",
+            fmi::Causality::Other => "local",
+        };
+        let unit = v.unit.as_ref().map(|u| format!(" unit=\"{u}\"")).unwrap_or_default();
+        let start = v.start.map(|x| format!(" start=\"{x:e}\"")).unwrap_or_default();
+        out += &format!(
+            "<ScalarVariable name=\"{}\" valueReference=\"{}\" causality=\"{causality}\"><Real{unit}{start}/></ScalarVariable>\n",
+            v.name, v.reference
+        );
+    }
+    out + "</ModelVariables>\n<ModelStructure/>\n</fmiModelDescription>\n"
+}
+
+/// The C `sources` of an FMU written against FMI 3.0, described by the FMI
+/// 3.0 `xml`, built as the FMI 2.0 co-simulation FMU `dir/<id>.fmu` with
+/// `tests/fmus/fmi2/face.c` beside them.
+pub fn fmi2_c_fmu(dir: &Path, id: &str, sources: &[PathBuf], xml: &str) -> PathBuf {
+    let description = dir.join(format!("{id}.fmi2.xml"));
+    std::fs::write(&description, fmi2_description(xml)).unwrap();
+    let face = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/fmi2/face.c");
+    let sources: Vec<PathBuf> = sources.iter().cloned().chain([face]).collect();
+    c_fmu(dir, id, &[], &sources, &description)
+}
+
 /// Compiles the model in `model_dir` (`config.h`, `model.c`,
 /// `FMI<version>.xml`) on the Reference FMUs' framework
 /// (tests/fmus/reference, BSD-2-Clause) for FMI `version` (2 or 3), with

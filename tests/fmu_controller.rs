@@ -1,7 +1,8 @@
 //! `[controller] kind = "fmu"`: a PD law written in C as an FMU
 //! (tests/fmus/pd/, apart from cosim's `pd`) under cosim's observer, an
 //! actuator fault, latency and jitter: the trace of cosim's own PD, byte
-//! for byte, distributed and in-process; a bad one refused naming the key;
+//! for byte, distributed and in-process, and as an FMI 2.0 build of the
+//! same C; a bad one refused naming the key;
 //! one that fails stops the run naming the controller.
 
 use std::path::{Path, PathBuf};
@@ -24,6 +25,13 @@ fn pd_fmu(dir: &Path) -> PathBuf {
     c_fmu(dir, "pd", &[], &[src.join("pd.c")], &src.join("modelDescription.xml"))
 }
 
+/// The same C as an FMI 2.0 FMU (tests/fmus/fmi2/face.c).
+fn pd_fmu_fmi2(dir: &Path) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/pd");
+    let text = std::fs::read_to_string(src.join("modelDescription.xml")).unwrap().replace("\"pd\"", "\"pd2\"");
+    fmi2_c_fmu(dir, "pd2", &[src.join("pd.c")], &text)
+}
+
 fn fmu_law(fmu: &Path, extra: &str) -> String {
     format!("kind = \"fmu\"\npath = {:?}\n{extra}parameters = {{ kp = 400.0, kd = 40.0 }}\n", fmu.display().to_string())
 }
@@ -36,11 +44,13 @@ fn a_c_pd_fmu_as_the_controller_gives_cosims_pd_trace_under_faults_and_latency()
     let o = run(&built_in, &dir.join("built-in"), &["--in-process"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let with_fmu = scenario(&dir, "fmu", &fmu_law(&fmu, ""));
-    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
-        let out = dir.join(name);
-        let o = run(&with_fmu, &out, &extra.into_iter().collect::<Vec<_>>());
+    let with_fmi2 = scenario(&dir, "fmi2", &fmu_law(&pd_fmu_fmi2(&dir), ""));
+    let runs = [("distributed", &with_fmu, None), ("in-process", &with_fmu, Some("--in-process")), ("FMI 2.0", &with_fmi2, None)];
+    for (name, scenario, extra) in runs {
+        let out = dir.join(name.replace(' ', "-"));
+        let o = run(scenario, &out, &extra.into_iter().collect::<Vec<_>>());
         assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
-        assert_eq!(summary(&out)["engine"], name);
+        assert_eq!(summary(&out)["engine"], extra.map_or("distributed", |_| "in-process"));
         assert!(trace(&out) == trace(&dir.join("built-in")), "{name}: the FMU law's trace differs from cosim's PD's");
     }
     // The law is a PD of the estimate: recomputed from the trace.

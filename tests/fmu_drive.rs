@@ -2,7 +2,7 @@
 //! motor and current loop as the built-in `[drive]`, coded apart from it)
 //! under docs/papers/003.md's fault-tolerant law with an open phase: the
 //! built-in drive and the FMU drive give the same trace, distributed and
-//! in-process; bad drive FMUs are refused naming the key; a drive FMU that
+//! in-process, and as an FMI 2.0 build of the same C; bad drive FMUs are refused naming the key; a drive FMU that
 //! fails stops the run naming the drive.
 
 use std::path::{Path, PathBuf};
@@ -28,6 +28,14 @@ fn dcmotor(dir: &Path, id: &str, edit: impl Fn(&str) -> String) -> PathBuf {
     let c = dir.join(format!("{id}.c"));
     std::fs::copy(src.join("dcmotor.c"), &c).unwrap();
     c_fmu(dir, id, &[], &[c], &xml)
+}
+
+/// tests/fmus/dcmotor built for FMI 2.0 (`tests/fmus/fmi2/face.c` over
+/// the same C) into `dir/dcmotor2.fmu`.
+fn dcmotor_fmi2(dir: &Path) -> PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/dcmotor");
+    let text = std::fs::read_to_string(src.join("modelDescription.xml")).unwrap().replace("\"dcmotor\"", "\"dcmotor2\"");
+    fmi2_c_fmu(dir, "dcmotor2", &[src.join("dcmotor.c")], &text)
 }
 
 /// The example with its FMU at `fmu`, `edit`ed, in `dir/<name>.toml`.
@@ -68,6 +76,8 @@ fn the_c_drive_fmu_gives_the_built_in_drives_trace_under_003_with_an_open_phase(
     let runs = [
         ("distributed", with_drive_fmu(&dir, "fmu", &fmu, |t| t + MORE_FAULTS), None),
         ("in-process", with_drive_fmu(&dir, "fmu", &fmu, |t| t + MORE_FAULTS), Some("--in-process")),
+        // The same C as an FMI 2.0 FMU.
+        ("FMI 2.0", with_drive_fmu(&dir, "fmi2", &dcmotor_fmi2(&dir), |t| t + MORE_FAULTS), Some("--in-process")),
         // The FMU kept in configs/ for the example.
         (
             "the example's FMU",
