@@ -136,13 +136,16 @@ struct Functions {
 
 /// The functions of the interface instantiated.
 enum Calls {
-    CoSimulation {
-        instantiate: InstantiateCoSimulation,
-        do_step: DoStep,
-    },
+    CoSimulation { instantiate: InstantiateCoSimulation, do_step: DoStep },
     ModelExchange(Box<ExchangeCalls>),
+}
+
+/// The functions of an FMU's version and interface.
+enum Api {
+    /// FMI 3.0's functions of both interfaces, and those of the one instantiated.
+    Three { f: Functions, calls: Calls },
     /// An FMI 2.0 FMU's, of either interface.
-    Fmi2(Box<crate::fmi2::Api>),
+    Two(Box<crate::fmi2::Api>),
 }
 
 /// The model-exchange functions cosim calls.
@@ -165,9 +168,7 @@ pub struct Fmu {
     description: ModelDescription,
     dir: PathBuf,
     library: *mut c_void,
-    /// FMI 3.0's functions of both interfaces; none for FMI 2.0.
-    f: Option<Functions>,
-    calls: Calls,
+    api: Api,
     instance: Instance,
     initialized: bool,
     log: Box<Mutex<Vec<String>>>,
@@ -277,7 +278,7 @@ impl Fmu {
             if description.is_fmi2() {
                 // SAFETY: `symbol` finds the named functions in the FMU's library.
                 let api = unsafe { crate::fmi2::Api::load(symbol, interface, keep_message2, env)? };
-                return Ok((None, Calls::Fmi2(Box::new(api))));
+                return Ok(Api::Two(Box::new(api)));
             }
             // SAFETY: each symbol is the FMI 3.0 function of that name, of the type fmi3FunctionTypes.h gives it.
             unsafe {
@@ -319,11 +320,11 @@ impl Fmu {
                         )?),
                     })),
                 };
-                Ok((Some(f), calls))
+                Ok(Api::Three { f, calls })
             }
         })();
-        let (f, calls) = match functions {
-            Ok(f) => f,
+        let api = match functions {
+            Ok(api) => api,
             Err(e) => {
                 // SAFETY: the handle dlopen returned, closed once.
                 unsafe { libc::dlclose(library) };
@@ -335,8 +336,7 @@ impl Fmu {
             description,
             dir: dir.to_path_buf(),
             library,
-            f,
-            calls,
+            api,
             instance: std::ptr::null_mut(),
             initialized: false,
             log,
@@ -349,8 +349,8 @@ impl Fmu {
         );
         // SAFETY: the FMU's instantiate with C strings that outlive the call and our log callback with its environment, which lives as long as the instance.
         let (instance, function) = unsafe {
-            match &fmu.calls {
-                Calls::CoSimulation { instantiate, .. } => (
+            match &fmu.api {
+                Api::Three { calls: Calls::CoSimulation { instantiate, .. }, .. } => (
                     instantiate(
                         name.as_ptr(),
                         token.as_ptr(),
@@ -367,11 +367,11 @@ impl Fmu {
                     ),
                     "fmi3InstantiateCoSimulation",
                 ),
-                Calls::ModelExchange(me) => (
+                Api::Three { calls: Calls::ModelExchange(me), .. } => (
                     (me.instantiate)(name.as_ptr(), token.as_ptr(), resources.as_ptr(), false, false, env, Some(keep_message)),
                     "fmi3InstantiateModelExchange",
                 ),
-                Calls::Fmi2(api) => (api.instantiate(&name, &token, &fmu.dir.join("resources")), "fmi2Instantiate"),
+                Api::Two(api) => (api.instantiate(&name, &token, &fmu.dir.join("resources")), "fmi2Instantiate"),
             }
         };
         fmu.instance = instance;
@@ -383,11 +383,11 @@ impl Fmu {
 
     /// The interface it was instantiated with.
     pub fn interface(&self) -> Interface {
-        match &self.calls {
-            Calls::CoSimulation { .. } => Interface::CoSimulation,
-            Calls::ModelExchange(_) => Interface::ModelExchange,
-            Calls::Fmi2(api) if api.exchange.is_some() => Interface::ModelExchange,
-            Calls::Fmi2(_) => Interface::CoSimulation,
+        match &self.api {
+            Api::Three { calls: Calls::CoSimulation { .. }, .. } => Interface::CoSimulation,
+            Api::Three { calls: Calls::ModelExchange(_), .. } => Interface::ModelExchange,
+            Api::Two(api) if api.exchange.is_some() => Interface::ModelExchange,
+            Api::Two(_) => Interface::CoSimulation,
         }
     }
 
@@ -428,8 +428,8 @@ impl Fmu {
     /// refused ([`FmuErrorKind::Event`]).
     pub fn initialize(&mut self, start: f64) -> Result<(), FmuError> {
         let instance = self.instance;
-        match (&self.calls, &self.f) {
-            (Calls::Fmi2(api), _) => {
+        match &self.api {
+            Api::Two(api) => {
                 let (setup, enter, exit) = (api.setup_experiment, api.enter_initialization, api.exit_initialization);
                 // SAFETY: the live instance.
                 let s = unsafe { setup(instance, 0, 0.0, start, 0, 0.0) };
@@ -441,7 +441,7 @@ impl Fmu {
                 let s = unsafe { exit(instance) };
                 self.check("fmi2ExitInitializationMode", s)?;
             }
-            (_, Some(f)) => {
+            Api::Three { f, .. } => {
                 let (enter, exit) = (f.enter_initialization, f.exit_initialization);
                 // SAFETY: the live instance.
                 let s = unsafe { enter(instance, false, 0.0, start, false, 0.0) };
@@ -450,7 +450,6 @@ impl Fmu {
                 let s = unsafe { exit(instance) };
                 self.check("fmi3ExitInitializationMode", s)?;
             }
-            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
         }
         self.initialized = true;
         if self.interface() == Interface::ModelExchange {
@@ -464,8 +463,8 @@ impl Fmu {
     fn settle(&mut self) -> Result<(), FmuError> {
         let instance = self.instance;
         for _ in 0..100 {
-            let (update, s, again, terminate, timed, next) = match &self.calls {
-                Calls::Fmi2(api) => {
+            let (update, s, again, terminate, timed, next) = match &self.api {
+                Api::Two(api) => {
                     let me = api.exchange.as_ref().expect("model exchange");
                     let mut info = crate::fmi2::EventInfo::default();
                     // SAFETY: the live instance in event mode and a valid out-pointer.
@@ -480,7 +479,7 @@ impl Fmu {
                         info.next_event_time,
                     )
                 }
-                Calls::ModelExchange(me) => {
+                Api::Three { calls: Calls::ModelExchange(me), .. } => {
                     let (mut again, mut terminate, mut nominals, mut values, mut timed, mut next) =
                         (false, false, false, false, false, 0.0);
                     // SAFETY: the live instance in event mode and six valid out-pointers.
@@ -489,7 +488,9 @@ impl Fmu {
                     };
                     ("fmi3UpdateDiscreteStates", s, again, terminate, timed, next)
                 }
-                Calls::CoSimulation { .. } => return Err(self.error(FmuErrorKind::WrongInterface("fmi3UpdateDiscreteStates"))),
+                Api::Three { calls: Calls::CoSimulation { .. }, .. } => {
+                    return Err(self.error(FmuErrorKind::WrongInterface("fmi3UpdateDiscreteStates")));
+                }
             };
             self.check(update, s)?;
             if terminate {
@@ -512,9 +513,9 @@ impl Fmu {
     }
 
     fn exchange(&self, function: &'static str) -> Result<Exchange<'_>, FmuError> {
-        match &self.calls {
-            Calls::ModelExchange(me) => Ok(Exchange::Three(me)),
-            Calls::Fmi2(api) if api.exchange.is_some() => Ok(Exchange::Two(api.exchange.as_ref().expect("checked"))),
+        match &self.api {
+            Api::Three { calls: Calls::ModelExchange(me), .. } => Ok(Exchange::Three(me)),
+            Api::Two(api) if api.exchange.is_some() => Ok(Exchange::Two(api.exchange.as_ref().expect("checked"))),
             _ => Err(self.error(FmuErrorKind::WrongInterface(function))),
         }
     }
@@ -612,12 +613,11 @@ impl Fmu {
     pub fn set(&mut self, references: &[u32], values: &[f64]) -> Result<(), FmuError> {
         assert_eq!(references.len(), values.len());
         let (n, refs, vals) = (references.len(), references.as_ptr(), values.as_ptr());
-        let (name, s) = match (&self.calls, &self.f) {
+        let (name, s) = match &self.api {
             // SAFETY: the live instance and two arrays of the lengths given.
-            (Calls::Fmi2(api), _) => ("fmi2SetReal", unsafe { (api.set_real)(self.instance, refs, n, vals) }),
+            Api::Two(api) => ("fmi2SetReal", unsafe { (api.set_real)(self.instance, refs, n, vals) }),
             // SAFETY: as above.
-            (_, Some(f)) => ("fmi3SetFloat64", unsafe { (f.set_float64)(self.instance, refs, n, vals, n) }),
-            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+            Api::Three { f, .. } => ("fmi3SetFloat64", unsafe { (f.set_float64)(self.instance, refs, n, vals, n) }),
         };
         self.check(name, s)
     }
@@ -626,12 +626,11 @@ impl Fmu {
     pub fn get(&mut self, references: &[u32], values: &mut [f64]) -> Result<(), FmuError> {
         assert_eq!(references.len(), values.len());
         let (n, refs, vals) = (references.len(), references.as_ptr(), values.as_mut_ptr());
-        let (name, s) = match (&self.calls, &self.f) {
+        let (name, s) = match &self.api {
             // SAFETY: the live instance and two arrays of the lengths given.
-            (Calls::Fmi2(api), _) => ("fmi2GetReal", unsafe { (api.get_real)(self.instance, refs, n, vals) }),
+            Api::Two(api) => ("fmi2GetReal", unsafe { (api.get_real)(self.instance, refs, n, vals) }),
             // SAFETY: as above.
-            (_, Some(f)) => ("fmi3GetFloat64", unsafe { (f.get_float64)(self.instance, refs, n, vals, n) }),
-            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+            Api::Three { f, .. } => ("fmi3GetFloat64", unsafe { (f.get_float64)(self.instance, refs, n, vals, n) }),
         };
         self.check(name, s)
     }
@@ -639,13 +638,13 @@ impl Fmu {
     /// One communication step from `t` by `h` (s) (co-simulation).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-        let (name, s) = match &self.calls {
+        let (name, s) = match &self.api {
             // SAFETY: the live instance and four valid out-pointers.
-            Calls::CoSimulation { do_step, .. } => {
+            Api::Three { calls: Calls::CoSimulation { do_step, .. }, .. } => {
                 ("fmi3DoStep", unsafe { do_step(self.instance, t, h, true, &mut event, &mut terminate, &mut early, &mut last) })
             }
             // SAFETY: the live instance.
-            Calls::Fmi2(api) if api.do_step.is_some() => ("fmi2DoStep", unsafe { (api.do_step.expect("checked"))(self.instance, t, h, 1) }),
+            Api::Two(api) if api.do_step.is_some() => ("fmi2DoStep", unsafe { (api.do_step.expect("checked"))(self.instance, t, h, 1) }),
             _ => return Err(self.error(FmuErrorKind::WrongInterface("fmi3DoStep"))),
         };
         self.check(name, s)?;
@@ -664,10 +663,9 @@ enum Exchange<'a> {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        let (terminate, free) = match (&self.calls, &self.f) {
-            (Calls::Fmi2(api), _) => (api.terminate, api.free),
-            (_, Some(f)) => (f.terminate, f.free),
-            (_, None) => unreachable!("FMI 3.0 calls come with their functions"),
+        let (terminate, free) = match &self.api {
+            Api::Two(api) => (api.terminate, api.free),
+            Api::Three { f, .. } => (f.terminate, f.free),
         };
         // SAFETY: the live instance, terminated once if initialised and freed once; then its library closed.
         unsafe {
