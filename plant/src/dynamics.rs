@@ -31,7 +31,7 @@ pub trait Dynamics<const N: usize>: Send + Sync {
     /// positive definite. Models with a sparse `M` override it with the same
     /// steps minus the zero terms.
     fn solve_mass(&self, m: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
-        m.cholesky().map(|c| c.solve(b))
+        cholesky_solve(m, b)
     }
 
     /// The Coriolis matrix `C(q, q̇)` of the Christoffel symbols (so that
@@ -40,6 +40,53 @@ pub trait Dynamics<const N: usize>: Send + Sync {
     fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N> {
         christoffel_coriolis(|x| self.mass_matrix(x), q, qd)
     }
+}
+
+/// `M⁻¹ b` by Cholesky, equal to the bit to nalgebra's
+/// `m.cholesky().map(|c| c.solve(b))`: its steps in its order (the
+/// factor column by column from the lower triangle, `L y = b`, then
+/// `Lᵀ x = y` with its dot products), on fixed-size arrays. nalgebra
+/// accumulates dot products of 8 or more terms in 8 lanes, so `N > 8`
+/// calls nalgebra itself.
+pub fn cholesky_solve<const N: usize>(m: &Matrix<N>, b: &Vector<N>) -> Option<Vector<N>> {
+    if N > 8 {
+        return m.cholesky().map(|c| c.solve(b));
+    }
+    let mut l = *m;
+    for j in 0..N {
+        for k in 0..j {
+            let f = -l[(j, k)];
+            for i in j..N {
+                l[(i, j)] += f * l[(i, k)];
+            }
+        }
+        // nalgebra refuses a zero pivot and one without a real root.
+        let d = l[(j, j)];
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..N {
+            l[(i, j)] /= d;
+        }
+    }
+    let mut x = *b;
+    for i in 0..N {
+        let c = x[i] / l[(i, i)];
+        x[i] = c;
+        for r in i + 1..N {
+            x[r] += -c * l[(r, i)];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut dot = 0.0;
+        for r in i + 1..N {
+            dot += l[(r, i)] * x[r];
+        }
+        x[i] = (x[i] - dot) / l[(i, i)];
+    }
+    Some(x)
 }
 
 /// `C_kj = Σ_i ½ (∂m_kj/∂q_i + ∂m_ki/∂q_j − ∂m_ij/∂q_k) q̇_i`, with the

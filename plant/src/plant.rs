@@ -265,8 +265,14 @@ impl<const N: usize> Plant<N> {
                 },
                 None => {
                     let (model, friction, dist) = (&*self.model, &self.friction, &self.disturbance);
-                    self.integrator
-                        .step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| forward_dynamics(model, friction, dist, t, q, v, &tau))
+                    // RK4's middle stages share an instant: D(t) once for both.
+                    let mut d = (f64::NAN, Vector::<N>::zeros());
+                    self.integrator.step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| {
+                        if t != d.0 {
+                            d = (t, dist.at(t));
+                        }
+                        dynamics_under(model, friction, &d.1, q, v, &tau)
+                    })
                 }
             };
             // The drive over the same segment, from the same instant's state.
@@ -302,7 +308,20 @@ pub fn forward_dynamics<const N: usize>(
     qd: &Vector<N>,
     tau: &Vector<N>,
 ) -> Vector<N> {
+    dynamics_under(model, friction, &disturbance.at(t), q, qd, tau)
+}
+
+/// [`forward_dynamics`] under the disturbance torque `d` already evaluated.
+#[inline]
+fn dynamics_under<const N: usize>(
+    model: &dyn Dynamics<N>,
+    friction: &Friction<N>,
+    d: &Vector<N>,
+    q: &Vector<N>,
+    qd: &Vector<N>,
+    tau: &Vector<N>,
+) -> Vector<N> {
     let terms = model.terms(q, qd);
-    let rhs = tau - terms.cqd - terms.g - friction.torque(qd) - disturbance.at(t);
+    let rhs = tau - terms.cqd - terms.g - friction.torque(qd) - d;
     model.solve_mass(&terms.m, &rhs).unwrap_or_else(|| Vector::repeat(f64::NAN))
 }

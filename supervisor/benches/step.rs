@@ -44,6 +44,7 @@ fn examples(c: &mut Criterion) {
     bench_scenario::<3>(c, "elbow3-ctc-rk4-inline-writer", elbow3, &["run.duration=10", "recording.writer=inline"]);
     bench_scenario::<3>(c, "elbow3-ctc-rk4-no-trace", elbow3, &["run.duration=10", "recording.every=1000000000"]);
     bench_scenario::<3>(c, "puma560-ctc-rk4", include_str!("../../configs/examples/puma560-ctc.toml"), &["run.duration=10"]);
+    bench_scenario::<3>(c, "drive-puma560-ctc", include_str!("../../configs/examples/drive-puma560-ctc.toml"), &["run.duration=10"]);
     bench_scenario::<4>(c, "srs4-pd-gravity-rk4", include_str!("../../configs/examples/srs4-pd-gravity.toml"), &["run.duration=10"]);
 }
 

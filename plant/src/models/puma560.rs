@@ -206,9 +206,8 @@ impl Puma560 {
     }
 }
 
-impl Dynamics<3> for Puma560 {
-    fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
-        let t = trig(q);
+impl Puma560 {
+    fn mass_matrix_at(&self, t: &Trig) -> Matrix<3> {
         let i = |n: usize| self.k.i[n - 1];
         let im = self.k.im;
         let (ss23, sc23, sc2, cc2) = (t.s23 * t.s23, t.s23 * t.c23, t.s2 * t.c2, t.c2 * t.c2);
@@ -227,8 +226,7 @@ impl Dynamics<3> for Puma560 {
         let m33 = im[2] + i(6) + 2.0 * i(15);
         Matrix::<3>::new(m11, m12, m13, m12, m22, m23, m13, m23, m33)
     }
-    fn coriolis(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
-        let t = trig(q);
+    fn coriolis_at(&self, t: &Trig, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
         let i = |n: usize| self.k.i[n - 1];
         let (ss2, ss23, sc23, sc2) = (t.s2 * t.s2, t.s23 * t.s23, t.s23 * t.c23, t.s2 * t.c2);
         let (s223, c223) = (2.0 * q[1] + q[2]).sin_cos();
@@ -262,10 +260,26 @@ impl Dynamics<3> for Puma560 {
             c31 * w1 * w1 + c32 * w2 * w2,
         )
     }
-    fn gravity(&self, q: &Vector<3>) -> Vector<3> {
-        let t = trig(q);
+    fn gravity_at(&self, t: &Trig) -> Vector<3> {
         let g = self.k.g;
         let g3 = g[1] * t.s23 + g[3] * t.c23 + g[4] * t.s23;
         Vector::<3>::new(0.0, g[0] * t.c2 + g3 + g[2] * t.s2, g3)
+    }
+}
+
+impl Dynamics<3> for Puma560 {
+    fn mass_matrix(&self, q: &Vector<3>) -> Matrix<3> {
+        self.mass_matrix_at(&trig(q))
+    }
+    fn coriolis(&self, q: &Vector<3>, qd: &Vector<3>) -> Vector<3> {
+        self.coriolis_at(&trig(q), q, qd)
+    }
+    fn gravity(&self, q: &Vector<3>) -> Vector<3> {
+        self.gravity_at(&trig(q))
+    }
+    /// One [`trig`] for the three terms.
+    fn terms(&self, q: &Vector<3>, qd: &Vector<3>) -> crate::Terms<3> {
+        let t = trig(q);
+        crate::Terms { m: self.mass_matrix_at(&t), cqd: self.coriolis_at(&t, q, qd), g: self.gravity_at(&t) }
     }
 }
