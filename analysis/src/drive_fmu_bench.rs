@@ -30,8 +30,9 @@ pub fn cosim_us(loaded: &Loaded, steps: u64) -> Result<f64, StudyError> {
     let d = s.drive.as_ref().ok_or_else(|| StudyError::Failed("no [drive]".into()))?;
     let spec = d.fmu.as_ref().ok_or_else(|| StudyError::Failed("no [drive.fmu]".into()))?;
     let per = segments(loaded).unwrap_or(1);
+    let integrator = plant::integrator::Integrator::new(s.timing.integrator, Default::default());
     supervisor::with_dof!(loaded.dof, N => {
-        let motors = supervisor::fmu_drive::load::<N>(spec, Default::default()).map_err(|e| StudyError::Failed(e.to_string()))?;
+        let motors = supervisor::fmu_drive::load::<N>(spec, Default::default(), integrator).map_err(|e| StudyError::Failed(e.to_string()))?;
         let mut drive = Drive::<N>::with_motors(d, Box::new(motors));
         let (tau, qd, h) = (plant::Vector::<N>::repeat(1.0), plant::Vector::<N>::repeat(0.1), d.step_ns());
         let (mut t, mut sink) = (0, 0.0);

@@ -81,15 +81,20 @@ pub struct DriveSpec {
     pub fmu: Option<FmuDriveSpec>,
 }
 
-/// `[drive.fmu]`: an FMI 2.0 or 3.0 co-simulation FMU as the drive of every
+/// `[drive.fmu]`: an FMI 2.0 or 3.0 FMU as the drive of every
 /// joint, stepped on the drive's segments (docs/guide/fmi.md). Each list
 /// names one variable per joint; an empty list: the default names.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FmuDriveSpec {
-    /// The FMU file (FMI 2.0 or 3.0, co-simulation), relative to the scenario file.
+    /// The FMU file (FMI 2.0 or 3.0), relative to the scenario file.
     pub path: std::path::PathBuf,
+    /// Which of its interfaces runs it; default: co-simulation if it offers
+    /// it, else model exchange (its states integrated by `timing.integrator`
+    /// over each of the drive's segments).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface: Option<crate::fmu_interface::FmuInterface>,
     /// Its parameters, by name, set before initialisation (`--set` and
     /// `--vary drive.fmu.parameters.NAME=…` reach them).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]

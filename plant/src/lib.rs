@@ -15,6 +15,7 @@ pub mod drive;
 pub mod dynamics;
 pub mod external;
 pub mod field;
+pub mod fmu_interface;
 pub mod friction;
 pub mod integrator;
 pub mod math;

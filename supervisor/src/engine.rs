@@ -146,7 +146,7 @@ pub fn build_plant<const N: usize>(s: &Scenario, run: u64) -> Result<Plant<N>, B
                         current_bias: faults.iter().any(|f: &plant::drive::DriveFault| f.current_bias != 0.0),
                         bus_sag: faults.iter().any(|f| f.bus_sag != 0.0),
                     };
-                    plant::drive::Drive::with_motors(d, Box::new(crate::fmu_drive::load::<N>(f, needs)?))
+                    plant::drive::Drive::with_motors(d, Box::new(crate::fmu_drive::load::<N>(f, needs, integ)?))
                 }
             };
             plant.with_drive(drive.with_torque_limit(limit).with_faults(faults))

@@ -13,7 +13,7 @@ use controller::reference::RefPoint;
 use controller::spec::FmuControllerSpec;
 use plant::{FieldError, Vector};
 
-use crate::fmu_vars::Group;
+use crate::fmu_vars::{Group, Wanted};
 
 /// The FMU as a law, and its variables' references.
 pub struct FmuLaw<const N: usize> {
@@ -40,7 +40,7 @@ pub fn load<const N: usize>(spec: &FmuControllerSpec, period: f64) -> Result<Fmu
         Group::required("torques", &spec.torques, "tau", "N.m", Output),
         Group::optional("sliding", &spec.sliding, "s", "", Output),
     ];
-    let (fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, Some(fmi::Interface::CoSimulation), &spec.parameters, &groups)?;
+    let (fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, Wanted::CoSimulation, &spec.parameters, &groups)?;
     let required = |g: usize| refs[g].expect("a required group");
     Ok(FmuLaw {
         fmu,

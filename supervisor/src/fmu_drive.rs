@@ -1,11 +1,13 @@
-//! `[drive.fmu]`: an FMI 2.0 or 3.0 co-simulation FMU as the motors and current
-//! loops of every joint (docs/guide/fmi.md), in place of the built-in
+//! `[drive.fmu]`: an FMI 2.0 or 3.0 FMU as the motors and current loops of
+//! every joint (docs/guide/fmi.md), in place of the built-in
 //! model of `plant::drive`. `[drive]` keeps its rate and the mechanical
 //! keys (the rotors' reflected inertia, the encoder).
 //!
 //! Per joint the FMU gets the torque command and the joint velocity, held
 //! over each of the drive's segments (its own grid and every instant at
-//! which the plant's input changes), and gives the torque it applies; its
+//! which the plant's input changes), and gives the torque it applies (a
+//! co-simulation FMU steps itself over each segment; a model-exchange
+//! FMU's states are integrated over it by `timing.integrator`); its
 //! current and voltage go to the trace if it has them. The drive faults
 //! act as on the built-in drive: an open phase scales the FMU's torque
 //! (the lost fraction of `k_t`), a current-sensor bias and a bus sag set
@@ -13,9 +15,11 @@
 
 use bus::{Time, secs};
 use plant::drive::{FmuDriveSpec, Impairment, MotorModel};
+use plant::integrator::Integrator;
 use plant::{FieldError, Vector};
 
-use crate::fmu_vars::Group;
+use crate::fmu_exchange::Exchange;
+use crate::fmu_vars::{Group, Wanted};
 
 /// What the scenario's drive faults ask of the FMU.
 #[derive(Clone, Copy, Debug, Default)]
@@ -29,6 +33,8 @@ pub struct FaultInputs {
 /// The FMU stepping the drive's segments, and its last outputs.
 pub struct FmuMotors<const N: usize> {
     fmu: fmi::Fmu,
+    /// Integrates a model-exchange FMU's states; none: it steps itself.
+    exchange: Option<Exchange>,
     commands: [u32; N],
     velocities: [u32; N],
     torques: [u32; N],
@@ -45,9 +51,10 @@ pub struct FmuMotors<const N: usize> {
     failed: Option<String>,
 }
 
-/// Loads the FMU of `spec` for `N` joints and initialises it; errors name
-/// the key (`drive.fmu.…`) and the file.
-pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs) -> Result<FmuMotors<N>, FieldError> {
+/// Loads the FMU of `spec` for `N` joints and initialises it; a
+/// model-exchange FMU's states are integrated by `integrator`. Errors name
+/// the key (`drive.fmu.…`, `timing.integrator`) and the file.
+pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs, integrator: Integrator) -> Result<FmuMotors<N>, FieldError> {
     use fmi::Causality::{Input, Output};
     let groups = [
         Group::required("commands", &spec.commands, "tau_cmd", "N.m", Input),
@@ -58,7 +65,7 @@ pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs) -> Result<
         Group::optional("current_bias", &spec.current_bias, "current_bias", "A", Input),
         Group::optional("bus_factor", &spec.bus_factor, "bus_factor", "1", Input),
     ];
-    let (fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, Some(fmi::Interface::CoSimulation), &spec.parameters, &groups)?;
+    let (mut fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, Wanted::Scenario(spec.interface), &spec.parameters, &groups)?;
     let file = spec.path.display();
     for (needed, group, fault) in [(faults.current_bias, 5, "current_bias"), (faults.bus_sag, 6, "bus_sag")] {
         if needed && refs[group].is_none() {
@@ -68,9 +75,11 @@ pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs) -> Result<
             ));
         }
     }
+    let exchange = Exchange::for_fmu(&mut fmu, integrator, "drive.fmu")?;
     let required = |g: usize| refs[g].expect("a required group");
     let mut m = FmuMotors {
         fmu,
+        exchange,
         commands: required(0),
         velocities: required(1),
         torques: required(2),
@@ -129,7 +138,11 @@ impl<const N: usize> MotorModel<N> for FmuMotors<N> {
         }
         self.fmu.set(&self.commands, tau.as_slice()).map_err(|e| e.to_string())?;
         self.fmu.set(&self.velocities, qd.as_slice()).map_err(|e| e.to_string())?;
-        self.fmu.do_step(secs(t), secs(dt)).map_err(|e| e.to_string())?;
+        match &mut self.exchange {
+            None => self.fmu.do_step(secs(t), secs(dt)),
+            Some(me) => me.advance(&mut self.fmu, secs(t), secs(dt)),
+        }
+        .map_err(|e| e.to_string())?;
         self.read()
     }
 

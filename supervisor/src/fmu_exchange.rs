@@ -7,6 +7,7 @@
 //! Events are not handled: an FMU with event indicators is refused, and
 //! one that asks for a time or step event stops with an error.
 
+use plant::FieldError;
 use plant::integrator::{Integrator, Method, Stages};
 
 /// The integrator of a model-exchange FMU's states.
@@ -17,6 +18,26 @@ pub struct Exchange {
 }
 
 impl Exchange {
+    /// For `fmu`, opened for the scenario's table `table` (`plant.fmu`,
+    /// `drive.fmu`) and initialised: none if it steps itself (co-simulation),
+    /// else its states' integrator. Semi-implicit Euler is refused under
+    /// `timing.integrator`, an FMU with events under `table.path`.
+    pub fn for_fmu(fmu: &mut fmi::Fmu, integrator: Integrator, table: &str) -> Result<Option<Exchange>, FieldError> {
+        if fmu.interface() == fmi::Interface::CoSimulation {
+            return Ok(None);
+        }
+        if integrator.method == Method::SemiImplicitEuler {
+            return Err(FieldError::new(
+                "timing.integrator",
+                format!(
+                    "semi_implicit_euler needs cosim's own (q, q̇) split, which the model-exchange FMU {} does not give: use euler, rk4 or dopri5",
+                    fmu.file()
+                ),
+            ));
+        }
+        Exchange::new(fmu, integrator).map(Some).map_err(|e| FieldError::new(format!("{table}.path"), e.to_string()))
+    }
+
     /// For `fmu`, instantiated for model exchange and initialised: reads
     /// its states. `integrator` must not be semi-implicit Euler (it needs
     /// the `(q, v)` split; the scenario refuses it).

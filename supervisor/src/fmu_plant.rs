@@ -14,12 +14,12 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use bus::{Time, secs};
-use plant::integrator::{Integrator, Method};
+use plant::integrator::Integrator;
 use plant::{FieldError, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::fmu_exchange::Exchange;
-use crate::fmu_vars::Group;
+use crate::fmu_vars::{Group, Wanted};
 
 /// `[plant]`: what the true plant is, when it is not cosim's own.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -62,16 +62,7 @@ pub struct FmuPlantSpec {
     pub velocities: Vec<String>,
 }
 
-/// `plant.fmu.interface`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum FmuInterface {
-    /// The FMU steps itself over each segment, with its own solver.
-    CoSimulation,
-    /// cosim integrates its states with `timing.integrator` (not
-    /// `semi_implicit_euler`) at the substep; FMUs with events are refused.
-    ModelExchange,
-}
+pub use plant::fmu_interface::FmuInterface;
 
 impl FmuPlantSpec {
     /// Loads the FMU, checks its variables against a robot of `N` joints
@@ -79,32 +70,15 @@ impl FmuPlantSpec {
     /// its state at t = 0. A model-exchange FMU's states are integrated by
     /// `integrator`. Errors name the key (`plant.fmu.…`) and the file.
     pub fn load<const N: usize>(&self, integrator: Integrator) -> Result<(FmuBody<N>, Vector<N>, Vector<N>), FieldError> {
-        let interface = self.interface.map(|i| match i {
-            FmuInterface::CoSimulation => fmi::Interface::CoSimulation,
-            FmuInterface::ModelExchange => fmi::Interface::ModelExchange,
-        });
         let groups = [
             Group::required("inputs", &self.inputs, "tau", "N.m", fmi::Causality::Input),
             Group::required("positions", &self.positions, "q", "rad", fmi::Causality::Output),
             Group::required("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
         ];
-        let (mut fmu, refs) = crate::fmu_vars::open::<N>("plant.fmu", &self.path, interface, &self.parameters, &groups)?;
+        let (mut fmu, refs) =
+            crate::fmu_vars::open::<N>("plant.fmu", &self.path, Wanted::Scenario(self.interface), &self.parameters, &groups)?;
         let [tau, q, qd] = [0, 1, 2].map(|g| refs[g].expect("a required group"));
-        let exchange = match fmu.interface() {
-            fmi::Interface::CoSimulation => None,
-            fmi::Interface::ModelExchange => {
-                if integrator.method == Method::SemiImplicitEuler {
-                    return Err(FieldError::new(
-                        "timing.integrator",
-                        format!(
-                            "semi_implicit_euler needs cosim's own (q, q̇) split, which the model-exchange FMU {} does not give: use euler, rk4 or dopri5",
-                            self.path.display()
-                        ),
-                    ));
-                }
-                Some(Exchange::new(&mut fmu, integrator).map_err(|e| FieldError::new("plant.fmu.path", e.to_string()))?)
-            }
-        };
+        let exchange = Exchange::for_fmu(&mut fmu, integrator, "plant.fmu")?;
         let mut body = FmuBody { fmu, exchange, tau, q, qd };
         let (q0, qd0) = body.state().map_err(|e| FieldError::new("plant.fmu.path", e))?;
         Ok((body, q0, qd0))

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use plant::FieldError;
+use plant::fmu_interface::FmuInterface;
 
 /// One variable per joint, under the key `key` of the FMU's table.
 pub struct Group<'a> {
@@ -40,7 +41,17 @@ impl<'a> Group<'a> {
 /// optional group the FMU does not have.
 pub type References<const N: usize> = Option<[u32; N]>;
 
-/// Loads the FMU at `path` with `interface` (as [`fmi::Fmu::load_with`]),
+/// Which interface an FMU is opened with.
+#[derive(Clone, Copy, Debug)]
+pub enum Wanted {
+    /// The one the scenario's `interface` key names; none: co-simulation
+    /// if the FMU offers it, else model exchange.
+    Scenario(Option<FmuInterface>),
+    /// Co-simulation, with no key to choose (the controller).
+    CoSimulation,
+}
+
+/// Loads the FMU at `path` with the `interface` wanted,
 /// finds each group's variables for `N` joints, sets `parameters` and
 /// initialises it at t = 0. `table` is the key of the FMU's table in the
 /// scenario (`plant.fmu`, `drive.fmu`); an interface the scenario asks for
@@ -48,14 +59,24 @@ pub type References<const N: usize> = Option<[u32; N]>;
 pub fn open<const N: usize>(
     table: &str,
     path: &Path,
-    interface: Option<fmi::Interface>,
+    interface: Wanted,
     parameters: &BTreeMap<String, f64>,
     groups: &[Group],
 ) -> Result<(fmi::Fmu, Vec<References<N>>), FieldError> {
     let field = |k: &str| format!("{table}.{k}");
     let file = path.display();
+    let (interface, asked) = match interface {
+        Wanted::Scenario(i) => (
+            i.map(|i| match i {
+                FmuInterface::CoSimulation => fmi::Interface::CoSimulation,
+                FmuInterface::ModelExchange => fmi::Interface::ModelExchange,
+            }),
+            i.is_some(),
+        ),
+        Wanted::CoSimulation => (Some(fmi::Interface::CoSimulation), false),
+    };
     let mut fmu = fmi::Fmu::load_with(path, interface).map_err(|e| {
-        let asked = interface == Some(fmi::Interface::ModelExchange) && matches!(e.kind, fmi::FmuErrorKind::NoModelExchange);
+        let asked = asked && matches!(e.kind, fmi::FmuErrorKind::NoModelExchange | fmi::FmuErrorKind::NoCoSimulation);
         FieldError::new(field(if asked { "interface" } else { "path" }), e.to_string())
     })?;
     let mut found = Vec::with_capacity(groups.len());
