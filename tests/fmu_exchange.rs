@@ -99,9 +99,6 @@ fn what_model_exchange_cannot_run_is_refused_naming_the_key() {
     let dir = scratch("fmu-exchange-refused");
     let text = std::fs::read_to_string(configs().join("examples/rotor-timing.toml")).unwrap();
     rotor(&dir, 3, &[]);
-    let (events, timed) = (dir.join("events"), dir.join("timed"));
-    rotor(&events, 3, &["-DROTOR_EVENT_INDICATOR"]);
-    rotor(&timed, 3, &["-DROTOR_TIME_EVENT"]);
     // cosim's exported rotor offers co-simulation only.
     let exported = dir.join("exported");
     std::fs::create_dir_all(&exported).unwrap();
@@ -121,14 +118,39 @@ fn what_model_exchange_cannot_run_is_refused_naming_the_key() {
             "timing.integrator",
             "semi_implicit_euler needs cosim's own (q, q̇) split",
         ),
-        (with_rotor(&events, &text, "events", me), "plant.fmu.path", "it has 1 event indicator (state events)"),
-        (with_rotor(&timed, &text, "timed", me), "plant.fmu.path", "it asks for a time event at t = 0.25 s"),
     ];
     for (scenario, key, expected) in cases {
         let err = assert_refused_before_start(&dir, &scenario, key, expected);
         assert!(err.contains("rotor.fmu"), "{}: the file is not named: {err}", scenario.display());
     }
-    // Without `interface`, an FMU offering both runs as co-simulation, where events are its own.
-    let o = run(&with_rotor(&timed, &text, "timed-cs", ""), &dir.join("timed-cs"), &["--set", "run.duration=0.3"]);
+}
+
+/// Events end the pieces of a segment without changing what is
+/// integrated: the rotor with a state event where q1 = 0.25 (which the
+/// rotor crosses), and the rotor with a time event at 0.25037 s, each
+/// integrated by RK4 in rotor-timing.toml, give cosim's own rotor within
+/// 1e-10, as the rotor without events does. (tests/reference_fmus.rs
+/// shows that events act: BouncingBall's impacts.)
+#[test]
+fn a_rotor_with_state_and_time_events_still_gives_cosims_own_rotor() {
+    let dir = scratch("fmu-exchange-events");
+    let native = configs().join("examples/rotor-timing.toml");
+    let o = run(&native, &dir.join("native"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let theirs = trace_table(&dir.join("native"));
+    let q = column(&theirs, "q1");
+    assert!(q.iter().any(|x| *x < 0.25) && q.iter().any(|x| *x > 0.25), "the rotor never crosses q1 = 0.25");
+    let text = std::fs::read_to_string(&native).unwrap();
+    for (name, define) in [("state", "-DROTOR_EVENT_INDICATOR"), ("time", "-DROTOR_TIME_EVENT")] {
+        let d = dir.join(name);
+        rotor(&d, 3, &[define]);
+        let p = with_rotor(&d, &text, name, "interface = \"model_exchange\"\n");
+        let o = run(&p, &d.join("run"), &[]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        let ours = trace_table(&d.join("run"));
+        for c in ["q1", "qd1", "tau_act1"] {
+            let gap = column(&ours, c).iter().zip(column(&theirs, c)).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(gap <= 1e-10, "{name} events, {c}: {gap:e} off cosim's rotor");
+        }
+    }
 }

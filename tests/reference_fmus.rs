@@ -1,4 +1,4 @@
-//! Import against FMPy: three of the Modelica Reference FMUs
+//! Import against FMPy: four of the Modelica Reference FMUs
 //! (tests/fmus/reference/, BSD-2-Clause), compiled here from their C
 //! sources for FMI 2.0 and 3.0, stepped on one grid by cosim's FMI host
 //! (crate cosim-fmi) and by FMPy as masters: the same outputs at every
@@ -9,7 +9,8 @@
 //! integrators (`supervisor::fmu_exchange`, as `[plant.fmu]` integrates
 //! one) and by FMPy's: explicit Euler against FMPy's Euler on the same grid
 //! (1e-12), Dormand–Prince against FMPy's CVode, both to rtol 1e-10 (the
-//! bound below), and RK4 against its closed form on ẋ = −k x.
+//! bound below), and RK4 against its closed form on ẋ = −k x. State
+//! events: BouncingBall's impacts against the closed form and FMPy's CVode.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -95,6 +96,20 @@ fn fmpy(
     start: Option<(&str, f64)>,
     extra: &[&str],
 ) -> Vec<Vec<f64>> {
+    fmpy_timed(fmu, step, stop, outputs, input, start, extra).1
+}
+
+/// FMPy's rows with their times (at an event, FMPy records a row before
+/// and one after it at the same time).
+fn fmpy_timed(
+    fmu: &Path,
+    step: f64,
+    stop: f64,
+    outputs: &[&str],
+    input: Option<&str>,
+    start: Option<(&str, f64)>,
+    extra: &[&str],
+) -> (Vec<f64>, Vec<Vec<f64>>) {
     let mut c = Command::new(pyenv::python());
     c.arg(pyenv::script("fmu_simulate.py")).arg(fmu).arg(step.to_string()).arg(stop.to_string()).args(outputs).args(extra);
     if let Some(i) = input {
@@ -110,7 +125,7 @@ fn fmpy(
     let r: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap_or_default()).unwrap();
     let column = |n: &str| r[n].as_array().unwrap().iter().map(|v| v.as_str().unwrap().parse().unwrap()).collect::<Vec<f64>>();
     let cols: Vec<Vec<f64>> = outputs.iter().map(|n| column(n)).collect();
-    (0..cols[0].len()).map(|k| cols.iter().map(|c| c[k]).collect()).collect()
+    (column("time"), (0..cols[0].len()).map(|k| cols.iter().map(|c| c[k]).collect()).collect())
 }
 
 /// Both masters over the same grid, for FMI 2.0 and 3.0; returns cosim's
@@ -219,6 +234,63 @@ fn van_der_pol_integrated(fmu: &Path, version: u8) {
     assert!(gap <= 1e-6, "FMI {version}, Dormand–Prince against CVode: {gap:e}");
     // The test can tell: Euler at 1 ms is far off on the same grid.
     assert!(euler_gap > 1e-3, "FMI {version}: Euler at 1 ms within {euler_gap:e} of CVode");
+}
+
+/// BouncingBall's height and velocity at `t` in closed form: from h = 1 at
+/// rest under g = 9.81, each impact reverses the velocity times e = 0.7,
+/// and one that leaves less than v_min = 0.1 m/s ends at rest on the
+/// floor (BouncingBall/model.c); also the impacts' instants.
+fn ball(t: f64) -> ([f64; 2], Vec<f64>) {
+    let (g, e) = (9.81f64, 0.7);
+    let (mut t0, mut h0, mut v0, mut impacts) = (0.0, 1.0f64, 0.0f64, Vec::new());
+    loop {
+        let flight = (v0 + (v0 * v0 + 2.0 * g * h0).sqrt()) / g;
+        if t < t0 + flight {
+            let s = t - t0;
+            return ([h0 + v0 * s - 0.5 * g * s * s, v0 - g * s], impacts);
+        }
+        t0 += flight;
+        impacts.push(t0);
+        (h0, v0) = (0.0, -e * (v0 - g * flight));
+        if v0 < 0.1 {
+            return ([0.0, 0.0], impacts);
+        }
+    }
+}
+
+/// State events: the Reference FMU BouncingBall (an event indicator h, a
+/// state reset at each impact) integrated by cosim's RK4 and Dormand–Prince
+/// on a 1 ms grid, each impact located by bisection, follows the closed
+/// form through all of its eleven impacts to rest (RK4 and Dormand–Prince
+/// are exact on each parabola; the gap is the impacts' location), within
+/// 1e-9; and FMPy's CVode with its own root finding agrees within 1e-6.
+#[test]
+fn bouncing_ball_integrated_by_cosim_locates_every_impact() {
+    let dir = scratch("reference-me-BouncingBall");
+    let outputs = ["h", "v"];
+    let (_, impacts) = ball(3.0);
+    assert_eq!(impacts.len(), 11, "{impacts:?}");
+    let closed: Vec<Vec<f64>> = (0..=3000).map(|k| ball(k as f64 * 1e-3).0.to_vec()).collect();
+    for version in VERSIONS {
+        let fmu = build(&dir, "BouncingBall", version);
+        for method in [Method::Rk4, Method::Dopri5] {
+            let ours = cosim_integrating(&fmu, method, 1e-3, 3.0, &outputs, None);
+            let gap = worst(&ours, &closed);
+            println!("BouncingBall (FMI {version}), {method:?} at 1 ms: {gap:e} off the closed form");
+            assert!(gap <= 1e-9, "FMI {version}, {method:?}: {gap:e} off the closed form");
+        }
+        let (times, cvode) = fmpy_timed(&fmu, 1e-3, 3.0, &outputs, None, None, &["--model-exchange", "CVode", "--rtol", "1e-10"]);
+        let rk4 = cosim_integrating(&fmu, Method::Rk4, 1e-3, 3.0, &outputs, None);
+        // FMPy's last row at each grid time; rows within a grid step of an
+        // impact differ by where each side places it, so only the rest.
+        let at = |t: f64| times.iter().rposition(|s| (s - t).abs() < 1e-9).unwrap_or_else(|| panic!("FMPy has no row at {t}"));
+        let far = |k: usize| impacts.iter().all(|ti| (k as f64 * 1e-3 - ti).abs() > 2e-3);
+        let (a, b): (Vec<_>, Vec<_>) =
+            (0..rk4.len()).filter(|k| far(*k)).map(|k| (rk4[k].clone(), cvode[at(k as f64 * 1e-3)].clone())).unzip();
+        let gap = worst(&a, &b);
+        println!("BouncingBall (FMI {version}): RK4 against FMPy's CVode {gap:e} ({} of {} rows)", a.len(), rk4.len());
+        assert!(gap <= 1e-6, "FMI {version}: RK4 against CVode {gap:e}");
+    }
 }
 
 #[test]

@@ -62,6 +62,8 @@ pub(crate) struct Exchange {
     pub(crate) set_continuous_states: SetArray,
     pub(crate) get_continuous_states: GetArray,
     pub(crate) get_derivatives: GetArray,
+    pub(crate) get_event_indicators: GetArray,
+    pub(crate) enter_event_mode: InstanceCall,
 }
 
 /// The functions of an FMI 2.0 FMU and the callbacks its instance keeps.
@@ -120,6 +122,8 @@ impl Api {
                         set_continuous_states: std::mem::transmute::<*mut c_void, SetArray>(symbol(c"fmi2SetContinuousStates")?),
                         get_continuous_states: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi2GetContinuousStates")?),
                         get_derivatives: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi2GetDerivatives")?),
+                        get_event_indicators: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi2GetEventIndicators")?),
+                        enter_event_mode: std::mem::transmute::<*mut c_void, InstanceCall>(symbol(c"fmi2EnterEventMode")?),
                     }),
                 ),
             };

@@ -51,8 +51,9 @@ pub enum FmuErrorKind {
     /// A model-exchange call on a co-simulation instance, or the reverse.
     #[error("{0} is not a function of the interface this FMU was instantiated with")]
     WrongInterface(&'static str),
-    /// An event the model-exchange master does not handle.
-    #[error("{0}: cosim's model-exchange master does not handle events yet (use the FMU's co-simulation interface)")]
+    /// Events the model-exchange master cannot get past (discrete states
+    /// that do not settle, events without end).
+    #[error("{0}")]
     Event(String),
     /// No library for this platform.
     #[error("no binary for {platform} (binaries/{platform}/{identifier}.so); it has: {has}")]
@@ -160,6 +161,8 @@ struct ExchangeCalls {
     get_derivatives: GetArray,
     number_of_continuous_states: GetCount,
     number_of_event_indicators: GetCount,
+    get_event_indicators: GetArray,
+    enter_event_mode: InstanceCall,
 }
 
 /// A loaded FMU with one instance.
@@ -171,6 +174,8 @@ pub struct Fmu {
     api: Api,
     instance: Instance,
     initialized: bool,
+    /// The time event a model-exchange instance asked for last, if any (s).
+    next_time_event: Option<f64>,
     log: Box<Mutex<Vec<String>>>,
 }
 
@@ -318,6 +323,8 @@ impl Fmu {
                         number_of_event_indicators: std::mem::transmute::<*mut c_void, GetCount>(symbol(
                             c"fmi3GetNumberOfEventIndicators",
                         )?),
+                        get_event_indicators: std::mem::transmute::<*mut c_void, GetArray>(symbol(c"fmi3GetEventIndicators")?),
+                        enter_event_mode: std::mem::transmute::<*mut c_void, InstanceCall>(symbol(c"fmi3EnterEventMode")?),
                     })),
                 };
                 Ok(Api::Three { f, calls })
@@ -339,6 +346,7 @@ impl Fmu {
             api,
             instance: std::ptr::null_mut(),
             initialized: false,
+            next_time_event: None,
             log,
         };
         let resources = format!("{}/", dir.join("resources").display());
@@ -424,8 +432,8 @@ impl Fmu {
 
     /// Enters and leaves initialisation at `start` (s); set parameters
     /// before. A model-exchange instance then settles its discrete states
-    /// and enters continuous-time mode; one that asks for a time event is
-    /// refused ([`FmuErrorKind::Event`]).
+    /// and enters continuous-time mode ([`Fmu::next_time_event`] tells the
+    /// time event it asks for).
     pub fn initialize(&mut self, start: f64) -> Result<(), FmuError> {
         let instance = self.instance;
         match &self.api {
@@ -458,8 +466,8 @@ impl Fmu {
         Ok(())
     }
 
-    /// In event mode after initialisation: updates the discrete states until
-    /// they settle, then enters continuous-time mode.
+    /// In event mode: updates the discrete states until they settle, keeps
+    /// the time event asked for, then enters continuous-time mode.
     fn settle(&mut self) -> Result<(), FmuError> {
         let instance = self.instance;
         for _ in 0..100 {
@@ -496,9 +504,7 @@ impl Fmu {
             if terminate {
                 return Err(self.error(FmuErrorKind::Call { function: update, status: "terminateSimulation", messages: self.messages() }));
             }
-            if timed {
-                return Err(self.error(FmuErrorKind::Event(format!("it asks for a time event at t = {next} s"))));
-            }
+            self.next_time_event = timed.then_some(next);
             if !again {
                 let (enter, name) = match self.exchange("EnterContinuousTimeMode")? {
                     Exchange::Three(me) => (me.enter_continuous_time_mode, "fmi3EnterContinuousTimeMode"),
@@ -509,7 +515,7 @@ impl Fmu {
                 return self.check(name, s);
             }
         }
-        Err(self.error(FmuErrorKind::Event("its discrete states did not settle in 100 updates".into())))
+        Err(self.error(FmuErrorKind::Event("its discrete states did not settle in 100 updates of an event".into())))
     }
 
     fn exchange(&self, function: &'static str) -> Result<Exchange<'_>, FmuError> {
@@ -535,6 +541,37 @@ impl Fmu {
         let s = unsafe { indicators(self.instance, &mut nz) };
         self.check("fmi3GetNumberOfEventIndicators", s)?;
         Ok((nx, nz))
+    }
+
+    /// The time event the FMU asks for, if any (s; model exchange): as of
+    /// initialisation or the last [`Fmu::event`].
+    pub fn next_time_event(&self) -> Option<f64> {
+        self.next_time_event
+    }
+
+    /// Reads the event indicators at the time, states and inputs set into `z` (model exchange).
+    pub fn event_indicators(&mut self, z: &mut [f64]) -> Result<(), FmuError> {
+        let (f, name) = match self.exchange("fmi3GetEventIndicators")? {
+            Exchange::Three(me) => (me.get_event_indicators, "fmi3GetEventIndicators"),
+            Exchange::Two(me) => (me.get_event_indicators, "fmi2GetEventIndicators"),
+        };
+        // SAFETY: the live instance and an array of the length given.
+        let s = unsafe { f(self.instance, z.as_mut_ptr(), z.len()) };
+        self.check(name, s)
+    }
+
+    /// An event at the time and states set (model exchange): enters event
+    /// mode, updates the discrete states until they settle and returns to
+    /// continuous-time mode. The states may have changed: read them again.
+    pub fn event(&mut self) -> Result<(), FmuError> {
+        let (f, name) = match self.exchange("fmi3EnterEventMode")? {
+            Exchange::Three(me) => (me.enter_event_mode, "fmi3EnterEventMode"),
+            Exchange::Two(me) => (me.enter_event_mode, "fmi2EnterEventMode"),
+        };
+        // SAFETY: the live instance in continuous-time mode.
+        let s = unsafe { f(self.instance) };
+        self.check(name, s)?;
+        self.settle()
     }
 
     /// Sets the independent variable (model exchange).
@@ -582,9 +619,8 @@ impl Fmu {
     }
 
     /// Tells the FMU an integrator step is accepted at the time and states
-    /// set (model exchange); one that then asks for an event is refused
-    /// ([`FmuErrorKind::Event`]).
-    pub fn completed_integrator_step(&mut self) -> Result<(), FmuError> {
+    /// set (model exchange); true: it asks for an event there (a step event).
+    pub fn completed_integrator_step(&mut self) -> Result<bool, FmuError> {
         let (name, s, event, terminate) = match self.exchange("fmi3CompletedIntegratorStep")? {
             Exchange::Three(me) => {
                 let (mut event, mut terminate) = (false, false);
@@ -603,10 +639,7 @@ impl Fmu {
         if terminate {
             return Err(self.error(FmuErrorKind::Call { function: name, status: "terminateSimulation", messages: self.messages() }));
         }
-        if event {
-            return Err(self.error(FmuErrorKind::Event("it asks for an event after an integrator step".into())));
-        }
-        Ok(())
+        Ok(event)
     }
 
     /// Sets `Float64` (FMI 2.0: `Real`) variables.

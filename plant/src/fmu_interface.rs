@@ -11,6 +11,6 @@ pub enum FmuInterface {
     /// The FMU steps itself over each segment, with its own solver.
     CoSimulation,
     /// cosim integrates its states with `timing.integrator` (not
-    /// `semi_implicit_euler`) over each segment; FMUs with events are refused.
+    /// `semi_implicit_euler`) over each segment, locating its events.
     ModelExchange,
 }

@@ -3,9 +3,9 @@
 
 // A rotor: J q̈1 = tau1 (one link turning about the gravity axis, with no
 // friction), built on the Reference FMUs' framework (../reference) with
-// both interfaces. -DROTOR_EVENT_INDICATOR adds a state event (z = q1) and
-// -DROTOR_TIME_EVENT a time event at t = 0.25 s, for the tests of what
-// cosim's model-exchange master refuses.
+// both interfaces. -DROTOR_EVENT_INDICATOR adds a state event (z = q1 − 0.25) and
+// -DROTOR_TIME_EVENT a time event at t = 0.25037 s (off every grid), both
+// without effect, for the tests of cosim's model-exchange events.
 #define MODEL_IDENTIFIER rotor
 #define INSTANTIATION_TOKEN "{6C1E3A52-2D7B-4F0E-9C1A-5B2E8D4F7A10}"
 

@@ -136,7 +136,7 @@ size_t getNumberOfEventIndicators(ModelInstance* comp) {
 Status getEventIndicators(ModelInstance *comp, double z[], size_t nz) {
     ASSERT_NOT_NULL2(comp);
     ASSERT_SIZE_T(nz, 1);
-    z[0] = M(q1);
+    z[0] = M(q1) - 0.25;
     return OK;
 }
 #endif
@@ -148,8 +148,8 @@ Status eventUpdate(ModelInstance *comp) {
     comp->nominalsOfContinuousStatesChanged = false;
     comp->terminateSimulation               = false;
 #ifdef ROTOR_TIME_EVENT
-    comp->nextEventTimeDefined              = comp->time < 0.25;
-    comp->nextEventTime                     = 0.25;
+    comp->nextEventTimeDefined              = comp->time < 0.25037;
+    comp->nextEventTime                     = 0.25037;
 #else
     comp->nextEventTimeDefined              = false;
 #endif
