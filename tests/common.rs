@@ -68,6 +68,16 @@ pub fn trace(dir: &Path) -> Vec<u8> {
     std::fs::read(dir.join("trace.csv")).unwrap()
 }
 
+/// The column `name` of a [`trace_table`].
+pub fn column(table: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
+    let j = table.0.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
+    table.1.iter().map(|r| r[j]).collect()
+}
+
+/// The built-in `[drive]`'s motor keys equal to the test drive FMUs'
+/// parameters (tests/fmus/dcmotor, tests/fmus/motor).
+pub const DCMOTOR_BUILT_IN: &str = "resistance = 1.2\ninductance = 2.0e-3\ntorque_constant = 0.2\nback_emf = 0.2\nefficiency = 0.9\nbus_voltage = 48\ncurrent_kp = 12.566370614359172\ncurrent_ki = 7539.822368615503\n";
+
 /// The trace of a run directory as its column names and rows of numbers.
 pub fn trace_table(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();

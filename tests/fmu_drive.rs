@@ -14,10 +14,6 @@ mod pyenv;
 /// The scenario with the C drive FMU.
 const EXAMPLE: &str = "examples/drive-fmu-puma560-cafntsm.toml";
 
-/// The motor keys of the built-in `[drive]` equal to the example's
-/// `[drive.fmu.parameters]`.
-const BUILT_IN: &str = "resistance = 1.2\ninductance = 2.0e-3\ntorque_constant = 0.2\nback_emf = 0.2\nefficiency = 0.9\nbus_voltage = 48\ncurrent_kp = 12.566370614359172\ncurrent_ki = 7539.822368615503\n";
-
 /// Compiles tests/fmus/dcmotor into `dir/<id>.fmu`, its model description
 /// edited by `edit`.
 fn dcmotor(dir: &Path, id: &str, edit: impl Fn(&str) -> String) -> PathBuf {
@@ -62,7 +58,7 @@ fn with_built_in_drive(dir: &Path, faults: &str) -> PathBuf {
     let text = std::fs::read_to_string(configs().join(EXAMPLE)).unwrap();
     let (before, after) = text.split_once("\n[drive.fmu]\n").unwrap();
     let p = dir.join("built-in.toml");
-    std::fs::write(&p, format!("{before}{BUILT_IN}\n{}{faults}", &after[after.find("[[fault]]").unwrap()..])).unwrap();
+    std::fs::write(&p, format!("{before}{DCMOTOR_BUILT_IN}\n{}{faults}", &after[after.find("[[fault]]").unwrap()..])).unwrap();
     p
 }
 

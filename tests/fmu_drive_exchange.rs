@@ -10,9 +10,6 @@ use std::path::{Path, PathBuf};
 
 use cosim_tests::*;
 
-/// The motor keys of the built-in `[drive]` equal to the FMU's start values.
-const BUILT_IN: &str = "resistance = 1.2\ninductance = 2.0e-3\ntorque_constant = 0.2\nback_emf = 0.2\nefficiency = 0.9\nbus_voltage = 48\ncurrent_kp = 12.566370614359172\ncurrent_ki = 7539.822368615503\n";
-
 /// The drive's rate and mechanics, shared by both drives, and an open
 /// phase from 0.30025 s (off the control grid, on the drive's), which acts
 /// on either.
@@ -28,17 +25,12 @@ fn motor(dir: &Path) -> PathBuf {
 /// `dir/motor.fmu` with `fmu` in its table, in `dir/name.toml`.
 fn with_drive(dir: &Path, scenario: &str, name: &str, fmu: Option<&str>) -> PathBuf {
     let drive = match fmu {
-        None => format!("{DRIVE}{BUILT_IN}"),
+        None => format!("{DRIVE}{DCMOTOR_BUILT_IN}"),
         Some(keys) => format!("{DRIVE}\n[drive.fmu]\npath = \"motor.fmu\"\n{keys}"),
     };
     let p = dir.join(format!("{name}.toml"));
     std::fs::write(&p, format!("{scenario}{OPEN_PHASE}{drive}")).unwrap();
     p
-}
-
-fn column(table: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
-    let j = table.0.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
-    table.1.iter().map(|r| r[j]).collect()
 }
 
 fn gap(a: &[f64], b: &[f64]) -> f64 {

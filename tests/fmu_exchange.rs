@@ -20,11 +20,6 @@ fn with_rotor(dir: &Path, scenario: &str, name: &str, plant: &str) -> PathBuf {
     p
 }
 
-fn column(table: &(Vec<String>, Vec<Vec<f64>>), name: &str) -> Vec<f64> {
-    let j = table.0.iter().position(|c| c == name).unwrap_or_else(|| panic!("no column {name}"));
-    table.1.iter().map(|r| r[j]).collect()
-}
-
 /// configs/examples/rotor-timing.toml: a rotor under PD with 2.7 ms of
 /// latency and jitter on every link, so the torque changes off the substep
 /// grid. Under a torque held over each segment the rotor's q is quadratic

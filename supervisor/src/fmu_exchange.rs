@@ -96,12 +96,16 @@ impl Exchange {
             }
             fmu.set_time(reached)?;
             fmu.set_states(&self.x)?;
-            if fmu.completed_integrator_step()? || event {
+            let event = fmu.completed_integrator_step()? || event;
+            if event {
                 fmu.event()?;
                 fmu.states(&mut self.x)?;
             }
-            if !self.z.is_empty() {
+            // The indicators where the piece ends: read at `stop`, unless an event moved it or the states.
+            if event && !self.z.is_empty() {
                 fmu.event_indicators(&mut self.z)?;
+            } else if !event {
+                std::mem::swap(&mut self.z, &mut self.z1);
             }
             if reached >= end {
                 return Ok(());
