@@ -127,8 +127,9 @@ impl<const N: usize> Disturbance<N> {
     }
 
     /// Sets the steps that act from `t` until the next edge: step `i` acts
-    /// when `at ≤ t < until` (ns).
-    pub fn enter(&mut self, t: bus::Time) {
+    /// when `at ≤ t < until` (ns). True if that changed which steps act.
+    pub fn enter(&mut self, t: bus::Time) -> bool {
+        let was = self.on;
         self.on = 0;
         for (i, s) in self.steps.iter().enumerate() {
             if let Some(s) = s
@@ -138,6 +139,7 @@ impl<const N: usize> Disturbance<N> {
                 self.on |= 1 << i;
             }
         }
+        self.on != was
     }
 
     /// The first step instant (start or end) strictly after `t` (ns).

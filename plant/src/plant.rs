@@ -54,6 +54,10 @@ pub struct Plant<const N: usize> {
     next_switch: usize,
     friction: Friction<N>,
     disturbance: Disturbance<N>,
+    /// The last `(t, D(t))`: an integrator step often ends at the instant
+    /// the next one starts at (and RK4's middle stages share one). Cleared
+    /// when a disturbance step switches.
+    last_d: (f64, Vector<N>),
     /// The motors between the actuation and the rigid body; none: ideal.
     drive: Option<Drive<N>>,
     integrator: Integrator,
@@ -90,6 +94,7 @@ impl<const N: usize> Plant<N> {
             next_switch: 0,
             friction,
             disturbance,
+            last_d: (f64::NAN, Vector::zeros()),
             drive: None,
             integrator,
             body: None,
@@ -215,7 +220,9 @@ impl<const N: usize> Plant<N> {
             self.head = (self.head + 1) % RING;
             self.len -= 1;
         }
-        self.disturbance.enter(self.t);
+        if self.disturbance.enter(self.t) {
+            self.last_d.0 = f64::NAN;
+        }
         if let Some(d) = &mut self.drive {
             d.enter(self.t);
         }
@@ -264,12 +271,10 @@ impl<const N: usize> Plant<N> {
                     }
                 },
                 None => {
-                    let (model, friction, dist) = (&*self.model, &self.friction, &self.disturbance);
-                    // RK4's middle stages share an instant: D(t) once for both.
-                    let mut d = (f64::NAN, Vector::<N>::zeros());
+                    let (model, friction, dist, d) = (&*self.model, &self.friction, &self.disturbance, &mut self.last_d);
                     self.integrator.step(secs(self.t), secs(dt), &self.q, &self.qd, |t, q, v| {
                         if t != d.0 {
-                            d = (t, dist.at(t));
+                            *d = (t, dist.at(t));
                         }
                         dynamics_under(model, friction, &d.1, q, v, &tau)
                     })

@@ -86,3 +86,59 @@ fn the_same_seed_gives_the_same_noise_and_another_seed_another() {
     let (j0, j1) = (samples(&d, 0, 1000.0, 3000), samples(&d, 1, 1000.0, 3000));
     assert!(j0.iter().zip(&j1).filter(|(x, y)| x != y).count() > 2900, "both joints carry the same noise");
 }
+
+/// A unit mass: `q̈ = τ − D(t)`.
+struct Mass;
+
+impl plant::Dynamics<1> for Mass {
+    fn mass_matrix(&self, _: &plant::Vector<1>) -> plant::Matrix<1> {
+        plant::Matrix::<1>::identity()
+    }
+    fn coriolis(&self, _: &plant::Vector<1>, _: &plant::Vector<1>) -> plant::Vector<1> {
+        plant::Vector::<1>::zeros()
+    }
+    fn gravity(&self, _: &plant::Vector<1>) -> plant::Vector<1> {
+        plant::Vector::<1>::zeros()
+    }
+}
+
+#[test]
+fn a_disturbance_step_acts_from_its_instant_in_the_plant() {
+    use plant::disturbance::StepTerm;
+    use plant::integrator::{Integrator, Method, Tolerance};
+    // Steps on and off the 1 ms grid. The plant keeps the last D(t) from
+    // one integrator step to the next, where they meet; a step must not
+    // see the value from before its instant (13, 20 and 37 ms are grid
+    // points where the step before ends at the same f64 time).
+    let edges = [(0.013, Some(0.020), 1.0), (0.037, None, 2.0), (0.0371, Some(0.0423), -3.0)];
+    let spec = DisturbanceSpec {
+        step: edges.iter().map(|&(at, until, v)| StepTerm { value: vec![v].into(), at, until }).collect(),
+        ..Default::default()
+    };
+    let mut p = plant::plant::Plant::<1>::new(
+        Box::new(Mass),
+        plant::friction::Friction::none(),
+        Disturbance::new(&spec, 0).unwrap(),
+        Integrator::new(Method::Rk4, Tolerance::default()),
+        1_000_000,
+        plant::Vector::<1>::new(0.5),
+        plant::Vector::<1>::new(0.0),
+    );
+    // Closed form: each step adds −v(t − at) to q̇ and −v(t − at)²/2 to q
+    // while it acts (RK4 integrates a piecewise-constant force exactly).
+    let exact = |t: f64| {
+        edges.iter().fold((0.5, 0.0), |(q, qd), &(at, until, v)| {
+            let on = |s: f64| (s - at).max(0.0);
+            let off = |s: f64| until.map_or(0.0, |u| (s - u).max(0.0));
+            let dv = -v * (on(t) - off(t));
+            let dq = -v * (on(t).powi(2) - off(t).powi(2)) / 2.0;
+            (q + dq, qd + dv)
+        })
+    };
+    for ms in 1..=50 {
+        p.advance_to(ms * 1_000_000);
+        let (q, qd) = p.state();
+        let (wq, wqd) = exact(ms as f64 * 1e-3);
+        assert!((q[0] - wq).abs() < 1e-13 && (qd[0] - wqd).abs() < 1e-13, "at {ms} ms: ({}, {}) vs ({wq}, {wqd})", q[0], qd[0]);
+    }
+}

@@ -28,6 +28,9 @@ typedef struct {
     double p[PARAMETERS];
     double tau_cmd[JOINTS], qd[JOINTS], bias[JOINTS], bus_factor[JOINTS];
     double i[JOINTS], z[JOINTS], reference[JOINTS];
+    /* The last transition (a, b, h, Phi, Psi): the joints share it, and it
+     * changes only with the step or the parameters (as cosim's drive keeps it). */
+    double key[3], phi[2][2], psi[2][2];
 } Drive;
 
 static const double defaults[PARAMETERS] = {1.2, 2.0e-3, 0.2, 0.2, 100.0, 0.9, 48.0, 12.566370614359172, 7539.822368615503, 0.0, INFINITY};
@@ -41,6 +44,7 @@ void *fmi3InstantiateCoSimulation(const char *name, const char *token, const cha
     Drive *d = calloc(1, sizeof(Drive));
     for (int k = 0; k < PARAMETERS; k++) d->p[k] = defaults[k];
     for (int j = 0; j < JOINTS; j++) d->bus_factor[j] = 1.0;
+    d->key[2] = NAN;
     return d;
 }
 void fmi3FreeInstance(void *d) { free(d); }
@@ -137,8 +141,12 @@ int fmi3DoStep(void *i, double t, double h, bool no_set, bool *event, bool *term
             d->i[j] = steady + (d->i[j] - steady) * exp(-h * p[R] / p[L]);
             continue;
         }
-        double phi[2][2], psi[2][2];
-        transition(-(p[KP] + p[R]) / p[L], p[KI] / p[L], h, phi, psi);
+        double a = -(p[KP] + p[R]) / p[L], b = p[KI] / p[L];
+        if (!(d->key[0] == a && d->key[1] == b && d->key[2] == h)) {
+            transition(a, b, h, d->phi, d->psi);
+            d->key[0] = a, d->key[1] = b, d->key[2] = h;
+        }
+        const double(*phi)[2] = d->phi, (*psi)[2] = d->psi;
         double c0 = (p[KP] * target - emf) / p[L], c1 = target, x0 = d->i[j], x1 = d->z[j];
         d->i[j] = (phi[0][0] * x0 + phi[0][1] * x1) + (psi[0][0] * c0 + psi[0][1] * c1);
         d->z[j] = (phi[1][0] * x0 + phi[1][1] * x1) + (psi[1][0] * c0 + psi[1][1] * c1);
