@@ -3,7 +3,8 @@
 //! actuator fault, latency and jitter: the trace of cosim's own PD, byte
 //! for byte, distributed and in-process, and as an FMI 2.0 build of the
 //! same C; a bad one refused naming the key;
-//! one that fails stops the run naming the controller.
+//! one that fails stops the run naming the controller; a model-exchange
+//! PID FMU (tests/fmus/pid) integrated by cosim over each period.
 
 use std::path::{Path, PathBuf};
 
@@ -117,5 +118,77 @@ fn an_fmu_controller_failing_mid_run_stops_the_run_naming_it() {
         }
         let (_, rows) = trace_table(&out);
         assert_eq!(rows.len(), 500, "{name}: the trace of steps 0 … 499");
+    }
+}
+
+/// tests/fmus/pid (a PID law with a filtered derivative, in continuous
+/// time on the Reference FMUs' framework, both interfaces) into `dir/pid.fmu`.
+fn pid_fmu(dir: &Path) -> PathBuf {
+    framework_fmu(dir, &Path::new(env!("CARGO_MANIFEST_DIR")).join("fmus/pid"), "pid", 3, &[])
+}
+
+fn pid_law(fmu: &Path, interface: &str) -> String {
+    format!("kind = \"fmu\"\npath = {:?}\ninterface = \"{interface}\"\n", fmu.display().to_string())
+}
+
+/// A model-exchange controller: cosim integrates its states over each
+/// control period, under the faults and latency of the PD test. Its
+/// torques follow the law recomputed from the trace's estimate and
+/// reference, with its states in closed form (the inputs are held over a
+/// period: `z += e T`, `w = e + (w − e) e^{−T/tf}`); distributed equals
+/// in-process; under `euler` it equals its own co-simulation interface
+/// (the framework's Euler at the plant's substep) byte for byte.
+#[test]
+fn a_model_exchange_fmu_as_the_controller_is_integrated_over_each_period() {
+    let dir = scratch("fmu-controller-exchange");
+    let fmu = pid_fmu(&dir);
+    let me = scenario(&dir, "model-exchange", &pid_law(&fmu, "model_exchange"));
+    for (name, extra) in [("distributed", None), ("in-process", Some("--in-process"))] {
+        let o = run(&me, &dir.join(name), &extra.into_iter().collect::<Vec<_>>());
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(trace(&dir.join("distributed")) == trace(&dir.join("in-process")), "distributed and in-process differ");
+    let table = trace_table(&dir.join("in-process"));
+    let (kp, kd, ki, kf, tf, period) = (400.0, 40.0, 200.0, 30.0, 0.02, 1e-3);
+    let (mut z, mut w, mut worst) = ([0.0f64; 3], [0.0f64; 3], 0.0f64);
+    for k in 0..table.1.len() {
+        for j in 0..3 {
+            let at = |c: &str| table.1[k][table.0.iter().position(|h| *h == format!("{c}{}", j + 1)).unwrap()];
+            let (e, ed) = (at("qref") - at("qhat"), at("qdref") - at("qdhat"));
+            let tau = kp * e + kd * ed + ki * z[j] + kf * (e - w[j]);
+            worst = worst.max((at("tau_cmd") - tau).abs() / (1.0 + tau.abs()));
+            z[j] += e * period;
+            w[j] = e + (w[j] - e) * (-period / tf).exp();
+        }
+    }
+    assert!(worst <= 1e-9, "the FMU's torques leave the recomputed law by {worst:e}");
+    // The states matter: the integral and the filter are far from zero.
+    assert!(z.iter().chain(&w).any(|x| x.abs() > 1e-4), "z {z:?}, w {w:?}");
+    let euler = |name: &str, interface: &str| {
+        let p = scenario(&dir, name, &pid_law(&fmu, interface));
+        let o = run(&p, &dir.join(name), &["--in-process", "--set", "timing.integrator=euler", "--set", "run.duration=2"]);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        trace(&dir.join(name))
+    };
+    assert!(euler("euler-me", "model_exchange") == euler("euler-cs", "co_simulation"), "cosim's Euler and the FMU's own differ");
+}
+
+/// What a model-exchange controller cannot run is refused before a graph
+/// starts, naming the key and the file.
+#[test]
+fn what_a_model_exchange_controller_cannot_run_is_refused_naming_the_key() {
+    let dir = scratch("fmu-controller-exchange-refused");
+    let semi = scenario(&dir, "semi", &pid_law(&pid_fmu(&dir), "model_exchange"));
+    let text = std::fs::read_to_string(&semi).unwrap();
+    let edited = text.replace("integrator = \"rk4\"", "integrator = \"semi_implicit_euler\"");
+    assert_ne!(text, edited, "elbow3-timing.toml's integrator moved");
+    std::fs::write(&semi, edited).unwrap();
+    let cases = [
+        (scenario(&dir, "cs", &pid_law(&pd_fmu(&dir), "model_exchange")), "controller.interface", "offers no model-exchange interface"),
+        (semi, "timing.integrator", "semi_implicit_euler needs cosim's own (q, q̇) split"),
+    ];
+    for (p, key, expected) in cases {
+        let err = assert_refused_before_start(&dir, &p, key, expected);
+        assert!(err.contains(".fmu"), "{}: the file is not named: {err}", p.display());
     }
 }

@@ -113,7 +113,7 @@ fn cosim_integrating_the_motor_by_euler_equals_the_motor_stepping_itself_to_the_
 
 /// A drive FMU without the interface asked for, and semi-implicit Euler
 /// for a model-exchange drive, are refused before a graph starts, naming
-/// the key and the file; a model-exchange-only FMU cannot be the controller.
+/// the key and the file.
 #[test]
 fn what_a_model_exchange_drive_cannot_run_is_refused_naming_the_key() {
     let dir = scratch("fmu-drive-exchange-refused");
@@ -163,16 +163,4 @@ fn what_a_model_exchange_drive_cannot_run_is_refused_naming_the_key() {
     let p = with_drive(&me_only, &scenario, "default", Some(""));
     let o = run(&p, &me_only.join("default"), &["--set", "run.duration=0.05"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // As the controller it is refused (a controller is stepped, not integrated).
-    let controller = me_only.join("controller.toml");
-    let text = scenario.replace("[controller]\nkind = \"pd\"\nkp = 40.0\nkd = 4.0", "[controller]\nkind = \"fmu\"\npath = \"motor.fmu\"");
-    assert_ne!(text, scenario, "rotor-timing.toml's [controller] moved");
-    std::fs::write(&controller, text).unwrap();
-    let err = assert_refused_before_start(
-        &dir,
-        &controller,
-        "controller.path",
-        "a model-exchange FMU can stand as the plant or the drive, not as the controller",
-    );
-    assert!(err.contains("motor.fmu"), "the file is not named: {err}");
 }

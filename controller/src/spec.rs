@@ -27,8 +27,13 @@ pub use plant::external::ExternalSpec;
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct FmuControllerSpec {
-    /// The FMU file (FMI 2.0 or 3.0, co-simulation), relative to the scenario file.
+    /// The FMU file (FMI 2.0 or 3.0), relative to the scenario file.
     pub path: std::path::PathBuf,
+    /// Which of its interfaces runs it; default: co-simulation if it offers
+    /// it, else model exchange (its states integrated by `timing.integrator`
+    /// over each control period, on the plant's substep grid).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface: Option<plant::fmu_interface::FmuInterface>,
     /// Its parameters, by name, set before initialisation (`--set` and
     /// `--vary controller.parameters.NAME=…` reach them).
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]

@@ -43,7 +43,7 @@ pub enum FmuErrorKind {
     #[error(transparent)]
     Description(#[from] DescriptionError),
     /// No co-simulation interface where one is needed.
-    #[error("the FMU offers no co-simulation interface (a model-exchange FMU can stand as the plant or the drive, not as the controller)")]
+    #[error("the FMU offers no co-simulation interface")]
     NoCoSimulation,
     /// No model-exchange interface where one is asked for.
     #[error("the FMU offers no model-exchange interface")]

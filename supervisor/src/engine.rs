@@ -175,7 +175,7 @@ pub fn build_controller<const N: usize>(s: &Scenario, run: u64) -> Result<Contro
         )));
     }
     let law: Box<dyn controller::Law<N>> = match &s.controller {
-        controller::ControllerSpec::Fmu(f) => Box::new(crate::fmu_controller::load::<N>(f, s.timing.period.0)?),
+        controller::ControllerSpec::Fmu(f) => Box::new(crate::fmu_controller::load::<N>(f, &s.timing)?),
         spec => {
             let nominal = s.uncertainty.nominal_model::<N>(&s.robot)?;
             spec.build(Context { nominal, dt: s.timing.period.0, seed: s.run.seed })

@@ -1,35 +1,49 @@
-//! `[controller] kind = "fmu"`: an FMI 2.0 or 3.0 co-simulation FMU as the control
-//! law (docs/guide/fmi.md), under cosim's observer, faults and timing: a
+//! `[controller] kind = "fmu"`: an FMI 2.0 or 3.0 FMU as the control law
+//! (docs/guide/fmi.md), under cosim's observer, faults and timing: a
 //! controller exported from Simulink or Modelica runs here as cosim's own.
 //!
 //! At each control step at `t` the FMU gets the estimate `(q̂, q̂̇)` and the
 //! reference `(q_d, q̇_d[, q̈_d])`, its torque outputs are read (an output
 //! that depends on its inputs gives their value at `t`), and then it is
-//! stepped by one control period: its clock starts at 0 and advances one
-//! period per step, whatever the sample instants' jitter.
+//! advanced by one control period with those inputs held: a co-simulation
+//! FMU steps itself; a model-exchange FMU's states are integrated by
+//! `timing.integrator` on the plant's substep grid within the period. Its
+//! clock starts at 0 and advances one period per step, whatever the sample
+//! instants' jitter.
 
+use bus::{Time, secs};
 use controller::law::{Law, Output};
 use controller::reference::RefPoint;
 use controller::spec::FmuControllerSpec;
+use plant::integrator::{Integrator, Tolerance};
 use plant::{FieldError, Vector};
 
-use crate::fmu_vars::{Group, Wanted};
+use crate::fmu_exchange::Exchange;
+use crate::fmu_vars::Group;
+use crate::scenario::TimingSpec;
 
 /// The FMU as a law, and its variables' references.
 pub struct FmuLaw<const N: usize> {
     fmu: fmi::Fmu,
+    /// Integrates a model-exchange FMU's states; none: it steps itself.
+    exchange: Option<Exchange>,
     inputs: [[u32; N]; 4],
     accelerations: Option<[u32; N]>,
     torques: [u32; N],
     sliding: Option<[u32; N]>,
     period: f64,
+    /// The control period and the plant's substep (ns): a model-exchange
+    /// FMU's pieces of each period.
+    grid: (Time, Time),
     clock: f64,
     failure: Option<String>,
 }
 
-/// Loads the FMU of `spec` for `N` joints and a control period of `period`
-/// seconds, and initialises it; errors name the key (`controller.…`) and the file.
-pub fn load<const N: usize>(spec: &FmuControllerSpec, period: f64) -> Result<FmuLaw<N>, FieldError> {
+/// Loads the FMU of `spec` for `N` joints under the scenario's `timing`
+/// (its period; for a model-exchange FMU its integrator and substep), and
+/// initialises it; errors name the key (`controller.…`,
+/// `timing.integrator`) and the file.
+pub fn load<const N: usize>(spec: &FmuControllerSpec, timing: &TimingSpec) -> Result<FmuLaw<N>, FieldError> {
     use fmi::Causality::{Input, Output};
     let groups = [
         Group::required("positions", &spec.positions, "q", "rad", Input),
@@ -40,15 +54,19 @@ pub fn load<const N: usize>(spec: &FmuControllerSpec, period: f64) -> Result<Fmu
         Group::required("torques", &spec.torques, "tau", "N.m", Output),
         Group::optional("sliding", &spec.sliding, "s", "", Output),
     ];
-    let (fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, Wanted::CoSimulation, &spec.parameters, &groups)?;
+    let (mut fmu, refs) = crate::fmu_vars::open::<N>("controller", &spec.path, spec.interface, &spec.parameters, &groups)?;
+    let integrator = Integrator::new(timing.integrator, Tolerance::default());
+    let exchange = Exchange::for_fmu(&mut fmu, integrator, "controller")?;
     let required = |g: usize| refs[g].expect("a required group");
     Ok(FmuLaw {
         fmu,
+        exchange,
         inputs: [required(0), required(1), required(2), required(3)],
         accelerations: refs[4],
         torques: required(5),
         sliding: refs[6],
-        period,
+        period: timing.period.0,
+        grid: (timing.period.ns(), timing.substep().ns()),
         clock: 0.0,
         failure: None,
     })
@@ -67,7 +85,15 @@ impl<const N: usize> FmuLaw<N> {
         if let Some(refs) = &self.sliding {
             self.fmu.get(refs, &mut s)?;
         }
-        self.fmu.do_step(self.clock, self.period)?;
+        match &mut self.exchange {
+            None => self.fmu.do_step(self.clock, self.period)?,
+            Some(me) => {
+                let (period, substep) = self.grid;
+                for from in (0..period).step_by(substep as usize) {
+                    me.advance(&mut self.fmu, self.clock + secs(from), secs(substep.min(period - from)))?;
+                }
+            }
+        }
         self.clock += self.period;
         Ok(Output { tau: Vector::from(tau), s: Vector::from(s), aux: [0.0; bus::AUX] })
     }

@@ -19,7 +19,7 @@ use plant::integrator::Integrator;
 use plant::{FieldError, Vector};
 
 use crate::fmu_exchange::Exchange;
-use crate::fmu_vars::{Group, Wanted};
+use crate::fmu_vars::Group;
 
 /// What the scenario's drive faults ask of the FMU.
 #[derive(Clone, Copy, Debug, Default)]
@@ -65,7 +65,7 @@ pub fn load<const N: usize>(spec: &FmuDriveSpec, faults: FaultInputs, integrator
         Group::optional("current_bias", &spec.current_bias, "current_bias", "A", Input),
         Group::optional("bus_factor", &spec.bus_factor, "bus_factor", "1", Input),
     ];
-    let (mut fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, Wanted::Scenario(spec.interface), &spec.parameters, &groups)?;
+    let (mut fmu, refs) = crate::fmu_vars::open::<N>("drive.fmu", &spec.path, spec.interface, &spec.parameters, &groups)?;
     let file = spec.path.display();
     for (needed, group, fault) in [(faults.current_bias, 5, "current_bias"), (faults.bus_sag, 6, "bus_sag")] {
         if needed && refs[group].is_none() {

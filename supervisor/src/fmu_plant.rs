@@ -19,7 +19,7 @@ use plant::{FieldError, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::fmu_exchange::Exchange;
-use crate::fmu_vars::{Group, Wanted};
+use crate::fmu_vars::Group;
 
 /// `[plant]`: what the true plant is, when it is not cosim's own.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -75,8 +75,7 @@ impl FmuPlantSpec {
             Group::required("positions", &self.positions, "q", "rad", fmi::Causality::Output),
             Group::required("velocities", &self.velocities, "qd", "rad/s", fmi::Causality::Output),
         ];
-        let (mut fmu, refs) =
-            crate::fmu_vars::open::<N>("plant.fmu", &self.path, Wanted::Scenario(self.interface), &self.parameters, &groups)?;
+        let (mut fmu, refs) = crate::fmu_vars::open::<N>("plant.fmu", &self.path, self.interface, &self.parameters, &groups)?;
         let [tau, q, qd] = [0, 1, 2].map(|g| refs[g].expect("a required group"));
         let exchange = Exchange::for_fmu(&mut fmu, integrator, "plant.fmu")?;
         let mut body = FmuBody { fmu, exchange, tau, q, qd };

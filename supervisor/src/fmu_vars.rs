@@ -1,4 +1,5 @@
-//! An FMU opened for one part of the plant (`[plant.fmu]`, `[drive.fmu]`):
+//! An FMU opened for one part of the graph (`[plant.fmu]`, `[drive.fmu]`,
+//! `[controller] kind = "fmu"`):
 //! its variables looked up by name, joint by joint, with their causality
 //! and (where the FMU declares one) their unit checked, and its parameters
 //! set before initialisation. Errors name the scenario key and the file.
@@ -41,40 +42,26 @@ impl<'a> Group<'a> {
 /// optional group the FMU does not have.
 pub type References<const N: usize> = Option<[u32; N]>;
 
-/// Which interface an FMU is opened with.
-#[derive(Clone, Copy, Debug)]
-pub enum Wanted {
-    /// The one the scenario's `interface` key names; none: co-simulation
-    /// if the FMU offers it, else model exchange.
-    Scenario(Option<FmuInterface>),
-    /// Co-simulation, with no key to choose (the controller).
-    CoSimulation,
-}
-
-/// Loads the FMU at `path` with the `interface` wanted,
-/// finds each group's variables for `N` joints, sets `parameters` and
-/// initialises it at t = 0. `table` is the key of the FMU's table in the
-/// scenario (`plant.fmu`, `drive.fmu`); an interface the scenario asks for
-/// and the FMU lacks is an error of `table.interface`.
+/// Loads the FMU at `path` with the `interface` the scenario names (none:
+/// co-simulation if the FMU offers it, else model exchange), finds each
+/// group's variables for `N` joints, sets `parameters` and initialises it
+/// at t = 0. `table` is the key of the FMU's table in the scenario
+/// (`plant.fmu`, `drive.fmu`, `controller`); an interface the scenario
+/// asks for and the FMU lacks is an error of `table.interface`.
 pub fn open<const N: usize>(
     table: &str,
     path: &Path,
-    interface: Wanted,
+    interface: Option<FmuInterface>,
     parameters: &BTreeMap<String, f64>,
     groups: &[Group],
 ) -> Result<(fmi::Fmu, Vec<References<N>>), FieldError> {
     let field = |k: &str| format!("{table}.{k}");
     let file = path.display();
-    let (interface, asked) = match interface {
-        Wanted::Scenario(i) => (
-            i.map(|i| match i {
-                FmuInterface::CoSimulation => fmi::Interface::CoSimulation,
-                FmuInterface::ModelExchange => fmi::Interface::ModelExchange,
-            }),
-            i.is_some(),
-        ),
-        Wanted::CoSimulation => (Some(fmi::Interface::CoSimulation), false),
-    };
+    let asked = interface.is_some();
+    let interface = interface.map(|i| match i {
+        FmuInterface::CoSimulation => fmi::Interface::CoSimulation,
+        FmuInterface::ModelExchange => fmi::Interface::ModelExchange,
+    });
     let mut fmu = fmi::Fmu::load_with(path, interface).map_err(|e| {
         let asked = asked && matches!(e.kind, fmi::FmuErrorKind::NoModelExchange | fmi::FmuErrorKind::NoCoSimulation);
         FieldError::new(field(if asked { "interface" } else { "path" }), e.to_string())
