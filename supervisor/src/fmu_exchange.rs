@@ -1,7 +1,7 @@
 //! A model-exchange FMU integrated by cosim's integrators: its continuous
 //! states advanced by `timing.integrator` over each segment the caller
 //! gives (the plant's or the drive's, split at every instant at which an
-//! input changes), with the derivatives the FMU computes at the time,
+//! input changes; the controller's substeps of each period), with the derivatives the FMU computes at the time,
 //! states and inputs set (docs/guide/fmi.md).
 //!
 //! Events end the piece of a segment they fall in: a time event at the
@@ -36,7 +36,7 @@ fn crossed(a: &[f64], b: &[f64]) -> bool {
 
 impl Exchange {
     /// For `fmu`, opened for the scenario's table `table` (`plant.fmu`,
-    /// `drive.fmu`) and initialised: none if it steps itself (co-simulation),
+    /// `drive.fmu`, `controller`) and initialised: none if it steps itself (co-simulation),
     /// else its states' integrator. Semi-implicit Euler is refused under
     /// `timing.integrator`.
     pub fn for_fmu(fmu: &mut fmi::Fmu, integrator: Integrator, table: &str) -> Result<Option<Exchange>, FieldError> {
