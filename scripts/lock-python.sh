@@ -11,6 +11,9 @@ python3 -m venv "$tmp/venv"
 # FMPy (tests/fmu.rs) without the dependencies its simulation does not
 # import (cmake, Jinja2, lark, msgpack, nbformat and theirs).
 "$tmp/venv/bin/pip" download -q -d "$tmp/wheels" --only-binary=:all: --no-deps fmpy==0.3.32 lxml attrs
+# Zenoh's own Python binding (tests/crosshost.rs: the hostile peer,
+# tests/python/hostile_peer.py).
+"$tmp/venv/bin/pip" download -q -d "$tmp/wheels" --only-binary=:all: --no-deps eclipse-zenoh==1.10.2
 {
   echo "# The Python packages of the tests, pinned with hashes (pip install --require-hashes)."
   echo "# scripts/test installs them into target/pyenv; regenerate with scripts/lock-python.sh."

@@ -117,7 +117,18 @@ fn attaching_a_node_placed_on_another_host_is_refused_before_anything_starts() {
     let run_id = format!("attach-remote-{}", std::process::id());
     let o = cosim()
         .arg("run")
-        .args(["--attach", "controller", "--place", "controller=remote", "--listen", "tcp/127.0.0.1:1", "--name", &run_id, "--out"])
+        .args([
+            "--attach",
+            "controller",
+            "--place",
+            "controller=remote",
+            "--listen",
+            "tcp/127.0.0.1:1",
+            "--insecure",
+            "--name",
+            &run_id,
+            "--out",
+        ])
         .arg(dir.join("run"))
         .output()
         .unwrap();

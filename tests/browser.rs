@@ -165,14 +165,14 @@ fn every_report_renders_in_chromium_without_errors_and_with_drawn_figures() {
         .iter()
         .map(|r| {
             cosim()
-                .args(["node", r, "--connect", &ep, "--host", "B", "--connect-timeout", "60"])
+                .args(["node", r, "--connect", &ep, "--insecure", "--host", "B", "--connect-timeout", "60"])
                 .env("COSIM_IOX2_ROOT", dir.join("iox2-b"))
                 .stderr(std::process::Stdio::null())
                 .spawn()
                 .unwrap()
         })
         .collect();
-    let split = ["--set", "run.duration=3", "--place", "observer=remote", "--place", "controller=remote", "--listen", &ep];
+    let split = ["--set", "run.duration=3", "--place", "observer=remote", "--place", "controller=remote", "--listen", &ep, "--insecure"];
     let o = run(&planar, &runs.join("split"), &split);
     assert!(o.status.success(), "split: {}", String::from_utf8_lossy(&o.stderr));
     assert!(b.iter_mut().all(|c| c.wait().unwrap().success()), "host B's nodes failed");

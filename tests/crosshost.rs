@@ -18,15 +18,24 @@ use std::time::{Duration, Instant};
 
 use cosim_tests::*;
 
+mod pyenv;
+
 /// The two "hosts" of one test.
 struct Hosts {
     /// Network namespaces (A, B) and A's veth end, or None on loopback.
     netns: Option<(String, String, String)>,
     endpoint: String,
+    /// How each host secures the link: `--tls-dir` its keys (made by
+    /// `cosim keys` for this test), or `--insecure`.
+    flags_a: String,
+    flags_b: String,
     dir: PathBuf,
     /// The nodes on host B (`--place NODE=remote`).
     remote: &'static [&'static str],
 }
+
+/// The flag of a plain-TCP host.
+const INSECURE: &str = "--insecure";
 
 /// Both nodes on host B, the natural split.
 const BOTH: &[&str] = &["observer", "controller"];
@@ -41,8 +50,21 @@ impl Hosts {
         Hosts::with(name, BOTH)
     }
 
-    /// Hosts with only `remote` on host B.
+    /// Hosts with only `remote` on host B, over mutual TLS (QUIC).
     fn with(name: &str, remote: &'static [&'static str]) -> Hosts {
+        let mut h = Hosts::plain(name, remote);
+        let addr = h.endpoint.trim_start_matches("tcp/").rsplit_once(':').unwrap().0.to_string();
+        h.endpoint = h.endpoint.replacen("tcp/", "quic/", 1);
+        let keys = h.dir.join("keys");
+        let o = cosim().arg("keys").arg(&keys).args(["--graph", "xh", "--host", &format!("a={addr}"), "--host", "b"]).output().unwrap();
+        assert!(o.status.success(), "cosim keys: {}", text(&o));
+        h.flags_a = format!("--tls-dir {}", keys.join("a").display());
+        h.flags_b = format!("--tls-dir {}", keys.join("b").display());
+        h
+    }
+
+    /// Hosts joined by plain TCP (`--insecure`).
+    fn plain(name: &str, remote: &'static [&'static str]) -> Hosts {
         let dir = scratch(&format!("xh-{name}"));
         let id = std::process::id() % 100_000;
         let tag = format!("{}{id}", &name[..name.len().min(3)]);
@@ -63,7 +85,8 @@ impl Hosts {
             && ok(&["-n", &a, "link", "set", "lo", "up"])
             && ok(&["-n", &b, "link", "set", "lo", "up"]);
         if made {
-            return Hosts { netns: Some((a, b, va)), endpoint: format!("tcp/{ia}:7447"), dir, remote };
+            let endpoint = format!("tcp/{ia}:7447");
+            return Hosts { netns: Some((a, b, va)), endpoint, flags_a: INSECURE.into(), flags_b: INSECURE.into(), dir, remote };
         }
         let _ = ok(&["netns", "del", &a]);
         let _ = ok(&["netns", "del", &b]);
@@ -74,7 +97,8 @@ impl Hosts {
         // bench's ping session takes the second).
         static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
         let port = 20_000 + (id % 2_000) * 20 + NEXT.fetch_add(2, std::sync::atomic::Ordering::Relaxed) % 20;
-        Hosts { netns: None, endpoint: format!("tcp/127.0.0.1:{port}"), dir, remote }
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        Hosts { netns: None, endpoint, flags_a: INSECURE.into(), flags_b: INSECURE.into(), dir, remote }
     }
 
     /// `script` run on host `h` ("a" or "b"): in its namespace with a
@@ -98,18 +122,17 @@ impl Hosts {
         c
     }
 
+    /// `cosim node ROLE --connect` on host B as `host`, with B's keys.
+    fn node_b(&self, role: &str, host: &str, timeout: u32) -> String {
+        format!("\"$COSIM\" node {role} --connect {} {} --host {host} --connect-timeout {timeout}", self.endpoint, self.flags_b)
+    }
+
     /// Starts host B's nodes (their pids and exit codes in `dir`).
     fn start_b(&self) -> Child {
-        let ep = &self.endpoint;
         let start: String = self
             .remote
             .iter()
-            .map(|r| {
-                format!(
-                    "RUST_LOG={LOG} \"$COSIM\" node {r} --connect {ep} --host B --connect-timeout 60 2> {0}.log & echo $! > {0}.pid; ",
-                    tag(r)
-                )
-            })
+            .map(|r| format!("RUST_LOG={LOG} {} 2> {1}.log & echo $! > {1}.pid; ", self.node_b(r, "B", 60), tag(r)))
             .collect();
         let wait: Vec<String> = self.remote.iter().map(|r| format!("wait $(cat {0}.pid); echo $? > {0}.rc", tag(r))).collect();
         self.on("b", &format!("{start}{}", wait.join("; "))).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
@@ -126,8 +149,9 @@ impl Hosts {
     fn start_a(&self, out: &Path, args: &str) -> Child {
         let place: String = self.remote.iter().map(|r| format!("--place {r}=remote ")).collect();
         let script = format!(
-            "RUST_LOG={LOG} exec \"$COSIM\" run {args} {place}--listen {} --connect-timeout 60 --out {} --force",
+            "RUST_LOG={LOG} exec \"$COSIM\" run {args} {place}--listen {} {} --connect-timeout 60 --out {} --force",
             self.endpoint,
+            self.flags_a,
             out.display()
         );
         self.on("a", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
@@ -227,6 +251,11 @@ fn same_trace(h: &Hosts, scenario: Option<&Path>) {
     let steps = s["steps"].as_u64().unwrap();
     assert_eq!(net["steps"].as_u64(), Some(steps), "one round trip per step: {net}");
     assert_eq!(net["host"], "host B");
+    // What secured the link is recorded, and plain TCP says so at start.
+    let insecure = h.flags_a == INSECURE;
+    assert_eq!(net["transport"], if insecure { "insecure" } else { "tls" }, "{net}");
+    let warned = text(&a).contains("warning: --insecure: the two-host link is plain TCP, neither authenticated nor encrypted");
+    assert_eq!(warned, insecure, "host A: {}", text(&a));
     // The side file: one row per step; its round trips bound the percentiles.
     let csv = std::fs::read_to_string(out.join("network.csv")).unwrap();
     let mut rt: Vec<u64> = csv.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
@@ -256,8 +285,8 @@ fn the_default_scenario_split_over_two_hosts_writes_the_single_host_trace() {
 }
 
 #[test]
-fn with_only_the_controller_on_host_b_the_trace_is_the_single_host_one() {
-    let h = Hosts::with("oct", &["controller"]);
+fn with_only_the_controller_on_host_b_over_plain_tcp_the_trace_is_the_single_host_one() {
+    let h = Hosts::plain("oct", &["controller"]);
     same_trace(&h, None);
 }
 
@@ -271,6 +300,115 @@ fn with_only_the_observer_on_host_b_a_fault_scenario_writes_the_single_host_trac
 fn a_spec003_fault_scenario_split_over_two_hosts_writes_the_single_host_trace() {
     // Scenario 2: actuator faults on joints 1, 2 and 3 from t = 10 s and 15 s.
     same_trace(&Hosts::new("flt"), Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
+}
+
+/// What the hostile peer (tests/python/hostile_peer.py) achieved when run
+/// on host B as `MODE ENDPOINT [CA CERT KEY]`.
+fn hostile(h: &Hosts, args: &[&str]) -> serde_json::Value {
+    let (py, script) = (pyenv::python(), pyenv::script("hostile_peer.py"));
+    let o = h.on("b", &format!("exec {} {} {}", py.display(), script.display(), args.join(" "))).output().unwrap();
+    assert!(o.status.success(), "the hostile peer failed to run: {}", text(&o));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", text(&o)))
+}
+
+/// Waits until host A's run into `out` listens: its link opens before it
+/// writes config.toml.
+fn listening(out: &Path) {
+    wait_until("host A to listen (its config.toml)", Duration::from_secs(120), || out.join("config.toml").is_file());
+}
+
+/// Keys of another CA for the same graph name, and of another graph, for
+/// host addresses as `h`'s own: what a node of another run would hold.
+fn foreign_keys(h: &Hosts) -> [PathBuf; 2] {
+    let addr = h.endpoint.trim_start_matches("quic/").rsplit_once(':').unwrap().0.to_string();
+    ["other-ca", "other-graph"].map(|name| {
+        let dir = h.dir.join(name);
+        let graph = if name == "other-ca" { "xh" } else { "xh2" };
+        let o = cosim().arg("keys").arg(&dir).args(["--graph", graph, "--host", &format!("a={addr}"), "--host", "b"]).output().unwrap();
+        assert!(o.status.success(), "cosim keys: {}", text(&o));
+        dir.join("b")
+    })
+}
+
+/// Over TLS, nobody without a certificate of the run's own CA gets a
+/// session with host A, so no message of theirs can reach the run: plain
+/// TCP, TLS without a certificate, a certificate of another CA made for the
+/// same graph name and one of another graph. Tried with the hostile Python
+/// peer and with `cosim node`, while host A waits for its nodes; then host
+/// B's own nodes join and the trace is the single-host one.
+#[test]
+fn peers_without_a_certificate_of_the_runs_ca_are_refused_and_the_run_goes_on() {
+    let h = Hosts::new("rfs");
+    let [other_ca, other_graph] = foreign_keys(&h);
+    let reference = h.dir.join("single");
+    let o = cosim().args(["run", "--in-process", "--out"]).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = h.dir.join("two");
+    let a = h.start_a(&out, "");
+    listening(&out);
+    let (ep, ca) = (h.endpoint.as_str(), h.dir.join("keys/ca.pem"));
+    let tcp = ep.replacen("quic/", "tcp/", 1);
+    let file = |d: &Path, f: &str| d.join(f).display().to_string();
+    let ca = ca.display().to_string();
+    let tries: [(&str, Vec<String>); 4] = [
+        ("plain TCP", vec!["tcp".into(), tcp]),
+        ("TLS without a certificate", vec!["no-cert".into(), ep.into(), ca.clone()]),
+        (
+            "a certificate of another CA",
+            vec!["cert".into(), ep.into(), ca.clone(), file(&other_ca, "cert.pem"), file(&other_ca, "key.pem")],
+        ),
+        (
+            "a certificate of another graph",
+            vec!["cert".into(), ep.into(), ca, file(&other_graph, "cert.pem"), file(&other_graph, "key.pem")],
+        ),
+    ];
+    for (what, args) in &tries {
+        let r = hostile(&h, &args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(r["opened"], false, "the hostile peer with {what} got a session: {r}");
+        assert!(r["offer"].is_null() && r["forged"] == false, "{what}: {r}");
+    }
+    for (what, keys) in [("another CA", &other_ca), ("another graph", &other_graph)] {
+        let script = format!("exec \"$COSIM\" node controller --connect {ep} --tls-dir {} --host X --connect-timeout 3", keys.display());
+        let o = h.on("b", &script).output().unwrap();
+        let said = text(&o);
+        assert!(!o.status.success(), "a node with keys of {what} joined: {said}");
+        assert!(said.contains(&format!("no supervisor at {ep} within 3s")) && said.contains("is not of graph"), "{what}: {said}");
+    }
+    let mut b = h.start_b();
+    let a = a.wait_with_output().unwrap();
+    assert!(a.status.success(), "host A: {}\n{}", text(&a), h.logs());
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end: {}", h.logs());
+    assert!(trace(&out) == trace(&reference), "the two-host trace differs from the single-host one");
+    let s = summary(&out);
+    assert_eq!((s["status"].as_str(), s["network"]["host"].as_str()), (Some("ok"), Some("host B")), "{s}");
+    assert!(!text(&a).contains("forged"), "{}", text(&a));
+}
+
+/// The hostile peer is not harmless by construction: with host B's own
+/// certificate, or over `--insecure` TCP, it opens a session, reads the
+/// offer and its forged status reaches host A, which stops the start-up.
+#[test]
+fn the_hostile_peer_gets_in_with_the_graphs_own_certificate_or_over_plain_tcp() {
+    for h in [Hosts::with("hcb", &["controller"]), Hosts::plain("hct", &["controller"])] {
+        let out = h.dir.join("run");
+        let a = h.start_a(&out, "--name xh-hostile");
+        listening(&out);
+        let ep = h.endpoint.as_str();
+        let keys = h.dir.join("keys");
+        let file = |f: &str| keys.join(f).display().to_string();
+        let args = if h.flags_a == INSECURE {
+            vec!["tcp".to_string(), ep.into()]
+        } else {
+            vec!["cert".into(), ep.into(), file("ca.pem"), file("b/cert.pem"), file("b/key.pem")]
+        };
+        let r = hostile(&h, &args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!((r["opened"].as_bool(), r["forged"].as_bool()), (Some(true), Some(true)), "{r}");
+        assert!(r["offer"].as_str().is_some_and(|o| o.starts_with("xh-hostile\n")), "{r}");
+        let a = a.wait_with_output().unwrap();
+        let said = text(&a);
+        assert!(!a.status.success() && said.contains("refused a status message"), "host A: {said}");
+        assert!(!said.contains('\x1b'), "the forged escapes reached the terminal: {said:?}");
+    }
 }
 
 /// A long two-host run named `name` that has begun stepping: host A, host
@@ -376,7 +514,7 @@ fn network_csv_is_streamed_in_constant_memory_and_outlives_a_killed_supervisor()
 fn a_second_remote_node_for_a_role_is_refused_and_the_run_goes_on() {
     let h = Hosts::new("two");
     let (a, mut b, out) = long_run(&h, &format!("xhtwo-{}", std::process::id()));
-    let script = format!("exec \"$COSIM\" node observer --connect {} --host C --connect-timeout 60", h.endpoint);
+    let script = format!("exec {}", h.node_b("observer", "C", 60));
     let mut late = h.on("b", &script).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     assert!(exits_within(&mut late, Duration::from_secs(120)).is_some(), "the second observer is still waiting");
     let o = late.wait_with_output().unwrap();
@@ -405,7 +543,9 @@ fn alone_on_host_b(role: &'static str, remote: &'static [&'static str]) {
         .map(|r| serde_json::json!({"role": r, "host": if r == role { "B" } else { here.as_str() }, "here": r == role}));
     assert_eq!(on_b["hosts"].as_array().unwrap(), &hosts.to_vec(), "{on_b}");
     let other = if role == "observer" { "controller" } else { "observer" };
-    let o = h.cosim_on_b(&b, &["node", other, "--connect", &h.endpoint, "--host", "B", "--connect-timeout", "20"]);
+    let mut args = vec!["node", other, "--connect", &h.endpoint, "--host", "B", "--connect-timeout", "20"];
+    args.extend(h.flags_b.split(' '));
+    let o = h.cosim_on_b(&b, &args);
     let said = text(&o);
     assert!(!o.status.success() && said.contains(&format!("runs its {other} on host")) && said.contains("[placement]"), "{said}");
     let pid = h.pid(&format!("{}.pid", tag(role)));
@@ -503,8 +643,9 @@ fn host_a_says_what_it_waits_for_and_gives_up_after_the_connect_timeout() {
     let h = Hosts::new("wai");
     let out = h.dir.join("run");
     let script = format!(
-        "exec \"$COSIM\" run --place observer=remote --place controller=remote --listen {} --connect-timeout 1 --out {}",
+        "exec \"$COSIM\" run --place observer=remote --place controller=remote --listen {} {} --connect-timeout 1 --out {}",
         h.endpoint,
+        h.flags_a,
         out.display()
     );
     let t = Instant::now();
@@ -622,12 +763,18 @@ fn realtime_deadline_misses_caused_by_the_network_are_counted_apart() {
 fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips() {
     let h = Hosts::new("bch");
     let ep = &h.endpoint;
-    let mut b =
-        h.on("b", &format!("exec \"$COSIM\" bench --peer {ep} --host B")).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
-    let o = h.on("a", &format!("exec \"$COSIM\" bench --steps 300 --reps 2 --json --two-host {ep} --remote-peer")).output().unwrap();
+    let (fa, fb) = (&h.flags_a, &h.flags_b);
+    let mut b = h
+        .on("b", &format!("exec \"$COSIM\" bench --peer {ep} {fb} --host B"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = h.on("a", &format!("exec \"$COSIM\" bench --steps 300 --reps 2 --json --two-host {ep} {fa} --remote-peer")).output().unwrap();
     assert!(o.status.success(), "host A's bench: {}", text(&o));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let t = &r["two_host"];
+    assert_eq!(r["two_host"].as_array().map(Vec::len), Some(1), "{}", r["two_host"]);
+    let t = &r["two_host"][0];
     let row = |prefix: &str| {
         r["rows"]
             .as_array()
@@ -638,9 +785,9 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
             .unwrap_or_else(|| panic!("no row {prefix}"))
     };
     let (split, ping, free) = (
-        row("(f) two hosts: lockstep block, A on one core"),
-        row("(f) two hosts: plain Zenoh"),
-        row("(f) two hosts: lockstep block, A free"),
+        row("(f) two hosts, tls: lockstep block, A on one core"),
+        row("(f) two hosts, tls: plain Zenoh"),
+        row("(f) two hosts, tls: lockstep block, A free"),
     );
     let (split_us, rt_us) = (split["median_us"].as_f64().unwrap(), ping["median_us"].as_f64().unwrap());
     assert!(split_us > 0.0 && rt_us > 0.0, "{t}");
@@ -656,8 +803,30 @@ fn cosim_bench_two_host_rows_set_the_split_step_against_plain_zenoh_round_trips(
     assert_eq!((t["ping_bytes"][0].as_u64(), t["ping_bytes"][1].as_u64()), (Some(sizes.0 as u64), Some(sizes.1 as u64)));
     assert_eq!(t["traces_equal"], true, "the split bench run's trace differs from the in-process one");
     assert_eq!(t["endpoint"].as_str(), Some(ep.as_str()));
+    assert_eq!(t["transport"], "tls");
     // Host B's side leaves by itself once the bench has ended.
     assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "the bench peer did not end");
+    assert!(r["tls_to_insecure"].is_null(), "one transport, no ratio");
+}
+
+/// `cosim bench --two-host --insecure`, host B's side started beside it
+/// (on host A's loopback, keys made for the bench): the TLS rows and plain
+/// TCP rows of one run, and their ratio.
+#[test]
+fn cosim_bench_two_host_sets_tls_beside_plain_tcp() {
+    let h = Hosts::plain("btt", BOTH);
+    let o = h.on("a", "exec \"$COSIM\" bench --steps 200 --reps 1 --json --two-host quic/127.0.0.1:7447 --insecure").output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let t = r["two_host"].as_array().unwrap();
+    let over: Vec<&str> = t.iter().map(|t| t["transport"].as_str().unwrap()).collect();
+    assert_eq!(over, ["tls", "insecure"], "{t:?}");
+    assert_eq!((t[0]["endpoint"].as_str(), t[1]["endpoint"].as_str()), (Some("quic/127.0.0.1:7447"), Some("tcp/127.0.0.1:7449")));
+    assert!(t.iter().all(|t| t["traces_equal"] == true), "{t:?}");
+    let x = &r["tls_to_insecure"];
+    let ratio = |k: &str| t[0][k].as_f64().unwrap() / t[1][k].as_f64().unwrap();
+    assert!((x["split"].as_f64().unwrap() - ratio("split_us")).abs() < 1e-9, "{x}");
+    assert!((x["round_trip"].as_f64().unwrap() - ratio("round_trip_us")).abs() < 1e-9, "{x}");
 }
 
 /// Host B started on host A's machine in the same iceoryx2 root (no
@@ -672,7 +841,18 @@ fn a_second_host_in_the_same_iceoryx2_root_is_refused_saying_what_to_do() {
     let id = format!("xh-same-{}", std::process::id());
     let a = cosim()
         .env("COSIM_IOX2_ROOT", &root)
-        .args(["run", "--place", "observer=remote", "--place", "controller=remote", "--listen", &ep, "--connect-timeout", "60"])
+        .args([
+            "run",
+            "--place",
+            "observer=remote",
+            "--place",
+            "controller=remote",
+            "--listen",
+            &ep,
+            "--insecure",
+            "--connect-timeout",
+            "60",
+        ])
         .args(["--force", "--name", &id, "--out"])
         .arg(dir.join("run"))
         .stdout(Stdio::piped())
@@ -682,7 +862,7 @@ fn a_second_host_in_the_same_iceoryx2_root_is_refused_saying_what_to_do() {
     // Host B's node retries until host A listens.
     let b = cosim()
         .env("COSIM_IOX2_ROOT", &root)
-        .args(["node", "observer", "--connect", &ep, "--host", "B", "--connect-timeout", "60"])
+        .args(["node", "observer", "--connect", &ep, "--insecure", "--host", "B", "--connect-timeout", "60"])
         .output()
         .unwrap();
     let a = a.wait_with_output().unwrap();

@@ -1,6 +1,7 @@
 //! The Python virtual environment of the whole-graph tests: the PyPI
 //! packages they subscribe and read with (iceoryx2, flatbuffers, mcap,
-//! maturin, numpy; FMPy, an independent FMI master), pinned with hashes in
+//! maturin, numpy; FMPy, an independent FMI master; Zenoh's own binding),
+//! pinned with hashes in
 //! `tests/python/requirements.lock`
 //! and installed by `scripts/test` into `target/pyenv` (no test installs
 //! anything or reaches the network); with [`cosim_python`] also this
@@ -11,7 +12,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 /// What every test script imports.
-const MODULES: &str = "iceoryx2, flatbuffers, mcap, zstandard, numpy, maturin, fmpy";
+const MODULES: &str = "iceoryx2, flatbuffers, mcap, zstandard, numpy, maturin, fmpy, zenoh";
 
 /// The environment's python: `$COSIM_TEST_PYTHON` (set by `scripts/test`),
 /// else `target/pyenv/bin/python`; panics naming `scripts/test` when it is

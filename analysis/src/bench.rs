@@ -66,9 +66,22 @@ pub struct Report {
     pub drive_fmu: Option<DriveFmuReport>,
     /// Rows left out, with why (a node program not built or installed).
     pub skipped: Vec<String>,
-    /// (f) the two-host rows (`cosim bench --two-host`).
+    /// (f) the two-host rows (`cosim bench --two-host`), one set per
+    /// transport: mutual TLS over QUIC, and plain TCP with `--insecure`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub two_host: Vec<TwoHostReport>,
+    /// TLS against plain TCP, when the bench measured both.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub two_host: Option<TwoHostReport>,
+    pub tls_to_insecure: Option<TransportRatio>,
+}
+
+/// (f) over TLS / (f) over plain TCP, in one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct TransportRatio {
+    /// Split step (host A on one core), TLS / TCP.
+    pub split: f64,
+    /// Plain Zenoh round trip, TLS / TCP.
+    pub round_trip: f64,
 }
 
 /// (g): a drive FMU's calls per control step, by cosim and by FMPy.
@@ -88,11 +101,23 @@ pub struct DriveFmuReport {
 /// Where `cosim bench --two-host` runs host B's side.
 #[derive(Clone, Debug)]
 pub struct TwoHost {
-    /// The endpoint host A's graph listens on (the ping session uses its port + 1).
-    pub endpoint: String,
-    /// Start host B's side here (`cosim bench --peer`, own iceoryx2 root);
-    /// false: it was started by hand on the other host.
+    /// The link host A's graph listens on (the ping session uses its
+    /// port + 1, secured the same way).
+    pub link: graph::remote::Link,
+    /// Start host B's side here (`cosim bench --peer`, own iceoryx2 root)
+    /// with these keys (`None`: `--insecure`); `spawn_peer` false: it was
+    /// started by hand on the other host.
     pub spawn_peer: bool,
+    /// Host B's keys when its side is started here over TLS.
+    pub peer_keys: Option<std::path::PathBuf>,
+}
+
+/// The flags of a host B process on `link`: `--tls-dir DIR` or `--insecure`.
+fn security_args(tls_dir: Option<&std::path::Path>) -> Vec<std::ffi::OsString> {
+    match tls_dir {
+        Some(d) => vec!["--tls-dir".into(), d.into()],
+        None => vec!["--insecure".into()],
+    }
 }
 
 /// (f): the lockstep step split over two hosts against plain Zenoh round
@@ -101,6 +126,8 @@ pub struct TwoHost {
 pub struct TwoHostReport {
     /// The graph's endpoint.
     pub endpoint: String,
+    /// `"tls"` (mutual TLS over QUIC) or `"insecure"` (plain TCP).
+    pub transport: String,
     /// The ping session's endpoint.
     pub ping_endpoint: String,
     /// Bytes of a ping (a Measurement) and of its pong (Estimate + Command).
@@ -400,13 +427,7 @@ pub struct At<'a> {
 
 /// Runs the bench on `loaded` with `steps` steps per repetition (and the
 /// (f) rows across `two_host`), calling `at` before each measurement.
-pub fn bench(
-    loaded: &Loaded,
-    steps: u64,
-    reps: usize,
-    two_host: Option<&TwoHost>,
-    at: &dyn Fn(At<'_>),
-) -> Result<Report, crate::StudyError> {
+pub fn bench(loaded: &Loaded, steps: u64, reps: usize, two_host: &[TwoHost], at: &dyn Fn(At<'_>)) -> Result<Report, crate::StudyError> {
     let s = loaded.scenario.clone();
     let all = set_affinity(None);
     let one = one_cpu(&all);
@@ -461,20 +482,18 @@ pub fn bench(
     let fmu_rows = names.len() - fmu_row;
     let split_row = names.len();
     let (ping_tx, ping_rx) = graph::remote::PING_BYTES;
-    if two_host.is_some() {
-        names.push("(f) two hosts: lockstep block, A on one core, batch".into());
-        names.push(format!("(f) two hosts: plain Zenoh ping-pong, {ping_tx} + {ping_rx} B"));
-        names.push("(f) two hosts: lockstep block, A free, batch".into());
+    for t in two_host {
+        let over = t.link.security.transport();
+        names.push(format!("(f) two hosts, {over}: lockstep block, A on one core, batch"));
+        names.push(format!("(f) two hosts, {over}: plain Zenoh ping-pong, {ping_tx} + {ping_rx} B"));
+        names.push(format!("(f) two hosts, {over}: lockstep block, A free, batch"));
     }
     let mut samples: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let tmp = std::env::temp_dir().join(format!("cosim-bench-{}", std::process::id()));
     let mut traces_equal = true;
-    let mut split = match two_host {
-        Some(t) => Some(Split::start(t, &scn, &tmp)?),
-        None => None,
-    };
-    // One measurement gives the three (f) rows.
-    let measurements = names.len() - if two_host.is_some() { 2 } else { 0 };
+    let mut splits = two_host.iter().map(|t| Split::start(t, &scn, &tmp)).collect::<Result<Vec<_>, _>>()?;
+    // One measurement gives the three (f) rows of a transport.
+    let measurements = names.len() - 2 * two_host.len();
     let mut done = 0;
     let mut tick = |row: usize, rep: usize| {
         at(At { done, total: measurements * reps, row: &names[row], rep: rep + 1 });
@@ -547,12 +566,13 @@ pub fn bench(
             samples[fmu_row + 1].push(crate::drive_fmu_bench::fmpy_us(&python, &scn, steps).map_err(crate::StudyError::Failed)?);
         }
         // (f)
-        if let Some(sp) = split.as_mut() {
-            tick(split_row, rep);
+        for (i, sp) in splits.iter_mut().enumerate() {
+            let row = split_row + 3 * i;
+            tick(row, rep);
             let (step_us, rt_us, free_us) = sp.rep(steps, rep, &tmp)?;
-            samples[split_row].push(step_us);
-            samples[split_row + 1].push(rt_us);
-            samples[split_row + 2].push(free_us);
+            samples[row].push(step_us);
+            samples[row + 1].push(rt_us);
+            samples[row + 2].push(free_us);
         }
         // (c), (d)
         for (k, place) in Place::RINGS.into_iter().enumerate() {
@@ -569,8 +589,7 @@ pub fn bench(
         }
         set_affinity(Some(&all));
     }
-    let split_traces_equal = split.as_ref().is_some_and(|sp| sp.traces_equal);
-    let split_endpoints = split.map(Split::finish);
+    let split_ends: Vec<_> = splits.into_iter().map(Split::finish).collect();
     let _ = std::fs::remove_dir_all(&tmp);
     let mut rows: Vec<Row> = names
         .iter()
@@ -582,12 +601,15 @@ pub fn bench(
             Row { name: n.to_string(), median_us: m, min_us: lo, max_us: hi, per_handoff_us: if graph { m / 5.0 } else { 0.0 } }
         })
         .collect();
-    let two_host = split_endpoints.map(|(endpoint, ping_endpoint)| {
+    let mut two_host = Vec::new();
+    for (i, (endpoint, ping_endpoint, transport, split_traces_equal)) in split_ends.into_iter().enumerate() {
+        let split_row = split_row + 3 * i;
         rows[split_row + 1].per_handoff_us = rows[split_row + 1].median_us / 2.0;
         let (split_us, round_trip_us, split_free_us) =
             (rows[split_row].median_us, rows[split_row + 1].median_us, rows[split_row + 2].median_us);
-        TwoHostReport {
+        two_host.push(TwoHostReport {
             endpoint,
+            transport: transport.into(),
             ping_endpoint,
             ping_bytes: (ping_tx, ping_rx),
             split_us,
@@ -596,8 +618,14 @@ pub fn bench(
             split_free_us,
             ratio_free_to_two_round_trips: split_free_us / (2.0 * round_trip_us),
             traces_equal: split_traces_equal,
+        });
+    }
+    let tls_to_insecure = match two_host.as_slice() {
+        [t, p] if t.transport == "tls" && p.transport == "insecure" => {
+            Some(TransportRatio { split: t.split_us / p.split_us, round_trip: t.round_trip_us / p.round_trip_us })
         }
-    });
+        _ => None,
+    };
     // A ring's floor on one core is the faster of its two policies.
     let pinned = |ring: usize| rows[ring_row(ring, 0)].median_us.min(rows[ring_row(ring, 1)].median_us);
     Ok(Report {
@@ -620,12 +648,13 @@ pub fn bench(
         traces_equal,
         skipped,
         two_host,
+        tls_to_insecure,
     })
 }
 
 /// (f): host A's side of the two-host rows, open across the repetitions.
 struct Split {
-    endpoint: String,
+    link: graph::remote::Link,
     ping_endpoint: String,
     ping: graph::remote::PingHost,
     peer: Option<std::process::Child>,
@@ -641,14 +670,15 @@ impl Split {
     /// Starts host B's side here if asked (with its own iceoryx2 root under
     /// `tmp`) and waits for it on the ping session.
     fn start(t: &TwoHost, scn: &Loaded, tmp: &std::path::Path) -> Result<Split, crate::StudyError> {
-        let ping_endpoint = graph::remote::ping_endpoint(&t.endpoint).map_err(transport)?;
+        let ping_link = graph::remote::ping_link(&t.link).map_err(transport)?;
         let peer = if t.spawn_peer {
-            let root = tmp.join("iox2-peer");
+            let root = tmp.join(format!("iox2-peer-{}", t.link.security.transport()));
             std::fs::create_dir_all(&root)?;
             // An iceoryx2 root must be the caller's alone.
             std::fs::set_permissions(&root, std::os::unix::fs::PermissionsExt::from_mode(0o700))?;
             let child = std::process::Command::new(std::env::current_exe()?)
-                .args(["bench", "--peer", &t.endpoint, "--host", "B"])
+                .args(["bench", "--peer", &t.link.endpoint, "--host", "B"])
+                .args(security_args(t.peer_keys.as_deref()))
                 .env(graph::root::ENV, &root)
                 .stdout(std::process::Stdio::null())
                 .spawn()?;
@@ -656,13 +686,13 @@ impl Split {
         } else {
             None
         };
-        let ping = graph::remote::PingHost::open(&ping_endpoint, std::time::Duration::from_secs(60)).map_err(transport)?;
+        let ping = graph::remote::PingHost::open(&ping_link, std::time::Duration::from_secs(60)).map_err(transport)?;
         let mut scn = scn.clone();
         scn.scenario.placement = supervisor::scenario::PlacementSpec {
             observer: supervisor::scenario::Host::Remote,
             controller: supervisor::scenario::Host::Remote,
         };
-        Ok(Split { endpoint: t.endpoint.clone(), ping_endpoint, ping, peer, scn, traces_equal: true })
+        Ok(Split { link: t.link.clone(), ping_endpoint: ping_link.endpoint, ping, peer, scn, traces_equal: true })
     }
 
     /// One repetition: µs per split step (host A on one core), per plain
@@ -677,12 +707,13 @@ impl Split {
     /// One split run with host A's processes placed by `placement`: µs per step.
     fn split(&mut self, steps: u64, rep: usize, tmp: &std::path::Path, placement: Placement) -> Result<f64, crate::StudyError> {
         let which = if placement == Placement::Free { "free" } else { "one" };
-        let dir = tmp.join(format!("f-{which}-{rep}"));
+        let over = self.link.security.transport();
+        let dir = tmp.join(format!("f-{over}-{which}-{rep}"));
         std::fs::create_dir_all(&dir)?;
-        let id = format!("bench-{}-split-{which}-{rep}", std::process::id());
+        let id = format!("bench-{}-split-{over}-{which}-{rep}", std::process::id());
         self.ping.cue_nodes().map_err(transport)?;
         let opts = Options {
-            listen: Some(self.endpoint.clone()),
+            listen: Some(self.link.clone()),
             connect_timeout: std::time::Duration::from_secs(30),
             telemetry: graph::telemetry::Rate::Off,
             placement,
@@ -700,8 +731,9 @@ impl Split {
         Ok(sum.loop_wall_s * 1e6 / steps as f64)
     }
 
-    /// Ends the ping session (the peer leaves by itself); the endpoints.
-    fn finish(self) -> (String, String) {
+    /// Ends the ping session (the peer leaves by itself); the endpoints,
+    /// the transport and whether the split trace was the in-process one.
+    fn finish(self) -> (String, String, &'static str, bool) {
         drop(self.ping);
         if let Some(mut child) = self.peer {
             let start = Instant::now();
@@ -715,7 +747,8 @@ impl Split {
                 std::thread::sleep(std::time::Duration::from_millis(20));
             }
         }
-        (self.endpoint, self.ping_endpoint)
+        let transport = self.link.security.transport();
+        (self.link.endpoint, self.ping_endpoint, transport, self.traces_equal)
     }
 }
 
@@ -723,12 +756,20 @@ impl Split {
 /// answers the bench's pings and, at each cue, starts an observer and a
 /// controller (`cosim node ROLE --connect endpoint --host host`) and
 /// waits for them; returns once the bench on host A has ended.
-pub fn peer(endpoint: &str, host: &str, timeout: std::time::Duration) -> Result<(), crate::StudyError> {
-    let ping = graph::remote::PingPeer::connect(&graph::remote::ping_endpoint(endpoint).map_err(transport)?, timeout).map_err(transport)?;
+pub fn peer(link: &graph::remote::Link, host: &str, timeout: std::time::Duration) -> Result<(), crate::StudyError> {
+    let ping = graph::remote::PingPeer::connect(&graph::remote::ping_link(link).map_err(transport)?, timeout).map_err(transport)?;
+    let (endpoint, keys) = (
+        &link.endpoint,
+        match &link.security {
+            graph::remote::Security::Tls(k) => Some(k.dir.clone()),
+            graph::remote::Security::Insecure => None,
+        },
+    );
     let exe = std::env::current_exe()?;
     let spawn = |role: &str| {
         std::process::Command::new(&exe)
             .args(["node", role, "--connect", endpoint, "--host", host, "--connect-timeout", "30"])
+            .args(security_args(keys.as_deref()))
             .stdout(std::process::Stdio::null())
             .spawn()
     };
@@ -821,10 +862,11 @@ pub fn print(r: &Report) {
     if let Some(x) = r.ratio_python_to_rust_node {
         println!("(e) Python PD node / Rust PD node: {x:.2}");
     }
-    if let Some(t) = &r.two_host {
+    for t in &r.two_host {
         println!(
-            "(f) two hosts at {} (pings at {}): split step {:.2} µs / (2 × round trip {:.2} µs) = {:.2} (host A free: {:.2}); trace == in-process: {}",
+            "(f) two hosts at {} ({}; pings at {}): split step {:.2} µs / (2 × round trip {:.2} µs) = {:.2} (host A free: {:.2}); trace == in-process: {}",
             t.endpoint,
+            t.transport,
             t.ping_endpoint,
             t.split_us,
             t.round_trip_us,
@@ -832,6 +874,9 @@ pub fn print(r: &Report) {
             t.ratio_free_to_two_round_trips,
             t.traces_equal
         );
+    }
+    if let Some(x) = &r.tls_to_insecure {
+        println!("(f) TLS / plain TCP: split step {:.2}, round trip {:.2}", x.split, x.round_trip);
     }
     if let Some(g) = &r.drive_fmu {
         println!(

@@ -75,6 +75,10 @@ enum Cmd {
     /// Time the lockstep step of the four-process graph next to the
     /// in-process step and pipe / iceoryx2 rings with the same hand-offs.
     Bench(command::bench::Args),
+    /// Make the keys of a two-host graph: a CA and, per host, a
+    /// certificate and key for the link's mutual TLS, e.g.
+    /// `cosim keys lab-keys --graph lab --host a=10.0.0.1 --host b`.
+    Keys(command::keys::Args),
     /// Print a shell completion script, e.g.
     /// `cosim completions bash > ~/.local/share/bash-completion/completions/cosim`.
     Completions(command::completions::Args),
@@ -87,8 +91,11 @@ fn main() -> ExitCode {
     // A closed stdout (e.g. `cosim ps | head`) ends the process quietly.
     // SAFETY: restoring the default disposition of SIGPIPE is always sound.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
+    // Zenoh's own warnings (a refused TLS handshake, retried ten times a
+    // second, with its source paths) only when RUST_LOG asks for them.
+    let quiet = "warn,zenoh=error,zenoh_link_commons=error,zenoh_transport=error";
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn,zenoh=error".into()))
+        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| quiet.into()))
         .with_writer(std::io::stderr)
         // Colours only on a terminal: a log file or a pipe gets plain text.
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
@@ -110,6 +117,7 @@ fn main() -> ExitCode {
         Cmd::ExportFmu(a) => command::export_fmu::run(a),
         Cmd::Reproduce(a) => command::reproduce::run(a),
         Cmd::Bench(a) => command::bench::run(a),
+        Cmd::Keys(a) => command::keys::run(a),
         Cmd::Completions(a) => command::completions::run(a, Cli::command()),
         Cmd::Man(a) => command::completions::man(a, Cli::command()),
     }

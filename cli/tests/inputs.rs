@@ -292,11 +292,16 @@ fn check_refuses_non_physical_chain_links_naming_the_link() {
 #[test]
 fn bench_two_host_endpoints_are_checked_before_anything_runs() {
     // The pings take the endpoint's port + 1, so 65535 cannot be given.
-    for (flag, ep) in [("--two-host", "nonsense"), ("--two-host", "tcp/127.0.0.1:65535"), ("--peer", "tcp/10.0.0.1")] {
+    for (flag, ep, said) in [
+        ("--two-host", "nonsense", "expected quic/ADDRESS:PORT"),
+        ("--two-host", "quic/127.0.0.1:65535", "a port below 65535"),
+        ("--two-host", "tcp/127.0.0.1:7447", "neither authenticated nor encrypted"),
+        ("--peer", "tcp/10.0.0.1", "no port"),
+    ] {
         let o = cosim().args(["bench", flag, ep]).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{flag} {ep}: {err}");
-        assert!(err.contains(&format!("{flag} {ep}: expected tcp/ADDRESS:PORT")), "{err}");
+        assert!(err.contains(&format!("{flag} {ep}: ")) && err.contains(said), "{err}");
         assert!(o.stdout.is_empty(), "{flag} {ep}: the bench started");
     }
 }

@@ -342,13 +342,30 @@ fn a_bad_listen_endpoint_is_refused_before_writing_and_a_failed_listen_reads_cle
         assert!(t.contains("--listen") && !t.contains("iceoryx2") && !t.contains(".rs:"), "--listen {ep}: {t}");
         assert!(!out.exists(), "--listen {ep}: run wrote {}", out.display());
     }
+    // Plain TCP is only for who asks for it by name; TLS needs keys.
+    for (args, said) in [
+        (&["--listen", "tcp/10.0.0.1:7447"][..], "neither authenticated nor encrypted"),
+        (&["--listen", "quic/10.0.0.1:7447"][..], "needs --tls-dir DIR"),
+        (&["--listen", "quic/10.0.0.1:7447", "--tls-dir", "/nonexistent"][..], "--tls-dir: /nonexistent"),
+    ] {
+        let out = d.join("run");
+        let mut c = cosim();
+        c.args(["run", "--place", "controller=remote"]).args(args).arg("--out").arg(&out);
+        let o = output_within(c, LIMIT);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {t}");
+        assert!(t.contains(said), "{args:?}: {t}");
+        assert!(!out.exists(), "{args:?}: run wrote {}", out.display());
+    }
     // A well-formed address that is not this machine's: zenoh cannot listen
     // on it. The message says so without iceoryx2's label or source paths,
     // and the run directory is not left behind.
     let out = d.join("run");
     let root = d.join("iox2");
     let mut c = cosim();
-    c.env("COSIM_IOX2_ROOT", &root).args(["run", "--place", "controller=remote", "--listen", "tcp/192.0.2.1:7447", "--out"]).arg(&out);
+    c.env("COSIM_IOX2_ROOT", &root)
+        .args(["run", "--place", "controller=remote", "--listen", "tcp/192.0.2.1:7447", "--insecure", "--out"])
+        .arg(&out);
     let o = output_within(c, LIMIT);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(1), "{t}");

@@ -134,7 +134,7 @@ impl NetworkLog {
     }
 
     /// Flushes the file; the report of every step recorded.
-    pub fn finish(mut self, endpoint: &str, host: &str) -> std::io::Result<NetworkReport> {
+    pub fn finish(mut self, endpoint: &str, transport: &str, host: &str) -> std::io::Result<NetworkReport> {
         use std::io::Write as _;
         if let Some(e) = self.failed.take() {
             return Err(e);
@@ -142,6 +142,7 @@ impl NetworkLog {
         self.file.flush()?;
         Ok(NetworkReport {
             endpoint: endpoint.into(),
+            transport: transport.into(),
             host: host.into(),
             steps: self.round_trip.n,
             round_trip: self.round_trip.percentiles(),
@@ -157,6 +158,10 @@ impl NetworkLog {
 pub struct NetworkReport {
     /// The Zenoh endpoint the supervisor listened on.
     pub endpoint: String,
+    /// How the link was secured: `"tls"` (mutual TLS over QUIC) or
+    /// `"insecure"` (plain TCP, `--insecure`).
+    #[serde(default)]
+    pub transport: String,
     /// The remote host as its nodes named it.
     pub host: String,
     /// Steps measured.

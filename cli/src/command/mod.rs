@@ -8,6 +8,7 @@ pub mod export;
 pub mod export_fmu;
 pub mod fault;
 pub mod init;
+pub mod keys;
 pub mod node;
 pub mod ps;
 pub mod report;

@@ -17,9 +17,17 @@ pub struct Args {
     #[arg(long, required_unless_present = "connect", conflicts_with = "connect")]
     run: Option<String>,
     /// Join the graph of the `cosim run --listen ENDPOINT` on another host,
-    /// e.g. tcp/10.0.0.1:7447 (observer or controller).
+    /// e.g. quic/10.0.0.1:7447 with --tls-dir, or tcp/10.0.0.1:7447 with
+    /// --insecure (observer or controller).
     #[arg(long, value_name = "ENDPOINT")]
     connect: Option<String>,
+    /// This host's keys (its directory from `cosim keys`).
+    #[arg(long, value_name = "DIR", requires = "connect")]
+    tls_dir: Option<std::path::PathBuf>,
+    /// Plain TCP, neither authenticated nor encrypted (as the supervisor's
+    /// `cosim run --insecure`).
+    #[arg(long, requires = "connect")]
+    insecure: bool,
     /// This host's name in the supervisor's messages [default: the hostname].
     #[arg(long, requires = "connect")]
     host: Option<String>,
@@ -55,12 +63,15 @@ pub fn run(a: Args) -> ExitCode {
             if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
                 return crate::input::bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
             }
-            if let Err(e) = graph::remote::check_endpoint(endpoint) {
-                return crate::input::bad(format!("--connect {endpoint:?}: {e}"));
+            let link = match graph::remote::Link::new(endpoint, a.tls_dir.as_deref(), a.insecure) {
+                Ok(link) => link,
+                Err(e) => return crate::input::bad(format!("--connect {endpoint:?}: {e}")),
+            };
+            if link.security == graph::remote::Security::Insecure {
+                eprintln!("{}", graph::remote::security::INSECURE_WARNING);
             }
             let host = a.host.clone().unwrap_or_else(graph::remote::hostname);
-            let to =
-                graph::remote::Connect { endpoint: endpoint.clone(), host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
+            let to = graph::remote::Connect { link, host, timeout: std::time::Duration::from_secs_f64(a.connect_timeout) };
             graph::nodes::run_remote_node(role, &to, wake)
         }
         (None, Some(run)) => graph::nodes::run_node(role, run, wake),

@@ -84,10 +84,19 @@ pub struct Args {
     /// --place observer=remote (the scenario's [placement]; repeatable).
     #[arg(long = "place", value_name = "NODE=local|remote", conflicts_with = "in_process")]
     places: Vec<String>,
-    /// Zenoh endpoint to listen on for remote nodes, e.g.
-    /// tcp/10.0.0.1:7447 (only this address; no scouting).
+    /// Endpoint to listen on for remote nodes, e.g. quic/10.0.0.1:7447
+    /// with --tls-dir (mutual TLS), or tcp/10.0.0.1:7447 with --insecure
+    /// (only this address; no scouting).
     #[arg(long, value_name = "ENDPOINT", conflicts_with = "in_process")]
     listen: Option<String>,
+    /// This host's keys (a directory `cosim keys` made): only hosts with a
+    /// certificate of the same graph's CA get in.
+    #[arg(long, value_name = "DIR", requires = "listen")]
+    tls_dir: Option<PathBuf>,
+    /// Plain TCP, neither authenticated nor encrypted: anyone who reaches
+    /// --listen can join. Only on a network you trust.
+    #[arg(long, requires = "listen")]
+    insecure: bool,
     /// Seconds the supervisor waits for every node (an attached or remote
     /// one included) to connect, and then to get ready.
     #[arg(long, default_value_t = 10.0)]
@@ -142,11 +151,11 @@ pub fn run(a: Args) -> ExitCode {
     if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
         return bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
     }
-    if let Some(ep) = &a.listen
-        && let Err(e) = graph::remote::check_endpoint(ep)
-    {
-        return bad(format!("--listen {ep:?}: {e}"));
-    }
+    let link = match a.listen.as_deref().map(|ep| (ep, graph::remote::Link::new(ep, a.tls_dir.as_deref(), a.insecure))) {
+        None => None,
+        Some((_, Ok(link))) => Some(link),
+        Some((ep, Err(e))) => return bad(format!("--listen {ep:?}: {e}")),
+    };
     let loaded = match read_opt(a.scenario.as_ref(), &sets) {
         Ok(l) => l,
         Err(e) => return bad(e),
@@ -181,7 +190,10 @@ pub fn run(a: Args) -> ExitCode {
         ));
     }
     if !remote.is_empty() && a.listen.is_none() {
-        return bad(format!("the {} run on another host: give --listen tcp/ADDRESS:PORT", remote.join(" and ")));
+        return bad(format!(
+            "the {} run on another host: give --listen quic/ADDRESS:PORT --tls-dir DIR (or tcp/ADDRESS:PORT --insecure)",
+            remote.join(" and ")
+        ));
     }
     let dir = a.out.unwrap_or_else(|| default_dir(&run_id));
     let created = !dir.exists();
@@ -229,16 +241,24 @@ pub fn run(a: Args) -> ExitCode {
                 announce,
             }),
             node_program: None,
-            listen: a.listen.clone(),
+            listen: link.clone(),
         };
-        if let Some(ep) = a.listen.as_deref().filter(|_| !remote.is_empty()) {
+        if let Some(link) = link.as_ref().filter(|_| !remote.is_empty()) {
+            let ep = &link.endpoint;
+            let keys = match &link.security {
+                graph::remote::Security::Tls(_) => " --tls-dir DIR".to_string(),
+                graph::remote::Security::Insecure => {
+                    eprintln!("{}", graph::remote::security::INSECURE_WARNING);
+                    " --insecure".into()
+                }
+            };
             eprintln!(
                 "run {run_id}: starting the {} here; waiting up to {} s at {ep} for the {} from another host \
                  (there: {})",
                 local_nodes(&placement),
                 a.connect_timeout,
                 remote.join(" and "),
-                remote.iter().map(|r| format!("cosim node {r} --connect {ep}")).collect::<Vec<_>>().join(" & ")
+                remote.iter().map(|r| format!("cosim node {r} --connect {ep}{keys}")).collect::<Vec<_>>().join(" & ")
             );
         } else if !a.json && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
             eprintln!("run {run_id}: starting plant, observer and controller nodes");

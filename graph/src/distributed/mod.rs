@@ -54,9 +54,10 @@ pub struct Options {
     pub node_program: Option<Vec<String>>,
     /// A node to wait for instead of starting it (`cosim run --attach`).
     pub attach: Option<Attach>,
-    /// The Zenoh endpoint remote nodes connect to (`cosim run --listen`);
-    /// needed when the scenario places nodes on another host.
-    pub listen: Option<String>,
+    /// The link remote nodes connect to (`cosim run --listen`, with
+    /// `--tls-dir` or `--insecure`); needed when the scenario places nodes
+    /// on another host.
+    pub listen: Option<crate::remote::Link>,
 }
 
 /// A node that the supervisor does not start: it waits (up to
@@ -438,7 +439,9 @@ pub enum GraphError {
     #[error("control channel: {0}")]
     Control(RecvError),
     /// The scenario places nodes on another host and no endpoint was given.
-    #[error("the scenario places the {0} on another host: give the endpoint to listen on (cosim run --listen tcp/ADDRESS:PORT)")]
+    #[error(
+        "the scenario places the {0} on another host: give the endpoint to listen on (cosim run --listen quic/ADDRESS:PORT --tls-dir DIR)"
+    )]
     NoListen(String),
     /// The resolved scenario does not fit the configuration message.
     #[error("{0}")]
@@ -462,7 +465,8 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     let s = &loaded.scenario;
     // Refused before anything starts (it would fail once the nodes are up).
     supervisor::run::check_config_size(s).map_err(GraphError::TooLarge)?;
-    if let Some(ep) = &opts.listen {
+    if let Some(link) = &opts.listen {
+        let ep = &link.endpoint;
         crate::remote::check_endpoint(ep).map_err(|e| GraphError::Listen(RecvError::Link(format!("{ep}: {e}"))))?;
     }
     let run = run_hash(run_id);
@@ -631,7 +635,7 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     );
     if let (Some(h), Some(net)) = (hub, net) {
         let host = h.host(h.roles()[0]);
-        summary.network = Some(net.finish(h.endpoint(), &host).map_err(RunError::file(&network_csv))?);
+        summary.network = Some(net.finish(h.endpoint(), h.transport(), &host).map_err(RunError::file(&network_csv))?);
     }
     supervisor::run::write_faults_or_warn(dir, &finished, &mut summary);
     write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), steps)?;

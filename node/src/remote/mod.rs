@@ -46,7 +46,9 @@ use zenoh::session::Session;
 use crate::transport::{RecvError, StopReason};
 
 mod codec;
+pub mod security;
 use codec::{decode, decode_control, decode_pair, decode_status, encode, encode_control, encode_pair};
+pub use security::{Keys, Security};
 
 /// Zenoh link lease: a cut link is declared after at most this long
 /// (keep-alives go out four times per lease).
@@ -91,13 +93,13 @@ pub fn clean(text: &str) -> String {
 }
 
 /// Checks an endpoint as `cosim run --listen` and `cosim node --connect`
-/// take it, before anything starts: `tcp/ADDRESS:PORT` (cosim's Zenoh link
-/// speaks TCP only), ADDRESS an IPv4 address, an IPv6 address in brackets
-/// or a host name, PORT from 1 to 65535.
+/// take it, before anything starts: `quic/ADDRESS:PORT` (mutual TLS) or
+/// `tcp/ADDRESS:PORT` (`--insecure`), ADDRESS an IPv4 address, an IPv6
+/// address in brackets or a host name, PORT from 1 to 65535.
 pub fn check_endpoint(ep: &str) -> Result<(), String> {
-    let example = "expected tcp/ADDRESS:PORT, e.g. tcp/10.0.0.1:7447";
-    let Some(addr) = ep.strip_prefix("tcp/") else {
-        return Err(format!("{example} (the link speaks TCP only)"));
+    let example = "expected quic/ADDRESS:PORT, e.g. quic/10.0.0.1:7447 (or tcp/ADDRESS:PORT with --insecure)";
+    let Some(addr) = ep.strip_prefix("quic/").or_else(|| ep.strip_prefix("tcp/")) else {
+        return Err(format!("{example} (the link speaks QUIC or TCP)"));
     };
     let Some((host, port)) = addr.rsplit_once(':') else { return Err(format!("no port: {example}")) };
     if !port.parse::<u16>().is_ok_and(|p| p > 0) {
@@ -120,24 +122,86 @@ pub fn check_endpoint(ep: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// A session config: scouting off, only the given endpoints.
-fn config(listen: Option<&str>, connect: Option<&str>) -> Result<zenoh::Config, RecvError> {
+/// One end of the two-host link: the endpoint and how it is secured.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Link {
+    /// `quic/ADDRESS:PORT` (TLS) or `tcp/ADDRESS:PORT` (insecure).
+    pub endpoint: String,
+    /// The keys, or plain TCP.
+    pub security: Security,
+}
+
+impl Link {
+    /// The link at `endpoint` with the keys in `tls_dir` (`--tls-dir`), or
+    /// plain TCP when `insecure` (`--insecure`); `Err` names what to give.
+    pub fn new(endpoint: &str, tls_dir: Option<&std::path::Path>, insecure: bool) -> Result<Link, String> {
+        check_endpoint(endpoint)?;
+        let tcp = endpoint.starts_with("tcp/");
+        let security = match (tls_dir, insecure) {
+            (Some(_), true) => return Err("--tls-dir and --insecure: give one".into()),
+            (Some(_), false) if tcp => {
+                return Err("with --tls-dir the link is quic/ADDRESS:PORT (TLS runs over QUIC)".into());
+            }
+            (Some(d), false) => Security::Tls(Keys::load(d).map_err(|e| format!("--tls-dir: {e}"))?),
+            (None, true) if !tcp => return Err("--insecure is plain tcp/ADDRESS:PORT; quic/ needs --tls-dir".into()),
+            (None, true) => Security::Insecure,
+            (None, false) if tcp => {
+                return Err("plain TCP is neither authenticated nor encrypted: give quic/ADDRESS:PORT with \
+                            --tls-dir DIR (keys from `cosim keys`), or --insecure on a network you trust"
+                    .into());
+            }
+            (None, false) => return Err("quic/ needs --tls-dir DIR: the keys `cosim keys` made for this host".into()),
+        };
+        Ok(Link { endpoint: endpoint.into(), security })
+    }
+
+    /// The same security on another endpoint (the bench's ping session).
+    fn at(&self, endpoint: String) -> Link {
+        Link { endpoint, security: self.security.clone() }
+    }
+}
+
+/// A session config: scouting off, only `link`'s endpoint (listened on
+/// or connected to), its keys when it has them; a link not open within
+/// `open_within` fails (QUIC hears no "refused": an absent or refusing
+/// peer is only a handshake that does not finish).
+fn config(link: &Link, listen: bool, open_within: Duration) -> Result<zenoh::Config, RecvError> {
     let mut c = zenoh::Config::default();
-    let list = |e: Option<&str>| serde_json::to_string(&e.map_or(vec![], |e| vec![e.to_string()])).expect("strings serialise");
-    let mode = if listen.is_some() { "peer" } else { "client" };
-    for (k, v) in [
+    let list = |on: bool| serde_json::to_string(&if on { vec![link.endpoint.clone()] } else { vec![] }).expect("strings serialise");
+    let mode = if listen { "peer" } else { "client" };
+    let mut settings = vec![
         ("mode", format!("{mode:?}")),
         ("listen/endpoints", list(listen)),
-        ("connect/endpoints", list(connect)),
+        ("connect/endpoints", list(!listen)),
         ("scouting/multicast/enabled", "false".into()),
         ("scouting/multicast/listen", "false".into()),
         ("scouting/gossip/enabled", "false".into()),
         ("transport/link/tx/lease", LEASE.as_millis().to_string()),
         ("transport/link/tx/keep_alive", "4".into()),
-    ] {
+        ("transport/unicast/open_timeout", open_within.as_millis().clamp(100, 10_000).to_string()),
+    ];
+    if let Security::Tls(keys) = &link.security {
+        settings.extend(keys.zenoh());
+    }
+    for (k, v) in settings {
         c.insert_json5(k, &v).map_err(|e| RecvError::Link(format!("zenoh config {k} = {v}: {}", clean(&e.to_string()))))?;
     }
     Ok(c)
+}
+
+/// How long a listening session may take to open its own link.
+const LISTENER_OPEN: Duration = Duration::from_secs(10);
+
+/// What else a TLS link that does not open may mean.
+fn refused_hint(link: &Link) -> String {
+    match &link.security {
+        Security::Tls(k) => format!(
+            " (over TLS, a supervisor whose certificate is not of graph {:?}'s CA, or that does not name the address dialled, is refused the same way: check --tls-dir {})",
+            k.graph,
+            k.dir.display()
+        ),
+        Security::Insecure => String::new(),
+    }
 }
 
 fn payload(s: &Sample) -> std::borrow::Cow<'_, [u8]> {
@@ -245,7 +309,7 @@ fn matched(publishers: &[&Publisher<'static>], within: Duration) -> bool {
 /// The supervisor's side on host A.
 pub struct Hub {
     _session: Session,
-    endpoint: String,
+    link: Link,
     split: Split,
     /// To a remote observer.
     measurement: Option<Publisher<'static>>,
@@ -270,8 +334,10 @@ pub struct Hub {
 impl Hub {
     /// Listens on `endpoint` for the nodes `split` puts on host B, of run
     /// `run_id`; the offer names the run, `host` (this host) and the split.
-    pub fn open(endpoint: &str, run_id: &str, host: &str, split: Split) -> Result<Self, RecvError> {
-        let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
+    pub fn open(link: &Link, run_id: &str, host: &str, split: Split) -> Result<Self, RecvError> {
+        let endpoint = &link.endpoint;
+        let session =
+            zenoh::open(config(link, true, LISTENER_OPEN)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
         let offer_bytes = format!("{run_id}\n{host}\n{}", split.words()).into_bytes();
         let offer = session
             .declare_queryable(OFFER)
@@ -302,7 +368,7 @@ impl Hub {
             alive: session.liveliness().declare_subscriber(key(run_id, "alive/*")).history(true).wait().map_err(zerr)?,
             _token: session.liveliness().declare_token(key(run_id, "alive/supervisor")).wait().map_err(zerr)?,
             _offer: offer,
-            endpoint: endpoint.into(),
+            link: link.clone(),
             split,
             hosts: RefCell::new(Default::default()),
             joined: RefCell::new([false; 4]),
@@ -324,7 +390,12 @@ impl Hub {
 
     /// The endpoint listened on.
     pub fn endpoint(&self) -> &str {
-        &self.endpoint
+        &self.link.endpoint
+    }
+
+    /// How the link is secured: `"tls"` or `"insecure"` (summary.json).
+    pub fn transport(&self) -> &'static str {
+        self.link.security.transport()
     }
 
     /// Which nodes run on host B.
@@ -488,8 +559,9 @@ impl StepWait {
 /// Where a remote node connects and what it calls its host.
 #[derive(Clone, Debug)]
 pub struct Connect {
-    /// The supervisor's Zenoh endpoint, e.g. `tcp/10.0.0.1:7447`.
-    pub endpoint: String,
+    /// The supervisor's endpoint, e.g. `quic/10.0.0.1:7447`, and this
+    /// host's keys.
+    pub link: Link,
     /// This host's name in the supervisor's messages.
     pub host: String,
     /// How long to try to reach the supervisor.
@@ -522,16 +594,21 @@ pub struct Uplink {
 }
 
 impl Uplink {
-    /// Connects to the supervisor at `to.endpoint` as `role` (retrying for
+    /// Connects to the supervisor at `to.link.endpoint` as `role` (retrying for
     /// `to.timeout`); returns the link and the run id. Fails when the graph
     /// offered runs `role` on its own host.
     pub fn connect(to: &Connect, role: Role) -> Result<(Uplink, String), RecvError> {
         let start = Instant::now();
         let session = loop {
-            match zenoh::open(config(None, Some(&to.endpoint))?).wait() {
+            match zenoh::open(config(&to.link, false, to.timeout.saturating_sub(start.elapsed()))?).wait() {
                 Ok(s) => break s,
                 Err(e) if start.elapsed() >= to.timeout => {
-                    return Err(zerr(format!("no supervisor at {} within {:?}: {e}", to.endpoint, to.timeout)));
+                    return Err(zerr(format!(
+                        "no supervisor at {} within {:?}: {e}{}",
+                        to.link.endpoint,
+                        to.timeout,
+                        refused_hint(&to.link)
+                    )));
                 }
                 Err(_) => std::thread::sleep(Duration::from_millis(100)),
             }
@@ -542,7 +619,7 @@ impl Uplink {
                 break payload(&s).into_owned();
             }
             if start.elapsed() >= to.timeout {
-                return Err(zerr(format!("{} offers no graph within {:?}", to.endpoint, to.timeout)));
+                return Err(zerr(format!("{} offers no graph within {:?}", to.link.endpoint, to.timeout)));
             }
             std::thread::sleep(Duration::from_millis(100));
         };
@@ -552,11 +629,11 @@ impl Uplink {
         let mut lines = offer.lines();
         let (run_id, supervisor_host) = (lines.next().unwrap_or_default().to_string(), lines.next().unwrap_or("A").to_string());
         let split = Split::parse(lines.next().unwrap_or_default())
-            .ok_or_else(|| RecvError::Link(format!("the offer of {} names no remote nodes", to.endpoint)))?;
+            .ok_or_else(|| RecvError::Link(format!("the offer of {} names no remote nodes", to.link.endpoint)))?;
         if !split.remote(role) {
             return Err(RecvError::Link(format!(
                 "run {run_id} at {} runs its {role} on host {supervisor_host} ([placement] {role} = \"local\"): it remotes only the {}",
-                to.endpoint,
+                to.link.endpoint,
                 split.words().replace(' ', " and ")
             )));
         }
@@ -571,7 +648,7 @@ impl Uplink {
         if std::iter::from_fn(|| holder.recv().ok()).any(|r| r.result().is_ok()) {
             return Err(RecvError::Link(format!(
                 "run {run_id} at {} has its {role} node already: a graph has one node per role",
-                to.endpoint
+                to.link.endpoint
             )));
         }
         let publisher = |what: &str| {
@@ -602,7 +679,10 @@ impl Uplink {
         let answers = role == split.replier();
         let publishers: &[&Publisher] = if answers { &[&link.status, &link.reply] } else { &[&link.status] };
         if !matched(publishers, to.timeout.saturating_sub(start.elapsed())) {
-            return Err(zerr(format!("the supervisor's subscriptions at {} did not reach this host within {:?}", to.endpoint, to.timeout)));
+            return Err(zerr(format!(
+                "the supervisor's subscriptions at {} did not reach this host within {:?}",
+                to.link.endpoint, to.timeout
+            )));
         }
         Ok((link, run_id))
     }
@@ -772,13 +852,14 @@ const BENCH: &str = "cosim/bench";
 pub const PING_BYTES: (usize, usize) =
     (codec::HEADER + size_of::<Measurement>(), codec::HEADER + size_of::<Estimate>() + size_of::<Command>());
 
-/// The endpoint of the bench's ping session: `endpoint` with its port + 1
-/// (the graph's own session listens on `endpoint`).
-pub fn ping_endpoint(endpoint: &str) -> Result<String, RecvError> {
-    let bad = || RecvError::Link(format!("{endpoint}: expected tcp/ADDRESS:PORT"));
+/// The link of the bench's ping session: `link` with its port + 1 (the
+/// graph's own session listens on `link`'s endpoint), secured the same way.
+pub fn ping_link(link: &Link) -> Result<Link, RecvError> {
+    let endpoint = &link.endpoint;
+    let bad = || RecvError::Link(format!("{endpoint}: expected quic/ADDRESS:PORT or tcp/ADDRESS:PORT"));
     let (addr, port) = endpoint.rsplit_once(':').ok_or_else(bad)?;
     let port: u16 = port.parse().map_err(|_| bad())?;
-    Ok(format!("{addr}:{}", port.checked_add(1).ok_or_else(bad)?))
+    Ok(link.at(format!("{addr}:{}", port.checked_add(1).ok_or_else(bad)?)))
 }
 
 /// Host A's side of `cosim bench --two-host`: plain Zenoh ping-pong with
@@ -792,9 +873,11 @@ pub struct PingHost {
 }
 
 impl PingHost {
-    /// Listens on `endpoint` and waits up to `timeout` for the peer.
-    pub fn open(endpoint: &str, timeout: Duration) -> Result<Self, RecvError> {
-        let session = zenoh::open(config(Some(endpoint), None)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
+    /// Listens on `link` and waits up to `timeout` for the peer.
+    pub fn open(link: &Link, timeout: Duration) -> Result<Self, RecvError> {
+        let endpoint = &link.endpoint;
+        let session =
+            zenoh::open(config(link, true, LISTENER_OPEN)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
         let publisher = |what: &str| {
             session.declare_publisher(format!("{BENCH}/{what}")).congestion_control(CongestionControl::Block).express(true).wait()
         };
@@ -848,13 +931,15 @@ pub struct PingPeer {
 }
 
 impl PingPeer {
-    /// Connects to the bench at `endpoint` (retrying for `timeout`).
-    pub fn connect(endpoint: &str, timeout: Duration) -> Result<Self, RecvError> {
-        let start = Instant::now();
+    /// Connects to the bench at `link` (retrying for `timeout`).
+    pub fn connect(link: &Link, timeout: Duration) -> Result<Self, RecvError> {
+        let (start, endpoint) = (Instant::now(), &link.endpoint);
         let session = loop {
-            match zenoh::open(config(None, Some(endpoint))?).wait() {
+            match zenoh::open(config(link, false, timeout.saturating_sub(start.elapsed()))?).wait() {
                 Ok(s) => break s,
-                Err(e) if start.elapsed() >= timeout => return Err(zerr(format!("no bench at {endpoint} within {timeout:?}: {e}"))),
+                Err(e) if start.elapsed() >= timeout => {
+                    return Err(zerr(format!("no bench at {endpoint} within {timeout:?}: {e}{}", refused_hint(link))));
+                }
                 Err(_) => std::thread::sleep(Duration::from_millis(100)),
             }
         };
@@ -905,7 +990,7 @@ mod tests {
 
     #[test]
     fn endpoints_are_checked_and_zenoh_errors_lose_their_source_locations() {
-        for ok in ["tcp/10.0.0.1:7447", "tcp/[::1]:7447", "tcp/host-b.lan:7447", "tcp/localhost:1"] {
+        for ok in ["tcp/10.0.0.1:7447", "tcp/[::1]:7447", "tcp/host-b.lan:7447", "tcp/localhost:1", "quic/10.0.0.1:7447"] {
             assert_eq!(check_endpoint(ok), Ok(()), "{ok}");
         }
         for bad in [
@@ -921,6 +1006,15 @@ mod tests {
         ] {
             assert!(check_endpoint(bad).is_err(), "{bad}");
         }
+        // Plain TCP only when asked for by name; TLS only over QUIC, with keys.
+        let need = |ep: &str, tls: Option<&std::path::Path>, insecure: bool| Link::new(ep, tls, insecure).unwrap_err();
+        assert!(need("tcp/10.0.0.1:7447", None, false).contains("neither authenticated nor encrypted"));
+        assert!(need("quic/10.0.0.1:7447", None, false).contains("needs --tls-dir"));
+        assert!(need("quic/10.0.0.1:7447", None, true).contains("--insecure is plain tcp/"));
+        assert!(need("tcp/10.0.0.1:7447", Some("/nonexistent".as_ref()), false).contains("quic/ADDRESS:PORT"));
+        assert!(need("quic/10.0.0.1:7447", Some("/nonexistent".as_ref()), true).contains("give one"));
+        assert!(need("quic/10.0.0.1:7447", Some("/nonexistent".as_ref()), false).starts_with("--tls-dir: /nonexistent"));
+        assert_eq!(Link::new("tcp/10.0.0.1:7447", None, true).unwrap().security, Security::Insecure);
         let z = "Can not create a new TCP listener bound to tcp/192.0.2.1:7447 at /home/ci/.cargo/registry/src/index.crates.io-1949cf8c6b5b557f/zenoh-link-tcp-1.10.2/src/unicast.rs:389. - Caused by Cannot assign requested address (os error 99) at /x/zenoh-1.10.2/src/net/runtime/orchestrator.rs:12.";
         assert_eq!(
             clean(z),
