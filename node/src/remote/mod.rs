@@ -336,8 +336,13 @@ impl Hub {
     /// `run_id`; the offer names the run, `host` (this host) and the split.
     pub fn open(link: &Link, run_id: &str, host: &str, split: Split) -> Result<Self, RecvError> {
         let endpoint = &link.endpoint;
-        let session =
-            zenoh::open(config(link, true, LISTENER_OPEN)?).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
+        let mut c = config(link, true, LISTENER_OPEN)?;
+        if let Security::Tls(keys) = &link.security {
+            let acl = keys.access_control();
+            c.insert_json5("access_control", &acl)
+                .map_err(|e| RecvError::Link(format!("zenoh access_control {acl}: {}", clean(&e.to_string()))))?;
+        }
+        let session = zenoh::open(c).wait().map_err(|e| zerr(format!("cannot listen on {endpoint}: {e}")))?;
         let offer_bytes = format!("{run_id}\n{host}\n{}", split.words()).into_bytes();
         let offer = session
             .declare_queryable(OFFER)
@@ -434,6 +439,11 @@ impl Hub {
     pub fn status(&self) -> Result<Option<Status>, RecvError> {
         let Some(s) = self.status.try_recv().map_err(zerr)? else { return Ok(None) };
         let st = decode_status(&payload(&s))?;
+        // Host B speaks only for the roles the placement put there.
+        if !Role::from_index(st.role).is_some_and(|r| self.split.remote(r)) {
+            let who = Role::from_index(st.role).map_or(format!("role {}", st.role), |r| format!("the {r}, which runs on host A"));
+            return Err(RecvError::Link(format!("refused a status message from host B for {who}")));
+        }
         if st.kind == status::HELLO
             && let Some(role) = Role::from_index(st.role)
         {
@@ -445,7 +455,7 @@ impl Hub {
     /// A remote node whose session ended since it joined: the role and how.
     pub fn lost(&self) -> Option<(Role, String)> {
         while let Ok(Some(s)) = self.alive.try_recv() {
-            let Some(role) = token_role(&s) else { continue };
+            let Some(role) = token_role(&s).filter(|r| self.split.remote(*r)) else { continue };
             let i = role.index() as usize;
             match s.kind() {
                 SampleKind::Put => self.joined.borrow_mut()[i] = true,
@@ -1023,5 +1033,66 @@ mod tests {
         assert_eq!(clean("look at me: fine"), "look at me: fine");
         let bracketed = "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99) at /r/zenoh-link-commons-1.10.2/src/tcp.rs:61.]";
         assert_eq!(clean(bracketed), "bound to tcp/192.0.2.1:7447: [192.0.2.1:7447: Cannot assign requested address (os error 99)]");
+    }
+
+    /// Keys for hosts a, b and c of one CA, with host A's graph.json naming
+    /// only a and b (c: a certificate of the CA for a host not in the graph).
+    fn graph_keys(name: &str) -> (std::path::PathBuf, Link) {
+        let dir = std::env::temp_dir().join(format!("cosim-hub-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let hosts = ["a=127.0.0.1", "b", "c"].map(|h| security::HostSpec::parse(h).unwrap());
+        security::make_keys(&dir, "g", &hosts, 1).unwrap();
+        std::fs::write(dir.join("a/graph.json"), r#"{"graph": "g", "host": "a", "hosts": ["a", "b"]}"#).unwrap();
+        let port = 21_000 + std::process::id() % 20_000 + if name == "acl" { 0 } else { 2 };
+        let link = Link::new(&format!("quic/127.0.0.1:{port}"), Some(&dir.join("a")), false).unwrap();
+        (dir, link)
+    }
+
+    /// A raw Zenoh client of `link`'s endpoint with host `h`'s keys.
+    fn client(dir: &std::path::Path, link: &Link, h: &str) -> Session {
+        let as_h = Link::new(&link.endpoint, Some(&dir.join(h)), false).unwrap();
+        zenoh::open(config(&as_h, false, Duration::from_secs(5)).unwrap()).wait().unwrap()
+    }
+
+    fn offer(s: &Session) -> Option<String> {
+        let replies = s.get(OFFER).timeout(Duration::from_secs(2)).wait().unwrap();
+        replies.recv().ok().and_then(|r| r.into_result().ok()).map(|s| String::from_utf8_lossy(&payload(&s)).into_owned())
+    }
+
+    #[test]
+    fn host_a_answers_only_the_graphs_hosts_by_certificate_name() {
+        let (dir, link) = graph_keys("acl");
+        let _hub = Hub::open(&link, "r1", "A", Split::Both).unwrap();
+        // b is in the graph: it reads the offer.
+        assert_eq!(offer(&client(&dir, &link, "b")).as_deref(), Some("r1\nA\nobserver controller"));
+        // c's certificate is of the same CA, so its link opens, but the
+        // graph does not name it: nothing of cosim's reaches it.
+        assert_eq!(offer(&client(&dir, &link, "c")), None);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn host_b_speaks_only_for_the_roles_placed_there() {
+        let (dir, link) = graph_keys("role");
+        let hub = Hub::open(&link, "r2", "A", Split::Controller).unwrap();
+        let b = client(&dir, &link, "b");
+        let status = b.declare_publisher(key("r2", "status")).wait().unwrap();
+        assert!(matched(&[&status], Duration::from_secs(10)), "host A's status subscription did not reach b");
+        let says = |role: Role| {
+            status.put(encode(&Status::new(1, 0, status::HELLO, role.index(), "B"))).wait().unwrap();
+            let t = Instant::now();
+            loop {
+                match hub.status() {
+                    Ok(None) if t.elapsed() < Duration::from_secs(10) => std::thread::sleep(Duration::from_millis(5)),
+                    r => return r,
+                }
+            }
+        };
+        assert!(says(Role::Controller).unwrap().is_some(), "the remote controller's status");
+        for r in [Role::Observer, Role::Plant, Role::Supervisor] {
+            let e = says(r).unwrap_err().to_string();
+            assert!(e.contains(&format!("refused a status message from host B for the {r}, which runs on host A")), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

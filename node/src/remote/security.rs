@@ -111,6 +111,31 @@ impl Keys {
     }
 }
 
+impl Keys {
+    /// Host A's Zenoh access control: nothing for anyone but the graph's
+    /// other hosts (by their certificates' common names), and for them
+    /// cosim's keys only. Which roles may speak on them is cosim's own check
+    /// (`Hub::status`, `Hub::lost`).
+    pub(super) fn access_control(&self) -> String {
+        let peers: Vec<String> = self.hosts.iter().filter(|h| **h != self.host).map(|h| common_name(&self.graph, h)).collect();
+        serde_json::json!({
+            "enabled": true,
+            "default_permission": "deny",
+            "rules": [{
+                "id": "cosim",
+                "messages": ["put", "delete", "declare_subscriber", "query", "declare_queryable", "reply",
+                             "liveliness_token", "declare_liveliness_subscriber", "liveliness_query"],
+                "flows": ["ingress", "egress"],
+                "permission": "allow",
+                "key_exprs": ["cosim/**"],
+            }],
+            "subjects": [{ "id": "graph", "cert_common_names": peers }],
+            "policies": [{ "rules": ["cosim"], "subjects": ["graph"] }],
+        })
+        .to_string()
+    }
+}
+
 /// One host `cosim keys` makes keys for: its name and the names and
 /// addresses the other hosts dial it by (its certificate's subject names).
 #[derive(Clone, Debug, PartialEq, Eq)]
