@@ -5,19 +5,24 @@
 # the ping answerer) in the other, each with its own /dev/shm and iceoryx2
 # root, so nothing passes through shared memory. Needs root (ip netns).
 #   scripts/bench-two-host.sh [--steps 3000 --reps 3 ...]   (bench arguments)
+# The link is mutual TLS over QUIC (keys from `cosim keys` for the two
+# namespaces) and then plain TCP (--insecure), one after the other
+# (TRANSPORTS="tls insecure" by default); the bench's two-host rows of each
+# are printed, and the TLS / TCP ratio of the split step and of the round
+# trip.
 # With RUN=1 it also times the 20 s default scenario split the same way
 # (`cosim run` on A, `cosim node` on B) and prints its wall time and network
 # percentiles, once per split of SPLITS (space-separated; each a comma list
 # of the nodes on B; default "observer,controller"), e.g.
 #   RUN=1 BENCH=0 SPLITS="observer,controller controller observer" scripts/bench-two-host.sh
-# (BENCH=0 skips the bench rows.)
+# (BENCH=0 skips the bench rows; RUN_TRANSPORT=insecure times the run over
+# plain TCP instead of TLS.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cosim=$(realpath "${COSIM:-target/release/cosim}")
 tag=$$
 a=cbha$tag b=cbhb$tag va=vbha$tag vb=vbhb$tag
 net=10.252.$((tag % 250 + 1))
-ep=tcp/$net.1:7447
 tmp=$(mktemp -d)
 cleanup() { ip netns del "$a" 2>/dev/null || true; ip netns del "$b" 2>/dev/null || true; rm -rf "$tmp"; }
 trap cleanup EXIT
@@ -32,6 +37,15 @@ for n in "$a" "$b"; do ip -n "$n" link set lo up; done
 ip -n "$a" link set "$va" up
 ip -n "$b" link set "$vb" up
 mkdir -m 700 "$tmp/iox2-a" "$tmp/iox2-b"
+"$cosim" keys "$tmp/keys" --graph bench-two-host --host "a=$net.1" --host b >/dev/null
+# The endpoint and each host's flags of transport $1.
+link() {
+  case $1 in
+    tls) ep=quic/$net.1:7447 flags_a="--tls-dir $tmp/keys/a" flags_b="--tls-dir $tmp/keys/b" ;;
+    insecure) ep=tcp/$net.1:7447 flags_a=--insecure flags_b=--insecure ;;
+    *) echo "scripts/bench-two-host.sh: unknown transport $1 (tls, insecure)" >&2; exit 2 ;;
+  esac
+}
 # On host $1: $2… in its namespace with a private /dev/shm and its own root.
 on() {
   local ns=$1 root=$2
@@ -39,22 +53,42 @@ on() {
   ip netns exec "$ns" env COSIM_IOX2_ROOT="$root" sh -c 'mount -t tmpfs tmpfs /dev/shm && exec "$@"' sh "$@"
 }
 if [ "${BENCH:-1}" != 0 ]; then
-  on "$b" "$tmp/iox2-b" "$cosim" bench --peer "$ep" --host B &
-  peer=$!
-  on "$a" "$tmp/iox2-a" "$cosim" bench --two-host "$ep" --remote-peer "$@"
-  wait "$peer"
+  for t in ${TRANSPORTS:-tls insecure}; do
+    link "$t"
+    # shellcheck disable=SC2086
+    on "$b" "$tmp/iox2-b" "$cosim" bench --peer "$ep" $flags_b --host B &
+    peer=$!
+    # shellcheck disable=SC2086
+    on "$a" "$tmp/iox2-a" "$cosim" bench --two-host "$ep" $flags_a --remote-peer --json "$@" > "$tmp/bench-$t.json"
+    wait "$peer"
+  done
+  python3 - "$tmp"/bench-*.json <<'PY'
+import json, sys
+got = {}
+for f in sys.argv[1:]:
+    r = json.load(open(f))
+    t = r["two_host"][0]
+    got[t["transport"]] = t
+    print(f"{t['transport']:>8} at {t['endpoint']}: split step {t['split_us']:.1f} µs (A free {t['split_free_us']:.1f} µs), "
+          f"plain round trip {t['round_trip_us']:.1f} µs, split / (2 × round trip) {t['ratio_split_to_two_round_trips']:.2f}, "
+          f"trace == in-process: {t['traces_equal']}")
+if "tls" in got and "insecure" in got:
+    s, p = got["tls"], got["insecure"]
+    print(f"TLS / TCP: split step {s['split_us'] / p['split_us']:.2f}, round trip {s['round_trip_us'] / p['round_trip_us']:.2f}")
+PY
 fi
 if [ "${RUN:-0}" = 1 ]; then
+  link "${RUN_TRANSPORT:-tls}"
   for split in ${SPLITS:-observer,controller}; do
     nodes="" place=""
     for r in ${split//,/ }; do
-      nodes="$nodes \"$cosim\" node $r --connect $ep --host B &"
+      nodes="$nodes \"$cosim\" node $r --connect $ep $flags_b --host B &"
       place="$place --place $r=remote"
     done
     on "$b" "$tmp/iox2-b" sh -c "$nodes wait" &
     b_pid=$!
     # shellcheck disable=SC2086
-    on "$a" "$tmp/iox2-a" "$cosim" run $place --listen "$ep" --out "$tmp/run" --force >/dev/null
+    on "$a" "$tmp/iox2-a" "$cosim" run $place --listen "$ep" $flags_a --out "$tmp/run" --force >/dev/null
     wait "$b_pid"
     python3 - "$tmp/run/summary.json" "$split" <<'PY'
 import json, sys
