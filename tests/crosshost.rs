@@ -411,6 +411,45 @@ fn the_hostile_peer_gets_in_with_the_graphs_own_certificate_or_over_plain_tcp() 
     }
 }
 
+/// Host B's node ends within its connect timeout when no supervisor runs
+/// it: when nothing answers at all (QUIC hears no "refused", and Zenoh's
+/// own open timeout is 10 s: the node's 1 s must bound the wait), and when
+/// a supervisor offers a run but never configures it (a Zenoh peer in
+/// Python that answers the offer and nothing else).
+#[test]
+fn a_remote_node_ends_within_its_connect_timeout_when_no_supervisor_runs_it() {
+    let h = Hosts::new("nos");
+    let t = Instant::now();
+    let o = h.on("b", &format!("exec {}", h.node_b("controller", "B", 1))).output().unwrap();
+    let said = text(&o);
+    assert!(!o.status.success() && said.contains(&format!("no supervisor at {} within 1s", h.endpoint)), "{said}");
+    assert!(t.elapsed() < Duration::from_secs(9), "ended after {:?}: Zenoh's 10 s open timeout, not the node's 1 s", t.elapsed());
+
+    let h = Hosts::plain("sil", &["controller"]);
+    let (py, script) = (pyenv::python(), pyenv::script("silent_supervisor.py"));
+    let mut a = h
+        .on("a", &format!("exec {} {} {} xh-silent controller", py.display(), script.display(), h.endpoint))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(a.stdout.as_mut().unwrap()), &mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "the silent supervisor did not start");
+    let mut b =
+        h.on("b", &format!("exec {}", h.node_b("controller", "B", 3))).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some(), "the node still waits for its configuration");
+    let o = b.wait_with_output().unwrap();
+    let said = text(&o);
+    assert!(
+        !o.status.success() && said.contains("no configuration from the supervisor within 3s (--connect-timeout) of joining"),
+        "{said}"
+    );
+    drop(a.stdin.take());
+    assert!(exits_within(&mut a, Duration::from_secs(120)).is_some(), "the silent supervisor did not end");
+}
+
 /// A long two-host run named `name` that has begun stepping: host A, host
 /// B, the run directory.
 fn long_run(h: &Hosts, name: &str) -> (Child, Child, PathBuf) {
