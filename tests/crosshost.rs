@@ -384,6 +384,44 @@ fn peers_without_a_certificate_of_the_runs_ca_are_refused_and_the_run_goes_on() 
     assert!(!text(&a).contains("forged"), "{}", text(&a));
 }
 
+/// A peer with host B's own certificate that subscribes to the step input
+/// and never reads holds host A's blocking put for at most the link lease
+/// (1 s; Zenoh's default is 5 s), then loses its session: the run goes on to
+/// the single-host trace, and its longest round trip shows the bound.
+#[test]
+fn a_subscriber_that_never_reads_holds_the_loop_for_at_most_the_lease() {
+    let h = Hosts::new("stl");
+    let reference = h.dir.join("single");
+    let o = cosim().args(["run", "--in-process", "--out"]).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = h.dir.join("two");
+    let a = h.start_a(&out, "");
+    listening(&out);
+    let keys = h.dir.join("keys");
+    let file = |f: &str| keys.join(f).display().to_string();
+    let (py, script) = (pyenv::python(), pyenv::script("hostile_peer.py"));
+    let args = ["stall".to_string(), h.endpoint.clone(), file("ca.pem"), file("b/cert.pem"), file("b/key.pem")].join(" ");
+    let mut stall = h
+        .on("b", &format!("exec {} {} {args}", py.display(), script.display()))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(stall.stdout.as_mut().unwrap()), &mut line).unwrap();
+    assert!(line.contains("\"subscribed\""), "the stalling peer did not subscribe: {line}");
+    let mut b = h.start_b();
+    let a = a.wait_with_output().unwrap();
+    drop(stall.stdin.take());
+    assert!(a.status.success(), "host A: {}\n{}", text(&a), h.logs());
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end: {}", h.logs());
+    assert!(exits_within(&mut stall, Duration::from_secs(120)).is_some(), "the stalling peer did not end");
+    assert!(trace(&out) == trace(&reference), "the two-host trace differs from the single-host one");
+    let csv = std::fs::read_to_string(out.join("network.csv")).unwrap();
+    let longest: u64 = csv.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse::<u64>().unwrap()).max().unwrap();
+    assert!(longest < 3_000_000_000, "a step's round trip of {} ms: the stall was not cut at the 1 s lease", longest / 1_000_000);
+}
+
 /// The hostile peer is not harmless by construction: with host B's own
 /// certificate, or over `--insecure` TCP, it opens a session, reads the
 /// offer and its forged status reaches host A, which stops the start-up.

@@ -12,7 +12,10 @@ forged ERROR status on the run's keys. MODE says what it holds:
   no-cert   QUIC with TLS, trusting host A's CA (it is not secret) but with
             no certificate of its own;
   cert      QUIC with mutual TLS and the certificate CERT / key KEY (of
-            another CA, or of another graph).
+            another CA, or of another graph);
+  stall     as cert, then it subscribes to the run's measurement, control
+            and progress and never reads them (until its standard input
+            closes): a peer that would hold host A's blocking puts.
 
 It prints one JSON object: "opened" (a session came up), "offer" (the
 offer's text, or null), "announced" and "forged" (what it got out), and
@@ -36,11 +39,11 @@ def config(mode, endpoint, ca=None, cert=None, key=None):
         ("transport/unicast/open_timeout", "3000"),
     ]:
         c.insert_json5(k, v)
-    if mode in ("no-cert", "cert"):
+    if mode in ("no-cert", "cert", "stall"):
         c.insert_json5("transport/link/tls/root_ca_certificate", json.dumps(ca))
         # The attacker does not care who host A is: no name check.
         c.insert_json5("transport/link/tls/verify_name_on_connect", "false")
-    if mode == "cert":
+    if mode in ("cert", "stall"):
         c.insert_json5("transport/link/tls/enable_mtls", "true")
         c.insert_json5("transport/link/tls/connect_certificate", json.dumps(cert))
         c.insert_json5("transport/link/tls/connect_private_key", json.dumps(key))
@@ -62,6 +65,18 @@ def main():
         if reply.ok is not None:
             out["offer"] = reply.ok.payload.to_bytes().decode("utf-8", "replace")
             break
+    if mode == "stall":
+        run = None
+        while run is None:
+            for reply in session.get("cosim/offer", timeout=1.0):
+                if reply.ok is not None:
+                    run = reply.ok.payload.to_bytes().decode("utf-8", "replace").split("\n")[0]
+        held = [session.declare_subscriber(f"cosim/{run}/{w}", zenoh.handlers.FifoChannel(4)) for w in ("measurement", "control", "progress")]
+        print(json.dumps({"mode": mode, "subscribed": run}), flush=True)
+        sys.stdin.read()
+        del held
+        session.close()
+        return
     if out["offer"] is not None:
         run = out["offer"].split("\n")[0]
         token = session.liveliness().declare_token(f"cosim/{run}/alive/controller")

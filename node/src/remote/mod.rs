@@ -179,6 +179,9 @@ fn config(link: &Link, listen: bool, open_within: Duration) -> Result<zenoh::Con
         ("transport/link/tx/lease", LEASE.as_millis().to_string()),
         ("transport/link/tx/keep_alive", "4".into()),
         ("transport/unicast/open_timeout", open_within.as_millis().clamp(100, 10_000).to_string()),
+        // A peer that stops reading holds a blocking put for at most a
+        // lease (Zenoh's default: 5 s), then its session is closed.
+        ("transport/link/tx/queue/congestion_control/block/wait_before_close", LEASE.as_micros().to_string()),
     ];
     if let Security::Tls(keys) = &link.security {
         settings.extend(keys.zenoh());
