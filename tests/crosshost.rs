@@ -302,6 +302,34 @@ fn a_spec003_fault_scenario_split_over_two_hosts_writes_the_single_host_trace() 
     same_trace(&Hosts::new("flt"), Some(&configs().join("003-cafntsm-ftc/s2-ctc.toml")));
 }
 
+/// Host A's keys may come from the scenario file instead of --tls-dir:
+/// `[placement] tls`, relative to the file, beside the nodes' placement.
+/// The run is secured by them (network.transport "tls") and writes the
+/// single-host trace.
+#[test]
+fn host_a_takes_its_keys_from_the_scenarios_placement() {
+    let mut h = Hosts::new("ptl");
+    h.flags_a = String::new();
+    let reference = h.dir.join("single");
+    let o = cosim().args(["run", "--in-process", "--out"]).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let base = std::fs::read_to_string(reference.join("config.toml")).unwrap();
+    assert!(!base.contains("[placement]"), "{base}");
+    std::fs::create_dir(h.dir.join("scenario")).unwrap();
+    let scenario = h.dir.join("scenario/two.toml");
+    let placement = "[placement]\nobserver = \"remote\"\ncontroller = \"remote\"\ntls = \"../keys/a\"\n";
+    std::fs::write(&scenario, format!("{base}\n{placement}")).unwrap();
+    let out = h.dir.join("two");
+    let (a, mut b) = h.run(&out, &scenario.display().to_string());
+    assert!(a.status.success(), "host A: {}\n{}", text(&a), h.logs());
+    assert!(exits_within(&mut b, Duration::from_secs(120)).is_some_and(|s| s.success()), "host B's nodes did not end: {}", h.logs());
+    assert!(trace(&out) == trace(&reference), "the two-host trace differs from the single-host one");
+    assert_eq!(summary(&out)["network"]["transport"], "tls");
+    let recorded = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    let keys = h.dir.join("keys/a").canonicalize().unwrap();
+    assert!(recorded.contains(&format!("tls = \"{}\"", keys.display())), "config.toml records the keys' directory: {recorded}");
+}
+
 /// What the hostile peer (tests/python/hostile_peer.py) achieved when run
 /// on host B as `MODE ENDPOINT [CA CERT KEY]`.
 fn hostile(h: &Hosts, args: &[&str]) -> serde_json::Value {

@@ -104,11 +104,10 @@ pub struct TwoHost {
     /// The link host A's graph listens on (the ping session uses its
     /// port + 1, secured the same way).
     pub link: graph::remote::Link,
-    /// Start host B's side here (`cosim bench --peer`, own iceoryx2 root)
-    /// with these keys (`None`: `--insecure`); `spawn_peer` false: it was
-    /// started by hand on the other host.
+    /// Start host B's side here (`cosim bench --peer`, own iceoryx2 root);
+    /// false: it was started by hand on the other host.
     pub spawn_peer: bool,
-    /// Host B's keys when its side is started here over TLS.
+    /// Host B's keys when its side is started here (`None`: `--insecure`).
     pub peer_keys: Option<std::path::PathBuf>,
 }
 
@@ -691,6 +690,7 @@ impl Split {
         scn.scenario.placement = supervisor::scenario::PlacementSpec {
             observer: supervisor::scenario::Host::Remote,
             controller: supervisor::scenario::Host::Remote,
+            tls: None,
         };
         Ok(Split { link: t.link.clone(), ping_endpoint: ping_link.endpoint, ping, peer, scn, traces_equal: true })
     }

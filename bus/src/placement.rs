@@ -10,7 +10,7 @@ use crate::Role;
 /// always runs beside the supervisor (host A, the drive electronics); a
 /// remote node joins from another host with `cosim node ROLE --connect`
 /// (docs/ARCHITECTURE.md, "Two hosts").
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PlacementSpec {
@@ -20,6 +20,11 @@ pub struct PlacementSpec {
     /// Host of the controller.
     #[serde(default)]
     pub controller: Host,
+    /// Host A's keys for the link to the other host: a directory that
+    /// `cosim keys` made, relative to the scenario file (what `cosim run
+    /// --tls-dir` gives; the flag wins, and `--insecure` sets it aside).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tls: Option<std::path::PathBuf>,
 }
 
 /// Which host a node runs on.
@@ -37,6 +42,11 @@ pub enum Host {
 impl PlacementSpec {
     /// True when every node runs beside the supervisor.
     pub fn all_local(&self) -> bool {
+        self.observer == Host::Local && self.controller == Host::Local
+    }
+
+    /// True when nothing is set: the table is left out of a written scenario.
+    pub fn is_default(&self) -> bool {
         *self == PlacementSpec::default()
     }
 

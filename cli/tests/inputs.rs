@@ -353,3 +353,36 @@ fn non_integer_cafntsm_exponents_are_refused() {
     let o = cosim().arg("check").arg(&s1).args(["--set", "controller.p=7"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// `[placement] tls` names host A's keys relative to the scenario file:
+/// `cosim check` refuses a directory that is not there with the field and
+/// its line, `cosim run` refuses one that holds no keys naming the field
+/// before anything starts, and keys `cosim keys` made there check.
+#[test]
+fn placement_tls_is_found_beside_the_scenario_and_refused_by_name() {
+    let dir = tmp("placement-tls");
+    std::fs::create_dir_all(dir.join("scn")).unwrap();
+    let init = cosim().args(["init", "--robot", "planar2", "--controller", "pd"]).output().unwrap();
+    assert!(init.status.success());
+    let base = String::from_utf8(init.stdout).unwrap();
+    let scn = dir.join("scn/two.toml");
+    std::fs::write(&scn, format!("{base}\n[placement]\ncontroller = \"remote\"\ntls = \"../keys/a\"\n")).unwrap();
+    let line = base.lines().count() + 4;
+    let o = cosim().current_dir("/").arg("check").arg(&scn).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("two.toml:{line}: placement.tls: ")) && err.contains("no such directory"), "{err}");
+    std::fs::create_dir_all(dir.join("keys/a")).unwrap();
+    let out = dir.join("run");
+    let o = cosim().current_dir("/").arg("run").arg(&scn).args(["--listen", "quic/127.0.0.1:7447", "--out"]).arg(&out).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("placement.tls: ") && err.contains("ca.pem"), "{err}");
+    assert!(!out.exists(), "run wrote its directory");
+    std::fs::remove_dir_all(dir.join("keys")).unwrap();
+    let keys = cosim().arg("keys").arg(dir.join("keys")).args(["--graph", "g", "--host", "a=127.0.0.1", "--host", "b"]).output().unwrap();
+    assert!(keys.status.success(), "{}", String::from_utf8_lossy(&keys.stderr));
+    let o = cosim().current_dir("/").arg("check").arg(&scn).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

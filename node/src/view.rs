@@ -85,7 +85,7 @@ impl RunView {
             dof,
             period: k.timing.period,
             steps: bus::step_count(k.run.duration, k.timing.period),
-            placement: k.placement,
+            placement: k.placement.clone(),
             robot,
             uncertainty: k.uncertainty,
             reference: k.reference,

@@ -78,7 +78,7 @@ pub struct Scenario {
     #[serde(default)]
     pub safety: crate::safety::SafetySpec,
     /// Which host each node runs on (`cosim run --place`).
-    #[serde(default, skip_serializing_if = "PlacementSpec::all_local")]
+    #[serde(default, skip_serializing_if = "PlacementSpec::is_default")]
     pub placement: PlacementSpec,
 }
 
@@ -406,6 +406,10 @@ fn load_and(source: &str, text: &str, sets: &[String], dry_build: bool) -> Resul
     }
     let urdf = scenario.robot.apply_joint_dynamics(&mut scenario.friction).map_err(robot)?;
     if dry_build {
+        if let Some(keys) = scenario.placement.tls.as_ref().filter(|d| !d.is_dir()) {
+            let message = format!("{}: no such directory (the keys `cosim keys` made for this host)", keys.display());
+            return Err(located(FieldError::new("placement.tls", message)));
+        }
         crate::engine::dry_build(&scenario, dof).map_err(located)?;
     }
     Ok(Loaded { scenario, dof, urdf })
@@ -414,10 +418,11 @@ fn load_and(source: &str, text: &str, sets: &[String], dry_build: bool) -> Resul
 /// Resolves the relative paths of a scenario read from `source` against
 /// the directory of that file (the current directory when `source` is not
 /// a file) and makes them absolute, so that the resolved scenario runs
-/// from anywhere: `robot.urdf`'s path, and the `command` of an external
-/// controller or observer: its program when it contains a `/` (a bare name
-/// is looked up on `PATH`), and each argument that names an existing file
-/// or directory there (`examples/python/pd.py`, not `--kp` or `200`).
+/// from anywhere: `robot.urdf`'s path, the FMUs', `placement.tls`, and
+/// the `command` of an external controller or observer: its program when
+/// it contains a `/` (a bare name is looked up on `PATH`), and each
+/// argument that names an existing file or directory there
+/// (`examples/python/pd.py`, not `--kp` or `200`).
 pub fn resolve_paths(s: &mut Scenario, source: &str) {
     let file = std::path::Path::new(source);
     let dir = match file.parent() {
@@ -433,6 +438,9 @@ pub fn resolve_paths(s: &mut Scenario, source: &str) {
     }
     if let ControllerSpec::Fmu(f) = &mut s.controller {
         f.path = plant::config::absolute_in(&dir, &f.path);
+    }
+    if let Some(keys) = &mut s.placement.tls {
+        *keys = plant::config::absolute_in(&dir, keys);
     }
     let commands = [
         match &mut s.controller {

@@ -151,14 +151,20 @@ pub fn run(a: Args) -> ExitCode {
     if !(a.connect_timeout.is_finite() && (0.1..=86_400.0).contains(&a.connect_timeout)) {
         return bad(format!("--connect-timeout {}: a number of seconds from 0.1 to 86400", a.connect_timeout));
     }
-    let link = match a.listen.as_deref().map(|ep| (ep, graph::remote::Link::new(ep, a.tls_dir.as_deref(), a.insecure))) {
-        None => None,
-        Some((_, Ok(link))) => Some(link),
-        Some((ep, Err(e))) => return bad(format!("--listen {ep:?}: {e}")),
-    };
     let loaded = match read_opt(a.scenario.as_ref(), &sets) {
         Ok(l) => l,
         Err(e) => return bad(e),
+    };
+    // --tls-dir wins over the scenario's keys, and --insecure sets them aside.
+    let tls = match (&a.tls_dir, &loaded.scenario.placement.tls) {
+        (Some(d), _) => Some((d.as_path(), "--tls-dir")),
+        (None, Some(d)) if !a.insecure => Some((d.as_path(), "placement.tls")),
+        _ => None,
+    };
+    let link = match a.listen.as_deref().map(|ep| (ep, graph::remote::Link::keyed(ep, tls, a.insecure))) {
+        None => None,
+        Some((_, Ok(link))) => Some(link),
+        Some((ep, Err(e))) => return bad(format!("--listen {ep:?}: {e}")),
     };
     // The checks Python's cosim.run makes too (graph::launch).
     let run_id = match graph::launch::run_id(a.name, "--name", &loaded) {
@@ -171,13 +177,10 @@ pub fn run(a: Args) -> ExitCode {
     };
     // A second graph under a live run id would collide on its services
     // (iceoryx2 refuses the extra ports): refuse before writing anything.
-    if !(a.connect_timeout.is_finite() && (0.001..=86_400.0).contains(&a.connect_timeout)) {
-        return bad(format!("--connect-timeout {}: a number of seconds from 0.001 to 86400", a.connect_timeout));
-    }
     if let Err(e) = graph::launch::check_engine(&loaded, &run_id, a.in_process) {
         return bad(e);
     }
-    let placement = loaded.scenario.placement;
+    let placement = loaded.scenario.placement.clone();
     let remote: Vec<&str> =
         [bus::Role::Observer, bus::Role::Controller].into_iter().filter(|r| placement.remote(*r)).map(|r| r.as_str()).collect();
     if let Some(role) = a.attach.map(|r| match r {
@@ -190,8 +193,9 @@ pub fn run(a: Args) -> ExitCode {
         ));
     }
     if !remote.is_empty() && a.listen.is_none() {
+        let keys = if placement.tls.is_some() { "" } else { " --tls-dir DIR" };
         return bad(format!(
-            "the {} run on another host: give --listen quic/ADDRESS:PORT --tls-dir DIR (or tcp/ADDRESS:PORT --insecure)",
+            "the {} run on another host: give --listen quic/ADDRESS:PORT{keys} (or tcp/ADDRESS:PORT --insecure)",
             remote.join(" and ")
         ));
     }

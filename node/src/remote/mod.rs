@@ -135,14 +135,20 @@ impl Link {
     /// The link at `endpoint` with the keys in `tls_dir` (`--tls-dir`), or
     /// plain TCP when `insecure` (`--insecure`); `Err` names what to give.
     pub fn new(endpoint: &str, tls_dir: Option<&std::path::Path>, insecure: bool) -> Result<Link, String> {
+        Link::keyed(endpoint, tls_dir.map(|d| (d, "--tls-dir")), insecure)
+    }
+
+    /// [`Link::new`] with the keys' directory and where it was given
+    /// (`--tls-dir`, or a scenario's `placement.tls`), which `Err` names.
+    pub fn keyed(endpoint: &str, tls: Option<(&std::path::Path, &str)>, insecure: bool) -> Result<Link, String> {
         check_endpoint(endpoint)?;
         let tcp = endpoint.starts_with("tcp/");
-        let security = match (tls_dir, insecure) {
-            (Some(_), true) => return Err("--tls-dir and --insecure: give one".into()),
-            (Some(_), false) if tcp => {
-                return Err("with --tls-dir the link is quic/ADDRESS:PORT (TLS runs over QUIC)".into());
+        let security = match (tls, insecure) {
+            (Some((_, from)), true) => return Err(format!("{from} and --insecure: give one")),
+            (Some((_, from)), false) if tcp => {
+                return Err(format!("with {from} the link is quic/ADDRESS:PORT (TLS runs over QUIC)"));
             }
-            (Some(d), false) => Security::Tls(Keys::load(d).map_err(|e| format!("--tls-dir: {e}"))?),
+            (Some((d, from)), false) => Security::Tls(Keys::load(d).map_err(|e| format!("{from}: {e}"))?),
             (None, true) if !tcp => return Err("--insecure is plain tcp/ADDRESS:PORT; quic/ needs --tls-dir".into()),
             (None, true) => Security::Insecure,
             (None, false) if tcp => {
