@@ -251,6 +251,7 @@ fn same_trace(h: &Hosts, scenario: Option<&Path>) {
     let steps = s["steps"].as_u64().unwrap();
     assert_eq!(net["steps"].as_u64(), Some(steps), "one round trip per step: {net}");
     assert_eq!(net["host"], "host B");
+    assert!(net.get("stalls").is_none(), "no peer held a step: {net}");
     // What secured the link is recorded, and plain TCP says so at start.
     let insecure = h.flags_a == INSECURE;
     assert_eq!(net["transport"], if insecure { "insecure" } else { "tls" }, "{net}");
@@ -415,7 +416,9 @@ fn peers_without_a_certificate_of_the_runs_ca_are_refused_and_the_run_goes_on() 
 /// A peer with host B's own certificate that subscribes to the step input
 /// and never reads holds host A's blocking put for at most the link lease
 /// (1 s; Zenoh's default is 5 s), then loses its session: the run goes on to
-/// the single-host trace, and its longest round trip shows the bound.
+/// the single-host trace, its longest round trip shows the bound, and the
+/// held step and the peer (its certificate's name and address) are named in
+/// summary.json and on stderr.
 #[test]
 fn a_subscriber_that_never_reads_holds_the_loop_for_at_most_the_lease() {
     let h = Hosts::new("stl");
@@ -448,6 +451,24 @@ fn a_subscriber_that_never_reads_holds_the_loop_for_at_most_the_lease() {
     let csv = std::fs::read_to_string(out.join("network.csv")).unwrap();
     let longest: u64 = csv.lines().skip(1).map(|l| l.split(',').nth(1).unwrap().parse::<u64>().unwrap()).max().unwrap();
     assert!(longest < 3_000_000_000, "a step's round trip of {} ms: the stall was not cut at the 1 s lease", longest / 1_000_000);
+    // The held step and the peer are named: in summary.json and on stderr.
+    let s = summary(&out);
+    let stalls = s["network"]["stalls"].as_array().unwrap_or_else(|| panic!("no network.stalls: {}", s["network"]));
+    assert_eq!(stalls.len(), 1, "{stalls:?}");
+    let (step, held) = (stalls[0]["step"].as_u64().unwrap(), stalls[0]["held_ms"].as_f64().unwrap());
+    assert!((500.0..3000.0).contains(&held), "held {held} ms");
+    let row = csv.lines().find(|l| l.starts_with(&format!("{step},"))).unwrap();
+    let rt: f64 = row.split(',').nth(1).unwrap().parse::<f64>().unwrap() * 1e-6;
+    assert!(rt >= held, "step {step}'s round trip {rt} ms is shorter than the {held} ms its input was held");
+    let peers: Vec<&str> = stalls[0]["peers"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
+    assert!(peers.len() == 1 && peers[0].starts_with("\"cosim xh b\" at quic/"), "{peers:?}");
+    if h.netns.is_some() {
+        let addr_a = h.endpoint.trim_start_matches("quic/").rsplit_once(':').unwrap().0.to_string();
+        let addr_b = addr_a.rsplit_once('.').map(|(net, _)| format!("quic/{net}.2:")).unwrap();
+        assert!(peers[0].contains(&addr_b), "{peers:?} is not at host B's address {addr_b}");
+    }
+    let said = text(&a);
+    assert!(said.contains(&format!("step {step}: its input to host B was held")) && said.contains(peers[0]), "host A: {said}");
 }
 
 /// The hostile peer is not harmless by construction: with host B's own

@@ -133,8 +133,9 @@ impl NetworkLog {
         self.network.add(t.network());
     }
 
-    /// Flushes the file; the report of every step recorded.
-    pub fn finish(mut self, endpoint: &str, transport: &str, host: &str) -> std::io::Result<NetworkReport> {
+    /// Flushes the file; the report of every step recorded, with the sends
+    /// that peers held up.
+    pub fn finish(mut self, endpoint: &str, transport: &str, host: &str, stalls: Vec<Stall>) -> std::io::Result<NetworkReport> {
         use std::io::Write as _;
         if let Some(e) = self.failed.take() {
             return Err(e);
@@ -149,6 +150,7 @@ impl NetworkLog {
             remote: self.remote.percentiles(),
             network: self.network.percentiles(),
             file: "network.csv".into(),
+            stalls,
         })
     }
 }
@@ -176,6 +178,23 @@ pub struct NetworkReport {
     pub network: Percentiles,
     /// The side file with one row per step (`network.csv`).
     pub file: String,
+    /// Steps whose input a peer held up (it stopped reading), none in a
+    /// healthy run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stalls: Vec<Stall>,
+}
+
+/// `summary.json` `network.stalls`: a step whose input to host B was held
+/// up, and who held it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stall {
+    /// The step.
+    pub step: u64,
+    /// How long sending its input took (ms).
+    pub held_ms: f64,
+    /// The peers whose link host A closed meanwhile: the name in each one's
+    /// certificate, its address and Zenoh id.
+    pub peers: Vec<String>,
 }
 
 /// One step's timing: round trip and remote part (ns).

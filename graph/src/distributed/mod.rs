@@ -635,13 +635,33 @@ pub fn run_distributed(loaded: &Loaded, run_id: &str, dir: &Path, opts: &Options
     );
     if let (Some(h), Some(net)) = (hub, net) {
         let host = h.host(h.roles()[0]);
-        summary.network = Some(net.finish(h.endpoint(), h.transport(), &host).map_err(RunError::file(&network_csv))?);
+        let stalls = stalls(h);
+        summary.network = Some(net.finish(h.endpoint(), h.transport(), &host, stalls).map_err(RunError::file(&network_csv))?);
     }
     supervisor::run::write_faults_or_warn(dir, &finished, &mut summary);
     write_summary(slot, &mut summary, &kept, s.recording.every, s.timing.period.ns(), steps)?;
     drop(ports);
     drop(graph);
     Ok(summary)
+}
+
+/// The step sends a peer held up, each said on stderr naming the peers
+/// whose link host A closed meanwhile.
+fn stalls(h: &Hub) -> Vec<supervisor::network::Stall> {
+    let stalls: Vec<supervisor::network::Stall> = h
+        .stalls()
+        .into_iter()
+        .map(|s| supervisor::network::Stall { step: s.step, held_ms: s.held.as_secs_f64() * 1e3, peers: s.peers })
+        .collect();
+    for s in &stalls {
+        let who = if s.peers.is_empty() {
+            "no peer lost its link".to_string()
+        } else {
+            format!("host A closed the link of {}", s.peers.join(", "))
+        };
+        tracing::warn!("step {}: its input to host B was held {:.0} ms by a peer that stopped reading; {who}", s.step, s.held_ms);
+    }
+    stalls
 }
 
 /// Waits up to `grace` for the BYE of every remote node (or its session's end).

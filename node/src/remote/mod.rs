@@ -31,6 +31,7 @@
 //! nodes listen on nothing (client mode).
 
 use std::cell::RefCell;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use bus::{Command, Control, Estimate, Measurement, Progress, Role, Status, StepMessage, control, status};
@@ -41,7 +42,7 @@ use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
 use zenoh::query::Queryable;
 use zenoh::sample::{Sample, SampleKind};
-use zenoh::session::Session;
+use zenoh::session::{Session, ZenohId};
 
 use crate::transport::{RecvError, StopReason};
 
@@ -53,6 +54,62 @@ pub use security::{Keys, Security};
 /// Zenoh link lease: a cut link is declared after at most this long
 /// (keep-alives go out four times per lease).
 pub const LEASE: Duration = Duration::from_millis(1000);
+
+/// A step send held this long was held by a peer that stopped reading
+/// (one crosses in microseconds); Zenoh gives up on the peer at [`LEASE`].
+const HELD: Duration = Duration::from_millis(500);
+
+/// At most this many held sends, linked peers and lost peers are kept for
+/// [`Hub::stalls`]: a peer that connects and stalls over and over does not
+/// grow host A's memory.
+const KEPT: usize = 64;
+
+/// A step send to host B that was held up, and the peers whose link host A
+/// closed meanwhile ([`Hub::stalls`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stall {
+    /// The step whose input was held.
+    pub step: u64,
+    /// How long the send was held.
+    pub held: Duration,
+    /// Each peer whose link closed while it was held (or within a lease
+    /// after): the name in its certificate (or "no certificate"), its
+    /// address and Zenoh id.
+    pub peers: Vec<String>,
+}
+
+/// The peers host A's session is linked to, and those it lost (at most
+/// [`KEPT`] of each).
+#[derive(Default)]
+struct Peers {
+    /// Each linked peer's Zenoh id and description.
+    linked: Vec<(ZenohId, String)>,
+    /// When each peer was lost, and its description.
+    lost: Vec<(Instant, String)>,
+}
+
+impl Peers {
+    fn linked(&mut self, zid: ZenohId, who: String) {
+        if self.linked.len() < KEPT && !self.linked.iter().any(|(z, _)| *z == zid) {
+            self.linked.push((zid, who));
+        }
+    }
+
+    fn lost(&mut self, zid: &ZenohId) {
+        let who = match self.linked.iter().position(|(z, _)| z == zid) {
+            Some(i) => self.linked.swap_remove(i).1,
+            None => format!("zenoh id {zid}"),
+        };
+        if self.lost.len() < KEPT {
+            self.lost.push((Instant::now(), who));
+        }
+    }
+}
+
+/// The peers, whatever a panicking callback left.
+fn lock(peers: &Mutex<Peers>) -> std::sync::MutexGuard<'_, Peers> {
+    peers.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 /// The key a remote node queries first: the offer, `run-id\nhost A`.
 const OFFER: &str = "cosim/offer";
@@ -338,6 +395,10 @@ pub struct Hub {
     hosts: RefCell<[String; 4]>,
     /// Roles whose token was seen.
     joined: RefCell<[bool; 4]>,
+    /// Step sends that were held: (step, start, how long).
+    held: RefCell<Vec<(u64, Instant, Duration)>>,
+    /// The peers of host A's session: who is linked, who was lost when.
+    peers: Arc<Mutex<Peers>>,
 }
 
 impl Hub {
@@ -386,9 +447,60 @@ impl Hub {
             split,
             hosts: RefCell::new(Default::default()),
             joined: RefCell::new([false; 4]),
+            held: RefCell::new(Vec::new()),
+            peers: Arc::new(Mutex::new(Peers::default())),
             _session: session,
         };
+        // Zenoh closes a stalled peer's whole transport (no link event),
+        // so a link's opening says who the peer is and the transport's
+        // closing says when it was lost.
+        let info = hub._session.info();
+        let peers = hub.peers.clone();
+        info.link_events_listener()
+            .callback(move |event| {
+                if event.kind() == SampleKind::Put {
+                    let link = event.link();
+                    let name = link.auth_identifier().map_or("no certificate".into(), |n| format!("{:?}", clean(n)));
+                    lock(&peers).linked(*link.zid(), format!("{name} at {} (zenoh id {})", clean(&link.dst().to_string()), link.zid()));
+                }
+            })
+            .background()
+            .wait()
+            .map_err(zerr)?;
+        let peers = hub.peers.clone();
+        info.transport_events_listener()
+            .callback(move |event| {
+                if event.kind() == SampleKind::Delete {
+                    lock(&peers).lost(event.transport().zid());
+                }
+            })
+            .background()
+            .wait()
+            .map_err(zerr)?;
         Ok(hub)
+    }
+
+    /// The step sends a peer held up, each with the peers whose link closed
+    /// from its start to a lease after its end: a peer that stops reading
+    /// holds a blocking send until Zenoh closes its link.
+    pub fn stalls(&self) -> Vec<Stall> {
+        let peers = lock(&self.peers);
+        let during = |from: Instant, to: Instant| peers.lost.iter().filter(move |(t, _)| *t >= from && *t <= to).map(|(_, p)| p.clone());
+        let held = self.held.borrow();
+        held.iter().map(|&(step, start, held)| Stall { step, held, peers: during(start, start + held + LEASE).collect() }).collect()
+    }
+
+    /// Puts step `k`'s input on `out`, keeping it among the held sends
+    /// when a peer held it up.
+    fn put_step(&self, out: &Publisher<'static>, k: u64, bytes: Vec<u8>) -> Result<(), RecvError> {
+        let start = Instant::now();
+        out.put(bytes).wait().map_err(zerr)?;
+        let took = start.elapsed();
+        let mut held = self.held.borrow_mut();
+        if took >= HELD && held.len() < KEPT {
+            held.push((k, start, took));
+        }
+        Ok(())
     }
 
     /// Waits up to `within` until host B's subscriptions to the step input
@@ -486,7 +598,7 @@ impl Hub {
         let out = self.measurement.as_ref().ok_or_else(|| RecvError::Link("the observer runs on this host".into()))?;
         let stamp = bus::monotonic_ns();
         m.h.stamp = stamp;
-        out.put(encode(&m)).wait().map_err(zerr)?;
+        self.put_step(out, m.h.step, encode(&m))?;
         starting(m.h.step, "Measurement sent to host B");
         Ok(stamp)
     }
@@ -496,7 +608,7 @@ impl Hub {
     pub fn send_estimate(&self, e: &Estimate) -> Result<u64, RecvError> {
         let out = self.estimate.as_ref().ok_or_else(|| RecvError::Link("the observer runs on the remote host".into()))?;
         let stamp = bus::monotonic_ns();
-        out.put(encode(e)).wait().map_err(zerr)?;
+        self.put_step(out, e.h.step, encode(e))?;
         starting(e.h.step, "Estimate sent to host B");
         Ok(stamp)
     }
