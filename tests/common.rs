@@ -22,6 +22,29 @@ pub fn cosim() -> Command {
     Command::new(cosim_bin())
 }
 
+/// `c` without the variables `cargo test` sets for a test (`CARGO_PKG_*`,
+/// `CARGO_MANIFEST_DIR`, …). A cargo that a test runs would hand them to
+/// ring's build script, which reads them: ring and all that depends on it
+/// would be built again, and once more by the next top-level build.
+pub fn outside_cargo_test(c: &mut Command) -> &mut Command {
+    const SET: [&str; 8] = [
+        "CARGO_PKG_",
+        "CARGO_MANIFEST_",
+        "CARGO_BIN_",
+        "CARGO_CRATE_NAME",
+        "CARGO_PRIMARY_PACKAGE",
+        "CARGO_TARGET_TMPDIR",
+        "CARGO_RUSTC_CURRENT_DIR",
+        "OUT_DIR",
+    ];
+    for (var, _) in std::env::vars_os() {
+        if var.to_str().is_some_and(|v| SET.iter().any(|s| v.starts_with(s))) {
+            c.env_remove(var);
+        }
+    }
+    c
+}
+
 /// A fresh scratch directory under the target's tmp directory (gone with `cargo clean`, reused by the next run).
 pub fn scratch(name: &str) -> PathBuf {
     let d = cosim_bin().parent().and_then(Path::parent).expect("target/").join("tmp").join(format!("it-{name}"));
@@ -253,7 +276,7 @@ pub fn example_bin(bin: &str, package: &str) -> PathBuf {
     if !path.exists() {
         let profile = cosim_bin().parent().unwrap().file_name().unwrap().to_string_lossy().to_string();
         let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-        c.args(["build", "-p", package]);
+        outside_cargo_test(&mut c).args(["build", "-p", package]);
         if profile == "release" {
             c.arg("--release");
         }

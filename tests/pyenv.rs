@@ -61,7 +61,7 @@ pub fn cosim_python() -> PathBuf {
         }
         let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).parent().unwrap().to_path_buf();
         let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().join("python");
-        let o = Command::new(&py)
+        let o = cosim_tests::outside_cargo_test(&mut Command::new(&py))
             .args([
                 "-m",
                 "pip",

@@ -10,6 +10,7 @@
 //! against one: the page's own `cosim run … --name N --realtime` when the
 //! page starts it, else a paced run of the test's own named `RUN`.
 
+use crate::common::outside_cargo_test;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -163,7 +164,7 @@ impl Shell {
     /// bash -c `line`, from the repository for cargo, else from the page's directory.
     fn command(&self, line: &str) -> Command {
         let mut c = Command::new("bash");
-        c.args(["-c", line]).env("PATH", &self.path).env("HOME", self.dir.join("home")).env_remove("RUST_LOG");
+        outside_cargo_test(&mut c).args(["-c", line]).env("PATH", &self.path).env("HOME", self.dir.join("home")).env_remove("RUST_LOG");
         c.current_dir(if line.starts_with("cargo ") { &self.repo } else { &self.dir });
         c
     }

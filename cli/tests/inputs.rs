@@ -2,7 +2,7 @@
 //! per-joint keys, fault addressing in `--set`/`--vary`, and `cosim check`
 //! refusing what a run would refuse (real binary).
 
-use crate::common::{cosim, tmp};
+use crate::common::{cosim, outside_cargo_test, tmp};
 use std::path::Path;
 use std::process::Command;
 
@@ -315,7 +315,13 @@ fn the_external_controller_example_runs_from_another_directory() {
     let bin = Path::new(env!("CARGO_BIN_EXE_cosim")).with_file_name("custom-pd");
     if !bin.exists() {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        assert!(Command::new(cargo).args(["build", "--release", "-p", "custom-controller"]).status().unwrap().success());
+        assert!(
+            outside_cargo_test(&mut Command::new(cargo))
+                .args(["build", "--release", "-p", "custom-controller"])
+                .status()
+                .unwrap()
+                .success()
+        );
     }
     let named = repo.join("target/release/custom-pd");
     assert_eq!(named.canonicalize().unwrap(), bin.canonicalize().unwrap(), "the example names {}", named.display());
