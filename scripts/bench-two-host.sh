@@ -16,7 +16,11 @@
 # of the nodes on B; default "observer,controller"), e.g.
 #   RUN=1 BENCH=0 SPLITS="observer,controller controller observer" scripts/bench-two-host.sh
 # (BENCH=0 skips the bench rows; RUN_TRANSPORT=insecure times the run over
-# plain TCP instead of TLS.)
+# plain TCP instead of TLS.) With STEPS=N the run is N steps long (its trace
+# every 1000th step) and host A's supervisor's resident set size is printed
+# at 10 % and at 90 % of the steps (rows of network.csv); SCENARIO=FILE runs
+# that scenario (1 ms period) instead of the embedded default, e.g. the soak
+#   RUN=1 BENCH=0 STEPS=1000000 SCENARIO=configs/examples/puma560-ctc.toml scripts/bench-two-host.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cosim=$(realpath "${COSIM:-target/release/cosim}")
@@ -87,8 +91,26 @@ if [ "${RUN:-0}" = 1 ]; then
     done
     on "$b" "$tmp/iox2-b" sh -c "$nodes wait" &
     b_pid=$!
+    long=()
+    [ -n "${STEPS:-}" ] && long=(--set "run.duration=$(python3 -c "print(($STEPS - 1) / 1000)")" --set recording.every=1000)
     # shellcheck disable=SC2086
-    on "$a" "$tmp/iox2-a" "$cosim" run $place --listen "$ep" $flags_a --out "$tmp/run" --force >/dev/null
+    on "$a" "$tmp/iox2-a" "$cosim" run ${SCENARIO:-} $place --listen "$ep" $flags_a --out "$tmp/run" --force "${long[@]}" >/dev/null &
+    a_pid=$!
+    if [ -n "${STEPS:-}" ]; then
+      # The supervisor's VmRSS when network.csv holds 10 % and 90 % of the steps.
+      for at in $((STEPS / 10)) $((STEPS * 9 / 10)); do
+        while kill -0 "$a_pid" 2>/dev/null; do
+          rows=$(($(wc -l 2>/dev/null < "$tmp/run/network.csv" || echo 1) - 1))
+          sup=$(pgrep -o -f -- "--out $tmp/run --force" || true)
+          if [ "$rows" -ge "$at" ] && [ -n "$sup" ]; then
+            echo "supervisor at step $rows: VmRSS $(awk '/VmRSS/ {print $2, $3}' "/proc/$sup/status")"
+            break
+          fi
+          sleep 0.2
+        done
+      done
+    fi
+    wait "$a_pid"
     wait "$b_pid"
     python3 - "$tmp/run/summary.json" "$split" <<'PY'
 import json, sys
