@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+mod cargo_env;
 mod skip;
+pub use cargo_env::outside_cargo_test;
 pub use skip::{skip, skips_file};
 
 /// The `cosim` binary built with this test (same profile).
@@ -20,29 +22,6 @@ pub fn cosim_bin() -> PathBuf {
 /// A `cosim` command.
 pub fn cosim() -> Command {
     Command::new(cosim_bin())
-}
-
-/// `c` without the variables `cargo test` sets for a test (`CARGO_PKG_*`,
-/// `CARGO_MANIFEST_DIR`, …). A cargo that a test runs would hand them to
-/// ring's build script, which reads them: ring and all that depends on it
-/// would be built again, and once more by the next top-level build.
-pub fn outside_cargo_test(c: &mut Command) -> &mut Command {
-    const SET: [&str; 8] = [
-        "CARGO_PKG_",
-        "CARGO_MANIFEST_",
-        "CARGO_BIN_",
-        "CARGO_CRATE_NAME",
-        "CARGO_PRIMARY_PACKAGE",
-        "CARGO_TARGET_TMPDIR",
-        "CARGO_RUSTC_CURRENT_DIR",
-        "OUT_DIR",
-    ];
-    for (var, _) in std::env::vars_os() {
-        if var.to_str().is_some_and(|v| SET.iter().any(|s| v.starts_with(s))) {
-            c.env_remove(var);
-        }
-    }
-    c
 }
 
 /// A fresh scratch directory under the target's tmp directory (gone with `cargo clean`, reused by the next run).

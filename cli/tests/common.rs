@@ -4,6 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+#[path = "../../tests/cargo_env.rs"]
+mod cargo_env;
+pub use cargo_env::outside_cargo_test;
+
 /// The `cosim` binary this package builds.
 pub fn cosim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_cosim"))
@@ -24,27 +28,4 @@ pub fn tmp(name: &str) -> PathBuf {
 /// A process's standard output, then its standard error.
 pub fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
-/// `c` without the variables `cargo test` sets for a test (`CARGO_PKG_*`,
-/// `CARGO_MANIFEST_DIR`, …). A cargo that a test runs would hand them to
-/// ring's build script, which reads them: ring and all that depends on it
-/// would be built again, and once more by the next top-level build.
-pub fn outside_cargo_test(c: &mut Command) -> &mut Command {
-    const SET: [&str; 8] = [
-        "CARGO_PKG_",
-        "CARGO_MANIFEST_",
-        "CARGO_BIN_",
-        "CARGO_CRATE_NAME",
-        "CARGO_PRIMARY_PACKAGE",
-        "CARGO_TARGET_TMPDIR",
-        "CARGO_RUSTC_CURRENT_DIR",
-        "OUT_DIR",
-    ];
-    for (var, _) in std::env::vars_os() {
-        if var.to_str().is_some_and(|v| SET.iter().any(|s| v.starts_with(s))) {
-            c.env_remove(var);
-        }
-    }
-    c
 }
